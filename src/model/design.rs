@@ -1,0 +1,227 @@
+//! The vehicle design: MODEL.md section 1, one vehicle with two identical tracks.
+
+use serde::{Deserialize, Serialize};
+
+use super::error::{check_range, ModelError, Range};
+
+/// A design at the model's boundary units. `sprocket_pitch_diameter_m` is always resolved: when
+/// the sprocket is given by its teeth, it is T_p / sin(π/z) (see [`sprocket_diameter_from_teeth`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Design {
+    /// W, total weight including payload, kN.
+    pub weight_kn: f64,
+    /// v_t, theoretical speed, km/h.
+    pub speed_kmh: f64,
+    /// μ_t, transmission efficiency, fraction.
+    pub transmission_efficiency: f64,
+    /// B, width of one track, m.
+    pub track_width_m: f64,
+    /// L, ground-contact length, m.
+    pub contact_length_m: f64,
+    /// H, grouser height, m.
+    pub grouser_height_m: f64,
+    /// D_fi = 2R_fi, idler diameter, m.
+    pub idler_diameter_m: f64,
+    /// D_rs = 2R_rs, sprocket pitch diameter, m.
+    pub sprocket_pitch_diameter_m: f64,
+    /// T_p, track pitch, m.
+    pub track_pitch_m: f64,
+    /// n, road wheels per side.
+    pub road_wheels: u32,
+    /// D_r, road-wheel diameter, m.
+    pub road_wheel_diameter_m: f64,
+    /// G, gap between consecutive road wheels, m (Eq. 35).
+    pub road_wheel_gap_m: f64,
+    /// e, CG offset from the contact mid-point, + toward the rear sprocket, m.
+    pub cg_offset_m: f64,
+    /// h_cg, CG height, m.
+    pub cg_height_m: f64,
+    /// z, sprocket teeth, when the sprocket is given by its teeth.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sprocket_teeth: Option<u32>,
+    /// T, tread (centre distance of the two tracks), m; needed only for steerability.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tread_m: Option<f64>,
+    /// μ_l, lateral resistance coefficient for the turning moment (Wong); default 0.39, what the
+    /// paper's 3800 N·m at L = 2 m implies.
+    pub lateral_resistance_coeff: f64,
+}
+
+/// Default μ_l (MODEL.md section 2, steering).
+pub const DEFAULT_LATERAL_RESISTANCE_COEFF: f64 = 0.39;
+
+/// Sprocket pitch diameter from its teeth and the track pitch: D_rs = T_p / sin(π/z).
+pub fn sprocket_diameter_from_teeth(track_pitch_m: f64, teeth: u32) -> f64 {
+    track_pitch_m / (std::f64::consts::PI / f64::from(teeth)).sin()
+}
+
+/// A numeric design field: its name, its accepted range, and how to read and write it.
+pub struct DesignField {
+    pub name: &'static str,
+    pub range: Range,
+    pub get: fn(&Design) -> f64,
+    pub set: fn(&mut Design, f64),
+}
+
+macro_rules! field {
+    ($name:ident, $range:expr) => {
+        DesignField {
+            name: stringify!($name),
+            range: $range,
+            get: |d| d.$name,
+            set: |d, v| d.$name = v,
+        }
+    };
+}
+
+/// The continuous design fields with their accepted ranges (the model's domain).
+pub const DESIGN_FIELDS: [DesignField; 14] = [
+    field!(weight_kn, Range::open_closed(0.0, 500.0)),
+    field!(speed_kmh, Range::open_closed(0.0, 60.0)),
+    field!(transmission_efficiency, Range::open_closed(0.0, 1.0)),
+    field!(track_width_m, Range::open_closed(0.0, 3.0)),
+    field!(contact_length_m, Range::open_closed(0.0, 10.0)),
+    field!(grouser_height_m, Range::closed(0.0, 1.0)),
+    field!(idler_diameter_m, Range::open_closed(0.0, 5.0)),
+    field!(sprocket_pitch_diameter_m, Range::open_closed(0.0, 5.0)),
+    field!(track_pitch_m, Range::open_closed(0.0, 1.0)),
+    field!(road_wheel_diameter_m, Range::open_closed(0.0, 2.0)),
+    field!(road_wheel_gap_m, Range::closed(0.0, 1.0)),
+    field!(cg_offset_m, Range::closed(-5.0, 5.0)),
+    field!(cg_height_m, Range::closed(0.0, 10.0)),
+    field!(lateral_resistance_coeff, Range::open_closed(0.0, 2.0)),
+];
+
+/// Accepted road-wheel counts per side.
+pub const ROAD_WHEELS_RANGE: (u32, u32) = (1, 50);
+/// Accepted sprocket teeth (Eq. 34 with teeth needs z ≥ 3).
+pub const SPROCKET_TEETH_RANGE: (u32, u32) = (3, 200);
+/// Accepted tread, m.
+pub const TREAD_RANGE: Range = Range::open_closed(0.0, 20.0);
+
+impl Design {
+    /// Looks a continuous field up by name.
+    pub fn field(name: &str) -> Option<&'static DesignField> {
+        DESIGN_FIELDS.iter().find(|f| f.name == name)
+    }
+
+    /// Checks the design against the model's domain. Errors name the field, the value and the
+    /// allowed range. Called by [`crate::model::evaluate`] before any arithmetic.
+    pub fn check(&self) -> Result<(), ModelError> {
+        for f in &DESIGN_FIELDS {
+            check_range("design", f.name, (f.get)(self), f.range)?;
+        }
+        let (lo, hi) = ROAD_WHEELS_RANGE;
+        if !(lo..=hi).contains(&self.road_wheels) {
+            return Err(ModelError::IntegerOutOfRange {
+                section: "design",
+                field: "road_wheels",
+                value: i64::from(self.road_wheels),
+                lo: i64::from(lo),
+                hi: i64::from(hi),
+            });
+        }
+        if let Some(z) = self.sprocket_teeth {
+            let (lo, hi) = SPROCKET_TEETH_RANGE;
+            if !(lo..=hi).contains(&z) {
+                return Err(ModelError::IntegerOutOfRange {
+                    section: "design",
+                    field: "sprocket_teeth",
+                    value: i64::from(z),
+                    lo: i64::from(lo),
+                    hi: i64::from(hi),
+                });
+            }
+        }
+        if let Some(t) = self.tread_m {
+            check_range("design", "tread_m", t, TREAD_RANGE)?;
+        }
+        let limit_m = self.track_width_m * std::f64::consts::FRAC_PI_2;
+        if self.grouser_height_m >= limit_m {
+            return Err(ModelError::GrouserTooTall { grouser_height_m: self.grouser_height_m, limit_m });
+        }
+        if self.track_pitch_m >= self.sprocket_pitch_diameter_m {
+            return Err(ModelError::PitchTooLong {
+                track_pitch_m: self.track_pitch_m,
+                sprocket_pitch_diameter_m: self.sprocket_pitch_diameter_m,
+            });
+        }
+        let ratio = 6.0 * self.cg_offset_m / self.contact_length_m;
+        if ratio.abs() > 1.0 {
+            return Err(ModelError::LiftOff {
+                cg_offset_m: self.cg_offset_m,
+                contact_length_m: self.contact_length_m,
+                ratio: ratio.abs(),
+                lo: -self.contact_length_m / 6.0,
+                hi: self.contact_length_m / 6.0,
+            });
+        }
+        Ok(())
+    }
+
+    /// The paper's Table 6 design (MODEL.md section 1), with e = +0.20 m (x_cg = −0.80 m with the
+    /// idler at −2.0 m and the sprocket at 0).
+    pub fn table6() -> Design {
+        Design {
+            weight_kn: 19.62,
+            speed_kmh: 10.0,
+            transmission_efficiency: 1.0,
+            track_width_m: 0.30,
+            contact_length_m: 2.00,
+            grouser_height_m: 0.06,
+            idler_diameter_m: 0.40,
+            sprocket_pitch_diameter_m: 0.40,
+            track_pitch_m: 0.10,
+            road_wheels: 7,
+            road_wheel_diameter_m: 0.22,
+            road_wheel_gap_m: 0.005,
+            cg_offset_m: 0.20,
+            cg_height_m: 0.45,
+            sprocket_teeth: None,
+            tread_m: None,
+            lateral_resistance_coeff: DEFAULT_LATERAL_RESISTANCE_COEFF,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table6_is_valid() {
+        Design::table6().check().unwrap();
+    }
+
+    #[test]
+    fn teeth_give_pitch_diameter() {
+        // z = 12: sin(15°) = 0.258819, so D = 0.1 / 0.258819 = 0.386370 m (hand computed).
+        assert!((sprocket_diameter_from_teeth(0.1, 12) - 0.386370).abs() < 1e-6);
+    }
+
+    #[test]
+    fn each_impossible_design_is_refused() {
+        let base = Design::table6();
+        let cases: Vec<(Design, &str)> = vec![
+            (Design { weight_kn: -1.0, ..base }, "design.weight_kn"),
+            (Design { track_width_m: f64::NAN, ..base }, "design.track_width_m"),
+            (Design { contact_length_m: f64::INFINITY, ..base }, "design.contact_length_m"),
+            (Design { road_wheels: 0, ..base }, "design.road_wheels"),
+            (Design { grouser_height_m: 0.5, ..base }, "design.grouser_height_m"),
+            (Design { cg_offset_m: 0.34, ..base }, "design.cg_offset_m"),
+            (Design { track_pitch_m: 0.5, ..base }, "design.track_pitch_m"),
+            (Design { sprocket_teeth: Some(2), ..base }, "design.sprocket_teeth"),
+            (Design { transmission_efficiency: 1.2, ..base }, "design.transmission_efficiency"),
+        ];
+        for (d, field) in cases {
+            let e = d.check().unwrap_err();
+            assert_eq!(e.field().as_deref(), Some(field), "{e}");
+        }
+    }
+
+    #[test]
+    fn lift_off_boundary_is_accepted() {
+        let d = Design { cg_offset_m: 2.0 / 6.0, ..Design::table6() };
+        d.check().unwrap();
+    }
+}

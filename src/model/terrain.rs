@@ -1,0 +1,224 @@
+//! Terrain: the peat parameters of the paper's Table 1, the shear law, and the presets.
+//!
+//! Source: Table 1 of the paper (itself from Ataur et al. 2004, J. Terramechanics 41: 25–40),
+//! copied as `data/sepang_terrain.csv`. Units: kN, kPa, m; the friction angle in degrees at the
+//! boundary (converted to radians inside the model).
+
+use serde::{Deserialize, Serialize};
+
+use super::error::{check_range, ModelError, Range};
+
+/// The shear stress–displacement law used for thrust (MODEL.md section 2, step 11).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShearLaw {
+    /// Janosi–Hanamoto: τ = τ_max (1 − e^(−j/K)).
+    JanosiHanamoto,
+    /// Wong's peak law (Eq. 12): τ = τ_max (j/K) e^(1 − j/K).
+    WongPeak,
+}
+
+impl ShearLaw {
+    pub fn name(self) -> &'static str {
+        match self {
+            ShearLaw::JanosiHanamoto => "janosi-hanamoto",
+            ShearLaw::WongPeak => "wong-peak",
+        }
+    }
+}
+
+/// Terrain parameters at the model's boundary units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Terrain {
+    /// γ_d, bulk density (dry basis), kN/m³ (Eq. 24–26).
+    pub bulk_density_kn_m3: f64,
+    /// c, cohesion, kPa.
+    pub cohesion_kpa: f64,
+    /// φ, internal friction angle, degrees.
+    pub friction_angle_deg: f64,
+    /// K, shear deformation modulus, m.
+    pub shear_modulus_m: f64,
+    /// m_m, surface-mat stiffness, kN/m³ (Eq. 1–2).
+    pub mat_stiffness_kn_m3: f64,
+    /// k_p, underlying-peat stiffness, kN/m³ (Eq. 1–2).
+    pub peat_stiffness_kn_m3: f64,
+    /// Shear law used for the thrust.
+    pub shear_law: ShearLaw,
+}
+
+/// Names of the numeric terrain fields, in the order of [`Terrain::values`].
+pub const TERRAIN_FIELDS: [&str; 6] = [
+    "bulk_density_kn_m3",
+    "cohesion_kpa",
+    "friction_angle_deg",
+    "shear_modulus_m",
+    "mat_stiffness_kn_m3",
+    "peat_stiffness_kn_m3",
+];
+
+/// Accepted ranges of the terrain fields (the model's domain; outside it an input is rejected).
+pub const TERRAIN_RANGES: [Range; 6] = [
+    Range::closed(0.0, 30.0),
+    Range::closed(0.0, 200.0),
+    Range::closed_open(0.0, 60.0),
+    Range::open_closed(0.0, 2.0),
+    Range::closed(0.0, 1.0e5),
+    Range::open_closed(0.0, 1.0e6),
+];
+
+impl Terrain {
+    /// The six numeric parameters in the order of [`TERRAIN_FIELDS`].
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.bulk_density_kn_m3,
+            self.cohesion_kpa,
+            self.friction_angle_deg,
+            self.shear_modulus_m,
+            self.mat_stiffness_kn_m3,
+            self.peat_stiffness_kn_m3,
+        ]
+    }
+
+    /// Mutable access to a numeric parameter by its index in [`TERRAIN_FIELDS`].
+    pub fn value_mut(&mut self, index: usize) -> &mut f64 {
+        match index {
+            0 => &mut self.bulk_density_kn_m3,
+            1 => &mut self.cohesion_kpa,
+            2 => &mut self.friction_angle_deg,
+            3 => &mut self.shear_modulus_m,
+            4 => &mut self.mat_stiffness_kn_m3,
+            _ => &mut self.peat_stiffness_kn_m3,
+        }
+    }
+
+    /// Index of a numeric field by name.
+    pub fn field_index(name: &str) -> Option<usize> {
+        TERRAIN_FIELDS.iter().position(|f| *f == name)
+    }
+
+    /// Checks every parameter against [`TERRAIN_RANGES`].
+    pub fn check(&self) -> Result<(), ModelError> {
+        for ((name, range), value) in TERRAIN_FIELDS.iter().zip(TERRAIN_RANGES).zip(self.values()) {
+            check_range("terrain", name, value, range)?;
+        }
+        Ok(())
+    }
+}
+
+/// A terrain preset: the values used by the model plus Table 1's standard deviations.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Preset {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub terrain: Terrain,
+    /// Standard deviations of the six numeric parameters (order of [`TERRAIN_FIELDS`]), for
+    /// uncertainty work. These are Table 1's SDs; for K of the design preset, Table 1's relative
+    /// SD (8.4 %) applied to the preset's K (MODEL.md section 6).
+    pub sd: [f64; 6],
+    /// Means of the uncertainty distribution (Table 1's means; for K the preset's value).
+    pub uncertainty_mean: [f64; 6],
+}
+
+/// Table 1, undrained means.
+const UNDRAINED_MEAN: [f64; 6] = [1.53, 1.36, 23.78, 0.0119, 27.07, 224.38];
+/// Table 1, undrained SDs.
+const UNDRAINED_SD: [f64; 6] = [0.59, 0.21, 4.56, 0.0010, 13.47, 52.84];
+/// Table 1, drained means.
+const DRAINED_MEAN: [f64; 6] = [1.82, 2.73, 27.22, 0.0112, 41.79, 356.8];
+/// Table 1, drained SDs.
+const DRAINED_SD: [f64; 6] = [0.78, 0.39, 2.19, 0.0017, 13.37, 74.27];
+
+/// Effective shear modulus of the design preset, m.
+///
+/// Why not Table 1's K = 1.19 cm: with it the thrust of a 2 m track saturates (Janosi) or
+/// collapses (Wong's peak law) below 2 % slip, which contradicts Tables 2–3 and every slip curve
+/// of the paper. K = 0.077 m is what Table 2's predicted drawbar-pull curve implies (rms 0.18 kN);
+/// the paper's own design figures at 5 % and 20 % slip imply 0.070 m (MODEL.md section 1).
+pub const DESIGN_SHEAR_MODULUS_M: f64 = 0.077;
+
+fn terrain_from(values: [f64; 6], shear_law: ShearLaw) -> Terrain {
+    Terrain {
+        bulk_density_kn_m3: values[0],
+        cohesion_kpa: values[1],
+        friction_angle_deg: values[2],
+        shear_modulus_m: values[3],
+        mat_stiffness_kn_m3: values[4],
+        peat_stiffness_kn_m3: values[5],
+        shear_law,
+    }
+}
+
+/// The presets the tool ships. Their names are part of the interface.
+pub fn presets() -> [Preset; 3] {
+    let k_rel_sd = UNDRAINED_SD[3] / UNDRAINED_MEAN[3];
+    let mut design = UNDRAINED_MEAN;
+    // The paper's "worst condition": stiffnesses at mean − 1 SD, which reproduces its 90 mm sinkage.
+    design[4] = UNDRAINED_MEAN[4] - UNDRAINED_SD[4];
+    design[5] = UNDRAINED_MEAN[5] - UNDRAINED_SD[5];
+    design[3] = DESIGN_SHEAR_MODULUS_M;
+    let mut design_sd = UNDRAINED_SD;
+    design_sd[3] = DESIGN_SHEAR_MODULUS_M * k_rel_sd;
+    let mut design_mean = UNDRAINED_MEAN;
+    design_mean[3] = DESIGN_SHEAR_MODULUS_M;
+    [
+        Preset {
+            name: "sepang-undrained",
+            description: "Table 1 undrained means as printed (K = 1.19 cm), Janosi-Hanamoto shear law",
+            terrain: terrain_from(UNDRAINED_MEAN, ShearLaw::JanosiHanamoto),
+            sd: UNDRAINED_SD,
+            uncertainty_mean: UNDRAINED_MEAN,
+        },
+        Preset {
+            name: "sepang-drained",
+            description: "Table 1 drained means as printed (K = 1.12 cm), Janosi-Hanamoto shear law",
+            terrain: terrain_from(DRAINED_MEAN, ShearLaw::JanosiHanamoto),
+            sd: DRAINED_SD,
+            uncertainty_mean: DRAINED_MEAN,
+        },
+        Preset {
+            name: "sepang-undrained-design",
+            description: "the paper's worst condition: undrained means, m_m and k_p at mean - 1 SD \
+                          (13.60, 171.54 kN/m3), K = 0.077 m (implied by Table 2), Janosi-Hanamoto",
+            terrain: terrain_from(design, ShearLaw::JanosiHanamoto),
+            sd: design_sd,
+            uncertainty_mean: design_mean,
+        },
+    ]
+}
+
+/// Looks a preset up by name.
+pub fn preset(name: &str) -> Option<Preset> {
+    presets().into_iter().find(|p| p.name == name)
+}
+
+/// Names of all presets.
+pub fn preset_names() -> Vec<&'static str> {
+    presets().iter().map(|p| p.name).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn design_preset_is_mean_minus_one_sd() {
+        let p = preset("sepang-undrained-design").unwrap();
+        assert!((p.terrain.mat_stiffness_kn_m3 - 13.60).abs() < 1e-12);
+        assert!((p.terrain.peat_stiffness_kn_m3 - 171.54).abs() < 1e-12);
+        assert_eq!(p.terrain.shear_modulus_m, 0.077);
+        // 8.4 % relative SD of K (0.0010 / 0.0119) applied to 0.077 m gives 0.0065 m.
+        assert!((p.sd[3] - 0.00647).abs() < 1e-5);
+    }
+
+    #[test]
+    fn presets_are_valid_and_named() {
+        for p in presets() {
+            p.terrain.check().unwrap();
+        }
+        assert_eq!(
+            preset_names(),
+            ["sepang-undrained", "sepang-drained", "sepang-undrained-design"]
+        );
+        assert!(preset("clay").is_none());
+    }
+}
