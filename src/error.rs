@@ -1,0 +1,66 @@
+//! The tool's errors and what each means for the exit code.
+//!
+//! Exit codes: 0 success, 1 runtime failure (I/O while writing, a solver breakdown), 2 bad input
+//! (a problem file, a data file or an argument that the tool refuses), 3 an infeasible problem.
+
+use std::path::PathBuf;
+
+use crate::model::ModelError;
+
+/// Everything that can go wrong between reading a problem file and writing a report.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read { path: PathBuf, source: std::io::Error },
+    /// A file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write { path: PathBuf, source: std::io::Error },
+    /// Malformed JSON, a wrong type, an unknown or missing field.
+    #[error("{}:{line}:{column}: {}{message}", file.display(), if path.is_empty() || path == "." { String::new() } else { format!("{path}: ") })]
+    Json { file: PathBuf, line: usize, column: usize, path: String, message: String },
+    /// A value the model or the tool refuses, named by its path in the problem file.
+    #[error("{}: {message}", file.display())]
+    Input { file: PathBuf, field: String, message: String },
+    /// A bad data (CSV) file.
+    #[error("{}:{}: {message}", file.display(), match (row, column) {
+        (Some(r), Some(c)) => format!("row {r}, column {c}"),
+        (Some(r), None) => format!("row {r}"),
+        (None, Some(c)) => format!("column {c}"),
+        (None, None) => String::from("-"),
+    })]
+    Data { file: PathBuf, row: Option<usize>, column: Option<String>, message: String },
+    /// A bad command-line value.
+    #[error("{0}")]
+    Argument(String),
+    /// The problem has no feasible design.
+    #[error("infeasible: {0}")]
+    Infeasible(String),
+    /// A failure that is not the input's fault.
+    #[error("{0}")]
+    Runtime(String),
+}
+
+impl Error {
+    /// The process exit code for this error.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Write { .. } | Error::Runtime(_) => 1,
+            Error::Infeasible(_) => 3,
+            _ => 2,
+        }
+    }
+
+    /// Wraps a model error found while checking a problem file.
+    pub fn model(file: impl Into<PathBuf>, e: ModelError) -> Error {
+        Error::Input { file: file.into(), field: e.field().unwrap_or_default(), message: e.to_string() }
+    }
+
+    /// A refused value in a problem file.
+    pub fn input(file: impl Into<PathBuf>, field: impl Into<String>, message: impl Into<String>) -> Error {
+        let field = field.into();
+        Error::Input { file: file.into(), message: format!("{field}: {}", message.into()), field }
+    }
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;
