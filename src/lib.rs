@@ -3,9 +3,15 @@
 //!
 //! - [`model`]: the paper's model as `MODEL.md` reads it, pure functions over typed inputs.
 //! - [`problem`]: problem files, parsed and checked up front into typed errors ([`error`]).
+//! - [`sweep`]: slip curves and the slip of peak efficiency.
+//! - [`commands`]: each command of the `trackopt` binary as a function returning its output.
 
+pub mod commands;
 pub mod error;
 pub mod model;
 pub mod problem;
+pub mod report;
+pub mod sweep;
+pub mod table;
 
 pub use error::{Error, Result};

@@ -1,1 +1,96 @@
-fn main(){}
+//! The `trackopt` command line: a thin shell over the library. Exit codes: 0 success, 1 runtime
+//! failure, 2 bad input, 3 infeasible problem.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use trackopt::commands::{self, Format};
+use trackopt::model::Variant;
+use trackopt::problem::Problem;
+use trackopt::Error;
+
+#[derive(Parser)]
+#[command(name = "trackopt", version, about = "Terramechanics model and running-gear optimiser for tracked vehicles on peat")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum ModelArg {
+    Default,
+    Literal,
+}
+
+impl From<ModelArg> for Variant {
+    fn from(m: ModelArg) -> Variant {
+        match m {
+            ModelArg::Default => Variant::Default,
+            ModelArg::Literal => Variant::Literal,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Evaluate one design at one slip.
+    Eval {
+        problem: PathBuf,
+        /// Slip, fraction in (0, 1); overrides `operating.slip`.
+        #[arg(long)]
+        slip: Option<f64>,
+        /// Model variant; overrides `model`.
+        #[arg(long, value_enum)]
+        model: Option<ModelArg>,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Slip curves of drawbar pull, efficiency, resistance and power.
+    Sweep {
+        problem: PathBuf,
+        #[arg(long, default_value_t = 0.01)]
+        from: f64,
+        #[arg(long, default_value_t = 0.50)]
+        to: f64,
+        #[arg(long, default_value_t = 0.01)]
+        step: f64,
+        #[arg(long, value_enum)]
+        model: Option<ModelArg>,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// The terrain presets with their values and standard deviations.
+    Presets {
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+}
+
+fn run(cli: Cli) -> Result<String, Error> {
+    match cli.command {
+        Command::Eval { problem, slip, model, format } => commands::eval::run(
+            Problem::from_file(&problem)?,
+            &commands::eval::EvalOptions { slip, variant: model.map(Into::into), format },
+        ),
+        Command::Sweep { problem, from, to, step, model, format } => commands::sweep::run(
+            Problem::from_file(&problem)?,
+            &commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format },
+        ),
+        Command::Presets { format } => commands::presets::run(format),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(out) => {
+            print!("{out}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}

@@ -27,7 +27,7 @@ pub mod thrust;
 
 pub use design::{sprocket_diameter_from_teeth, Design};
 pub use error::{ModelError, Range};
-pub use terrain::{preset, presets, Preset, ShearLaw, Terrain};
+pub use terrain::{preset, presets, Preset, ShearLaw, Terrain, TERRAIN_FIELDS};
 
 use serde::{Deserialize, Serialize};
 

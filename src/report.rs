@@ -1,0 +1,149 @@
+//! Text reports: the design laid out like the paper's Table 6 and the performance grouped like
+//! the paper (sinkage, angles, slips, thrust, resistance, power). Shared by `eval` and `solve`.
+
+use crate::model::{metric, Design, Performance, Terrain, TERRAIN_FIELDS};
+use crate::table::{num, sig, Table};
+
+/// The performance metrics shown in reports, grouped like the paper.
+pub const PERFORMANCE_SECTIONS: &[(&str, &[&str])] = &[
+    (
+        "Pressure and sinkage (Eq. 1–4)",
+        &[
+            "ground_pressure_kpa",
+            "pressure_front_kpa",
+            "pressure_rear_kpa",
+            "peak_ground_pressure_kpa",
+            "sinkage_front_m",
+            "sinkage_main_m",
+            "sinkage_rear_m",
+            "max_sinkage_m",
+        ],
+    ),
+    (
+        "Angles and contact arcs (Eq. 5–7)",
+        &["trim_angle_deg", "entry_angle_deg", "exit_angle_deg", "arc_length_front_m", "arc_length_rear_m"],
+    ),
+    ("Slip (Eq. 8–11)", &["slip", "slip_front", "slip_main", "slip_rear"]),
+    (
+        "Thrust (Eq. 12–20)",
+        &["grouser_angle_deg", "thrust_front_kn", "thrust_main_kn", "thrust_rear_kn", "thrust_kn"],
+    ),
+    (
+        "Motion resistance (Eq. 21–28)",
+        &["compaction_kn", "bulldozing_kn", "internal_kn", "resistance_kn", "motion_resistance_coeff"],
+    ),
+    (
+        "Drawbar pull, power and efficiency (Eq. 29–33)",
+        &[
+            "drawbar_pull_kn",
+            "drawbar_pull_coeff",
+            "engine_power_kw",
+            "drawbar_power_kw",
+            "tractive_efficiency",
+            "sprocket_torque_knm",
+            "sprocket_speed_rpm",
+            "sprocket_power_kw",
+        ],
+    ),
+    (
+        "Sprocket and road wheels (Eq. 34–36)",
+        &[
+            "speed_fluctuation",
+            "sprocket_to_pitch",
+            "road_wheel_spacing_m",
+            "wheel_spacing_to_pitch",
+            "max_road_wheels",
+            "road_wheel_fit_m",
+            "footprint_m2",
+            "cg_offset_ratio",
+            "turning_resistance_knm",
+        ],
+    ),
+];
+
+/// Formats a metric value for a report (4 significant figures, plain notation).
+pub fn format_metric(value: f64) -> String {
+    sig(value, 4)
+}
+
+/// Performance tables, one column per (label, performance), one section per physical piece.
+/// `mark(name, column)` may return a marker appended to a cell (e.g. a broken limit).
+pub fn performance_tables(columns: &[(&str, &Performance)], mark: &dyn Fn(&str, usize) -> String) -> String {
+    let mut out = String::new();
+    for (title, names) in PERFORMANCE_SECTIONS {
+        out.push_str(&format!("### {title}\n\n"));
+        let mut header = vec!["quantity", "metric", "unit", "equation"];
+        header.extend(columns.iter().map(|(l, _)| *l));
+        let mut t = Table::new(&header);
+        for name in *names {
+            let m = metric(name).expect("section names are metric names");
+            let mut row = vec![m.description.to_string(), format!("`{}`", m.name), m.unit.to_string(), m.equation.to_string()];
+            for (k, (_, p)) in columns.iter().enumerate() {
+                row.push(format!("{}{}", format_metric((m.get)(p)), mark(name, k)));
+            }
+            t.row(row);
+        }
+        out.push_str(&t.render());
+        out.push('\n');
+    }
+    out
+}
+
+/// The design laid out like the paper's Table 6 (vehicle parameters, then track parameters), one
+/// column per design.
+pub fn design_tables(columns: &[(&str, &Design)]) -> String {
+    type Row = (&'static str, &'static str, fn(&Design) -> String);
+    let vehicle: &[Row] = &[
+        ("Total weight including payload, kN", "W", |d| num(d.weight_kn)),
+        ("Travelling speed, km/h", "v_t", |d| num(d.speed_kmh)),
+        ("Transmission efficiency", "μ_t", |d| num(d.transmission_efficiency)),
+        ("Centre of gravity behind contact mid-point, m", "e", |d| num(d.cg_offset_m)),
+        ("Centre of gravity, x coordinate (sprocket at 0), m", "x_cg", |d| num(d.cg_offset_m - d.contact_length_m / 2.0)),
+        ("Centre of gravity, y coordinate, m", "y_cg", |d| num(d.cg_height_m)),
+        ("Sprocket pitch diameter, m", "D_rs", |d| num(d.sprocket_pitch_diameter_m)),
+        ("Sprocket teeth", "z", |d| d.sprocket_teeth.map_or("–".into(), |z| z.to_string())),
+        ("Idler diameter, m", "D_fi", |d| num(d.idler_diameter_m)),
+        ("Idler centre, x coordinate, m", "x_cfi", |d| num(-d.contact_length_m)),
+        ("Number of road wheels (each side)", "n", |d| d.road_wheels.to_string()),
+        ("Road-wheel diameter, m", "D_r", |d| num(d.road_wheel_diameter_m)),
+        ("Road-wheel gap, m", "G", |d| num(d.road_wheel_gap_m)),
+        ("Road-wheel spacing, m", "S_r", |d| num(d.road_wheel_diameter_m + d.road_wheel_gap_m)),
+    ];
+    let track: &[Row] = &[
+        ("Track pitch, m", "T_p", |d| num(d.track_pitch_m)),
+        ("Track width, m", "B", |d| num(d.track_width_m)),
+        ("Track ground contact length, m", "L", |d| num(d.contact_length_m)),
+        ("Road-wheel spacing to track pitch", "S_r/T_p", |d| {
+            num((d.road_wheel_diameter_m + d.road_wheel_gap_m) / d.track_pitch_m)
+        }),
+        ("Sprocket speed fluctuation, %", "δ", |d| {
+            sig(100.0 * crate::model::geometry::speed_fluctuation(d.track_pitch_m, d.sprocket_pitch_diameter_m), 3)
+        }),
+        ("Grouser height, m", "H", |d| num(d.grouser_height_m)),
+    ];
+    let mut out = String::new();
+    for (title, rows) in [("Vehicle parameters", vehicle), ("Track parameters", track)] {
+        out.push_str(&format!("### {title}\n\n"));
+        let mut header = vec!["parameter", "symbol"];
+        header.extend(columns.iter().map(|(l, _)| *l));
+        let mut t = Table::new(&header);
+        for (label, symbol, get) in rows {
+            let mut row = vec![label.to_string(), symbol.to_string()];
+            row.extend(columns.iter().map(|(_, d)| get(d)));
+            t.row(row);
+        }
+        out.push_str(&t.render());
+        out.push('\n');
+    }
+    out
+}
+
+/// The terrain as a table.
+pub fn terrain_table(terrain: &Terrain) -> String {
+    let mut t = Table::new(&["parameter", "value"]);
+    for (name, v) in TERRAIN_FIELDS.iter().zip(terrain.values()) {
+        t.row([format!("`{name}`"), sig(v, 5)]);
+    }
+    t.row(["`shear_law`".to_string(), terrain.shear_law.name().to_string()]);
+    t.render()
+}
