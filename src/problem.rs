@@ -217,7 +217,8 @@ impl Notes {
 pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, file: &Path) -> Result<T> {
     let mut de = serde_json::Deserializer::from_str(text);
     let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
+        // serde_path_to_error writes `?` for a segment it cannot name (inside a malformed map).
+        let path = e.path().to_string().replace(".?", "").replace('?', "");
         let inner = e.into_inner();
         Error::Json {
             file: file.to_path_buf(),
