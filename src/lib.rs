@@ -7,10 +7,13 @@
 //! - [`commands`]: each command of the `trackopt` binary as a function returning its output.
 
 pub mod commands;
+pub mod data;
 pub mod error;
+pub mod gsa;
 pub mod model;
 pub mod problem;
 pub mod report;
+pub mod stats;
 pub mod sweep;
 pub mod table;
 

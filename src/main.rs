@@ -11,7 +11,11 @@ use trackopt::problem::Problem;
 use trackopt::Error;
 
 #[derive(Parser)]
-#[command(name = "trackopt", version, about = "Terramechanics model and running-gear optimiser for tracked vehicles on peat")]
+#[command(
+    name = "trackopt",
+    version,
+    about = "Terramechanics model and running-gear optimiser for tracked vehicles on peat"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -60,6 +64,20 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// The model against field measurements, with the statistics of the paper's Tables 4–5.
+    Validate {
+        problem: PathBuf,
+        #[arg(long, value_enum)]
+        model: Option<ModelArg>,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Every paper number of MODEL.md with trackopt's value and a verdict (results/reproduction.md).
+    Reproduce {
+        /// The repository folder holding `problems/` (default: the current folder).
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+    },
     /// The terrain presets with their values and standard deviations.
     Presets {
         #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -77,6 +95,14 @@ fn run(cli: Cli) -> Result<String, Error> {
             Problem::from_file(&problem)?,
             &commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format },
         ),
+        Command::Validate { problem, model, format } => {
+            let mut p = Problem::from_file(&problem)?;
+            if let Some(m) = model {
+                p.variant = m.into();
+            }
+            commands::validate::run(p, format)
+        }
+        Command::Reproduce { root } => commands::reproduce::run(&root),
         Command::Presets { format } => commands::presets::run(format),
     }
 }

@@ -294,9 +294,10 @@ impl Problem {
         operating.check().map_err(|e| Error::model(file, e))?;
         Ok(Problem {
             file: file.to_path_buf(),
-            name: raw.name.clone().unwrap_or_else(|| {
-                file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
-            }),
+            name: raw
+                .name
+                .clone()
+                .unwrap_or_else(|| file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
             notes: raw.notes.as_ref().map(Notes::text).unwrap_or_default(),
             variant: raw.model.unwrap_or_default(),
             terrain,
@@ -370,8 +371,16 @@ pub fn resolve_terrain(spec: &TerrainSpec, file: &Path) -> Result<(Terrain, Opti
         cohesion_kpa: pick("cohesion_kpa", fields.cohesion_kpa, base.map(|b| b.cohesion_kpa))?,
         friction_angle_deg: pick("friction_angle_deg", fields.friction_angle_deg, base.map(|b| b.friction_angle_deg))?,
         shear_modulus_m: pick("shear_modulus_m", fields.shear_modulus_m, base.map(|b| b.shear_modulus_m))?,
-        mat_stiffness_kn_m3: pick("mat_stiffness_kn_m3", fields.mat_stiffness_kn_m3, base.map(|b| b.mat_stiffness_kn_m3))?,
-        peat_stiffness_kn_m3: pick("peat_stiffness_kn_m3", fields.peat_stiffness_kn_m3, base.map(|b| b.peat_stiffness_kn_m3))?,
+        mat_stiffness_kn_m3: pick(
+            "mat_stiffness_kn_m3",
+            fields.mat_stiffness_kn_m3,
+            base.map(|b| b.mat_stiffness_kn_m3),
+        )?,
+        peat_stiffness_kn_m3: pick(
+            "peat_stiffness_kn_m3",
+            fields.peat_stiffness_kn_m3,
+            base.map(|b| b.peat_stiffness_kn_m3),
+        )?,
         shear_law: fields.shear_law.or(base.map(|b| b.shear_law)).unwrap_or(ShearLaw::JanosiHanamoto),
     };
     Ok((t, base_preset))
@@ -482,9 +491,8 @@ mod tests {
         assert_eq!(p.terrain.mat_stiffness_kn_m3, 13.60);
         let e = parse(&TABLE6.replace("sepang-undrained-design", "clay")).unwrap_err().to_string();
         assert!(e.contains("unknown terrain preset `clay`") && e.contains("sepang-drained"), "{e}");
-        let e = parse(&TABLE6.replace("\"sepang-undrained-design\"", r#"{"cohesion_kpa": 1.0}"#))
-            .unwrap_err()
-            .to_string();
+        let e =
+            parse(&TABLE6.replace("\"sepang-undrained-design\"", r#"{"cohesion_kpa": 1.0}"#)).unwrap_err().to_string();
         assert!(e.contains("terrain.bulk_density_kn_m3") && e.contains("missing"), "{e}");
         let e = parse(&TABLE6.replace("\"sepang-undrained-design\"", r#"{"preset": "sepang-drained", "cohesion": 1}"#))
             .unwrap_err()

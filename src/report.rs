@@ -24,10 +24,7 @@ pub const PERFORMANCE_SECTIONS: &[(&str, &[&str])] = &[
         &["trim_angle_deg", "entry_angle_deg", "exit_angle_deg", "arc_length_front_m", "arc_length_rear_m"],
     ),
     ("Slip (Eq. 8–11)", &["slip", "slip_front", "slip_main", "slip_rear"]),
-    (
-        "Thrust (Eq. 12–20)",
-        &["grouser_angle_deg", "thrust_front_kn", "thrust_main_kn", "thrust_rear_kn", "thrust_kn"],
-    ),
+    ("Thrust (Eq. 12–20)", &["grouser_angle_deg", "thrust_front_kn", "thrust_main_kn", "thrust_rear_kn", "thrust_kn"]),
     (
         "Motion resistance (Eq. 21–28)",
         &["compaction_kn", "bulldozing_kn", "internal_kn", "resistance_kn", "motion_resistance_coeff"],
@@ -77,7 +74,8 @@ pub fn performance_tables(columns: &[(&str, &Performance)], mark: &dyn Fn(&str, 
         let mut t = Table::new(&header);
         for name in *names {
             let m = metric(name).expect("section names are metric names");
-            let mut row = vec![m.description.to_string(), format!("`{}`", m.name), m.unit.to_string(), m.equation.to_string()];
+            let mut row =
+                vec![m.description.to_string(), format!("`{}`", m.name), m.unit.to_string(), m.equation.to_string()];
             for (k, (_, p)) in columns.iter().enumerate() {
                 row.push(format!("{}{}", format_metric((m.get)(p)), mark(name, k)));
             }
@@ -98,7 +96,9 @@ pub fn design_tables(columns: &[(&str, &Design)]) -> String {
         ("Travelling speed, km/h", "v_t", |d| num(d.speed_kmh)),
         ("Transmission efficiency", "μ_t", |d| num(d.transmission_efficiency)),
         ("Centre of gravity behind contact mid-point, m", "e", |d| num(d.cg_offset_m)),
-        ("Centre of gravity, x coordinate (sprocket at 0), m", "x_cg", |d| num(d.cg_offset_m - d.contact_length_m / 2.0)),
+        ("Centre of gravity, x coordinate (sprocket at 0), m", "x_cg", |d| {
+            num(d.cg_offset_m - d.contact_length_m / 2.0)
+        }),
         ("Centre of gravity, y coordinate, m", "y_cg", |d| num(d.cg_height_m)),
         ("Sprocket pitch diameter, m", "D_rs", |d| num(d.sprocket_pitch_diameter_m)),
         ("Sprocket teeth", "z", |d| d.sprocket_teeth.map_or("–".into(), |z| z.to_string())),

@@ -31,7 +31,12 @@ pub fn slip_grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, String> {
 }
 
 /// Evaluates a checked design over the given slips.
-pub fn sweep(design: &Design, terrain: &Terrain, variant: Variant, slips: &[f64]) -> Result<Vec<Performance>, ModelError> {
+pub fn sweep(
+    design: &Design,
+    terrain: &Terrain,
+    variant: Variant,
+    slips: &[f64],
+) -> Result<Vec<Performance>, ModelError> {
     design.check()?;
     terrain.check()?;
     slips
@@ -107,7 +112,11 @@ mod tests {
         let t = preset("sepang-undrained-design").unwrap().terrain;
         let (s, p) = peak_efficiency(&Design::table6(), &t, Variant::Default, 0.01, 0.5).unwrap();
         // MODEL.md section 3: 0.7528 at i ≈ 0.087.
-        assert!((p.tractive_efficiency - 0.7528).abs() < 5e-5 && (s - 0.087).abs() < 1e-3, "{s} {}", p.tractive_efficiency);
+        assert!(
+            (p.tractive_efficiency - 0.7528).abs() < 5e-5 && (s - 0.087).abs() < 1e-3,
+            "{s} {}",
+            p.tractive_efficiency
+        );
         let rows = sweep(&Design::table6(), &t, Variant::Default, &slip_grid(0.01, 0.5, 0.01).unwrap()).unwrap();
         assert_eq!(rows[peak_index(&rows).unwrap()].slip, 0.09);
     }

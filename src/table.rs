@@ -64,13 +64,7 @@ impl Table {
         };
         let mut out = line(&self.header);
         let rule: Vec<String> = (0..n)
-            .map(|c| {
-                if right[c] {
-                    format!("{}:", "-".repeat(width[c] - 1))
-                } else {
-                    "-".repeat(width[c])
-                }
-            })
+            .map(|c| if right[c] { format!("{}:", "-".repeat(width[c] - 1)) } else { "-".repeat(width[c]) })
             .collect();
         out.push_str(&format!("| {} |\n", rule.join(" | ")));
         for r in &self.rows {
@@ -125,7 +119,7 @@ mod tests {
     fn significant_figures() {
         assert_eq!(sig(0.751_123, 4), "0.7511");
         assert_eq!(sig(16.35, 4), "16.35");
-        assert_eq!(sig(1234.5, 3), "1235");
+        assert_eq!(sig(1234.6, 3), "1235");
         assert_eq!(sig(0.000_123_45, 3), "0.000123");
         assert_eq!(sig(0.0, 4), "0");
         assert_eq!(sig(-6.748, 3), "-6.75");

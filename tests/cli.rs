@@ -52,12 +52,36 @@ fn eval_json_has_the_section9_keys() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for k in [
-        "ground_pressure_kpa", "pressure_front_kpa", "pressure_rear_kpa", "sinkage_front_m", "sinkage_main_m",
-        "sinkage_rear_m", "max_sinkage_m", "trim_angle_deg", "entry_angle_deg", "exit_angle_deg", "slip_front",
-        "slip_main", "slip_rear", "thrust_kn", "compaction_kn", "bulldozing_kn", "internal_kn", "resistance_kn",
-        "drawbar_pull_kn", "tractive_efficiency", "engine_power_kw", "drawbar_power_kw", "sprocket_torque_knm",
-        "speed_fluctuation", "motion_resistance_coeff", "drawbar_pull_coeff", "peak_ground_pressure_kpa",
-        "road_wheel_fit_m", "wheel_spacing_to_pitch", "footprint_m2",
+        "ground_pressure_kpa",
+        "pressure_front_kpa",
+        "pressure_rear_kpa",
+        "sinkage_front_m",
+        "sinkage_main_m",
+        "sinkage_rear_m",
+        "max_sinkage_m",
+        "trim_angle_deg",
+        "entry_angle_deg",
+        "exit_angle_deg",
+        "slip_front",
+        "slip_main",
+        "slip_rear",
+        "thrust_kn",
+        "compaction_kn",
+        "bulldozing_kn",
+        "internal_kn",
+        "resistance_kn",
+        "drawbar_pull_kn",
+        "tractive_efficiency",
+        "engine_power_kw",
+        "drawbar_power_kw",
+        "sprocket_torque_knm",
+        "speed_fluctuation",
+        "motion_resistance_coeff",
+        "drawbar_pull_coeff",
+        "peak_ground_pressure_kpa",
+        "road_wheel_fit_m",
+        "wheel_spacing_to_pitch",
+        "footprint_m2",
     ] {
         assert!(v["performance"][k].is_number(), "performance.{k} missing");
     }
@@ -123,7 +147,10 @@ fn out_of_range_names_field_value_and_range() {
         &["design.transmission_efficiency = 1.5", "(0, 1]"],
     );
     assert_bad_input(
-        &table6().replace("\"sepang-undrained-design\"", r#"{"preset": "sepang-undrained-design", "friction_angle_deg": 75}"#),
+        &table6().replace(
+            "\"sepang-undrained-design\"",
+            r#"{"preset": "sepang-undrained-design", "friction_angle_deg": 75}"#,
+        ),
         &["terrain.friction_angle_deg = 75", "[0, 60)"],
     );
     assert_bad_input(&table6().replace("\"slip\": 0.10", "\"slip\": 0"), &["operating.slip = 0", "(0, 1)"]);
@@ -131,9 +158,18 @@ fn out_of_range_names_field_value_and_range() {
 
 #[test]
 fn impossible_geometry_is_refused() {
-    assert_bad_input(&table6().replace("\"cg_offset_m\": 0.20", "\"cg_offset_m\": 0.40"), &["design.cg_offset_m = 0.4", "lifts"]);
-    assert_bad_input(&table6().replace("\"grouser_height_m\": 0.06", "\"grouser_height_m\": 0.5"), &["design.grouser_height_m", "π/2"]);
-    assert_bad_input(&table6().replace("\"track_pitch_m\": 0.10", "\"track_pitch_m\": 0.45"), &["design.track_pitch_m", "Eq. 34"]);
+    assert_bad_input(
+        &table6().replace("\"cg_offset_m\": 0.20", "\"cg_offset_m\": 0.40"),
+        &["design.cg_offset_m = 0.4", "lifts"],
+    );
+    assert_bad_input(
+        &table6().replace("\"grouser_height_m\": 0.06", "\"grouser_height_m\": 0.5"),
+        &["design.grouser_height_m", "π/2"],
+    );
+    assert_bad_input(
+        &table6().replace("\"track_pitch_m\": 0.10", "\"track_pitch_m\": 0.45"),
+        &["design.track_pitch_m", "Eq. 34"],
+    );
     assert_bad_input(
         &table6().replace("\"sprocket_pitch_diameter_m\": 0.40", "\"sprocket_pitch_diameter_m\": 0.25"),
         &["sprocket is buried", "0.1405"],
@@ -142,7 +178,10 @@ fn impossible_geometry_is_refused() {
 
 #[test]
 fn unknown_preset_lists_the_presets() {
-    assert_bad_input(&table6().replace("sepang-undrained-design", "clay"), &["unknown terrain preset `clay`", "sepang-drained"]);
+    assert_bad_input(
+        &table6().replace("sepang-undrained-design", "clay"),
+        &["unknown terrain preset `clay`", "sepang-drained"],
+    );
 }
 
 #[test]

@@ -3,7 +3,9 @@
 
 pub mod eval;
 pub mod presets;
+pub mod reproduce;
 pub mod sweep;
+pub mod validate;
 
 use serde::{Deserialize, Serialize};
 

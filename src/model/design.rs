@@ -65,12 +65,7 @@ pub struct DesignField {
 
 macro_rules! field {
     ($name:ident, $range:expr) => {
-        DesignField {
-            name: stringify!($name),
-            range: $range,
-            get: |d| d.$name,
-            set: |d, v| d.$name = v,
-        }
+        DesignField { name: stringify!($name), range: $range, get: |d| d.$name, set: |d, v| d.$name = v }
     };
 }
 

@@ -77,8 +77,9 @@ impl ModelError {
     /// The dotted field path the error is about, when there is one.
     pub fn field(&self) -> Option<String> {
         match self {
-            ModelError::OutOfRange { section, field, .. }
-            | ModelError::IntegerOutOfRange { section, field, .. } => Some(format!("{section}.{field}")),
+            ModelError::OutOfRange { section, field, .. } | ModelError::IntegerOutOfRange { section, field, .. } => {
+                Some(format!("{section}.{field}"))
+            }
             ModelError::GrouserTooTall { .. } => Some("design.grouser_height_m".into()),
             ModelError::LiftOff { .. } => Some("design.cg_offset_m".into()),
             ModelError::PitchTooLong { .. } => Some("design.track_pitch_m".into()),
@@ -89,12 +90,7 @@ impl ModelError {
 }
 
 /// Checks `value` against `range`, naming the field on failure.
-pub fn check_range(
-    section: &'static str,
-    field: &'static str,
-    value: f64,
-    range: Range,
-) -> Result<(), ModelError> {
+pub fn check_range(section: &'static str, field: &'static str, value: f64, range: Range) -> Result<(), ModelError> {
     if range.contains(value) {
         Ok(())
     } else {

@@ -32,7 +32,13 @@ pub fn n_phi(friction_angle_rad: f64) -> f64 {
 
 /// Bulldozing resistance of both tracks at one segment's sinkage (Eq. 24–26, as MODEL.md reads
 /// them): R_b(z) = 2B·[γ_d z² N_φ + c z √N_φ], kN.
-pub fn bulldozing_kn(track_width_m: f64, sinkage_m: f64, bulk_density_kn_m3: f64, cohesion_kpa: f64, n_phi: f64) -> f64 {
+pub fn bulldozing_kn(
+    track_width_m: f64,
+    sinkage_m: f64,
+    bulk_density_kn_m3: f64,
+    cohesion_kpa: f64,
+    n_phi: f64,
+) -> f64 {
     let z = sinkage_m;
     2.0 * track_width_m * (bulk_density_kn_m3 * z * z * n_phi + cohesion_kpa * z * n_phi.sqrt())
 }

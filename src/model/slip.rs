@@ -36,10 +36,7 @@ mod tests {
         let (i, th, tt) = (0.13, 0.8, 0.05);
         let n = 20_000;
         let h = th / n as f64;
-        let integral: f64 = (0..n)
-            .map(|k| 1.0 - (1.0 - i) * ((k as f64 + 0.5) * h + tt).cos())
-            .sum::<f64>()
-            * h;
+        let integral: f64 = (0..n).map(|k| 1.0 - (1.0 - i) * ((k as f64 + 0.5) * h + tt).cos()).sum::<f64>() * h;
         assert!((arc_slip(i, th, tt) - integral / (th + tt)).abs() < 1e-8);
     }
 

@@ -215,10 +215,7 @@ mod tests {
         for p in presets() {
             p.terrain.check().unwrap();
         }
-        assert_eq!(
-            preset_names(),
-            ["sepang-undrained", "sepang-drained", "sepang-undrained-design"]
-        );
+        assert_eq!(preset_names(), ["sepang-undrained", "sepang-drained", "sepang-undrained-design"]);
         assert!(preset("clay").is_none());
     }
 }

@@ -125,7 +125,8 @@ mod tests {
         // F = 0.647681·2·8.564393·0.643670 = 7.14086 kN.
         let p = shear_perimeter_m(0.3, 0.06);
         assert!((p - 0.647_681).abs() < 1e-6);
-        let f = segment_thrust_kn(p, 2.0, 16.35, 1.36, 23.78f64.to_radians().tan(), 0.1, 0.077, ShearLaw::JanosiHanamoto);
+        let f =
+            segment_thrust_kn(p, 2.0, 16.35, 1.36, 23.78f64.to_radians().tan(), 0.1, 0.077, ShearLaw::JanosiHanamoto);
         assert!((f - 7.140_86).abs() < 1e-5, "{f}");
     }
 

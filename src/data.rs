@@ -1,0 +1,136 @@
+//! Measured data files (CSV): a header row, `#` comment lines, numeric cells. Errors name the
+//! file, the row (1-based, counting every line of the file) and the column.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// A numeric CSV table: column names and rows of optional numbers (an empty cell is `None`).
+#[derive(Clone, Debug)]
+pub struct DataTable {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<Option<f64>>>,
+    /// File line of each row, for error messages.
+    pub lines: Vec<usize>,
+}
+
+/// Columns that hold text and are kept out of the numeric table.
+const TEXT_COLUMNS: &[&str] = &["note", "notes", "comment"];
+
+impl DataTable {
+    /// Reads a CSV file.
+    pub fn read(path: &Path) -> Result<DataTable> {
+        let text = crate::problem::read_text(path)?;
+        DataTable::parse(&text, path)
+    }
+
+    /// Parses CSV text; `file` names it in errors.
+    pub fn parse(text: &str, file: &Path) -> Result<DataTable> {
+        let err = |row: Option<usize>, column: Option<String>, message: String| Error::Data {
+            file: file.to_path_buf(),
+            row,
+            column,
+            message,
+        };
+        let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_reader(text.as_bytes());
+        let header: Vec<String> = rdr
+            .headers()
+            .map_err(|e| err(None, None, format!("cannot read the header: {e}")))?
+            .iter()
+            .map(str::to_owned)
+            .collect();
+        if header.iter().all(|h| h.is_empty()) {
+            return Err(err(None, None, "no header row".into()));
+        }
+        let keep: Vec<usize> = (0..header.len()).filter(|&k| !TEXT_COLUMNS.contains(&header[k].as_str())).collect();
+        let mut rows = Vec::new();
+        let mut lines = Vec::new();
+        for rec in rdr.records() {
+            let rec = rec.map_err(|e| {
+                let line = e.position().map(|p| p.line() as usize);
+                err(line, None, e.to_string())
+            })?;
+            let line = rec.position().map_or(0, |p| p.line() as usize);
+            let mut row = Vec::with_capacity(keep.len());
+            for &k in &keep {
+                let cell = rec.get(k).unwrap_or("");
+                if cell.is_empty() {
+                    row.push(None);
+                    continue;
+                }
+                let v: f64 = cell.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
+                    err(Some(line), Some(header[k].clone()), format!("`{cell}` is not a finite number"))
+                })?;
+                row.push(Some(v));
+            }
+            rows.push(row);
+            lines.push(line);
+        }
+        Ok(DataTable { columns: keep.iter().map(|&k| header[k].clone()).collect(), rows, lines })
+    }
+
+    /// Index of a column.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+
+    /// A column that must exist and be filled in every row.
+    pub fn required(&self, name: &str, file: &Path) -> Result<Vec<f64>> {
+        let k = self.column(name).ok_or_else(|| Error::Data {
+            file: file.to_path_buf(),
+            row: None,
+            column: Some(name.into()),
+            message: format!("missing column `{name}`; columns are: {}", self.columns.join(", ")),
+        })?;
+        self.rows
+            .iter()
+            .zip(&self.lines)
+            .map(|(r, &line)| {
+                r[k].ok_or_else(|| Error::Data {
+                    file: file.to_path_buf(),
+                    row: Some(line),
+                    column: Some(name.into()),
+                    message: "empty cell".into(),
+                })
+            })
+            .collect()
+    }
+
+    /// A column that may be absent; when present it must be filled in every row.
+    pub fn optional(&self, name: &str, file: &Path) -> Result<Option<Vec<f64>>> {
+        match self.column(name) {
+            None => Ok(None),
+            Some(_) => self.required(name, file).map(Some),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_comments_notes_and_numbers() {
+        let t = DataTable::parse("# c\nslip,dp,note\n0.1,2.5,hello\n0.2,,x\n", Path::new("d.csv")).unwrap();
+        assert_eq!(t.columns, ["slip", "dp"]);
+        assert_eq!(t.rows, vec![vec![Some(0.1), Some(2.5)], vec![Some(0.2), None]]);
+        let e = t.required("dp", Path::new("d.csv")).unwrap_err().to_string();
+        assert!(e.contains("d.csv:row 4, column dp: empty cell"), "{e}");
+        let e = t.required("te", Path::new("d.csv")).unwrap_err().to_string();
+        assert!(e.contains("missing column `te`"), "{e}");
+    }
+
+    #[test]
+    fn bad_cell_names_row_and_column() {
+        let e = DataTable::parse("slip,dp\n0.1,abc\n", Path::new("d.csv")).unwrap_err().to_string();
+        assert_eq!(e, "d.csv:row 2, column dp: `abc` is not a finite number");
+    }
+
+    #[test]
+    fn the_kubota_table_reads() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/kubota_rc20p.csv");
+        let t = DataTable::read(&path).unwrap();
+        assert_eq!(t.rows.len(), 19);
+        assert_eq!(t.required("slip", &path).unwrap()[18], 0.50);
+    }
+}
