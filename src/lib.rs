@@ -11,6 +11,7 @@ pub mod data;
 pub mod error;
 pub mod gsa;
 pub mod model;
+pub mod opt;
 pub mod problem;
 pub mod report;
 pub mod stats;

@@ -1,0 +1,1274 @@
+//! Trust-region sequential quadratic programming (SQP) for small smooth NLPs.
+//!
+//! Solves
+//!
+//! ```text
+//!     minimise f(x)   subject to   g_j(x) <= 0   (j < m),   lower <= x <= upper
+//! ```
+//!
+//! for a handful of variables (3–10) and constraints, where `f` and `g` are
+//! only available as a black box ([`NlpProblem::eval`]) that may fail in parts
+//! of the box. Each QP subproblem is solved with the Clarabel interior-point
+//! solver; nothing else beyond `std` is used.
+//!
+//! # Algorithm
+//!
+//! * **Scaling.** Every free variable is mapped to `u = (x - lower) / (upper - lower)`
+//!   in `[0, 1]`; a variable with `lower == upper` is fixed and left out of the
+//!   QP. Trust radii, finite-difference steps, the quasi-Newton matrix and the
+//!   stationarity part of the KKT residual are all in these scaled units.
+//! * **Gradients** of `f` and every `g_j` come from central differences with
+//!   step `h = fd_relative_step` (scaled, i.e. `h·(upper-lower)` in `x`); at a
+//!   bound, or where one side cannot be evaluated, the second-order one-sided
+//!   formula (points `h`, `2h`) is used instead. Every call of `eval` is
+//!   counted in [`SqpResult::evaluations`]; a gradient costs `2n` calls.
+//! * **QP subproblem** (Fletcher's Sℓ1QP with elastic slacks `t`, so it is
+//!   always feasible), in the step `d` from the current scaled point `u`:
+//!
+//!   ```text
+//!   min_{d,t}  ½ dᵀBd + ∇fᵀd + ρ Σ_j t_j
+//!   s.t.       g_j + ∇g_jᵀd <= t_j,   t_j >= 0,
+//!              max(-Δ, -u_i) <= d_i <= min(Δ, 1 - u_i)
+//!   ```
+//!
+//!   All rows go into one Clarabel `NonnegativeConeT`; the row duals of the
+//!   linearised constraints are the new multiplier estimates `λ`. The QP is
+//!   posed in `d/Δ` so that its data stay O(1) for any radius (Clarabel's
+//!   absolute gap tolerance would otherwise end tiny-radius QPs early), and
+//!   constraints that cannot become active within the radius are left out.
+//! * **Step acceptance** by the ℓ1 merit `φ(x) = f(x) + ρ Σ_j max(0, g_j(x))`:
+//!   the ratio of actual to predicted reduction (the prediction uses the QP
+//!   model with the same `ρ`) decides acceptance (ratio ≥ 10⁻³) and the radius
+//!   (halved to `½ min(Δ, ‖d‖∞)` below 0.25, doubled above 0.75 when the step
+//!   reached the radius). Below the rounding level of `φ` the ratio is
+//!   meaningless; such a step is accepted unless it visibly increases `φ`.
+//!   When the ratio is below 0.75 and the constraint violation grew beyond
+//!   the linearised one (curvature; the Maratos effect), a second-order
+//!   correction is tried: the minimum-norm change of the step that zeroes
+//!   the linearisation, at the trial point, of the constraints active in the
+//!   QP or violated there (no extra QP, one extra evaluation); the better of
+//!   the two points is kept. A point that cannot be evaluated is a rejected
+//!   step (the radius shrinks), never a panic.
+//! * **Penalty.** `ρ` starts at `max(1, 10‖∇f‖∞ / max_j ‖∇g_j‖∞)` and after
+//!   each QP is multiplied by 10 when an elastic slack is active with
+//!   `λ_j = ρ`, raised to `2‖λ‖∞` when below it, and otherwise relaxed
+//!   towards `2‖λ‖∞` by Powell's (1978) rule `ρ ← (ρ + 2‖λ‖∞)/2` (never below
+//!   10⁻³ of its start, nor above 10⁴ times it), so `ρ >= 2‖λ‖∞ > ‖λ‖∞`
+//!   (exactness of the ℓ1 penalty) without a large early value amplifying
+//!   rounding in `φ`.
+//! * **Hessian.** `B` is a damped BFGS approximation of the Hessian of the
+//!   *Lagrangian* `L = f + Σ λ_j g_j` (constraint curvature matters: without
+//!   it SQP stalls on curved constraints with a wrong multiplier). After an
+//!   accepted step `s`, `y = ∇L(u+s, λ⁺) - ∇L(u, λ⁺)` with the newest QP
+//!   multipliers `λ⁺`, and Powell's damping replaces `y` by `θy + (1-θ)Bs`
+//!   so that `sᵀy >= 0.2 sᵀBs`; `B` therefore stays positive definite and
+//!   every QP is convex. Updates whose `y` is at finite-difference noise level
+//!   are skipped. `B₀` is the diagonal of `∂²f/∂u_k²` that the central
+//!   differences give for free (identity if none is reliable; then `B` is
+//!   rescaled to `(yᵀy / sᵀy) I` before the first update). After each update,
+//!   a diagonal entry more than 10× the finite-difference curvature of `L` is
+//!   scaled down to it (damped BFGS lowers overestimated curvature slowly).
+//! * **Stopping.** At the current point and with the multipliers of the QP
+//!   just solved there, the KKT residual ([`SqpResult::kkt_residual`]) is
+//!   the max of stationarity (projected for bounds, in scaled variables),
+//!   primal infeasibility and complementarity. The run stops with
+//!   [`SqpStatus::Converged`] when infeasibility and complementarity are below
+//!   `kkt_tolerance` and stationarity is below `kkt_tolerance` or below the
+//!   finite-difference rounding floor [`SqpResult::kkt_noise_floor`]
+//!   (`2ε(1+|f|)/h`, which only matters for large `|f|`); with
+//!   [`SqpStatus::SmallTrustRegion`] when `Δ < min_radius`; with
+//!   [`SqpStatus::MaxIterations`] after `max_iterations` QP iterations. A QP
+//!   that Clarabel does not solve (any status but `Solved`/`AlmostSolved`,
+//!   or non-finite output) is retried once with looser tolerances, then the
+//!   radius is cut to a quarter (and `B` reset to a scaled identity from the
+//!   second failure on); four failures in a row end the run with
+//!   [`SqpStatus::QpFailure`]. The residual can be recomputed independently
+//!   from the returned point and multipliers with [`kkt_check`].
+//! * **Cost** per iteration: one QP (two if the tight solve fails), one
+//!   evaluation at the trial point, one more for a second-order correction,
+//!   `2n` for the gradient at an accepted point. Everything is deterministic.
+//!
+//! # Sign conventions
+//!
+//! * Constraints are `g_j(x) <= 0` and multipliers are ordinary Lagrange
+//!   multipliers: `λ_j >= 0` and
+//!   `∇f + Σ_j λ_j ∇g_j - μ_lower + μ_upper = 0` with `μ_lower, μ_upper >= 0`.
+//! * Sensitivity: if the constraint is `g_j(x) <= b_j`, then
+//!   `∂f*/∂b_j = -λ_j` (relaxing a binding limit lowers the minimum).
+//!   Likewise `∂f*/∂upper_i = -μ_upper_i` and `∂f*/∂lower_i = +μ_lower_i`.
+//! * [`SqpResult::multipliers`] and the bound multipliers are in the units of
+//!   the original problem (`f` per unit of `g`, `f` per unit of `x`). The
+//!   stationarity part of [`SqpResult::kkt_residual`] is measured in scaled
+//!   variables, i.e. `(upper_i - lower_i)·|∂L/∂x_i|`.
+//! * To **maximise** `F`, minimise `f = -F`; then `∂F*/∂b_j = +λ_j` (see the
+//!   example on [`minimize`]).
+//! * Bound multipliers of fixed variables (`lower == upper`) are reported as 0.
+//!
+//! # References
+//!
+//! * J. Nocedal and S. J. Wright, *Numerical Optimization*, 2nd ed., Springer
+//!   2006: ch. 18 (sequential quadratic programming), §18.3 damped BFGS
+//!   updating (Procedure 18.2), §18.5 trust-region SQP and Sℓ1QP; §15.4 the
+//!   Maratos effect and second-order correction; §4.1 trust-region radius
+//!   update.
+//! * M. J. D. Powell, "A fast algorithm for nonlinearly constrained
+//!   optimization calculations", in *Numerical Analysis (Dundee 1977)*,
+//!   Lecture Notes in Mathematics 630, Springer 1978 (damped BFGS, penalty
+//!   relaxation).
+//! * R. Fletcher, "An ℓ1 penalty method for nonlinear constraints", in
+//!   *Numerical Optimization 1984*, SIAM 1985; R. Fletcher, *Practical Methods
+//!   of Optimization*, 2nd ed., Wiley 1987, ch. 14 (Sℓ1QP).
+//! * P. J. Goulart and Y. Chen, "Clarabel: An interior-point solver for conic
+//!   programs with quadratic objectives", arXiv:2405.12762, 2024.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+
+/// A smooth NLP: minimise f(x) subject to g_j(x) <= 0 (j < m) and lower <= x <= upper.
+pub trait NlpProblem {
+    /// Number of variables `n`.
+    fn dim(&self) -> usize;
+    /// Number of inequality constraints `m`.
+    fn num_constraints(&self) -> usize;
+    /// Objective f(x) to minimise; writes g(x) into `g` (len m). Returns None when x cannot be evaluated (the SQP must then shrink the step, never panic).
+    ///
+    /// A non-finite objective or constraint value is treated like `None`.
+    fn eval(&self, x: &[f64], g: &mut [f64]) -> Option<f64>;
+}
+
+/// Tuning knobs of [`minimize`].
+#[derive(Clone, Debug)]
+pub struct SqpConfig {
+    /// Maximum number of SQP iterations (one QP subproblem each, not
+    /// counting retries after a failed QP).
+    pub max_iterations: usize,
+    /// Initial trust radius (∞-norm) in scaled units: fraction of the box width.
+    pub initial_radius: f64,
+    /// Stop with [`SqpStatus::SmallTrustRegion`] when the radius falls below this.
+    pub min_radius: f64,
+    /// Stop with [`SqpStatus::Converged`] when the KKT residual is below this
+    /// (stationarity: or below [`SqpResult::kkt_noise_floor`]).
+    pub kkt_tolerance: f64,
+    /// Finite-difference step as a fraction of the box width.
+    pub fd_relative_step: f64,
+    /// Constraint multipliers below this are reported as 0, and a variable
+    /// within this (scaled) distance of a bound counts as on the bound.
+    pub active_tolerance: f64,
+    /// Try a (least-squares, QP-free) second-order correction when constraint
+    /// curvature made a step's violation exceed the linearised one (Maratos
+    /// effect).
+    pub second_order_correction: bool,
+}
+
+impl Default for SqpConfig {
+    fn default() -> Self {
+        SqpConfig {
+            max_iterations: 100,
+            initial_radius: 0.25,
+            min_radius: 1e-10,
+            kkt_tolerance: 1e-8,
+            fd_relative_step: 1e-6,
+            active_tolerance: 1e-8,
+            second_order_correction: true,
+        }
+    }
+}
+
+/// How [`minimize`] ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SqpStatus {
+    /// KKT residual below `kkt_tolerance` at a feasible point (see
+    /// [`SqpResult::kkt_noise_floor`] for the one exception).
+    Converged,
+    /// `max_iterations` reached; the last accepted point is returned.
+    MaxIterations,
+    /// No further progress possible: the trust radius fell below
+    /// `min_radius`, or the QP step is zero at a point that is not a KKT
+    /// point (e.g. a local minimiser of the constraint violation of an
+    /// infeasible problem, with the penalty at its cap).
+    SmallTrustRegion,
+    /// Clarabel repeatedly failed on the QP subproblem; the message says how.
+    QpFailure(String),
+    /// The (clamped) starting point cannot be evaluated.
+    NotEvaluable,
+}
+
+/// Outcome of [`minimize`].
+#[derive(Clone, Debug)]
+pub struct SqpResult {
+    /// Final point (inside the box).
+    pub x: Vec<f64>,
+    /// Objective at `x`.
+    pub f: f64,
+    /// Constraint values at `x`.
+    pub g: Vec<f64>,
+    /// λ_j >= 0 for g_j <= 0; ∂f*/∂b_j = −λ_j for g_j(x) <= b_j
+    ///
+    /// From the last QP, solved at `x` when the run converged (values below
+    /// `active_tolerance` are reported as 0).
+    pub multipliers: Vec<f64>,
+    /// μ_lower_i >= 0 (original units); ∂f*/∂lower_i = +μ_lower_i.
+    pub lower_bound_multipliers: Vec<f64>,
+    /// μ_upper_i >= 0 (original units); ∂f*/∂upper_i = −μ_upper_i.
+    pub upper_bound_multipliers: Vec<f64>,
+    /// max of stationarity (inf-norm of ∇f + Σλ∇g − μ_l + μ_u, in scaled variables), primal infeasibility, complementarity
+    ///
+    /// Evaluated at `x` with `multipliers`; the bound multipliers are those
+    /// that minimise it (projection of `∇f + Σλ∇g` on the active bounds).
+    pub kkt_residual: f64,
+    /// Rounding floor of the finite-difference stationarity at `x`,
+    /// `2 ε (1 + |f|) / fd_relative_step`. [`SqpStatus::Converged`] means
+    /// stationarity below `max(kkt_tolerance, kkt_noise_floor)` with
+    /// infeasibility and complementarity below `kkt_tolerance`, so
+    /// `kkt_residual` can exceed `kkt_tolerance` only up to this floor.
+    pub kkt_noise_floor: f64,
+    /// SQP iterations performed.
+    pub iterations: usize,
+    /// Clarabel solves (one per iteration plus retries after failures).
+    pub qp_solves: usize,
+    /// Calls of [`NlpProblem::eval`] (including finite differences).
+    pub evaluations: usize,
+    /// How the run ended.
+    pub status: SqpStatus,
+}
+
+/// Independent KKT measurement at a given point, see [`kkt_check`].
+#[derive(Clone, Debug)]
+pub struct KktCheck {
+    /// max(`stationarity`, `infeasibility`, `complementarity`).
+    pub residual: f64,
+    /// ∞-norm of the projected Lagrangian gradient in scaled variables.
+    pub stationarity: f64,
+    /// max(0, max_j g_j).
+    pub infeasibility: f64,
+    /// max of |λ_j g_j| and of the bound complementarity products (scaled).
+    pub complementarity: f64,
+    /// Bound multipliers derived from the projected gradient (original units).
+    pub lower_bound_multipliers: Vec<f64>,
+    /// Bound multipliers derived from the projected gradient (original units).
+    pub upper_bound_multipliers: Vec<f64>,
+    /// Objective at the point.
+    pub f: f64,
+    /// Constraints at the point.
+    pub g: Vec<f64>,
+    /// Evaluations spent (one plus the finite differences).
+    pub evaluations: usize,
+}
+
+// ---------------------------------------------------------------------------
+// Internals
+// ---------------------------------------------------------------------------
+
+/// Box scaling and evaluation bookkeeping.
+struct Scaled<'a, P: NlpProblem + ?Sized> {
+    problem: &'a P,
+    lower: &'a [f64],
+    upper: &'a [f64],
+    /// Indices of the free variables.
+    free: Vec<usize>,
+    /// Full-length point used as template (fixed variables already set).
+    x_full: Vec<f64>,
+    m: usize,
+    evaluations: usize,
+}
+
+impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
+    fn new(problem: &'a P, lower: &'a [f64], upper: &'a [f64]) -> Self {
+        let n = problem.dim();
+        assert_eq!(lower.len(), n, "sqp: lower has wrong length");
+        assert_eq!(upper.len(), n, "sqp: upper has wrong length");
+        for i in 0..n {
+            assert!(
+                lower[i].is_finite() && upper[i].is_finite() && lower[i] <= upper[i],
+                "sqp: bounds of variable {i} must be finite with lower <= upper"
+            );
+        }
+        let free = (0..n).filter(|&i| lower[i] < upper[i]).collect();
+        Scaled { problem, lower, upper, free, x_full: lower.to_vec(), m: problem.num_constraints(), evaluations: 0 }
+    }
+
+    fn width(&self, k: usize) -> f64 {
+        let i = self.free[k];
+        self.upper[i] - self.lower[i]
+    }
+
+    /// Original-space value of free variable `k` at scaled value `u`.
+    fn x_of(&self, k: usize, u: f64) -> f64 {
+        let i = self.free[k];
+        (self.lower[i] + u * (self.upper[i] - self.lower[i])).clamp(self.lower[i], self.upper[i])
+    }
+
+    fn to_x(&self, u: &[f64]) -> Vec<f64> {
+        let mut x = self.x_full.clone();
+        for (k, &uk) in u.iter().enumerate() {
+            x[self.free[k]] = self.x_of(k, uk);
+        }
+        x
+    }
+
+    fn to_u(&self, x: &[f64]) -> Vec<f64> {
+        self.free.iter().map(|&i| ((x[i] - self.lower[i]) / (self.upper[i] - self.lower[i])).clamp(0.0, 1.0)).collect()
+    }
+
+    /// Evaluate at a full-length point; `None` if not evaluable or non-finite.
+    fn eval_x(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
+        self.evaluations += 1;
+        let mut g = vec![0.0; self.m];
+        let f = self.problem.eval(x, &mut g)?;
+        if f.is_finite() && g.iter().all(|v| v.is_finite()) {
+            Some((f, g))
+        } else {
+            None
+        }
+    }
+
+    fn eval_u(&mut self, u: &[f64]) -> Option<(f64, Vec<f64>)> {
+        let x = self.to_x(u);
+        self.eval_x(&x)
+    }
+
+    /// Evaluate with free variable `k` moved by `du` (scaled) from `x`;
+    /// returns the actual scaled offset and the values. `None` when the
+    /// moved point leaves the box or cannot be evaluated.
+    fn probe(&mut self, x: &mut [f64], k: usize, u: f64, du: f64) -> Option<(f64, f64, Vec<f64>)> {
+        let target = u + du;
+        if !(0.0..=1.0).contains(&target) {
+            return None;
+        }
+        let i = self.free[k];
+        let xi = x[i];
+        let xt = self.x_of(k, target);
+        let offset = (xt - xi) / self.width(k);
+        if offset == 0.0 {
+            return None;
+        }
+        x[i] = xt;
+        let r = self.eval_x(x);
+        x[i] = xi;
+        r.map(|(f, g)| (offset, f, g))
+    }
+
+    /// Finite-difference gradient of f and Jacobian of g (rows j, scaled
+    /// columns) at `u`, where `f0`, `g0` are the values at `u`: central
+    /// differences where both sides are in the box and evaluable, otherwise
+    /// the second-order one-sided formula on the available side (first
+    /// order if only one extra point works), zero if no side works.
+    /// Also returns the diagonal second derivatives `∂²f/∂u_k²` and
+    /// `∂²g_j/∂u_k²` where the three points allow a reliable estimate (NaN
+    /// elsewhere); they scale and safeguard the quasi-Newton matrix.
+    #[allow(clippy::needless_range_loop)] // index k runs over u, grad and jac columns alike
+    fn gradients(&mut self, u: &[f64], f0: f64, g0: &[f64], h: f64) -> Derivs {
+        let nf = u.len();
+        let m = self.m;
+        let mut out = Derivs {
+            grad: vec![0.0; nf],
+            jac: vec![vec![0.0; nf]; m],
+            curv_f: vec![f64::NAN; nf],
+            curv_g: vec![vec![f64::NAN; nf]; m],
+        };
+        let mut x = self.to_x(u);
+        for k in 0..nf {
+            let plus = self.probe(&mut x, k, u[k], h);
+            let minus = if plus.is_some() || u[k] - h >= 0.0 { self.probe(&mut x, k, u[k], -h) } else { None };
+            // Weights (w0, w1, w2) for values at (0, a, b).
+            let (w, p1, p2): ((f64, f64, f64), _, _) = match (plus, minus) {
+                (Some(p), Some(q)) => {
+                    let d = p.0 - q.0;
+                    ((0.0, 1.0 / d, -1.0 / d), p, q)
+                }
+                (Some(p), None) | (None, Some(p)) => {
+                    let a = p.0;
+                    match self.probe(&mut x, k, u[k], 2.0 * a) {
+                        Some(q) => {
+                            let b = q.0;
+                            ((-(a + b) / (a * b), b / (a * (b - a)), -a / (b * (b - a))), p, q)
+                        }
+                        None => ((-1.0 / a, 1.0 / a, 0.0), p, (0.0, 0.0, vec![0.0; m])),
+                    }
+                }
+                (None, None) => continue,
+            };
+            out.grad[k] = w.0 * f0 + w.1 * p1.1 + w.2 * p2.1;
+            for j in 0..m {
+                out.jac[j][k] = w.0 * g0[j] + w.1 * p1.2[j] + w.2 * p2.2[j];
+            }
+            if w.2 != 0.0 {
+                let (a, b) = (p1.0, p2.0);
+                out.curv_f[k] = second_difference(f0, p1.1, p2.1, a, b);
+                for j in 0..m {
+                    out.curv_g[j][k] = second_difference(g0[j], p1.2[j], p2.2[j], a, b);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Second derivative at 0 from values at offsets 0, `a`, `b` (distinct,
+/// non-zero); NaN unless it stands well above rounding noise.
+fn second_difference(v0: f64, va: f64, vb: f64, a: f64, b: f64) -> f64 {
+    let c = 2.0 * ((va - v0) / a - (vb - v0) / b) / (a - b);
+    let scale = v0.abs().max(va.abs()).max(vb.abs());
+    let noise = 8.0 * f64::EPSILON * scale / (a.abs() * b.abs());
+    if c.is_finite() && c.abs() > 100.0 * noise {
+        c
+    } else {
+        f64::NAN
+    }
+}
+
+/// Finite-difference derivatives at a point (scaled variables).
+struct Derivs {
+    grad: Vec<f64>,
+    jac: Vec<Vec<f64>>,
+    curv_f: Vec<f64>,
+    curv_g: Vec<Vec<f64>>,
+}
+
+/// An evaluated iterate with derivatives (scaled variables).
+#[derive(Clone)]
+struct Iterate {
+    u: Vec<f64>,
+    f: f64,
+    g: Vec<f64>,
+    grad: Vec<f64>,
+    jac: Vec<Vec<f64>>,
+    curv_f: Vec<f64>,
+    curv_g: Vec<Vec<f64>>,
+}
+
+impl Iterate {
+    fn new(u: Vec<f64>, f: f64, g: Vec<f64>, d: Derivs) -> Self {
+        Iterate { u, f, g, grad: d.grad, jac: d.jac, curv_f: d.curv_f, curv_g: d.curv_g }
+    }
+
+    /// Diagonal of the Lagrangian Hessian from the finite differences (NaN
+    /// where a needed term is unavailable).
+    fn lagrangian_curvature(&self, lambda: &[f64]) -> Vec<f64> {
+        (0..self.u.len())
+            .map(|k| {
+                let mut c = self.curv_f[k];
+                for (j, &l) in lambda.iter().enumerate() {
+                    if l > 0.0 {
+                        c += l * self.curv_g[j][k];
+                    }
+                }
+                c
+            })
+            .collect()
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn inf_norm(a: &[f64]) -> f64 {
+    a.iter().fold(0.0, |m, v| m.max(v.abs()))
+}
+
+fn violation(g: &[f64]) -> f64 {
+    g.iter().map(|v| v.max(0.0)).sum()
+}
+
+fn mat_vec(b: &[f64], n: usize, s: &[f64]) -> Vec<f64> {
+    (0..n).map(|i| dot(&b[i * n..(i + 1) * n], s)).collect()
+}
+
+fn identity(n: usize, scale: f64) -> Vec<f64> {
+    let mut b = vec![0.0; n * n];
+    for i in 0..n {
+        b[i * n + i] = scale;
+    }
+    b
+}
+
+/// Gradient of the Lagrangian (scaled variables).
+fn lagrangian_gradient(it: &Iterate, lambda: &[f64]) -> Vec<f64> {
+    let mut r = it.grad.clone();
+    for (row, &l) in it.jac.iter().zip(lambda) {
+        for (rk, &jk) in r.iter_mut().zip(row) {
+            *rk += l * jk;
+        }
+    }
+    r
+}
+
+/// Powell-damped BFGS update of `b` (n×n, row-major). Returns false if skipped.
+fn damped_bfgs(b: &mut [f64], n: usize, s: &[f64], y: &[f64]) -> bool {
+    let bs = mat_vec(b, n, s);
+    let sbs = dot(s, &bs);
+    let sy = dot(s, y);
+    if sbs.is_nan() || sbs <= 1e-300 || !sy.is_finite() {
+        return false;
+    }
+    let theta = if sy >= 0.2 * sbs { 1.0 } else { 0.8 * sbs / (sbs - sy) };
+    let r: Vec<f64> = y.iter().zip(&bs).map(|(yi, bsi)| theta * yi + (1.0 - theta) * bsi).collect();
+    let sr = dot(s, &r);
+    if sr.is_nan() || sr <= 0.0 {
+        return false;
+    }
+    for i in 0..n {
+        for j in 0..n {
+            b[i * n + j] += r[i] * r[j] / sr - bs[i] * bs[j] / sbs;
+        }
+    }
+    // Keep exactly symmetric.
+    for i in 0..n {
+        for j in 0..i {
+            let v = 0.5 * (b[i * n + j] + b[j * n + i]);
+            b[i * n + j] = v;
+            b[j * n + i] = v;
+        }
+    }
+    b.iter().all(|v| v.is_finite())
+}
+
+/// Where a diagonal entry of `B` exceeds 10× the finite-difference
+/// curvature of the Lagrangian (floored at 1e-3 of the largest), scale that
+/// row and column down to it (a diagonal congruence: B stays positive
+/// definite). Damped BFGS lowers overestimated curvature only slowly.
+fn diagonal_safeguard(b: &mut [f64], n: usize, diag: &[f64]) {
+    let dmax = diag.iter().filter(|c| c.is_finite()).fold(0.0f64, |a, c| a.max(c.abs()));
+    if dmax <= 0.0 {
+        return;
+    }
+    let scale: Vec<f64> = (0..n)
+        .map(|k| {
+            let c = diag[k];
+            let bkk = b[k * n + k];
+            if c.is_finite() && bkk > 0.0 {
+                let cap = 10.0 * c.abs().max(1e-3 * dmax);
+                if bkk > cap {
+                    return (cap / bkk).sqrt();
+                }
+            }
+            1.0
+        })
+        .collect();
+    for i in 0..n {
+        for j in 0..n {
+            b[i * n + j] *= scale[i] * scale[j];
+        }
+    }
+}
+
+/// KKT measurement in scaled variables; returns (check, scaled μ_l, scaled μ_u).
+struct KktScaled {
+    residual: f64,
+    stationarity: f64,
+    infeasibility: f64,
+    complementarity: f64,
+    mu_lower: Vec<f64>,
+    mu_upper: Vec<f64>,
+}
+
+fn kkt_scaled(it: &Iterate, lambda: &[f64], active_tol: f64) -> KktScaled {
+    let r = lagrangian_gradient(it, lambda);
+    let nf = r.len();
+    let mut mu_lower = vec![0.0; nf];
+    let mut mu_upper = vec![0.0; nf];
+    let mut stat: f64 = 0.0;
+    let mut comp: f64 = 0.0;
+    for k in 0..nf {
+        let u = it.u[k];
+        if u <= active_tol && r[k] > 0.0 {
+            mu_lower[k] = r[k];
+            comp = comp.max(r[k] * u);
+        } else if u >= 1.0 - active_tol && r[k] < 0.0 {
+            mu_upper[k] = -r[k];
+            comp = comp.max(-r[k] * (1.0 - u));
+        } else {
+            stat = stat.max(r[k].abs());
+        }
+    }
+    for (gj, lj) in it.g.iter().zip(lambda) {
+        comp = comp.max((gj * lj).abs());
+    }
+    let infeas = it.g.iter().fold(0.0f64, |m, v| m.max(*v));
+    KktScaled {
+        residual: stat.max(infeas).max(comp),
+        stationarity: stat,
+        infeasibility: infeas,
+        complementarity: comp,
+        mu_lower,
+        mu_upper,
+    }
+}
+
+/// A trial point that passed the ratio test.
+struct Candidate {
+    u: Vec<f64>,
+    f: f64,
+    g: Vec<f64>,
+    ratio: f64,
+    /// ∞-norm of the step that led to it (scaled).
+    step: f64,
+}
+
+struct QpSolution {
+    d: Vec<f64>,
+    lambda: Vec<f64>,
+}
+
+/// Solve the elastic QP subproblem with Clarabel. `Err` carries the reason
+/// when neither the tight nor the relaxed solve produced a usable answer.
+/// `solves` is incremented for each Clarabel call.
+///
+/// The QP is posed in `p = d/Δ` (and `τ = t/Δ`) with the objective divided
+/// by `Δ`, so its data stay O(1) however small the radius: Clarabel's
+/// absolute gap tolerance would otherwise stop early on tiny radii. The row
+/// duals are unchanged by this scaling and are the multipliers `λ`.
+/// Constraints that cannot become active inside the radius
+/// (`g_j + Δ‖∇g_j‖₁ < 0`) are left out and get `λ_j = 0`.
+fn solve_qp(
+    b: &[f64],
+    it: &Iterate,
+    gconst: &[f64],
+    rho: f64,
+    delta: f64,
+    solves: &mut usize,
+) -> Result<QpSolution, String> {
+    let nf = it.u.len();
+    let kept: Vec<usize> = (0..gconst.len())
+        .filter(|&j| gconst[j] + delta * it.jac[j].iter().map(|v| v.abs()).sum::<f64>() >= 0.0)
+        .collect();
+    let m = kept.len();
+    let nv = nf + m;
+    let rows = 2 * m + 2 * nf;
+
+    // P: upper triangle of blockdiag(ΔB, 0), column-wise.
+    let mut pcol = vec![0usize];
+    let mut prow = Vec::new();
+    let mut pval = Vec::new();
+    for j in 0..nf {
+        for i in 0..=j {
+            let v = 0.5 * delta * (b[i * nf + j] + b[j * nf + i]);
+            if v != 0.0 || i == j {
+                prow.push(i);
+                pval.push(v);
+            }
+        }
+        pcol.push(prow.len());
+    }
+    for _ in 0..m {
+        pcol.push(prow.len());
+    }
+    let p = CscMatrix::new(nv, nv, pcol, prow, pval);
+
+    let mut q = it.grad.clone();
+    q.extend(std::iter::repeat_n(rho, m));
+
+    // A and b: rows [0,m) linearised constraints J p - τ <= -g/Δ,
+    // [m,2m) -τ <= 0, [2m, 2m+nf) p <= hi, [2m+nf, 2m+2nf) -p <= -lo.
+    let mut acol = vec![0usize];
+    let mut arow = Vec::new();
+    let mut aval = Vec::new();
+    for k in 0..nf {
+        for (r, &j) in kept.iter().enumerate() {
+            let v = it.jac[j][k];
+            if v != 0.0 {
+                arow.push(r);
+                aval.push(v);
+            }
+        }
+        arow.push(2 * m + k);
+        aval.push(1.0);
+        arow.push(2 * m + nf + k);
+        aval.push(-1.0);
+        acol.push(arow.len());
+    }
+    for r in 0..m {
+        arow.push(r);
+        aval.push(-1.0);
+        arow.push(m + r);
+        aval.push(-1.0);
+        acol.push(arow.len());
+    }
+    let a = CscMatrix::new(rows, nv, acol, arow, aval);
+
+    let mut rhs = Vec::with_capacity(rows);
+    rhs.extend(kept.iter().map(|&j| -gconst[j] / delta));
+    rhs.extend(std::iter::repeat_n(0.0, m));
+    rhs.extend(it.u.iter().map(|u| ((1.0 - u) / delta).clamp(0.0, 1.0)));
+    rhs.extend(it.u.iter().map(|u| (u / delta).clamp(0.0, 1.0)));
+    let cones = [SupportedConeT::NonnegativeConeT(rows)];
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if !(finite(&p.nzval) && finite(&q) && finite(&a.nzval) && finite(&rhs)) {
+        return Err("non-finite QP data".to_string());
+    }
+
+    let mut last_err = String::new();
+    for tight in [true, false] {
+        let tol = if tight { 1e-12 } else { 1e-8 };
+        let settings = DefaultSettings {
+            verbose: false,
+            tol_gap_abs: tol,
+            tol_gap_rel: tol,
+            tol_feas: tol,
+            ..DefaultSettings::default()
+        };
+        *solves += 1;
+        let mut solver = match DefaultSolver::new(&p, &q, &a, &rhs, &cones, settings) {
+            Ok(s) => s,
+            Err(e) => return Err(format!("clarabel setup: {e}")),
+        };
+        solver.solve();
+        let sol = &solver.solution;
+        match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                if sol.x.len() == nv && sol.z.len() == rows && sol.x.iter().chain(sol.z.iter()).all(|v| v.is_finite()) {
+                    let d = sol.x[..nf].iter().map(|v| v * delta).collect();
+                    let mut lambda = vec![0.0; gconst.len()];
+                    for (r, &j) in kept.iter().enumerate() {
+                        lambda[j] = sol.z[r].max(0.0);
+                    }
+                    return Ok(QpSolution { d, lambda });
+                }
+                last_err = format!("{:?} with non-finite or malformed output", sol.status);
+            }
+            SolverStatus::Unsolved
+            | SolverStatus::PrimalInfeasible
+            | SolverStatus::DualInfeasible
+            | SolverStatus::AlmostPrimalInfeasible
+            | SolverStatus::AlmostDualInfeasible
+            | SolverStatus::MaxIterations
+            | SolverStatus::MaxTime
+            | SolverStatus::NumericalError
+            | SolverStatus::InsufficientProgress
+            | SolverStatus::CallbackTerminated => {
+                last_err = format!("{:?}", sol.status);
+            }
+        }
+    }
+    Err(last_err)
+}
+
+/// Linearised violation Σ max(0, g_j + ∇g_jᵀd).
+fn linear_violation(it: &Iterate, gconst: &[f64], d: &[f64]) -> f64 {
+    it.jac.iter().zip(gconst).map(|(row, gj)| (gj + dot(row, d)).max(0.0)).sum()
+}
+
+/// Second-order correction without a QP: the minimum-norm change `c` of
+/// the free components (not on a bound at `u + d`) with
+/// `J_A c = -g_A(u + d)` for the constraints active in the QP; returns
+/// `d + c`, or `None` if there is nothing to correct or the system is
+/// singular.
+fn least_squares_correction(
+    it: &Iterate,
+    d: &[f64],
+    g_trial: &[f64],
+    lambda: &[f64],
+    active_tol: f64,
+) -> Option<Vec<f64>> {
+    let nf = d.len();
+    let active: Vec<usize> = (0..g_trial.len())
+        .filter(|&j| {
+            let lin = it.g[j] + dot(&it.jac[j], d);
+            lambda[j] > active_tol || lin >= -1e-9 * (1.0 + it.g[j].abs()) || g_trial[j] > 0.0
+        })
+        .collect();
+    let free: Vec<usize> = (0..nf)
+        .filter(|&k| {
+            let ut = it.u[k] + d[k];
+            ut > active_tol && ut < 1.0 - active_tol
+        })
+        .collect();
+    let na = active.len();
+    if na == 0 || free.len() < na {
+        return None;
+    }
+    // Normal matrix M = J_AF J_AFᵀ (na × na), Cholesky.
+    let mut mm = vec![0.0; na * na];
+    for (a, &ja) in active.iter().enumerate() {
+        for (bb, &jb) in active.iter().enumerate() {
+            mm[a * na + bb] = free.iter().map(|&k| it.jac[ja][k] * it.jac[jb][k]).sum();
+        }
+    }
+    let mut l = vec![0.0; na * na];
+    for i in 0..na {
+        for j in 0..=i {
+            let mut sum = mm[i * na + j];
+            for k in 0..j {
+                sum -= l[i * na + k] * l[j * na + k];
+            }
+            if i == j {
+                if sum.is_nan() || sum <= 1e-14 * mm[i * na + i].max(1e-300) {
+                    return None;
+                }
+                l[i * na + i] = sum.sqrt();
+            } else {
+                l[i * na + j] = sum / l[j * na + j];
+            }
+        }
+    }
+    // Solve M y = -g_A(trial).
+    let mut y: Vec<f64> = active.iter().map(|&j| -g_trial[j]).collect();
+    for i in 0..na {
+        let mut sum = y[i];
+        for k in 0..i {
+            sum -= l[i * na + k] * y[k];
+        }
+        y[i] = sum / l[i * na + i];
+    }
+    for i in (0..na).rev() {
+        let mut sum = y[i];
+        for k in i + 1..na {
+            sum -= l[k * na + i] * y[k];
+        }
+        y[i] = sum / l[i * na + i];
+    }
+    let mut out = d.to_vec();
+    for &k in &free {
+        out[k] += active.iter().zip(&y).map(|(&j, yj)| it.jac[j][k] * yj).sum::<f64>();
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
+
+/// The finite-difference step actually used (NaN or out-of-range settings
+/// fall back to the default or are clamped to `[1e-12, 0.1]`).
+fn fd_step(config: &SqpConfig) -> f64 {
+    if config.fd_relative_step.is_finite() {
+        config.fd_relative_step.clamp(1e-12, 0.1)
+    } else {
+        SqpConfig::default().fd_relative_step
+    }
+}
+
+/// Rounding floor of the stationarity measure: central differences of an
+/// objective of size |f| carry an error of about ε|f|/h (scaled units); the
+/// factor 2 allows for evaluation rounding somewhat above ε|f|.
+fn noise_floor(f: f64, h: f64) -> f64 {
+    2.0 * f64::EPSILON * (1.0 + f.abs()) / h
+}
+
+fn build_result<P: NlpProblem + ?Sized>(
+    sc: &Scaled<'_, P>,
+    it: &Iterate,
+    lambda: &[f64],
+    config: &SqpConfig,
+    counts: (usize, usize),
+    status: SqpStatus,
+) -> SqpResult {
+    let n = sc.problem.dim();
+    let lam: Vec<f64> = lambda.iter().map(|&l| if l < config.active_tolerance { 0.0 } else { l }).collect();
+    let kkt = kkt_scaled(it, &lam, config.active_tolerance);
+    let mut lo = vec![0.0; n];
+    let mut up = vec![0.0; n];
+    for (k, &i) in sc.free.iter().enumerate() {
+        let w = sc.width(k);
+        lo[i] = kkt.mu_lower[k] / w;
+        up[i] = kkt.mu_upper[k] / w;
+    }
+    SqpResult {
+        x: sc.to_x(&it.u),
+        f: it.f,
+        g: it.g.clone(),
+        multipliers: lam,
+        lower_bound_multipliers: lo,
+        upper_bound_multipliers: up,
+        kkt_residual: kkt.residual,
+        kkt_noise_floor: noise_floor(it.f, fd_step(config)),
+        iterations: counts.0,
+        qp_solves: counts.1,
+        evaluations: sc.evaluations,
+        status,
+    }
+}
+
+/// Recompute the KKT residual of `x` with constraint multipliers
+/// `multipliers` (e.g. those of an [`SqpResult`]), using fresh
+/// finite-difference gradients; bound multipliers are derived from the
+/// projected Lagrangian gradient. Returns `None` if `x` cannot be evaluated.
+///
+/// # Panics
+/// On inconsistent lengths or invalid bounds (as [`minimize`]).
+pub fn kkt_check<P: NlpProblem + ?Sized>(
+    problem: &P,
+    x: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    multipliers: &[f64],
+    config: &SqpConfig,
+) -> Option<KktCheck> {
+    let mut sc = Scaled::new(problem, lower, upper);
+    assert_eq!(x.len(), problem.dim(), "sqp: x has wrong length");
+    assert_eq!(multipliers.len(), sc.m, "sqp: multipliers have wrong length");
+    let u = sc.to_u(x);
+    let (f, g) = sc.eval_u(&u)?;
+    let derivs = sc.gradients(&u, f, &g, fd_step(config));
+    let it = Iterate::new(u, f, g, derivs);
+    let k = kkt_scaled(&it, multipliers, config.active_tolerance);
+    let n = problem.dim();
+    let mut lo = vec![0.0; n];
+    let mut up = vec![0.0; n];
+    for (kk, &i) in sc.free.iter().enumerate() {
+        let w = sc.width(kk);
+        lo[i] = k.mu_lower[kk] / w;
+        up[i] = k.mu_upper[kk] / w;
+    }
+    Some(KktCheck {
+        residual: k.residual,
+        stationarity: k.stationarity,
+        infeasibility: k.infeasibility,
+        complementarity: k.complementarity,
+        lower_bound_multipliers: lo,
+        upper_bound_multipliers: up,
+        f: it.f,
+        g: it.g,
+        evaluations: sc.evaluations,
+    })
+}
+
+/// Minimise `problem` over `lower <= x <= upper` from `x0` (clamped into the
+/// box) by trust-region SQP; see the [module docs](self) for the algorithm
+/// and sign conventions. Never panics on evaluation failures or solver
+/// trouble: those end up in [`SqpResult::status`].
+///
+/// # Panics
+/// If `x0`, `lower`, `upper` do not have length `problem.dim()`, or a bound
+/// is non-finite or `lower > upper` (programming errors).
+///
+/// # Example
+///
+/// Minimise `(x-2)² + (y-1)²` on the unit disc, then *maximise* `x·y`
+/// subject to `x + y <= 2` by minimising `-x·y`:
+///
+/// ```
+/// use trackopt::opt::sqp::{minimize, NlpProblem, SqpConfig, SqpStatus};
+///
+/// struct Disc;
+/// impl NlpProblem for Disc {
+///     fn dim(&self) -> usize { 2 }
+///     fn num_constraints(&self) -> usize { 1 }
+///     fn eval(&self, x: &[f64], g: &mut [f64]) -> Option<f64> {
+///         g[0] = x[0] * x[0] + x[1] * x[1] - 1.0; // x² + y² <= 1
+///         Some((x[0] - 2.0).powi(2) + (x[1] - 1.0).powi(2))
+///     }
+/// }
+/// let r = minimize(&Disc, &[0.5, -0.5], &[-2.0, -2.0], &[2.0, 2.0], &SqpConfig::default());
+/// assert_eq!(r.status, SqpStatus::Converged);
+/// let s = 5f64.sqrt();
+/// assert!((r.x[0] - 2.0 / s).abs() < 1e-7 && (r.x[1] - 1.0 / s).abs() < 1e-7);
+/// // ∂f*/∂b = -λ for x² + y² - 1 <= b:
+/// assert!((r.multipliers[0] - (s - 1.0)).abs() < 1e-6);
+///
+/// /// Maximise F = x·y  <=>  minimise f = -x·y.
+/// struct MaxProduct;
+/// impl NlpProblem for MaxProduct {
+///     fn dim(&self) -> usize { 2 }
+///     fn num_constraints(&self) -> usize { 1 }
+///     fn eval(&self, x: &[f64], g: &mut [f64]) -> Option<f64> {
+///         g[0] = x[0] + x[1] - 2.0;
+///         Some(-(x[0] * x[1]))
+///     }
+/// }
+/// let r = minimize(&MaxProduct, &[0.2, 0.1], &[0.0, 0.0], &[3.0, 3.0], &SqpConfig::default());
+/// assert_eq!(r.status, SqpStatus::Converged);
+/// let max_value = -r.f; // F* = 1 at (1, 1)
+/// assert!((max_value - 1.0).abs() < 1e-8);
+/// // For the maximum, ∂F*/∂b = +λ (here λ = 1).
+/// assert!((r.multipliers[0] - 1.0).abs() < 1e-6);
+/// ```
+pub fn minimize<P: NlpProblem + ?Sized>(
+    problem: &P,
+    x0: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    config: &SqpConfig,
+) -> SqpResult {
+    let mut sc = Scaled::new(problem, lower, upper);
+    assert_eq!(x0.len(), problem.dim(), "sqp: x0 has wrong length");
+    let m = sc.m;
+    let h = fd_step(config);
+    let min_radius = if config.min_radius.is_finite() { config.min_radius.clamp(0.0, 0.5) } else { 0.0 };
+    let mut qp_solves = 0usize;
+    let mut iterations = 0usize;
+
+    // Starting point (clamped into the box; non-finite entries -> midpoint).
+    let x0c: Vec<f64> = (0..problem.dim())
+        .map(|i| if x0[i].is_finite() { x0[i].clamp(lower[i], upper[i]) } else { 0.5 * (lower[i] + upper[i]) })
+        .collect();
+    let u0 = sc.to_u(&x0c);
+    let Some((f0, g0)) = sc.eval_u(&u0) else {
+        let nf = u0.len();
+        let derivs = Derivs {
+            grad: vec![0.0; nf],
+            jac: vec![vec![0.0; nf]; m],
+            curv_f: vec![f64::NAN; nf],
+            curv_g: vec![vec![f64::NAN; nf]; m],
+        };
+        let it = Iterate::new(u0, f64::NAN, vec![f64::NAN; m], derivs);
+        let mut r = build_result(&sc, &it, &vec![0.0; m], config, (0, 0), SqpStatus::NotEvaluable);
+        r.kkt_residual = f64::INFINITY;
+        return r;
+    };
+    let derivs0 = sc.gradients(&u0, f0, &g0, h);
+    let curv0 = derivs0.curv_f.clone();
+    let mut it = Iterate::new(u0, f0, g0, derivs0);
+    let nf = it.u.len();
+    let mut lambda = vec![0.0; m];
+
+    if nf == 0 {
+        // Everything fixed: nothing to optimise.
+        let k = kkt_scaled(&it, &lambda, config.active_tolerance);
+        let status = if k.residual < config.kkt_tolerance { SqpStatus::Converged } else { SqpStatus::SmallTrustRegion };
+        return build_result(&sc, &it, &lambda, config, (0, 0), status);
+    }
+
+    // Initial B: the reliable finite-difference curvatures of f (absolute
+    // values, floored at 1e-3 of the largest); identity if there are none.
+    // Otherwise B is rescaled to (yᵀy/sᵀy) I before the first update.
+    let cmax = curv0.iter().filter(|c| c.is_finite()).fold(0.0f64, |a, c| a.max(c.abs()));
+    let mut b_scaled = cmax > 0.0;
+    let mut b = identity(nf, 1.0);
+    if b_scaled {
+        for (k, c) in curv0.iter().enumerate() {
+            b[k * nf + k] = if c.is_finite() { c.abs().max(1e-3 * cmax) } else { cmax };
+        }
+    }
+    let mut delta = if config.initial_radius.is_finite() && config.initial_radius > 0.0 {
+        config.initial_radius.min(1.0)
+    } else {
+        SqpConfig::default().initial_radius
+    }
+    .max(2.0 * min_radius)
+    .max(1e-12);
+    let gmax = it.jac.iter().map(|r| inf_norm(r)).fold(0.0, f64::max);
+    let mut rho = if gmax > 0.0 { (10.0 * inf_norm(&it.grad) / gmax).clamp(1.0, 1e8) } else { 1.0 };
+    // Bounds on ρ relative to its start keep the QP data well scaled.
+    let rho_min = 1e-3 * rho;
+    let rho_max = 1e4 * rho;
+    let mut qp_failures = 0usize;
+    let eta = 1e-3;
+    let status;
+
+    loop {
+        if iterations >= config.max_iterations {
+            status = SqpStatus::MaxIterations;
+            break;
+        }
+        if delta < min_radius {
+            status = SqpStatus::SmallTrustRegion;
+            break;
+        }
+        iterations += 1;
+
+        let qp = match solve_qp(&b, &it, &it.g, rho, delta, &mut qp_solves) {
+            Ok(q) => {
+                qp_failures = 0;
+                q
+            }
+            Err(msg) => {
+                qp_failures += 1;
+                if qp_failures >= 4 {
+                    status = SqpStatus::QpFailure(msg);
+                    break;
+                }
+                if qp_failures >= 2 {
+                    let scale = (0..nf).map(|i| b[i * nf + i]).sum::<f64>() / nf as f64;
+                    let scale = if scale.is_finite() && scale > 0.0 { scale } else { 1.0 };
+                    b = identity(nf, scale);
+                }
+                delta *= 0.25;
+                continue;
+            }
+        };
+        lambda = qp.lambda;
+        let d = qp.d;
+
+        // Convergence test at the current point with the fresh multipliers.
+        let kkt = kkt_scaled(&it, &lambda, config.active_tolerance);
+        let floor = noise_floor(it.f, h);
+        if kkt.stationarity < config.kkt_tolerance.max(floor)
+            && kkt.infeasibility < config.kkt_tolerance
+            && kkt.complementarity < config.kkt_tolerance
+        {
+            status = SqpStatus::Converged;
+            break;
+        }
+
+        // Predicted and actual merit reduction.
+        let viol0 = violation(&it.g);
+        let phi0 = it.f + rho * viol0;
+        let bd = mat_vec(&b, nf, &d);
+        let lin_viol = linear_violation(&it, &it.g, &d);
+        let model = dot(&it.grad, &d) + 0.5 * dot(&d, &bd) + rho * lin_viol;
+        let pred = rho * viol0 - model;
+        // Rounding level of merit differences: below it the ratio test is
+        // meaningless and a step is accepted unless it visibly increases φ.
+        // Each value is taken to carry rounding of the order of ε times its
+        // own size plus its variation over the box (‖∇‖₁ in scaled units),
+        // a proxy for the size of the terms it is summed from.
+        let f_scale = it.f.abs() + it.grad.iter().map(|v| v.abs()).sum::<f64>();
+        let g_scale: f64 =
+            it.g.iter().zip(&it.jac).map(|(gj, row)| gj.abs() + row.iter().map(|v| v.abs()).sum::<f64>()).sum();
+        let noise = 20.0 * f64::EPSILON * (1.0 + f_scale + rho * g_scale);
+        let dnorm = inf_norm(&d);
+
+        let ratio_of = |phi_t: f64| -> f64 {
+            let ared = phi0 - phi_t;
+            if pred > noise {
+                ared / pred
+            } else if ared >= -noise {
+                // Model predicts (almost) nothing; accept a step that does not
+                // increase the merit beyond rounding.
+                1.0
+            } else {
+                -1.0
+            }
+        };
+
+        let u_trial: Vec<f64> = it.u.iter().zip(&d).map(|(u, di)| (u + di).clamp(0.0, 1.0)).collect();
+        let zero_step = u_trial == it.u;
+        // A zero step leaves nothing to evaluate (handled after the penalty update).
+        let trial = if zero_step { None } else { sc.eval_u(&u_trial) };
+        let mut accepted: Option<Candidate> = None;
+        if let Some((ft, gt)) = trial {
+            let ratio = ratio_of(ft + rho * violation(&gt));
+            // Second-order correction when the step is not clearly good and
+            // constraint curvature made the violation larger than the
+            // linearisation predicted: re-linearise at the trial point
+            // (least-squares, no QP) and keep whichever point is better.
+            let soc = if config.second_order_correction && m > 0 && ratio < 0.75 && violation(&gt) > lin_viol + noise {
+                least_squares_correction(&it, &d, &gt, &lambda, config.active_tolerance).and_then(|sd| {
+                    let u_soc: Vec<f64> = it.u.iter().zip(&sd).map(|(u, di)| (u + di).clamp(0.0, 1.0)).collect();
+                    let (fs, gs) = sc.eval_u(&u_soc)?;
+                    let ratio_s = ratio_of(fs + rho * violation(&gs));
+                    Some(Candidate { u: u_soc, f: fs, g: gs, ratio: ratio_s, step: inf_norm(&sd) })
+                })
+            } else {
+                None
+            };
+            accepted = match soc {
+                Some(c) if c.ratio >= eta && c.ratio > ratio => Some(c),
+                _ if ratio >= eta => Some(Candidate { u: u_trial, f: ft, g: gt, ratio, step: dnorm }),
+                _ => None,
+            };
+        }
+
+        // Penalty update for the next iteration (ρ > max λ, with margin).
+        let lam_max = lambda.iter().fold(0.0f64, |a, &l| a.max(l));
+        let elastic = (0..m).any(|j| {
+            let c = it.g[j] + dot(&it.jac[j], &d);
+            c > 1e-9 * (1.0 + it.g[j].abs()) && lambda[j] >= 0.99 * rho
+        });
+        if elastic {
+            rho = (10.0 * rho).min(rho_max);
+        } else if lam_max > 0.5 * rho {
+            rho = (2.0 * lam_max).min(rho_max);
+        } else {
+            // Powell's (1978) rule: let ρ relax towards 2‖λ‖∞ gradually, so a
+            // large early estimate does not amplify rounding in the merit.
+            rho = (0.5 * (rho + 2.0 * lam_max)).max(rho_min);
+        }
+
+        if zero_step {
+            // Stationary for the penalty model at this ρ but not a KKT point:
+            // only a larger penalty can still make progress.
+            if elastic && rho < rho_max {
+                continue;
+            }
+            status = SqpStatus::SmallTrustRegion;
+            break;
+        }
+
+        match accepted {
+            None => {
+                delta = 0.5 * dnorm.min(delta);
+            }
+            Some(Candidate { u: u_new, f: f_new, g: g_new, ratio, step: step_norm }) => {
+                if ratio < 0.25 {
+                    delta = 0.5 * step_norm.min(delta);
+                } else if ratio > 0.75 && step_norm >= 0.99 * delta {
+                    delta = (2.0 * delta).min(1.0);
+                }
+                let derivs = sc.gradients(&u_new, f_new, &g_new, h);
+                let new_it = Iterate::new(u_new, f_new, g_new, derivs);
+                let s: Vec<f64> = new_it.u.iter().zip(&it.u).map(|(a, c)| a - c).collect();
+                let gl_new = lagrangian_gradient(&new_it, &lambda);
+                let gl_old = lagrangian_gradient(&it, &lambda);
+                let y: Vec<f64> = gl_new.iter().zip(&gl_old).map(|(a, c)| a - c).collect();
+                let sy = dot(&s, &y);
+                // Skip the update when y is at the level of finite-difference
+                // noise (tiny steps near convergence).
+                let lam_g: f64 = lambda.iter().zip(&it.g).map(|(l, g)| l * g.abs()).sum();
+                let y_noise = 1e2 * f64::EPSILON * (1.0 + it.f.abs() + lam_g) / h;
+                let informative = inf_norm(&y) > y_noise;
+                if informative && !b_scaled && sy > 0.0 {
+                    let yy = dot(&y, &y);
+                    let scale = yy / sy;
+                    if scale.is_finite() && scale > 0.0 {
+                        b = identity(nf, scale);
+                        b_scaled = true;
+                    }
+                }
+                let backup = b.clone();
+                if informative && !damped_bfgs(&mut b, nf, &s, &y) {
+                    b = backup;
+                }
+                diagonal_safeguard(&mut b, nf, &new_it.lagrangian_curvature(&lambda));
+                it = new_it;
+            }
+        }
+    }
+
+    build_result(&sc, &it, &lambda, config, (iterations, qp_solves), status)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn iterate(nf: usize, m: usize) -> Iterate {
+        let d = Derivs {
+            grad: vec![1.0; nf],
+            jac: vec![vec![1.0; nf]; m],
+            curv_f: vec![f64::NAN; nf],
+            curv_g: vec![vec![f64::NAN; nf]; m],
+        };
+        Iterate::new(vec![0.5; nf], 0.0, vec![0.0; m], d)
+    }
+
+    #[test]
+    fn qp_with_non_finite_data_is_an_error_not_a_panic() {
+        let mut it = iterate(2, 1);
+        it.grad[0] = f64::NAN;
+        let mut solves = 0;
+        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 1.0, 0.1, &mut solves);
+        assert!(r.is_err());
+        assert_eq!(solves, 0);
+    }
+
+    #[test]
+    fn qp_step_and_multiplier() {
+        // At u = (0.5, 0.5) with ∇f = (0.1, 0.1), B = I, g = 0, ∇g = (1, 1):
+        // min ½|d|² + 0.1(d1 + d2) + ρt s.t. d1 + d2 <= t gives d = (-0.1, -0.1)
+        // and λ = 0 (the linearisation does not bind).
+        let mut it = iterate(2, 1);
+        it.grad = vec![0.1, 0.1];
+        let mut solves = 0;
+        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 10.0, 2.0, &mut solves).unwrap();
+        assert!((r.d[0] + 0.1).abs() < 1e-9 && (r.d[1] + 0.1).abs() < 1e-9, "{:?}", r.d);
+        assert!(r.lambda[0] < 1e-9);
+        // With g = 0.4 the row d1 + d2 <= -0.4 binds: d = (-0.2, -0.2) and
+        // stationarity d + 0.1 + λ = 0 gives λ = 0.1.
+        let r = solve_qp(&identity(2, 1.0), &it, &[0.4], 10.0, 2.0, &mut solves).unwrap();
+        assert!((r.d[0] + 0.2).abs() < 1e-9 && (r.d[1] + 0.2).abs() < 1e-9, "{:?}", r.d);
+        assert!((r.lambda[0] - 0.1).abs() < 1e-9, "{:?}", r.lambda);
+        // The radius 0.05 cuts the step; the box (u = 0.5) would allow 0.5.
+        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 10.0, 0.05, &mut solves).unwrap();
+        assert!((r.d[0] + 0.05).abs() < 1e-9, "{:?}", r.d);
+        assert_eq!(solves, 3);
+    }
+
+    #[test]
+    fn damped_bfgs_keeps_positive_definite() {
+        let mut b = identity(2, 1.0);
+        // Negative curvature along s: damping must keep sᵀBs > 0.
+        assert!(damped_bfgs(&mut b, 2, &[1.0, 0.0], &[-1.0, 0.0]));
+        let bs = mat_vec(&b, 2, &[1.0, 0.0]);
+        assert!(dot(&[1.0, 0.0], &bs) > 0.0);
+        assert!(b[0] > 0.0 && b[3] > 0.0 && b[0] * b[3] - b[1] * b[2] > 0.0);
+    }
+}
