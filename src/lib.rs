@@ -12,6 +12,7 @@ pub mod error;
 pub mod gsa;
 pub mod model;
 pub mod opt;
+pub mod output;
 pub mod problem;
 pub mod report;
 pub mod stats;

@@ -72,6 +72,26 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// The constrained optimum (argmin + clarabel), reported like the paper's Table 6.
+    Solve {
+        problem: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+        /// Write report.md, result.json and design.csv into this folder (atomically).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Print the JSON Schema of problem files.
+    Schema,
+    /// Write a starting problem file (the bundled sepang-max-te problem, with notes on each bound).
+    Init {
+        /// Where to write it (default: standard output). An existing file is not overwritten.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Every paper number of MODEL.md with trackopt's value and a verdict (results/reproduction.md).
     Reproduce {
         /// The repository folder holding `problems/` (default: the current folder).
@@ -85,34 +105,40 @@ enum Command {
     },
 }
 
-fn run(cli: Cli) -> Result<String, Error> {
-    match cli.command {
-        Command::Eval { problem, slip, model, format } => commands::eval::run(
+fn run(cli: Cli) -> Result<(String, i32), Error> {
+    let ok = |s: String| (s, 0);
+    Ok(match cli.command {
+        Command::Eval { problem, slip, model, format } => ok(commands::eval::run(
             Problem::from_file(&problem)?,
             &commands::eval::EvalOptions { slip, variant: model.map(Into::into), format },
-        ),
-        Command::Sweep { problem, from, to, step, model, format } => commands::sweep::run(
+        )?),
+        Command::Sweep { problem, from, to, step, model, format } => ok(commands::sweep::run(
             Problem::from_file(&problem)?,
             &commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format },
-        ),
+        )?),
+        Command::Solve { problem, format, out, quiet } => {
+            commands::solve::run(Problem::from_file(&problem)?, &commands::solve::SolveOptions { format, out, quiet })?
+        }
+        Command::Schema => ok(commands::schema::schema()),
+        Command::Init { out } => ok(commands::schema::init(out.as_deref())?),
         Command::Validate { problem, model, format } => {
             let mut p = Problem::from_file(&problem)?;
             if let Some(m) = model {
                 p.variant = m.into();
             }
-            commands::validate::run(p, format)
+            ok(commands::validate::run(p, format)?)
         }
-        Command::Reproduce { root } => commands::reproduce::run(&root),
-        Command::Presets { format } => commands::presets::run(format),
-    }
+        Command::Reproduce { root } => ok(commands::reproduce::run(&root)?),
+        Command::Presets { format } => ok(commands::presets::run(format)?),
+    })
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(out) => {
+        Ok((out, code)) => {
             print!("{out}");
-            ExitCode::SUCCESS
+            ExitCode::from(code as u8)
         }
         Err(e) => {
             eprintln!("error: {e}");

@@ -158,6 +158,49 @@ pub struct BoundSpec {
     pub max: Option<f64>,
 }
 
+/// The objective of an optimisation: exactly one of `maximize` and `minimize`.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSpec {
+    /// A metric name to maximise (e.g. `tractive_efficiency`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub maximize: Option<String>,
+    /// A metric name to minimise (e.g. `footprint_m2`, `engine_power_kw`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub minimize: Option<String>,
+    /// The working slip at which the objective and every constraint are evaluated (default 0.10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<f64>,
+    /// Instead of a fixed slip: the objective `tractive_efficiency` at its peak over this slip range
+    /// `[lo, hi]`; constraints are then evaluated at the peak's slip.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_over_slip: Option<[f64; 2]>,
+}
+
+/// Solver settings. Every field has a default.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// Seed of the particle swarm (default 1). The same seed gives the same result.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Particles per integer branch (default 24).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub particles: Option<usize>,
+    /// Particle-swarm iterations per integer branch (default 30).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swarm_iterations: Option<u64>,
+    /// Nelder–Mead iterations per integer branch (default 150).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simplex_iterations: Option<u64>,
+    /// SQP iterations per polish (default 60).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sqp_iterations: Option<usize>,
+    /// KKT residual at which the SQP stops (default 1e-8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kkt_tolerance: Option<f64>,
+}
+
 /// The JSON of a problem file, shape-checked only.
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -184,10 +227,10 @@ pub struct ProblemFile {
     pub constraints: Option<BTreeMap<String, BoundSpec>>,
     /// Optimisation: `{"maximize": NAME}` or `{"minimize": NAME}`, with `slip`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub objective: Option<serde_json::Value>,
+    pub objective: Option<ObjectiveSpec>,
     /// Optimisation: solver settings (`seed`, …).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub solver: Option<serde_json::Value>,
+    pub solver: Option<SolverSpec>,
     /// Sensitivity settings (`trackopt sensitivity`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensitivity: Option<serde_json::Value>,

@@ -4,6 +4,8 @@
 pub mod eval;
 pub mod presets;
 pub mod reproduce;
+pub mod schema;
+pub mod solve;
 pub mod sweep;
 pub mod validate;
 

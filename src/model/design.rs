@@ -56,11 +56,18 @@ pub fn sprocket_diameter_from_teeth(track_pitch_m: f64, teeth: u32) -> f64 {
 }
 
 /// A numeric design field: its name, its accepted range, and how to read and write it.
+#[derive(Clone, Copy)]
 pub struct DesignField {
     pub name: &'static str,
     pub range: Range,
     pub get: fn(&Design) -> f64,
     pub set: fn(&mut Design, f64),
+}
+
+impl std::fmt::Debug for DesignField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} in {}", self.name, self.range)
+    }
 }
 
 macro_rules! field {

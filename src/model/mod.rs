@@ -157,7 +157,7 @@ performance! {
     wheel_spacing_to_pitch: "-", "s_r/T_p", "road-wheel spacing to track pitch";
     sprocket_to_pitch: "-", "D_rs/T_p", "sprocket pitch diameter to track pitch";
     footprint_m2: "m²", "2BL", "ground-contact area of both tracks";
-    cg_offset_ratio: "-", "6e/L (|·| ≤ 1: no lift-off)", "CG offset ratio";
+    cg_offset_ratio: "-", "6e/L (within ±1: no lift-off)", "CG offset ratio";
     turning_resistance_knm: "kN·m", "Wong: μ_l W L/4", "turning-moment resistance";
 }
 

@@ -1,3 +1,6 @@
-//! Optimisation: the trust-region SQP ([`sqp`]) and, on top of it, the design optimiser.
+//! Optimisation: the trust-region SQP ([`sqp`]), the problem a file describes ([`spec`]) and the
+//! pipeline that solves it ([`solve`]).
 
+pub mod solve;
+pub mod spec;
 pub mod sqp;

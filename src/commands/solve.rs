@@ -1,0 +1,323 @@
+//! `trackopt solve`: the constrained optimum, reported like the paper's Table 6.
+
+use std::io::IsTerminal;
+use std::path::Path;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::{to_json, Format};
+use crate::error::{Error, Result};
+use crate::model::{evaluate, Design, Performance};
+use crate::opt::solve::{solve, BranchReport, ConstraintReport, Solution, SolverStats, Status, VariableReport};
+use crate::opt::spec::{OptSpec, Sense};
+use crate::output::write_atomic;
+use crate::problem::Problem;
+use crate::report::{design_tables, performance_tables};
+use crate::table::{num, sig, Table};
+
+/// Options of `solve`.
+#[derive(Clone, Debug, Default)]
+pub struct SolveOptions {
+    pub format: Format,
+    /// Folder for report.md, result.json and design.csv.
+    pub out: Option<std::path::PathBuf>,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+#[derive(Serialize)]
+struct ObjectiveOut {
+    name: &'static str,
+    sense: &'static str,
+    value: f64,
+    slip: f64,
+}
+
+/// A limit of the problem that the given (paper's) design breaks.
+#[derive(Clone, Debug, Serialize)]
+pub struct Broken {
+    pub name: String,
+    pub value: f64,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct GivenOut<'a> {
+    design: &'a Design,
+    performance: Option<&'a Performance>,
+    objective: Option<f64>,
+    broken_limits: &'a [Broken],
+    error: Option<String>,
+}
+
+#[derive(Serialize)]
+struct SolveOut<'a> {
+    name: &'a str,
+    status: Status,
+    objective: ObjectiveOut,
+    design: &'a Design,
+    performance: &'a Performance,
+    constraints: &'a [ConstraintReport],
+    variables: &'a [VariableReport],
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    conflicts: Vec<Conflict>,
+    integer_branches: &'a [BranchReport],
+    given_design: GivenOut<'a>,
+    solver: &'a SolverStats,
+}
+
+#[derive(Serialize)]
+struct Conflict {
+    name: String,
+    violation: f64,
+}
+
+/// The problem file's own design evaluated at the working slip, with the limits it breaks.
+pub struct Given {
+    pub design: Design,
+    pub performance: std::result::Result<Performance, String>,
+    pub broken: Vec<Broken>,
+}
+
+/// Evaluates the problem file's design against the problem's limits.
+pub fn given(spec: &OptSpec, slip: f64) -> Given {
+    let pr = &spec.problem;
+    let performance =
+        evaluate(&pr.design, &pr.terrain, &crate::model::Operating { slip }, pr.variant).map_err(|e| e.to_string());
+    let broken = match &performance {
+        Ok(p) => spec
+            .constraints
+            .iter()
+            .filter_map(|c| {
+                let v = (c.metric.get)(p);
+                let bad = c.lower.is_some_and(|l| v < l - 1e-12) || c.upper.is_some_and(|u| v > u + 1e-12);
+                bad.then(|| Broken { name: c.metric.name.into(), value: v, lower: c.lower, upper: c.upper })
+            })
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    Given { design: pr.design, performance, broken }
+}
+
+/// Runs `solve`: returns the printed output and the exit code (0, or 3 when infeasible).
+pub fn run(problem: Problem, opts: &SolveOptions) -> Result<(String, i32)> {
+    let spec = OptSpec::from_problem(problem)?;
+    if opts.format == Format::Csv {
+        return Err(Error::Argument("solve has no CSV output on stdout; use --out DIR for design.csv".into()));
+    }
+    let n = spec.branches().len() as u64;
+    let bar = if !opts.quiet && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(n);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} integer branches {pos}/{len} {bar:30} {elapsed}")
+                .expect("static template"),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let started = Instant::now();
+    let sol = solve(&spec, &|| {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    })
+    .map_err(Error::Runtime)?;
+    let wall = started.elapsed();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let g = given(&spec, sol.slip);
+    let json = json(&spec, &sol, &g);
+    let report = text(&spec, &sol, &g, Some(wall));
+    if let Some(dir) = &opts.out {
+        write_outputs(dir, &report, &json, &sol)?;
+    }
+    let code = if sol.status == Status::Infeasible { 3 } else { 0 };
+    Ok((if opts.format == Format::Json { json } else { report }, code))
+}
+
+/// Writes report.md, result.json and design.csv into `dir`, each atomically.
+pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })?;
+    write_atomic(&dir.join("report.md"), report)?;
+    write_atomic(&dir.join("result.json"), json)?;
+    write_atomic(&dir.join("design.csv"), &design_csv(&sol.design))?;
+    Ok(())
+}
+
+/// The optimum design as `field,value` CSV.
+pub fn design_csv(d: &Design) -> String {
+    let mut out = String::from("field,value\n");
+    for f in &crate::model::design::DESIGN_FIELDS {
+        out.push_str(&format!("{},{}\n", f.name, (f.get)(d)));
+    }
+    out.push_str(&format!("road_wheels,{}\n", d.road_wheels));
+    if let Some(z) = d.sprocket_teeth {
+        out.push_str(&format!("sprocket_teeth,{z}\n"));
+    }
+    out
+}
+
+fn sense_name(s: Sense) -> &'static str {
+    match s {
+        Sense::Maximize => "maximize",
+        Sense::Minimize => "minimize",
+    }
+}
+
+/// The JSON report (MODEL.md section 9). Deterministic: no wall time.
+pub fn json(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
+    to_json(&SolveOut {
+        name: &spec.problem.name,
+        status: sol.status,
+        objective: ObjectiveOut {
+            name: spec.objective.metric.name,
+            sense: sense_name(spec.objective.sense),
+            value: sol.objective,
+            slip: sol.slip,
+        },
+        design: &sol.design,
+        performance: &sol.performance,
+        constraints: &sol.constraints,
+        variables: &sol.variables,
+        conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n.clone(), violation: *v }).collect(),
+        integer_branches: &sol.branches,
+        given_design: GivenOut {
+            design: &g.design,
+            performance: g.performance.as_ref().ok(),
+            objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
+            broken_limits: &g.broken,
+            error: g.performance.as_ref().err().cloned(),
+        },
+        solver: &sol.stats,
+    })
+}
+
+fn limit(x: Option<f64>) -> String {
+    x.map_or("–".into(), num)
+}
+
+/// The text report: Table 6 layout with the optimum beside the given design.
+pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, wall: Option<std::time::Duration>) -> String {
+    let o = &spec.objective;
+    let mut out = format!("# trackopt solve: {}\n\n", spec.problem.name);
+    out.push_str(&format!(
+        "**Status: {}.** {} `{}` at slip {} = **{}** ({}).\n\n",
+        match sol.status {
+            Status::Optimal => "optimal",
+            Status::Feasible => "feasible (SQP stopped before its KKT tolerance)",
+            Status::Infeasible => "INFEASIBLE: no design keeps every limit; below is the least-violation design",
+        },
+        if o.sense == Sense::Maximize { "Maximise" } else { "Minimise" },
+        o.metric.name,
+        num(sol.slip),
+        sig(sol.objective, 6),
+        o.metric.unit,
+    ));
+    if !sol.conflicts.is_empty() {
+        out.push_str("Constraints that conflict (violated at the least-violation design):\n\n");
+        for (n, v) in &sol.conflicts {
+            out.push_str(&format!("- `{n}`: violated by {}\n", sig(*v, 4)));
+        }
+        out.push('\n');
+    }
+    let given_label = "given design (problem file)";
+    out.push_str(
+        "The right-hand column evaluates the problem file's own `design` (for the bundled problems, the paper's \
+         Table 6) with the same model, terrain and slip; ✗ marks a limit it breaks.\n\n",
+    );
+    out.push_str("## Design (laid out like the paper's Table 6)\n\n");
+    out.push_str(&design_tables(&[("optimum", &sol.design), (given_label, &g.design)]));
+    out.push_str("## Performance at the optimum\n\n");
+    match &g.performance {
+        Ok(gp) => {
+            let broken: Vec<&str> = g.broken.iter().map(|b| b.name.as_str()).collect();
+            out.push_str(&performance_tables(&[("optimum", &sol.performance), (given_label, gp)], &|name, col| {
+                if col == 1 && broken.contains(&name) {
+                    " ✗".into()
+                } else {
+                    String::new()
+                }
+            }));
+            if !g.broken.is_empty() {
+                out.push_str("The given design breaks these limits:\n\n");
+                for b in &g.broken {
+                    out.push_str(&format!(
+                        "- `{}` = {} (limits {} … {})\n",
+                        b.name,
+                        sig(b.value, 4),
+                        limit(b.lower),
+                        limit(b.upper)
+                    ));
+                }
+                out.push('\n');
+            }
+        }
+        Err(e) => {
+            out.push_str(&performance_tables(&[("optimum", &sol.performance)], &|_, _| String::new()));
+            out.push_str(&format!("The given design cannot be evaluated: {e}\n\n"));
+        }
+    }
+
+    out.push_str("## Constraints\n\nShadow price: change of the optimal objective per unit increase of the binding limit, from clarabel's duals, beside the same number from re-solving with the limit moved.\n\n");
+    let mut t = Table::new(&["metric", "value", "min", "max", "margin", "active", "shadow price", "re-solve check"]);
+    for c in &sol.constraints {
+        t.row([
+            format!("`{}`", c.name),
+            sig(c.value, 6),
+            limit(c.lower),
+            limit(c.upper),
+            sig(c.margin, 3),
+            if c.active { "yes".into() } else { "no".into() },
+            if c.active { sig(c.multiplier, 6) } else { "0".into() },
+            c.resolve_multiplier
+                .map_or("–".into(), |v| format!("{} (±{})", sig(v, 6), sig(c.resolve_step.unwrap_or(0.0), 2))),
+        ]);
+    }
+    out.push_str(&t.render());
+    out.push_str("\n## Continuous variables\n\n");
+    let mut t = Table::new(&["variable", "optimum", "min", "max", "at bound", "bound shadow price"]);
+    for v in &sol.variables {
+        t.row([
+            format!("`{}`", v.name),
+            sig(v.value, 6),
+            num(v.lower),
+            num(v.upper),
+            v.at_bound.unwrap_or("–").to_string(),
+            if v.at_bound.is_some() { sig(v.multiplier, 4) } else { "0".into() },
+        ]);
+    }
+    out.push_str(&t.render());
+    out.push_str("\n## Integer branches\n\n");
+    let mut t = Table::new(&["road wheels", "sprocket teeth", "status", "objective", "evaluations", "note"]);
+    for b in &sol.branches {
+        t.row([
+            b.road_wheels.to_string(),
+            b.sprocket_teeth.map_or("–".into(), |z| z.to_string()),
+            format!("{:?}", b.status).to_lowercase(),
+            b.objective.map_or("–".into(), |v| sig(v, 6)),
+            b.evaluations.to_string(),
+            b.reason.clone(),
+        ]);
+    }
+    out.push_str(&t.render());
+    let s = &sol.stats;
+    out.push_str(&format!(
+        "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, SQP)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
+        s.seed,
+        s.branches_searched,
+        sol.branches.len(),
+        s.evaluations,
+        s.qp_solves,
+        s.sqp_status,
+        s.sqp_iterations,
+        s.kkt_residual.map_or("–".into(), |k| format!("{k:.2e}")),
+    ));
+    if let Some(w) = wall {
+        out.push_str(&format!("- wall time {:.1} ms\n", 1e3 * w.as_secs_f64()));
+    }
+    out
+}

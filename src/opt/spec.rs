@@ -1,0 +1,326 @@
+//! The optimisation problem a problem file describes, checked up front: variables with bounds
+//! inside the model's domain, constraints and an objective on named metrics, solver settings.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::model::design::{DesignField, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE};
+use crate::model::{metric, metric_names, Design, MetricInfo};
+use crate::problem::{BoundSpec, Problem, DEFAULT_SLIP};
+
+/// A continuous design variable.
+#[derive(Clone, Copy, Debug)]
+pub struct Variable {
+    pub field: &'static DesignField,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// An inclusive range of whole numbers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct IntRange {
+    pub lower: u32,
+    pub upper: u32,
+}
+
+impl IntRange {
+    pub fn values(&self) -> impl Iterator<Item = u32> {
+        self.lower..=self.upper
+    }
+}
+
+/// A limit on a metric.
+#[derive(Clone, Copy, Debug)]
+pub struct Constraint {
+    pub metric: &'static MetricInfo,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+}
+
+/// Maximise or minimise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sense {
+    Maximize,
+    Minimize,
+}
+
+/// Where the objective is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SlipPoint {
+    /// At a fixed working slip.
+    Fixed(f64),
+    /// At the slip of peak tractive efficiency inside `[lo, hi]`.
+    PeakOver(f64, f64),
+}
+
+/// The objective.
+#[derive(Clone, Copy, Debug)]
+pub struct Objective {
+    pub metric: &'static MetricInfo,
+    pub sense: Sense,
+    pub slip: SlipPoint,
+}
+
+/// Solver settings, with defaults filled in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    pub seed: u64,
+    pub particles: usize,
+    pub swarm_iterations: u64,
+    pub simplex_iterations: u64,
+    pub sqp_iterations: usize,
+    pub kkt_tolerance: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            seed: 1,
+            particles: 24,
+            swarm_iterations: 30,
+            simplex_iterations: 150,
+            sqp_iterations: 60,
+            kkt_tolerance: 1e-8,
+        }
+    }
+}
+
+/// A checked optimisation problem.
+#[derive(Clone, Debug)]
+pub struct OptSpec {
+    pub problem: Problem,
+    /// Free continuous variables (a variable with min = max is fixed and not listed).
+    pub variables: Vec<Variable>,
+    /// The base design with fixed variables applied.
+    pub base: Design,
+    pub road_wheels: IntRange,
+    /// `Some` when the sprocket is given by its teeth (fixed or enumerated).
+    pub sprocket_teeth: Option<IntRange>,
+    pub constraints: Vec<Constraint>,
+    pub objective: Objective,
+    pub settings: Settings,
+}
+
+fn bound_err(file: &Path, field: String, msg: String) -> Error {
+    Error::input(file, field, msg)
+}
+
+/// Checks one `{min, max}` pair and returns (min, max).
+fn check_bound(file: &Path, path: &str, b: &BoundSpec, need_both: bool) -> Result<(Option<f64>, Option<f64>)> {
+    for (k, v) in [("min", b.min), ("max", b.max)] {
+        if let Some(v) = v {
+            if !v.is_finite() {
+                return Err(bound_err(file, format!("{path}.{k}"), format!("{v} is not a finite number")));
+            }
+        }
+    }
+    match (b.min, b.max) {
+        (None, None) => Err(bound_err(file, path.into(), "give `min`, `max` or both".into())),
+        (Some(lo), Some(hi)) if lo > hi => Err(bound_err(file, path.into(), format!("min = {lo} is above max = {hi}"))),
+        (lo, hi) if need_both && (lo.is_none() || hi.is_none()) => {
+            Err(bound_err(file, path.into(), "a variable needs both `min` and `max`".into()))
+        }
+        pair => Ok(pair),
+    }
+}
+
+fn int_bound(file: &Path, path: &str, b: &BoundSpec, range: (u32, u32)) -> Result<IntRange> {
+    let (lo, hi) = check_bound(file, path, b, true)?;
+    let (lo, hi) = (lo.unwrap_or_default(), hi.unwrap_or_default());
+    for (k, v) in [("min", lo), ("max", hi)] {
+        if v.fract() != 0.0 {
+            return Err(bound_err(file, format!("{path}.{k}"), format!("{v} is not a whole number")));
+        }
+        if v < f64::from(range.0) || v > f64::from(range.1) {
+            return Err(bound_err(
+                file,
+                format!("{path}.{k}"),
+                format!("{path}.{k} = {v} is outside the allowed range [{}, {}]", range.0, range.1),
+            ));
+        }
+    }
+    Ok(IntRange { lower: lo as u32, upper: hi as u32 })
+}
+
+impl OptSpec {
+    /// Builds the optimisation problem of a checked problem file. Every error names its field.
+    pub fn from_problem(problem: Problem) -> Result<OptSpec> {
+        let file = problem.file.clone();
+        let raw = &problem.raw;
+        let vars = raw.variables.clone().unwrap_or_default();
+        let cons = raw.constraints.clone().unwrap_or_default();
+        let obj = raw.objective.clone().ok_or_else(|| {
+            Error::input(&file, "objective", "missing: `solve` needs {\"maximize\": METRIC} or {\"minimize\": METRIC}")
+        })?;
+
+        let mut base = problem.design;
+        let mut variables = Vec::new();
+        let mut road_wheels = IntRange { lower: base.road_wheels, upper: base.road_wheels };
+        let mut sprocket_teeth = base.sprocket_teeth.map(|z| IntRange { lower: z, upper: z });
+        let mut teeth_var = false;
+        let mut drs_var = false;
+        for (name, b) in &vars {
+            let path = format!("variables.{name}");
+            match name.as_str() {
+                "road_wheels" => road_wheels = int_bound(&file, &path, b, ROAD_WHEELS_RANGE)?,
+                "sprocket_teeth" => {
+                    sprocket_teeth = Some(int_bound(&file, &path, b, SPROCKET_TEETH_RANGE)?);
+                    teeth_var = true;
+                }
+                _ => {
+                    let field = Design::field(name).ok_or_else(|| {
+                        let mut valid: Vec<&str> = crate::model::design::DESIGN_FIELDS.iter().map(|f| f.name).collect();
+                        valid.extend(["road_wheels", "sprocket_teeth"]);
+                        Error::input(
+                            &file,
+                            &path,
+                            format!("`{name}` is not a design variable; valid names: {}", valid.join(", ")),
+                        )
+                    })?;
+                    let (lo, hi) = check_bound(&file, &path, b, true)?;
+                    let (lo, hi) = (lo.unwrap_or_default(), hi.unwrap_or_default());
+                    for (k, v) in [("min", lo), ("max", hi)] {
+                        if !field.range.contains(v) {
+                            return Err(Error::input(
+                                &file,
+                                format!("{path}.{k}"),
+                                format!("{path}.{k} = {v} is outside the allowed range {}", field.range),
+                            ));
+                        }
+                    }
+                    if name == "sprocket_pitch_diameter_m" {
+                        drs_var = true;
+                    }
+                    if lo == hi {
+                        (field.set)(&mut base, lo);
+                    } else {
+                        variables.push(Variable { field, lower: lo, upper: hi });
+                    }
+                }
+            }
+        }
+        if teeth_var && drs_var {
+            return Err(Error::input(
+                &file,
+                "variables.sprocket_pitch_diameter_m",
+                "with `sprocket_teeth` as a variable the pitch diameter follows from the teeth (D = T_p/sin(π/z)); \
+                 remove `sprocket_pitch_diameter_m`",
+            ));
+        }
+        if drs_var {
+            // The diameter is free: forget the teeth of the base design.
+            base.sprocket_teeth = None;
+            sprocket_teeth = None;
+        }
+
+        let mut constraints = Vec::new();
+        for (name, b) in &cons {
+            let path = format!("constraints.{name}");
+            let m = metric(name).ok_or_else(|| {
+                Error::input(
+                    &file,
+                    &path,
+                    format!("unknown metric `{name}`; valid names: {}", metric_names().join(", ")),
+                )
+            })?;
+            if name == "steerability_margin" && base.tread_m.is_none() {
+                return Err(Error::input(&file, &path, "needs design.tread_m (the track centre distance)"));
+            }
+            let (lower, upper) = check_bound(&file, &path, b, false)?;
+            constraints.push(Constraint { metric: m, lower, upper });
+        }
+
+        let (name, sense) = match (&obj.maximize, &obj.minimize) {
+            (Some(n), None) => (n, Sense::Maximize),
+            (None, Some(n)) => (n, Sense::Minimize),
+            _ => return Err(Error::input(&file, "objective", "give exactly one of `maximize` and `minimize`")),
+        };
+        let key = if sense == Sense::Maximize { "objective.maximize" } else { "objective.minimize" };
+        let m = metric(name).ok_or_else(|| {
+            Error::input(&file, key, format!("unknown metric `{name}`; valid names: {}", metric_names().join(", ")))
+        })?;
+        if name == "steerability_margin" && base.tread_m.is_none() {
+            return Err(Error::input(&file, key, "needs design.tread_m (the track centre distance)"));
+        }
+        let slip_ok = |s: f64| s.is_finite() && s > 0.0 && s < 1.0;
+        let slip = match (obj.slip, obj.peak_over_slip) {
+            (Some(_), Some(_)) => {
+                return Err(Error::input(&file, "objective", "give `slip` or `peak_over_slip`, not both"));
+            }
+            (_, Some([lo, hi])) => {
+                if !(slip_ok(lo) && slip_ok(hi) && lo < hi) {
+                    return Err(Error::input(
+                        &file,
+                        "objective.peak_over_slip",
+                        format!("[{lo}, {hi}] must be two slips in (0, 1), the first below the second"),
+                    ));
+                }
+                if m.name != "tractive_efficiency" || sense != Sense::Maximize {
+                    return Err(Error::input(
+                        &file,
+                        "objective.peak_over_slip",
+                        "only with {\"maximize\": \"tractive_efficiency\"}",
+                    ));
+                }
+                SlipPoint::PeakOver(lo, hi)
+            }
+            (s, None) => {
+                let s = s.unwrap_or(DEFAULT_SLIP);
+                if !slip_ok(s) {
+                    return Err(Error::input(
+                        &file,
+                        "objective.slip",
+                        format!("objective.slip = {s} is outside the allowed range (0, 1)"),
+                    ));
+                }
+                SlipPoint::Fixed(s)
+            }
+        };
+
+        let d = Settings::default();
+        let sv = raw.solver.clone().unwrap_or_default();
+        let settings = Settings {
+            seed: sv.seed.unwrap_or(d.seed),
+            particles: sv.particles.unwrap_or(d.particles),
+            swarm_iterations: sv.swarm_iterations.unwrap_or(d.swarm_iterations),
+            simplex_iterations: sv.simplex_iterations.unwrap_or(d.simplex_iterations),
+            sqp_iterations: sv.sqp_iterations.unwrap_or(d.sqp_iterations),
+            kkt_tolerance: sv.kkt_tolerance.unwrap_or(d.kkt_tolerance),
+        };
+        let limits: [(&str, f64, f64, f64); 5] = [
+            ("solver.particles", settings.particles as f64, 2.0, 10_000.0),
+            ("solver.swarm_iterations", settings.swarm_iterations as f64, 0.0, 100_000.0),
+            ("solver.simplex_iterations", settings.simplex_iterations as f64, 0.0, 100_000.0),
+            ("solver.sqp_iterations", settings.sqp_iterations as f64, 0.0, 10_000.0),
+            ("solver.kkt_tolerance", settings.kkt_tolerance, 1e-14, 1e-2),
+        ];
+        for (path, v, lo, hi) in limits {
+            if !(v >= lo && v <= hi) {
+                return Err(Error::input(
+                    &file,
+                    path,
+                    format!("{path} = {v} is outside the allowed range [{lo}, {hi}]"),
+                ));
+            }
+        }
+        Ok(OptSpec {
+            problem,
+            variables,
+            base,
+            road_wheels,
+            sprocket_teeth,
+            constraints,
+            objective: Objective { metric: m, sense, slip },
+            settings,
+        })
+    }
+
+    /// The integer branches (road wheels × sprocket teeth), in a fixed order.
+    pub fn branches(&self) -> Vec<(u32, Option<u32>)> {
+        let teeth: Vec<Option<u32>> = match self.sprocket_teeth {
+            Some(r) => r.values().map(Some).collect(),
+            None => vec![None],
+        };
+        self.road_wheels.values().flat_map(|n| teeth.iter().map(move |&z| (n, z))).collect()
+    }
+}
