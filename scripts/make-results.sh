@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Regenerates everything in results/ from problems/ (the one documented command):
+#   scripts/make-results.sh
+# Tests check that the committed files match what these commands print now.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --quiet
+bin=target/release/trackopt
+"$bin" reproduce > results/reproduction.md
+for p in sepang-max-te sepang-min-footprint; do
+  "$bin" solve "problems/$p.json" --quiet --out "results/$p" > /dev/null
+done
+echo "results/ regenerated"

@@ -1,0 +1,32 @@
+//! The committed `results/` are what `scripts/make-results.sh` makes now.
+
+use std::path::Path;
+
+use trackopt::commands::solve;
+use trackopt::opt::spec::OptSpec;
+use trackopt::problem::Problem;
+
+/// The report without its wall-time line (the only part that varies between runs).
+fn without_wall_time(s: &str) -> String {
+    s.lines().filter(|l| !l.starts_with("- wall time")).collect::<Vec<_>>().join("\n")
+}
+
+#[test]
+fn committed_solve_results_are_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for name in ["sepang-max-te", "sepang-min-footprint"] {
+        let p = Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap();
+        let spec = OptSpec::from_problem(p).unwrap();
+        let sol = trackopt::opt::solve::solve(&spec, &|| {}).unwrap();
+        let g = solve::given(&spec, sol.slip);
+        let dir = root.join("results").join(name);
+        let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+        let hint = "stale: regenerate with scripts/make-results.sh";
+        assert!(read("result.json") == solve::json(&spec, &sol, &g), "{name}/result.json {hint}");
+        assert!(read("design.csv") == solve::design_csv(&sol.design), "{name}/design.csv {hint}");
+        assert!(
+            without_wall_time(&read("report.md")) == without_wall_time(&solve::text(&spec, &sol, &g, None)),
+            "{name}/report.md {hint}"
+        );
+    }
+}
