@@ -15,6 +15,7 @@ pub mod opt;
 pub mod output;
 pub mod problem;
 pub mod report;
+pub mod sensitivity;
 pub mod stats;
 pub mod sweep;
 pub mod table;

@@ -19,13 +19,14 @@ fn committed_solve_results_are_current() {
         let spec = OptSpec::from_problem(p).unwrap();
         let sol = trackopt::opt::solve::solve(&spec, &|| {}).unwrap();
         let g = solve::given(&spec, sol.slip);
+        let sens = solve::local_sensitivity(&spec, &sol);
         let dir = root.join("results").join(name);
         let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
         let hint = "stale: regenerate with scripts/make-results.sh";
-        assert!(read("result.json") == solve::json(&spec, &sol, &g), "{name}/result.json {hint}");
+        assert!(read("result.json") == solve::json(&spec, &sol, &g, &sens), "{name}/result.json {hint}");
         assert!(read("design.csv") == solve::design_csv(&sol.design), "{name}/design.csv {hint}");
         assert!(
-            without_wall_time(&read("report.md")) == without_wall_time(&solve::text(&spec, &sol, &g, None)),
+            without_wall_time(&read("report.md")) == without_wall_time(&solve::text(&spec, &sol, &g, &sens, None)),
             "{name}/report.md {hint}"
         );
     }

@@ -14,6 +14,7 @@ use crate::opt::spec::{OptSpec, Sense};
 use crate::output::write_atomic;
 use crate::problem::Problem;
 use crate::report::{design_tables, performance_tables};
+use crate::sensitivity::{local, parameters, LocalRow, Target};
 use crate::table::{num, sig, Table};
 
 /// Options of `solve`.
@@ -52,6 +53,38 @@ struct GivenOut<'a> {
     error: Option<String>,
 }
 
+/// Local sensitivity of the objective and every constrained metric at the optimum, over the
+/// free design variables (integers fixed) and the terrain parameters.
+pub fn local_sensitivity(spec: &OptSpec, sol: &Solution) -> Vec<LocalRow> {
+    let target = Target {
+        design: sol.design,
+        terrain: spec.problem.terrain,
+        variant: spec.problem.variant,
+        slip: spec.objective.slip,
+        metrics: std::iter::once(spec.objective.metric).chain(spec.constraints.iter().map(|c| c.metric)).collect(),
+    };
+    local(&target, &parameters(&spec.variables))
+}
+
+/// A natural step for a shadow-price statement in a metric's unit: (step, label).
+fn natural_step(unit: &str) -> (f64, &'static str) {
+    match unit {
+        "m" => (0.001, "1 mm"),
+        "kPa" => (1.0, "1 kPa"),
+        "kN" => (0.1, "0.1 kN"),
+        "kW" => (1.0, "1 kW"),
+        "m²" => (0.01, "0.01 m²"),
+        _ => (0.01, "0.01"),
+    }
+}
+
+#[derive(Serialize)]
+struct SensitivityOut<'a> {
+    /// The metrics differentiated: the objective first, then each constrained metric.
+    metrics: Vec<&'static str>,
+    local: &'a [LocalRow],
+}
+
 #[derive(Serialize)]
 struct SolveOut<'a> {
     name: &'a str,
@@ -65,6 +98,7 @@ struct SolveOut<'a> {
     conflicts: Vec<Conflict>,
     integer_branches: &'a [BranchReport],
     given_design: GivenOut<'a>,
+    sensitivity: SensitivityOut<'a>,
     solver: &'a SolverStats,
 }
 
@@ -130,8 +164,9 @@ pub fn run(problem: Problem, opts: &SolveOptions) -> Result<(String, i32)> {
         b.finish_and_clear();
     }
     let g = given(&spec, sol.slip);
-    let json = json(&spec, &sol, &g);
-    let report = text(&spec, &sol, &g, Some(wall));
+    let sens = local_sensitivity(&spec, &sol);
+    let json = json(&spec, &sol, &g, &sens);
+    let report = text(&spec, &sol, &g, &sens, Some(wall));
     if let Some(dir) = &opts.out {
         write_outputs(dir, &report, &json, &sol)?;
     }
@@ -169,7 +204,7 @@ fn sense_name(s: Sense) -> &'static str {
 }
 
 /// The JSON report (MODEL.md section 9). Deterministic: no wall time.
-pub fn json(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
+pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> String {
     to_json(&SolveOut {
         name: &spec.problem.name,
         status: sol.status,
@@ -192,8 +227,13 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
             broken_limits: &g.broken,
             error: g.performance.as_ref().err().cloned(),
         },
+        sensitivity: SensitivityOut { metrics: sens_metrics(spec), local: sens },
         solver: &sol.stats,
     })
+}
+
+fn sens_metrics(spec: &OptSpec) -> Vec<&'static str> {
+    std::iter::once(spec.objective.metric.name).chain(spec.constraints.iter().map(|c| c.metric.name)).collect()
 }
 
 fn limit(x: Option<f64>) -> String {
@@ -201,7 +241,7 @@ fn limit(x: Option<f64>) -> String {
 }
 
 /// The text report: Table 6 layout with the optimum beside the given design.
-pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, wall: Option<std::time::Duration>) -> String {
+pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: Option<std::time::Duration>) -> String {
     let o = &spec.objective;
     let mut out = format!("# trackopt solve: {}\n\n", spec.problem.name);
     out.push_str(&format!(
@@ -278,6 +318,26 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, wall: Option<std::time::D
         ]);
     }
     out.push_str(&t.render());
+    let priced: Vec<&ConstraintReport> = sol.constraints.iter().filter(|c| c.active).collect();
+    if !priced.is_empty() {
+        out.push_str("\nWhat relaxing a binding limit buys (shadow price × a natural step; re-solve in brackets):\n\n");
+        for c in priced {
+            let m = crate::model::metric(&c.name).expect("constraint metrics exist");
+            let (step, label) = natural_step(m.unit);
+            // Relaxing means raising an upper limit or lowering a lower one.
+            let upper_binds =
+                c.upper.is_some_and(|u| (c.value - u).abs() <= (c.value - c.lower.unwrap_or(f64::NEG_INFINITY)).abs());
+            let dir = if upper_binds { 1.0 } else { -1.0 };
+            out.push_str(&format!(
+                "- {} {label} of `{}` changes `{}` by {}{}\n",
+                if upper_binds { "Raising the upper limit by" } else { "Lowering the lower limit by" },
+                c.name,
+                o.metric.name,
+                sig(dir * step * c.multiplier, 4),
+                c.resolve_multiplier.map_or(String::new(), |r| format!(" ({})", sig(dir * step * r, 4))),
+            ));
+        }
+    }
     out.push_str("\n## Continuous variables\n\n");
     let mut t = Table::new(&["variable", "optimum", "min", "max", "at bound", "bound shadow price"]);
     for v in &sol.variables {
@@ -304,6 +364,7 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, wall: Option<std::time::D
         ]);
     }
     out.push_str(&t.render());
+    out.push_str(&local_text(spec, sens));
     let s = &sol.stats;
     out.push_str(&format!(
         "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, SQP)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
@@ -319,5 +380,34 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, wall: Option<std::time::D
     if let Some(w) = wall {
         out.push_str(&format!("- wall time {:.1} ms\n", 1e3 * w.as_secs_f64()));
     }
+    out
+}
+
+/// The local-sensitivity section of the report.
+fn local_text(spec: &OptSpec, sens: &[LocalRow]) -> String {
+    let names = sens_metrics(spec);
+    let mut out = format!(
+        "\n## Local sensitivity at the optimum\n\nCentral differences (one-sided at a bound, marked) with a step of 1e-5 × the variable's box width \
+         (terrain: × its value), checked against a 10× step; integers held. Derivative of the objective `{}`, and the \
+         elasticity (x/f)·∂f/∂x of the objective and of each constrained metric.\n\n",
+        names[0]
+    );
+    let mut header = vec!["parameter".to_string(), "value".into(), "difference".into(), format!("∂{}/∂x", names[0])];
+    header.extend(names.iter().map(|n| format!("elasticity of `{n}`")));
+    let mut t = Table::new(&header);
+    let opt = |x: Option<f64>| x.map_or("–".into(), |v| sig(v, 3));
+    for r in sens {
+        let mut row = vec![
+            format!("`{}` ({})", r.parameter, r.kind),
+            sig(r.value, 4),
+            r.difference.to_string(),
+            opt(r.derivative[0]),
+        ];
+        row.extend(r.elasticity.iter().map(|e| opt(*e)));
+        t.row(row);
+    }
+    out.push_str(&t.render());
+    let worst = sens.iter().map(|r| r.step_disagreement).filter(|d| d.is_finite()).fold(0.0, f64::max);
+    out.push_str(&format!("\nWorst relative disagreement between the two step sizes: {}.\n", sig(worst, 2)));
     out
 }

@@ -161,6 +161,17 @@ impl Design {
         Ok(())
     }
 
+    /// The design with `sprocket_pitch_diameter_m` recomputed from the teeth and the track pitch,
+    /// when the sprocket is given by its teeth (D = T_p / sin(π/z)); unchanged otherwise.
+    pub fn with_sprocket_resolved(mut self) -> Design {
+        if let Some(z) = self.sprocket_teeth {
+            if z > 0 {
+                self.sprocket_pitch_diameter_m = sprocket_diameter_from_teeth(self.track_pitch_m, z);
+            }
+        }
+        self
+    }
+
     /// The paper's Table 6 design (MODEL.md section 1), with e = +0.20 m (x_cg = −0.80 m with the
     /// idler at −2.0 m and the sprocket at 0).
     pub fn table6() -> Design {

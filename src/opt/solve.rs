@@ -118,11 +118,10 @@ impl<'a> Evaluator<'a> {
             (v.field.set)(&mut d, xi);
         }
         d.road_wheels = self.road_wheels;
-        if let Some(z) = self.teeth {
-            d.sprocket_teeth = Some(z);
-            d.sprocket_pitch_diameter_m = sprocket_diameter_from_teeth(d.track_pitch_m, z);
+        if self.teeth.is_some() {
+            d.sprocket_teeth = self.teeth;
         }
-        d
+        d.with_sprocket_resolved()
     }
 
     /// The performance at x, at the objective's working slip; `None` if the model refuses x.
