@@ -9,5 +9,6 @@ bin=target/release/trackopt
 "$bin" reproduce > results/reproduction.md
 for p in sepang-max-te sepang-min-footprint; do
   "$bin" solve "problems/$p.json" --quiet --out "results/$p" > /dev/null
+  "$bin" sensitivity "problems/$p.json" --quiet --out "results/$p" > /dev/null
 done
 echo "results/ regenerated"

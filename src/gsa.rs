@@ -31,7 +31,8 @@
 //! used instead; [`SobolResult::sampling`] reports what was used. With
 //! V = variance (divisor 2n) of all f(A) and f(B):
 //! * first order (Saltelli et al. 2010):
-//!   `S_i = mean[f(B) (f(A_B^i) − f(A))] / V`;
+//!   `S_i = mean[(f(B) − m) (f(A_B^i) − f(A))] / V`, centred by the sample mean m of
+//!   f(A) ∪ f(B) (the same in expectation; far smaller variance when |mean| ≫ SD);
 //! * total (Jansen 1999): `ST_i = ½ mean[(f(A) − f(A_B^i))²] / V`.
 //!
 //! Confidence intervals: percentile bootstrap over rows (rows resampled with
@@ -463,7 +464,10 @@ fn sobol_estimates(rows: &[Row], idx: &[usize], out: usize, k: usize) -> (Vec<f6
             let fa = r[base];
             let fb = r[base + 1];
             let fab = r[base + 2 + i];
-            s1 += fb * (fab - fa);
+            // Centred by the sample mean m: E[m (f(A_B^i) − f(A))] = 0, so this is the same
+            // estimator in expectation, without the variance that a large mean adds (an output
+            // like η ≈ 0.8 with an SD of 0.01 otherwise gets intervals wider than [0, 1]).
+            s1 += (fb - m) * (fab - fa);
             st += (fa - fab) * (fa - fab);
         }
         first[i] = s1 / n / v;

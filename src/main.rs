@@ -84,6 +84,26 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Sensitivity and terrain uncertainty around the chosen design: local, one-at-a-time, shadow
+    /// prices, Sobol, Morris, reliability.
+    Sensitivity {
+        problem: PathBuf,
+        /// A solve result (result.json) whose design to analyse; default: solve the problem.
+        #[arg(long)]
+        design: Option<PathBuf>,
+        /// Saltelli base samples N (a power of two).
+        #[arg(long)]
+        samples: Option<usize>,
+        #[arg(long)]
+        seed: Option<u64>,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+        /// Write sensitivity.md, sensitivity.json and CSV summaries into this folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Print the JSON Schema of problem files.
     Schema,
     /// Write a starting problem file (the bundled sepang-max-te problem, with notes on each bound).
@@ -119,6 +139,10 @@ fn run(cli: Cli) -> Result<(String, i32), Error> {
         Command::Solve { problem, format, out, quiet } => {
             commands::solve::run(Problem::from_file(&problem)?, &commands::solve::SolveOptions { format, out, quiet })?
         }
+        Command::Sensitivity { problem, design, samples, seed, format, out, quiet } => ok(commands::sensitivity::run(
+            Problem::from_file(&problem)?,
+            &commands::sensitivity::SensitivityOptions { design, samples, seed, format, out, quiet },
+        )?),
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),
         Command::Validate { problem, model, format } => {

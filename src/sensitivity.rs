@@ -241,6 +241,14 @@ pub fn one_at_a_time(target: &Target, params: &[Param], limits: &[(Option<f64>, 
     rows
 }
 
+/// A (min, max) limit widened by the optimiser's feasibility tolerance
+/// ([`crate::opt::solve::FEASIBILITY_TOL`] × the limit's scale, as the solver scales its rows), so
+/// that an optimum on a limit is not judged to break it by rounding.
+pub fn with_tolerance((lo, hi): (Option<f64>, Option<f64>)) -> (Option<f64>, Option<f64>) {
+    let tol = |v: f64| crate::opt::solve::FEASIBILITY_TOL * if v.abs() > 1e-12 { v.abs() } else { 1e-2 };
+    (lo.map(|l| l - tol(l)), hi.map(|h| h + tol(h)))
+}
+
 /// Distribution of one terrain parameter for the global analysis.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct TerrainDist {

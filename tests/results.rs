@@ -31,3 +31,21 @@ fn committed_solve_results_are_current() {
         );
     }
 }
+
+#[test]
+fn committed_sensitivity_results_are_current() {
+    use trackopt::commands::sensitivity::{analyse, csvs, text, SensitivityOptions};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for name in ["sepang-max-te", "sepang-min-footprint"] {
+        let p = Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap();
+        let s = analyse(p, &SensitivityOptions::default(), &|_| {}).unwrap();
+        let dir = root.join("results").join(name);
+        let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+        let hint = "stale: regenerate with scripts/make-results.sh";
+        assert!(read("sensitivity.md") == text(&s), "{name}/sensitivity.md {hint}");
+        assert!(read("sensitivity.json") == trackopt::commands::to_json(&s), "{name}/sensitivity.json {hint}");
+        for (f, csv) in csvs(&s) {
+            assert!(read(f) == csv, "{name}/{f} {hint}");
+        }
+    }
+}

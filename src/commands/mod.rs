@@ -5,6 +5,7 @@ pub mod eval;
 pub mod presets;
 pub mod reproduce;
 pub mod schema;
+pub mod sensitivity;
 pub mod solve;
 pub mod sweep;
 pub mod validate;
