@@ -1,0 +1,25 @@
+//! `trackopt sensitivity problems/sepang-max-te.json` at its defaults (solve, local and
+//! one-at-a-time, Sobol N = 4096, Morris 50 trajectories, reliability 2 × 20 000 samples). Run with
+//! `cargo bench --bench sensitivity`; figures in `results/bench.md`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::path::Path;
+use trackopt::commands::sensitivity::{analyse, SensitivityOptions};
+use trackopt::problem::Problem;
+
+fn bench(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let p = Problem::from_file(&root.join("problems/sepang-max-te.json")).unwrap();
+    let s = analyse(p.clone(), &SensitivityOptions::default(), &|_| {}).unwrap();
+    println!("sensitivity sepang-max-te: {} model runs", s.model_evaluations);
+    c.bench_function("sensitivity sepang-max-te (defaults)", |b| {
+        b.iter(|| analyse(p.clone(), &SensitivityOptions::default(), &|_| {}).unwrap())
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(10);
+    targets = bench
+}
+criterion_main!(benches);
