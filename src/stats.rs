@@ -42,7 +42,7 @@ use rand::distr::Open01;
 use rand::Rng;
 
 /// Descriptive statistics of the differences `predicted − measured`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ErrorStats {
     /// Number of pairs.
     pub n: usize,

@@ -23,34 +23,7 @@ pub struct ValidationRow {
 }
 
 /// Statistics of predicted − measured, like the paper's Tables 4–5 and more.
-#[derive(Clone, Debug, Serialize)]
-pub struct Scores {
-    pub n: usize,
-    pub mean: f64,
-    pub sd: f64,
-    pub se: f64,
-    pub t: f64,
-    pub p_two_sided: f64,
-    pub rmse: f64,
-    pub mae: f64,
-    pub r2: f64,
-}
-
-impl From<ErrorStats> for Scores {
-    fn from(s: ErrorStats) -> Scores {
-        Scores {
-            n: s.n,
-            mean: s.mean,
-            sd: s.sd,
-            se: s.se,
-            t: s.t,
-            p_two_sided: s.p_two_sided,
-            rmse: s.rmse,
-            mae: s.mae,
-            r2: s.r2,
-        }
-    }
-}
+pub type Scores = ErrorStats;
 
 /// The whole validation.
 #[derive(Clone, Debug, Serialize)]
@@ -116,10 +89,10 @@ pub fn validation(problem: &Problem) -> Result<Validation> {
         model: problem.variant.name(),
         data: spec.data.clone(),
         rows,
-        drawbar_pull_trackopt: error_stats(&dp_t, &dp_m).into(),
-        drawbar_pull_paper: dp_p.as_ref().map(|p| error_stats(p, &dp_m).into()),
-        tractive_efficiency_trackopt: error_stats(&te_t, &te_m).into(),
-        tractive_efficiency_paper: te_p.as_ref().map(|p| error_stats(p, &te_m).into()),
+        drawbar_pull_trackopt: error_stats(&dp_t, &dp_m),
+        drawbar_pull_paper: dp_p.as_ref().map(|p| error_stats(p, &dp_m)),
+        tractive_efficiency_trackopt: error_stats(&te_t, &te_m),
+        tractive_efficiency_paper: te_p.as_ref().map(|p| error_stats(p, &te_m)),
         resistance_trackopt_kn: perf[0].resistance_kn,
     })
 }
