@@ -1,0 +1,63 @@
+//! The trade-off between an objective and the track's size: the optimum under a sweep of
+//! footprint limits (2BL ≤ F), each a full `solve`.
+
+use serde::Serialize;
+
+use super::solve::{solve, Status};
+use super::spec::{Constraint, OptSpec};
+use crate::model::metric;
+
+/// One point of the front.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct FrontPoint {
+    /// The footprint limit F, m².
+    pub footprint_limit_m2: f64,
+    /// The optimum's footprint (≤ F), m².
+    pub footprint_m2: f64,
+    /// The optimal objective under the limit.
+    pub objective: f64,
+    pub track_width_m: f64,
+    pub contact_length_m: f64,
+}
+
+/// Solves `spec` once per footprint limit (an extra `footprint_m2 ≤ F` constraint). Limits with
+/// no feasible design are left out.
+pub fn footprint_front(spec: &OptSpec, limits_m2: &[f64]) -> Result<Vec<FrontPoint>, String> {
+    let footprint = metric("footprint_m2").expect("metric exists");
+    let mut out = Vec::new();
+    for &f in limits_m2 {
+        let mut s = spec.clone();
+        s.constraints.retain(|c| c.metric.name != "footprint_m2");
+        s.constraints.push(Constraint { metric: footprint, lower: None, upper: Some(f) });
+        let sol = solve(&s, &|| {})?;
+        if sol.status != Status::Infeasible {
+            out.push(FrontPoint {
+                footprint_limit_m2: f,
+                footprint_m2: sol.performance.footprint_m2,
+                objective: sol.objective,
+                track_width_m: sol.design.track_width_m,
+                contact_length_m: sol.design.contact_length_m,
+            });
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::Problem;
+    use std::path::Path;
+
+    #[test]
+    fn the_front_rises_with_the_allowed_footprint() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let p = Problem::from_file(&root.join("problems/sepang-max-te.json")).unwrap();
+        let spec = OptSpec::from_problem(p).unwrap();
+        let front = footprint_front(&spec, &[1.0, 1.2, 1.4, 1.76]).unwrap();
+        // Below W/17 = 1.154 m² the 17 kPa limit cannot hold.
+        assert_eq!(front.len(), 3);
+        assert!(front.windows(2).all(|w| w[1].objective >= w[0].objective - 1e-9));
+        assert!(front.iter().all(|p| p.footprint_m2 <= p.footprint_limit_m2 + 1e-6));
+    }
+}
