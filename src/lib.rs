@@ -6,6 +6,7 @@
 //! - [`sweep`]: slip curves and the slip of peak efficiency.
 //! - [`commands`]: each command of the `trackopt` binary as a function returning its output.
 
+pub mod calibrate;
 pub mod commands;
 pub mod data;
 pub mod error;

@@ -78,6 +78,16 @@ enum Command {
         #[arg(long, default_value = ".")]
         root: PathBuf,
     },
+    /// Fit terrain (and unknown vehicle) parameters to field measurements, with leave-one-out
+    /// cross-validation.
+    Calibrate {
+        problem: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+        /// Write report.md, result.json, calibrated.json and fit.svg into this folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// The terrain presets with their values and standard deviations.
     Presets {
         #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -104,6 +114,9 @@ fn run(cli: Cli) -> Result<String, Error> {
         }
         Command::Reproduce { root } => commands::reproduce::run(&root),
         Command::Presets { format } => commands::presets::run(format),
+        Command::Calibrate { problem, format, out } => {
+            commands::calibrate::run(Problem::from_file(&problem)?, format, out.as_deref())
+        }
     }
 }
 

@@ -1,0 +1,754 @@
+//! `trackopt calibrate`: terrain (and unknown vehicle) parameters fitted to field measurements,
+//! with leave-one-out cross-validation of how far the fit can be trusted.
+//!
+//! - [`spec`]: the `calibrate` section of a problem file and the measured data, checked.
+//! - [`fit`]: bounded least squares (projected Levenberg–Marquardt) and the estimate's statistics.
+//! - [`report`]: the Markdown report; [`plot`]: the measured-against-fitted curves as SVG.
+//!
+//! # Method
+//! The weighted residual of quantity q in row k is w_q · w_k · (predicted − measured), in the
+//! quantity's model unit (kN, fraction, m); the fit minimises their sum of squares over the box
+//! of the fitted parameters. It starts from the problem's own values (clamped into the box) and
+//! from `starts − 1` points of a scrambled Sobol sequence (seed [`SOBOL_SEED`]) over the box, and
+//! keeps the best. Everything is deterministic.
+//!
+//! At the optimum, cov = s²(JᵀWJ)⁻¹ with s² = SSR/(n − p) (n weighted residuals, p parameters)
+//! gives standard errors and correlations; they assume an interior optimum and a locally linear
+//! model. Leave-one-out: each row in turn is dropped (all its quantities), the parameters are
+//! refitted from the full fit's optimum (a warm start, not a fresh multi-start), and the dropped
+//! row is predicted. Scores (RMSE, MAE, R², the t-test of Tables 4–5) are unweighted, per
+//! quantity, in report units (kN, percentage points, mm).
+
+pub mod fit;
+pub mod plot;
+pub mod report;
+pub mod spec;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::commands::validate::Scores;
+use crate::error::{Error, Result};
+use crate::model::{evaluate_unchecked, Design, Performance, Terrain, Variant};
+use crate::problem::Problem;
+use crate::stats::{error_stats, normal_cdf};
+use fit::{LmConfig, LmStatus};
+use spec::{Observation, Parameter, Setup};
+
+/// Seed of the Sobol starting points.
+pub const SOBOL_SEED: u32 = 6;
+/// |correlation| above which two parameters are reported as hard to tell apart.
+pub const CORRELATION_WARNING: f64 = 0.95;
+/// Condition number of the unit-diagonal JᵀWJ above which it is reported as near-singular: a
+/// condition index √κ above 30 (Belsley, Kuh & Welsch, *Regression Diagnostics*, Wiley 1980).
+pub const CONDITION_WARNING: f64 = 900.0;
+/// A parameter within this fraction of its box width from a bound is "on the bound".
+pub const BOUND_TOLERANCE: f64 = 1e-6;
+/// Relative SSR margin within which a start counts as having reached the best fit.
+pub const SAME_OPTIMUM: f64 = 1e-6;
+
+/// One fitted parameter.
+#[derive(Clone, Debug, Serialize)]
+pub struct FittedParameter {
+    pub name: &'static str,
+    /// `terrain` or `design`.
+    pub kind: &'static str,
+    pub start: f64,
+    pub value: f64,
+    /// From cov = s²(JᵀWJ)⁻¹; null when JᵀWJ is singular.
+    pub standard_error: f64,
+    pub min: f64,
+    pub max: f64,
+    /// `min` or `max` when the fit ends on that bound.
+    pub on_bound: Option<&'static str>,
+    /// Smallest and largest value over the leave-one-out fits.
+    pub loo_min: f64,
+    pub loo_max: f64,
+}
+
+/// The Wald–Wolfowitz runs test on the signs of the residuals ordered by slip (normal
+/// approximation): too few runs mean the residuals follow a pattern in slip, not noise.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunsTest {
+    pub positive: usize,
+    pub negative: usize,
+    pub runs: usize,
+    pub expected_runs: f64,
+    pub z: f64,
+    pub p_two_sided: f64,
+}
+
+/// How well one quantity is fitted, in report units.
+#[derive(Clone, Debug, Serialize)]
+pub struct QuantityFit {
+    pub name: &'static str,
+    pub unit: &'static str,
+    /// Quantity weight of the fit.
+    pub weight: f64,
+    /// The problem's starting terrain and design; null when the model cannot evaluate them.
+    pub start: Option<Scores>,
+    pub fitted: Scores,
+    /// Leave-one-out cross-validated predictions.
+    pub loo: Scores,
+    /// The `reference_*` column (e.g. the paper's prediction), on the rows that have it.
+    pub reference: Option<Scores>,
+    /// Runs test of the fitted residuals in slip order.
+    pub runs: RunsTest,
+}
+
+/// One quantity at one measured row, report units.
+#[derive(Clone, Debug, Serialize)]
+pub struct PointValue {
+    pub name: &'static str,
+    pub measured: f64,
+    pub start: Option<f64>,
+    pub fitted: f64,
+    pub loo: f64,
+    pub reference: Option<f64>,
+}
+
+/// One measured row.
+#[derive(Clone, Debug, Serialize)]
+pub struct Point {
+    /// Line in the data file.
+    pub line: usize,
+    pub slip: f64,
+    pub weight: f64,
+    pub values: Vec<PointValue>,
+    /// Motion resistance the measured drawbar pull and efficiency imply,
+    /// R = DP·(μ_t(1 − i)/η − 1) with the fitted μ_t, kN (Eq. 33 solved for the thrust).
+    pub implied_resistance_kn: Option<f64>,
+    /// The fitted model's motion resistance R_tm, kN.
+    pub model_resistance_kn: f64,
+}
+
+/// The fitted model's resistance against what the data imply.
+#[derive(Clone, Debug, Serialize)]
+pub struct ResistanceCheck {
+    /// R_tm of the fitted model (Eq. 21–28), kN: the same at every slip.
+    pub model_kn: f64,
+    /// Its internal part R_in (Eq. 27), kN: fixed by weight and speed, no terrain parameter moves it.
+    pub internal_kn: f64,
+    pub compaction_kn: f64,
+    pub bulldozing_kn: f64,
+    /// (slip, implied resistance in kN) for every row with both DP and η measured, by slip.
+    pub implied: Vec<(f64, f64)>,
+}
+
+/// Does the calibrated model beat the reference prediction under cross-validation?
+#[derive(Clone, Debug, Serialize)]
+pub struct Verdict {
+    pub reference: String,
+    /// Per quantity with a reference: (name, LOO RMSE, reference RMSE, LOO better).
+    pub quantities: Vec<(String, f64, f64, bool)>,
+    /// Fitted parameters on a bound of their box.
+    pub on_bounds: Vec<String>,
+    pub beats: bool,
+    pub statement: String,
+}
+
+/// The run of the fit.
+#[derive(Clone, Debug, Serialize)]
+pub struct Method {
+    pub algorithm: &'static str,
+    pub starts: usize,
+    /// Starts whose fit ended within 10⁻⁶ relative of the best SSR.
+    pub reached_best: usize,
+    pub best_start: usize,
+    pub status: LmStatus,
+    pub iterations: usize,
+    pub evaluations: usize,
+    pub loo: &'static str,
+    pub loo_not_converged: usize,
+}
+
+/// Everything `calibrate` reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct Calibration {
+    pub name: String,
+    pub notes: String,
+    pub model: &'static str,
+    pub data: String,
+    pub rows: usize,
+    pub residuals: usize,
+    pub unused_columns: Vec<String>,
+    /// What the data's `reference_*` columns are.
+    pub reference: Option<String>,
+    pub method: Method,
+    pub parameters: Vec<FittedParameter>,
+    /// Correlation matrix of the estimates (order of `parameters`); null when singular.
+    pub correlation: Option<Vec<Vec<f64>>>,
+    /// Condition number of JᵀWJ scaled to unit diagonal; null when infinite.
+    pub condition_number: f64,
+    /// The least-determined parameter combination (eigenvector of the smallest eigenvalue of the
+    /// unit-diagonal JᵀWJ), as (name, component); reported when JᵀWJ is near-singular.
+    pub weakest_direction: Vec<(&'static str, f64)>,
+    /// Parameters that do not change the fit at all.
+    pub no_effect: Vec<&'static str>,
+    /// Weighted sum of squared residuals at the optimum, its degrees of freedom and s².
+    pub ssr: f64,
+    pub dof: usize,
+    pub residual_variance: f64,
+    pub quantities: Vec<QuantityFit>,
+    pub points: Vec<Point>,
+    pub resistance: ResistanceCheck,
+    pub verdict: Option<Verdict>,
+    pub warnings: Vec<String>,
+    /// In-sample RMSE for other weights of one quantity (when the problem asks for it).
+    pub tradeoff: Option<Tradeoff>,
+    /// The calibrated terrain and design.
+    pub terrain: Terrain,
+    pub design: Design,
+    /// The starting terrain and design (the problem file's).
+    pub start_terrain: Terrain,
+    pub start_design: Design,
+    pub variant: Variant,
+}
+
+/// Evaluates parameter vectors (in their own units) over the data's slips.
+pub struct Evaluator<'a> {
+    pub design: Design,
+    pub terrain: Terrain,
+    pub variant: Variant,
+    pub parameters: &'a [Parameter],
+}
+
+impl Evaluator<'_> {
+    /// The design and terrain with `x` written in.
+    pub fn apply(&self, x: &[f64]) -> (Design, Terrain) {
+        let (mut d, mut t) = (self.design, self.terrain);
+        for (p, &v) in self.parameters.iter().zip(x) {
+            p.apply(v, &mut d, &mut t);
+        }
+        (d, t)
+    }
+
+    /// The model at each slip, or None when it refuses the inputs.
+    pub fn performance(&self, x: &[f64], slips: &[f64]) -> Option<Vec<Performance>> {
+        let (d, t) = self.apply(x);
+        d.check().ok()?;
+        t.check().ok()?;
+        slips.iter().map(|&s| evaluate_unchecked(&d, &t, s, self.variant).ok()).collect()
+    }
+
+    fn to_x(&self, u: &[f64]) -> Vec<f64> {
+        self.parameters.iter().zip(u).map(|(p, &u)| p.min + u * (p.max - p.min)).collect()
+    }
+}
+
+/// The weighted residual vector over the rows in `rows`.
+fn residuals(ev: &Evaluator, setup: &Setup, weights: &[f64; 3], rows: &[usize], u: &[f64]) -> Option<Vec<f64>> {
+    let slips: Vec<f64> = rows.iter().map(|&k| setup.observations[k].slip).collect();
+    let perf = ev.performance(&ev.to_x(u), &slips)?;
+    let mut r = Vec::new();
+    for (&k, p) in rows.iter().zip(&perf) {
+        let o = &setup.observations[k];
+        for q in &setup.measured {
+            if let Some(m) = o.measured[*q as usize] {
+                r.push(weights[*q as usize] * o.weight * (q.get(p) - m));
+            }
+        }
+    }
+    Some(r)
+}
+
+fn wald_wolfowitz(residuals: &[f64]) -> RunsTest {
+    let signs: Vec<bool> = residuals.iter().filter(|r| **r != 0.0).map(|r| *r > 0.0).collect();
+    let n1 = signs.iter().filter(|s| **s).count();
+    let n2 = signs.len() - n1;
+    let runs = if signs.is_empty() { 0 } else { 1 + signs.windows(2).filter(|w| w[0] != w[1]).count() };
+    let (a, b, n) = (n1 as f64, n2 as f64, signs.len() as f64);
+    let expected = if n > 0.0 { 2.0 * a * b / n + 1.0 } else { f64::NAN };
+    let var = if n > 1.0 { 2.0 * a * b * (2.0 * a * b - n) / (n * n * (n - 1.0)) } else { f64::NAN };
+    let z = if var > 0.0 { (runs as f64 - expected) / var.sqrt() } else { f64::NAN };
+    let p = if z.is_finite() { 2.0 * normal_cdf(-z.abs()) } else { f64::NAN };
+    RunsTest { positive: n1, negative: n2, runs, expected_runs: expected, z, p_two_sided: p }
+}
+
+/// Starting points in the unit box: the problem's values, then a scrambled Sobol sequence.
+pub fn start_points(parameters: &[Parameter], starts: usize) -> Vec<Vec<f64>> {
+    let mut out = vec![parameters.iter().map(|p| ((p.start - p.min) / (p.max - p.min)).clamp(0.0, 1.0)).collect()];
+    for i in 1..starts {
+        out.push(
+            (0..parameters.len()).map(|d| f64::from(sobol_burley::sample(i as u32, d as u32, SOBOL_SEED))).collect(),
+        );
+    }
+    out
+}
+
+/// Fits from every starting point; returns the runs and the index of the best (None when no
+/// start can be evaluated).
+fn multi_start(ev: &Evaluator, setup: &Setup, weights: &[f64; 3]) -> Option<(Vec<fit::LmResult>, usize)> {
+    let all: Vec<usize> = (0..setup.observations.len()).collect();
+    let f = |u: &[f64]| residuals(ev, setup, weights, &all, u);
+    let starts = start_points(&setup.parameters, setup.starts);
+    let runs: Vec<fit::LmResult> = starts.par_iter().map(|u0| fit::minimize(&f, u0, &LmConfig::default())).collect();
+    let best = runs
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.status != LmStatus::NotEvaluable)
+        .fold(None, |acc: Option<(usize, f64)>, (k, r)| match acc {
+            Some((_, b)) if b <= r.ssr => acc,
+            _ => Some((k, r.ssr)),
+        })?
+        .0;
+    Some((runs, best))
+}
+
+/// One weight of a trade-off sweep: the in-sample RMSE of each quantity (report units).
+#[derive(Clone, Debug, Serialize)]
+pub struct TradeoffRow {
+    pub weight: f64,
+    pub rmse: Vec<(&'static str, f64)>,
+    pub on_bounds: Vec<&'static str>,
+    /// Every quantity with a reference has a smaller in-sample RMSE than the reference.
+    pub beats_reference: Option<bool>,
+}
+
+/// The trade-off sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct Tradeoff {
+    pub quantity: &'static str,
+    pub rows: Vec<TradeoffRow>,
+}
+
+fn tradeoff(ev: &Evaluator, setup: &Setup, quantities: &[QuantityFit]) -> Option<Tradeoff> {
+    let (q, ws) = setup.tradeoff.as_ref()?;
+    let slips: Vec<f64> = setup.observations.iter().map(|o| o.slip).collect();
+    let rows = ws
+        .iter()
+        .filter_map(|&w| {
+            let mut weights = setup.weights;
+            weights[*q as usize] = w;
+            let (runs, best) = multi_start(ev, setup, &weights)?;
+            let u = &runs[best].u;
+            let perf = ev.performance(&ev.to_x(u), &slips)?;
+            let rmse: Vec<(&'static str, f64)> = setup
+                .measured
+                .iter()
+                .map(|&m| {
+                    let (pred, meas): (Vec<f64>, Vec<f64>) = setup
+                        .observations
+                        .iter()
+                        .zip(&perf)
+                        .filter_map(|(o, p)| {
+                            o.measured[m as usize].map(|v| (m.report_scale() * m.get(p), m.report_scale() * v))
+                        })
+                        .unzip();
+                    (m.name(), error_stats(&pred, &meas).rmse)
+                })
+                .collect();
+            let refs: Vec<(f64, f64)> = quantities
+                .iter()
+                .filter_map(|qf| {
+                    let r = qf.reference.as_ref()?;
+                    rmse.iter().find(|x| x.0 == qf.name).map(|x| (x.1, r.rmse))
+                })
+                .collect();
+            let on_bounds = setup
+                .parameters
+                .iter()
+                .zip(u)
+                .filter(|(_, &u)| u <= BOUND_TOLERANCE || u >= 1.0 - BOUND_TOLERANCE)
+                .map(|(p, _)| p.name)
+                .collect();
+            Some(TradeoffRow {
+                weight: w,
+                rmse,
+                on_bounds,
+                beats_reference: (!refs.is_empty()).then(|| refs.iter().all(|(a, b)| a < b)),
+            })
+        })
+        .collect();
+    Some(Tradeoff { quantity: q.name(), rows })
+}
+
+/// Runs the calibration of a problem with a `calibrate` section.
+pub fn calibrate(problem: &Problem) -> Result<Calibration> {
+    let setup = spec::setup(problem)?;
+    let ev = Evaluator {
+        design: problem.design,
+        terrain: problem.terrain,
+        variant: problem.variant,
+        parameters: &setup.parameters,
+    };
+    let p = setup.parameters.len();
+    let n_rows = setup.observations.len();
+    let all: Vec<usize> = (0..n_rows).collect();
+    let cfg = LmConfig::default();
+
+    // Multi-start fit.
+    let f_all = |u: &[f64]| residuals(&ev, &setup, &setup.weights, &all, u);
+    let (runs, best_start) = multi_start(&ev, &setup, &setup.weights).ok_or_else(|| {
+        Error::input(
+            &problem.file,
+            "calibrate.fit",
+            "the model cannot be evaluated at any starting point (every start buries the idler or the sprocket, \
+             or breaks a design limit); narrow the bounds",
+        )
+    })?;
+    let best = &runs[best_start];
+    let reached_best = runs.iter().filter(|r| r.ssr <= best.ssr * (1.0 + SAME_OPTIMUM) + 1e-300).count();
+    let x = ev.to_x(&best.u);
+    let n_res = best.residuals.len();
+
+    // Statistics of the estimate: J in the parameters' units.
+    let (mut j, _) = fit::jacobian(&f_all, &best.u, &best.residuals, cfg.fd_step);
+    for (i, par) in setup.parameters.iter().enumerate() {
+        let width = par.max - par.min;
+        for k in 0..n_res {
+            j[(k, i)] /= width;
+        }
+    }
+    let unc = fit::uncertainty(&j, best.ssr);
+
+    // Leave-one-out, warm-started from the full fit.
+    let folds: Vec<(fit::LmResult, Vec<f64>, Performance)> = (0..n_rows)
+        .into_par_iter()
+        .map(|k| {
+            let rows: Vec<usize> = all.iter().copied().filter(|&r| r != k).collect();
+            let f = |u: &[f64]| residuals(&ev, &setup, &setup.weights, &rows, u);
+            let r = fit::minimize(&f, &best.u, &cfg);
+            let xk = ev.to_x(&r.u);
+            let perf = ev.performance(&xk, &[setup.observations[k].slip]).map(|v| v[0]);
+            (r, xk, perf)
+        })
+        .map(|(r, xk, perf)| perf.map(|p| (r, xk, p)))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| Error::Runtime("a leave-one-out fit ended where the model cannot be evaluated".into()))?;
+
+    // Predictions at the data.
+    let slips: Vec<f64> = setup.observations.iter().map(|o| o.slip).collect();
+    let fitted =
+        ev.performance(&x, &slips).ok_or_else(|| Error::Runtime("the fitted model cannot be evaluated".into()))?;
+    let start_perf = crate::sweep::sweep(&problem.design, &problem.terrain, problem.variant, &slips).ok();
+    let (design, terrain) = ev.apply(&x);
+
+    let mut quantities = Vec::new();
+    for &q in &setup.measured {
+        let qi = q as usize;
+        let s = q.report_scale();
+        let rows: Vec<usize> = all.iter().copied().filter(|&k| setup.observations[k].measured[qi].is_some()).collect();
+        let meas: Vec<f64> = rows.iter().map(|&k| s * setup.observations[k].measured[qi].unwrap_or(f64::NAN)).collect();
+        let fit_v: Vec<f64> = rows.iter().map(|&k| s * q.get(&fitted[k])).collect();
+        let loo_v: Vec<f64> = rows.iter().map(|&k| s * q.get(&folds[k].2)).collect();
+        let start = start_perf.as_ref().map(|sp| {
+            let v: Vec<f64> = rows.iter().map(|&k| s * q.get(&sp[k])).collect();
+            Scores::from(error_stats(&v, &meas))
+        });
+        let ref_rows: Vec<usize> =
+            rows.iter().copied().filter(|&k| setup.observations[k].reference[qi].is_some()).collect();
+        let reference = (!ref_rows.is_empty()).then(|| {
+            let v: Vec<f64> =
+                ref_rows.iter().map(|&k| s * setup.observations[k].reference[qi].unwrap_or(0.0)).collect();
+            let m: Vec<f64> = ref_rows.iter().map(|&k| s * setup.observations[k].measured[qi].unwrap_or(0.0)).collect();
+            Scores::from(error_stats(&v, &m))
+        });
+        // Residuals in slip order for the runs test.
+        let mut ordered: Vec<(f64, f64)> =
+            rows.iter().zip(fit_v.iter().zip(&meas)).map(|(&k, (f, m))| (slips[k], f - m)).collect();
+        ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let res: Vec<f64> = ordered.iter().map(|r| r.1).collect();
+        quantities.push(QuantityFit {
+            name: q.name(),
+            unit: q.report_unit(),
+            weight: setup.weights[qi],
+            start,
+            fitted: error_stats(&fit_v, &meas).into(),
+            loo: error_stats(&loo_v, &meas).into(),
+            reference,
+            runs: wald_wolfowitz(&res),
+        });
+    }
+
+    let mu_t = design.transmission_efficiency;
+    let points: Vec<Point> = (0..n_rows)
+        .map(|k| {
+            let o: &Observation = &setup.observations[k];
+            let values = setup
+                .measured
+                .iter()
+                .filter_map(|&q| {
+                    let (qi, s) = (q as usize, q.report_scale());
+                    o.measured[qi].map(|m| PointValue {
+                        name: q.name(),
+                        measured: s * m,
+                        start: start_perf.as_ref().map(|sp| s * q.get(&sp[k])),
+                        fitted: s * q.get(&fitted[k]),
+                        loo: s * q.get(&folds[k].2),
+                        reference: o.reference[qi].map(|v| s * v),
+                    })
+                })
+                .collect();
+            let implied = match (o.measured[0], o.measured[1]) {
+                (Some(dp), Some(te)) if te > 0.0 => Some(dp * (mu_t * (1.0 - o.slip) / te - 1.0)),
+                _ => None,
+            };
+            Point {
+                line: o.line,
+                slip: o.slip,
+                weight: o.weight,
+                values,
+                implied_resistance_kn: implied,
+                model_resistance_kn: fitted[k].resistance_kn,
+            }
+        })
+        .collect();
+    let mut implied: Vec<(f64, f64)> =
+        points.iter().filter_map(|pt| pt.implied_resistance_kn.map(|r| (pt.slip, r))).collect();
+    implied.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let resistance = ResistanceCheck {
+        model_kn: fitted[0].resistance_kn,
+        internal_kn: fitted[0].internal_kn,
+        compaction_kn: fitted[0].compaction_kn,
+        bulldozing_kn: fitted[0].bulldozing_kn,
+        implied,
+    };
+
+    let parameters: Vec<FittedParameter> = setup
+        .parameters
+        .iter()
+        .enumerate()
+        .map(|(i, par)| {
+            let on_bound = if best.u[i] <= BOUND_TOLERANCE {
+                Some("min")
+            } else if best.u[i] >= 1.0 - BOUND_TOLERANCE {
+                Some("max")
+            } else {
+                None
+            };
+            let fold_values = folds.iter().map(|f| f.1[i]);
+            FittedParameter {
+                name: par.name,
+                kind: par.kind(),
+                start: par.start,
+                value: x[i],
+                standard_error: unc.standard_errors[i],
+                min: par.min,
+                max: par.max,
+                on_bound,
+                loo_min: fold_values.clone().fold(f64::INFINITY, f64::min),
+                loo_max: fold_values.fold(f64::NEG_INFINITY, f64::max),
+            }
+        })
+        .collect();
+
+    let loo_not_converged = folds.iter().filter(|f| f.0.status == LmStatus::MaxIterations).count();
+    let method = Method {
+        algorithm: "projected Levenberg-Marquardt (box-constrained, active set), central-difference Jacobian",
+        starts: setup.starts,
+        reached_best,
+        best_start,
+        status: best.status,
+        iterations: best.iterations,
+        evaluations: runs.iter().map(|r| r.evaluations).sum(),
+        loo: "each fold refitted from the full fit's optimum (warm start)",
+        loo_not_converged,
+    };
+
+    let correlation = unc.correlation.as_ref().map(|c| (0..p).map(|i| (0..p).map(|k| c[(i, k)]).collect()).collect());
+    let mut cal = Calibration {
+        name: problem.name.clone(),
+        notes: problem.notes.clone(),
+        model: problem.variant.name(),
+        data: setup.spec.data.clone(),
+        rows: n_rows,
+        residuals: n_res,
+        unused_columns: setup.unused_columns.clone(),
+        reference: setup.spec.reference.clone(),
+        method,
+        parameters,
+        correlation,
+        condition_number: unc.condition_number,
+        weakest_direction: if unc.condition_number > CONDITION_WARNING {
+            setup.parameters.iter().zip(&unc.weakest_direction).map(|(p, &v)| (p.name, v)).collect()
+        } else {
+            Vec::new()
+        },
+        no_effect: unc.no_effect.iter().map(|&i| setup.parameters[i].name).collect(),
+        ssr: best.ssr,
+        dof: n_res - p,
+        residual_variance: unc.residual_variance,
+        quantities,
+        points,
+        resistance,
+        verdict: None,
+        warnings: Vec::new(),
+        tradeoff: None,
+        terrain,
+        design,
+        start_terrain: problem.terrain,
+        start_design: problem.design,
+        variant: problem.variant,
+    };
+    cal.tradeoff = tradeoff(&ev, &setup, &cal.quantities);
+    cal.warnings = warnings(&cal);
+    cal.verdict = verdict(&cal, setup.spec.reference.as_deref());
+    Ok(cal)
+}
+
+fn warnings(c: &Calibration) -> Vec<String> {
+    let mut w = Vec::new();
+    for p in &c.parameters {
+        if let Some(b) = p.on_bound {
+            let v = if b == "min" { p.min } else { p.max };
+            w.push(format!(
+                "`{}` ends on its {b} bound {v}: the data push it further; its standard error assumes an interior \
+                 optimum and is not a confidence statement",
+                p.name
+            ));
+        }
+    }
+    if let Some(corr) = &c.correlation {
+        for (i, row) in corr.iter().enumerate() {
+            for (k, &r) in row.iter().enumerate().skip(i + 1) {
+                if r.abs() > CORRELATION_WARNING {
+                    w.push(format!(
+                        "`{}` and `{}` cannot be told apart by these data: correlation {r:.4}",
+                        c.parameters[i].name, c.parameters[k].name
+                    ));
+                }
+            }
+        }
+    }
+    let direction = || {
+        let mut v: Vec<&(&str, f64)> = c.weakest_direction.iter().filter(|x| x.1.abs() >= 0.1).collect();
+        v.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+        v.iter().map(|(n, x)| format!("{x:+.2}·`{n}`")).collect::<Vec<_>>().join(" ")
+    };
+    if !c.no_effect.is_empty() {
+        w.push(format!(
+            "{} do not change the fit at all (zero Jacobian column); no standard errors",
+            c.no_effect.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+        ));
+    } else if c.correlation.is_none() {
+        w.push(format!(
+            "JᵀWJ is singular (condition number {}): the combination {} (in each parameter's curvature scale) does not \
+             change the fit; no standard errors",
+            crate::table::sig(c.condition_number, 3),
+            direction()
+        ));
+    } else if c.condition_number > CONDITION_WARNING {
+        w.push(format!(
+            "JᵀWJ is near-singular: condition number {} of its unit-diagonal form (above {CONDITION_WARNING}, a \
+             condition index above 30); the data hardly fix the combination {}",
+            crate::table::sig(c.condition_number, 3),
+            direction()
+        ));
+    }
+    if c.method.status == LmStatus::MaxIterations {
+        w.push("the best fit stopped at the iteration limit".into());
+    }
+    if c.method.starts > 1 && c.method.reached_best == 1 {
+        w.push(format!(
+            "only 1 of {} starts reached the best fit: there may be a better optimum elsewhere",
+            c.method.starts
+        ));
+    }
+    if c.method.loo_not_converged > 0 {
+        w.push(format!("{} leave-one-out fits stopped at the iteration limit", c.method.loo_not_converged));
+    }
+    for q in &c.quantities {
+        if q.runs.p_two_sided < 0.05 {
+            w.push(format!(
+                "the {} residuals follow a pattern in slip: {} sign runs where {:.1} are expected by chance \
+                 (runs test p = {}); the model's shape, not noise, limits this fit",
+                q.name,
+                q.runs.runs,
+                q.runs.expected_runs,
+                crate::table::sig(q.runs.p_two_sided, 2)
+            ));
+        }
+    }
+    w
+}
+
+fn verdict(c: &Calibration, reference: Option<&str>) -> Option<Verdict> {
+    let quantities: Vec<(String, f64, f64, bool)> = c
+        .quantities
+        .iter()
+        .filter_map(|q| q.reference.as_ref().map(|r| (q.name.to_string(), q.loo.rmse, r.rmse, q.loo.rmse < r.rmse)))
+        .collect();
+    if quantities.is_empty() {
+        return None;
+    }
+    let on_bounds: Vec<String> =
+        c.parameters.iter().filter(|p| p.on_bound.is_some()).map(|p| p.name.to_string()).collect();
+    let beats = quantities.iter().all(|q| q.3) && on_bounds.is_empty();
+    let reference = reference.unwrap_or("the reference prediction").to_string();
+    let unit = |name: &str| c.quantities.iter().find(|q| q.name == name).map_or("", |q| q.unit);
+    let parts: Vec<String> = quantities
+        .iter()
+        .map(|(name, loo, r, better)| {
+            format!(
+                "{name} {} vs {} {} ({})",
+                crate::table::sig(*loo, 3),
+                crate::table::sig(*r, 3),
+                unit(name),
+                if *better { "better" } else { "worse" }
+            )
+        })
+        .collect();
+    let mut statement = format!(
+        "Under leave-one-out cross-validation the calibrated model {} {reference}: RMSE {}.",
+        if beats { "beats" } else { "does not beat" },
+        parts.join("; ")
+    );
+    if !on_bounds.is_empty() {
+        statement.push_str(&format!(
+            " Parameters on a bound of the fit box: {} (the fit wants values outside it; a calibration whose box is \
+             the plausible range must keep every parameter inside it).",
+            on_bounds.join(", ")
+        ));
+    }
+    if let Some(t) = &c.tradeoff {
+        let winners: Vec<String> =
+            t.rows.iter().filter(|r| r.beats_reference == Some(true)).map(|r| crate::table::num(r.weight)).collect();
+        if winners.is_empty() {
+            statement.push_str(&format!(
+                " No weight of `{}` in the trade-off sweep ({} fits) gives an in-sample RMSE below {reference} in every \
+                 quantity, although in-sample errors flatter the model.",
+                t.quantity,
+                t.rows.len()
+            ));
+        } else {
+            statement.push_str(&format!(
+                " In-sample, weights {} of `{}` give RMSEs below {reference} in every quantity.",
+                winners.join(", "),
+                t.quantity
+            ));
+        }
+    }
+    Some(Verdict { reference, quantities, on_bounds, beats, statement })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_test_by_hand() {
+        // + + − − +: n1 = 3, n2 = 2, 3 runs; E = 2·3·2/5 + 1 = 3.4, Var = 2·6·(12 − 5)/(25·4) = 0.84.
+        let r = wald_wolfowitz(&[1.0, 2.0, -1.0, -0.5, 0.3]);
+        assert_eq!((r.positive, r.negative, r.runs), (3, 2, 3));
+        assert!((r.expected_runs - 3.4).abs() < 1e-12);
+        assert!((r.z - (-0.4 / 0.84f64.sqrt())).abs() < 1e-12);
+        assert!((r.p_two_sided - 2.0 * normal_cdf(-0.4 / 0.84f64.sqrt())).abs() < 1e-15);
+    }
+
+    #[test]
+    fn starts_begin_at_the_problem_values_and_stay_in_the_box() {
+        let p = |start: f64| Parameter {
+            name: "cohesion_kpa",
+            target: spec::Target::Terrain(1),
+            min: 0.0,
+            max: 4.0,
+            start,
+        };
+        let s = start_points(&[p(1.0), p(9.0)], 8);
+        assert_eq!(s[0], vec![0.25, 1.0]);
+        assert_eq!(s.len(), 8);
+        assert!(s.iter().flatten().all(|u| (0.0..=1.0).contains(u)));
+        assert_eq!(s, start_points(&[p(1.0), p(9.0)], 8), "deterministic");
+    }
+}

@@ -1,0 +1,253 @@
+//! The calibration report as Markdown.
+
+use super::{Calibration, QuantityFit, CONDITION_WARNING, CORRELATION_WARNING};
+use crate::commands::validate::Scores;
+use crate::report::terrain_table;
+use crate::table::{num, sig, Table};
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.map_or("–".to_string(), |v| sig(v, digits))
+}
+
+fn scores_row(t: &mut Table, q: &QuantityFit, who: &str, s: &Scores) {
+    t.row([
+        format!("{} ({})", q.name, q.unit),
+        who.to_string(),
+        s.n.to_string(),
+        sig(s.mean, 4),
+        sig(s.sd, 4),
+        sig(s.se, 4),
+        sig(s.t, 4),
+        sig(s.p_two_sided, 3),
+        sig(s.rmse, 4),
+        sig(s.mae, 4),
+        sig(s.r2, 4),
+    ]);
+}
+
+/// The whole report.
+pub fn render(c: &Calibration) -> String {
+    let reference = c.reference.as_deref().unwrap_or("reference");
+    let mut out = format!("## trackopt calibrate: {} (model `{}`, data `{}`)\n\n", c.name, c.model, c.data);
+    if !c.notes.is_empty() {
+        for line in c.notes.lines() {
+            out.push_str(&format!("> {line}\n"));
+        }
+        out.push('\n');
+    }
+    let weights: Vec<String> = c.quantities.iter().map(|q| format!("`{}` {}", q.name, num(q.weight))).collect();
+    out.push_str(&format!(
+        "{} parameters fitted to {} weighted residuals from {} rows by bounded least squares ({}); best of {} \
+         deterministic starts (the problem's values, then a scrambled Sobol sequence), {} of which reached the best \
+         SSR within 1e-6 relative; status `{}` after {} iterations, {} evaluations of the residual vector in all. The weighted residual \
+         is weight × row weight × (predicted − measured) in model units (kN, fraction, m); weights: {}.\n\n",
+        c.parameters.len(),
+        c.residuals,
+        c.rows,
+        c.method.algorithm,
+        c.method.starts,
+        c.method.reached_best,
+        serde_json::to_value(c.method.status).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default(),
+        c.method.iterations,
+        c.method.evaluations,
+        weights.join(", ")
+    ));
+    if !c.unused_columns.is_empty() {
+        out.push_str(&format!("Data columns not read: {}.\n\n", c.unused_columns.join(", ")));
+    }
+
+    if let Some(v) = &c.verdict {
+        out.push_str("### Verdict\n\n");
+        out.push_str(&v.statement);
+        out.push_str("\n\n");
+    }
+
+    out.push_str("### Fitted parameters\n\n");
+    out.push_str(&format!(
+        "SE from cov = s²(JᵀWJ)⁻¹, s² = SSR/(n − p) = {}/{} = {}. LOO range: the smallest and largest value over the \
+         {} leave-one-out fits.\n\n",
+        sig(c.ssr, 4),
+        c.dof,
+        sig(c.residual_variance, 4),
+        c.rows
+    ));
+    let mut t = Table::new(&["parameter", "kind", "start", "fitted", "SE", "min", "max", "LOO range", "note"]);
+    for p in &c.parameters {
+        t.row([
+            format!("`{}`", p.name),
+            p.kind.to_string(),
+            sig(p.start, 4),
+            sig(p.value, 4),
+            if p.standard_error.is_finite() { sig(p.standard_error, 2) } else { "–".to_string() },
+            num(p.min),
+            num(p.max),
+            format!("{} … {}", sig(p.loo_min, 4), sig(p.loo_max, 4)),
+            p.on_bound.map_or(String::new(), |b| format!("on {b} bound")),
+        ]);
+    }
+    out.push_str(&t.render());
+
+    out.push_str("\n### Correlation of the estimates\n\n");
+    match &c.correlation {
+        Some(corr) => {
+            let mut header = vec![String::new()];
+            header.extend(c.parameters.iter().map(|p| format!("`{}`", p.name)));
+            let mut t = Table::new(&header);
+            for (i, p) in c.parameters.iter().enumerate() {
+                let mut row = vec![format!("`{}`", p.name)];
+                row.extend(corr[i].iter().map(|x| format!("{x:.3}")));
+                t.row(row);
+            }
+            out.push_str(&t.render());
+        }
+        None => out.push_str("JᵀWJ is singular: no correlations.\n"),
+    }
+    out.push_str(&format!(
+        "\nCondition number of JᵀWJ scaled to unit diagonal: {} (warning above {CONDITION_WARNING}; |correlation| \
+         warning above {CORRELATION_WARNING}).\n",
+        sig(c.condition_number, 4)
+    ));
+
+    out.push_str("\n### Fit quality: predicted − measured\n\n");
+    out.push_str(
+        "Unweighted, per quantity, in report units (efficiency in percentage points). `start`: the problem's own \
+         terrain and design; `fitted`: in-sample; `LOO-CV`: each row predicted by a fit without it.\n\n",
+    );
+    let mut t =
+        Table::new(&["quantity", "prediction", "n", "mean", "SD", "SE", "t", "p (two-sided)", "RMSE", "MAE", "R²"]);
+    for q in &c.quantities {
+        if let Some(s) = &q.start {
+            scores_row(&mut t, q, "start", s);
+        }
+        scores_row(&mut t, q, "fitted", &q.fitted);
+        scores_row(&mut t, q, "LOO-CV", &q.loo);
+        if let Some(s) = &q.reference {
+            scores_row(&mut t, q, reference, s);
+        }
+    }
+    out.push_str(&t.render());
+
+    out.push_str("\n### Residuals against slip\n\n");
+    let mut t = Table::new(&["quantity", "positive", "negative", "runs", "expected runs", "z", "p (two-sided)"]);
+    for q in &c.quantities {
+        t.row([
+            q.name.to_string(),
+            q.runs.positive.to_string(),
+            q.runs.negative.to_string(),
+            q.runs.runs.to_string(),
+            sig(q.runs.expected_runs, 3),
+            sig(q.runs.z, 3),
+            sig(q.runs.p_two_sided, 3),
+        ]);
+    }
+    out.push_str(
+        "Wald–Wolfowitz runs test on the signs of the fitted residuals in slip order (normal approximation): ",
+    );
+    out.push_str("few runs mean the residuals follow the slip, which refitting cannot remove.\n\n");
+    out.push_str(&t.render());
+    out.push('\n');
+    let mut header = vec!["slip".to_string()];
+    for q in &c.quantities {
+        header.extend([format!("{} measured", q.name), "fitted".into(), "LOO".into(), "fitted − measured".into()]);
+    }
+    let has_implied = c.points.iter().any(|p| p.implied_resistance_kn.is_some());
+    if has_implied {
+        header.extend(["implied R, kN".to_string(), "model R, kN".to_string()]);
+    }
+    let mut t = Table::new(&header);
+    let mut points: Vec<&super::Point> = c.points.iter().collect();
+    points.sort_by(|a, b| a.slip.total_cmp(&b.slip));
+    for p in points {
+        let mut row = vec![num(p.slip)];
+        for q in &c.quantities {
+            match p.values.iter().find(|v| v.name == q.name) {
+                Some(v) => {
+                    row.extend([sig(v.measured, 4), sig(v.fitted, 4), sig(v.loo, 4), sig(v.fitted - v.measured, 3)])
+                }
+                None => row.extend(["–".to_string(), "–".into(), "–".into(), "–".into()]),
+            }
+        }
+        if has_implied {
+            row.extend([opt(p.implied_resistance_kn, 3), sig(p.model_resistance_kn, 4)]);
+        }
+        t.row(row);
+    }
+    out.push_str(&t.render());
+
+    let r = &c.resistance;
+    out.push_str("\n### Motion resistance\n\n");
+    out.push_str(&format!(
+        "The fitted model's motion resistance is {} kN at every slip (compaction {}, bulldozing {}, internal {}; \
+         Eq. 21–28 have no slip term). The internal part R_in = m(222 + 3v)/10⁶ (Eq. 27) depends only on weight and \
+         speed, so no terrain parameter can take the resistance below {} kN.",
+        sig(r.model_kn, 4),
+        sig(r.compaction_kn, 4),
+        sig(r.bulldozing_kn, 4),
+        sig(r.internal_kn, 4),
+        sig(r.internal_kn, 4)
+    ));
+    if let (Some(lo), Some(hi)) = (r.implied.first(), r.implied.last()) {
+        let min = r.implied.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+        let max = r.implied.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max);
+        out.push_str(&format!(
+            " The measured drawbar pull and efficiency imply R = DP·(μ_t(1 − i)/η − 1) (Eq. 33 solved for the \
+             thrust, fitted μ_t = {}): {} kN at slip {}, {} kN at slip {}, between {} and {} kN in all.",
+            num(c.design.transmission_efficiency),
+            sig(lo.1, 3),
+            num(lo.0),
+            sig(hi.1, 3),
+            num(hi.0),
+            sig(min, 3),
+            sig(max, 3)
+        ));
+    }
+    out.push('\n');
+
+    if let Some(tr) = &c.tradeoff {
+        out.push_str(&format!(
+            "\n### Trade-off between the quantities\n\nEach row is a separate multi-start fit with the weight of `{}` \
+             changed (other weights as above), scored in-sample (optimistic: no cross-validation).\n\n",
+            tr.quantity
+        ));
+        let mut header = vec![format!("weight of {}", tr.quantity)];
+        header.extend(c.quantities.iter().map(|q| format!("{} RMSE, {}", q.name, q.unit)));
+        header.extend(["below the reference in all".to_string(), "on a bound".to_string()]);
+        let mut t = Table::new(&header);
+        for r in &tr.rows {
+            let mut row = vec![num(r.weight)];
+            row.extend(r.rmse.iter().map(|x| sig(x.1, 4)));
+            row.push(r.beats_reference.map_or("–".to_string(), |b| if b { "yes".into() } else { "no".into() }));
+            row.push(r.on_bounds.join(", "));
+            t.row(row);
+        }
+        out.push_str(&t.render());
+    }
+
+    out.push_str("\n### Warnings\n\n");
+    if c.warnings.is_empty() {
+        out.push_str("None.\n");
+    } else {
+        for w in &c.warnings {
+            out.push_str(&format!("- {w}\n"));
+        }
+    }
+
+    out.push_str("\n### Calibrated terrain\n\n");
+    out.push_str(
+        "`calibrated.json` holds it; a problem file uses it as `\"terrain\": {\"file\": \"calibrated.json\"}`.\n\n",
+    );
+    out.push_str(&terrain_table(&c.terrain));
+    let design: Vec<String> = c
+        .parameters
+        .iter()
+        .filter(|p| p.kind == "design")
+        .map(|p| format!("`{}` = {}", p.name, sig(p.value, 4)))
+        .collect();
+    if !design.is_empty() {
+        out.push_str(&format!(
+            "\nFitted design fields (not part of the terrain; put them into the problem's `design`): {}.\n",
+            design.join(", ")
+        ));
+    }
+    out
+}

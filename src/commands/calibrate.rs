@@ -1,0 +1,79 @@
+//! `trackopt calibrate`: fit terrain (and unknown vehicle) parameters to field measurements
+//! ([`crate::calibrate`]), print the report and optionally write it with the calibrated terrain.
+
+use std::path::{Path, PathBuf};
+
+use super::{to_json, Format};
+use crate::calibrate::{calibrate, plot, report, Calibration};
+use crate::error::{Error, Result};
+use crate::problem::{Problem, TerrainFields};
+
+/// Files `--out DIR` writes, in order.
+pub const OUTPUT_FILES: [&str; 4] = ["report.md", "result.json", "calibrated.json", "fit.svg"];
+
+/// The calibrated terrain as a terrain file (all six fields and the shear law).
+pub fn terrain_file(c: &Calibration) -> String {
+    let t = &c.terrain;
+    to_json(&TerrainFields {
+        preset: None,
+        file: None,
+        bulk_density_kn_m3: Some(t.bulk_density_kn_m3),
+        cohesion_kpa: Some(t.cohesion_kpa),
+        friction_angle_deg: Some(t.friction_angle_deg),
+        shear_modulus_m: Some(t.shear_modulus_m),
+        mat_stiffness_kn_m3: Some(t.mat_stiffness_kn_m3),
+        peat_stiffness_kn_m3: Some(t.peat_stiffness_kn_m3),
+        shear_law: Some(t.shear_law),
+    })
+}
+
+/// The contents of the files of `--out`, named as in [`OUTPUT_FILES`].
+pub fn outputs(c: &Calibration) -> Result<Vec<(&'static str, String)>> {
+    Ok(vec![
+        (OUTPUT_FILES[0], report::render(c)),
+        (OUTPUT_FILES[1], to_json(c)),
+        (OUTPUT_FILES[2], terrain_file(c)),
+        (OUTPUT_FILES[3], plot::svg(c)?),
+    ])
+}
+
+/// Writes every file to a temporary name in `dir` first and renames them only when all were
+/// written, so an error leaves no half-written file behind.
+pub fn write_all(dir: &Path, files: &[(&str, String)]) -> Result<()> {
+    let werr = |path: PathBuf| move |source| Error::Write { path, source };
+    std::fs::create_dir_all(dir).map_err(werr(dir.to_path_buf()))?;
+    let temp = |name: &str| dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let mut written: Vec<PathBuf> = Vec::new();
+    for (name, text) in files {
+        let path = temp(name);
+        if let Err(e) = std::fs::write(&path, text) {
+            let _ = std::fs::remove_file(&path);
+            for p in &written {
+                let _ = std::fs::remove_file(p);
+            }
+            return Err(Error::Write { path, source: e });
+        }
+        written.push(path);
+    }
+    for ((name, _), from) in files.iter().zip(&written) {
+        let to = dir.join(name);
+        std::fs::rename(from, &to).map_err(werr(to))?;
+    }
+    Ok(())
+}
+
+/// Runs `calibrate`.
+pub fn run(problem: Problem, format: Format, out: Option<&Path>) -> Result<String> {
+    if format == Format::Csv {
+        return Err(Error::Argument("--format csv: calibrate prints `text` or `json`".into()));
+    }
+    let c = calibrate(&problem)?;
+    let files = outputs(&c)?;
+    if let Some(dir) = out {
+        write_all(dir, &files)?;
+    }
+    Ok(match format {
+        Format::Json => files[1].1.clone(),
+        _ => files[0].1.clone(),
+    })
+}

@@ -1,0 +1,304 @@
+//! `trackopt calibrate`: recovery of known parameters from data the model made, bad data files,
+//! the committed results of the shipped problems, and cross-validation against in-sample error.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use rand::{Rng, SeedableRng};
+use trackopt::calibrate::{calibrate, Calibration};
+use trackopt::commands::calibrate::{outputs, OUTPUT_FILES};
+use trackopt::model::{evaluate, preset, Operating, Terrain, Variant};
+use trackopt::problem::Problem;
+use trackopt::stats::normal_inv_cdf;
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// The Kubota design block of the shipped problem.
+fn kubota_design() -> serde_json::Value {
+    let p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("problems/kubota-rc20p.json")).unwrap()).unwrap();
+    p["design"].clone()
+}
+
+/// A problem file with this `calibrate` section, and a data file, in a fresh folder.
+fn write_problem(calibrate: serde_json::Value, csv: &str) -> (PathBuf, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("data.csv"), csv).unwrap();
+    let problem = serde_json::json!({
+        "name": "synthetic",
+        "terrain": "sepang-undrained-design",
+        "design": kubota_design(),
+        "calibrate": calibrate,
+    });
+    let path = dir.path().join("p.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&problem).unwrap()).unwrap();
+    (path, dir)
+}
+
+/// The true terrain of the synthetic tests.
+fn truth() -> Terrain {
+    let mut t = preset("sepang-undrained-design").unwrap().terrain;
+    t.shear_modulus_m = 0.05;
+    t.friction_angle_deg = 18.0;
+    t.peat_stiffness_kn_m3 = 300.0;
+    t
+}
+
+const TRUE_VALUES: [(&str, f64); 3] =
+    [("friction_angle_deg", 18.0), ("shear_modulus_m", 0.05), ("peat_stiffness_kn_m3", 300.0)];
+
+/// Model-made rows: slip, DP, TE, sinkage, with optional Gaussian noise (SDs in model units).
+fn synthetic_csv(noise: Option<(u64, f64, f64)>) -> String {
+    let design =
+        trackopt::problem::resolve_design(&serde_json::from_value(kubota_design()).unwrap(), Path::new("kubota"))
+            .unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(noise.map_or(0, |n| n.0));
+    let mut gauss = || normal_inv_cdf(rng.random_range(1e-12..1.0 - 1e-12));
+    let mut out = String::from("slip,drawbar_pull_kn,tractive_efficiency,max_sinkage_m\n");
+    for k in 1..=20 {
+        let slip = 0.02 * k as f64;
+        let p = evaluate(&design, &truth(), &Operating { slip }, Variant::Default).unwrap();
+        let (dp_sd, te_sd) = noise.map_or((0.0, 0.0), |n| (n.1, n.2));
+        let dp = p.drawbar_pull_kn + dp_sd * gauss();
+        let te = p.tractive_efficiency + te_sd * gauss();
+        out.push_str(&format!("{slip},{dp},{te},{}\n", p.max_sinkage_m));
+    }
+    out
+}
+
+fn fit_section(weights: serde_json::Value) -> serde_json::Value {
+    serde_json::json!({
+        "data": "data.csv",
+        "fit": {"shear_modulus_m": {"min": 0.01, "max": 0.2},
+                "friction_angle_deg": {"min": 5.0, "max": 40.0},
+                "peat_stiffness_kn_m3": {"min": 50.0, "max": 1000.0}},
+        "weights": weights,
+        "starts": 4
+    })
+}
+
+fn value(c: &Calibration, name: &str) -> (f64, f64) {
+    let p = c.parameters.iter().find(|p| p.name == name).unwrap();
+    (p.value, p.standard_error)
+}
+
+#[test]
+fn exact_data_give_back_the_parameters() {
+    let (path, _dir) =
+        write_problem(fit_section(serde_json::json!({"tractive_efficiency": 10.0})), &synthetic_csv(None));
+    let c = calibrate(&Problem::from_file(&path).unwrap()).unwrap();
+    for (name, truth) in TRUE_VALUES {
+        let (v, se) = value(&c, name);
+        assert!(((v - truth) / truth).abs() < 1e-6, "{name}: {v} vs {truth}");
+        assert!(se < 1e-6 * truth, "{name}: SE {se} of an exact fit");
+    }
+    assert!(c.warnings.iter().all(|w| !w.contains("bound")), "{:?}", c.warnings);
+    for q in &c.quantities {
+        assert!(q.fitted.rmse < 1e-6 && q.loo.rmse < 1e-5, "{}: {} {}", q.name, q.fitted.rmse, q.loo.rmse);
+    }
+}
+
+#[test]
+fn noisy_data_give_back_the_parameters_within_their_standard_errors() {
+    // Noise SD 0.05 kN and 0.005 (half a point); weights 1/SD make s² ≈ 1.
+    let csv = synthetic_csv(Some((11, 0.05, 0.005)));
+    let weights = serde_json::json!({"drawbar_pull_kn": 20.0, "tractive_efficiency": 200.0, "max_sinkage_m": 1e-9});
+    let (path, _dir) = write_problem(fit_section(weights), &csv);
+    let c = calibrate(&Problem::from_file(&path).unwrap()).unwrap();
+    for (name, truth) in TRUE_VALUES {
+        let (v, se) = value(&c, name);
+        assert!(se.is_finite() && se > 0.0, "{name}: SE {se}");
+        assert!((v - truth).abs() < 4.0 * se, "{name}: {v} ± {se} vs {truth}");
+    }
+    assert!((0.5..2.0).contains(&c.residual_variance), "s² = {}", c.residual_variance);
+    for q in &c.quantities {
+        assert!(q.loo.rmse >= q.fitted.rmse, "{}: LOO {} < in-sample {}", q.name, q.loo.rmse, q.fitted.rmse);
+    }
+}
+
+#[test]
+fn a_down_weighted_outlier_does_not_move_the_fit() {
+    let mut csv = String::new();
+    for (k, line) in synthetic_csv(None).lines().enumerate() {
+        match k {
+            0 => csv.push_str(&format!("{line},weight\n")),
+            // Row 5: drawbar pull off by 3 kN, weight 1e-9.
+            5 => {
+                let mut cells: Vec<String> = line.split(',').map(str::to_owned).collect();
+                cells[1] = (cells[1].parse::<f64>().unwrap() + 3.0).to_string();
+                csv.push_str(&format!("{},1e-9\n", cells.join(",")));
+            }
+            _ => csv.push_str(&format!("{line},1\n")),
+        }
+    }
+    let (path, _dir) = write_problem(fit_section(serde_json::json!({})), &csv);
+    let c = calibrate(&Problem::from_file(&path).unwrap()).unwrap();
+    for (name, truth) in TRUE_VALUES {
+        let (v, _) = value(&c, name);
+        assert!(((v - truth) / truth).abs() < 1e-5, "{name}: {v} vs {truth}");
+    }
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_trackopt")).args(args).output().expect("the binary runs")
+}
+
+#[track_caller]
+fn assert_bad(calibrate: serde_json::Value, csv: &str, needles: &[&str]) {
+    let (path, _dir) = write_problem(calibrate, csv);
+    let o = run(&["calibrate", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert!(o.stdout.is_empty(), "nothing on stdout for bad input");
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "`{n}` not in: {err}");
+    }
+}
+
+const GOOD_CSV: &str =
+    "slip,drawbar_pull_kn,tractive_efficiency\n0.05,2.0,0.68\n0.10,3.7,0.69\n0.20,4.9,0.60\n0.30,6.4,0.53\n";
+
+fn one_fit(name: &str, min: f64, max: f64) -> serde_json::Value {
+    serde_json::json!({"data": "data.csv", "fit": {name: {"min": min, "max": max}}})
+}
+
+#[test]
+fn bad_data_files_name_row_and_column() {
+    let fit = || one_fit("shear_modulus_m", 0.01, 0.2);
+    assert_bad(fit(), "s,drawbar_pull_kn\n0.1,2\n0.2,3\n", &["data.csv", "slip", "missing column"]);
+    assert_bad(fit(), "slip,drawbar_pull_kn\n0.1,2\n0.2,abc\n", &["data.csv:row 3, column drawbar_pull_kn", "abc"]);
+    assert_bad(fit(), "# comment\nslip,drawbar_pull_kn\n0.1,2\n1.2,3\n", &["row 4, column slip", "outside (0, 1)"]);
+    assert_bad(fit(), "slip,drawbar_pull_kn\n0.1,2\n0,3\n", &["row 3, column slip"]);
+    assert_bad(
+        fit(),
+        "slip,drawbar_pull_kn,tractive_efficiency\n0.1,2,69\n0.2,3,0.6\n",
+        &["row 2, column tractive_efficiency", "scale"],
+    );
+    assert_bad(fit(), "slip,drawbar_pull_kn,weight\n0.1,2,1\n0.2,3,-1\n", &["row 3, column weight"]);
+    assert_bad(fit(), "slip,drawbar_pul_kn\n0.1,2\n0.2,3\n", &["unknown column `drawbar_pul_kn`", "drawbar_pull_kn"]);
+    assert_bad(fit(), "slip,drawbar_pull_kn\n0.1,2\n0.2,\n", &["row 3", "no measured value"]);
+    assert_bad(fit(), "slip,weight\n0.1,1\n", &["no measured quantity"]);
+}
+
+#[test]
+fn too_few_rows_and_bad_fit_sections_are_refused() {
+    let three = serde_json::json!({"data": "data.csv", "fit": {
+        "shear_modulus_m": {"min": 0.01, "max": 0.2}, "friction_angle_deg": {"min": 5, "max": 40},
+        "cohesion_kpa": {"min": 0, "max": 5}, "peat_stiffness_kn_m3": {"min": 50, "max": 900}}});
+    assert_bad(three, GOOD_CSV, &["calibrate.fit", "4 fitted parameters need at least 5 data rows", "has 4"]);
+    assert_bad(
+        one_fit("cohesion", 0.0, 5.0),
+        GOOD_CSV,
+        &["calibrate.fit.cohesion", "unknown parameter `cohesion`", "cohesion_kpa", "grouser_height_m"],
+    );
+    assert_bad(one_fit("shear_modulus_m", 0.0, 0.2), GOOD_CSV, &["calibrate.fit.shear_modulus_m.min", "(0, 2]"]);
+    assert_bad(
+        one_fit("transmission_efficiency", 0.5, 1.2),
+        GOOD_CSV,
+        &["calibrate.fit.transmission_efficiency.max", "1.2"],
+    );
+    assert_bad(
+        one_fit("cohesion_kpa", 3.0, 3.0),
+        GOOD_CSV,
+        &["calibrate.fit.cohesion_kpa", "min 3 must be below max 3"],
+    );
+    assert_bad(one_fit("weight_kn", 10.0, 30.0), GOOD_CSV, &["unknown parameter `weight_kn`"]);
+    let mut extra = one_fit("cohesion_kpa", 0.0, 5.0);
+    extra["method"] = "lm".into();
+    assert_bad(extra, GOOD_CSV, &["calibrate", "unknown field `method`"]);
+    let mut bad_weight = one_fit("cohesion_kpa", 0.0, 5.0);
+    bad_weight["weights"] = serde_json::json!({"drawbar_pull": 1.0});
+    assert_bad(bad_weight, GOOD_CSV, &["calibrate.weights.drawbar_pull", "tractive_efficiency"]);
+    let mut bad_bound = one_fit("cohesion_kpa", 0.0, 5.0);
+    bad_bound["fit"]["cohesion_kpa"] = serde_json::json!({"min": 0.0, "mx": 5.0});
+    assert_bad(bad_bound, GOOD_CSV, &["calibrate.fit.cohesion_kpa", "mx"]);
+    let mut column = one_fit("cohesion_kpa", 0.0, 5.0);
+    column["columns"] = serde_json::json!({"drawbar_pull_kn": {"column": "dp"}});
+    assert_bad(column, GOOD_CSV, &["missing column `dp`", "calibrate.columns.drawbar_pull_kn"]);
+}
+
+/// The shipped problems, calibrated once for all tests.
+fn shipped(name: &str) -> &'static Calibration {
+    static MAIN: OnceLock<Calibration> = OnceLock::new();
+    static WIDE: OnceLock<Calibration> = OnceLock::new();
+    let cell = if name == "kubota-rc20p-calibrate" { &MAIN } else { &WIDE };
+    cell.get_or_init(|| calibrate(&Problem::from_file(&repo(&format!("problems/{name}.json"))).unwrap()).unwrap())
+}
+
+const SHIPPED: [&str; 2] = ["kubota-rc20p-calibrate", "kubota-rc20p-calibrate-wide"];
+
+#[test]
+fn committed_results_are_current() {
+    for name in SHIPPED {
+        for (file, fresh) in outputs(shipped(name)).unwrap() {
+            let path = repo(&format!("results/{name}/{file}"));
+            let committed = std::fs::read_to_string(&path).unwrap_or_default();
+            assert!(
+                fresh == committed,
+                "{} is stale: regenerate with `cargo run --release -- calibrate problems/{name}.json --out results/{name}`",
+                path.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn cross_validated_error_is_not_below_the_in_sample_error() {
+    for name in SHIPPED {
+        for q in &shipped(name).quantities {
+            assert!(q.loo.rmse >= q.fitted.rmse, "{name} {}: LOO {} < in-sample {}", q.name, q.loo.rmse, q.fitted.rmse);
+            assert!(q.fitted.rmse < q.start.as_ref().unwrap().rmse, "{name} {}: the fit beats the start", q.name);
+        }
+    }
+}
+
+#[test]
+fn out_writes_a_terrain_a_problem_can_use() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cal");
+    let problem = repo("problems/kubota-rc20p-calibrate.json");
+    let o = run(&["calibrate", problem.to_str().unwrap(), "--format", "json", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["parameters"].as_array().unwrap().len(), 4);
+    let mut names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    let mut expected: Vec<String> = OUTPUT_FILES.iter().map(|s| s.to_string()).collect();
+    expected.sort();
+    assert_eq!(names, expected, "exactly the report files, no temporary files");
+    // A problem that uses the calibrated terrain predicts what the fit predicted.
+    let mut p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&problem).unwrap()).unwrap();
+    p["terrain"] = serde_json::json!({"file": "calibrated.json"});
+    p.as_object_mut().unwrap().remove("calibrate");
+    let pp = out.join("use.json");
+    std::fs::write(&pp, p.to_string()).unwrap();
+    let o = run(&["eval", pp.to_str().unwrap(), "--slip", "0.1", "--format", "json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let eval: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fitted = shipped("kubota-rc20p-calibrate").points.iter().find(|pt| pt.slip == 0.10).unwrap().values[0].fitted;
+    let dp = eval["performance"]["drawbar_pull_kn"].as_f64().unwrap();
+    assert!((dp - fitted).abs() < 1e-9, "{dp} vs {fitted}");
+}
+
+#[test]
+fn failures_leave_no_files_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cal");
+    let (path, _d) = write_problem(one_fit("cohesion", 0.0, 1.0), GOOD_CSV);
+    let o = run(&["calibrate", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!out.exists(), "no folder for a refused problem");
+    // The output folder is a file: a write error (exit 1), and no temporary files around it.
+    std::fs::write(&out, "x").unwrap();
+    let problem = repo("problems/kubota-rc20p-calibrate.json");
+    let o = run(&["calibrate", problem.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    let o = run(&["calibrate", problem.to_str().unwrap(), "--format", "csv"]);
+    assert_eq!(o.status.code(), Some(2));
+}
