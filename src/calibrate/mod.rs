@@ -70,6 +70,8 @@ pub struct FittedParameter {
 /// approximation): too few runs mean the residuals follow a pattern in slip, not noise.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunsTest {
+    /// Signs of the residuals in slip order (`+` predicted above measured, `-` below, `0` exact).
+    pub signs: String,
     pub positive: usize,
     pub negative: usize,
     pub runs: usize,
@@ -120,6 +122,10 @@ pub struct Point {
     pub implied_resistance_kn: Option<f64>,
     /// The fitted model's motion resistance R_tm, kN.
     pub model_resistance_kn: f64,
+    /// Thrust the measurements imply, F = μ_t(1 − i)·DP/η (Eq. 33), kN.
+    pub implied_thrust_kn: Option<f64>,
+    /// The fitted model's thrust F_tt, kN.
+    pub model_thrust_kn: f64,
 }
 
 /// The fitted model's resistance against what the data imply.
@@ -145,6 +151,9 @@ pub struct Verdict {
     pub on_bounds: Vec<String>,
     pub beats: bool,
     pub statement: String,
+    /// When it does not beat the reference: what in the model's structure stands in the way,
+    /// each item computed from this calibration.
+    pub evidence: Vec<String>,
 }
 
 /// The run of the fit.
@@ -262,7 +271,19 @@ fn wald_wolfowitz(residuals: &[f64]) -> RunsTest {
     let var = if n > 1.0 { 2.0 * a * b * (2.0 * a * b - n) / (n * n * (n - 1.0)) } else { f64::NAN };
     let z = if var > 0.0 { (runs as f64 - expected) / var.sqrt() } else { f64::NAN };
     let p = if z.is_finite() { 2.0 * normal_cdf(-z.abs()) } else { f64::NAN };
-    RunsTest { positive: n1, negative: n2, runs, expected_runs: expected, z, p_two_sided: p }
+    let signs = residuals
+        .iter()
+        .map(|r| {
+            if *r > 0.0 {
+                '+'
+            } else if *r < 0.0 {
+                '-'
+            } else {
+                '0'
+            }
+        })
+        .collect();
+    RunsTest { signs, positive: n1, negative: n2, runs, expected_runs: expected, z, p_two_sided: p }
 }
 
 /// Starting points in the unit box: the problem's values, then a scrambled Sobol sequence.
@@ -295,14 +316,57 @@ fn multi_start(ev: &Evaluator, setup: &Setup, weights: &[f64; 3]) -> Option<(Vec
     Some((runs, best))
 }
 
-/// One weight of a trade-off sweep: the in-sample RMSE of each quantity (report units).
+/// One leave-one-out fold: the fit without row k, its parameters and its prediction of row k.
+type Fold = (fit::LmResult, Vec<f64>, Performance);
+
+/// Refits without each row in turn, starting from `u_best`; None when a fold's optimum cannot
+/// predict its row.
+fn leave_one_out(ev: &Evaluator, setup: &Setup, weights: &[f64; 3], u_best: &[f64]) -> Option<Vec<Fold>> {
+    let n = setup.observations.len();
+    (0..n)
+        .into_par_iter()
+        .map(|k| {
+            let rows: Vec<usize> = (0..n).filter(|&r| r != k).collect();
+            let f = |u: &[f64]| residuals(ev, setup, weights, &rows, u);
+            let r = fit::minimize(&f, u_best, &LmConfig::default());
+            let xk = ev.to_x(&r.u);
+            let perf = ev.performance(&xk, &[setup.observations[k].slip])?[0];
+            Some((r, xk, perf))
+        })
+        .collect()
+}
+
+/// RMSE per measured quantity (report units) of predictions `perf[k]` for row k.
+fn rmse_by_quantity(setup: &Setup, perf: &[Performance]) -> Vec<(&'static str, f64)> {
+    setup
+        .measured
+        .iter()
+        .map(|&m| {
+            let (pred, meas): (Vec<f64>, Vec<f64>) = setup
+                .observations
+                .iter()
+                .zip(perf)
+                .filter_map(|(o, p)| {
+                    o.measured[m as usize].map(|v| (m.report_scale() * m.get(p), m.report_scale() * v))
+                })
+                .unzip();
+            (m.name(), error_stats(&pred, &meas).rmse)
+        })
+        .collect()
+}
+
+/// One weight of a trade-off sweep: in-sample and leave-one-out RMSE of each quantity (report
+/// units).
 #[derive(Clone, Debug, Serialize)]
 pub struct TradeoffRow {
     pub weight: f64,
     pub rmse: Vec<(&'static str, f64)>,
+    pub loo_rmse: Vec<(&'static str, f64)>,
     pub on_bounds: Vec<&'static str>,
     /// Every quantity with a reference has a smaller in-sample RMSE than the reference.
     pub beats_reference: Option<bool>,
+    /// The same with the leave-one-out RMSE.
+    pub loo_beats_reference: Option<bool>,
 }
 
 /// The trade-off sweep.
@@ -323,28 +387,20 @@ fn tradeoff(ev: &Evaluator, setup: &Setup, quantities: &[QuantityFit]) -> Option
             let (runs, best) = multi_start(ev, setup, &weights)?;
             let u = &runs[best].u;
             let perf = ev.performance(&ev.to_x(u), &slips)?;
-            let rmse: Vec<(&'static str, f64)> = setup
-                .measured
-                .iter()
-                .map(|&m| {
-                    let (pred, meas): (Vec<f64>, Vec<f64>) = setup
-                        .observations
-                        .iter()
-                        .zip(&perf)
-                        .filter_map(|(o, p)| {
-                            o.measured[m as usize].map(|v| (m.report_scale() * m.get(p), m.report_scale() * v))
-                        })
-                        .unzip();
-                    (m.name(), error_stats(&pred, &meas).rmse)
-                })
-                .collect();
-            let refs: Vec<(f64, f64)> = quantities
-                .iter()
-                .filter_map(|qf| {
-                    let r = qf.reference.as_ref()?;
-                    rmse.iter().find(|x| x.0 == qf.name).map(|x| (x.1, r.rmse))
-                })
-                .collect();
+            let rmse = rmse_by_quantity(setup, &perf);
+            let folds = leave_one_out(ev, setup, &weights, u)?;
+            let loo_perf: Vec<Performance> = folds.iter().map(|f| f.2).collect();
+            let loo_rmse = rmse_by_quantity(setup, &loo_perf);
+            let beats = |scores: &[(&'static str, f64)]| {
+                let refs: Vec<(f64, f64)> = quantities
+                    .iter()
+                    .filter_map(|qf| {
+                        let r = qf.reference.as_ref()?;
+                        scores.iter().find(|x| x.0 == qf.name).map(|x| (x.1, r.rmse))
+                    })
+                    .collect();
+                (!refs.is_empty()).then(|| refs.iter().all(|(a, b)| a < b))
+            };
             let on_bounds = setup
                 .parameters
                 .iter()
@@ -354,9 +410,11 @@ fn tradeoff(ev: &Evaluator, setup: &Setup, quantities: &[QuantityFit]) -> Option
                 .collect();
             Some(TradeoffRow {
                 weight: w,
+                beats_reference: beats(&rmse),
+                loo_beats_reference: beats(&loo_rmse),
                 rmse,
+                loo_rmse,
                 on_bounds,
-                beats_reference: (!refs.is_empty()).then(|| refs.iter().all(|(a, b)| a < b)),
             })
         })
         .collect();
@@ -375,7 +433,6 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
     let p = setup.parameters.len();
     let n_rows = setup.observations.len();
     let all: Vec<usize> = (0..n_rows).collect();
-    let cfg = LmConfig::default();
 
     // Multi-start fit.
     let f_all = |u: &[f64]| residuals(&ev, &setup, &setup.weights, &all, u);
@@ -393,7 +450,7 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
     let n_res = best.residuals.len();
 
     // Statistics of the estimate: J in the parameters' units.
-    let (mut j, _) = fit::jacobian(&f_all, &best.u, &best.residuals, cfg.fd_step);
+    let (mut j, _) = fit::jacobian(&f_all, &best.u, &best.residuals, LmConfig::default().fd_step);
     for (i, par) in setup.parameters.iter().enumerate() {
         let width = par.max - par.min;
         for k in 0..n_res {
@@ -403,18 +460,7 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
     let unc = fit::uncertainty(&j, best.ssr);
 
     // Leave-one-out, warm-started from the full fit.
-    let folds: Vec<(fit::LmResult, Vec<f64>, Performance)> = (0..n_rows)
-        .into_par_iter()
-        .map(|k| {
-            let rows: Vec<usize> = all.iter().copied().filter(|&r| r != k).collect();
-            let f = |u: &[f64]| residuals(&ev, &setup, &setup.weights, &rows, u);
-            let r = fit::minimize(&f, &best.u, &cfg);
-            let xk = ev.to_x(&r.u);
-            let perf = ev.performance(&xk, &[setup.observations[k].slip]).map(|v| v[0]);
-            (r, xk, perf)
-        })
-        .map(|(r, xk, perf)| perf.map(|p| (r, xk, p)))
-        .collect::<Option<Vec<_>>>()
+    let folds = leave_one_out(&ev, &setup, &setup.weights, &best.u)
         .ok_or_else(|| Error::Runtime("a leave-one-out fit ended where the model cannot be evaluated".into()))?;
 
     // Predictions at the data.
@@ -480,10 +526,11 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
                     })
                 })
                 .collect();
-            let implied = match (o.measured[0], o.measured[1]) {
-                (Some(dp), Some(te)) if te > 0.0 => Some(dp * (mu_t * (1.0 - o.slip) / te - 1.0)),
+            let thrust = match (o.measured[0], o.measured[1]) {
+                (Some(dp), Some(te)) if te > 0.0 => Some(mu_t * (1.0 - o.slip) * dp / te),
                 _ => None,
             };
+            let implied = thrust.zip(o.measured[0]).map(|(f, dp)| f - dp);
             Point {
                 line: o.line,
                 slip: o.slip,
@@ -491,6 +538,8 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
                 values,
                 implied_resistance_kn: implied,
                 model_resistance_kn: fitted[k].resistance_kn,
+                implied_thrust_kn: thrust,
+                model_thrust_kn: fitted[k].thrust_kn,
             }
         })
         .collect();
@@ -702,24 +751,118 @@ fn verdict(c: &Calibration, reference: Option<&str>) -> Option<Verdict> {
         ));
     }
     if let Some(t) = &c.tradeoff {
-        let winners: Vec<String> =
-            t.rows.iter().filter(|r| r.beats_reference == Some(true)).map(|r| crate::table::num(r.weight)).collect();
-        if winners.is_empty() {
-            statement.push_str(&format!(
-                " No weight of `{}` in the trade-off sweep ({} fits) gives an in-sample RMSE below {reference} in every \
-                 quantity, although in-sample errors flatter the model.",
-                t.quantity,
-                t.rows.len()
-            ));
+        let list = |f: &dyn Fn(&TradeoffRow) -> bool| -> Vec<String> {
+            t.rows.iter().filter(|r| f(r)).map(|r| crate::table::num(r.weight)).collect()
+        };
+        let loo = list(&|r| r.loo_beats_reference == Some(true));
+        let ins = list(&|r| r.beats_reference == Some(true));
+        statement.push_str(&format!(" Trade-off sweep over the weight of `{}` ({} fits): ", t.quantity, t.rows.len()));
+        statement.push_str(&if loo.is_empty() {
+            format!("no weight beats {reference} in every quantity under cross-validation")
         } else {
-            statement.push_str(&format!(
-                " In-sample, weights {} of `{}` give RMSEs below {reference} in every quantity.",
-                winners.join(", "),
-                t.quantity
+            format!("weights {} beat {reference} in every quantity under cross-validation", loo.join(", "))
+        });
+        statement.push_str(&if ins.is_empty() {
+            ", nor in-sample.".to_string()
+        } else {
+            format!("; in-sample (optimistic) weights {} do.", ins.join(", "))
+        });
+    }
+    let evidence = if beats { Vec::new() } else { evidence(c) };
+    Some(Verdict { reference, quantities, on_bounds, beats, statement, evidence })
+}
+
+/// Structural reasons a calibration cannot match the data, each from this calibration's numbers.
+fn evidence(c: &Calibration) -> Vec<String> {
+    use crate::table::{num, sig};
+    let mut out = Vec::new();
+    let r = &c.resistance;
+    if let (Some(lo), Some(hi)) = (r.implied.first(), r.implied.last()) {
+        let below = r.implied.iter().filter(|x| x.1 < r.internal_kn).count();
+        let mut s = format!(
+            "Motion resistance does not depend on slip in the model (Eq. 21–28): the fit settles on {} kN at every \
+             slip, while the measured drawbar pull and efficiency imply {} kN at slip {} and {} kN at slip {} \
+             (Eq. 33 solved for the thrust).",
+            sig(r.model_kn, 3),
+            sig(lo.1, 3),
+            num(lo.0),
+            sig(hi.1, 3),
+            num(hi.0)
+        );
+        if below > 0 {
+            let min = r.implied.iter().fold((f64::NAN, f64::INFINITY), |a, x| if x.1 < a.1 { *x } else { a });
+            s.push_str(&format!(
+                " The internal resistance alone, {} kN (Eq. 27: weight and speed only), exceeds the implied \
+                 resistance at {below} of {} slips (lowest {} kN at slip {}), so no terrain can match both \
+                 measurements of those rows.",
+                sig(r.internal_kn, 3),
+                r.implied.len(),
+                sig(min.1, 3),
+                num(min.0)
+            ));
+        }
+        out.push(s);
+    }
+    let mut thrust: Vec<(f64, f64, f64)> =
+        c.points.iter().filter_map(|p| p.implied_thrust_kn.map(|f| (p.slip, f, p.model_thrust_kn))).collect();
+    thrust.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if thrust.len() >= 4 {
+        let (q1, last) = (thrust[thrust.len() / 4], thrust[thrust.len() - 1]);
+        out.push(format!(
+            "Thrust shape: at slip {} (the lower quartile of the measured slips) the fitted thrust is already {:.0} % \
+             of its value at slip {}, while the thrust the measurements imply, μ_t(1 − i)·DP/η, is {:.0} % of its \
+             value there ({} of {} kN). One shear modulus K cannot give both the early rise the efficiency needs and \
+             the late growth the drawbar pull shows.",
+            num(q1.0),
+            100.0 * q1.2 / last.2,
+            num(last.0),
+            100.0 * q1.1 / last.1,
+            sig(q1.1, 3),
+            sig(last.1, 3)
+        ));
+    }
+    for q in &c.quantities {
+        if q.runs.p_two_sided < 0.05 {
+            out.push(format!(
+                "The {} residuals (fitted − measured, slip ascending) run `{}`: {} runs where {:.1} are expected by \
+                 chance (p = {}): the fitted curve's shape in slip differs from the data's, the misfit is not noise.",
+                q.name,
+                q.runs.signs,
+                q.runs.runs,
+                q.runs.expected_runs,
+                sig(q.runs.p_two_sided, 2)
             ));
         }
     }
-    Some(Verdict { reference, quantities, on_bounds, beats, statement })
+    if let Some(t) = &c.tradeoff {
+        let refs: Vec<(&str, f64)> =
+            c.quantities.iter().filter_map(|q| q.reference.as_ref().map(|r| (q.name, r.rmse))).collect();
+        let get = |v: &[(&str, f64)], name: &str| v.iter().find(|x| x.0 == name).map_or(f64::NAN, |x| x.1);
+        for &(name, ref_rmse) in &refs {
+            // Over the sweep rows whose cross-validated `name` RMSE beats the reference, the best
+            // cross-validated RMSE of every other quantity.
+            let rows: Vec<&TradeoffRow> = t.rows.iter().filter(|row| get(&row.loo_rmse, name) < ref_rmse).collect();
+            for &(other, other_ref) in refs.iter().filter(|x| x.0 != name) {
+                let best = rows.iter().map(|row| get(&row.loo_rmse, other)).fold(f64::INFINITY, f64::min);
+                if rows.is_empty() {
+                    out.push(format!(
+                        "No weight in the trade-off sweep brings the cross-validated {name} RMSE below the \
+                         reference's {}.",
+                        sig(ref_rmse, 3)
+                    ));
+                } else if best >= other_ref {
+                    out.push(format!(
+                        "Trade-off (cross-validated): every fit of the sweep with {name} RMSE below the reference's {} \
+                         has {other} RMSE {} or more (reference {}); one set of parameters cannot serve both.",
+                        sig(ref_rmse, 3),
+                        sig(best, 3),
+                        sig(other_ref, 3)
+                    ));
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -39,7 +39,7 @@ pub fn render(c: &Calibration) -> String {
     out.push_str(&format!(
         "{} parameters fitted to {} weighted residuals from {} rows by bounded least squares ({}); best of {} \
          deterministic starts (the problem's values, then a scrambled Sobol sequence), {} of which reached the best \
-         SSR within 1e-6 relative; status `{}` after {} iterations, {} evaluations of the residual vector in all. The weighted residual \
+         SSR within 1e-6 relative; status `{}` after {} iterations, {} evaluations of the residual vector over all starts. The weighted residual \
          is weight × row weight × (predicted − measured) in model units (kN, fraction, m); weights: {}.\n\n",
         c.parameters.len(),
         c.residuals,
@@ -60,6 +60,15 @@ pub fn render(c: &Calibration) -> String {
         out.push_str("### Verdict\n\n");
         out.push_str(&v.statement);
         out.push_str("\n\n");
+        if !v.evidence.is_empty() {
+            out.push_str(
+                "What in the model's structure stands in the way (each point computed from this calibration):\n\n",
+            );
+            for e in &v.evidence {
+                out.push_str(&format!("- {e}\n"));
+            }
+            out.push('\n');
+        }
     }
 
     out.push_str("### Fitted parameters\n\n");
@@ -128,10 +137,20 @@ pub fn render(c: &Calibration) -> String {
     out.push_str(&t.render());
 
     out.push_str("\n### Residuals against slip\n\n");
-    let mut t = Table::new(&["quantity", "positive", "negative", "runs", "expected runs", "z", "p (two-sided)"]);
+    let mut t = Table::new(&[
+        "quantity",
+        "signs by slip",
+        "positive",
+        "negative",
+        "runs",
+        "expected runs",
+        "z",
+        "p (two-sided)",
+    ]);
     for q in &c.quantities {
         t.row([
             q.name.to_string(),
+            format!("`{}`", q.runs.signs),
             q.runs.positive.to_string(),
             q.runs.negative.to_string(),
             q.runs.runs.to_string(),
@@ -206,17 +225,25 @@ pub fn render(c: &Calibration) -> String {
     if let Some(tr) = &c.tradeoff {
         out.push_str(&format!(
             "\n### Trade-off between the quantities\n\nEach row is a separate multi-start fit with the weight of `{}` \
-             changed (other weights as above), scored in-sample (optimistic: no cross-validation).\n\n",
+             changed (other weights as above), scored in-sample and by leave-one-out cross-validation (warm-started from that fit).\n\n",
             tr.quantity
         ));
         let mut header = vec![format!("weight of {}", tr.quantity)];
-        header.extend(c.quantities.iter().map(|q| format!("{} RMSE, {}", q.name, q.unit)));
-        header.extend(["below the reference in all".to_string(), "on a bound".to_string()]);
+        for q in &c.quantities {
+            header.push(format!("{} RMSE, {}", q.name, q.unit));
+            header.push("LOO-CV".to_string());
+        }
+        header.extend(["below the reference: in-sample".to_string(), "LOO-CV".to_string(), "on a bound".to_string()]);
+        let yes = |b: Option<bool>| b.map_or("–".to_string(), |b| if b { "yes".into() } else { "no".into() });
         let mut t = Table::new(&header);
         for r in &tr.rows {
             let mut row = vec![num(r.weight)];
-            row.extend(r.rmse.iter().map(|x| sig(x.1, 4)));
-            row.push(r.beats_reference.map_or("–".to_string(), |b| if b { "yes".into() } else { "no".into() }));
+            for (a, b) in r.rmse.iter().zip(&r.loo_rmse) {
+                row.push(sig(a.1, 4));
+                row.push(sig(b.1, 4));
+            }
+            row.push(yes(r.beats_reference));
+            row.push(yes(r.loo_beats_reference));
             row.push(r.on_bounds.join(", "));
             t.row(row);
         }
