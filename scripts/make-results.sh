@@ -11,4 +11,7 @@ for p in sepang-max-te sepang-min-footprint; do
   "$bin" solve "problems/$p.json" --quiet --out "results/$p" > /dev/null
   "$bin" sensitivity "problems/$p.json" --quiet --out "results/$p" > /dev/null
 done
+for p in kubota-rc20p-calibrate kubota-rc20p-calibrate-wide; do
+  "$bin" calibrate "problems/$p.json" --out "results/$p" > /dev/null
+done
 echo "results/ regenerated"

@@ -32,7 +32,19 @@ impl DataTable {
             column,
             message,
         };
-        let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_reader(text.as_bytes());
+        // Comment lines are removed here (not by the csv reader) so that every row keeps the line
+        // number it has in the file: `kept[i]` is the file line of the i-th kept line.
+        let mut kept = Vec::new();
+        let mut body = String::with_capacity(text.len());
+        for (i, l) in text.lines().enumerate() {
+            if !l.trim_start().starts_with('#') {
+                kept.push(i + 1);
+                body.push_str(l);
+                body.push('\n');
+            }
+        }
+        let file_line = |csv_line: u64| kept.get(csv_line as usize - 1).copied().unwrap_or(csv_line as usize);
+        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(body.as_bytes());
         let header: Vec<String> = rdr
             .headers()
             .map_err(|e| err(None, None, format!("cannot read the header: {e}")))?
@@ -47,10 +59,10 @@ impl DataTable {
         let mut lines = Vec::new();
         for rec in rdr.records() {
             let rec = rec.map_err(|e| {
-                let line = e.position().map(|p| p.line() as usize);
+                let line = e.position().map(|p| file_line(p.line()));
                 err(line, None, e.to_string())
             })?;
-            let line = rec.position().map_or(0, |p| p.line() as usize);
+            let line = rec.position().map_or(0, |p| file_line(p.line()));
             let mut row = Vec::with_capacity(keep.len());
             for &k in &keep {
                 let cell = rec.get(k).unwrap_or("");
@@ -118,6 +130,12 @@ mod tests {
         assert!(e.contains("d.csv:row 4, column dp: empty cell"), "{e}");
         let e = t.required("te", Path::new("d.csv")).unwrap_err().to_string();
         assert!(e.contains("missing column `te`"), "{e}");
+    }
+
+    #[test]
+    fn rows_keep_their_file_line_across_comments() {
+        let e = DataTable::parse("# a\nslip,dp\n0.1,1\n# mid\n0.2,x\n", Path::new("d.csv")).unwrap_err().to_string();
+        assert_eq!(e, "d.csv:row 5, column dp: `x` is not a finite number");
     }
 
     #[test]
