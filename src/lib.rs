@@ -5,6 +5,7 @@
 //! - [`problem`]: problem files, parsed and checked up front into typed errors ([`error`]).
 //! - [`sweep`]: slip curves and the slip of peak efficiency.
 //! - [`commands`]: each command of the `trackopt` binary as a function returning its output.
+//! - [`plot`]: the paper's figures drawn from the model, as SVG.
 
 pub mod commands;
 pub mod data;
@@ -12,6 +13,7 @@ pub mod error;
 pub mod gsa;
 pub mod model;
 pub mod opt;
+pub mod plot;
 pub mod problem;
 pub mod report;
 pub mod stats;

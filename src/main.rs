@@ -63,6 +63,9 @@ enum Command {
         model: Option<ModelArg>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+        /// Also draw the slip figure as DIR/slip.svg.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
     },
     /// The model against field measurements, with the statistics of the paper's Tables 4–5.
     Validate {
@@ -71,6 +74,35 @@ enum Command {
         model: Option<ModelArg>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+        /// Also draw the validation figure as DIR/validation.svg.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+    },
+    /// Draw a figure as SVG: slip, design, idler, validation, tornado, tradeoff.
+    Plot {
+        #[arg(value_enum)]
+        kind: trackopt::plot::Kind,
+        problem: PathBuf,
+        /// Output file (default: KIND.svg in the current folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// `slip`: overlay these CG offsets, m, comma-separated.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        cg_offsets: Option<Vec<f64>>,
+        /// `slip`, `design`: overlay these weights, kN, comma-separated.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        weights: Option<Vec<f64>>,
+        #[arg(long, value_enum)]
+        model: Option<ModelArg>,
+    },
+    /// Draw the committed figure set (results/figures) from the bundled problems.
+    Figures {
+        /// The repository folder holding `problems/` (default: the current folder).
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+        /// Output folder (default: ROOT/results/figures).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Every paper number of MODEL.md with trackopt's value and a verdict (results/reproduction.md).
     Reproduce {
@@ -91,16 +123,34 @@ fn run(cli: Cli) -> Result<String, Error> {
             Problem::from_file(&problem)?,
             &commands::eval::EvalOptions { slip, variant: model.map(Into::into), format },
         ),
-        Command::Sweep { problem, from, to, step, model, format } => commands::sweep::run(
-            Problem::from_file(&problem)?,
-            &commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format },
-        ),
-        Command::Validate { problem, model, format } => {
+        Command::Sweep { problem, from, to, step, model, format, plots } => {
+            let p = Problem::from_file(&problem)?;
+            let opts = commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format };
+            let out = commands::sweep::run(p.clone(), &opts)?;
+            if let Some(dir) = plots {
+                eprint!("{}", commands::plot::sweep_plots(p, &opts, &dir)?);
+            }
+            Ok(out)
+        }
+        Command::Validate { problem, model, format, plots } => {
             let mut p = Problem::from_file(&problem)?;
             if let Some(m) = model {
                 p.variant = m.into();
             }
-            commands::validate::run(p, format)
+            let out = commands::validate::run(p.clone(), format)?;
+            if let Some(dir) = plots {
+                eprint!("{}", commands::plot::validate_plots(&p, &dir)?);
+            }
+            Ok(out)
+        }
+        Command::Plot { kind, problem, out, cg_offsets, weights, model } => commands::plot::run(
+            Problem::from_file(&problem)?,
+            kind,
+            &commands::plot::PlotOptions { out, cg_offsets, weights, variant: model.map(Into::into) },
+        ),
+        Command::Figures { root, out } => {
+            let out = out.unwrap_or_else(|| root.join("results/figures"));
+            commands::plot::figures(&root, &out).map(|(text, _)| text)
         }
         Command::Reproduce { root } => commands::reproduce::run(&root),
         Command::Presets { format } => commands::presets::run(format),

@@ -2,6 +2,7 @@
 //! command line, calls these and prints.
 
 pub mod eval;
+pub mod plot;
 pub mod presets;
 pub mod reproduce;
 pub mod sweep;

@@ -1,0 +1,144 @@
+//! `trackopt plot KIND PROBLEM.json`, `trackopt figures`, and the `--plots DIR` of `sweep` and
+//! `validate`: figures as SVG files (see [`crate::plot`]).
+
+use std::path::{Path, PathBuf};
+
+use super::sweep::SweepOptions;
+use crate::error::{Error, Result};
+use crate::model::Variant;
+use crate::plot::{self, slip::Overlay, Kind, PlotSummary};
+use crate::problem::Problem;
+use crate::sweep::slip_grid;
+
+/// Options of `plot`.
+#[derive(Clone, Debug, Default)]
+pub struct PlotOptions {
+    /// Output file; default `KIND.svg` in the current folder.
+    pub out: Option<PathBuf>,
+    /// `slip`: overlay these CG offsets, m.
+    pub cg_offsets: Option<Vec<f64>>,
+    /// `slip` and `design`: overlay these weights, kN.
+    pub weights: Option<Vec<f64>>,
+    /// Model variant; overrides the problem's.
+    pub variant: Option<Variant>,
+}
+
+/// Default slip grid of the `slip` kind: 0.01 to 0.50 in steps of 0.01.
+pub const SLIP_GRID: (f64, f64, f64) = (0.01, 0.50, 0.01);
+
+/// Draws one figure of `problem` to `path`.
+pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> Result<PlotSummary> {
+    let mut problem = problem.clone();
+    if let Some(v) = opts.variant {
+        problem.variant = v;
+    }
+    if opts.cg_offsets.is_some() && kind != Kind::Slip {
+        return Err(Error::Argument(format!("--cg-offsets applies to `slip` only, not `{}`", kind.name())));
+    }
+    if opts.weights.is_some() && !matches!(kind, Kind::Slip | Kind::Design) {
+        return Err(Error::Argument(format!("--weights applies to `slip` and `design` only, not `{}`", kind.name())));
+    }
+    match kind {
+        Kind::Slip => {
+            let overlay = match (&opts.cg_offsets, &opts.weights) {
+                (Some(_), Some(_)) => {
+                    return Err(Error::Argument("give --cg-offsets or --weights, not both".into()));
+                }
+                (Some(e), None) => Overlay::CgOffsets(e.clone()),
+                (None, Some(w)) => Overlay::Weights(w.clone()),
+                (None, None) => Overlay::Problem,
+            };
+            let (a, b, s) = SLIP_GRID;
+            let slips = slip_grid(a, b, s).map_err(Error::Argument)?;
+            plot::slip::plot(&problem, &overlay, &slips, path)
+        }
+        Kind::Design => plot::design::plot(&problem, opts.weights.as_deref().unwrap_or(&[]), path),
+        Kind::Idler => plot::idler::plot(&problem, path),
+        Kind::Validation => plot::validation::plot(&problem, path),
+        Kind::Tornado => plot::tornado::plot(&problem, path),
+        Kind::Tradeoff => plot::tradeoff::plot(&problem, path),
+    }
+}
+
+/// Runs `plot`: draws the figure and says where it went.
+pub fn run(problem: Problem, kind: Kind, opts: &PlotOptions) -> Result<String> {
+    let path = opts.out.clone().unwrap_or_else(|| PathBuf::from(format!("{}.svg", kind.name())));
+    Ok(plot(&problem, kind, opts, &path)?.describe())
+}
+
+fn create_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })
+}
+
+/// `sweep --plots DIR`: the slip figure over the sweep's grid, as `DIR/slip.svg`.
+pub fn sweep_plots(mut problem: Problem, opts: &SweepOptions, dir: &Path) -> Result<String> {
+    if let Some(v) = opts.variant {
+        problem.variant = v;
+    }
+    let slips = slip_grid(opts.from, opts.to, opts.step).map_err(Error::Argument)?;
+    create_dir(dir)?;
+    Ok(plot::slip::plot(&problem, &Overlay::Problem, &slips, &dir.join("slip.svg"))?.describe())
+}
+
+/// `validate --plots DIR`: the validation figure, as `DIR/validation.svg`.
+pub fn validate_plots(problem: &Problem, dir: &Path) -> Result<String> {
+    create_dir(dir)?;
+    Ok(plot::validation::plot(problem, &dir.join("validation.svg"))?.describe())
+}
+
+/// One figure of the committed set `results/figures/`.
+#[derive(Clone, Copy, Debug)]
+pub struct FigureSpec {
+    pub file: &'static str,
+    pub kind: Kind,
+    /// Problem file, relative to the repository root.
+    pub problem: &'static str,
+    pub cg_offsets: Option<&'static [f64]>,
+    pub weights: Option<&'static [f64]>,
+}
+
+const TABLE6: &str = "problems/sepang-table6.json";
+const KUBOTA: &str = "problems/kubota-rc20p.json";
+
+/// The committed figure set: every kind for the bundled problems.
+pub const FIGURE_SET: [FigureSpec; 7] = [
+    FigureSpec {
+        file: "slip.svg",
+        kind: Kind::Slip,
+        problem: TABLE6,
+        cg_offsets: Some(&[0.0, 0.20, 0.30]),
+        weights: None,
+    },
+    FigureSpec {
+        file: "slip-weights.svg",
+        kind: Kind::Slip,
+        problem: TABLE6,
+        cg_offsets: None,
+        weights: Some(&[11.77, 17.65, 19.62, 21.52]),
+    },
+    FigureSpec { file: "design.svg", kind: Kind::Design, problem: TABLE6, cg_offsets: None, weights: None },
+    FigureSpec { file: "idler.svg", kind: Kind::Idler, problem: TABLE6, cg_offsets: None, weights: None },
+    FigureSpec { file: "validation.svg", kind: Kind::Validation, problem: KUBOTA, cg_offsets: None, weights: None },
+    FigureSpec { file: "tornado.svg", kind: Kind::Tornado, problem: TABLE6, cg_offsets: None, weights: None },
+    FigureSpec { file: "tradeoff.svg", kind: Kind::Tradeoff, problem: TABLE6, cg_offsets: None, weights: None },
+];
+
+/// `trackopt figures`: draws [`FIGURE_SET`] from the problems under `root` into `out`.
+pub fn figures(root: &Path, out: &Path) -> Result<(String, Vec<PlotSummary>)> {
+    create_dir(out)?;
+    let mut text = String::new();
+    let mut summaries = Vec::new();
+    for spec in FIGURE_SET {
+        let problem = Problem::from_file(&root.join(spec.problem))?;
+        let opts = PlotOptions {
+            out: None,
+            cg_offsets: spec.cg_offsets.map(<[f64]>::to_vec),
+            weights: spec.weights.map(<[f64]>::to_vec),
+            variant: None,
+        };
+        let s = plot(&problem, spec.kind, &opts, &out.join(spec.file))?;
+        text.push_str(&s.describe());
+        summaries.push(s);
+    }
+    Ok((text, summaries))
+}

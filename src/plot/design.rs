@@ -1,0 +1,206 @@
+//! `design`: the paper's Figs. 4–6. Mean ground pressure, largest sinkage and motion-resistance
+//! coefficient against track width (at the problem's length) and against contact length (at its
+//! width), for several weights, with the CG at the contact mid-point (uniform pressure, e = 0) as
+//! in the paper's figures. The 17 kPa bearing capacity and the 100 mm mat thickness are drawn.
+
+use std::path::Path;
+
+use super::figure::{Axis, Cell, Figure, LegendEntry, Marker, Panel, Series, LIMIT_COLOUR, SERIES_COLOURS};
+use super::{linspace, Kind, PlotSummary};
+use crate::error::{Error, Result};
+use crate::model::{evaluate, Design, Operating, Performance};
+use crate::problem::Problem;
+use crate::table::{fix, num};
+
+/// The weights of the paper's Figs. 4–6, kN.
+pub const DEFAULT_WEIGHTS: [f64; 4] = [13.73, 17.65, 19.62, 21.58];
+/// Track widths plotted, m (the paper's 0.2–0.4 m).
+pub const WIDTH_RANGE: (f64, f64) = (0.20, 0.40);
+/// Contact lengths plotted, m (the paper's 1.3–2.2 m).
+pub const LENGTH_RANGE: (f64, f64) = (1.30, 2.20);
+/// Bearing capacity of undrained Sepang peat, kPa.
+pub const PRESSURE_LIMIT_KPA: f64 = 17.0;
+/// Surface-mat thickness (critical sinkage), m.
+pub const SINKAGE_LIMIT_M: f64 = 0.100;
+const POINTS: usize = 41;
+/// Sinkages the paper's text gives for a 0.30 × 2.00 m track: (W kN, sinkage mm).
+const PAPER_SINKAGE_MM: [(f64, f64); 4] = [(11.77, 61.0), (17.65, 81.8), (19.62, 90.0), (21.52, 110.0)];
+/// Motion-resistance coefficient the paper's text gives for the 19.62 kN vehicle on 0.30 × 2.00 m: (W kN, %).
+const PAPER_RESISTANCE_PCT: [(f64, f64); 1] = [(19.62, 5.4)];
+
+/// The design at weight `w`, CG at the mid-point.
+fn at(problem: &Problem, w: f64) -> Design {
+    Design { weight_kn: w, cg_offset_m: 0.0, ..problem.design }
+}
+
+/// Draws the design figure for `weights` (kN; empty: [`DEFAULT_WEIGHTS`]) to `path`.
+pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSummary> {
+    let weights: Vec<f64> = if weights.is_empty() { DEFAULT_WEIGHTS.to_vec() } else { weights.to_vec() };
+    if weights.len() > SERIES_COLOURS.len() {
+        return Err(Error::Argument(format!(
+            "--weights: at most {} values, got {}",
+            SERIES_COLOURS.len(),
+            weights.len()
+        )));
+    }
+    for &w in &weights {
+        at(problem, w).check().map_err(|e| Error::Argument(format!("--weights {w}: {e}")))?;
+    }
+    let (b0, l0) = (problem.design.track_width_m, problem.design.contact_length_m);
+    let op = Operating { slip: problem.operating.slip };
+    let widths = linspace(WIDTH_RANGE.0, WIDTH_RANGE.1, POINTS);
+    let lengths = linspace(LENGTH_RANGE.0, LENGTH_RANGE.1, 37);
+    let mut refused = 0usize;
+    // rows[axis][weight][point]: None where the model refuses the design.
+    let mut eval = |w: f64, b: f64, l: f64| -> Option<Performance> {
+        let d = Design { track_width_m: b, contact_length_m: l, ..at(problem, w) };
+        let r = evaluate(&d, &problem.terrain, &op, problem.variant).ok();
+        refused += usize::from(r.is_none());
+        r
+    };
+    let by_width: Vec<Vec<Option<Performance>>> =
+        weights.iter().map(|&w| widths.iter().map(|&b| eval(w, b, l0)).collect()).collect();
+    let by_length: Vec<Vec<Option<Performance>>> =
+        weights.iter().map(|&w| lengths.iter().map(|&l| eval(w, b0, l)).collect()).collect();
+
+    type Get = fn(&Performance) -> f64;
+    let quantities: [(&str, &str, Get); 3] = [
+        ("Mean ground pressure", "mean ground pressure σ, kPa", |p| p.ground_pressure_kpa),
+        ("Largest sinkage", "largest sinkage, mm", |p| 1000.0 * p.max_sinkage_m),
+        ("Motion-resistance coeff.", "motion-resistance coeff. R_tm/W, %", |p| 100.0 * p.motion_resistance_coeff),
+    ];
+    let figs = ["Fig. 4", "Fig. 5", "Fig. 6"];
+    let mut cells = Vec::new();
+    for (row, (xs, rows, x_label, x_ref)) in [
+        (&widths, &by_width, format!("track width B, m (L = {} m)", num(l0)), b0),
+        (&lengths, &by_length, format!("contact length L, m (B = {} m)", num(b0)), l0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        for (q, (name, y_label, get)) in quantities.iter().enumerate() {
+            let title = format!(
+                "({}) {name} vs {} ({}{})",
+                ["a", "b", "c", "d", "e", "f"][row * 3 + q],
+                ["width", "length"][row],
+                figs[q],
+                ["a", "b"][row]
+            );
+            let mut p = Panel::new(title, x_label.clone(), *y_label);
+            if q < 2 {
+                p.y_include.push(0.0);
+            }
+            for (k, w) in weights.iter().enumerate() {
+                let pts = xs.iter().zip(&rows[k]).map(|(&x, r)| (x, r.as_ref().map_or(f64::NAN, get))).collect();
+                p.series.push(
+                    Series::line(format!("W = {} kN", num(*w)), SERIES_COLOURS[k], pts)
+                        .markers(Marker::nth(k), 8, (2 * k) % 8)
+                        .no_legend(),
+                );
+            }
+            match q {
+                0 => p.series.push(Series::hlimit("bearing capacity 17 kPa", PRESSURE_LIMIT_KPA).no_legend()),
+                1 => p.series.push(Series::hlimit("mat thickness 100 mm", 1000.0 * SINKAGE_LIMIT_M).no_legend()),
+                _ => {}
+            }
+            // The numbers the paper's text gives for a 0.30 × 2.00 m track, at the plotted weights.
+            let paper: &[(f64, f64)] = match q {
+                1 => &PAPER_SINKAGE_MM,
+                2 => &PAPER_RESISTANCE_PCT,
+                _ => &[],
+            };
+            if (b0 - 0.30).abs() < 1e-9 && (l0 - 2.00).abs() < 1e-9 {
+                let pts: Vec<(f64, f64)> = paper
+                    .iter()
+                    .filter(|(pw, _)| weights.iter().any(|w| (w - pw).abs() < 0.005))
+                    .map(|(_, v)| ([0.30, 2.00][row], *v))
+                    .collect();
+                if !pts.is_empty() {
+                    p.series.push(
+                        Series::points("paper's text (0.30 × 2.00 m)", LIMIT_COLOUR, Marker::OpenDiamond, pts)
+                            .size(5)
+                            .no_legend(),
+                    );
+                }
+            }
+            if row == 1 {
+                p.x = Some(Axis::fixed(LENGTH_RANGE.0, LENGTH_RANGE.1, 0.1));
+            }
+            p.series.push(Series::vref("the problem's B and L", x_ref).no_legend());
+            cells.push(Cell::Panel(Box::new(p)));
+        }
+    }
+
+    let mut legend: Vec<LegendEntry> = weights
+        .iter()
+        .enumerate()
+        .map(|(k, w)| LegendEntry {
+            label: format!("W = {} kN", num(*w)),
+            colour: SERIES_COLOURS[k],
+            sample: super::figure::Sample::Solid,
+            marker: Some(Marker::nth(k)),
+        })
+        .collect();
+    legend.push(Series::hlimit("limits: bearing capacity 17 kPa, mat thickness 100 mm", 0.0).entry());
+    if cells.iter().any(|c| matches!(c, Cell::Panel(p) if p.series.iter().any(|s| s.name.starts_with("paper")))) {
+        legend.push(
+            Series::points(
+                "paper's text for a 0.30 × 2.00 m track (sinkage; R_tm/W 5.4 % at 19.62 kN)",
+                LIMIT_COLOUR,
+                Marker::OpenDiamond,
+                vec![],
+            )
+            .entry(),
+        );
+    }
+    legend.push(Series::vref(format!("the problem's B = {} m and L = {} m", num(b0), num(l0)), 0.0).entry());
+
+    // The trends the paper's Fig. 6 text states, as the model has them.
+    let change = |rows: &Vec<Option<Performance>>| match (rows.first(), rows.last()) {
+        (Some(Some(a)), Some(Some(b))) => {
+            format!("{:+.1} %", 100.0 * (b.motion_resistance_coeff / a.motion_resistance_coeff - 1.0)).replace('-', "−")
+        }
+        _ => "–".into(),
+    };
+    let list = |rows: &Vec<Vec<Option<Performance>>>| {
+        weights.iter().zip(rows).map(|(w, r)| format!("{} kN {}", num(*w), change(r))).collect::<Vec<_>>().join(", ")
+    };
+    let mut notes = vec![
+        format!(
+            "Uniform pressure: CG at the contact mid-point (e = 0), as in the paper's Figs. 4–6; every other field \
+             from {} (terrain {}, model `{}`). Slip does not enter these quantities.",
+            problem.name,
+            problem.preset.as_ref().map_or("as given", |p| p.name),
+            problem.variant.name()
+        ),
+        format!(
+            "R_tm/W from B = {} to {} m: {}. The paper's Fig. 6a has it rising 17–24 %; the model's falls \
+             (MODEL.md §8).",
+            fix(WIDTH_RANGE.0, 2),
+            fix(WIDTH_RANGE.1, 2),
+            list(&by_width)
+        ),
+        format!(
+            "R_tm/W from L = {} to {} m: {}. The paper's Fig. 6b has it falling 21–25 %.",
+            fix(LENGTH_RANGE.0, 2),
+            fix(LENGTH_RANGE.1, 2),
+            list(&by_length)
+        ),
+    ];
+    if refused > 0 {
+        notes.push(format!("{refused} designs the model refuses (a buried idler or sprocket) are left out."));
+    }
+    let fig = Figure {
+        kind: Kind::Design,
+        title: format!(
+            "Track size: pressure, sinkage and motion resistance, CG at mid-point (e = 0), {}",
+            problem.name
+        ),
+        cols: 3,
+        cell: (470, 340),
+        cells,
+        legend,
+        notes,
+    };
+    super::figure::draw(&fig, path)
+}

@@ -1,0 +1,260 @@
+//! Figures: the paper's curves drawn from the model as SVG, one module per kind.
+//!
+//! | kind | module | paper |
+//! |---|---|---|
+//! | `slip` | [`slip`] | Figs. 12–15: η, drawbar pull, motion resistance and their coefficients against slip |
+//! | `design` | [`design`] | Figs. 4–6: ground pressure, sinkage, motion-resistance coefficient against B and L |
+//! | `idler` | [`idler`] | Figs. 7, 9, 10: entry angle, sinkage, η and torque against idler and sprocket size |
+//! | `validation` | [`validation`] | Tables 2–3: Kubota RC20P measured, the paper's prediction, trackopt |
+//! | `tornado` | [`mod@tornado`] | one-at-a-time sensitivity (MODEL.md section 6) |
+//! | `tradeoff` | [`mod@tradeoff`] | best η at each footprint 2BL |
+//!
+//! Every plot function draws into memory, then writes the SVG atomically (`FILE.tmp`, then a
+//! rename), and returns a [`PlotSummary`]: the panels with their axis ranges and pixel mapping and
+//! every series with its data points, in the units plotted, so that tests can check the picture
+//! against the model. Drawing uses plotters' SVG backend without font libraries: text is
+//! `<text font-family="sans-serif">`, laid out from a width estimate of DejaVu Sans (the widest
+//! common sans-serif), so labels do not collide in any common font.
+
+pub mod design;
+pub mod figure;
+pub mod idler;
+pub mod slip;
+pub mod tornado;
+pub mod tradeoff;
+pub mod validation;
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+pub use figure::{Marker, OKABE_ITO, SERIES_COLOURS};
+pub use tornado::{tornado, TornadoBar};
+pub use tradeoff::{tradeoff, TradeoffMarker};
+
+/// The figure kinds of `trackopt plot`. Their names are part of the interface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// η, drawbar pull, motion resistance and their coefficients against slip (Figs. 12–15).
+    Slip,
+    /// Ground pressure, sinkage and motion-resistance coefficient against track width and length (Figs. 4–6).
+    Design,
+    /// Entry angle and sinkage against idler diameter, η and torque against sprocket diameter,
+    /// η against entry angle (Figs. 7, 9, 10).
+    Idler,
+    /// The model against field data (Kubota RC20P, Tables 2–3).
+    Validation,
+    /// One-at-a-time sensitivity of η, ±10 %.
+    Tornado,
+    /// Best η at each footprint 2BL.
+    Tradeoff,
+}
+
+impl Kind {
+    pub const ALL: [Kind; 6] = [Kind::Slip, Kind::Design, Kind::Idler, Kind::Validation, Kind::Tornado, Kind::Tradeoff];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Slip => "slip",
+            Kind::Design => "design",
+            Kind::Idler => "idler",
+            Kind::Validation => "validation",
+            Kind::Tornado => "tornado",
+            Kind::Tradeoff => "tradeoff",
+        }
+    }
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SeriesStyle {
+    /// A solid polyline through every point (one `<polyline>` per unbroken run), with markers on
+    /// some points ([`SeriesSummary::marker_points`]).
+    Line,
+    /// A marker at every point, no line.
+    Points,
+    /// A dashed limit line (many short `<polyline>`s) across the panel; `points` are its ends.
+    Limit,
+    /// A dotted reference line (the problem's design value); `points` are its ends.
+    Reference,
+    /// Horizontal bars (`<rect>`), one per point: from the panel's baseline to `x`, centred at `y`.
+    Bars,
+}
+
+/// One drawn series, in the units of its panel's axes.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeriesSummary {
+    pub name: String,
+    /// Stroke or fill colour, `#RRGGBB` as it appears in the SVG.
+    pub colour: String,
+    pub style: SeriesStyle,
+    pub marker: Option<Marker>,
+    /// The data points, (x, y) in axis units.
+    pub points: Vec<(f64, f64)>,
+    /// Indices into `points` that carry a marker.
+    pub marker_points: Vec<usize>,
+    /// Whether the series has a legend entry.
+    pub in_legend: bool,
+}
+
+/// One panel (subplot): its axes, the pixel mapping of their ranges, and its series.
+#[derive(Clone, Debug, Serialize)]
+pub struct PanelSummary {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    /// Axis ranges (lo, hi) in axis units.
+    pub x_range: (f64, f64),
+    pub y_range: (f64, f64),
+    /// SVG x pixel of `x_range.0` and of `x_range.1`.
+    pub pixel_x: (i32, i32),
+    /// SVG y pixel of `y_range.0` (the bottom) and of `y_range.1` (the top).
+    pub pixel_y: (i32, i32),
+    /// Tick positions, in axis units.
+    pub x_ticks: Vec<f64>,
+    pub y_ticks: Vec<f64>,
+    pub series: Vec<SeriesSummary>,
+}
+
+impl PanelSummary {
+    /// The series with this name.
+    pub fn series(&self, name: &str) -> Option<&SeriesSummary> {
+        self.series.iter().find(|s| s.name == name)
+    }
+
+    /// Pixel (x, y) of a point in axis units: plotters' mapping (floor on x, ceil on y, 1e-3 nudge).
+    pub fn to_pixel(&self, x: f64, y: f64) -> (i32, i32) {
+        let map = |v: f64, (lo, hi): (f64, f64), (p0, p1): (i32, i32)| {
+            let t = (v - lo) / (hi - lo);
+            let len = f64::from(p1 - p0);
+            if len >= 0.0 {
+                p0 + (len * t + 1e-3).floor() as i32
+            } else {
+                p0 + (len * t - 1e-3).ceil() as i32
+            }
+        };
+        (map(x, self.x_range, self.pixel_x), map(y, self.y_range, self.pixel_y))
+    }
+
+    /// The point in axis units at an SVG pixel (the inverse of [`PanelSummary::to_pixel`] up to a pixel).
+    pub fn from_pixel(&self, px: f64, py: f64) -> (f64, f64) {
+        let inv = |p: f64, (lo, hi): (f64, f64), (p0, p1): (i32, i32)| {
+            lo + (p - f64::from(p0)) / f64::from(p1 - p0) * (hi - lo)
+        };
+        (inv(px, self.x_range, self.pixel_x), inv(py, self.y_range, self.pixel_y))
+    }
+}
+
+/// What a plot function drew.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlotSummary {
+    pub kind: String,
+    pub path: PathBuf,
+    pub title: String,
+    pub width: u32,
+    pub height: u32,
+    pub panels: Vec<PanelSummary>,
+    /// Every legend label, in drawing order.
+    pub legend: Vec<String>,
+    /// The notes printed on the figure (assumptions, refused points, departures from the paper).
+    pub notes: Vec<String>,
+}
+
+impl PlotSummary {
+    /// The first panel whose title starts with `prefix`.
+    pub fn panel(&self, prefix: &str) -> Option<&PanelSummary> {
+        self.panels.iter().find(|p| p.title.starts_with(prefix))
+    }
+
+    /// One line for the command line: where the figure went and what it holds.
+    pub fn describe(&self) -> String {
+        let series: usize = self.panels.iter().map(|p| p.series.len()).sum();
+        format!(
+            "wrote {} ({}: {} panel{}, {} series)\n",
+            self.path.display(),
+            self.kind,
+            self.panels.len(),
+            if self.panels.len() == 1 { "" } else { "s" },
+            series
+        )
+    }
+}
+
+/// Writes `contents` to `path` atomically: `path` + `.tmp` first, then a rename. On failure the
+/// temporary file is removed and `path` is left as it was.
+pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let fail = |source| Error::Write { path: path.to_path_buf(), source };
+    if let Err(e) = std::fs::write(&tmp, contents) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(e)
+    })
+}
+
+/// `n` evenly spaced values from `lo` to `hi` inclusive, rounded to 12 decimals.
+pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if n < 2 {
+        return vec![lo];
+    }
+    (0..n).map(|k| ((lo + (hi - lo) * k as f64 / (n - 1) as f64) * 1e12).round() / 1e12).collect()
+}
+
+/// Formats a number with at most `decimals` decimals and no trailing zeros ("0.2", "17", "−0.3").
+pub fn short(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    let s = if s == "-0" { "0".to_string() } else { s };
+    s.replace('-', "−")
+}
+
+/// A signed number: "+0.2", "0", "−0.3".
+pub fn signed(x: f64, decimals: usize) -> String {
+    let s = short(x, decimals);
+    if x > 0.0 && s != "0" {
+        format!("+{s}")
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(0.20, 2), "0.2");
+        assert_eq!(short(17.0, 1), "17");
+        assert_eq!(short(-0.3, 2), "−0.3");
+        assert_eq!(short(-0.0001, 2), "0");
+        assert_eq!(signed(0.2, 2), "+0.2");
+        assert_eq!(signed(0.0, 2), "0");
+    }
+
+    #[test]
+    fn linspace_ends() {
+        assert_eq!(linspace(0.2, 0.4, 3), vec![0.2, 0.3, 0.4]);
+        assert_eq!(linspace(1.0, 2.0, 1), vec![1.0]);
+    }
+
+    #[test]
+    fn atomic_write_leaves_nothing_on_failure() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("no-such-dir").join("f.svg");
+        assert!(matches!(write_atomic(&missing, "x"), Err(Error::Write { .. })));
+        let ok = dir.path().join("f.svg");
+        write_atomic(&ok, "<svg/>").unwrap();
+        assert_eq!(std::fs::read_to_string(&ok).unwrap(), "<svg/>");
+        assert!(!dir.path().join("f.svg.tmp").exists());
+    }
+}

@@ -1,0 +1,252 @@
+//! `tornado`: a one-at-a-time sensitivity chart (MODEL.md section 6).
+//!
+//! [`tornado`] draws any table of low/high results as plain data; the sensitivity command can
+//! feed it its own table. [`one_at_a_time`] computes the simple table the `tornado` kind draws
+//! today: each design field and each terrain field moved by ±10 % at the problem's design, with
+//! the tractive efficiency at the problem's slip as the result.
+
+use std::path::Path;
+
+use super::figure::{text_width, Annotation, Axis, Cell, Figure, Panel, Series, Side, SERIES_COLOURS};
+use super::{Kind, PlotSummary};
+use crate::error::{Error, Result};
+use crate::model::{evaluate, Design, ModelError, Operating, Terrain, TERRAIN_FIELDS};
+use crate::problem::Problem;
+use crate::table::{fix, sig};
+
+/// Three significant figures without trailing zeros: 0.054, 0.36, 189.
+fn trimmed(v: f64) -> String {
+    let s = sig(v, 3);
+    if s.contains('.') && !s.contains('e') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// One parameter's row of a one-at-a-time table: the result with the parameter moved down
+/// (`low`) and up (`high`). `None`: the model refuses that input (the label says why).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TornadoBar {
+    /// The parameter, as it should read on the chart ("track width B").
+    pub name: String,
+    /// The lowered input value ("0.27 m").
+    pub low_label: String,
+    /// The raised input value ("0.33 m").
+    pub high_label: String,
+    pub low: Option<f64>,
+    pub high: Option<f64>,
+}
+
+impl TornadoBar {
+    /// The larger of |low − baseline| and |high − baseline| (0 when both are refused).
+    pub fn effect(&self, baseline: f64) -> f64 {
+        [self.low, self.high].iter().flatten().map(|v| (v - baseline).abs()).fold(0.0, f64::max)
+    }
+}
+
+/// The design fields the `tornado` kind perturbs, with their chart names and units.
+pub const DESIGN_PARAMETERS: [(&str, &str, &str); 8] = [
+    ("track_width_m", "track width B", "m"),
+    ("contact_length_m", "contact length L", "m"),
+    ("grouser_height_m", "grouser height H", "m"),
+    ("idler_diameter_m", "idler diameter D_fi", "m"),
+    ("sprocket_pitch_diameter_m", "sprocket diameter D_rs", "m"),
+    ("track_pitch_m", "track pitch T_p", "m"),
+    ("road_wheel_diameter_m", "road-wheel diameter D_r", "m"),
+    ("cg_offset_m", "CG offset e", "m"),
+];
+
+/// Chart names and units of the terrain fields, in the order of [`TERRAIN_FIELDS`].
+pub const TERRAIN_PARAMETERS: [(&str, &str); 6] = [
+    ("bulk density γ_d", "kN/m³"),
+    ("cohesion c", "kPa"),
+    ("friction angle φ", "°"),
+    ("shear modulus K", "m"),
+    ("mat stiffness m_m", "kN/m³"),
+    ("peat stiffness k_p", "kN/m³"),
+];
+
+/// Why the model refuses an input, briefly.
+fn reason(e: &ModelError) -> String {
+    match e {
+        ModelError::Buried { wheel, .. } => format!("{wheel} buried"),
+        ModelError::LiftOff { .. } => "track lifts off".into(),
+        ModelError::GrouserTooTall { .. } => "grouser too tall".into(),
+        ModelError::PitchTooLong { .. } => "pitch ≥ sprocket".into(),
+        other => other.to_string(),
+    }
+}
+
+/// The one-at-a-time table of the `tornado` kind: η (in %) at the problem's slip with each
+/// parameter moved by −`fraction` and +`fraction` of its value, the others at the problem's
+/// values. Returns the baseline η (%) and one bar per parameter, unranked.
+pub fn one_at_a_time(problem: &Problem, fraction: f64) -> Result<(f64, Vec<TornadoBar>)> {
+    if !(fraction.is_finite() && fraction > 0.0 && fraction < 1.0) {
+        return Err(Error::Argument(format!("perturbation {fraction} must be a fraction in (0, 1)")));
+    }
+    let op = Operating { slip: problem.operating.slip };
+    let run = |d: &Design, t: &Terrain| evaluate(d, t, &op, problem.variant).map(|p| 100.0 * p.tractive_efficiency);
+    let baseline = run(&problem.design, &problem.terrain).map_err(|e| Error::model(&problem.file, e))?;
+    let label = |v: f64, unit: &str, r: &std::result::Result<f64, ModelError>| {
+        let v = format!("{} {unit}", trimmed(v)).replace('-', "−");
+        match r {
+            Ok(_) => v,
+            Err(e) => format!("{v}: refused ({})", reason(e)),
+        }
+    };
+    let mut bars = Vec::new();
+    for (field, name, unit) in DESIGN_PARAMETERS {
+        let f = Design::field(field).ok_or_else(|| Error::Runtime(format!("unknown design field {field}")))?;
+        let x = (f.get)(&problem.design);
+        let at = |s: f64| {
+            let mut d = problem.design;
+            (f.set)(&mut d, x * s);
+            (x * s, run(&d, &problem.terrain))
+        };
+        let ((xl, lo), (xh, hi)) = (at(1.0 - fraction), at(1.0 + fraction));
+        bars.push(TornadoBar {
+            name: name.to_string(),
+            low_label: label(xl, unit, &lo),
+            high_label: label(xh, unit, &hi),
+            low: lo.ok(),
+            high: hi.ok(),
+        });
+    }
+    for (k, (name, unit)) in TERRAIN_PARAMETERS.iter().enumerate() {
+        let x = problem.terrain.values()[k];
+        let at = |s: f64| {
+            let mut t = problem.terrain;
+            *t.value_mut(k) = x * s;
+            (x * s, run(&problem.design, &t))
+        };
+        let ((xl, lo), (xh, hi)) = (at(1.0 - fraction), at(1.0 + fraction));
+        debug_assert_eq!(TERRAIN_FIELDS.len(), TERRAIN_PARAMETERS.len());
+        bars.push(TornadoBar {
+            name: name.to_string(),
+            low_label: label(xl, unit, &lo),
+            high_label: label(xh, unit, &hi),
+            low: lo.ok(),
+            high: hi.ok(),
+        });
+    }
+    Ok((baseline, bars))
+}
+
+/// Colours of the lowered and raised bars.
+const LOW_COLOUR: usize = 0;
+const HIGH_COLOUR: usize = 1;
+
+/// Draws a tornado chart: one row per bar, ranked by effect (largest on top), the lowered input's
+/// result as an upper half-bar and the raised input's as a lower half-bar, both from `baseline`,
+/// each labelled with its input value. Refused inputs have no bar and say "refused".
+pub fn tornado(
+    title: &str,
+    metric_label: &str,
+    baseline: f64,
+    bars: &[TornadoBar],
+    path: &Path,
+) -> Result<PlotSummary> {
+    if !baseline.is_finite() {
+        return Err(Error::Argument(format!("tornado: baseline {baseline} is not finite")));
+    }
+    if let Some(b) = bars.iter().find(|b| [b.low, b.high].iter().flatten().any(|v| !v.is_finite())) {
+        return Err(Error::Argument(format!("tornado: {} has a non-finite result", b.name)));
+    }
+    let mut ranked: Vec<&TornadoBar> = bars.iter().collect();
+    // Stable: equal effects keep their given order.
+    ranked.sort_by(|a, b| b.effect(baseline).total_cmp(&a.effect(baseline)));
+    let n = ranked.len();
+    let row = |rank: usize| (n - 1 - rank) as f64;
+    let half = 0.17;
+    let names: Vec<String> = (0..n).map(|k| ranked[n - 1 - k].name.clone()).collect();
+
+    // x range: the results and the baseline, widened so that the bar-end labels fit.
+    let values: Vec<f64> = ranked.iter().flat_map(|b| [b.low, b.high]).flatten().chain([baseline]).collect();
+    let (vmin, vmax) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let name_w = names.iter().map(|s| text_width(s, 12.5)).fold(0.0, f64::max);
+    let plot_px = (900.0 - name_w - 80.0).max(300.0);
+    // Solve for the range whose labels fit: lo ≤ v − w·s for labels left of their bar end and
+    // v + w·s ≤ hi for labels right of it, with s = (hi − lo)/plot_px data units per pixel.
+    let labels: Vec<(f64, f64, bool)> = ranked
+        .iter()
+        .flat_map(|b| [(b.low, &b.low_label), (b.high, &b.high_label)])
+        .map(|(v, l)| {
+            let v0 = v.unwrap_or(baseline);
+            (v0, text_width(l, 12.5) + 10.0, v0 < baseline)
+        })
+        .collect();
+    let mut s = (vmax - vmin).max(1e-6 * baseline.abs().max(1.0)) / plot_px;
+    let (mut lo, mut hi) = (vmin, vmax);
+    for _ in 0..20 {
+        lo = labels.iter().filter(|l| l.2).map(|l| l.0 - l.1 * s).fold(vmin, f64::min);
+        hi = labels.iter().filter(|l| !l.2).map(|l| l.0 + l.1 * s).fold(vmax, f64::max);
+        s = (hi - lo) / plot_px;
+    }
+    let x = Axis::nice(&[lo, hi], 0.01);
+    let pad = 0.006 * (x.hi - x.lo);
+
+    let mut p = Panel::new("Inputs ranked by effect, largest first", metric_label, "");
+    p.x = Some(x);
+    p.y = Some(Axis::categories(names));
+    let mut refused = 0;
+    for (which, colour, offset) in [(true, LOW_COLOUR, half + 0.02), (false, HIGH_COLOUR, -half - 0.02)] {
+        let mut pts = Vec::new();
+        for (rank, b) in ranked.iter().enumerate() {
+            let (v, text) = if which { (b.low, &b.low_label) } else { (b.high, &b.high_label) };
+            let y = row(rank) + offset;
+            match v {
+                Some(v) => {
+                    pts.push((v, y));
+                    let left = v < baseline;
+                    p.annotations.push(Annotation {
+                        x: if left { v - pad } else { v + pad },
+                        y,
+                        text: text.clone(),
+                        side: if left { Side::Left } else { Side::Right },
+                    });
+                }
+                None => {
+                    refused += 1;
+                    p.annotations.push(Annotation { x: baseline + pad, y, text: text.clone(), side: Side::Right });
+                }
+            }
+        }
+        let name = if which { "lowered input (upper bar)" } else { "raised input (lower bar)" };
+        p.series.push(Series::bars(name, SERIES_COLOURS[colour], baseline, half, pts));
+    }
+    p.series.push(Series::vref(format!("baseline {}", fix(baseline, 2)), baseline));
+    p.legend = true;
+    let mut notes =
+        vec!["Ranked by the larger of the two changes. Each bar starts at the baseline; its label is the input value."
+            .to_string()];
+    if refused > 0 {
+        notes.push(format!("{refused} perturbations the model refuses have no bar (marked \"refused\")."));
+    }
+    let fig = Figure {
+        kind: Kind::Tornado,
+        title: title.to_string(),
+        cols: 1,
+        cell: (900, (n as u32 * 34 + 130).max(260)),
+        cells: vec![Cell::Panel(Box::new(p))],
+        legend: vec![],
+        notes,
+    };
+    super::figure::draw(&fig, path)
+}
+
+/// The `tornado` kind: [`one_at_a_time`] at ±10 % drawn by [`tornado`].
+pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
+    let (baseline, bars) = one_at_a_time(problem, 0.10)?;
+    tornado(
+        &format!(
+            "One-at-a-time sensitivity of η at slip {} %, each input ±10 %: {}",
+            fix(100.0 * problem.operating.slip, 1),
+            problem.name
+        ),
+        "tractive efficiency η, %",
+        baseline,
+        &bars,
+        path,
+    )
+}
