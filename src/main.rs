@@ -1,7 +1,7 @@
 //! The `trackopt` command line: a thin shell over the library. Exit codes: 0 success, 1 runtime
 //! failure, 2 bad input, 3 infeasible problem.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -149,7 +149,13 @@ fn run(cli: Cli) -> Result<String, Error> {
             &commands::plot::PlotOptions { out, cg_offsets, weights, variant: model.map(Into::into) },
         ),
         Command::Figures { root, out } => {
-            let out = out.unwrap_or_else(|| root.join("results/figures"));
+            let out = out.unwrap_or_else(|| {
+                if root == Path::new(".") {
+                    PathBuf::from("results/figures")
+                } else {
+                    root.join("results/figures")
+                }
+            });
             commands::plot::figures(&root, &out).map(|(text, _)| text)
         }
         Command::Reproduce { root } => commands::reproduce::run(&root),

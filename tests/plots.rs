@@ -503,7 +503,7 @@ fn tradeoff_of_plain_data_and_the_grid() {
 // ---- rendering ----
 
 #[test]
-fn every_committed_figure_renders() {
+fn every_committed_figure_renders_to_png() {
     // No fonts: the text has no glyphs, but every figure must parse and draw.
     let options = resvg::usvg::Options::default();
     for spec in FIGURE_SET {
@@ -513,6 +513,8 @@ fn every_committed_figure_renders() {
         let size = tree.size().to_int_size();
         let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).unwrap();
         resvg::render(&tree, resvg::tiny_skia::Transform::default(), &mut pixmap.as_mut());
+        let png = pixmap.encode_png().unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{}: not a PNG", spec.file);
         let ink = pixmap
             .pixels()
             .iter()

@@ -11,7 +11,7 @@ use std::path::Path;
 use super::figure::{Cell, Figure, Marker, Panel, Series, SERIES_COLOURS};
 use super::{linspace, Kind, PlotSummary};
 use crate::error::{Error, Result};
-use crate::model::{evaluate, evaluate_unchecked, Design, Operating, Performance};
+use crate::model::{evaluate, evaluate_unchecked, Design, ModelError, Operating, Performance};
 use crate::problem::Problem;
 use crate::table::{fix, num};
 
@@ -46,7 +46,9 @@ pub struct GridFront {
     pub designs: Vec<Design>,
     pub evaluated: usize,
     pub feasible: usize,
-    /// Designs the model refuses (track lift-off |6e/L| > 1, a buried wheel).
+    /// Designs the model refuses because the track lifts off (|6e/L| > 1).
+    pub lift_off: usize,
+    /// Designs the model refuses otherwise (a buried idler or sprocket).
     pub refused: usize,
 }
 
@@ -60,15 +62,22 @@ pub fn grid_front(problem: &Problem) -> Result<GridFront> {
     problem.terrain.check().map_err(|e| Error::model(&problem.file, e))?;
     let slip = problem.operating.slip;
     let mut candidates: Vec<(f64, f64, Design)> = Vec::new();
-    let (mut evaluated, mut refused) = (0, 0);
+    let (mut evaluated, mut lift_off, mut refused) = (0, 0, 0);
     for b in linspace(WIDTHS.0, WIDTHS.1, WIDTHS.2) {
         for l in linspace(LENGTHS.0, LENGTHS.1, LENGTHS.2) {
             for e in linspace(OFFSETS.0, OFFSETS.1, OFFSETS.2) {
                 evaluated += 1;
                 let d = Design { track_width_m: b, contact_length_m: l, cg_offset_m: e, ..problem.design };
-                if d.check().is_err() {
-                    refused += 1;
-                    continue;
+                match d.check() {
+                    Ok(()) => {}
+                    Err(ModelError::LiftOff { .. }) => {
+                        lift_off += 1;
+                        continue;
+                    }
+                    Err(_) => {
+                        refused += 1;
+                        continue;
+                    }
                 }
                 match evaluate_unchecked(&d, &problem.terrain, slip, problem.variant) {
                     Ok(p) if keeps_limits(&p) => candidates.push((p.footprint_m2, p.tractive_efficiency, d)),
@@ -98,7 +107,7 @@ pub fn grid_front(problem: &Problem) -> Result<GridFront> {
             designs.push(b.2);
         }
     }
-    Ok(GridFront { points, designs, evaluated, feasible, refused })
+    Ok(GridFront { points, designs, evaluated, feasible, lift_off, refused })
 }
 
 /// Draws a trade-off figure: the front (footprint m², η fraction; plotted in %) as a line with a
@@ -185,8 +194,9 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
     let mut notes = vec![
         format!(
             "Grid search, not the optimiser: B {}–{} m step {} m, L {}–{} m step {} m, e {}–{} m step {} m \
-             ({} designs: {} keep the limits, {} refused by the model, mostly |6e/L| > 1); every other field \
-             as {}; η at slip {} %. The solver's front (trackopt solve) will replace it.",
+             ({} designs: {} keep the limits; the model refuses {} for track lift-off, |6e/L| > 1, and {} for a \
+             buried wheel); every other field as {}; η at slip {} %. The solver's front (trackopt solve) will \
+             replace it.",
             fix(WIDTHS.0, 2),
             fix(WIDTHS.1, 2),
             fix((WIDTHS.1 - WIDTHS.0) / (WIDTHS.2 - 1) as f64, 2),
@@ -198,6 +208,7 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
             fix((OFFSETS.1 - OFFSETS.0) / (OFFSETS.2 - 1) as f64, 2),
             front.evaluated,
             front.feasible,
+            front.lift_off,
             front.refused,
             problem.name,
             fix(100.0 * problem.operating.slip, 1)
@@ -209,6 +220,9 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
             num(d.weight_kn)
         ),
     ];
+    if front.points.is_empty() {
+        notes.push("No design on the grid keeps the limits: the front is empty.".into());
+    }
     // The best grid design at the problem's own footprint, for comparison.
     if let Some(k) = front.points.iter().rposition(|p| p.0 <= perf.footprint_m2 + 1e-9) {
         let (f, eta) = front.points[k];
