@@ -14,4 +14,5 @@ done
 for p in kubota-rc20p-calibrate kubota-rc20p-calibrate-wide; do
   "$bin" calibrate "problems/$p.json" --out "results/$p" > /dev/null
 done
+"$bin" figures --out results/figures > /dev/null
 echo "results/ regenerated"

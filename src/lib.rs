@@ -5,6 +5,7 @@
 //! - [`problem`]: problem files, parsed and checked up front into typed errors ([`error`]).
 //! - [`sweep`]: slip curves and the slip of peak efficiency.
 //! - [`commands`]: each command of the `trackopt` binary as a function returning its output.
+//! - [`plot`]: the paper's figures drawn from the model, as SVG.
 
 pub mod calibrate;
 pub mod commands;
@@ -14,6 +15,7 @@ pub mod gsa;
 pub mod model;
 pub mod opt;
 pub mod output;
+pub mod plot;
 pub mod problem;
 pub mod report;
 pub mod sensitivity;

@@ -1,7 +1,7 @@
 //! The `trackopt` command line: a thin shell over the library. Exit codes: 0 success, 1 runtime
 //! failure, 2 bad input, 3 infeasible problem.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -63,6 +63,9 @@ enum Command {
         model: Option<ModelArg>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+        /// Also draw the slip figure as DIR/slip.svg.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
     },
     /// The model against field measurements, with the statistics of the paper's Tables 4–5.
     Validate {
@@ -71,6 +74,35 @@ enum Command {
         model: Option<ModelArg>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+        /// Also draw the validation figure as DIR/validation.svg.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+    },
+    /// Draw a figure as SVG: slip, design, idler, validation, tornado, tradeoff.
+    Plot {
+        #[arg(value_enum)]
+        kind: trackopt::plot::Kind,
+        problem: PathBuf,
+        /// Output file (default: KIND.svg in the current folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// `slip`: overlay these CG offsets, m, comma-separated.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        cg_offsets: Option<Vec<f64>>,
+        /// `slip`, `design`: overlay these weights, kN, comma-separated.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        weights: Option<Vec<f64>>,
+        #[arg(long, value_enum)]
+        model: Option<ModelArg>,
+    },
+    /// Draw the committed figure set (results/figures) from the bundled problems.
+    Figures {
+        /// The repository folder holding `problems/` (default: the current folder).
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+        /// Output folder (default: ROOT/results/figures).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// The constrained optimum (argmin + clarabel), reported like the paper's Table 6.
     Solve {
@@ -80,6 +112,9 @@ enum Command {
         /// Write report.md, result.json and design.csv into this folder (atomically).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write the trade-off front and the tornado at the optimum (SVG) into this folder.
+        #[arg(long)]
+        plots: Option<PathBuf>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -101,6 +136,9 @@ enum Command {
         /// Write sensitivity.md, sensitivity.json and CSV summaries into this folder.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write the tornado chart (SVG) of the one-at-a-time table into this folder.
+        #[arg(long)]
+        plots: Option<PathBuf>,
         #[arg(long, short)]
         quiet: bool,
     },
@@ -142,25 +180,60 @@ fn run(cli: Cli) -> Result<(String, i32), Error> {
             Problem::from_file(&problem)?,
             &commands::eval::EvalOptions { slip, variant: model.map(Into::into), format },
         )?),
-        Command::Sweep { problem, from, to, step, model, format } => ok(commands::sweep::run(
-            Problem::from_file(&problem)?,
-            &commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format },
-        )?),
-        Command::Solve { problem, format, out, quiet } => {
-            commands::solve::run(Problem::from_file(&problem)?, &commands::solve::SolveOptions { format, out, quiet })?
+        Command::Sweep { problem, from, to, step, model, format, plots } => {
+            let p = Problem::from_file(&problem)?;
+            let opts = commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format };
+            let out = commands::sweep::run(p.clone(), &opts)?;
+            if let Some(dir) = plots {
+                eprint!("{}", commands::plot::sweep_plots(p, &opts, &dir)?);
+            }
+            ok(out)
         }
-        Command::Sensitivity { problem, design, samples, seed, format, out, quiet } => ok(commands::sensitivity::run(
-            Problem::from_file(&problem)?,
-            &commands::sensitivity::SensitivityOptions { design, samples, seed, format, out, quiet },
-        )?),
+        Command::Solve { problem, format, out, plots, quiet } => {
+            let p = Problem::from_file(&problem)?;
+            let res = commands::solve::run(p.clone(), &commands::solve::SolveOptions { format, out, quiet })?;
+            if let Some(dir) = plots {
+                eprint!("{}", commands::plot::solve_plots(&p, &dir)?);
+            }
+            res
+        }
+        Command::Sensitivity { problem, design, samples, seed, format, out, plots, quiet } => {
+            let p = Problem::from_file(&problem)?;
+            let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format, out, quiet };
+            let s = commands::sensitivity::analyse(p.clone(), &opts, &|_| {})?;
+            let text = commands::sensitivity::render(&s, &opts)?;
+            if let Some(dir) = plots {
+                eprint!("{}", commands::sensitivity::plots(&p, &s, &dir)?);
+            }
+            ok(text)
+        }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),
-        Command::Validate { problem, model, format } => {
+        Command::Validate { problem, model, format, plots } => {
             let mut p = Problem::from_file(&problem)?;
             if let Some(m) = model {
                 p.variant = m.into();
             }
-            ok(commands::validate::run(p, format)?)
+            let out = commands::validate::run(p.clone(), format)?;
+            if let Some(dir) = plots {
+                eprint!("{}", commands::plot::validate_plots(&p, &dir)?);
+            }
+            ok(out)
+        }
+        Command::Plot { kind, problem, out, cg_offsets, weights, model } => ok(commands::plot::run(
+            Problem::from_file(&problem)?,
+            kind,
+            &commands::plot::PlotOptions { out, cg_offsets, weights, variant: model.map(Into::into) },
+        )?),
+        Command::Figures { root, out } => {
+            let out = out.unwrap_or_else(|| {
+                if root == Path::new(".") {
+                    PathBuf::from("results/figures")
+                } else {
+                    root.join("results/figures")
+                }
+            });
+            ok(commands::plot::figures(&root, &out).map(|(text, _)| text)?)
         }
         Command::Reproduce { root } => ok(commands::reproduce::run(&root)?),
         Command::Presets { format } => ok(commands::presets::run(format)?),

@@ -3,6 +3,7 @@
 
 pub mod calibrate;
 pub mod eval;
+pub mod plot;
 pub mod presets;
 pub mod reproduce;
 pub mod schema;

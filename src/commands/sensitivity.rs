@@ -415,13 +415,21 @@ pub fn run(problem: Problem, opts: &SensitivityOptions) -> Result<String> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let json = to_json(&s);
-    let report = text(&s);
+    render(&s, opts)
+}
+
+/// Prints an analysis (text or JSON) and, with `--out`, writes the report, the JSON and CSVs.
+pub fn render(s: &Sensitivity, opts: &SensitivityOptions) -> Result<String> {
+    if opts.format == Format::Csv {
+        return Err(Error::Argument("sensitivity writes CSV files with --out DIR; use --format text or json".into()));
+    }
+    let json = to_json(s);
+    let report = text(s);
     if let Some(dir) = &opts.out {
         std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })?;
         write_atomic(&dir.join("sensitivity.md"), &report)?;
         write_atomic(&dir.join("sensitivity.json"), &json)?;
-        for (name, csv) in csvs(&s) {
+        for (name, csv) in csvs(s) {
             write_atomic(&dir.join(name), &csv)?;
         }
     }
@@ -662,4 +670,28 @@ pub fn text(s: &Sensitivity) -> String {
         s.model_evaluations
     ));
     out
+}
+
+/// `sensitivity --plots DIR`: the tornado chart of the one-at-a-time table.
+pub fn plots(problem: &Problem, s: &Sensitivity, dir: &Path) -> Result<String> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })?;
+    let m = metric(s.metrics[0]).expect("analysed metrics exist");
+    let slip = match &problem.raw.objective {
+        Some(_) => OptSpec::from_problem(problem.clone())?.objective.slip,
+        None => SlipPoint::Fixed(problem.operating.slip),
+    };
+    let target =
+        Target { design: s.design, terrain: problem.terrain, variant: problem.variant, slip, metrics: vec![m] };
+    let baseline = target
+        .eval(&s.design, &problem.terrain)
+        .map(|v| v[0])
+        .ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
+    let at = if s.design_source.ends_with(".json") {
+        "at the given design".to_string()
+    } else {
+        format!("at the {} design", s.design_source)
+    };
+    let summary =
+        super::plot::tornado_from_rows(m, &s.name, baseline, &s.one_at_a_time, &at, &dir.join("tornado.svg"))?;
+    Ok(summary.describe())
 }
