@@ -173,8 +173,28 @@ enum Command {
     },
 }
 
-fn run(cli: Cli) -> Result<(String, i32), Error> {
-    let ok = |s: String| (s, 0);
+/// What a command produced: its output and exit code, what it tells on stderr (figures written),
+/// and an error that came after the output was made (a figure that could not be drawn): the
+/// output is still printed, then the error, and the exit code is the error's.
+struct Outcome {
+    out: String,
+    code: i32,
+    note: String,
+    late: Option<Error>,
+}
+
+impl Outcome {
+    fn with_figures(out: String, code: i32, figures: Option<Result<String, Error>>) -> Outcome {
+        match figures {
+            None => Outcome { out, code, note: String::new(), late: None },
+            Some(Ok(note)) => Outcome { out, code, note, late: None },
+            Some(Err(e)) => Outcome { out, code, note: String::new(), late: Some(e) },
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<Outcome, Error> {
+    let ok = |out: String| Outcome { out, code: 0, note: String::new(), late: None };
     Ok(match cli.command {
         Command::Eval { problem, slip, model, format } => ok(commands::eval::run(
             Problem::from_file(&problem)?,
@@ -184,28 +204,22 @@ fn run(cli: Cli) -> Result<(String, i32), Error> {
             let p = Problem::from_file(&problem)?;
             let opts = commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format };
             let out = commands::sweep::run(p.clone(), &opts)?;
-            if let Some(dir) = plots {
-                eprint!("{}", commands::plot::sweep_plots(p, &opts, &dir)?);
-            }
-            ok(out)
+            Outcome::with_figures(out, 0, plots.map(|dir| commands::plot::sweep_plots(p, &opts, &dir)))
         }
         Command::Solve { problem, format, out, plots, quiet } => {
-            let p = Problem::from_file(&problem)?;
-            let res = commands::solve::run(p.clone(), &commands::solve::SolveOptions { format, out, quiet })?;
-            if let Some(dir) = plots {
-                eprint!("{}", commands::plot::solve_plots(&p, &dir)?);
-            }
-            res
+            let r = commands::solve::run(
+                Problem::from_file(&problem)?,
+                &commands::solve::SolveOptions { format, out, quiet },
+            )?;
+            let figures = plots.map(|dir| commands::plot::solve_plots(&r.spec, &r.solution, &dir));
+            Outcome::with_figures(r.output, r.code, figures)
         }
         Command::Sensitivity { problem, design, samples, seed, format, out, plots, quiet } => {
             let p = Problem::from_file(&problem)?;
             let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format, out, quiet };
             let s = commands::sensitivity::analyse(p.clone(), &opts, &|_| {})?;
             let text = commands::sensitivity::render(&s, &opts)?;
-            if let Some(dir) = plots {
-                eprint!("{}", commands::sensitivity::plots(&p, &s, &dir)?);
-            }
-            ok(text)
+            Outcome::with_figures(text, 0, plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
         }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),
@@ -215,10 +229,7 @@ fn run(cli: Cli) -> Result<(String, i32), Error> {
                 p.variant = m.into();
             }
             let out = commands::validate::run(p.clone(), format)?;
-            if let Some(dir) = plots {
-                eprint!("{}", commands::plot::validate_plots(&p, &dir)?);
-            }
-            ok(out)
+            Outcome::with_figures(out, 0, plots.map(|dir| commands::plot::validate_plots(&p, &dir)))
         }
         Command::Plot { kind, problem, out, cg_offsets, weights, model } => ok(commands::plot::run(
             Problem::from_file(&problem)?,
@@ -246,9 +257,16 @@ fn run(cli: Cli) -> Result<(String, i32), Error> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok((out, code)) => {
-            print!("{out}");
-            ExitCode::from(code as u8)
+        Ok(o) => {
+            print!("{}", o.out);
+            eprint!("{}", o.note);
+            match o.late {
+                None => ExitCode::from(o.code as u8),
+                Some(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(e.exit_code() as u8)
+                }
+            }
         }
         Err(e) => {
             eprintln!("error: {e}");

@@ -447,7 +447,17 @@ pub fn resolve_design(spec: &DesignSpec, file: &Path) -> Result<Design> {
             ))
         }
         (Some(d), None) => d,
-        (None, Some(z)) => sprocket_diameter_from_teeth(spec.track_pitch_m, z.max(1)),
+        (None, Some(z)) => {
+            let (lo, hi) = crate::model::design::SPROCKET_TEETH_RANGE;
+            if !(lo..=hi).contains(&z) {
+                return Err(Error::input(
+                    file,
+                    "design.sprocket_teeth",
+                    format!("design.sprocket_teeth = {z} is outside the allowed range [{lo}, {hi}]"),
+                ));
+            }
+            sprocket_diameter_from_teeth(spec.track_pitch_m, z)
+        }
     };
     Ok(Design {
         weight_kn: spec.weight_kn,

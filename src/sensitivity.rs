@@ -5,9 +5,8 @@
 use serde::Serialize;
 
 use crate::model::terrain::{TERRAIN_FIELDS, TERRAIN_RANGES};
-use crate::model::{evaluate_unchecked, Design, MetricInfo, Preset, Range, Terrain, Variant};
+use crate::model::{Design, MetricInfo, Preset, Range, Terrain, Variant};
 use crate::opt::spec::SlipPoint;
-use crate::sweep::peak_efficiency;
 
 /// What is evaluated: a design on a terrain at a slip point, read out as a list of metrics.
 #[derive(Clone, Debug)]
@@ -23,14 +22,10 @@ pub struct Target {
 impl Target {
     /// Metric values of a design on a terrain, or `None` where the model refuses it.
     pub fn eval(&self, d: &Design, t: &Terrain) -> Option<Vec<f64>> {
-        // A sprocket given by its teeth follows the track pitch.
-        let d = &d.with_sprocket_resolved();
+        // (A sprocket given by its teeth follows the track pitch: `check` and the model resolve it.)
         d.check().ok()?;
         t.check().ok()?;
-        let p = match self.slip {
-            SlipPoint::Fixed(s) => evaluate_unchecked(d, t, s, self.variant).ok()?,
-            SlipPoint::PeakOver(lo, hi) => peak_efficiency(d, t, self.variant, lo, hi).ok()?.1,
-        };
+        let (p, _) = self.slip.evaluate(d, t, self.variant).ok()?;
         Some(self.metrics.iter().map(|m| (m.get)(&p)).collect())
     }
 }
@@ -223,9 +218,10 @@ pub fn one_at_a_time(target: &Target, params: &[Param], limits: &[(Option<f64>, 
                     p.set(&mut d, &mut t, v);
                     let metrics = target.eval(&d, &t);
                     let limits_hold = metrics.as_ref().map(|m| {
-                        m.iter().zip(limits).skip(1).all(|(v, (lo, hi))| {
-                            lo.is_none_or(|l| *v >= l - 1e-12) && hi.is_none_or(|h| *v <= h + 1e-12)
-                        })
+                        m.iter()
+                            .zip(limits)
+                            .skip(1)
+                            .all(|(v, (lo, hi))| lo.is_none_or(|l| *v >= l) && hi.is_none_or(|h| *v <= h))
                     });
                     let outside_bounds =
                         matches!(p, Param::Design { bounds: Some((lo, hi)), .. } if v < *lo || v > *hi);
@@ -245,8 +241,8 @@ pub fn one_at_a_time(target: &Target, params: &[Param], limits: &[(Option<f64>, 
 /// ([`crate::opt::solve::FEASIBILITY_TOL`] × the limit's scale, as the solver scales its rows), so
 /// that an optimum on a limit is not judged to break it by rounding.
 pub fn with_tolerance((lo, hi): (Option<f64>, Option<f64>)) -> (Option<f64>, Option<f64>) {
-    let tol = |v: f64| crate::opt::solve::FEASIBILITY_TOL * if v.abs() > 1e-12 { v.abs() } else { 1e-2 };
-    (lo.map(|l| l - tol(l)), hi.map(|h| h + tol(h)))
+    use crate::opt::solve::{row_scale, FEASIBILITY_TOL};
+    (lo.map(|l| l - FEASIBILITY_TOL * row_scale(l)), hi.map(|h| h + FEASIBILITY_TOL * row_scale(h)))
 }
 
 /// Distribution of one terrain parameter for the global analysis.

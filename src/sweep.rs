@@ -22,12 +22,24 @@ pub fn slip_grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, String> {
     if !(step.is_finite() && step > 0.0) {
         return Err(format!("--step {step} must be positive"));
     }
-    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
-    if n > MAX_POINTS {
-        return Err(format!("--step {step} gives {n} points; at most {MAX_POINTS}"));
+    // The quotient is checked as a float, before any cast, so a tiny step cannot overflow.
+    let q = (to - from) / step + 1e-9;
+    if q.is_nan() || q >= MAX_POINTS as f64 {
+        return Err(format!("--step {step} gives more than {MAX_POINTS} points"));
     }
-    // Round to 12 decimals so 0.1 + 2·0.05 prints as 0.2.
-    Ok((0..n).map(|k| ((from + k as f64 * step) * 1e12).round() / 1e12).collect())
+    let n = q.floor() as usize + 1;
+    // Round to 12 decimals so 0.1 + 2·0.05 prints as 0.2, unless rounding would leave (0, 1).
+    Ok((0..n)
+        .map(|k| {
+            let v = from + k as f64 * step;
+            let r = (v * 1e12).round() / 1e12;
+            if ok(r) {
+                r
+            } else {
+                v
+            }
+        })
+        .collect())
 }
 
 /// Evaluates a checked design over the given slips.
@@ -105,6 +117,8 @@ mod tests {
         assert!(slip_grid(0.3, 0.2, 0.01).is_err());
         assert!(slip_grid(0.01, 0.5, 0.0).is_err());
         assert!(slip_grid(0.01, 0.5, 1e-12).is_err());
+        assert!(slip_grid(0.01, 0.5, 1e-300).is_err());
+        assert_eq!(slip_grid(0.9999999999999, 0.9999999999999, 0.01).unwrap(), vec![0.9999999999999]);
     }
 
     #[test]

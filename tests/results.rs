@@ -18,7 +18,7 @@ fn committed_solve_results_are_current() {
         let p = Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap();
         let spec = OptSpec::from_problem(p).unwrap();
         let sol = trackopt::opt::solve::solve(&spec, &|| {}).unwrap();
-        let g = solve::given(&spec, sol.slip);
+        let g = solve::given(&spec);
         let sens = solve::local_sensitivity(&spec, &sol);
         let dir = root.join("results").join(name);
         let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();

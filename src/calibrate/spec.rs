@@ -469,8 +469,8 @@ fn read_observations(problem: &Problem, spec: &CalibrateSpec, path: &Path) -> Re
             Some((k, col, scale)) => {
                 let w =
                     row[*k].map(|v| v * scale).ok_or_else(|| data_err(Some(line), Some(col), "empty weight".into()))?;
-                if w.is_nan() || w <= 0.0 {
-                    return Err(data_err(Some(line), Some(col), format!("weight {w} must be positive")));
+                if !(w.is_finite() && w > 0.0) {
+                    return Err(data_err(Some(line), Some(col), format!("weight {w} must be positive and finite")));
                 }
                 w
             }

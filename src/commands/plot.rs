@@ -67,10 +67,24 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
 /// Tornado of the objective at the optimum of an optimisation problem: the one-at-a-time table
 /// of [`crate::sensitivity`] (free design variables and terrain, integers held) at ±10 %.
 pub fn tornado_at_optimum(problem: &Problem, path: &Path) -> Result<PlotSummary> {
-    use crate::opt::spec::OptSpec;
-    use crate::sensitivity::{one_at_a_time, parameters, Target};
-    let spec = OptSpec::from_problem(problem.clone())?;
+    let spec = crate::opt::spec::OptSpec::from_problem(problem.clone())?;
     let sol = crate::opt::solve::solve(&spec, &|| {}).map_err(Error::Runtime)?;
+    tornado_of_solution(&spec, &sol, path)
+}
+
+/// [`tornado_at_optimum`] for a problem already solved.
+pub fn tornado_of_solution(
+    spec: &crate::opt::spec::OptSpec,
+    sol: &crate::opt::solve::Solution,
+    path: &Path,
+) -> Result<PlotSummary> {
+    use crate::sensitivity::{one_at_a_time, parameters, Target};
+    let problem = &spec.problem;
+    let at = if sol.status == crate::opt::solve::Status::Infeasible {
+        "at the least-violation design"
+    } else {
+        "at the optimum"
+    };
     let target = Target {
         design: sol.design,
         terrain: problem.terrain,
@@ -79,7 +93,7 @@ pub fn tornado_at_optimum(problem: &Problem, path: &Path) -> Result<PlotSummary>
         metrics: vec![spec.objective.metric],
     };
     let rows = one_at_a_time(&target, &parameters(&spec.variables), &[(None, None)]);
-    tornado_from_rows(spec.objective.metric, &problem.name, sol.objective, &rows, "at the optimum", path)
+    tornado_from_rows(spec.objective.metric, &problem.name, sol.objective, &rows, at, path)
 }
 
 /// Draws a tornado of metric 0 of a one-at-a-time table (η in %), `at` saying where.
@@ -106,13 +120,14 @@ pub fn tornado_from_rows(
 }
 
 /// `solve --plots DIR`: the trade-off front and the tornado at the optimum.
-pub fn solve_plots(problem: &Problem, dir: &Path) -> Result<String> {
+pub fn solve_plots(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve::Solution, dir: &Path) -> Result<String> {
     create_dir(dir)?;
     let mut out = String::new();
-    if problem.raw.objective.as_ref().and_then(|o| o.maximize.as_deref()) == Some("tractive_efficiency") {
-        out.push_str(&plot::tradeoff::plot_solver(problem, &dir.join("tradeoff.svg"))?.describe());
+    let o = &spec.objective;
+    if o.metric.name == "tractive_efficiency" && o.sense == crate::opt::spec::Sense::Maximize {
+        out.push_str(&plot::tradeoff::plot_front(spec, sol, &dir.join("tradeoff.svg"))?.describe());
     }
-    out.push_str(&tornado_at_optimum(problem, &dir.join("tornado.svg"))?.describe());
+    out.push_str(&tornado_of_solution(spec, sol, &dir.join("tornado.svg"))?.describe());
     Ok(out)
 }
 

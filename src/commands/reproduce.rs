@@ -205,7 +205,7 @@ pub fn run(root: &Path) -> Result<String> {
         "sinkage under the sprocket, mm",
         "90 (\"10 % less than 100\")",
         &sig(1000.0 * p10.sinkage_rear_m, 4),
-        if p10.max_sinkage_m > 0.1 { "**breaks the 100 mm limit**" } else { "within 100 mm" },
+        if p10.sinkage_rear_m > 0.1 { "**breaks the 100 mm limit**" } else { "within 100 mm" },
     );
     // Bisection for the CG offset at which the rear sinkage reaches 100 mm.
     let (mut a, mut b) = (0.0, 0.2);
@@ -406,8 +406,14 @@ pub fn run(root: &Path) -> Result<String> {
         "Predicted − measured on the cleaned data (`data/kubota_rc20p.csv`). The paper's Table 4 was computed on \
          the printed data with its copy errors; Table 5's on the same data as here.",
     );
-    let dp = v.drawbar_pull_paper.as_ref().expect("the Kubota data carries the paper's predictions");
-    let te = v.tractive_efficiency_paper.as_ref().expect("the Kubota data carries the paper's predictions");
+    let missing = || Error::Data {
+        file: kubota.relative_path(&kubota.raw.validation.as_ref().map_or(String::new(), |s| s.data.clone())),
+        row: None,
+        column: Some("dp_predicted_kn, te_predicted_pct".into()),
+        message: "reproduce needs the paper's predictions beside the measurements".into(),
+    };
+    let dp = v.drawbar_pull_paper.as_ref().ok_or_else(missing)?;
+    let te = v.tractive_efficiency_paper.as_ref().ok_or_else(missing)?;
     r.num(
         "paper's DP prediction: mean difference, kN (Table 4)",
         0.7299,

@@ -3,7 +3,6 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::output::write_atomic;
 use crate::problem::ProblemFile;
 
 /// The bundled starting problem: every bound with a note on where it comes from.
@@ -20,10 +19,20 @@ pub fn init(out: Option<&Path>) -> Result<String> {
     match out {
         None => Ok(INIT_PROBLEM.to_string()),
         Some(path) => {
-            if path.exists() {
-                return Err(Error::Argument(format!("--out {}: the file exists; not overwritten", path.display())));
+            // create_new: the check and the creation are one step, so an existing file is never
+            // overwritten.
+            use std::io::Write;
+            let mut f = match std::fs::OpenOptions::new().write(true).create_new(true).open(path) {
+                Ok(f) => f,
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    return Err(Error::Argument(format!("--out {}: the file exists; not overwritten", path.display())))
+                }
+                Err(source) => return Err(Error::Write { path: path.to_path_buf(), source }),
+            };
+            if let Err(source) = f.write_all(INIT_PROBLEM.as_bytes()).and_then(|_| f.sync_all()) {
+                let _ = std::fs::remove_file(path);
+                return Err(Error::Write { path: path.to_path_buf(), source });
             }
-            write_atomic(path, INIT_PROBLEM)?;
             Ok(format!("wrote {}\n", path.display()))
         }
     }

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::{to_json, Format};
 use crate::error::{Error, Result};
-use crate::model::{evaluate, Design, Performance};
+use crate::model::{Design, Performance};
 use crate::opt::solve::{solve, BranchReport, ConstraintReport, Solution, SolverStats, Status, VariableReport};
 use crate::opt::spec::{OptSpec, Sense};
 use crate::output::write_atomic;
@@ -115,18 +115,23 @@ pub struct Given {
     pub broken: Vec<Broken>,
 }
 
-/// Evaluates the problem file's design against the problem's limits.
-pub fn given(spec: &OptSpec, slip: f64) -> Given {
+/// Evaluates the problem file's design against the problem's limits, at the objective's slip
+/// point (for a peak over a slip range: the given design's own peak).
+pub fn given(spec: &OptSpec) -> Given {
     let pr = &spec.problem;
-    let performance =
-        evaluate(&pr.design, &pr.terrain, &crate::model::Operating { slip }, pr.variant).map_err(|e| e.to_string());
+    let performance = pr
+        .design
+        .check()
+        .and_then(|()| spec.objective.slip.evaluate(&pr.design, &pr.terrain, pr.variant))
+        .map(|(p, _)| p)
+        .map_err(|e| e.to_string());
     let broken = match &performance {
         Ok(p) => spec
             .constraints
             .iter()
             .filter_map(|c| {
                 let v = (c.metric.get)(p);
-                let bad = c.lower.is_some_and(|l| v < l - 1e-12) || c.upper.is_some_and(|u| v > u + 1e-12);
+                let bad = !crate::opt::solve::within_limits(v, c.lower, c.upper);
                 bad.then(|| Broken { name: c.metric.name.into(), value: v, lower: c.lower, upper: c.upper })
             })
             .collect(),
@@ -135,8 +140,17 @@ pub fn given(spec: &OptSpec, slip: f64) -> Given {
     Given { design: pr.design, performance, broken }
 }
 
-/// Runs `solve`: returns the printed output and the exit code (0, or 3 when infeasible).
-pub fn run(problem: Problem, opts: &SolveOptions) -> Result<(String, i32)> {
+/// What `solve` produced: the printed output, the exit code (0, or 3 when infeasible), and the
+/// solution with its problem (for figures).
+pub struct SolveRun {
+    pub output: String,
+    pub code: i32,
+    pub spec: OptSpec,
+    pub solution: Solution,
+}
+
+/// Runs `solve`.
+pub fn run(problem: Problem, opts: &SolveOptions) -> Result<SolveRun> {
     let spec = OptSpec::from_problem(problem)?;
     if opts.format == Format::Csv {
         return Err(Error::Argument("solve has no CSV output on stdout; use --out DIR for design.csv".into()));
@@ -163,7 +177,7 @@ pub fn run(problem: Problem, opts: &SolveOptions) -> Result<(String, i32)> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let g = given(&spec, sol.slip);
+    let g = given(&spec);
     let sens = local_sensitivity(&spec, &sol);
     let json = json(&spec, &sol, &g, &sens);
     let report = text(&spec, &sol, &g, &sens, Some(wall));
@@ -171,7 +185,8 @@ pub fn run(problem: Problem, opts: &SolveOptions) -> Result<(String, i32)> {
         write_outputs(dir, &report, &json, &sol)?;
     }
     let code = if sol.status == Status::Infeasible { 3 } else { 0 };
-    Ok((if opts.format == Format::Json { json } else { report }, code))
+    let output = if opts.format == Format::Json { json } else { report };
+    Ok(SolveRun { output, code, spec, solution: sol })
 }
 
 /// Writes report.md, result.json and design.csv into `dir`, each atomically.

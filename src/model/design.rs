@@ -110,9 +110,6 @@ impl Design {
     /// Checks the design against the model's domain. Errors name the field, the value and the
     /// allowed range. Called by [`crate::model::evaluate`] before any arithmetic.
     pub fn check(&self) -> Result<(), ModelError> {
-        for f in &DESIGN_FIELDS {
-            check_range("design", f.name, (f.get)(self), f.range)?;
-        }
         let (lo, hi) = ROAD_WHEELS_RANGE;
         if !(lo..=hi).contains(&self.road_wheels) {
             return Err(ModelError::IntegerOutOfRange {
@@ -135,6 +132,12 @@ impl Design {
                 });
             }
         }
+        // The continuous fields after the teeth, so that a bad tooth count is named as such and
+        // not as the diameter it implies; the diameter is checked as the teeth resolve it.
+        let resolved = self.with_sprocket_resolved();
+        for f in &DESIGN_FIELDS {
+            check_range("design", f.name, (f.get)(&resolved), f.range)?;
+        }
         if let Some(t) = self.tread_m {
             check_range("design", "tread_m", t, TREAD_RANGE)?;
         }
@@ -142,10 +145,10 @@ impl Design {
         if self.grouser_height_m >= limit_m {
             return Err(ModelError::GrouserTooTall { grouser_height_m: self.grouser_height_m, limit_m });
         }
-        if self.track_pitch_m >= self.sprocket_pitch_diameter_m {
+        if resolved.track_pitch_m >= resolved.sprocket_pitch_diameter_m {
             return Err(ModelError::PitchTooLong {
-                track_pitch_m: self.track_pitch_m,
-                sprocket_pitch_diameter_m: self.sprocket_pitch_diameter_m,
+                track_pitch_m: resolved.track_pitch_m,
+                sprocket_pitch_diameter_m: resolved.sprocket_pitch_diameter_m,
             });
         }
         let ratio = 6.0 * self.cg_offset_m / self.contact_length_m;
@@ -165,7 +168,7 @@ impl Design {
     /// when the sprocket is given by its teeth (D = T_p / sin(π/z)); unchanged otherwise.
     pub fn with_sprocket_resolved(mut self) -> Design {
         if let Some(z) = self.sprocket_teeth {
-            if z > 0 {
+            if (SPROCKET_TEETH_RANGE.0..=SPROCKET_TEETH_RANGE.1).contains(&z) {
                 self.sprocket_pitch_diameter_m = sprocket_diameter_from_teeth(self.track_pitch_m, z);
             }
         }

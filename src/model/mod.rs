@@ -198,6 +198,8 @@ pub fn evaluate(
 /// [`evaluate`] without the up-front checks, for callers that have already checked the inputs
 /// (the optimiser's inner loop). Still refuses buried wheels.
 pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> Result<Performance, ModelError> {
+    // A sprocket given by its teeth follows the track pitch: D_rs = T_p / sin(π/z).
+    let d = &d.with_sprocket_resolved();
     let (b, l, w) = (d.track_width_m, d.contact_length_m, d.weight_kn);
     let (m_m, k_p) = (t.mat_stiffness_kn_m3, t.peat_stiffness_kn_m3);
     let r_fi = d.idler_diameter_m / 2.0;
@@ -225,6 +227,9 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
 
     // Step 9: road-wheel sinkage (Eq. 3–4, 35).
     let s_r = sinkage::road_wheel_spacing_m(d.road_wheel_diameter_m, d.road_wheel_gap_m);
+    // Floored at 0: with the CG far forward (θ_ti < 0) and many wheels, Eq. 3–4 could place the
+    // mean road-wheel sinkage above the surface; MODEL.md step 9 says nothing of it, and a
+    // negative sinkage has no meaning for Eq. 22–26.
     let z_mp = sinkage::main_sinkage_m(z_fi, d.road_wheels, s_r, th_ti).max(0.0);
 
     // Step 10: segment slips (Eq. 8–11).

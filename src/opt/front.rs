@@ -20,16 +20,25 @@ pub struct FrontPoint {
     pub contact_length_m: f64,
 }
 
-/// Solves `spec` once per footprint limit (an extra `footprint_m2 ≤ F` constraint). Limits with
-/// no feasible design are left out.
-pub fn footprint_front(spec: &OptSpec, limits_m2: &[f64]) -> Result<Vec<FrontPoint>, String> {
+/// Solves `spec` once per footprint limit (an extra `footprint_m2 ≤ F` constraint, on top of any
+/// the problem has). Limits with no feasible design are left out.
+pub fn footprint_front(spec: &OptSpec, limits_m2: &[f64]) -> Vec<FrontPoint> {
     let footprint = metric("footprint_m2").expect("metric exists");
     let mut out = Vec::new();
     for &f in limits_m2 {
         let mut s = spec.clone();
-        s.constraints.retain(|c| c.metric.name != "footprint_m2");
-        s.constraints.push(Constraint { metric: footprint, lower: None, upper: Some(f) });
-        let sol = solve(&s, &|| {})?;
+        // The problem's own footprint limits stay: the sweep only tightens the upper one.
+        let own = s.constraints.iter().position(|c| c.metric.name == "footprint_m2");
+        let (lower, upper) = own.map_or((None, Some(f)), |k| {
+            let c = s.constraints.remove(k);
+            (c.lower, Some(c.upper.map_or(f, |u| u.min(f))))
+        });
+        s.constraints.push(Constraint { metric: footprint, lower, upper });
+        // The front needs the optima, not their shadow prices.
+        s.settings.verify_shadow_prices = false;
+        // A limit no integer branch can even evaluate has no point on the front, like one with
+        // no feasible design.
+        let Ok(sol) = solve(&s, &|| {}) else { continue };
         if sol.status != Status::Infeasible {
             out.push(FrontPoint {
                 footprint_limit_m2: f,
@@ -40,7 +49,7 @@ pub fn footprint_front(spec: &OptSpec, limits_m2: &[f64]) -> Result<Vec<FrontPoi
             });
         }
     }
-    Ok(out)
+    out
 }
 
 #[cfg(test)]
@@ -54,7 +63,7 @@ mod tests {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let p = Problem::from_file(&root.join("problems/sepang-max-te.json")).unwrap();
         let spec = OptSpec::from_problem(p).unwrap();
-        let front = footprint_front(&spec, &[1.0, 1.2, 1.4, 1.76]).unwrap();
+        let front = footprint_front(&spec, &[1.0, 1.2, 1.4, 1.76]);
         // Below W/17 = 1.154 m² the 17 kPa limit cannot hold.
         assert_eq!(front.len(), 3);
         assert!(front.windows(2).all(|w| w[1].objective >= w[0].objective - 1e-9));

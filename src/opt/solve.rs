@@ -23,10 +23,9 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::spec::{OptSpec, Sense, SlipPoint};
+use super::spec::{OptSpec, Sense};
 use super::sqp::{self, NlpProblem, SqpConfig, SqpStatus};
-use crate::model::{evaluate_unchecked, metric, sprocket_diameter_from_teeth, Design, MetricInfo, Performance};
-use crate::sweep::peak_efficiency;
+use crate::model::{metric, sprocket_diameter_from_teeth, Design, MetricInfo, Performance};
 
 /// Penalty weight on the scaled constraint violation in the swarm and simplex phases (an exact
 /// penalty: larger than any scaled multiplier of these problems).
@@ -37,6 +36,23 @@ const REFUSED_COST: f64 = 1.0e6;
 pub const FEASIBILITY_TOL: f64 = 1e-7;
 /// Scaled multiplier above which an (equality-tight) constraint counts as active.
 const ACTIVE_MULTIPLIER: f64 = 1e-7;
+
+/// The scale of a constraint row with this limit: |limit|, or 0.01 for a zero limit. The
+/// feasibility tolerance of a limit is [`FEASIBILITY_TOL`] × this scale, here and wherever a
+/// limit is judged (sensitivity, reports).
+pub fn row_scale(limit: f64) -> f64 {
+    if limit.abs() > 1e-12 {
+        limit.abs()
+    } else {
+        1e-2
+    }
+}
+
+/// Whether `v` keeps the limits (lo, hi) within the feasibility tolerance.
+pub fn within_limits(v: f64, lo: Option<f64>, hi: Option<f64>) -> bool {
+    lo.is_none_or(|l| v >= l - FEASIBILITY_TOL * row_scale(l))
+        && hi.is_none_or(|h| v <= h + FEASIBILITY_TOL * row_scale(h))
+}
 
 /// One scaled constraint row g(x) ≤ 0.
 #[derive(Clone, Copy, Debug)]
@@ -96,9 +112,7 @@ impl<'a> Evaluator<'a> {
         for (k, c) in spec.constraints.iter().enumerate() {
             for (upper, limit) in [(false, c.lower), (true, c.upper)] {
                 if let Some(limit) = limit {
-                    let typical = reference.map(|p| (c.metric.get)(&p).abs()).unwrap_or(0.0);
-                    let scale = if limit.abs() > 1e-12 { limit.abs() } else { typical.max(1e-2) };
-                    e.rows.push(Row { constraint: Some(k), upper, limit, scale, metric: c.metric });
+                    e.rows.push(Row { constraint: Some(k), upper, limit, scale: row_scale(limit), metric: c.metric });
                 }
             }
         }
@@ -133,12 +147,7 @@ impl<'a> Evaluator<'a> {
         self.counter.fetch_add(1, Ordering::Relaxed);
         d.check().ok()?;
         let pr = &self.spec.problem;
-        match self.spec.objective.slip {
-            SlipPoint::Fixed(s) => evaluate_unchecked(d, &pr.terrain, s, pr.variant).ok().map(|p| (p, s)),
-            SlipPoint::PeakOver(lo, hi) => {
-                peak_efficiency(d, &pr.terrain, pr.variant, lo, hi).ok().map(|(s, p)| (p, s))
-            }
-        }
+        self.spec.objective.slip.evaluate(d, &pr.terrain, pr.variant).ok()
     }
 
     /// Objective value (in its own units) of a performance.
@@ -174,10 +183,6 @@ impl<'a> Evaluator<'a> {
 
     fn to_x(&self, u: &[f64]) -> Vec<f64> {
         u.iter().zip(self.lower.iter().zip(&self.upper)).map(|(&ui, (l, h))| l + ui.clamp(0.0, 1.0) * (h - l)).collect()
-    }
-
-    fn to_u(&self, x: &[f64]) -> Vec<f64> {
-        x.iter().zip(self.lower.iter().zip(&self.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect()
     }
 
     /// The SQP's multiplier λ of row j as a shadow price: the change of the optimal objective per
@@ -239,6 +244,9 @@ pub struct BranchOutcome {
     pub objective: Option<f64>,
     pub violation: f64,
     pub sqp: Option<sqp::SqpResult>,
+    /// The chosen point is the SQP's (else the simplex point won, and the SQP's multipliers and
+    /// KKT residual do not describe it).
+    pub polished: bool,
     pub evaluations: usize,
 }
 
@@ -257,7 +265,7 @@ fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
                 // δ depends on the teeth alone: 1 − cos(π/z).
                 if let Some(z) = z {
                     let d = 1.0 - (std::f64::consts::PI / f64::from(z)).cos();
-                    let bad = c.lower.is_some_and(|l| d < l) || c.upper.is_some_and(|u| d > u);
+                    let bad = !within_limits(d, c.lower, c.upper);
                     if bad {
                         return Some(format!(
                             "δ = 1 − cos(π/{z}) = {:.4} outside [{}, {}] (Eq. 34)",
@@ -279,7 +287,7 @@ fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
                         None => range("sprocket_pitch_diameter_m").0,
                     };
                     let best = l_max - (drs_min + dfi_min) / 2.0 - f64::from(n) * (dr_min + g_min);
-                    if best < l {
+                    if !within_limits(best, Some(l), None) {
                         return Some(format!(
                             "{n} road wheels cannot fit even at the most favourable bounds: slack {best:.4} m < {l} m (Eq. 35–36)"
                         ));
@@ -321,6 +329,7 @@ pub fn solve_branch(spec: &OptSpec, n: u32, z: Option<u32>) -> BranchOutcome {
         objective: None,
         violation: f64::INFINITY,
         sqp: None,
+        polished: false,
         evaluations: 0,
     };
     if let Some(why) = prune(spec, n, z) {
@@ -406,12 +415,8 @@ pub fn solve_branch(spec: &OptSpec, n: u32, z: Option<u32>) -> BranchOutcome {
             if out.status == BranchStatus::Infeasible {
                 out.reason = format!("least scaled violation {v:.3e}");
             }
-            // Keep the SQP's multipliers only if its point is the one chosen.
-            if out.sqp.as_ref().is_some_and(|r| r.x != x) {
-                if let Some(r) = out.sqp.as_mut() {
-                    r.status = SqpStatus::NotEvaluable;
-                }
-            }
+            // The SQP's multipliers and KKT residual belong to its own point only.
+            out.polished = out.sqp.as_ref().is_some_and(|r| r.x == x);
             out.x = x;
         }
     }
@@ -550,8 +555,11 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
     let design = ev.design(&best.x);
     let (performance, slip) = ev.performance_of(&design).ok_or("the chosen design cannot be evaluated")?;
     let feasible = best.status == BranchStatus::Feasible;
-    let sqp = best.sqp.as_ref().filter(|r| r.status != SqpStatus::NotEvaluable);
-    let converged = sqp.is_none_or(|r| r.status == SqpStatus::Converged);
+    let sqp = best.sqp.as_ref().filter(|_| best.polished);
+    // Optimal needs the SQP's KKT check at the chosen point; with no continuous variable the
+    // enumeration alone is exact.
+    let converged =
+        if spec.variables.is_empty() { true } else { sqp.is_some_and(|r| r.status == SqpStatus::Converged) };
 
     // Constraint reports with shadow prices, each checked by a re-solve.
     let mut constraints = Vec::new();
@@ -582,6 +590,9 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
                 if lam > ACTIVE_MULTIPLIER && tight {
                     rep.active = true;
                     rep.multiplier = ev.shadow_price(j, lam);
+                    if !spec.settings.verify_shadow_prices {
+                        continue;
+                    }
                     let step = 1e-3 * row.scale;
                     let (fp, fm, e, q) = resolve_moved(spec, &ev, &best.x, j, step);
                     evaluations += e;
@@ -603,7 +614,8 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
         .enumerate()
         .map(|(i, v)| {
             let x = best.x[i];
-            let tol = 1e-9 * (v.upper - v.lower);
+            // The SQP's own test for a variable on its bound (scaled by the box width).
+            let tol = sqp_config(spec).active_tolerance * (v.upper - v.lower);
             let at_bound = if x - v.lower <= tol {
                 Some("lower")
             } else if v.upper - x <= tol {
@@ -612,7 +624,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
                 None
             };
             // ∂f_min*/∂lower = +μ_l, ∂f_min*/∂upper = −μ_u; objective = sign·fscale·f_min.
-            let multiplier = match (sqp, at_bound) {
+            let multiplier = match (sqp.filter(|_| feasible), at_bound) {
                 (Some(r), Some("lower")) => ev.sign * ev.fscale * r.lower_bound_multipliers[i],
                 (Some(r), Some("upper")) => -ev.sign * ev.fscale * r.upper_bound_multipliers[i],
                 _ => 0.0,
@@ -672,8 +684,11 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
             qp_solves,
             kkt_residual: sqp.map(|r| r.kkt_residual),
             seed: spec.settings.seed,
-            sqp_status: sqp
-                .map_or("not run (no continuous variables or not chosen)".into(), |r| format!("{:?}", r.status)),
+            sqp_status: match (&best.sqp, best.polished) {
+                (None, _) => "not run (no continuous variables)".into(),
+                (Some(r), true) => format!("{:?}", r.status),
+                (Some(r), false) => format!("{:?}, but the simplex point was better (no KKT check there)", r.status),
+            },
             sqp_iterations: sqp.map_or(0, |r| r.iterations),
             branches_searched: searched,
         },
@@ -705,11 +720,4 @@ fn resolve_moved(
         e += counter.load(Ordering::Relaxed);
     }
     (res[0], res[1], e, q)
-}
-
-impl Evaluator<'_> {
-    /// Unit-cube coordinates of x (for tests and diagnostics).
-    pub fn unit(&self, x: &[f64]) -> Vec<f64> {
-        self.to_u(x)
-    }
 }

@@ -53,6 +53,21 @@ pub enum SlipPoint {
     PeakOver(f64, f64),
 }
 
+impl SlipPoint {
+    /// A checked design's performance at this slip point, and the slip used.
+    pub fn evaluate(
+        &self,
+        d: &Design,
+        t: &crate::model::Terrain,
+        variant: crate::model::Variant,
+    ) -> Result<(crate::model::Performance, f64), crate::model::ModelError> {
+        match *self {
+            SlipPoint::Fixed(s) => crate::model::evaluate_unchecked(d, t, s, variant).map(|p| (p, s)),
+            SlipPoint::PeakOver(lo, hi) => crate::sweep::peak_efficiency(d, t, variant, lo, hi).map(|(s, p)| (p, s)),
+        }
+    }
+}
+
 /// The objective.
 #[derive(Clone, Copy, Debug)]
 pub struct Objective {
@@ -70,6 +85,8 @@ pub struct Settings {
     pub simplex_iterations: u64,
     pub sqp_iterations: usize,
     pub kkt_tolerance: f64,
+    /// Check every shadow price by re-solving with its limit moved (two SQP runs each).
+    pub verify_shadow_prices: bool,
 }
 
 impl Default for Settings {
@@ -81,6 +98,7 @@ impl Default for Settings {
             simplex_iterations: 150,
             sqp_iterations: 60,
             kkt_tolerance: 1e-8,
+            verify_shadow_prices: true,
         }
     }
 }
@@ -286,13 +304,15 @@ impl OptSpec {
             simplex_iterations: sv.simplex_iterations.unwrap_or(d.simplex_iterations),
             sqp_iterations: sv.sqp_iterations.unwrap_or(d.sqp_iterations),
             kkt_tolerance: sv.kkt_tolerance.unwrap_or(d.kkt_tolerance),
+            verify_shadow_prices: true,
         };
         let limits: [(&str, f64, f64, f64); 5] = [
             ("solver.particles", settings.particles as f64, 2.0, 10_000.0),
             ("solver.swarm_iterations", settings.swarm_iterations as f64, 0.0, 100_000.0),
             ("solver.simplex_iterations", settings.simplex_iterations as f64, 0.0, 100_000.0),
             ("solver.sqp_iterations", settings.sqp_iterations as f64, 0.0, 10_000.0),
-            ("solver.kkt_tolerance", settings.kkt_tolerance, 1e-14, 1e-2),
+            // No looser than the feasibility test the solver's points are judged by.
+            ("solver.kkt_tolerance", settings.kkt_tolerance, 1e-14, crate::opt::solve::FEASIBILITY_TOL),
         ];
         for (path, v, lo, hi) in limits {
             if !(v >= lo && v <= hi) {

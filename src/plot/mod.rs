@@ -24,11 +24,9 @@ pub mod tornado;
 pub mod tradeoff;
 pub mod validation;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde::Serialize;
-
-use crate::error::{Error, Result};
 
 pub use figure::{Marker, OKABE_ITO, SERIES_COLOURS};
 pub use tornado::{tornado, TornadoBar};
@@ -184,22 +182,7 @@ impl PlotSummary {
     }
 }
 
-/// Writes `contents` to `path` atomically: `path` + `.tmp` first, then a rename. On failure the
-/// temporary file is removed and `path` is left as it was.
-pub fn write_atomic(path: &Path, contents: &str) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    let fail = |source| Error::Write { path: path.to_path_buf(), source };
-    if let Err(e) = std::fs::write(&tmp, contents) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(fail(e));
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(e)
-    })
-}
+pub use crate::output::write_atomic;
 
 /// `n` evenly spaced values from `lo` to `hi` inclusive, rounded to 12 decimals.
 pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -251,7 +234,7 @@ mod tests {
     fn atomic_write_leaves_nothing_on_failure() {
         let dir = tempfile::tempdir().unwrap();
         let missing = dir.path().join("no-such-dir").join("f.svg");
-        assert!(matches!(write_atomic(&missing, "x"), Err(Error::Write { .. })));
+        assert!(matches!(write_atomic(&missing, "x"), Err(crate::Error::Write { .. })));
         let ok = dir.path().join("f.svg");
         write_atomic(&ok, "<svg/>").unwrap();
         assert_eq!(std::fs::read_to_string(&ok).unwrap(), "<svg/>");

@@ -10,7 +10,7 @@ use std::path::Path;
 use super::figure::{text_width, Annotation, Axis, Cell, Figure, Panel, Series, Side, SERIES_COLOURS};
 use super::{Kind, PlotSummary};
 use crate::error::{Error, Result};
-use crate::model::{evaluate, Design, ModelError, Operating, Terrain, TERRAIN_FIELDS};
+use crate::model::{evaluate, Design, Operating, TERRAIN_FIELDS};
 use crate::problem::Problem;
 use crate::table::{fix, sig};
 
@@ -67,70 +67,31 @@ pub const TERRAIN_PARAMETERS: [(&str, &str); 6] = [
     ("peat stiffness k_p", "kN/m³"),
 ];
 
-/// Why the model refuses an input, briefly.
-fn reason(e: &ModelError) -> String {
-    match e {
-        ModelError::Buried { wheel, .. } => format!("{wheel} buried"),
-        ModelError::LiftOff { .. } => "track lifts off".into(),
-        ModelError::GrouserTooTall { .. } => "grouser too tall".into(),
-        ModelError::PitchTooLong { .. } => "pitch ≥ sprocket".into(),
-        other => other.to_string(),
-    }
-}
-
-/// The one-at-a-time table of the `tornado` kind: η (in %) at the problem's slip with each
-/// parameter moved by −`fraction` and +`fraction` of its value, the others at the problem's
-/// values. Returns the baseline η (%) and one bar per parameter, unranked.
-pub fn one_at_a_time(problem: &Problem, fraction: f64) -> Result<(f64, Vec<TornadoBar>)> {
-    if !(fraction.is_finite() && fraction > 0.0 && fraction < 1.0) {
-        return Err(Error::Argument(format!("perturbation {fraction} must be a fraction in (0, 1)")));
-    }
+/// The one-at-a-time table of the `tornado` kind at the problem's own design: η (in %) at the
+/// problem's slip with each of [`DESIGN_PARAMETERS`] and the terrain fields moved by ±10 %, from
+/// [`crate::sensitivity::one_at_a_time`]. Returns the baseline η (%) and one bar per parameter.
+pub fn one_at_a_time(problem: &Problem) -> Result<(f64, Vec<TornadoBar>)> {
+    use crate::opt::spec::SlipPoint;
+    use crate::sensitivity::{one_at_a_time, Param, Target};
     let op = Operating { slip: problem.operating.slip };
-    let run = |d: &Design, t: &Terrain| evaluate(d, t, &op, problem.variant).map(|p| 100.0 * p.tractive_efficiency);
-    let baseline = run(&problem.design, &problem.terrain).map_err(|e| Error::model(&problem.file, e))?;
-    let label = |v: f64, unit: &str, r: &std::result::Result<f64, ModelError>| {
-        let v = format!("{} {unit}", trimmed(v)).replace('-', "−");
-        match r {
-            Ok(_) => v,
-            Err(e) => format!("{v}: refused ({})", reason(e)),
-        }
+    let baseline = evaluate(&problem.design, &problem.terrain, &op, problem.variant)
+        .map_err(|e| Error::model(&problem.file, e))?
+        .tractive_efficiency;
+    let target = Target {
+        design: problem.design,
+        terrain: problem.terrain,
+        variant: problem.variant,
+        slip: SlipPoint::Fixed(op.slip),
+        metrics: vec![crate::model::metric("tractive_efficiency").expect("metric exists")],
     };
-    let mut bars = Vec::new();
-    for (field, name, unit) in DESIGN_PARAMETERS {
+    let mut params = Vec::new();
+    for (field, _, _) in DESIGN_PARAMETERS {
         let f = Design::field(field).ok_or_else(|| Error::Runtime(format!("unknown design field {field}")))?;
-        let x = (f.get)(&problem.design);
-        let at = |s: f64| {
-            let mut d = problem.design;
-            (f.set)(&mut d, x * s);
-            (x * s, run(&d, &problem.terrain))
-        };
-        let ((xl, lo), (xh, hi)) = (at(1.0 - fraction), at(1.0 + fraction));
-        bars.push(TornadoBar {
-            name: name.to_string(),
-            low_label: label(xl, unit, &lo),
-            high_label: label(xh, unit, &hi),
-            low: lo.ok(),
-            high: hi.ok(),
-        });
+        params.push(Param::Design { field: f, bounds: None });
     }
-    for (k, (name, unit)) in TERRAIN_PARAMETERS.iter().enumerate() {
-        let x = problem.terrain.values()[k];
-        let at = |s: f64| {
-            let mut t = problem.terrain;
-            *t.value_mut(k) = x * s;
-            (x * s, run(&problem.design, &t))
-        };
-        let ((xl, lo), (xh, hi)) = (at(1.0 - fraction), at(1.0 + fraction));
-        debug_assert_eq!(TERRAIN_FIELDS.len(), TERRAIN_PARAMETERS.len());
-        bars.push(TornadoBar {
-            name: name.to_string(),
-            low_label: label(xl, unit, &lo),
-            high_label: label(xh, unit, &hi),
-            low: lo.ok(),
-            high: hi.ok(),
-        });
-    }
-    Ok((baseline, bars))
+    params.extend((0..TERRAIN_FIELDS.len()).map(|index| Param::Terrain { index }));
+    let rows = one_at_a_time(&target, &params, &[(None, None)]);
+    Ok((100.0 * baseline, bars_from_oat(&rows, 100.0)))
 }
 
 /// Colours of the lowered and raised bars.
@@ -237,7 +198,7 @@ pub fn tornado(
 
 /// The `tornado` kind: [`one_at_a_time`] at ±10 % drawn by [`tornado`].
 pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
-    let (baseline, bars) = one_at_a_time(problem, 0.10)?;
+    let (baseline, bars) = one_at_a_time(problem)?;
     tornado(
         &format!(
             "One-at-a-time sensitivity of η at slip {} %, each input ±10 %: {}",

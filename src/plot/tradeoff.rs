@@ -268,21 +268,31 @@ fn solver_limits(spec: &crate::opt::spec::OptSpec) -> Vec<f64> {
 /// sweep of footprint limits 2BL ≤ F, every other variable, limit and the objective as in the
 /// problem), with the unconstrained optimum and the problem's own design marked.
 pub fn plot_solver(problem: &Problem, path: &Path) -> Result<PlotSummary> {
+    let spec = crate::opt::spec::OptSpec::from_problem(problem.clone())?;
+    let best = crate::opt::solve::solve(&spec, &|| {}).map_err(Error::Runtime)?;
+    plot_front(&spec, &best, path)
+}
+
+/// [`plot_solver`] for a problem already solved: `best` is the solution of `spec`.
+pub fn plot_front(
+    spec: &crate::opt::spec::OptSpec,
+    best: &crate::opt::solve::Solution,
+    path: &Path,
+) -> Result<PlotSummary> {
     use crate::opt::front::footprint_front;
-    use crate::opt::solve::{solve, Status};
-    use crate::opt::spec::OptSpec;
-    let spec = OptSpec::from_problem(problem.clone())?;
-    if spec.objective.metric.name != "tractive_efficiency" {
+    use crate::opt::solve::Status;
+    let problem = &spec.problem;
+    if spec.objective.metric.name != "tractive_efficiency" || spec.objective.sense != crate::opt::spec::Sense::Maximize
+    {
         return Err(Error::input(
             &problem.file,
             "objective",
             "the solver's trade-off front needs {\"maximize\": \"tractive_efficiency\"}",
         ));
     }
-    let limits = solver_limits(&spec);
-    let front = footprint_front(&spec, &limits).map_err(Error::Runtime)?;
-    let best = solve(&spec, &|| {}).map_err(Error::Runtime)?;
-    let g = crate::commands::solve::given(&spec, best.slip);
+    let limits = solver_limits(spec);
+    let front = footprint_front(spec, &limits);
+    let g = crate::commands::solve::given(spec);
     let mut markers = vec![TradeoffMarker {
         label: format!(
             "optimum: 2BL = {} m², η = {} % (B {} m, L {} m)",
