@@ -10,19 +10,7 @@ fn opt(x: Option<f64>, digits: usize) -> String {
 }
 
 fn scores_row(t: &mut Table, q: &QuantityFit, who: &str, s: &Scores) {
-    t.row([
-        format!("{} ({})", q.name, q.unit),
-        who.to_string(),
-        s.n.to_string(),
-        sig(s.mean, 4),
-        sig(s.sd, 4),
-        sig(s.se, 4),
-        sig(s.t, 4),
-        sig(s.p_two_sided, 3),
-        sig(s.rmse, 4),
-        sig(s.mae, 4),
-        sig(s.r2, 4),
-    ]);
+    crate::commands::validate::scores_row(t, &format!("{} ({})", q.name, q.unit), who, s);
 }
 
 /// The whole report.
@@ -122,8 +110,7 @@ pub fn render(c: &Calibration) -> String {
         "Unweighted, per quantity, in report units (efficiency in percentage points). `start`: the problem's own \
          terrain and design; `fitted`: in-sample; `LOO-CV`: each row predicted by a fit without it.\n\n",
     );
-    let mut t =
-        Table::new(&["quantity", "prediction", "n", "mean", "SD", "SE", "t", "p (two-sided)", "RMSE", "MAE", "R²"]);
+    let mut t = crate::commands::validate::scores_header();
     for q in &c.quantities {
         if let Some(s) = &q.start {
             scores_row(&mut t, q, "start", s);

@@ -97,25 +97,32 @@ pub fn validation(problem: &Problem) -> Result<Validation> {
     })
 }
 
+/// An empty table of prediction statistics (the columns of the paper's Tables 4–5 and more).
+pub fn scores_header() -> Table {
+    Table::new(&["quantity", "prediction", "n", "mean", "SD", "SE", "t", "p (two-sided)", "RMSE", "MAE", "R²"])
+}
+
+/// One row of a [`scores_header`] table.
+pub fn scores_row(t: &mut Table, quantity: &str, who: &str, s: &Scores) {
+    t.row([
+        quantity.to_string(),
+        who.to_string(),
+        s.n.to_string(),
+        sig(s.mean, 4),
+        sig(s.sd, 4),
+        sig(s.se, 4),
+        sig(s.t, 4),
+        sig(s.p_two_sided, 3),
+        sig(s.rmse, 4),
+        sig(s.mae, 4),
+        sig(s.r2, 4),
+    ]);
+}
+
 /// The statistics table: one row per (quantity, predictor).
 pub fn scores_table(v: &Validation) -> String {
-    let mut t =
-        Table::new(&["quantity", "prediction", "n", "mean", "SD", "SE", "t", "p (two-sided)", "RMSE", "MAE", "R²"]);
-    let mut add = |q: &str, who: &str, s: &Scores| {
-        t.row([
-            q.to_string(),
-            who.to_string(),
-            s.n.to_string(),
-            sig(s.mean, 4),
-            sig(s.sd, 4),
-            sig(s.se, 4),
-            sig(s.t, 4),
-            sig(s.p_two_sided, 3),
-            sig(s.rmse, 4),
-            sig(s.mae, 4),
-            sig(s.r2, 4),
-        ]);
-    };
+    let mut t = scores_header();
+    let mut add = |q: &str, who: &str, s: &Scores| scores_row(&mut t, q, who, s);
     if let Some(s) = &v.drawbar_pull_paper {
         add("drawbar pull, kN", "paper (Table 2)", s);
     }
