@@ -233,10 +233,10 @@ pub struct ProblemFile {
     pub solver: Option<SolverSpec>,
     /// Sensitivity settings (`trackopt sensitivity`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sensitivity: Option<serde_json::Value>,
+    pub sensitivity: Option<crate::sensitivity::SensitivitySpec>,
     /// Calibration settings (`trackopt calibrate`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub calibrate: Option<serde_json::Value>,
+    pub calibrate: Option<crate::calibrate::spec::CalibrateSpec>,
 }
 
 /// Notes: one string or a list of lines.

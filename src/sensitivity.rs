@@ -2,11 +2,42 @@
 //! one-at-a-time perturbations (the tornado table), and the terrain distributions that the global
 //! analysis ([`crate::gsa`]) samples.
 
-use serde::Serialize;
+use std::collections::BTreeMap;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 use crate::model::terrain::{TERRAIN_FIELDS, TERRAIN_RANGES};
 use crate::model::{Design, MetricInfo, Preset, Range, Terrain, Variant};
 use crate::opt::spec::SlipPoint;
+
+/// One distribution override in the problem file's `sensitivity.distributions`.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DistSpec {
+    pub mean: Option<f64>,
+    pub sd: Option<f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// The `sensitivity` section of a problem file. Every field has a default.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SensitivitySpec {
+    /// Saltelli base samples N (a power of two; default 4096): N·(k + 2) model runs.
+    pub samples: Option<usize>,
+    /// Seed of all sampling (default 1).
+    pub seed: Option<u64>,
+    /// Morris trajectories (default 50, on an 8-level grid).
+    pub morris_trajectories: Option<usize>,
+    /// Monte Carlo samples for the reliability (default 20000).
+    pub reliability_samples: Option<usize>,
+    /// Bootstrap resamples for the Sobol intervals (default 200).
+    pub bootstrap: Option<usize>,
+    /// Per-parameter overrides of the terrain distributions (truncated normals).
+    pub distributions: Option<BTreeMap<String, DistSpec>>,
+}
 
 /// What is evaluated: a design on a terrain at a slip point, read out as a list of metrics.
 #[derive(Clone, Debug)]

@@ -21,7 +21,7 @@ pub const DEFAULT_STARTS: usize = 12;
 pub const MAX_STARTS: usize = 1000;
 
 /// The `calibrate` section as written.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CalibrateSpec {
     /// CSV of measurements, relative to the problem file.
@@ -50,7 +50,7 @@ pub struct CalibrateSpec {
 
 /// A sweep over the weight of one quantity: each weight gets its own multi-start fit, scored
 /// in-sample.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TradeoffSpec {
     pub quantity: String,
@@ -61,7 +61,7 @@ pub struct TradeoffSpec {
 pub const MAX_TRADEOFF: usize = 50;
 
 /// Bounds of one fitted parameter.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FitBounds {
     pub min: f64,
@@ -69,7 +69,7 @@ pub struct FitBounds {
 }
 
 /// A CSV column and a factor applied to its values.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ColumnSpec {
     pub column: String,
@@ -230,17 +230,13 @@ fn input(problem: &Problem, field: impl Into<String>, message: impl Into<String>
 
 /// Parses and checks the `calibrate` section of a problem and reads its data.
 pub fn setup(problem: &Problem) -> Result<Setup> {
-    let value = problem.raw.calibrate.clone().ok_or_else(|| {
+    // The section's shape was checked when the problem file was parsed (with line and column).
+    let spec: CalibrateSpec = problem.raw.calibrate.clone().ok_or_else(|| {
         input(
             problem,
             "calibrate",
             "missing: `calibrate` needs {\"calibrate\": {\"data\": \"file.csv\", \"fit\": {NAME: {\"min\": …, \"max\": …}}}}",
         )
-    })?;
-    let spec: CalibrateSpec = serde_path_to_error::deserialize(value).map_err(|e| {
-        let path = e.path().to_string();
-        let field = if path.is_empty() || path == "." { "calibrate".to_string() } else { format!("calibrate.{path}") };
-        input(problem, field, e.into_inner().to_string())
     })?;
     let parameters = parameters(problem, &spec)?;
     let mut weights = [1.0; 3];

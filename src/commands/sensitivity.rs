@@ -6,12 +6,10 @@
 //! (Table 1's means and SDs, truncated normals) Sobol first-order and total indices (Saltelli
 //! sampling, bootstrap intervals), Morris μ*/σ, and the probability that each limit holds.
 
-use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{to_json, Format};
@@ -25,35 +23,8 @@ use crate::problem::{parse_json, read_text, Problem};
 use crate::sensitivity::{
     default_distributions, local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, TerrainDist,
 };
+pub use crate::sensitivity::{DistSpec, SensitivitySpec};
 use crate::table::{num, sig, Table};
-
-/// One distribution override in the problem file's `sensitivity.distributions`.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct DistSpec {
-    pub mean: Option<f64>,
-    pub sd: Option<f64>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-}
-
-/// The `sensitivity` section of a problem file. Every field has a default.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct SensitivitySpec {
-    /// Saltelli base samples N (a power of two; default 4096): N·(k + 2) model runs.
-    pub samples: Option<usize>,
-    /// Seed of all sampling (default 1).
-    pub seed: Option<u64>,
-    /// Morris trajectories (default 50, on an 8-level grid).
-    pub morris_trajectories: Option<usize>,
-    /// Monte Carlo samples for the reliability (default 20000).
-    pub reliability_samples: Option<usize>,
-    /// Bootstrap resamples for the Sobol intervals (default 200).
-    pub bootstrap: Option<usize>,
-    /// Per-parameter overrides of the terrain distributions (truncated normals).
-    pub distributions: Option<BTreeMap<String, DistSpec>>,
-}
 
 /// Options of the command.
 #[derive(Clone, Debug, Default)]
@@ -157,13 +128,8 @@ fn gsa_err(e: gsa::GsaError) -> Error {
 /// Runs the analysis.
 pub fn analyse(problem: Problem, opts: &SensitivityOptions, progress: &(dyn Fn(usize) + Sync)) -> Result<Sensitivity> {
     let file = problem.file.clone();
-    let spec_raw: SensitivitySpec = match &problem.raw.sensitivity {
-        None => SensitivitySpec::default(),
-        Some(v) => serde_path_to_error::deserialize(v).map_err(|e| {
-            let path = e.path().to_string();
-            Error::input(&file, format!("sensitivity.{path}").trim_end_matches('.'), e.into_inner().to_string())
-        })?,
-    };
+    // The section's shape was checked when the problem file was parsed (with line and column).
+    let spec_raw: SensitivitySpec = problem.raw.sensitivity.clone().unwrap_or_default();
     let samples = opts.samples.or(spec_raw.samples).unwrap_or(4096);
     let seed = opts.seed.or(spec_raw.seed).unwrap_or(1);
     let trajectories = spec_raw.morris_trajectories.unwrap_or(50);
