@@ -228,8 +228,10 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             if let Some(m) = model {
                 p.variant = m.into();
             }
-            let out = commands::validate::run(p.clone(), format)?;
-            Outcome::with_figures(out, 0, plots.map(|dir| commands::plot::validate_plots(&p, &dir)))
+            // Computed once, for the printed report and the figure.
+            let v = commands::validate::validation(&p)?;
+            let out = commands::validate::render(&v, format)?;
+            Outcome::with_figures(out, 0, plots.map(|dir| commands::plot::validate_plots(&p, &v, &dir)))
         }
         Command::Plot { kind, problem, out, cg_offsets, weights, model } => ok(commands::plot::run(
             Problem::from_file(&problem)?,

@@ -152,9 +152,9 @@ pub fn sweep_plots(mut problem: Problem, opts: &SweepOptions, dir: &Path) -> Res
 }
 
 /// `validate --plots DIR`: the validation figure, as `DIR/validation.svg`.
-pub fn validate_plots(problem: &Problem, dir: &Path) -> Result<String> {
+pub fn validate_plots(problem: &Problem, v: &crate::commands::validate::Validation, dir: &Path) -> Result<String> {
     create_dir(dir)?;
-    Ok(plot::validation::plot(problem, &dir.join("validation.svg"))?.describe())
+    Ok(plot::validation::plot_validation(problem, v, &dir.join("validation.svg"))?.describe())
 }
 
 /// One figure of the committed set `results/figures/`.

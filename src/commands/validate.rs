@@ -136,9 +136,13 @@ pub fn scores_table(v: &Validation) -> String {
 
 /// Runs `validate`.
 pub fn run(problem: Problem, format: Format) -> Result<String> {
-    let v = validation(&problem)?;
+    render(&validation(&problem)?, format)
+}
+
+/// Prints a computed validation in `format`.
+pub fn render(v: &Validation, format: Format) -> Result<String> {
     Ok(match format {
-        Format::Json => to_json(&v),
+        Format::Json => to_json(v),
         Format::Csv => {
             let mut out = String::from(
                 "slip,dp_measured_kn,dp_paper_kn,dp_trackopt_kn,te_measured_pct,te_paper_pct,te_trackopt_pct\n",
@@ -167,7 +171,7 @@ pub fn run(problem: Problem, format: Format) -> Result<String> {
                 v.data,
                 sig(v.resistance_trackopt_kn, 4)
             );
-            out.push_str(&scores_table(&v));
+            out.push_str(&scores_table(v));
             out.push_str("\n### Per slip\n\n");
             let mut t = Table::new(&[
                 "slip",
