@@ -20,7 +20,7 @@ const TEXT_COLUMNS: &[&str] = &["note", "notes", "comment"];
 impl DataTable {
     /// Reads a CSV file.
     pub fn read(path: &Path) -> Result<DataTable> {
-        let text = crate::problem::read_text(path)?;
+        let text = crate::io::read_text(path)?;
         DataTable::parse(&text, path)
     }
 

@@ -12,9 +12,9 @@ pub mod commands;
 pub mod data;
 pub mod error;
 pub mod gsa;
+pub mod io;
 pub mod model;
 pub mod opt;
-pub mod output;
 pub mod plot;
 pub mod problem;
 pub mod report;
@@ -22,5 +22,7 @@ pub mod sensitivity;
 pub mod stats;
 pub mod sweep;
 pub mod table;
+pub mod tol;
+pub mod validate;
 
 pub use error::{Error, Result};

@@ -229,7 +229,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 p.variant = m.into();
             }
             // Computed once, for the printed report and the figure.
-            let v = commands::validate::validation(&p)?;
+            let v = trackopt::validate::validation(&p)?;
             let out = commands::validate::render(&v, format)?;
             Outcome::with_figures(out, 0, plots.map(|dir| commands::plot::validate_plots(&p, &v, &dir)))
         }

@@ -147,3 +147,25 @@ pub fn terrain_table(terrain: &Terrain) -> String {
     t.row(["`shear_law`".to_string(), terrain.shear_law.name().to_string()]);
     t.render()
 }
+
+/// An empty table of prediction statistics (the columns of the paper's Tables 4–5 and more).
+pub fn scores_header() -> Table {
+    Table::new(&["quantity", "prediction", "n", "mean", "SD", "SE", "t", "p (two-sided)", "RMSE", "MAE", "R²"])
+}
+
+/// One row of a [`scores_header`] table.
+pub fn scores_row(t: &mut Table, quantity: &str, who: &str, s: &crate::stats::ErrorStats) {
+    t.row([
+        quantity.to_string(),
+        who.to_string(),
+        s.n.to_string(),
+        sig(s.mean, 4),
+        sig(s.sd, 4),
+        sig(s.se, 4),
+        sig(s.t, 4),
+        sig(s.p_two_sided, 3),
+        sig(s.rmse, 4),
+        sig(s.mae, 4),
+        sig(s.r2, 4),
+    ]);
+}

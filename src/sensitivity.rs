@@ -2,42 +2,12 @@
 //! one-at-a-time perturbations (the tornado table), and the terrain distributions that the global
 //! analysis ([`crate::gsa`]) samples.
 
-use std::collections::BTreeMap;
-
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::model::terrain::{TERRAIN_FIELDS, TERRAIN_RANGES};
 use crate::model::{Design, MetricInfo, Preset, Range, Terrain, Variant};
-use crate::opt::spec::SlipPoint;
-
-/// One distribution override in the problem file's `sensitivity.distributions`.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct DistSpec {
-    pub mean: Option<f64>,
-    pub sd: Option<f64>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-}
-
-/// The `sensitivity` section of a problem file. Every field has a default.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct SensitivitySpec {
-    /// Saltelli base samples N (a power of two; default 4096): N·(k + 2) model runs.
-    pub samples: Option<usize>,
-    /// Seed of all sampling (default 1).
-    pub seed: Option<u64>,
-    /// Morris trajectories (default 50, on an 8-level grid).
-    pub morris_trajectories: Option<usize>,
-    /// Monte Carlo samples for the reliability (default 20000).
-    pub reliability_samples: Option<usize>,
-    /// Bootstrap resamples for the Sobol intervals (default 200).
-    pub bootstrap: Option<usize>,
-    /// Per-parameter overrides of the terrain distributions (truncated normals).
-    pub distributions: Option<BTreeMap<String, DistSpec>>,
-}
+pub use crate::problem::schema::{DistSpec, SensitivitySpec};
+use crate::sweep::SlipPoint;
 
 /// What is evaluated: a design on a terrain at a slip point, read out as a list of metrics.
 #[derive(Clone, Debug)]
@@ -268,14 +238,6 @@ pub fn one_at_a_time(target: &Target, params: &[Param], limits: &[(Option<f64>, 
     rows
 }
 
-/// A (min, max) limit widened by the optimiser's feasibility tolerance
-/// ([`crate::opt::solve::FEASIBILITY_TOL`] × the limit's scale, as the solver scales its rows), so
-/// that an optimum on a limit is not judged to break it by rounding.
-pub fn with_tolerance((lo, hi): (Option<f64>, Option<f64>)) -> (Option<f64>, Option<f64>) {
-    use crate::opt::solve::{row_scale, FEASIBILITY_TOL};
-    (lo.map(|l| l - FEASIBILITY_TOL * row_scale(l)), hi.map(|h| h + FEASIBILITY_TOL * row_scale(h)))
-}
-
 /// Distribution of one terrain parameter for the global analysis.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct TerrainDist {
@@ -308,6 +270,19 @@ pub fn default_distributions(terrain: &Terrain, preset: Option<&Preset>) -> Vec<
             TerrainDist { parameter: TERRAIN_FIELDS[k], mean, sd, lower: PHYSICAL[k].0, upper: PHYSICAL[k].1 }
         })
         .collect()
+}
+
+/// Local sensitivity of the objective and every constrained metric at the optimum, over the
+/// free design variables (integers fixed) and the terrain parameters.
+pub fn local_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve::Solution) -> Vec<LocalRow> {
+    let target = Target {
+        design: sol.design,
+        terrain: spec.problem.terrain,
+        variant: spec.problem.variant,
+        slip: spec.objective.slip,
+        metrics: std::iter::once(spec.objective.metric).chain(spec.constraints.iter().map(|c| c.metric)).collect(),
+    };
+    local(&target, &parameters(&spec.variables))
 }
 
 /// The parameters of a local or one-at-a-time analysis: the free design variables, then the six

@@ -104,6 +104,30 @@ pub fn peak_efficiency(
     Ok((s, evaluate_unchecked(design, terrain, s, variant)?))
 }
 
+/// Where the objective is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SlipPoint {
+    /// At a fixed working slip.
+    Fixed(f64),
+    /// At the slip of peak tractive efficiency inside `[lo, hi]`.
+    PeakOver(f64, f64),
+}
+
+impl SlipPoint {
+    /// A checked design's performance at this slip point, and the slip used.
+    pub fn evaluate(
+        &self,
+        d: &Design,
+        t: &crate::model::Terrain,
+        variant: crate::model::Variant,
+    ) -> Result<(crate::model::Performance, f64), crate::model::ModelError> {
+        match *self {
+            SlipPoint::Fixed(s) => crate::model::evaluate_unchecked(d, t, s, variant).map(|p| (p, s)),
+            SlipPoint::PeakOver(lo, hi) => peak_efficiency(d, t, variant, lo, hi).map(|(s, p)| (p, s)),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

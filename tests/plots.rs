@@ -366,7 +366,7 @@ fn validation_figure_is_the_data() {
     let dir = tempfile::tempdir().unwrap();
     let p = problem("kubota-rc20p.json");
     let s = draw(&p, Kind::Validation, &none(), &dir);
-    let v = trackopt::commands::validate::validation(&p).unwrap();
+    let v = trackopt::validate::validation(&p).unwrap();
     let dp = s.panel("(a)").unwrap();
     let measured = dp.series("measured (MARDI field tests)").unwrap();
     assert_eq!(measured.points.len(), 19);

@@ -18,7 +18,7 @@ fn validation_scores_of_the_papers_prediction() {
     // MODEL.md section 4: the paper's own prediction on the cleaned data.
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let p = trackopt::problem::Problem::from_file(&root.join("problems/kubota-rc20p.json")).unwrap();
-    let v = trackopt::commands::validate::validation(&p).unwrap();
+    let v = trackopt::validate::validation(&p).unwrap();
     let dp = v.drawbar_pull_paper.unwrap();
     let te = v.tractive_efficiency_paper.unwrap();
     let close = |a: f64, b: f64, tol: f64| assert!((a - b).abs() <= tol, "{a} vs {b}");

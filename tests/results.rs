@@ -18,8 +18,8 @@ fn committed_solve_results_are_current() {
         let p = Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap();
         let spec = OptSpec::from_problem(p).unwrap();
         let sol = trackopt::opt::solve::solve(&spec, &|| {}).unwrap();
-        let g = solve::given(&spec);
-        let sens = solve::local_sensitivity(&spec, &sol);
+        let g = trackopt::opt::given::given(&spec);
+        let sens = trackopt::sensitivity::local_at_optimum(&spec, &sol);
         let dir = root.join("results").join(name);
         let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
         let hint = "stale: regenerate with scripts/make-results.sh";

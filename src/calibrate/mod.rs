@@ -27,11 +27,11 @@ pub mod spec;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::commands::validate::Scores;
 use crate::error::{Error, Result};
 use crate::model::{evaluate_unchecked, Design, Performance, Terrain, Variant};
 use crate::problem::Problem;
 use crate::stats::{error_stats, normal_cdf};
+use crate::validate::Scores;
 use fit::{LmConfig, LmStatus};
 use spec::{Observation, Parameter, Setup};
 

@@ -1,16 +1,16 @@
 //! The calibration report as Markdown.
 
 use super::{Calibration, QuantityFit, CONDITION_WARNING, CORRELATION_WARNING};
-use crate::commands::validate::Scores;
 use crate::report::terrain_table;
 use crate::table::{num, sig, Table};
+use crate::validate::Scores;
 
 fn opt(x: Option<f64>, digits: usize) -> String {
     x.map_or("–".to_string(), |v| sig(v, digits))
 }
 
 fn scores_row(t: &mut Table, q: &QuantityFit, who: &str, s: &Scores) {
-    crate::commands::validate::scores_row(t, &format!("{} ({})", q.name, q.unit), who, s);
+    crate::report::scores_row(t, &format!("{} ({})", q.name, q.unit), who, s);
 }
 
 /// The whole report.
@@ -110,7 +110,7 @@ pub fn render(c: &Calibration) -> String {
         "Unweighted, per quantity, in report units (efficiency in percentage points). `start`: the problem's own \
          terrain and design; `fitted`: in-sample; `LOO-CV`: each row predicted by a fit without it.\n\n",
     );
-    let mut t = crate::commands::validate::scores_header();
+    let mut t = crate::report::scores_header();
     for q in &c.quantities {
         if let Some(s) = &q.start {
             scores_row(&mut t, q, "start", s);

@@ -2,16 +2,16 @@
 //! checked up front. Errors name the path in the problem file (`calibrate.fit.cohesion_kpa.max`)
 //! or the row and column of the data file.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::data::DataTable;
 use crate::error::{Error, Result};
 use crate::model::design::DesignField;
 use crate::model::terrain::TERRAIN_RANGES;
 use crate::model::{Design, Performance, Range, Terrain, TERRAIN_FIELDS};
+pub use crate::problem::schema::{CalibrateSpec, ColumnSpec, FitBounds, TradeoffSpec};
 use crate::problem::Problem;
 
 /// Default number of starting points of the multi-start fit (the problem's own values first,
@@ -20,66 +20,8 @@ pub const DEFAULT_STARTS: usize = 12;
 /// Largest accepted number of starts.
 pub const MAX_STARTS: usize = 1000;
 
-/// The `calibrate` section as written.
-#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct CalibrateSpec {
-    /// CSV of measurements, relative to the problem file.
-    pub data: String,
-    /// Parameters to fit, each with `{"min": …, "max": …}`.
-    pub fit: BTreeMap<String, FitBounds>,
-    /// Weight per measured quantity (default 1): the weighted residual is
-    /// weight × row weight × (predicted − measured), in the quantity's own unit.
-    #[serde(default)]
-    pub weights: BTreeMap<String, f64>,
-    /// Where each column the tool reads is in the CSV when the names differ, with an optional
-    /// factor (`{"column": "te_measured_pct", "scale": 0.01}`). With a mapping, CSV columns the
-    /// tool does not read are ignored; without one they are an error (catches typos).
-    #[serde(default)]
-    pub columns: BTreeMap<String, ColumnSpec>,
-    /// Number of starting points (default 12).
-    #[serde(default)]
-    pub starts: Option<usize>,
-    /// What the `reference_*` columns are (e.g. "the paper's prediction, Tables 2–3").
-    #[serde(default)]
-    pub reference: Option<String>,
-    /// Refit with other weights of one quantity to map the trade-off between the quantities.
-    #[serde(default)]
-    pub tradeoff: Option<TradeoffSpec>,
-}
-
-/// A sweep over the weight of one quantity: each weight gets its own multi-start fit, scored
-/// in-sample.
-#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct TradeoffSpec {
-    pub quantity: String,
-    pub weights: Vec<f64>,
-}
-
 /// Largest number of trade-off weights.
 pub const MAX_TRADEOFF: usize = 50;
-
-/// Bounds of one fitted parameter.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct FitBounds {
-    pub min: f64,
-    pub max: f64,
-}
-
-/// A CSV column and a factor applied to its values.
-#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ColumnSpec {
-    pub column: String,
-    #[serde(default = "one")]
-    pub scale: f64,
-}
-
-fn one() -> f64 {
-    1.0
-}
 
 /// A measured quantity the model predicts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

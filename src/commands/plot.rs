@@ -6,6 +6,10 @@ use std::path::{Path, PathBuf};
 use super::sweep::SweepOptions;
 use crate::error::{Error, Result};
 use crate::model::Variant;
+use crate::opt::front::{footprint_front, footprint_limits};
+use crate::opt::given::given;
+use crate::opt::solve::Solution;
+use crate::opt::spec::OptSpec;
 use crate::plot::{self, slip::Overlay, Kind, PlotSummary};
 use crate::problem::Problem;
 use crate::sweep::slip_grid;
@@ -55,29 +59,34 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
         Kind::Design => plot::design::plot(&problem, opts.weights.as_deref().unwrap_or(&[]), path),
         Kind::Idler => plot::idler::plot(&problem, path),
         Kind::Validation => plot::validation::plot(&problem, path),
-        // An optimisation problem is drawn at its optimum, from the sensitivity analysis's table and
-        // the solver's front; a plain problem at its own design.
-        Kind::Tornado if problem.raw.objective.is_some() => tornado_at_optimum(&problem, path),
+        // An optimisation problem is drawn at its optimum (solved here, then plotted), from the
+        // sensitivity analysis's table and the solver's front; a plain problem at its own design.
+        Kind::Tornado | Kind::Tradeoff if problem.raw.objective.is_some() => {
+            let spec = OptSpec::from_problem(problem.clone())?;
+            let sol = crate::opt::solve::solve(&spec, &|| {}).map_err(Error::Runtime)?;
+            if kind == Kind::Tornado {
+                tornado_of_solution(&spec, &sol, path)
+            } else {
+                tradeoff_of_solution(&spec, &sol, path)
+            }
+        }
         Kind::Tornado => plot::tornado::plot(&problem, path),
-        Kind::Tradeoff if problem.raw.objective.is_some() => plot::tradeoff::plot_solver(&problem, path),
         Kind::Tradeoff => plot::tradeoff::plot(&problem, path),
     }
 }
 
-/// Tornado of the objective at the optimum of an optimisation problem: the one-at-a-time table
-/// of [`crate::sensitivity`] (free design variables and terrain, integers held) at ±10 %.
-pub fn tornado_at_optimum(problem: &Problem, path: &Path) -> Result<PlotSummary> {
-    let spec = crate::opt::spec::OptSpec::from_problem(problem.clone())?;
-    let sol = crate::opt::solve::solve(&spec, &|| {}).map_err(Error::Runtime)?;
-    tornado_of_solution(&spec, &sol, path)
+/// The trade-off figure of a solved optimisation problem: the footprint front is solved here
+/// ([`crate::opt::front`]), then drawn.
+pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Result<PlotSummary> {
+    plot::tradeoff::check_front_objective(spec)?;
+    let limits = footprint_limits(spec, plot::tradeoff::MAX_GROUND_PRESSURE_KPA);
+    let front = footprint_front(spec, &limits);
+    plot::tradeoff::plot_front(spec, sol, &given(spec), &limits, &front, path)
 }
 
-/// [`tornado_at_optimum`] for a problem already solved.
-pub fn tornado_of_solution(
-    spec: &crate::opt::spec::OptSpec,
-    sol: &crate::opt::solve::Solution,
-    path: &Path,
-) -> Result<PlotSummary> {
+/// Tornado of the objective at the optimum of a solved optimisation problem: the one-at-a-time
+/// table of [`crate::sensitivity`] (free design variables and terrain, integers held) at ±10 %.
+pub fn tornado_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Result<PlotSummary> {
     use crate::sensitivity::{one_at_a_time, parameters, Target};
     let problem = &spec.problem;
     let at = if sol.status == crate::opt::solve::Status::Infeasible {
@@ -120,12 +129,12 @@ pub fn tornado_from_rows(
 }
 
 /// `solve --plots DIR`: the trade-off front and the tornado at the optimum.
-pub fn solve_plots(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve::Solution, dir: &Path) -> Result<String> {
+pub fn solve_plots(spec: &OptSpec, sol: &Solution, dir: &Path) -> Result<String> {
     create_dir(dir)?;
     let mut out = String::new();
     let o = &spec.objective;
     if o.metric.name == "tractive_efficiency" && o.sense == crate::opt::spec::Sense::Maximize {
-        out.push_str(&plot::tradeoff::plot_front(spec, sol, &dir.join("tradeoff.svg"))?.describe());
+        out.push_str(&tradeoff_of_solution(spec, sol, &dir.join("tradeoff.svg"))?.describe());
     }
     out.push_str(&tornado_of_solution(spec, sol, &dir.join("tornado.svg"))?.describe());
     Ok(out)
@@ -152,7 +161,7 @@ pub fn sweep_plots(mut problem: Problem, opts: &SweepOptions, dir: &Path) -> Res
 }
 
 /// `validate --plots DIR`: the validation figure, as `DIR/validation.svg`.
-pub fn validate_plots(problem: &Problem, v: &crate::commands::validate::Validation, dir: &Path) -> Result<String> {
+pub fn validate_plots(problem: &Problem, v: &crate::validate::Validation, dir: &Path) -> Result<String> {
     create_dir(dir)?;
     Ok(plot::validation::plot_validation(problem, v, &dir.join("validation.svg"))?.describe())
 }

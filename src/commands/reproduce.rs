@@ -400,7 +400,7 @@ pub fn run(root: &Path) -> Result<String> {
 
     // --- Section 4: Kubota ----------------------------------------------------------------
     let kubota = Problem::from_file(&root.join("problems/kubota-rc20p.json"))?;
-    let v = super::validate::validation(&kubota)?;
+    let v = crate::validate::validation(&kubota)?;
     r.section(
         "Validation against the Kubota RC20P (Tables 2–5; MODEL.md section 4)",
         "Predicted − measured on the cleaned data (`data/kubota_rc20p.csv`). The paper's Table 4 was computed on \

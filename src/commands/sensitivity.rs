@@ -15,11 +15,12 @@ use serde::{Deserialize, Serialize};
 use super::{to_json, Format};
 use crate::error::{Error, Result};
 use crate::gsa::{self, Input, MorrisConfig, ReliabilityConfig, SobolConfig};
+use crate::io::write_atomic;
+use crate::io::{parse_json, read_text};
 use crate::model::{metric, Design, MetricInfo, TERRAIN_FIELDS};
 use crate::opt::solve::{solve, ConstraintReport};
 use crate::opt::spec::{OptSpec, SlipPoint};
-use crate::output::write_atomic;
-use crate::problem::{parse_json, read_text, Problem};
+use crate::problem::Problem;
 use crate::sensitivity::{
     default_distributions, local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, TerrainDist,
 };
@@ -228,8 +229,7 @@ pub fn analyse(problem: Problem, opts: &SensitivityOptions, progress: &(dyn Fn(u
             .collect(),
     };
     let local_rows = local(&target, &params);
-    let tolerant: Vec<(Option<f64>, Option<f64>)> =
-        limits.iter().map(|&l| crate::sensitivity::with_tolerance(l)).collect();
+    let tolerant: Vec<(Option<f64>, Option<f64>)> = limits.iter().map(|&l| crate::tol::with_tolerance(l)).collect();
     let oat = one_at_a_time(&target, &params, &tolerant);
 
     // The global analyses at the fixed design.
@@ -273,7 +273,7 @@ pub fn analyse(problem: Problem, opts: &SensitivityOptions, progress: &(dyn Fn(u
     // A limit holds within the solver's feasibility tolerance (scaled like the solver's rows), so
     // that an optimum sitting on a limit is not counted as breaking it by rounding.
     let rel_limits: Vec<(Option<f64>, Option<f64>)> =
-        constrained.iter().map(|&k| crate::sensitivity::with_tolerance(con_limits[k - 1])).collect();
+        constrained.iter().map(|&k| crate::tol::with_tolerance(con_limits[k - 1])).collect();
     let rcfg = ReliabilityConfig { samples: rel_samples, seed: seed.wrapping_add(2) };
     let rel = gsa::reliability(&inputs, &rel_limits, rel_model(design), &rcfg, progress).map_err(gsa_err)?;
     let given_rel = if design != problem.design && !constrained.is_empty() {

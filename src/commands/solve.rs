@@ -8,13 +8,15 @@ use serde::Serialize;
 
 use super::{to_json, Format};
 use crate::error::{Error, Result};
+use crate::io::write_atomic;
 use crate::model::{Design, Performance};
+use crate::opt::given::Broken;
+use crate::opt::given::{given, Given};
 use crate::opt::solve::{solve, BranchReport, ConstraintReport, Solution, SolverStats, Status, VariableReport};
 use crate::opt::spec::{OptSpec, Sense};
-use crate::output::write_atomic;
 use crate::problem::Problem;
 use crate::report::{design_tables, performance_tables};
-use crate::sensitivity::{local, parameters, LocalRow, Target};
+use crate::sensitivity::{local_at_optimum, LocalRow};
 use crate::table::{num, sig, Table};
 
 /// Options of `solve`.
@@ -35,15 +37,6 @@ struct ObjectiveOut {
     slip: f64,
 }
 
-/// A limit of the problem that the given (paper's) design breaks.
-#[derive(Clone, Debug, Serialize)]
-pub struct Broken {
-    pub name: String,
-    pub value: f64,
-    pub lower: Option<f64>,
-    pub upper: Option<f64>,
-}
-
 #[derive(Serialize)]
 struct GivenOut<'a> {
     design: &'a Design,
@@ -51,19 +44,6 @@ struct GivenOut<'a> {
     objective: Option<f64>,
     broken_limits: &'a [Broken],
     error: Option<String>,
-}
-
-/// Local sensitivity of the objective and every constrained metric at the optimum, over the
-/// free design variables (integers fixed) and the terrain parameters.
-pub fn local_sensitivity(spec: &OptSpec, sol: &Solution) -> Vec<LocalRow> {
-    let target = Target {
-        design: sol.design,
-        terrain: spec.problem.terrain,
-        variant: spec.problem.variant,
-        slip: spec.objective.slip,
-        metrics: std::iter::once(spec.objective.metric).chain(spec.constraints.iter().map(|c| c.metric)).collect(),
-    };
-    local(&target, &parameters(&spec.variables))
 }
 
 /// A natural step for a shadow-price statement in a metric's unit: (step, label).
@@ -108,38 +88,6 @@ struct Conflict {
     violation: f64,
 }
 
-/// The problem file's own design evaluated at the working slip, with the limits it breaks.
-pub struct Given {
-    pub design: Design,
-    pub performance: std::result::Result<Performance, String>,
-    pub broken: Vec<Broken>,
-}
-
-/// Evaluates the problem file's design against the problem's limits, at the objective's slip
-/// point (for a peak over a slip range: the given design's own peak).
-pub fn given(spec: &OptSpec) -> Given {
-    let pr = &spec.problem;
-    let performance = pr
-        .design
-        .check()
-        .and_then(|()| spec.objective.slip.evaluate(&pr.design, &pr.terrain, pr.variant))
-        .map(|(p, _)| p)
-        .map_err(|e| e.to_string());
-    let broken = match &performance {
-        Ok(p) => spec
-            .constraints
-            .iter()
-            .filter_map(|c| {
-                let v = (c.metric.get)(p);
-                let bad = !crate::opt::solve::within_limits(v, c.lower, c.upper);
-                bad.then(|| Broken { name: c.metric.name.into(), value: v, lower: c.lower, upper: c.upper })
-            })
-            .collect(),
-        Err(_) => Vec::new(),
-    };
-    Given { design: pr.design, performance, broken }
-}
-
 /// What `solve` produced: the printed output, the exit code (0, or 3 when infeasible), and the
 /// solution with its problem (for figures).
 pub struct SolveRun {
@@ -178,7 +126,7 @@ pub fn run(problem: Problem, opts: &SolveOptions) -> Result<SolveRun> {
         b.finish_and_clear();
     }
     let g = given(&spec);
-    let sens = local_sensitivity(&spec, &sol);
+    let sens = local_at_optimum(&spec, &sol);
     let json = json(&spec, &sol, &g, &sens);
     let report = text(&spec, &sol, &g, &sens, Some(wall));
     if let Some(dir) = &opts.out {

@@ -52,6 +52,25 @@ pub fn footprint_front(spec: &OptSpec, limits_m2: &[f64]) -> Vec<FrontPoint> {
     out
 }
 
+/// Footprint limits of the front: 17 points from W/p (the ground-pressure limit `max_pressure_kpa`,
+/// 17 kPa in MODEL.md section 5) to the box's largest 2BL.
+pub fn footprint_limits(spec: &OptSpec, max_pressure_kpa: f64) -> Vec<f64> {
+    let range = |name: &str| {
+        spec.variables.iter().find(|v| v.field.name == name).map(|v| (v.lower, v.upper)).unwrap_or_else(|| {
+            let f = crate::model::Design::field(name).expect("known field");
+            ((f.get)(&spec.base), (f.get)(&spec.base))
+        })
+    };
+    let (b, l) = (range("track_width_m"), range("contact_length_m"));
+    let lo = (2.0 * b.0 * l.0).max(spec.base.weight_kn / max_pressure_kpa);
+    let hi = 2.0 * b.1 * l.1;
+    if hi <= lo {
+        return vec![hi];
+    }
+    let n = 16;
+    (0..=n).map(|k| ((lo + (hi - lo) * k as f64 / n as f64) * 1e9).round() / 1e9).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,7 +1,9 @@
 //! Optimisation: the trust-region SQP ([`sqp`]), the problem a file describes ([`spec`]) and the
-//! pipeline that solves it ([`solve`]).
+//! pipeline that solves it ([`solve`]),
+//! the footprint front ([`front`]) and the given design judged against the limits ([`given`]).
 
 pub mod front;
+pub mod given;
 pub mod solve;
 pub mod spec;
 pub mod sqp;

@@ -26,33 +26,15 @@ use serde::Serialize;
 use super::spec::{OptSpec, Sense};
 use super::sqp::{self, NlpProblem, SqpConfig, SqpStatus};
 use crate::model::{metric, sprocket_diameter_from_teeth, Design, MetricInfo, Performance};
+use crate::tol::{row_scale, within_limits, FEASIBILITY_TOL};
 
 /// Penalty weight on the scaled constraint violation in the swarm and simplex phases (an exact
 /// penalty: larger than any scaled multiplier of these problems).
 const PENALTY: f64 = 100.0;
 /// Cost of a point the model refuses (lift-off, buried wheel, pitch ≥ sprocket).
 const REFUSED_COST: f64 = 1.0e6;
-/// Scaled violation below which a point counts as feasible.
-pub const FEASIBILITY_TOL: f64 = 1e-7;
 /// Scaled multiplier above which an (equality-tight) constraint counts as active.
 const ACTIVE_MULTIPLIER: f64 = 1e-7;
-
-/// The scale of a constraint row with this limit: |limit|, or 0.01 for a zero limit. The
-/// feasibility tolerance of a limit is [`FEASIBILITY_TOL`] × this scale, here and wherever a
-/// limit is judged (sensitivity, reports).
-pub fn row_scale(limit: f64) -> f64 {
-    if limit.abs() > 1e-12 {
-        limit.abs()
-    } else {
-        1e-2
-    }
-}
-
-/// Whether `v` keeps the limits (lo, hi) within the feasibility tolerance.
-pub fn within_limits(v: f64, lo: Option<f64>, hi: Option<f64>) -> bool {
-    lo.is_none_or(|l| v >= l - FEASIBILITY_TOL * row_scale(l))
-        && hi.is_none_or(|h| v <= h + FEASIBILITY_TOL * row_scale(h))
-}
 
 /// One scaled constraint row g(x) ≤ 0.
 #[derive(Clone, Copy, Debug)]

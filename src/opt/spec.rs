@@ -44,29 +44,7 @@ pub enum Sense {
     Minimize,
 }
 
-/// Where the objective is evaluated.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SlipPoint {
-    /// At a fixed working slip.
-    Fixed(f64),
-    /// At the slip of peak tractive efficiency inside `[lo, hi]`.
-    PeakOver(f64, f64),
-}
-
-impl SlipPoint {
-    /// A checked design's performance at this slip point, and the slip used.
-    pub fn evaluate(
-        &self,
-        d: &Design,
-        t: &crate::model::Terrain,
-        variant: crate::model::Variant,
-    ) -> Result<(crate::model::Performance, f64), crate::model::ModelError> {
-        match *self {
-            SlipPoint::Fixed(s) => crate::model::evaluate_unchecked(d, t, s, variant).map(|p| (p, s)),
-            SlipPoint::PeakOver(lo, hi) => crate::sweep::peak_efficiency(d, t, variant, lo, hi).map(|(s, p)| (p, s)),
-        }
-    }
-}
+pub use crate::sweep::SlipPoint;
 
 /// The objective.
 #[derive(Clone, Copy, Debug)]
@@ -312,7 +290,7 @@ impl OptSpec {
             ("solver.simplex_iterations", settings.simplex_iterations as f64, 0.0, 100_000.0),
             ("solver.sqp_iterations", settings.sqp_iterations as f64, 0.0, 10_000.0),
             // No looser than the feasibility test the solver's points are judged by.
-            ("solver.kkt_tolerance", settings.kkt_tolerance, 1e-14, crate::opt::solve::FEASIBILITY_TOL),
+            ("solver.kkt_tolerance", settings.kkt_tolerance, 1e-14, crate::tol::FEASIBILITY_TOL),
         ];
         for (path, v, lo, hi) in limits {
             if !(v >= lo && v <= hi) {

@@ -182,7 +182,7 @@ impl PlotSummary {
     }
 }
 
-pub use crate::output::write_atomic;
+pub use crate::io::write_atomic;
 
 /// `n` evenly spaced values from `lo` to `hi` inclusive, rounded to 12 decimals.
 pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {

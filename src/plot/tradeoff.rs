@@ -246,53 +246,35 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
     )
 }
 
-/// Footprint limits of the solver front: from W/17 (the 17 kPa limit) to the box's largest 2BL.
-fn solver_limits(spec: &crate::opt::spec::OptSpec) -> Vec<f64> {
-    let range = |name: &str| {
-        spec.variables.iter().find(|v| v.field.name == name).map(|v| (v.lower, v.upper)).unwrap_or_else(|| {
-            let f = Design::field(name).expect("known field");
-            ((f.get)(&spec.base), (f.get)(&spec.base))
-        })
-    };
-    let (b, l) = (range("track_width_m"), range("contact_length_m"));
-    let lo = (2.0 * b.0 * l.0).max(spec.base.weight_kn / MAX_GROUND_PRESSURE_KPA);
-    let hi = 2.0 * b.1 * l.1;
-    if hi <= lo {
-        return vec![hi];
-    }
-    let n = 16;
-    (0..=n).map(|k| ((lo + (hi - lo) * k as f64 / n as f64) * 1e9).round() / 1e9).collect()
-}
-
-/// The `tradeoff` kind for an optimisation problem: the solver's front (`trackopt solve` under a
-/// sweep of footprint limits 2BL ≤ F, every other variable, limit and the objective as in the
-/// problem), with the unconstrained optimum and the problem's own design marked.
-pub fn plot_solver(problem: &Problem, path: &Path) -> Result<PlotSummary> {
-    let spec = crate::opt::spec::OptSpec::from_problem(problem.clone())?;
-    let best = crate::opt::solve::solve(&spec, &|| {}).map_err(Error::Runtime)?;
-    plot_front(&spec, &best, path)
-}
-
-/// [`plot_solver`] for a problem already solved: `best` is the solution of `spec`.
-pub fn plot_front(
-    spec: &crate::opt::spec::OptSpec,
-    best: &crate::opt::solve::Solution,
-    path: &Path,
-) -> Result<PlotSummary> {
-    use crate::opt::front::footprint_front;
-    use crate::opt::solve::Status;
-    let problem = &spec.problem;
+/// The solver's front is drawn for `{"maximize": "tractive_efficiency"}` only.
+pub fn check_front_objective(spec: &crate::opt::spec::OptSpec) -> Result<()> {
     if spec.objective.metric.name != "tractive_efficiency" || spec.objective.sense != crate::opt::spec::Sense::Maximize
     {
         return Err(Error::input(
-            &problem.file,
+            &spec.problem.file,
             "objective",
             "the solver's trade-off front needs {\"maximize\": \"tractive_efficiency\"}",
         ));
     }
-    let limits = solver_limits(spec);
-    let front = footprint_front(spec, &limits);
-    let g = crate::commands::solve::given(spec);
+    Ok(())
+}
+
+/// The `tradeoff` kind for an optimisation problem, from solved data: the solver's front
+/// (`trackopt solve` under a sweep of footprint limits 2BL ≤ F, every other variable, limit and
+/// the objective as in the problem; see [`crate::opt::front`]), with the unconstrained optimum
+/// `best` and the problem's own design `given` marked.
+pub fn plot_front(
+    spec: &crate::opt::spec::OptSpec,
+    best: &crate::opt::solve::Solution,
+    given: &crate::opt::given::Given,
+    limits: &[f64],
+    front: &[crate::opt::front::FrontPoint],
+    path: &Path,
+) -> Result<PlotSummary> {
+    use crate::opt::solve::Status;
+    let problem = &spec.problem;
+    check_front_objective(spec)?;
+    let g = given;
     let mut markers = vec![TradeoffMarker {
         label: format!(
             "optimum: 2BL = {} m², η = {} % (B {} m, L {} m)",

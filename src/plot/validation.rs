@@ -6,11 +6,11 @@ use std::path::Path;
 
 use super::figure::{Cell, Figure, Marker, Panel, Series, LIMIT_COLOUR, SERIES_COLOURS};
 use super::{Kind, PlotSummary};
-use crate::commands::validate::{validation, Validation};
 use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::sweep::{slip_grid, sweep};
 use crate::table::{fix, num, sig};
+use crate::validate::{validation, Validation};
 
 /// Draws the validation figure of a problem with a `validation` section to `path`.
 pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {

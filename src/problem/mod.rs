@@ -1,0 +1,292 @@
+//! Problem files: the JSON a user writes, parsed in two steps (like ripgrep's arguments).
+//!
+//! 1. [`ProblemFile`] ([`schema`]) mirrors the JSON and only validates its shape: unknown fields are errors
+//!    that list the valid names, malformed JSON reports line and column, and a wrong type or an
+//!    out-of-range number names the field by its path (`design.weight_kn`).
+//! 2. [`Problem`] is the checked, resolved problem the commands act on: terrain presets and
+//!    overrides applied, the sprocket resolved, every value inside the model's domain.
+
+pub mod schema;
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::io::{parse_json, read_text};
+use crate::model::design::{sprocket_diameter_from_teeth, Design, DEFAULT_LATERAL_RESISTANCE_COEFF};
+use crate::model::terrain::{preset, preset_names, Preset, ShearLaw, Terrain};
+use crate::model::{Operating, Variant};
+pub use schema::*;
+
+/// A checked problem, ready to evaluate.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// Where the problem was read from (for error messages and relative paths).
+    pub file: PathBuf,
+    pub name: String,
+    pub notes: String,
+    pub variant: Variant,
+    pub terrain: Terrain,
+    /// The preset the terrain started from, if any (its SDs serve uncertainty work).
+    pub preset: Option<Preset>,
+    pub design: Design,
+    pub operating: Operating,
+    /// The raw file, for the sections other commands read (solver, sensitivity, …).
+    pub raw: ProblemFile,
+}
+
+/// Default working slip when a problem file gives none.
+pub const DEFAULT_SLIP: f64 = 0.10;
+
+impl Problem {
+    /// Reads and checks a problem file.
+    pub fn from_file(path: &Path) -> Result<Problem> {
+        let text = read_text(path)?;
+        Problem::from_json(&text, path)
+    }
+
+    /// Parses and checks problem JSON; `file` names it in errors and anchors relative paths.
+    pub fn from_json(text: &str, file: &Path) -> Result<Problem> {
+        let raw: ProblemFile = parse_json(text, file)?;
+        Problem::from_raw(raw, file)
+    }
+
+    /// Checks a shape-valid problem file.
+    pub fn from_raw(raw: ProblemFile, file: &Path) -> Result<Problem> {
+        let (terrain, preset) = resolve_terrain(&raw.terrain, file)?;
+        terrain.check().map_err(|e| Error::model(file, e))?;
+        let design = resolve_design(&raw.design, file)?;
+        design.check().map_err(|e| Error::model(file, e))?;
+        let operating = Operating { slip: raw.operating.as_ref().and_then(|o| o.slip).unwrap_or(DEFAULT_SLIP) };
+        operating.check().map_err(|e| Error::model(file, e))?;
+        Ok(Problem {
+            file: file.to_path_buf(),
+            name: raw
+                .name
+                .clone()
+                .unwrap_or_else(|| file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
+            notes: raw.notes.as_ref().map(Notes::text).unwrap_or_default(),
+            variant: raw.model.unwrap_or_default(),
+            terrain,
+            preset,
+            design,
+            operating,
+            raw,
+        })
+    }
+
+    /// A path given in the problem file, resolved against the file's folder.
+    pub fn relative_path(&self, p: &str) -> PathBuf {
+        relative_to(&self.file, p)
+    }
+}
+
+/// Resolves `p` against the folder of `file`.
+pub fn relative_to(file: &Path, p: &str) -> PathBuf {
+    let p = Path::new(p);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        file.parent().unwrap_or_else(|| Path::new(".")).join(p)
+    }
+}
+
+fn unknown_preset(file: &Path, field: &str, name: &str) -> Error {
+    Error::input(file, field, format!("unknown terrain preset `{name}`; valid presets: {}", preset_names().join(", ")))
+}
+
+/// Applies a terrain spec: preset or file first, then overrides; or all fields.
+pub fn resolve_terrain(spec: &TerrainSpec, file: &Path) -> Result<(Terrain, Option<Preset>)> {
+    let fields = match spec {
+        TerrainSpec::Preset(name) => {
+            let p = preset(name).ok_or_else(|| unknown_preset(file, "terrain", name))?;
+            return Ok((p.terrain, Some(p)));
+        }
+        TerrainSpec::Fields(f) => f,
+    };
+    if fields.preset.is_some() && fields.file.is_some() {
+        return Err(Error::input(file, "terrain", "give `preset` or `file`, not both"));
+    }
+    let (base, base_preset) = if let Some(name) = &fields.preset {
+        let p = preset(name).ok_or_else(|| unknown_preset(file, "terrain.preset", name))?;
+        (Some(p.terrain), Some(p))
+    } else if let Some(f) = &fields.file {
+        let path = relative_to(file, f);
+        let text = read_text(&path)?;
+        let inner: TerrainFields = parse_json(&text, &path)?;
+        if inner.file.is_some() {
+            return Err(Error::input(&path, "file", "a terrain file cannot name another terrain file"));
+        }
+        let (t, p) = resolve_terrain(&TerrainSpec::Fields(inner), &path)?;
+        (Some(t), p)
+    } else {
+        (None, None)
+    };
+    let pick = |name: &str, v: Option<f64>, b: Option<f64>| -> Result<f64> {
+        v.or(b).ok_or_else(|| {
+            Error::input(
+                file,
+                format!("terrain.{name}"),
+                "missing: give a `preset`, a `file`, or all six terrain fields \
+                 (bulk_density_kn_m3, cohesion_kpa, friction_angle_deg, shear_modulus_m, \
+                 mat_stiffness_kn_m3, peat_stiffness_kn_m3)",
+            )
+        })
+    };
+    let t = Terrain {
+        bulk_density_kn_m3: pick("bulk_density_kn_m3", fields.bulk_density_kn_m3, base.map(|b| b.bulk_density_kn_m3))?,
+        cohesion_kpa: pick("cohesion_kpa", fields.cohesion_kpa, base.map(|b| b.cohesion_kpa))?,
+        friction_angle_deg: pick("friction_angle_deg", fields.friction_angle_deg, base.map(|b| b.friction_angle_deg))?,
+        shear_modulus_m: pick("shear_modulus_m", fields.shear_modulus_m, base.map(|b| b.shear_modulus_m))?,
+        mat_stiffness_kn_m3: pick(
+            "mat_stiffness_kn_m3",
+            fields.mat_stiffness_kn_m3,
+            base.map(|b| b.mat_stiffness_kn_m3),
+        )?,
+        peat_stiffness_kn_m3: pick(
+            "peat_stiffness_kn_m3",
+            fields.peat_stiffness_kn_m3,
+            base.map(|b| b.peat_stiffness_kn_m3),
+        )?,
+        shear_law: fields.shear_law.or(base.map(|b| b.shear_law)).unwrap_or(ShearLaw::JanosiHanamoto),
+    };
+    Ok((t, base_preset))
+}
+
+/// Resolves the sprocket and defaults of a design spec.
+pub fn resolve_design(spec: &DesignSpec, file: &Path) -> Result<Design> {
+    let d_rs = match (spec.sprocket_pitch_diameter_m, spec.sprocket_teeth) {
+        (Some(_), Some(_)) => {
+            return Err(Error::input(
+                file,
+                "design.sprocket_teeth",
+                "give `sprocket_pitch_diameter_m` or `sprocket_teeth`, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(Error::input(
+                file,
+                "design.sprocket_pitch_diameter_m",
+                "missing: give `sprocket_pitch_diameter_m` or `sprocket_teeth`",
+            ))
+        }
+        (Some(d), None) => d,
+        (None, Some(z)) => {
+            let (lo, hi) = crate::model::design::SPROCKET_TEETH_RANGE;
+            if !(lo..=hi).contains(&z) {
+                return Err(Error::input(
+                    file,
+                    "design.sprocket_teeth",
+                    format!("design.sprocket_teeth = {z} is outside the allowed range [{lo}, {hi}]"),
+                ));
+            }
+            sprocket_diameter_from_teeth(spec.track_pitch_m, z)
+        }
+    };
+    Ok(Design {
+        weight_kn: spec.weight_kn,
+        speed_kmh: spec.speed_kmh,
+        transmission_efficiency: spec.transmission_efficiency,
+        track_width_m: spec.track_width_m,
+        contact_length_m: spec.contact_length_m,
+        grouser_height_m: spec.grouser_height_m,
+        idler_diameter_m: spec.idler_diameter_m,
+        sprocket_pitch_diameter_m: d_rs,
+        track_pitch_m: spec.track_pitch_m,
+        road_wheels: spec.road_wheels,
+        road_wheel_diameter_m: spec.road_wheel_diameter_m,
+        road_wheel_gap_m: spec.road_wheel_gap_m,
+        cg_offset_m: spec.cg_offset_m,
+        cg_height_m: spec.cg_height_m,
+        sprocket_teeth: spec.sprocket_teeth,
+        tread_m: spec.tread_m,
+        lateral_resistance_coeff: spec.lateral_resistance_coeff.unwrap_or(DEFAULT_LATERAL_RESISTANCE_COEFF),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TABLE6: &str = r#"{
+      "terrain": "sepang-undrained-design",
+      "design": {"weight_kn": 19.62, "speed_kmh": 10, "transmission_efficiency": 1.0,
+        "track_width_m": 0.30, "contact_length_m": 2.00, "grouser_height_m": 0.06,
+        "idler_diameter_m": 0.40, "sprocket_pitch_diameter_m": 0.40, "track_pitch_m": 0.10,
+        "road_wheels": 7, "road_wheel_diameter_m": 0.22, "road_wheel_gap_m": 0.005,
+        "cg_offset_m": 0.20, "cg_height_m": 0.45}
+    }"#;
+
+    fn parse(text: &str) -> Result<Problem> {
+        Problem::from_json(text, Path::new("p.json"))
+    }
+
+    #[test]
+    fn table6_parses_to_the_builtin_design() {
+        let p = parse(TABLE6).unwrap();
+        assert_eq!(p.design, Design::table6());
+        assert_eq!(p.operating.slip, 0.10);
+        assert_eq!(p.variant, Variant::Default);
+    }
+
+    #[test]
+    fn unknown_field_lists_valid_names() {
+        let e = parse(&TABLE6.replace("\"cg_height_m\"", "\"cg_hieght_m\"")).unwrap_err().to_string();
+        assert!(e.contains("design") && e.contains("cg_hieght_m") && e.contains("cg_height_m"), "{e}");
+    }
+
+    #[test]
+    fn malformed_json_has_line_and_column() {
+        let e = parse("{\n  \"terrain\": \"x\",,\n}").unwrap_err();
+        match e {
+            // Column 18 is the second comma.
+            Error::Json { line, column, .. } => assert_eq!((line, column), (2, 18)),
+            other => panic!("{other}"),
+        }
+    }
+
+    #[test]
+    fn huge_number_is_named_by_path() {
+        let e = parse(&TABLE6.replace("19.62", "1e999")).unwrap_err().to_string();
+        assert!(e.contains("design.weight_kn"), "{e}");
+    }
+
+    #[test]
+    fn negative_value_names_field_value_and_range() {
+        let e = parse(&TABLE6.replace("19.62", "-19.62")).unwrap_err().to_string();
+        assert!(e.contains("design.weight_kn = -19.62") && e.contains("(0, 500]"), "{e}");
+    }
+
+    #[test]
+    fn terrain_overrides_and_errors() {
+        let p = parse(&TABLE6.replace(
+            "\"sepang-undrained-design\"",
+            r#"{"preset": "sepang-undrained-design", "shear_modulus_m": 0.0119}"#,
+        ))
+        .unwrap();
+        assert_eq!(p.terrain.shear_modulus_m, 0.0119);
+        assert_eq!(p.terrain.mat_stiffness_kn_m3, 13.60);
+        let e = parse(&TABLE6.replace("sepang-undrained-design", "clay")).unwrap_err().to_string();
+        assert!(e.contains("unknown terrain preset `clay`") && e.contains("sepang-drained"), "{e}");
+        let e =
+            parse(&TABLE6.replace("\"sepang-undrained-design\"", r#"{"cohesion_kpa": 1.0}"#)).unwrap_err().to_string();
+        assert!(e.contains("terrain.bulk_density_kn_m3") && e.contains("missing"), "{e}");
+        let e = parse(&TABLE6.replace("\"sepang-undrained-design\"", r#"{"preset": "sepang-drained", "cohesion": 1}"#))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("terrain") && e.contains("cohesion_kpa"), "{e}");
+    }
+
+    #[test]
+    fn teeth_resolve_the_sprocket() {
+        let p = parse(&TABLE6.replace("\"sprocket_pitch_diameter_m\": 0.40", "\"sprocket_teeth\": 12")).unwrap();
+        assert!((p.design.sprocket_pitch_diameter_m - 0.386_370).abs() < 1e-6);
+        let e = parse(&TABLE6.replace("\"sprocket_pitch_diameter_m\": 0.40,", "")).unwrap_err().to_string();
+        assert!(e.contains("sprocket_pitch_diameter_m") && e.contains("missing"), "{e}");
+    }
+
+    #[test]
+    fn missing_field_is_named() {
+        let e = parse(&TABLE6.replace("\"road_wheels\": 7,", "")).unwrap_err().to_string();
+        assert!(e.contains("missing field `road_wheels`"), "{e}");
+    }
+}

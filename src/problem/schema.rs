@@ -1,0 +1,337 @@
+//! The serde types of every section of a problem file: the JSON a user writes, shape-checked only.
+//! Unknown fields are errors that list the valid names. Each subsystem interprets its own
+//! section: [`crate::problem`] the design, terrain and operating point, [`crate::opt::spec`] the
+//! optimisation, [`crate::sensitivity`] and [`crate::calibrate`] theirs.
+
+use std::collections::BTreeMap;
+
+use schemars::JsonSchema;
+use serde::de::{self, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
+
+use crate::model::terrain::{preset_names, ShearLaw};
+use crate::model::Variant;
+
+/// The design block of a problem file (MODEL.md section 1 names).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    /// W, total weight including payload, kN.
+    pub weight_kn: f64,
+    /// v_t, theoretical speed, km/h.
+    pub speed_kmh: f64,
+    /// μ_t, transmission efficiency, fraction (0, 1].
+    pub transmission_efficiency: f64,
+    /// B, width of one track, m.
+    pub track_width_m: f64,
+    /// L, ground-contact length, m.
+    pub contact_length_m: f64,
+    /// H, grouser height, m.
+    pub grouser_height_m: f64,
+    /// D_fi, idler diameter, m.
+    pub idler_diameter_m: f64,
+    /// D_rs, sprocket pitch diameter, m. Give this or `sprocket_teeth`, not both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sprocket_pitch_diameter_m: Option<f64>,
+    /// z, sprocket teeth: D_rs = T_p / sin(π/z). Give this or `sprocket_pitch_diameter_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sprocket_teeth: Option<u32>,
+    /// T_p, track pitch, m.
+    pub track_pitch_m: f64,
+    /// n, road wheels per side.
+    pub road_wheels: u32,
+    /// D_r, road-wheel diameter, m.
+    pub road_wheel_diameter_m: f64,
+    /// G, gap between road wheels, m.
+    pub road_wheel_gap_m: f64,
+    /// e, CG offset from the contact mid-point, + toward the rear sprocket, m.
+    pub cg_offset_m: f64,
+    /// h_cg, CG height, m.
+    pub cg_height_m: f64,
+    /// T, tread (track centre distance), m: only for `steerability_margin`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tread_m: Option<f64>,
+    /// μ_l, lateral resistance coefficient (default 0.39).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lateral_resistance_coeff: Option<f64>,
+}
+
+/// The terrain block as an object: a preset with overrides, a terrain file, or all fields.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainFields {
+    /// A preset to start from (`trackopt presets` lists them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// A terrain JSON file to start from (e.g. written by `trackopt calibrate`), relative to the
+    /// problem file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bulk_density_kn_m3: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cohesion_kpa: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_angle_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_modulus_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mat_stiffness_kn_m3: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peat_stiffness_kn_m3: Option<f64>,
+    /// `janosi-hanamoto` (default) or `wong-peak`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_law: Option<ShearLaw>,
+}
+
+/// The terrain block: a preset name, or an object ([`TerrainFields`]).
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum TerrainSpec {
+    Preset(String),
+    Fields(TerrainFields),
+}
+
+impl<'de> Deserialize<'de> for TerrainSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = TerrainSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a preset name or an object with `preset`, `file` or terrain fields")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<TerrainSpec, E> {
+                Ok(TerrainSpec::Preset(v.to_owned()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<TerrainSpec, A::Error> {
+                TerrainFields::deserialize(de::value::MapAccessDeserializer::new(map)).map(TerrainSpec::Fields)
+            }
+        }
+        deserializer.deserialize_any(V)
+    }
+}
+
+impl JsonSchema for TerrainSpec {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "TerrainSpec".into()
+    }
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let fields = generator.subschema_for::<TerrainFields>();
+        schemars::json_schema!({
+            "description": "A terrain preset name, or an object with `preset` or `file` plus overrides, or all fields.",
+            "anyOf": [ { "type": "string", "enum": preset_names() }, fields ]
+        })
+    }
+}
+
+/// The operating point.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct OperatingSpec {
+    /// Vehicle slip, fraction in (0, 1). Default 0.10.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<f64>,
+}
+
+/// Field data to validate the model against (`trackopt validate`).
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationSpec {
+    /// CSV with columns `slip`, `dp_measured_kn`, `te_measured_pct` and optionally the paper's
+    /// `dp_predicted_kn`, `te_predicted_pct`; relative to the problem file. `#` lines are comments.
+    pub data: String,
+}
+
+/// A lower and/or upper limit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BoundSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
+}
+
+/// The objective of an optimisation: exactly one of `maximize` and `minimize`.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSpec {
+    /// A metric name to maximise (e.g. `tractive_efficiency`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub maximize: Option<String>,
+    /// A metric name to minimise (e.g. `footprint_m2`, `engine_power_kw`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub minimize: Option<String>,
+    /// The working slip at which the objective and every constraint are evaluated (default 0.10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<f64>,
+    /// Instead of a fixed slip: the objective `tractive_efficiency` at its peak over this slip range
+    /// `[lo, hi]`; constraints are then evaluated at the peak's slip.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_over_slip: Option<[f64; 2]>,
+}
+
+/// Solver settings. Every field has a default.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// Seed of the particle swarm (default 1). The same seed gives the same result.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Particles per integer branch (default 24).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub particles: Option<usize>,
+    /// Particle-swarm iterations per integer branch (default 30).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swarm_iterations: Option<u64>,
+    /// Nelder–Mead iterations per integer branch (default 150).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simplex_iterations: Option<u64>,
+    /// SQP iterations per polish (default 60).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sqp_iterations: Option<usize>,
+    /// KKT residual at which the SQP stops (default 1e-8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kkt_tolerance: Option<f64>,
+}
+
+/// The JSON of a problem file, shape-checked only.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemFile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Free text: where the numbers come from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<Notes>,
+    /// `default` (MODEL.md's reading) or `literal` (the paper as printed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<Variant>,
+    pub terrain: TerrainSpec,
+    pub design: DesignSpec,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operating: Option<OperatingSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<ValidationSpec>,
+    /// Optimisation: design fields to vary, with bounds (`trackopt solve`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variables: Option<BTreeMap<String, BoundSpec>>,
+    /// Optimisation: limits on named metrics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub constraints: Option<BTreeMap<String, BoundSpec>>,
+    /// Optimisation: `{"maximize": NAME}` or `{"minimize": NAME}`, with `slip`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<ObjectiveSpec>,
+    /// Optimisation: solver settings (`seed`, …).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverSpec>,
+    /// Sensitivity settings (`trackopt sensitivity`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<SensitivitySpec>,
+    /// Calibration settings (`trackopt calibrate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrate: Option<CalibrateSpec>,
+}
+
+/// Notes: one string or a list of lines.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum Notes {
+    Text(String),
+    Lines(Vec<String>),
+}
+
+impl Notes {
+    pub fn text(&self) -> String {
+        match self {
+            Notes::Text(s) => s.clone(),
+            Notes::Lines(l) => l.join("\n"),
+        }
+    }
+}
+
+/// One distribution override in the problem file's `sensitivity.distributions`.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DistSpec {
+    pub mean: Option<f64>,
+    pub sd: Option<f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// The `sensitivity` section of a problem file. Every field has a default.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SensitivitySpec {
+    /// Saltelli base samples N (a power of two; default 4096): N·(k + 2) model runs.
+    pub samples: Option<usize>,
+    /// Seed of all sampling (default 1).
+    pub seed: Option<u64>,
+    /// Morris trajectories (default 50, on an 8-level grid).
+    pub morris_trajectories: Option<usize>,
+    /// Monte Carlo samples for the reliability (default 20000).
+    pub reliability_samples: Option<usize>,
+    /// Bootstrap resamples for the Sobol intervals (default 200).
+    pub bootstrap: Option<usize>,
+    /// Per-parameter overrides of the terrain distributions (truncated normals).
+    pub distributions: Option<BTreeMap<String, DistSpec>>,
+}
+
+/// The `calibrate` section as written.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrateSpec {
+    /// CSV of measurements, relative to the problem file.
+    pub data: String,
+    /// Parameters to fit, each with `{"min": …, "max": …}`.
+    pub fit: BTreeMap<String, FitBounds>,
+    /// Weight per measured quantity (default 1): the weighted residual is
+    /// weight × row weight × (predicted − measured), in the quantity's own unit.
+    #[serde(default)]
+    pub weights: BTreeMap<String, f64>,
+    /// Where each column the tool reads is in the CSV when the names differ, with an optional
+    /// factor (`{"column": "te_measured_pct", "scale": 0.01}`). With a mapping, CSV columns the
+    /// tool does not read are ignored; without one they are an error (catches typos).
+    #[serde(default)]
+    pub columns: BTreeMap<String, ColumnSpec>,
+    /// Number of starting points (default 12).
+    #[serde(default)]
+    pub starts: Option<usize>,
+    /// What the `reference_*` columns are (e.g. "the paper's prediction, Tables 2–3").
+    #[serde(default)]
+    pub reference: Option<String>,
+    /// Refit with other weights of one quantity to map the trade-off between the quantities.
+    #[serde(default)]
+    pub tradeoff: Option<TradeoffSpec>,
+}
+
+/// A sweep over the weight of one quantity: each weight gets its own multi-start fit, scored
+/// in-sample.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TradeoffSpec {
+    pub quantity: String,
+    pub weights: Vec<f64>,
+}
+
+/// Bounds of one fitted parameter.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FitBounds {
+    pub min: f64,
+    pub max: f64,
+}
+
+/// A CSV column and a factor applied to its values.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ColumnSpec {
+    pub column: String,
+    #[serde(default = "one")]
+    pub scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
