@@ -4,17 +4,16 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
-use trackopt::commands::sensitivity::{analyse, SensitivityOptions};
 use trackopt::problem::Problem;
+use trackopt::sensitivity::{analyse, Settings};
 
 fn bench(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let p = Problem::from_file(&root.join("problems/sepang-max-te.json")).unwrap();
-    let s = analyse(p.clone(), &SensitivityOptions::default(), &|_| {}).unwrap();
+    let settings = Settings::from_problem(&p);
+    let s = analyse(&p, &settings).unwrap();
     println!("sensitivity sepang-max-te: {} model runs", s.model_evaluations);
-    c.bench_function("sensitivity sepang-max-te (defaults)", |b| {
-        b.iter(|| analyse(p.clone(), &SensitivityOptions::default(), &|_| {}).unwrap())
-    });
+    c.bench_function("sensitivity sepang-max-te (defaults)", |b| b.iter(|| analyse(&p, &settings).unwrap()));
 }
 
 criterion_group! {

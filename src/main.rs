@@ -217,7 +217,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Sensitivity { problem, design, samples, seed, format, out, plots, quiet } => {
             let p = Problem::from_file(&problem)?;
             let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format, out, quiet };
-            let s = commands::sensitivity::analyse(p.clone(), &opts, &|_| {})?;
+            let s = trackopt::sensitivity::analyse(&p, &opts.settings(&p))?;
             let text = commands::sensitivity::render(&s, &opts)?;
             Outcome::with_figures(text, 0, plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
         }

@@ -34,11 +34,12 @@ fn committed_solve_results_are_current() {
 
 #[test]
 fn committed_sensitivity_results_are_current() {
-    use trackopt::commands::sensitivity::{analyse, csvs, text, SensitivityOptions};
+    use trackopt::commands::sensitivity::{csvs, text};
+    use trackopt::sensitivity::{analyse, Settings};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     for name in ["sepang-max-te", "sepang-min-footprint"] {
         let p = Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap();
-        let s = analyse(p, &SensitivityOptions::default(), &|_| {}).unwrap();
+        let s = analyse(&p, &Settings::from_problem(&p)).unwrap();
         let dir = root.join("results").join(name);
         let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
         let hint = "stale: regenerate with scripts/make-results.sh";

@@ -2,12 +2,15 @@
 //! one-at-a-time perturbations (the tornado table), and the terrain distributions that the global
 //! analysis ([`crate::gsa`]) samples.
 
+pub mod analyse;
+
 use serde::Serialize;
 
 use crate::model::terrain::{TERRAIN_FIELDS, TERRAIN_RANGES};
 use crate::model::{Design, MetricInfo, Preset, Range, Terrain, Variant};
 pub use crate::problem::schema::{DistSpec, SensitivitySpec};
 use crate::sweep::SlipPoint;
+pub use analyse::{analyse, analyse_with_progress, MorrisRow, ReliabilityRow, Sensitivity, Settings, SobolRow};
 
 /// What is evaluated: a design on a terrain at a slip point, read out as a list of metrics.
 #[derive(Clone, Debug)]

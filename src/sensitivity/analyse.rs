@@ -1,0 +1,393 @@
+//! The sensitivity pipeline around a chosen design (MODEL.md section 6): the settings with their
+//! defaults, range checks, the terrain distributions with the problem's overrides, then local and
+//! one-at-a-time tables, Sobol, Morris and reliability under terrain uncertainty.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use serde::{Deserialize, Serialize};
+
+use super::{
+    default_distributions, local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, TerrainDist, PHYSICAL,
+};
+use crate::error::{Error, Result};
+use crate::gsa::{self, Input, MorrisConfig, ReliabilityConfig, SobolConfig};
+use crate::io::{parse_json, read_text};
+use crate::model::{metric, Design, MetricInfo, TERRAIN_FIELDS};
+use crate::opt::solve::{solve, ConstraintReport};
+use crate::opt::spec::OptSpec;
+use crate::problem::Problem;
+use crate::sweep::SlipPoint;
+
+/// Settings of the analysis. [`Settings::default`] holds the defaults, once;
+/// [`Settings::from_problem`] applies the problem file's `sensitivity` section over them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Saltelli base samples N (a power of two): N·(k + 2) model runs.
+    pub samples: usize,
+    /// Seed of all sampling.
+    pub seed: u64,
+    /// Morris trajectories (on an 8-level grid).
+    pub morris_trajectories: usize,
+    /// Monte Carlo samples for the reliability.
+    pub reliability_samples: usize,
+    /// Bootstrap resamples for the Sobol intervals.
+    pub bootstrap: usize,
+    /// A `solve` result (`result.json`) whose `design` is analysed instead of solving again.
+    pub design_file: Option<PathBuf>,
+}
+
+impl Default for Settings {
+    fn default() -> Settings {
+        Settings {
+            samples: 4096,
+            seed: 1,
+            morris_trajectories: 50,
+            reliability_samples: 20_000,
+            bootstrap: 200,
+            design_file: None,
+        }
+    }
+}
+
+impl Settings {
+    /// The defaults with the problem's `sensitivity` section applied (its shape was checked when
+    /// the problem file was parsed, with line and column; its values are checked by [`analyse`]).
+    pub fn from_problem(problem: &Problem) -> Settings {
+        let d = Settings::default();
+        let Some(s) = &problem.raw.sensitivity else { return d };
+        Settings {
+            samples: s.samples.unwrap_or(d.samples),
+            seed: s.seed.unwrap_or(d.seed),
+            morris_trajectories: s.morris_trajectories.unwrap_or(d.morris_trajectories),
+            reliability_samples: s.reliability_samples.unwrap_or(d.reliability_samples),
+            bootstrap: s.bootstrap.unwrap_or(d.bootstrap),
+            design_file: None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SobolRow {
+    pub metric: &'static str,
+    pub parameter: &'static str,
+    pub first: f64,
+    pub first_ci: (f64, f64),
+    pub total: f64,
+    pub total_ci: (f64, f64),
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct MorrisRow {
+    pub metric: &'static str,
+    pub parameter: &'static str,
+    pub mu: f64,
+    pub mu_star: f64,
+    pub sigma: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ReliabilityRow {
+    pub constraint: String,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    pub chosen_p: f64,
+    pub chosen_se: f64,
+    pub given_p: Option<f64>,
+    pub given_se: Option<f64>,
+}
+
+/// The whole analysis.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sensitivity {
+    pub name: String,
+    /// Where the chosen design comes from: `optimum`, `file`, or the `--design` path.
+    pub design_source: String,
+    pub design: Design,
+    pub slip: String,
+    pub metrics: Vec<&'static str>,
+    pub distributions: Vec<TerrainDist>,
+    pub local: Vec<LocalRow>,
+    pub one_at_a_time: Vec<OatRow>,
+    pub shadow_prices: Vec<ConstraintReport>,
+    pub samples: usize,
+    pub seed: u64,
+    pub sobol: Vec<SobolRow>,
+    pub sobol_sampling: String,
+    pub morris: Vec<MorrisRow>,
+    pub morris_trajectories: usize,
+    pub reliability: Vec<ReliabilityRow>,
+    pub reliability_samples: usize,
+    pub reliability_all_chosen: (f64, f64),
+    pub reliability_all_given: Option<(f64, f64)>,
+    /// Share of terrain samples the model accepts at the chosen / given design (the rest bury the
+    /// idler or sprocket, and count as breaking every limit).
+    pub accepted_chosen: f64,
+    pub accepted_given: Option<f64>,
+    /// Metrics with zero variance over the terrain samples (they depend on the design only).
+    pub terrain_independent: Vec<&'static str>,
+    pub model_evaluations: usize,
+}
+
+fn read_design(path: &Path) -> Result<Design> {
+    #[derive(Deserialize)]
+    struct WithDesign {
+        design: Design,
+    }
+    let text = read_text(path)?;
+    let d: WithDesign = {
+        // Only the `design` key is read; the rest of a result.json is ignored.
+        let v: serde_json::Value = parse_json(&text, path)?;
+        serde_path_to_error::deserialize(&v).map_err(|e| Error::Json {
+            file: path.to_path_buf(),
+            line: 0,
+            column: 0,
+            path: e.path().to_string(),
+            message: e.into_inner().to_string(),
+        })?
+    };
+    d.design.check().map_err(|e| Error::model(path, e))?;
+    Ok(d.design.with_sprocket_resolved())
+}
+
+fn gsa_err(e: gsa::GsaError) -> Error {
+    Error::Argument(format!("sensitivity: {e}"))
+}
+
+/// The whole analysis at its settings (no progress report).
+pub fn analyse(problem: &Problem, settings: &Settings) -> Result<Sensitivity> {
+    analyse_with_progress(problem, settings, &|_| {})
+}
+
+/// [`analyse`], calling `progress` with the number of model runs so far.
+pub fn analyse_with_progress(
+    problem: &Problem,
+    settings: &Settings,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Sensitivity> {
+    let file = problem.file.clone();
+    let Settings {
+        samples, seed, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, ..
+    } = *settings;
+    // Sizes are checked before anything is allocated or solved.
+    if !samples.is_power_of_two() || !(16..=gsa::MAX_SOBOL_SAMPLES).contains(&samples) {
+        return Err(Error::Argument(format!(
+            "--samples {samples}: must be a power of two in [16, {}]",
+            gsa::MAX_SOBOL_SAMPLES
+        )));
+    }
+    for (name, v, lo, hi) in [
+        ("sensitivity.morris_trajectories", trajectories, 2, gsa::MAX_MORRIS_TRAJECTORIES),
+        ("sensitivity.reliability_samples", rel_samples, 100, gsa::MAX_RELIABILITY_SAMPLES),
+        ("sensitivity.bootstrap", bootstrap, 10, 100_000),
+    ] {
+        if v < lo || v > hi {
+            return Err(Error::input(&file, name, format!("{name} = {v} is outside the allowed range [{lo}, {hi}]")));
+        }
+    }
+
+    // Distributions: defaults, then overrides.
+    let mut dists = default_distributions(&problem.terrain, problem.preset.as_ref());
+    let overrides = problem.raw.sensitivity.as_ref().and_then(|s| s.distributions.clone()).unwrap_or_default();
+    for (name, o) in overrides {
+        let path = format!("sensitivity.distributions.{name}");
+        let k = TERRAIN_FIELDS.iter().position(|f| *f == name).ok_or_else(|| {
+            Error::input(
+                &file,
+                &path,
+                format!("`{name}` is not a terrain parameter; valid: {}", TERRAIN_FIELDS.join(", ")),
+            )
+        })?;
+        let d = &mut dists[k];
+        d.mean = o.mean.unwrap_or(d.mean);
+        d.sd = o.sd.unwrap_or(d.sd);
+        d.lower = o.min.unwrap_or(d.lower);
+        d.upper = o.max.unwrap_or(d.upper);
+        let phys = PHYSICAL[k];
+        if !(d.sd >= 0.0 && d.sd.is_finite() && d.lower < d.upper && d.lower >= phys.0 && d.upper <= phys.1) {
+            return Err(Error::input(
+                &file,
+                &path,
+                format!(
+                    "needs sd ≥ 0 and {} ≤ min < max ≤ {} (physical values); got sd {}, [{}, {}]",
+                    phys.0, phys.1, d.sd, d.lower, d.upper
+                ),
+            ));
+        }
+    }
+    let inputs: Vec<Input> = dists
+        .iter()
+        .map(|d| Input::trunc_normal(d.parameter, d.mean, d.sd, d.lower, d.upper))
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| Error::input(&file, "sensitivity.distributions", e))?;
+
+    // The chosen design, its slip, its metrics.
+    let has_objective = problem.raw.objective.is_some();
+    let spec = if has_objective { Some(OptSpec::from_problem(problem.clone())?) } else { None };
+    let mut shadow_prices = Vec::new();
+    let mut solve_evals = 0;
+    let (design, source) = match (&settings.design_file, &spec) {
+        (Some(p), _) => (read_design(p)?, p.display().to_string()),
+        (None, Some(s)) => {
+            let sol = solve(s, &|| {}).map_err(Error::Runtime)?;
+            solve_evals = sol.stats.evaluations;
+            shadow_prices = sol.constraints.iter().filter(|c| c.active).cloned().collect();
+            (sol.design, "optimum".to_string())
+        }
+        (None, None) => (problem.design, "file".to_string()),
+    };
+    let slip = spec.as_ref().map_or(SlipPoint::Fixed(problem.operating.slip), |s| s.objective.slip);
+    let objective: &'static MetricInfo =
+        spec.as_ref().map_or(metric("tractive_efficiency").expect("exists"), |s| s.objective.metric);
+    let mut metrics: Vec<&'static MetricInfo> = vec![objective];
+    let mut limits: Vec<(Option<f64>, Option<f64>)> = vec![(None, None)];
+    if let Some(s) = &spec {
+        for c in &s.constraints {
+            metrics.push(c.metric);
+            limits.push((c.lower, c.upper));
+        }
+    }
+    for extra in ["tractive_efficiency", "max_sinkage_m"] {
+        if !metrics.iter().any(|m| m.name == extra) {
+            metrics.push(metric(extra).expect("exists"));
+            limits.push((None, None));
+        }
+    }
+    let target = Target { design, terrain: problem.terrain, variant: problem.variant, slip, metrics: metrics.clone() };
+    let params: Vec<Param> = match &spec {
+        Some(s) => parameters(&s.variables),
+        None => ["track_width_m", "contact_length_m", "grouser_height_m", "idler_diameter_m", "cg_offset_m"]
+            .iter()
+            .map(|n| Param::Design { field: crate::model::Design::field(n).expect("field"), bounds: None })
+            .chain((0..6).map(|index| Param::Terrain { index }))
+            .collect(),
+    };
+    let local_rows = local(&target, &params);
+    let tolerant: Vec<(Option<f64>, Option<f64>)> = limits.iter().map(|&l| crate::tol::with_tolerance(l)).collect();
+    let oat = one_at_a_time(&target, &params, &tolerant);
+
+    // The global analyses at the fixed design.
+    let evals = AtomicUsize::new(0);
+    let model_at = |d: Design| {
+        let target = &target;
+        let evals = &evals;
+        move |x: &[f64]| {
+            evals.fetch_add(1, Ordering::Relaxed);
+            let mut t = target.terrain;
+            for (k, v) in x.iter().enumerate() {
+                *t.value_mut(k) = *v;
+            }
+            target.eval(&d, &t)
+        }
+    };
+    let nm = metrics.len();
+    let sob = gsa::sobol(
+        &inputs,
+        nm,
+        model_at(design),
+        &SobolConfig { samples, bootstrap, confidence: 0.95, seed, sampling: gsa::Sampling::Sobol },
+        progress,
+    )
+    .map_err(gsa_err)?;
+    let mor = gsa::morris(
+        &inputs,
+        nm,
+        model_at(design),
+        &MorrisConfig { trajectories, levels: 8, seed: seed.wrapping_add(1), clip: 0.005 },
+        progress,
+    )
+    .map_err(gsa_err)?;
+    let con_limits: Vec<(Option<f64>, Option<f64>)> = limits.iter().skip(1).copied().collect();
+    let constrained: Vec<usize> = (1..nm).filter(|&k| limits[k] != (None, None)).collect();
+    let rel_model = |d: Design| {
+        let f = model_at(d);
+        let constrained = constrained.clone();
+        move |x: &[f64]| f(x).map(|v| constrained.iter().map(|&k| v[k]).collect::<Vec<f64>>())
+    };
+    // A limit holds within the solver's feasibility tolerance (scaled like the solver's rows), so
+    // that an optimum sitting on a limit is not counted as breaking it by rounding.
+    let rel_limits: Vec<(Option<f64>, Option<f64>)> =
+        constrained.iter().map(|&k| crate::tol::with_tolerance(con_limits[k - 1])).collect();
+    let rcfg = ReliabilityConfig { samples: rel_samples, seed: seed.wrapping_add(2) };
+    let rel = gsa::reliability(&inputs, &rel_limits, rel_model(design), &rcfg, progress).map_err(gsa_err)?;
+    let given_rel = if design != problem.design && !constrained.is_empty() {
+        Some(gsa::reliability(&inputs, &rel_limits, rel_model(problem.design), &rcfg, progress).map_err(gsa_err)?)
+    } else {
+        None
+    };
+
+    let mut sobol_rows = Vec::new();
+    let mut morris_rows = Vec::new();
+    for (m, metric) in metrics.iter().enumerate() {
+        for (k, name) in TERRAIN_FIELDS.iter().enumerate() {
+            let s = sob.indices[m][k];
+            sobol_rows.push(SobolRow {
+                metric: metric.name,
+                parameter: name,
+                first: s.first,
+                first_ci: s.first_ci,
+                total: s.total,
+                total_ci: s.total_ci,
+            });
+            let mo = mor.indices[m][k];
+            morris_rows.push(MorrisRow {
+                metric: metric.name,
+                parameter: name,
+                mu: mo.mu,
+                mu_star: mo.mu_star,
+                sigma: mo.sigma,
+            });
+        }
+    }
+    let reliability = constrained
+        .iter()
+        .enumerate()
+        .map(|(j, &k)| ReliabilityRow {
+            constraint: metrics[k].name.to_string(),
+            lower: limits[k].0,
+            upper: limits[k].1,
+            chosen_p: rel.constraints[j].p,
+            chosen_se: rel.constraints[j].se,
+            given_p: given_rel.as_ref().map(|g| g.constraints[j].p),
+            given_se: given_rel.as_ref().map(|g| g.constraints[j].se),
+        })
+        .collect();
+    Ok(Sensitivity {
+        name: problem.name.clone(),
+        design_source: source,
+        design,
+        slip: match slip {
+            SlipPoint::Fixed(s) => format!("{s}"),
+            SlipPoint::PeakOver(a, b) => format!("peak over [{a}, {b}]"),
+        },
+        metrics: metrics.iter().map(|m| m.name).collect(),
+        distributions: dists,
+        local: local_rows,
+        one_at_a_time: oat,
+        shadow_prices,
+        samples,
+        seed,
+        sobol: sobol_rows,
+        sobol_sampling: format!("{:?}", sob.sampling),
+        morris: morris_rows,
+        morris_trajectories: trajectories,
+        reliability,
+        reliability_samples: rel_samples,
+        reliability_all_chosen: (rel.all.p, rel.all.se),
+        reliability_all_given: given_rel.as_ref().map(|g| (g.all.p, g.all.se)),
+        accepted_chosen: 1.0 - rel.failed as f64 / rel_samples as f64,
+        accepted_given: given_rel.as_ref().map(|g| 1.0 - g.failed as f64 / rel_samples as f64),
+        terrain_independent: {
+            // Zero variance up to rounding, relative to the metric's value at the chosen design.
+            let at = target.eval(&design, &problem.terrain).unwrap_or_else(|| vec![0.0; nm]);
+            metrics
+                .iter()
+                .zip(&sob.variance)
+                .zip(&at)
+                .filter(|((_, v), f)| v.sqrt() <= 1e-9 * f.abs().max(1e-12))
+                .map(|((m, _), _)| m.name)
+                .collect()
+        },
+        model_evaluations: evals.load(Ordering::Relaxed) + solve_evals,
+    })
+}
