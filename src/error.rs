@@ -42,8 +42,8 @@ pub enum Error {
 }
 
 impl Error {
-    /// The process exit code for this error.
-    pub fn exit_code(&self) -> i32 {
+    /// The process exit code for this error: 1 runtime failure, 2 bad input, 3 infeasible.
+    pub fn exit_code(&self) -> u8 {
         match self {
             Error::Write { .. } | Error::Runtime(_) => 1,
             Error::Infeasible(_) => 3,
@@ -60,6 +60,12 @@ impl Error {
     pub fn input(file: impl Into<PathBuf>, field: impl Into<String>, message: impl Into<String>) -> Error {
         let field = field.into();
         Error::Input { file: file.into(), message: format!("{field}: {}", message.into()), field }
+    }
+}
+
+impl From<&Error> for std::process::ExitCode {
+    fn from(e: &Error) -> std::process::ExitCode {
+        std::process::ExitCode::from(e.exit_code())
     }
 }
 

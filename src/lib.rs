@@ -17,6 +17,7 @@ pub mod model;
 pub mod opt;
 pub mod plot;
 pub mod problem;
+pub mod progress;
 pub mod report;
 pub mod sensitivity;
 pub mod stats;

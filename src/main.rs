@@ -4,9 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod cli;
+
 use clap::{Parser, Subcommand};
-use trackopt::commands::{self, Format};
-use trackopt::model::Variant;
+use cli::{FormatFlag, KindArg, ModelFlag, QuietFlag};
+use trackopt::commands;
 use trackopt::problem::Problem;
 use trackopt::Error;
 
@@ -21,21 +23,6 @@ struct Cli {
     command: Command,
 }
 
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-enum ModelArg {
-    Default,
-    Literal,
-}
-
-impl From<ModelArg> for Variant {
-    fn from(m: ModelArg) -> Variant {
-        match m {
-            ModelArg::Default => Variant::Default,
-            ModelArg::Literal => Variant::Literal,
-        }
-    }
-}
-
 #[derive(Subcommand)]
 enum Command {
     /// Evaluate one design at one slip.
@@ -44,11 +31,10 @@ enum Command {
         /// Slip, fraction in (0, 1); overrides `operating.slip`.
         #[arg(long)]
         slip: Option<f64>,
-        /// Model variant; overrides `model`.
-        #[arg(long, value_enum)]
-        model: Option<ModelArg>,
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
+        #[command(flatten)]
+        model: ModelFlag,
+        #[command(flatten)]
+        format: FormatFlag,
     },
     /// Slip curves of drawbar pull, efficiency, resistance and power.
     Sweep {
@@ -59,10 +45,10 @@ enum Command {
         to: f64,
         #[arg(long, default_value_t = 0.01)]
         step: f64,
-        #[arg(long, value_enum)]
-        model: Option<ModelArg>,
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
+        #[command(flatten)]
+        model: ModelFlag,
+        #[command(flatten)]
+        format: FormatFlag,
         /// Also draw the slip figure as DIR/slip.svg.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
@@ -70,10 +56,10 @@ enum Command {
     /// The model against field measurements, with the statistics of the paper's Tables 4–5.
     Validate {
         problem: PathBuf,
-        #[arg(long, value_enum)]
-        model: Option<ModelArg>,
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
+        #[command(flatten)]
+        model: ModelFlag,
+        #[command(flatten)]
+        format: FormatFlag,
         /// Also draw the validation figure as DIR/validation.svg.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
@@ -81,7 +67,7 @@ enum Command {
     /// Draw a figure as SVG: slip, design, idler, validation, tornado, tradeoff.
     Plot {
         #[arg(value_enum)]
-        kind: trackopt::plot::Kind,
+        kind: KindArg,
         problem: PathBuf,
         /// Output file (default: KIND.svg in the current folder).
         #[arg(long)]
@@ -92,8 +78,8 @@ enum Command {
         /// `slip`, `design`: overlay these weights, kN, comma-separated.
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         weights: Option<Vec<f64>>,
-        #[arg(long, value_enum)]
-        model: Option<ModelArg>,
+        #[command(flatten)]
+        model: ModelFlag,
     },
     /// Draw the committed figure set (results/figures) from the bundled problems.
     Figures {
@@ -107,17 +93,16 @@ enum Command {
     /// The constrained optimum (argmin + clarabel), reported like the paper's Table 6.
     Solve {
         problem: PathBuf,
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
+        #[command(flatten)]
+        format: FormatFlag,
         /// Write report.md, result.json and design.csv into this folder (atomically).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Write the trade-off front and the tornado at the optimum (SVG) into this folder.
         #[arg(long)]
         plots: Option<PathBuf>,
-        /// No progress bar.
-        #[arg(long, short)]
-        quiet: bool,
+        #[command(flatten)]
+        quiet: QuietFlag,
     },
     /// Sensitivity and terrain uncertainty around the chosen design: local, one-at-a-time, shadow
     /// prices, Sobol, Morris, reliability.
@@ -131,16 +116,16 @@ enum Command {
         samples: Option<usize>,
         #[arg(long)]
         seed: Option<u64>,
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
+        #[command(flatten)]
+        format: FormatFlag,
         /// Write sensitivity.md, sensitivity.json and CSV summaries into this folder.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Write the tornado chart (SVG) of the one-at-a-time table into this folder.
         #[arg(long)]
         plots: Option<PathBuf>,
-        #[arg(long, short)]
-        quiet: bool,
+        #[command(flatten)]
+        quiet: QuietFlag,
     },
     /// Print the JSON Schema of problem files.
     Schema,
@@ -160,83 +145,86 @@ enum Command {
     /// cross-validation.
     Calibrate {
         problem: PathBuf,
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
+        #[command(flatten)]
+        format: FormatFlag,
         /// Write report.md, result.json, calibrated.json and fit.svg into this folder.
         #[arg(long)]
         out: Option<PathBuf>,
     },
     /// The terrain presets with their values and standard deviations.
     Presets {
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
+        #[command(flatten)]
+        format: FormatFlag,
     },
 }
 
-/// What a command produced: its output and exit code, what it tells on stderr (figures written),
-/// and an error that came after the output was made (a figure that could not be drawn): the
+/// What a command produced: its output, what it tells on stderr (figures written),
+/// and an error that came after the output was made (a figure that could not be drawn, or an
+/// infeasible solve): the
 /// output is still printed, then the error, and the exit code is the error's.
 struct Outcome {
     out: String,
-    code: i32,
     note: String,
     late: Option<Error>,
 }
 
 impl Outcome {
-    fn with_figures(out: String, code: i32, figures: Option<Result<String, Error>>) -> Outcome {
+    fn with_figures(out: String, figures: Option<Result<String, Error>>) -> Outcome {
         match figures {
-            None => Outcome { out, code, note: String::new(), late: None },
-            Some(Ok(note)) => Outcome { out, code, note, late: None },
-            Some(Err(e)) => Outcome { out, code, note: String::new(), late: Some(e) },
+            None => Outcome { out, note: String::new(), late: None },
+            Some(Ok(note)) => Outcome { out, note, late: None },
+            Some(Err(e)) => Outcome { out, note: String::new(), late: Some(e) },
         }
     }
 }
 
 fn run(cli: Cli) -> Result<Outcome, Error> {
-    let ok = |out: String| Outcome { out, code: 0, note: String::new(), late: None };
+    let ok = |out: String| Outcome { out, note: String::new(), late: None };
     Ok(match cli.command {
         Command::Eval { problem, slip, model, format } => ok(commands::eval::run(
-            Problem::from_file(&problem)?,
-            &commands::eval::EvalOptions { slip, variant: model.map(Into::into), format },
+            model.apply(Problem::from_file(&problem)?),
+            &commands::eval::EvalOptions { slip, format: format.get() },
         )?),
         Command::Sweep { problem, from, to, step, model, format, plots } => {
-            let p = Problem::from_file(&problem)?;
-            let opts = commands::sweep::SweepOptions { from, to, step, variant: model.map(Into::into), format };
+            let p = model.apply(Problem::from_file(&problem)?);
+            let opts = commands::sweep::SweepOptions { from, to, step, format: format.get() };
             let out = commands::sweep::run(p.clone(), &opts)?;
-            Outcome::with_figures(out, 0, plots.map(|dir| commands::plot::sweep_plots(p, &opts, &dir)))
+            Outcome::with_figures(out, plots.map(|dir| commands::plot::sweep_plots(p, &opts, &dir)))
         }
         Command::Solve { problem, format, out, plots, quiet } => {
             let r = commands::solve::run(
                 Problem::from_file(&problem)?,
-                &commands::solve::SolveOptions { format, out, quiet },
+                &commands::solve::SolveOptions { format: format.get(), out },
+                quiet.progress().as_ref(),
             )?;
             let figures = plots.map(|dir| commands::plot::solve_plots(&r.spec, &r.solution, &dir));
-            Outcome::with_figures(r.output, r.code, figures)
+            let mut o = Outcome::with_figures(r.output, figures);
+            // Infeasible: the report is printed, then the diagnosis, and the exit code is its (3).
+            if let Some(e) = r.infeasible {
+                o.late = Some(o.late.take().unwrap_or(e));
+            }
+            o
         }
         Command::Sensitivity { problem, design, samples, seed, format, out, plots, quiet } => {
             let p = Problem::from_file(&problem)?;
-            let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format, out, quiet };
-            let s = trackopt::sensitivity::analyse(&p, &opts.settings(&p))?;
+            let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format: format.get(), out };
+            let s = trackopt::sensitivity::analyse_with_progress(&p, &opts.settings(&p), quiet.progress().as_ref())?;
             let text = commands::sensitivity::render(&s, &opts)?;
-            Outcome::with_figures(text, 0, plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
+            Outcome::with_figures(text, plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
         }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),
         Command::Validate { problem, model, format, plots } => {
-            let mut p = Problem::from_file(&problem)?;
-            if let Some(m) = model {
-                p.variant = m.into();
-            }
+            let p = model.apply(Problem::from_file(&problem)?);
             // Computed once, for the printed report and the figure.
             let v = trackopt::validate::validation(&p)?;
-            let out = commands::validate::render(&v, format)?;
-            Outcome::with_figures(out, 0, plots.map(|dir| commands::plot::validate_plots(&p, &v, &dir)))
+            let out = commands::validate::render(&v, format.get())?;
+            Outcome::with_figures(out, plots.map(|dir| commands::plot::validate_plots(&p, &v, &dir)))
         }
         Command::Plot { kind, problem, out, cg_offsets, weights, model } => ok(commands::plot::run(
-            Problem::from_file(&problem)?,
-            kind,
-            &commands::plot::PlotOptions { out, cg_offsets, weights, variant: model.map(Into::into) },
+            model.apply(Problem::from_file(&problem)?),
+            kind.into(),
+            &commands::plot::PlotOptions { out, cg_offsets, weights },
         )?),
         Command::Figures { root, out } => {
             let out = out.unwrap_or_else(|| {
@@ -249,9 +237,9 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             ok(commands::plot::figures(&root, &out).map(|(text, _)| text)?)
         }
         Command::Reproduce { root } => ok(commands::reproduce::run(&root)?),
-        Command::Presets { format } => ok(commands::presets::run(format)?),
+        Command::Presets { format } => ok(commands::presets::run(format.get())?),
         Command::Calibrate { problem, format, out } => {
-            ok(commands::calibrate::run(Problem::from_file(&problem)?, format, out.as_deref())?)
+            ok(commands::calibrate::run(Problem::from_file(&problem)?, format.get(), out.as_deref())?)
         }
     })
 }
@@ -263,16 +251,16 @@ fn main() -> ExitCode {
             print!("{}", o.out);
             eprint!("{}", o.note);
             match o.late {
-                None => ExitCode::from(o.code as u8),
+                None => ExitCode::SUCCESS,
                 Some(e) => {
                     eprintln!("error: {e}");
-                    ExitCode::from(e.exit_code() as u8)
+                    ExitCode::from(&e)
                 }
             }
         }
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(e.exit_code() as u8)
+            ExitCode::from(&e)
         }
     }
 }

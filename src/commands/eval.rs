@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use super::{to_json, Format};
 use crate::error::{Error, Result};
-use crate::model::{evaluate, Design, Performance, Terrain, Variant};
+use crate::model::{evaluate, Design, Performance, Terrain};
 use crate::problem::Problem;
 use crate::report::{design_tables, performance_tables, terrain_table};
 
@@ -12,7 +12,6 @@ use crate::report::{design_tables, performance_tables, terrain_table};
 #[derive(Clone, Debug, Default)]
 pub struct EvalOptions {
     pub slip: Option<f64>,
-    pub variant: Option<Variant>,
     pub format: Format,
 }
 
@@ -26,21 +25,18 @@ pub struct EvalOutput<'a> {
     pub performance: Performance,
 }
 
-/// Applies the overrides to a problem.
-pub fn apply(problem: &mut Problem, slip: Option<f64>, variant: Option<Variant>) -> Result<()> {
+/// Applies the slip override to a problem (the model variant is overridden on the problem itself).
+pub fn apply(problem: &mut Problem, slip: Option<f64>) -> Result<()> {
     if let Some(s) = slip {
         problem.operating.slip = s;
         problem.operating.check().map_err(|e| Error::Argument(format!("--slip: {e}")))?;
-    }
-    if let Some(v) = variant {
-        problem.variant = v;
     }
     Ok(())
 }
 
 /// Runs `eval`.
 pub fn run(mut problem: Problem, opts: &EvalOptions) -> Result<String> {
-    apply(&mut problem, opts.slip, opts.variant)?;
+    apply(&mut problem, opts.slip)?;
     let p = evaluate(&problem.design, &problem.terrain, &problem.operating, problem.variant)
         .map_err(|e| Error::model(&problem.file, e))?;
     Ok(match opts.format {

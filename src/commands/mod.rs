@@ -15,7 +15,7 @@ pub mod validate;
 use serde::{Deserialize, Serialize};
 
 /// Output format of a command.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Format {
     /// A readable report (Markdown tables).
     #[default]

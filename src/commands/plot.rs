@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 
 use super::sweep::SweepOptions;
 use crate::error::{Error, Result};
-use crate::model::Variant;
 use crate::opt::front::{footprint_front, footprint_limits};
 use crate::opt::given::given;
 use crate::opt::solve::Solution;
@@ -23,8 +22,6 @@ pub struct PlotOptions {
     pub cg_offsets: Option<Vec<f64>>,
     /// `slip` and `design`: overlay these weights, kN.
     pub weights: Option<Vec<f64>>,
-    /// Model variant; overrides the problem's.
-    pub variant: Option<Variant>,
 }
 
 /// Default slip grid of the `slip` kind: 0.01 to 0.50 in steps of 0.01.
@@ -32,10 +29,6 @@ pub const SLIP_GRID: (f64, f64, f64) = (0.01, 0.50, 0.01);
 
 /// Draws one figure of `problem` to `path`.
 pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> Result<PlotSummary> {
-    let mut problem = problem.clone();
-    if let Some(v) = opts.variant {
-        problem.variant = v;
-    }
     if opts.cg_offsets.is_some() && kind != Kind::Slip {
         return Err(Error::Argument(format!("--cg-offsets applies to `slip` only, not `{}`", kind.name())));
     }
@@ -54,11 +47,11 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
             };
             let (a, b, s) = SLIP_GRID;
             let slips = slip_grid(a, b, s).map_err(Error::Argument)?;
-            plot::slip::plot(&problem, &overlay, &slips, path)
+            plot::slip::plot(problem, &overlay, &slips, path)
         }
-        Kind::Design => plot::design::plot(&problem, opts.weights.as_deref().unwrap_or(&[]), path),
-        Kind::Idler => plot::idler::plot(&problem, path),
-        Kind::Validation => plot::validation::plot(&problem, path),
+        Kind::Design => plot::design::plot(problem, opts.weights.as_deref().unwrap_or(&[]), path),
+        Kind::Idler => plot::idler::plot(problem, path),
+        Kind::Validation => plot::validation::plot(problem, path),
         // An optimisation problem is drawn at its optimum (solved here, then plotted), from the
         // sensitivity analysis's table and the solver's front; a plain problem at its own design.
         Kind::Tornado | Kind::Tradeoff if problem.raw.objective.is_some() => {
@@ -70,8 +63,8 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
                 tradeoff_of_solution(&spec, &sol, path)
             }
         }
-        Kind::Tornado => plot::tornado::plot(&problem, path),
-        Kind::Tradeoff => plot::tradeoff::plot(&problem, path),
+        Kind::Tornado => plot::tornado::plot(problem, path),
+        Kind::Tradeoff => plot::tradeoff::plot(problem, path),
     }
 }
 
@@ -151,10 +144,7 @@ fn create_dir(dir: &Path) -> Result<()> {
 }
 
 /// `sweep --plots DIR`: the slip figure over the sweep's grid, as `DIR/slip.svg`.
-pub fn sweep_plots(mut problem: Problem, opts: &SweepOptions, dir: &Path) -> Result<String> {
-    if let Some(v) = opts.variant {
-        problem.variant = v;
-    }
+pub fn sweep_plots(problem: Problem, opts: &SweepOptions, dir: &Path) -> Result<String> {
     let slips = slip_grid(opts.from, opts.to, opts.step).map_err(Error::Argument)?;
     create_dir(dir)?;
     Ok(plot::slip::plot(&problem, &Overlay::Problem, &slips, &dir.join("slip.svg"))?.describe())
@@ -217,7 +207,6 @@ pub fn figures(root: &Path, out: &Path) -> Result<(String, Vec<PlotSummary>)> {
             out: None,
             cg_offsets: spec.cg_offsets.map(<[f64]>::to_vec),
             weights: spec.weights.map(<[f64]>::to_vec),
-            variant: None,
         };
         let s = plot(&problem, spec.kind, &opts, &out.join(spec.file))?;
         text.push_str(&s.describe());

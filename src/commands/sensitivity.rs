@@ -6,7 +6,6 @@
 //! (Table 1's means and SDs, truncated normals) Sobol first-order and total indices (Saltelli
 //! sampling, bootstrap intervals), Morris μ*/σ, and the probability that each limit holds.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::{to_json, Format};
@@ -15,6 +14,7 @@ use crate::io::write_atomic;
 use crate::model::{metric, TERRAIN_FIELDS};
 use crate::opt::spec::OptSpec;
 use crate::problem::Problem;
+use crate::progress::Progress;
 pub use crate::sensitivity::Sensitivity;
 use crate::sensitivity::{analyse_with_progress, Settings, SobolRow, Target};
 use crate::sweep::SlipPoint;
@@ -29,7 +29,6 @@ pub struct SensitivityOptions {
     pub seed: Option<u64>,
     pub format: Format,
     pub out: Option<PathBuf>,
-    pub quiet: bool,
 }
 
 impl SensitivityOptions {
@@ -45,28 +44,11 @@ impl SensitivityOptions {
 }
 
 /// Runs the command: prints text or JSON, and with `--out` writes the report, the JSON and CSVs.
-pub fn run(problem: Problem, opts: &SensitivityOptions) -> Result<String> {
+pub fn run(problem: Problem, opts: &SensitivityOptions, progress: &dyn Progress) -> Result<String> {
     if opts.format == Format::Csv {
         return Err(Error::Argument("sensitivity writes CSV files with --out DIR; use --format text or json".into()));
     }
-    let bar = if !opts.quiet && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new_spinner();
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} sensitivity: {pos} model runs {elapsed}")
-                .expect("static"),
-        );
-        Some(b)
-    } else {
-        None
-    };
-    let s = analyse_with_progress(&problem, &opts.settings(&problem), &|n| {
-        if let Some(b) = &bar {
-            b.set_position(n as u64);
-        }
-    })?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let s = analyse_with_progress(&problem, &opts.settings(&problem), progress)?;
     render(&s, opts)
 }
 

@@ -1,6 +1,5 @@
 //! `trackopt solve`: the constrained optimum, reported like the paper's Table 6.
 
-use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
@@ -15,6 +14,7 @@ use crate::opt::given::{given, Given};
 use crate::opt::solve::{solve, BranchReport, ConstraintReport, Solution, SolverStats, Status, VariableReport};
 use crate::opt::spec::{OptSpec, Sense};
 use crate::problem::Problem;
+use crate::progress::Progress;
 use crate::report::{design_tables, performance_tables};
 use crate::sensitivity::{local_at_optimum, LocalRow};
 use crate::table::{num, sig, Table};
@@ -25,8 +25,6 @@ pub struct SolveOptions {
     pub format: Format,
     /// Folder for report.md, result.json and design.csv.
     pub out: Option<std::path::PathBuf>,
-    /// No progress bar.
-    pub quiet: bool,
 }
 
 #[derive(Serialize)]
@@ -88,43 +86,28 @@ struct Conflict {
     violation: f64,
 }
 
-/// What `solve` produced: the printed output, the exit code (0, or 3 when infeasible), and the
-/// solution with its problem (for figures).
+/// What `solve` produced: the printed output, [`Error::Infeasible`] when no design keeps every
+/// limit (the output then reports the least-violation design), and the solution with its problem
+/// (for figures).
 pub struct SolveRun {
     pub output: String,
-    pub code: i32,
+    pub infeasible: Option<Error>,
     pub spec: OptSpec,
     pub solution: Solution,
 }
 
-/// Runs `solve`.
-pub fn run(problem: Problem, opts: &SolveOptions) -> Result<SolveRun> {
+/// Runs `solve`, reporting each integer branch searched to `progress`.
+pub fn run(problem: Problem, opts: &SolveOptions, progress: &dyn Progress) -> Result<SolveRun> {
     let spec = OptSpec::from_problem(problem)?;
     if opts.format == Format::Csv {
         return Err(Error::Argument("solve has no CSV output on stdout; use --out DIR for design.csv".into()));
     }
-    let n = spec.branches().len() as u64;
-    let bar = if !opts.quiet && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(n);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} integer branches {pos}/{len} {bar:30} {elapsed}")
-                .expect("static template"),
-        );
-        Some(b)
-    } else {
-        None
-    };
+    progress.begin("integer branches", Some(spec.branches().len() as u64));
     let started = Instant::now();
-    let sol = solve(&spec, &|| {
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
-    })
-    .map_err(Error::Runtime)?;
+    let sol = solve(&spec, &|| progress.step());
+    progress.finish();
+    let sol = sol.map_err(Error::Runtime)?;
     let wall = started.elapsed();
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
     let g = given(&spec);
     let sens = local_at_optimum(&spec, &sol);
     let json = json(&spec, &sol, &g, &sens);
@@ -132,9 +115,23 @@ pub fn run(problem: Problem, opts: &SolveOptions) -> Result<SolveRun> {
     if let Some(dir) = &opts.out {
         write_outputs(dir, &report, &json, &sol)?;
     }
-    let code = if sol.status == Status::Infeasible { 3 } else { 0 };
+    let infeasible = (sol.status == Status::Infeasible).then(|| infeasible(&sol));
     let output = if opts.format == Format::Json { json } else { report };
-    Ok(SolveRun { output, code, spec, solution: sol })
+    Ok(SolveRun { output, infeasible, spec, solution: sol })
+}
+
+/// The short diagnosis of an infeasible solve: the limits that conflict at the least-violation
+/// design.
+fn infeasible(sol: &Solution) -> Error {
+    let names: Vec<&str> = sol.conflicts.iter().map(|(n, _)| n.as_str()).collect();
+    Error::Infeasible(if names.is_empty() {
+        "no design keeps every limit; the report shows the least-violation design".into()
+    } else {
+        format!(
+            "no design keeps every limit ({} conflict); the report shows the least-violation design",
+            names.join(", ")
+        )
+    })
 }
 
 /// Writes report.md, result.json and design.csv into `dir`, each atomically.

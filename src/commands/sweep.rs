@@ -15,13 +15,12 @@ pub struct SweepOptions {
     pub from: f64,
     pub to: f64,
     pub step: f64,
-    pub variant: Option<crate::model::Variant>,
     pub format: Format,
 }
 
 impl Default for SweepOptions {
     fn default() -> Self {
-        SweepOptions { from: 0.01, to: 0.50, step: 0.01, variant: None, format: Format::Text }
+        SweepOptions { from: 0.01, to: 0.50, step: 0.01, format: Format::Text }
     }
 }
 
@@ -60,10 +59,7 @@ struct Peak {
 }
 
 /// Runs `sweep`.
-pub fn run(mut problem: Problem, opts: &SweepOptions) -> Result<String> {
-    if let Some(v) = opts.variant {
-        problem.variant = v;
-    }
+pub fn run(problem: Problem, opts: &SweepOptions) -> Result<String> {
     let slips = slip_grid(opts.from, opts.to, opts.step).map_err(Error::Argument)?;
     let model_err = |e| Error::model(&problem.file, e);
     let rows = sweep(&problem.design, &problem.terrain, problem.variant, &slips).map_err(model_err)?;

@@ -17,6 +17,7 @@ use crate::model::{metric, Design, MetricInfo, TERRAIN_FIELDS};
 use crate::opt::solve::{solve, ConstraintReport};
 use crate::opt::spec::OptSpec;
 use crate::problem::Problem;
+use crate::progress::{Progress, Quiet};
 use crate::sweep::SlipPoint;
 
 /// Settings of the analysis. [`Settings::default`] holds the defaults, once;
@@ -156,15 +157,18 @@ fn gsa_err(e: gsa::GsaError) -> Error {
 
 /// The whole analysis at its settings (no progress report).
 pub fn analyse(problem: &Problem, settings: &Settings) -> Result<Sensitivity> {
-    analyse_with_progress(problem, settings, &|_| {})
+    analyse_with_progress(problem, settings, &Quiet)
 }
 
-/// [`analyse`], calling `progress` with the number of model runs so far.
-pub fn analyse_with_progress(
-    problem: &Problem,
-    settings: &Settings,
-    progress: &(dyn Fn(usize) + Sync),
-) -> Result<Sensitivity> {
+/// [`analyse`], reporting the number of model runs so far to `progress`.
+pub fn analyse_with_progress(problem: &Problem, settings: &Settings, progress: &dyn Progress) -> Result<Sensitivity> {
+    progress.begin("sensitivity", None);
+    let result = run(problem, settings, &|n| progress.set(n as u64));
+    progress.finish();
+    result
+}
+
+fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)) -> Result<Sensitivity> {
     let file = problem.file.clone();
     let Settings {
         samples, seed, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, ..

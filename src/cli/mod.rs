@@ -1,0 +1,160 @@
+//! The command line's argument types, shared flag groups and the progress bar: the only place
+//! that uses clap and indicatif. Each type converts into the library's own.
+
+use std::io::IsTerminal;
+use std::sync::OnceLock;
+
+use trackopt::commands::Format;
+use trackopt::model::Variant;
+use trackopt::plot::Kind;
+use trackopt::problem::Problem;
+use trackopt::progress::{Progress, Quiet};
+
+/// Output format of a command.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum FormatArg {
+    /// A readable report (Markdown tables).
+    Text,
+    /// JSON.
+    Json,
+    /// Comma-separated values (tabular commands only).
+    Csv,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Format {
+        match f {
+            FormatArg::Text => Format::Text,
+            FormatArg::Json => Format::Json,
+            FormatArg::Csv => Format::Csv,
+        }
+    }
+}
+
+/// The figure kinds of `trackopt plot`. Their names are part of the interface.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum KindArg {
+    /// η, drawbar pull, motion resistance and their coefficients against slip (Figs. 12–15).
+    Slip,
+    /// Ground pressure, sinkage and motion-resistance coefficient against track width and length (Figs. 4–6).
+    Design,
+    /// Entry angle and sinkage against idler diameter, η and torque against sprocket diameter,
+    /// η against entry angle (Figs. 7, 9, 10).
+    Idler,
+    /// The model against field data (Kubota RC20P, Tables 2–3).
+    Validation,
+    /// One-at-a-time sensitivity of η, ±10 %.
+    Tornado,
+    /// Best η at each footprint 2BL.
+    Tradeoff,
+}
+
+impl From<KindArg> for Kind {
+    fn from(k: KindArg) -> Kind {
+        match k {
+            KindArg::Slip => Kind::Slip,
+            KindArg::Design => Kind::Design,
+            KindArg::Idler => Kind::Idler,
+            KindArg::Validation => Kind::Validation,
+            KindArg::Tornado => Kind::Tornado,
+            KindArg::Tradeoff => Kind::Tradeoff,
+        }
+    }
+}
+
+/// The model variant.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum ModelArg {
+    Default,
+    Literal,
+}
+
+impl From<ModelArg> for Variant {
+    fn from(m: ModelArg) -> Variant {
+        match m {
+            ModelArg::Default => Variant::Default,
+            ModelArg::Literal => Variant::Literal,
+        }
+    }
+}
+
+/// `--model`: the one way to override a problem's model variant.
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct ModelFlag {
+    /// Model variant; overrides `model`.
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+}
+
+impl ModelFlag {
+    /// Applies the override to a problem.
+    pub fn apply(self, mut problem: Problem) -> Problem {
+        if let Some(m) = self.model {
+            problem.variant = m.into();
+        }
+        problem
+    }
+}
+
+/// `--format`.
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct FormatFlag {
+    #[arg(long, value_enum, default_value_t = FormatArg::Text)]
+    pub format: FormatArg,
+}
+
+impl FormatFlag {
+    pub fn get(self) -> Format {
+        self.format.into()
+    }
+}
+
+/// `--quiet`: no progress bar (there is none either when standard error is not a terminal).
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct QuietFlag {
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl QuietFlag {
+    /// The progress report: a bar on a terminal, else nothing.
+    pub fn progress(self) -> Box<dyn Progress> {
+        if !self.quiet && std::io::stderr().is_terminal() {
+            Box::new(Bar::default())
+        } else {
+            Box::new(Quiet)
+        }
+    }
+}
+
+/// An indicatif bar (a counter of model runs when the total is unknown), drawn on standard error.
+#[derive(Default)]
+pub struct Bar(OnceLock<indicatif::ProgressBar>);
+
+impl Progress for Bar {
+    fn begin(&self, label: &str, total: Option<u64>) {
+        let (bar, template) = match total {
+            Some(n) => (indicatif::ProgressBar::new(n), "{spinner} {msg} {pos}/{len} {bar:30} {elapsed}"),
+            None => (indicatif::ProgressBar::new_spinner(), "{spinner} {msg}: {pos} model runs {elapsed}"),
+        };
+        bar.set_style(indicatif::ProgressStyle::with_template(template).expect("static template"));
+        bar.set_message(label.to_string());
+        let _ = self.0.set(bar);
+    }
+    fn set(&self, done: u64) {
+        if let Some(b) = self.0.get() {
+            b.set_position(done);
+        }
+    }
+    fn step(&self) {
+        if let Some(b) = self.0.get() {
+            b.inc(1);
+        }
+    }
+    fn finish(&self) {
+        if let Some(b) = self.0.get() {
+            b.finish_and_clear();
+        }
+    }
+}
