@@ -1,29 +1,54 @@
 //! trackopt: the terramechanics of segmented-rubber-track vehicles on peat, and an optimiser for
 //! their running gear.
 //!
+//! The modules, in dependency order (each uses only modules above it; the `trackopt` binary,
+//! `src/main.rs` with its argument types in `src/cli`, sits on top and is the only user of clap
+//! and indicatif):
+//!
 //! - [`model`]: the paper's model as `MODEL.md` reads it, pure functions over typed inputs.
-//! - [`problem`]: problem files, parsed and checked up front into typed errors ([`error`]).
-//! - [`sweep`]: slip curves and the slip of peak efficiency.
+//! - [`error`]: the typed error of every input, model and runtime failure, and its exit code.
+//! - [`tol`]: the feasibility tolerance and its per-limit scaling, shared by solver and reports.
+//! - [`io`]: reading text, parsing JSON with line and column, writing files atomically.
+//! - [`progress`]: the trait through which long runs report progress.
+//! - [`table`]: Markdown tables and number formatting for the text reports.
+//! - [`stats`]: distributions and the prediction statistics of the paper's Tables 4–5.
+//! - [`problem`]: problem files, their sections' serde types ([`problem::schema`]), resolved and checked.
+//! - [`data`]: measured data files (CSV) with row and column in every error.
+//! - [`sweep`]: slip curves, the slip of peak efficiency, and the slip point of an evaluation.
+//! - [`opt`]: the optimisation problem, the SQP and the solve pipeline, the footprint front.
+//! - [`gsa`]: global sensitivity: Sobol, Morris and Monte Carlo reliability over sampled inputs.
+//! - [`sensitivity`]: local, one-at-a-time and global sensitivity around a chosen design.
+//! - [`validate`]: the model against field measurements (the paper's Tables 2–5).
+//! - [`report`]: the text tables shared by the reports (Table 6 layout, performance, scores).
+//! - [`calibrate`]: fitting terrain and vehicle parameters to measurements, with cross-validation.
+//! - [`plot`]: the paper's figures drawn as SVG from model results and solved data.
 //! - [`commands`]: each command of the `trackopt` binary as a function returning its output.
-//! - [`plot`]: the paper's figures drawn from the model, as SVG.
 
-pub mod calibrate;
-pub mod commands;
-pub mod data;
-pub mod error;
-pub mod gsa;
-pub mod io;
 pub mod model;
-pub mod opt;
-pub mod plot;
-pub mod problem;
+
+pub mod error;
+pub mod io;
 pub mod progress;
-pub mod report;
-pub mod sensitivity;
-pub mod stats;
-pub mod sweep;
 pub mod table;
 pub mod tol;
+
+pub mod stats;
+
+pub mod data;
+pub mod problem;
+pub mod sweep;
+
+pub mod opt;
+
+pub mod gsa;
+pub mod sensitivity;
 pub mod validate;
+
+pub mod calibrate;
+pub mod report;
+
+pub mod plot;
+
+pub mod commands;
 
 pub use error::{Error, Result};

@@ -142,8 +142,10 @@ fn a_down_weighted_outlier_does_not_move_the_fit() {
     }
 }
 
+/// Runs the binary in a fresh temporary folder, so that nothing it writes lands in the repository.
 fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_trackopt")).args(args).output().expect("the binary runs")
+    let cwd = tempfile::tempdir().unwrap();
+    Command::new(env!("CARGO_BIN_EXE_trackopt")).current_dir(cwd.path()).args(args).output().expect("the binary runs")
 }
 
 #[track_caller]

@@ -11,8 +11,10 @@ fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
+/// Runs the binary in a fresh temporary folder, so that nothing it writes lands in the repository.
 fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
+    let cwd = tempfile::tempdir().unwrap();
+    bin().current_dir(cwd.path()).args(args).output().expect("the binary runs")
 }
 
 /// Writes `text` as a problem file in a fresh temporary folder and runs `args` + the file.

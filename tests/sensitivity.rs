@@ -8,8 +8,15 @@ fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
+/// Runs the binary in a fresh temporary folder, so that nothing it writes lands in the repository.
 fn run(args: &[&str], threads: &str) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_trackopt")).args(args).env("RAYON_NUM_THREADS", threads).output().unwrap()
+    let cwd = tempfile::tempdir().unwrap();
+    Command::new(env!("CARGO_BIN_EXE_trackopt"))
+        .current_dir(cwd.path())
+        .args(args)
+        .env("RAYON_NUM_THREADS", threads)
+        .output()
+        .unwrap()
 }
 
 fn max_te() -> String {

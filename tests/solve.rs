@@ -173,7 +173,8 @@ fn run_file(text: &str, args: &[&str]) -> (Output, tempfile::TempDir) {
     let path = dir.path().join("p.json");
     std::fs::write(&path, text).unwrap();
     let mut cmd = bin();
-    cmd.arg("solve").arg(&path).args(args);
+    // Relative output paths land in the temporary folder, never in the repository.
+    cmd.current_dir(dir.path()).arg("solve").arg(&path).args(args);
     (cmd.output().unwrap(), dir)
 }
 
@@ -228,7 +229,11 @@ fn infeasible_problem_exits_3_with_the_conflicts() {
     assert!(conflicts.iter().any(|c| c["name"].as_str().unwrap().starts_with("max_sinkage_m")), "{conflicts:?}");
     // The least-violation design is reported, and --out still writes its report.
     assert!(v["design"]["track_width_m"].is_number());
-    let _ = dir;
+    let report = std::fs::read_to_string(dir.path().join("outdir/report.md")).unwrap();
+    assert!(report.contains("INFEASIBLE"), "{report}");
+    // The short diagnosis on standard error names a conflicting limit.
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("infeasible") && err.contains("max_sinkage_m"), "{err}");
 }
 
 #[track_caller]
