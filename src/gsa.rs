@@ -92,7 +92,6 @@
 //! * Burley, B. (2020) Practical hash-based Owen scrambling. *Journal of
 //!   Computer Graphics Techniques* 9(4):1–20.
 
-use std::fmt;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rand::rngs::StdRng;
@@ -167,61 +166,40 @@ impl Input {
 }
 
 /// Errors of the analyses.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GsaError {
     /// Sample count is zero.
+    #[error("number of samples must be > 0")]
     ZeroSamples,
     /// Sobol N is not a power of two.
+    #[error("number of samples {0} is not a power of two")]
     SamplesNotPowerOfTwo(usize),
     /// Sample count below the minimum.
+    #[error("number of samples {samples} is below the minimum {min}")]
     TooFewSamples { samples: usize, min: usize },
     /// Sample count above the maximum (checked before allocating).
+    #[error("number of samples {samples} exceeds the maximum {max}")]
     TooManySamples { samples: usize, max: usize },
     /// No inputs given.
+    #[error("no inputs given")]
     NoInputs,
     /// `n_outputs` (or the number of constraints) is zero.
+    #[error("number of outputs must be > 0")]
     NoOutputs,
     /// An input distribution is invalid.
+    #[error("input '{input}': bad distribution: {reason}")]
     BadDistribution { input: String, reason: String },
     /// Another configuration value is invalid.
+    #[error("bad configuration: {0}")]
     BadConfig(String),
     /// The model returned a vector of the wrong length.
+    #[error("model returned {got} values, expected {expected}")]
     OutputLength { expected: usize, got: usize },
     /// More than half of the model evaluations failed (or too few usable
     /// rows remained).
+    #[error("too many failed model evaluations: {failed} of {evaluations}")]
     TooManyFailures { failed: usize, evaluations: usize },
 }
-
-impl fmt::Display for GsaError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            GsaError::ZeroSamples => write!(f, "number of samples must be > 0"),
-            GsaError::SamplesNotPowerOfTwo(n) => {
-                write!(f, "number of samples {n} is not a power of two")
-            }
-            GsaError::TooFewSamples { samples, min } => {
-                write!(f, "number of samples {samples} is below the minimum {min}")
-            }
-            GsaError::TooManySamples { samples, max } => {
-                write!(f, "number of samples {samples} exceeds the maximum {max}")
-            }
-            GsaError::NoInputs => write!(f, "no inputs given"),
-            GsaError::NoOutputs => write!(f, "number of outputs must be > 0"),
-            GsaError::BadDistribution { input, reason } => {
-                write!(f, "input '{input}': bad distribution: {reason}")
-            }
-            GsaError::BadConfig(s) => write!(f, "bad configuration: {s}"),
-            GsaError::OutputLength { expected, got } => {
-                write!(f, "model returned {got} values, expected {expected}")
-            }
-            GsaError::TooManyFailures { failed, evaluations } => {
-                write!(f, "too many failed model evaluations: {failed} of {evaluations}")
-            }
-        }
-    }
-}
-
-impl std::error::Error for GsaError {}
 
 /// Point generator for the Saltelli design.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -111,6 +111,34 @@ pub fn pct(x: f64, decimals: usize) -> String {
     format!("{:.decimals$} %", 100.0 * x)
 }
 
+/// CSV text, written by `csv::Writer`: comma-separated, `\n`-terminated, a cell quoted only when it
+/// needs it (a comma, a quote or a line break in it).
+pub struct Csv(csv::Writer<Vec<u8>>);
+
+impl Csv {
+    /// A CSV with this header row.
+    pub fn new<S: AsRef<str>>(header: &[S]) -> Csv {
+        let mut c = Csv(csv::Writer::from_writer(Vec::new()));
+        c.row(header.iter().map(|h| h.as_ref()));
+        c
+    }
+
+    /// Appends one row; every row has as many cells as the header.
+    pub fn row<I, S>(&mut self, cells: I)
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<[u8]>,
+    {
+        self.0.write_record(cells).expect("a CSV row of the header's length, written to memory");
+    }
+
+    /// The text.
+    pub fn finish(self) -> String {
+        let bytes = self.0.into_inner().expect("writing to memory cannot fail");
+        String::from_utf8(bytes).expect("the cells are UTF-8")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

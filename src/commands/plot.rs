@@ -80,22 +80,13 @@ pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Resu
 /// Tornado of the objective at the optimum of a solved optimisation problem: the one-at-a-time
 /// table of [`crate::sensitivity`] (free design variables and terrain, integers held) at ±10 %.
 pub fn tornado_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Result<PlotSummary> {
-    use crate::sensitivity::{one_at_a_time, parameters, Target};
-    let problem = &spec.problem;
     let at = if sol.status == crate::opt::solve::Status::Infeasible {
         "at the least-violation design"
     } else {
         "at the optimum"
     };
-    let target = Target {
-        design: sol.design,
-        terrain: problem.terrain,
-        variant: problem.variant,
-        slip: spec.objective.slip,
-        metrics: vec![spec.objective.metric],
-    };
-    let rows = one_at_a_time(&target, &parameters(&spec.variables), &[(None, None)]);
-    tornado_from_rows(spec.objective.metric, &problem.name, sol.objective, &rows, at, path)
+    let rows = crate::sensitivity::oat_at_optimum(spec, sol);
+    tornado_from_rows(spec.objective.metric, &spec.problem.name, sol.objective, &rows, at, path)
 }
 
 /// Draws a tornado of metric 0 of a one-at-a-time table (η in %), `at` saying where.

@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::{to_json, Format};
 use crate::error::{Error, Result};
 use crate::model::{presets, TERRAIN_FIELDS};
-use crate::table::{sig, Table};
+use crate::table::{sig, Csv, Table};
 
 #[derive(Serialize)]
 struct PresetOut {
@@ -30,13 +30,13 @@ pub fn run(format: Format) -> Result<String> {
                 .collect::<Vec<_>>(),
         )),
         Format::Csv => {
-            let mut out = String::from("preset,parameter,value,sd\n");
+            let mut csv = Csv::new(&["preset", "parameter", "value", "sd"]);
             for p in &all {
                 for ((name, v), sd) in TERRAIN_FIELDS.iter().zip(p.terrain.values()).zip(p.sd) {
-                    out.push_str(&format!("{},{name},{v},{sd}\n", p.name));
+                    csv.row([p.name.to_string(), name.to_string(), v.to_string(), sd.to_string()]);
                 }
             }
-            Ok(out)
+            Ok(csv.finish())
         }
         Format::Text => {
             let mut out =

@@ -18,7 +18,7 @@ use crate::progress::Progress;
 pub use crate::sensitivity::Sensitivity;
 use crate::sensitivity::{analyse_with_progress, Settings, SobolRow, Target};
 use crate::sweep::SlipPoint;
-use crate::table::{num, sig, Table};
+use crate::table::{num, sig, Csv, Table};
 
 /// Options of the command.
 #[derive(Clone, Debug, Default)]
@@ -76,53 +76,62 @@ fn opt(x: Option<f64>, d: usize) -> String {
 
 /// The CSV summaries written by `--out`.
 pub fn csvs(s: &Sensitivity) -> Vec<(&'static str, String)> {
-    let mut sobol = String::from("metric,parameter,first,first_lo,first_hi,total,total_lo,total_hi\n");
-    for r in &s.sobol {
-        sobol.push_str(&format!(
-            "{},{},{},{},{},{},{},{}\n",
-            r.metric, r.parameter, r.first, r.first_ci.0, r.first_ci.1, r.total, r.total_ci.0, r.total_ci.1
-        ));
-    }
-    let mut morris = String::from("metric,parameter,mu,mu_star,sigma\n");
-    for r in &s.morris {
-        morris.push_str(&format!("{},{},{},{},{}\n", r.metric, r.parameter, r.mu, r.mu_star, r.sigma));
-    }
-    let mut rel = String::from("constraint,lower,upper,chosen_p,chosen_se,given_p,given_se\n");
+    let f = |x: f64| x.to_string();
     let o = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+    let mut sobol =
+        Csv::new(&["metric", "parameter", "first", "first_lo", "first_hi", "total", "total_lo", "total_hi"]);
+    for r in &s.sobol {
+        sobol.row([
+            r.metric.to_string(),
+            r.parameter.to_string(),
+            f(r.first),
+            f(r.first_ci.0),
+            f(r.first_ci.1),
+            f(r.total),
+            f(r.total_ci.0),
+            f(r.total_ci.1),
+        ]);
+    }
+    let mut morris = Csv::new(&["metric", "parameter", "mu", "mu_star", "sigma"]);
+    for r in &s.morris {
+        morris.row([r.metric.to_string(), r.parameter.to_string(), f(r.mu), f(r.mu_star), f(r.sigma)]);
+    }
+    let mut rel = Csv::new(&["constraint", "lower", "upper", "chosen_p", "chosen_se", "given_p", "given_se"]);
     for r in &s.reliability {
-        rel.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            r.constraint,
+        rel.row([
+            r.constraint.clone(),
             o(r.lower),
             o(r.upper),
-            r.chosen_p,
-            r.chosen_se,
+            f(r.chosen_p),
+            f(r.chosen_se),
             o(r.given_p),
-            o(r.given_se)
-        ));
+            o(r.given_se),
+        ]);
     }
-    rel.push_str(&format!(
-        "all,,,{},{},{},{}\n",
-        s.reliability_all_chosen.0,
-        s.reliability_all_chosen.1,
+    rel.row([
+        "all".to_string(),
+        String::new(),
+        String::new(),
+        f(s.reliability_all_chosen.0),
+        f(s.reliability_all_chosen.1),
         o(s.reliability_all_given.map(|g| g.0)),
-        o(s.reliability_all_given.map(|g| g.1))
-    ));
-    let mut oat = String::from("parameter,kind,value,change,perturbed,objective,limits_hold\n");
+        o(s.reliability_all_given.map(|g| g.1)),
+    ]);
+    let mut oat = Csv::new(&["parameter", "kind", "value", "change", "perturbed", "objective", "limits_hold"]);
     for r in &s.one_at_a_time {
         for c in &r.cells {
-            oat.push_str(&format!(
-                "{},{},{},{},{},{},{}\n",
-                r.parameter,
-                r.kind,
-                r.value,
-                c.change,
-                c.value,
+            oat.row([
+                r.parameter.to_string(),
+                r.kind.to_string(),
+                f(r.value),
+                f(c.change),
+                f(c.value),
                 o(c.metrics.as_ref().map(|m| m[0])),
-                c.limits_hold.map_or(String::new(), |b| b.to_string())
-            ));
+                c.limits_hold.map_or(String::new(), |b| b.to_string()),
+            ]);
         }
     }
+    let (sobol, morris, rel, oat) = (sobol.finish(), morris.finish(), rel.finish(), oat.finish());
     vec![("sobol.csv", sobol), ("morris.csv", morris), ("reliability.csv", rel), ("one_at_a_time.csv", oat)]
 }
 

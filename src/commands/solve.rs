@@ -17,7 +17,7 @@ use crate::problem::Problem;
 use crate::progress::Progress;
 use crate::report::{design_tables, performance_tables};
 use crate::sensitivity::{local_at_optimum, LocalRow};
-use crate::table::{num, sig, Table};
+use crate::table::{num, sig, Csv, Table};
 
 /// Options of `solve`.
 #[derive(Clone, Debug, Default)]
@@ -145,15 +145,15 @@ pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution) -> Re
 
 /// The optimum design as `field,value` CSV.
 pub fn design_csv(d: &Design) -> String {
-    let mut out = String::from("field,value\n");
+    let mut csv = Csv::new(&["field", "value"]);
     for f in &crate::model::design::DESIGN_FIELDS {
-        out.push_str(&format!("{},{}\n", f.name, (f.get)(d)));
+        csv.row([f.name.to_string(), (f.get)(d).to_string()]);
     }
-    out.push_str(&format!("road_wheels,{}\n", d.road_wheels));
+    csv.row(["road_wheels".to_string(), d.road_wheels.to_string()]);
     if let Some(z) = d.sprocket_teeth {
-        out.push_str(&format!("sprocket_teeth,{z}\n"));
+        csv.row(["sprocket_teeth".to_string(), z.to_string()]);
     }
-    out
+    csv.finish()
 }
 
 fn sense_name(s: Sense) -> &'static str {

@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::model::{metric, Performance};
 use crate::problem::Problem;
 use crate::sweep::{peak_efficiency, peak_index, slip_grid, sweep};
-use crate::table::{num, sig, Table};
+use crate::table::{num, sig, Csv, Table};
 
 /// Options of `sweep`.
 #[derive(Clone, Debug)]
@@ -80,13 +80,12 @@ pub fn run(problem: Problem, opts: &SweepOptions) -> Result<String> {
     Ok(match opts.format {
         Format::Json => to_json(&SweepOut { name: &problem.name, model: problem.variant.name(), peak, rows }),
         Format::Csv => {
-            let mut out = SWEEP_COLUMNS.join(",");
-            out.push_str(",peak\n");
+            let mut csv = Csv::new(&[SWEEP_COLUMNS, &["peak"]].concat());
             for (i, p) in rows.iter().enumerate() {
-                let cells: Vec<String> = SWEEP_COLUMNS.iter().map(|c| format!("{}", value(p, c))).collect();
-                out.push_str(&format!("{},{}\n", cells.join(","), u8::from(i == k)));
+                let cells = SWEEP_COLUMNS.iter().map(|c| value(p, c).to_string());
+                csv.row(cells.chain(std::iter::once(u8::from(i == k).to_string())));
             }
-            out
+            csv.finish()
         }
         Format::Text => {
             let mut out = format!(

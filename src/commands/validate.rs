@@ -5,7 +5,7 @@ use super::{to_json, Format};
 use crate::error::Result;
 use crate::problem::Problem;
 use crate::report::{scores_header, scores_row};
-use crate::table::{num, sig, Table};
+use crate::table::{num, sig, Csv, Table};
 use crate::validate::{validation, Scores, Validation};
 
 /// The statistics table: one row per (quantity, predictor).
@@ -33,23 +33,28 @@ pub fn render(v: &Validation, format: Format) -> Result<String> {
     Ok(match format {
         Format::Json => to_json(v),
         Format::Csv => {
-            let mut out = String::from(
-                "slip,dp_measured_kn,dp_paper_kn,dp_trackopt_kn,te_measured_pct,te_paper_pct,te_trackopt_pct\n",
-            );
+            let mut csv = Csv::new(&[
+                "slip",
+                "dp_measured_kn",
+                "dp_paper_kn",
+                "dp_trackopt_kn",
+                "te_measured_pct",
+                "te_paper_pct",
+                "te_trackopt_pct",
+            ]);
             let o = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
             for r in &v.rows {
-                out.push_str(&format!(
-                    "{},{},{},{},{},{},{}\n",
-                    r.slip,
-                    r.dp_measured_kn,
+                csv.row([
+                    r.slip.to_string(),
+                    r.dp_measured_kn.to_string(),
                     o(r.dp_paper_kn),
-                    r.dp_trackopt_kn,
-                    r.te_measured_pct,
+                    r.dp_trackopt_kn.to_string(),
+                    r.te_measured_pct.to_string(),
                     o(r.te_paper_pct),
-                    r.te_trackopt_pct
-                ));
+                    r.te_trackopt_pct.to_string(),
+                ]);
             }
-            out
+            csv.finish()
         }
         Format::Text => {
             let mut out = format!(

@@ -288,6 +288,19 @@ pub fn local_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solv
     local(&target, &parameters(&spec.variables))
 }
 
+/// The one-at-a-time table of the objective at the optimum, over the free design variables
+/// (integers held) and the terrain parameters.
+pub fn oat_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve::Solution) -> Vec<OatRow> {
+    let target = Target {
+        design: sol.design,
+        terrain: spec.problem.terrain,
+        variant: spec.problem.variant,
+        slip: spec.objective.slip,
+        metrics: vec![spec.objective.metric],
+    };
+    one_at_a_time(&target, &parameters(&spec.variables), &[(None, None)])
+}
+
 /// The parameters of a local or one-at-a-time analysis: the free design variables, then the six
 /// terrain fields.
 pub fn parameters(spec_vars: &[crate::opt::spec::Variable]) -> Vec<Param> {
