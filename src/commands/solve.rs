@@ -128,7 +128,7 @@ fn infeasible(sol: &Solution) -> Error {
         "no design keeps every limit; the report shows the least-violation design".into()
     } else {
         format!(
-            "no design keeps every limit ({} conflict); the report shows the least-violation design",
+            "no design keeps every limit (conflicting: {}); the report shows the least-violation design",
             names.join(", ")
         )
     })
