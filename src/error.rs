@@ -70,3 +70,18 @@ impl From<&Error> for std::process::ExitCode {
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exit_codes_follow_the_error() {
+        assert_eq!(Error::Infeasible("x".into()).exit_code(), 3);
+        assert_eq!(Error::Runtime("x".into()).exit_code(), 1);
+        assert_eq!(Error::Argument("x".into()).exit_code(), 2);
+        assert_eq!(Error::input("p.json", "design.weight_kn", "bad").exit_code(), 2);
+        let code = std::process::ExitCode::from(&Error::Infeasible("x".into()));
+        assert_eq!(code, std::process::ExitCode::from(3));
+    }
+}

@@ -144,6 +144,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn csv_quotes_only_cells_that_need_it() {
+        let mut c = Csv::new(&["name", "value"]);
+        c.row(["plain", "0.1"]);
+        c.row(["a, b", ""]);
+        c.row(["say \"hi\"", "-1e-7"]);
+        assert_eq!(c.finish(), "name,value\nplain,0.1\n\"a, b\",\n\"say \"\"hi\"\"\",-1e-7\n");
+    }
+
+    #[test]
     fn significant_figures() {
         assert_eq!(sig(0.751_123, 4), "0.7511");
         assert_eq!(sig(16.35, 4), "16.35");

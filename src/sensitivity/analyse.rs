@@ -395,3 +395,49 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         model_evaluations: evals.load(Ordering::Relaxed) + solve_evals,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(section: &str) -> Problem {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-table6.json");
+        let mut v: serde_json::Value = serde_json::from_str(&read_text(&path).unwrap()).unwrap();
+        v["sensitivity"] = serde_json::from_str(section).unwrap();
+        Problem::from_json(&v.to_string(), &path).unwrap()
+    }
+
+    #[test]
+    fn the_section_applies_over_the_defaults() {
+        let d = Settings::default();
+        assert_eq!(Settings::from_problem(&problem("{}")), d);
+        let s = Settings::from_problem(&problem(r#"{"samples": 64, "bootstrap": 20}"#));
+        assert_eq!(s, Settings { samples: 64, bootstrap: 20, ..d });
+    }
+
+    #[test]
+    fn the_schema_documents_the_defaults() {
+        // The defaults are typed once, in `Settings::default`; the schema's descriptions must agree.
+        let schema = serde_json::to_string(&schemars::schema_for!(crate::problem::SensitivitySpec)).unwrap();
+        let d = Settings::default();
+        for (field, default) in [
+            ("samples", d.samples),
+            ("seed", d.seed as usize),
+            ("morris_trajectories", d.morris_trajectories),
+            ("reliability_samples", d.reliability_samples),
+            ("bootstrap", d.bootstrap),
+        ] {
+            assert!(schema.contains(&format!("default {default}")), "{field}: default {default} not in {schema}");
+        }
+    }
+
+    #[test]
+    fn bad_sizes_are_refused_before_any_work() {
+        let p = problem("{}");
+        let e = analyse(&p, &Settings { samples: 100, ..Settings::default() }).unwrap_err();
+        assert!(e.to_string().contains("--samples 100: must be a power of two"), "{e}");
+        assert_eq!(e.exit_code(), 2);
+        let e = analyse(&p, &Settings { bootstrap: 1, ..Settings::default() }).unwrap_err();
+        assert!(e.to_string().contains("sensitivity.bootstrap = 1 is outside the allowed range [10, 100000]"), "{e}");
+    }
+}
