@@ -62,3 +62,39 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_leaves_nothing_on_failure() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("no-such-dir").join("f.svg");
+        assert!(matches!(write_atomic(&missing, "x"), Err(Error::Write { .. })));
+        let ok = dir.path().join("f.svg");
+        write_atomic(&ok, "<svg/>").unwrap();
+        assert_eq!(std::fs::read_to_string(&ok).unwrap(), "<svg/>");
+        // Only the file itself is left: no temporary copy beside it.
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, ["f.svg"]);
+    }
+
+    #[test]
+    fn json_errors_carry_line_column_and_path() {
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct S {
+            a: Vec<u32>,
+        }
+        let e = parse_json::<S>("{\n  \"a\": [1, \"x\"]\n}", Path::new("f.json")).unwrap_err();
+        match e {
+            Error::Json { line, path, .. } => {
+                assert_eq!(line, 2);
+                assert_eq!(path, "a[1]");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(read_text(Path::new("/no/such/file")), Err(Error::Read { .. })));
+    }
+}

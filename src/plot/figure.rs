@@ -18,8 +18,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use serde::Serialize;
 
-use super::{write_atomic, Kind, PanelSummary, PlotSummary, SeriesStyle, SeriesSummary};
+use super::{Kind, PanelSummary, PlotSummary, SeriesStyle, SeriesSummary};
 use crate::error::{Error, Result};
+use crate::io::write_atomic;
 
 /// The Okabe–Ito colour-blind-safe palette: black, orange, sky blue, bluish green, yellow, blue,
 /// vermillion, reddish purple.

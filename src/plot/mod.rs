@@ -9,10 +9,10 @@
 //! | `tornado` | [`mod@tornado`] | one-at-a-time sensitivity (MODEL.md section 6) |
 //! | `tradeoff` | [`mod@tradeoff`] | best η at each footprint 2BL |
 //!
-//! Every plot function draws into memory, then writes the SVG atomically (`FILE.tmp`, then a
-//! rename), and returns a [`PlotSummary`]: the panels with their axis ranges and pixel mapping and
-//! every series with its data points, in the units plotted, so that tests can check the picture
-//! against the model. Drawing uses plotters' SVG backend without font libraries: text is
+//! Every plot function draws into memory, then writes the SVG atomically
+//! ([`crate::io::write_atomic`]: a temporary file, then a rename), and returns a [`PlotSummary`]:
+//! the panels with their axis ranges and pixel mapping and every series with its data points, in
+//! the units plotted, so that tests can check the picture against the model. Drawing uses plotters' SVG backend without font libraries: text is
 //! `<text font-family="sans-serif">`, laid out from a width estimate of DejaVu Sans (the widest
 //! common sans-serif), so labels do not collide in any common font.
 
@@ -182,8 +182,6 @@ impl PlotSummary {
     }
 }
 
-pub use crate::io::write_atomic;
-
 /// `n` evenly spaced values from `lo` to `hi` inclusive, rounded to 12 decimals.
 pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if n < 2 {
@@ -228,16 +226,5 @@ mod tests {
     fn linspace_ends() {
         assert_eq!(linspace(0.2, 0.4, 3), vec![0.2, 0.3, 0.4]);
         assert_eq!(linspace(1.0, 2.0, 1), vec![1.0]);
-    }
-
-    #[test]
-    fn atomic_write_leaves_nothing_on_failure() {
-        let dir = tempfile::tempdir().unwrap();
-        let missing = dir.path().join("no-such-dir").join("f.svg");
-        assert!(matches!(write_atomic(&missing, "x"), Err(crate::Error::Write { .. })));
-        let ok = dir.path().join("f.svg");
-        write_atomic(&ok, "<svg/>").unwrap();
-        assert_eq!(std::fs::read_to_string(&ok).unwrap(), "<svg/>");
-        assert!(!dir.path().join("f.svg.tmp").exists());
     }
 }
