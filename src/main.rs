@@ -208,8 +208,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Sensitivity { problem, design, samples, seed, format, out, plots, quiet } => {
             let p = Problem::from_file(&problem)?;
             let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format: format.get(), out };
-            let s = trackopt::sensitivity::analyse_with_progress(&p, &opts.settings(&p), quiet.progress().as_ref())?;
-            let text = commands::sensitivity::render(&s, &opts)?;
+            let (text, s) = commands::sensitivity::run(&p, &opts, quiet.progress().as_ref())?;
             Outcome::with_figures(text, plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
         }
         Command::Schema => ok(commands::schema::schema()),

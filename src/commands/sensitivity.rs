@@ -43,13 +43,14 @@ impl SensitivityOptions {
     }
 }
 
-/// Runs the command: prints text or JSON, and with `--out` writes the report, the JSON and CSVs.
-pub fn run(problem: Problem, opts: &SensitivityOptions, progress: &dyn Progress) -> Result<String> {
+/// Runs the command: the analysis (its options checked first), printed as text or JSON, and with
+/// `--out` the report, the JSON and CSVs written. Returns the output and the analysis (for figures).
+pub fn run(problem: &Problem, opts: &SensitivityOptions, progress: &dyn Progress) -> Result<(String, Sensitivity)> {
     if opts.format == Format::Csv {
         return Err(Error::Argument("sensitivity writes CSV files with --out DIR; use --format text or json".into()));
     }
-    let s = analyse_with_progress(&problem, &opts.settings(&problem), progress)?;
-    render(&s, opts)
+    let s = analyse_with_progress(problem, &opts.settings(problem), progress)?;
+    Ok((render(&s, opts)?, s))
 }
 
 /// Prints an analysis (text or JSON) and, with `--out`, writes the report, the JSON and CSVs.
