@@ -13,6 +13,7 @@ pub const PERFORMANCE_SECTIONS: &[(&str, &[&str])] = &[
             "pressure_front_kpa",
             "pressure_rear_kpa",
             "peak_ground_pressure_kpa",
+            "mean_maximum_pressure_kpa",
             "sinkage_front_m",
             "sinkage_main_m",
             "sinkage_rear_m",
@@ -50,6 +51,7 @@ pub const PERFORMANCE_SECTIONS: &[(&str, &[&str])] = &[
             "road_wheel_spacing_m",
             "wheel_spacing_to_pitch",
             "max_road_wheels",
+            "road_wheel_spare_slots",
             "road_wheel_fit_m",
             "footprint_m2",
             "cg_offset_ratio",
@@ -108,8 +110,23 @@ pub fn design_tables(columns: &[(&str, &Design)]) -> String {
         ("Road-wheel diameter, m", "D_r", |d| num(d.road_wheel_diameter_m)),
         ("Road-wheel gap, m", "G", |d| num(d.road_wheel_gap_m)),
         ("Road-wheel spacing, m", "S_r", |d| num(d.road_wheel_diameter_m + d.road_wheel_gap_m)),
+        ("Number of supporting rollers (each side)", "n_s", |d| d.support_rollers.to_string()),
+        ("Supporting rollers diameter, m", "D_s", |d| {
+            if d.support_rollers == 0 {
+                "–".into()
+            } else {
+                num(d.support_roller_diameter_m)
+            }
+        }),
     ];
     let track: &[Row] = &[
+        ("Track total length (each side), m", "L_c", |d| {
+            num(crate::model::geometry::track_length_m(
+                d.contact_length_m,
+                d.idler_diameter_m,
+                d.sprocket_pitch_diameter_m,
+            ))
+        }),
         ("Track pitch, m", "T_p", |d| num(d.track_pitch_m)),
         ("Track width, m", "B", |d| num(d.track_width_m)),
         ("Track ground contact length, m", "L", |d| num(d.contact_length_m)),

@@ -45,6 +45,13 @@ pub struct Design {
     /// μ_l, lateral resistance coefficient for the turning moment (Wong); default 0.39, what the
     /// paper's 3800 N·m at L = 2 m implies.
     pub lateral_resistance_coeff: f64,
+    /// n_s, supporting (return) rollers per side that carry the top run (Table 6: 3). They do not
+    /// touch the ground model; 0 (the default) when the problem does not give them.
+    #[serde(default)]
+    pub support_rollers: u32,
+    /// D_s, supporting-roller diameter, m (Table 6: 0.20); only checked when `support_rollers` > 0.
+    #[serde(default)]
+    pub support_roller_diameter_m: f64,
 }
 
 /// Default μ_l (MODEL.md section 2, steering).
@@ -77,21 +84,26 @@ macro_rules! field {
 }
 
 /// The continuous design fields with their accepted ranges (the model's domain).
+///
+/// Every quantity the model divides by has a lower bound away from zero, at the size below which
+/// the part stops being a part of a tracked vehicle (a 1 cm track, a 10 cm contact, a 2 cm wheel,
+/// a 5 mm pitch, a 10 N vehicle, a 10 % transmission). Inside these ranges every formula is well
+/// conditioned; see `docs/MODEL.md`, "Edges of the domain".
 pub const DESIGN_FIELDS: [DesignField; 14] = [
-    field!(weight_kn, Range::open_closed(0.0, 500.0)),
-    field!(speed_kmh, Range::open_closed(0.0, 60.0)),
-    field!(transmission_efficiency, Range::open_closed(0.0, 1.0)),
-    field!(track_width_m, Range::open_closed(0.0, 3.0)),
-    field!(contact_length_m, Range::open_closed(0.0, 10.0)),
+    field!(weight_kn, Range::closed(0.01, 500.0)),
+    field!(speed_kmh, Range::closed(0.01, 60.0)),
+    field!(transmission_efficiency, Range::closed(0.1, 1.0)),
+    field!(track_width_m, Range::closed(0.01, 3.0)),
+    field!(contact_length_m, Range::closed(0.1, 10.0)),
     field!(grouser_height_m, Range::closed(0.0, 1.0)),
-    field!(idler_diameter_m, Range::open_closed(0.0, 5.0)),
-    field!(sprocket_pitch_diameter_m, Range::open_closed(0.0, 5.0)),
-    field!(track_pitch_m, Range::open_closed(0.0, 1.0)),
-    field!(road_wheel_diameter_m, Range::open_closed(0.0, 2.0)),
+    field!(idler_diameter_m, Range::closed(0.02, 5.0)),
+    field!(sprocket_pitch_diameter_m, Range::closed(0.02, 5.0)),
+    field!(track_pitch_m, Range::closed(0.005, 1.0)),
+    field!(road_wheel_diameter_m, Range::closed(0.02, 2.0)),
     field!(road_wheel_gap_m, Range::closed(0.0, 1.0)),
     field!(cg_offset_m, Range::closed(-5.0, 5.0)),
     field!(cg_height_m, Range::closed(0.0, 10.0)),
-    field!(lateral_resistance_coeff, Range::open_closed(0.0, 2.0)),
+    field!(lateral_resistance_coeff, Range::closed(0.01, 2.0)),
 ];
 
 /// Accepted road-wheel counts per side.
@@ -99,7 +111,11 @@ pub const ROAD_WHEELS_RANGE: (u32, u32) = (1, 50);
 /// Accepted sprocket teeth (Eq. 34 with teeth needs z ≥ 3).
 pub const SPROCKET_TEETH_RANGE: (u32, u32) = (3, 200);
 /// Accepted tread, m.
-pub const TREAD_RANGE: Range = Range::open_closed(0.0, 20.0);
+pub const TREAD_RANGE: Range = Range::closed(0.1, 20.0);
+/// Accepted supporting rollers per side.
+pub const SUPPORT_ROLLERS_RANGE: (u32, u32) = (0, 20);
+/// Accepted supporting-roller diameter when there are rollers, m.
+pub const SUPPORT_ROLLER_DIAMETER_RANGE: Range = Range::closed(0.02, 2.0);
 
 impl Design {
     /// Looks a continuous field up by name.
@@ -141,6 +157,7 @@ impl Design {
         if let Some(t) = self.tread_m {
             check_range("design", "tread_m", t, TREAD_RANGE)?;
         }
+        self.check_support_rollers()?;
         let limit_m = self.track_width_m * std::f64::consts::FRAC_PI_2;
         if self.grouser_height_m >= limit_m {
             return Err(ModelError::GrouserTooTall { grouser_height_m: self.grouser_height_m, limit_m });
@@ -160,6 +177,38 @@ impl Design {
                 lo: -self.contact_length_m / 6.0,
                 hi: self.contact_length_m / 6.0,
             });
+        }
+        Ok(())
+    }
+
+    /// The supporting rollers: a count in [`SUPPORT_ROLLERS_RANGE`], a diameter in
+    /// [`SUPPORT_ROLLER_DIAMETER_RANGE`] when there are any, and room for them side by side on the
+    /// top run between the idler and the sprocket, n_s·D_s ≤ L − (D_rs + D_fi)/2 (the room of
+    /// Eq. 36). A design without rollers may leave the diameter at 0.
+    fn check_support_rollers(&self) -> Result<(), ModelError> {
+        let (lo, hi) = SUPPORT_ROLLERS_RANGE;
+        if !(lo..=hi).contains(&self.support_rollers) {
+            return Err(ModelError::IntegerOutOfRange {
+                section: "design",
+                field: "support_rollers",
+                value: i64::from(self.support_rollers),
+                lo: i64::from(lo),
+                hi: i64::from(hi),
+            });
+        }
+        if self.support_rollers == 0 {
+            return if self.support_roller_diameter_m == 0.0 {
+                Ok(())
+            } else {
+                check_range("design", "support_roller_diameter_m", self.support_roller_diameter_m, SUPPORT_ROLLER_DIAMETER_RANGE)
+            };
+        }
+        check_range("design", "support_roller_diameter_m", self.support_roller_diameter_m, SUPPORT_ROLLER_DIAMETER_RANGE)?;
+        let d = self.with_sprocket_resolved();
+        let room_m = super::geometry::road_wheel_room_m(d.contact_length_m, d.sprocket_pitch_diameter_m, d.idler_diameter_m);
+        let needed_m = f64::from(self.support_rollers) * self.support_roller_diameter_m;
+        if needed_m > room_m {
+            return Err(ModelError::SupportRollersDoNotFit { rollers: self.support_rollers, needed_m, room_m });
         }
         Ok(())
     }
@@ -196,6 +245,8 @@ impl Design {
             sprocket_teeth: None,
             tread_m: None,
             lateral_resistance_coeff: DEFAULT_LATERAL_RESISTANCE_COEFF,
+            support_rollers: 3,
+            support_roller_diameter_m: 0.20,
         }
     }
 }
@@ -228,11 +279,30 @@ mod tests {
             (Design { track_pitch_m: 0.5, ..base }, "design.track_pitch_m"),
             (Design { sprocket_teeth: Some(2), ..base }, "design.sprocket_teeth"),
             (Design { transmission_efficiency: 1.2, ..base }, "design.transmission_efficiency"),
+            (Design { support_rollers: 21, ..base }, "design.support_rollers"),
+            (Design { support_roller_diameter_m: 0.0, ..base }, "design.support_roller_diameter_m"),
+            (Design { support_rollers: 9, ..base }, "design.support_rollers"),
+            // Issue 12: tiny positive values are outside the physical ranges, named with the value.
+            (Design { track_width_m: 1e-300, contact_length_m: 1e-10, ..base }, "design.track_width_m"),
+            (Design { contact_length_m: 1e-10, ..base }, "design.contact_length_m"),
+            (Design { weight_kn: 5e-324, ..base }, "design.weight_kn"),
+            (Design { transmission_efficiency: 1e-300, ..base }, "design.transmission_efficiency"),
+            (Design { track_pitch_m: 1e-300, ..base }, "design.track_pitch_m"),
+            (Design { road_wheel_diameter_m: 1e-300, ..base }, "design.road_wheel_diameter_m"),
+            (Design { tread_m: Some(1e-300), ..base }, "design.tread_m"),
         ];
         for (d, field) in cases {
             let e = d.check().unwrap_err();
             assert_eq!(e.field().as_deref(), Some(field), "{e}");
         }
+    }
+
+    #[test]
+    fn range_errors_name_value_and_range() {
+        let e = Design { track_width_m: 1e-300, ..Design::table6() }.check().unwrap_err();
+        assert_eq!(e.to_string(), "design.track_width_m = 1e-300 is outside the allowed range [0.01, 3]");
+        // No rollers: the diameter may stay 0 (the default of a problem file without them).
+        Design { support_rollers: 0, support_roller_diameter_m: 0.0, ..Design::table6() }.check().unwrap();
     }
 
     #[test]

@@ -47,11 +47,21 @@ impl fmt::Display for Range {
     }
 }
 
+/// A number for a message: plain decimals for ordinary sizes, scientific notation below 1e-4 or
+/// from 1e9 on, so that 1e-300 prints as `1e-300` and not as 300 digits.
+pub fn compact(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && (v.abs() < 1e-4 || v.abs() >= 1e9) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Why the model refuses an input.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ModelError {
     /// A number outside its accepted range (or not finite).
-    #[error("{section}.{field} = {value} is outside the allowed range {range}")]
+    #[error("{section}.{field} = {} is outside the allowed range {range}", compact(*.value))]
     OutOfRange { section: &'static str, field: &'static str, value: f64, range: Range },
     /// A whole number outside its accepted range.
     #[error("{section}.{field} = {value} is outside the allowed range [{lo}, {hi}]")]
@@ -68,6 +78,23 @@ pub enum ModelError {
     /// The computed sinkage buries the idler or the sprocket (sinkage ≥ its radius).
     #[error("the {wheel} is buried: sinkage {sinkage_m:.4} m ≥ its radius {radius_m:.4} m (Eq. 1–2, 6)")]
     Buried { wheel: &'static str, sinkage_m: f64, radius_m: f64 },
+    /// The sinkage puts a wheel's axle below the surface along the trimmed track: z ≥ R·cos θ_ti,
+    /// so Eq. 6 gives an entry (or exit) angle of 90° or more and the track would meet the surface
+    /// above the axle. With θ_ti = 0 this is the [`ModelError::Buried`] limit z ≥ R.
+    #[error("the {wheel} is buried past its axle on the trimmed track: sinkage {sinkage_m:.4} m ≥ R·cos θ_ti = {limit_m:.4} m (trim {trim_deg:.2}°; Eq. 5–6 give a contact angle ≥ 90°); design.{field} (the wheel's diameter) or the load on it must change")]
+    SunkPastAxle { wheel: &'static str, field: &'static str, sinkage_m: f64, limit_m: f64, trim_deg: f64 },
+    /// The sinkage difference between sprocket and idler is not below the contact length, so Eq. 5's
+    /// trim angle asin((z_rs − z_fi)/L) does not exist (a track this short cannot tilt that far).
+    #[error("design.contact_length_m = {contact_length_m} is too short for the sinkage difference |z_rs − z_fi| = {sinkage_difference_m:.4} m: Eq. 5's trim asin((z_rs − z_fi)/L) needs |z_rs − z_fi| < L (a longer track or a CG nearer the mid-point)")]
+    TrimTooSteep { sinkage_difference_m: f64, contact_length_m: f64 },
+    /// The vertical component of the thrust on the trimmed track exceeds the weight, so the normal
+    /// reaction F_n = (W − F_tt sin θ_ti)/cos θ_ti (with Eq. 29) would be negative: the rigid-track
+    /// model no longer holds the vehicle on the ground.
+    #[error("design.cg_offset_m = {cg_offset_m}: at trim {trim_deg:.3}° the thrust {thrust_kn:.4} kN lifts the track (F_tt·sin θ_ti > W = {weight_kn} kN, so the normal reaction F_n = (W − F_tt sin θ_ti)/cos θ_ti would be negative); move the CG toward the mid-point or add weight")]
+    ThrustLiftsTrack { cg_offset_m: f64, thrust_kn: f64, weight_kn: f64, trim_deg: f64 },
+    /// The supporting rollers do not fit side by side between the idler and the sprocket.
+    #[error("design.support_rollers = {rollers} do not fit: n_s·D_s = {needed_m:.4} m > L − (D_rs + D_fi)/2 = {room_m:.4} m, the top run between idler and sprocket")]
+    SupportRollersDoNotFit { rollers: u32, needed_m: f64, room_m: f64 },
     /// The operating slip is outside (0, 1).
     #[error("operating.slip = {slip} is outside the allowed range (0, 1)")]
     Slip { slip: f64 },
@@ -84,6 +111,10 @@ impl ModelError {
             ModelError::LiftOff { .. } => Some("design.cg_offset_m".into()),
             ModelError::PitchTooLong { .. } => Some("design.track_pitch_m".into()),
             ModelError::Slip { .. } => Some("operating.slip".into()),
+            ModelError::SunkPastAxle { field, .. } => Some(format!("design.{field}")),
+            ModelError::TrimTooSteep { .. } => Some("design.contact_length_m".into()),
+            ModelError::ThrustLiftsTrack { .. } => Some("design.cg_offset_m".into()),
+            ModelError::SupportRollersDoNotFit { .. } => Some("design.support_rollers".into()),
             ModelError::Buried { .. } => None,
         }
     }
@@ -110,6 +141,16 @@ mod tests {
         assert!(r.contains(5.0));
         assert!(!r.contains(f64::NAN));
         assert!(!Range::closed(0.0, 1.0).contains(f64::INFINITY));
+    }
+
+    #[test]
+    fn tiny_and_huge_values_print_compactly() {
+        assert_eq!(compact(1e-300), "1e-300");
+        assert_eq!(compact(5e-324), "5e-324");
+        assert_eq!(compact(2.5e12), "2.5e12");
+        assert_eq!(compact(0.0), "0");
+        assert_eq!(compact(-1.0), "-1");
+        assert_eq!(compact(0.2), "0.2");
     }
 
     #[test]

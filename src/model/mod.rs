@@ -114,6 +114,7 @@ performance! {
     pressure_front_kpa: "kPa", "p_fi = σ(1 − 6e/L)", "pressure under the idler";
     pressure_rear_kpa: "kPa", "p_rs = σ(1 + 6e/L)", "pressure under the sprocket";
     peak_ground_pressure_kpa: "kPa", "max(p_fi, p_rs)", "peak ground pressure";
+    mean_maximum_pressure_kpa: "kPa", "Rowland 1972: 1.26 W/(2nB√(T_p D_r))", "mean maximum pressure (Rowland)";
     hydraulic_diameter_m: "m", "D_h = 4BL/(2(L + B)) (Eq. 1)", "hydraulic diameter of the contact";
     sinkage_front_m: "m", "Eq. 1", "sinkage under the idler z_fi";
     sinkage_main_m: "m", "Eq. 3–4", "mean sinkage of the main straight part z_mp";
@@ -154,6 +155,9 @@ performance! {
     road_wheel_spacing_m: "m", "Eq. 35: s_r = D_r + G", "road-wheel spacing";
     road_wheel_fit_m: "m", "Eq. 35–36: L − (D_rs + D_fi)/2 − n s_r", "road-wheel fit slack";
     max_road_wheels: "-", "Eq. 36: (L − (D_rs + D_fi)/2)/s_r", "road wheels that fit (real quotient)";
+    road_wheel_spare_slots: "-", "Eq. 36 quotient − n", "empty road-wheel slots (< 1: filled)";
+    idler_center_y_m: "m", "y_cfi = R_fi − R_rs", "idler centre above the sprocket centre";
+    track_length_m: "m", "2L + π(R_fi + R_rs) + 2ΔR asin(ΔR/C)", "total track length per side L_c";
     wheel_spacing_to_pitch: "-", "s_r/T_p", "road-wheel spacing to track pitch";
     sprocket_to_pitch: "-", "D_rs/T_p", "sprocket pitch diameter to track pitch";
     footprint_m2: "m²", "2BL", "ground-contact area of both tracks";
@@ -173,9 +177,14 @@ pub fn metric_names() -> Vec<&'static str> {
 
 /// Evaluates one design on one terrain at one slip (MODEL.md section 2, steps 1–21).
 ///
-/// Every input is checked first ([`Design::check`], [`Terrain::check`], [`Operating::check`]);
-/// a sinkage at or beyond the idler or sprocket radius is [`ModelError::Buried`]. For an accepted
-/// input every output is finite.
+/// Every input is checked first ([`Design::check`], [`Terrain::check`], [`Operating::check`]).
+/// Then the design is refused where the model's geometry or statics break down: a sinkage at or
+/// beyond the idler or sprocket radius ([`ModelError::Buried`]) or past its axle on the trimmed
+/// track ([`ModelError::SunkPastAxle`]), a sinkage difference not below the contact length
+/// ([`ModelError::TrimTooSteep`]), or a thrust that lifts the track ([`ModelError::ThrustLiftsTrack`]).
+/// For an accepted input every output is finite, every segment slip is in [0, 1], sinkages, arc
+/// lengths and the normal reaction are ≥ 0, and η is in [0, 1] whenever the drawbar pull is
+/// positive (`docs/MODEL.md`, "Edges of the domain"; `tests/properties.rs`).
 ///
 /// ```
 /// use trackopt::model::{evaluate, preset, Design, Operating, Variant};
@@ -218,10 +227,26 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
         return Err(ModelError::Buried { wheel: "sprocket", sinkage_m: z_rs, radius_m: r_rs });
     }
 
-    // Steps 6–8: trim, entry and exit angles, arc lengths (Eq. 5–7).
+    // Steps 6–8: trim, entry and exit angles, arc lengths (Eq. 5–7). Eq. 5 needs |z_rs − z_fi| < L
+    // (a track shorter than the sinkage difference cannot tilt that far), and Eq. 6 a contact
+    // angle below 90°, z < R·cos θ_ti (otherwise the track meets the surface above the axle).
+    if (z_rs - z_fi).abs() >= l {
+        return Err(ModelError::TrimTooSteep { sinkage_difference_m: (z_rs - z_fi).abs(), contact_length_m: l });
+    }
     let th_ti = geometry::trim_angle_rad(z_fi, z_rs, l);
-    let th_fi = geometry::contact_angle_rad(th_ti, z_fi, r_fi);
-    let th_rs = geometry::contact_angle_rad(th_ti, z_rs, r_rs);
+    let cos_ti = th_ti.cos();
+    let cos_fi = geometry::contact_angle_cos(cos_ti, z_fi, r_fi);
+    let cos_rs = geometry::contact_angle_cos(cos_ti, z_rs, r_rs);
+    for (wheel, field, cos, z, r) in
+        [("idler", "idler_diameter_m", cos_fi, z_fi, r_fi), ("sprocket", "sprocket_pitch_diameter_m", cos_rs, z_rs, r_rs)]
+    {
+        if cos <= 0.0 {
+            let trim_deg = th_ti.to_degrees();
+            return Err(ModelError::SunkPastAxle { wheel, field, sinkage_m: z, limit_m: r * cos_ti, trim_deg });
+        }
+    }
+    let th_fi = cos_fi.acos();
+    let th_rs = cos_rs.acos();
     let l_fib = geometry::arc_length_m(r_fi, th_fi, th_ti);
     let l_rsb = geometry::arc_length_m(r_rs, th_rs, th_ti);
 
@@ -233,8 +258,8 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     let z_mp = sinkage::main_sinkage_m(z_fi, d.road_wheels, s_r, th_ti).max(0.0);
 
     // Step 10: segment slips (Eq. 8–11).
-    let i_fi = slip::arc_slip(i, th_fi, th_ti);
-    let i_rs = slip::arc_slip(i, th_rs, th_ti);
+    let i_fi = slip::arc_slip_bounded(i, th_fi, th_ti, cos_fi, cos_ti);
+    let i_rs = slip::arc_slip_bounded(i, th_rs, th_ti, cos_rs, cos_ti);
     let i_mp = match variant {
         Variant::Default => i,
         Variant::Literal => slip::literal_main_slip(i_fi, i_rs),
@@ -277,6 +302,13 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     let p_d = power::drawbar_power_kw(dp, d.speed_kmh, i);
     let eta = power::tractive_efficiency(dp, f_tt, i, mu_t);
 
+    // The normal reaction (with Eq. 29) must hold the track on the ground: F_tt sin θ_ti ≤ W.
+    let f_n = power::normal_reaction_kn(w, f_tt, th_ti);
+    if f_n < 0.0 {
+        let trim_deg = th_ti.to_degrees();
+        return Err(ModelError::ThrustLiftsTrack { cg_offset_m: d.cg_offset_m, thrust_kn: f_tt, weight_kn: w, trim_deg });
+    }
+
     // Step 18: sprocket torque and power (Eq. 29–30).
     let torque = power::sprocket_torque_knm(&power::TorqueInputs {
         thrust_kn: f_tt,
@@ -294,6 +326,7 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     // Steps 19–21: fluctuation, wheel fit, coefficients, steering.
     let room = geometry::road_wheel_room_m(l, d.sprocket_pitch_diameter_m, d.idler_diameter_m);
     let (n_max, _) = geometry::max_road_wheels(room, s_r);
+    let mmp = sinkage::mean_maximum_pressure_kpa(w, d.road_wheels, b, d.track_pitch_m, d.road_wheel_diameter_m);
     let mu = f_tt / w;
     let f_r = r_tm / w;
 
@@ -303,6 +336,7 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
         pressure_front_kpa: p_fi,
         pressure_rear_kpa: p_rs,
         peak_ground_pressure_kpa: p_fi.max(p_rs),
+        mean_maximum_pressure_kpa: mmp,
         hydraulic_diameter_m: d_h,
         sinkage_front_m: z_fi,
         sinkage_main_m: z_mp,
@@ -332,7 +366,7 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
         engine_power_kw: p_e,
         drawbar_power_kw: p_d,
         tractive_efficiency: eta,
-        normal_reaction_kn: power::normal_reaction_kn(w, f_tt, th_ti),
+        normal_reaction_kn: f_n,
         sprocket_torque_knm: torque,
         sprocket_speed_rpm: n_rs,
         sprocket_power_kw: power::sprocket_power_kw(torque, n_rs),
@@ -343,6 +377,9 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
         road_wheel_spacing_m: s_r,
         road_wheel_fit_m: room - f64::from(d.road_wheels) * s_r,
         max_road_wheels: n_max,
+        road_wheel_spare_slots: geometry::road_wheel_spare_slots(n_max, d.road_wheels),
+        idler_center_y_m: geometry::idler_center_y_m(d.idler_diameter_m, d.sprocket_pitch_diameter_m),
+        track_length_m: geometry::track_length_m(l, d.idler_diameter_m, d.sprocket_pitch_diameter_m),
         wheel_spacing_to_pitch: s_r / d.track_pitch_m,
         sprocket_to_pitch: d.sprocket_pitch_diameter_m / d.track_pitch_m,
         footprint_m2: 2.0 * b * l,

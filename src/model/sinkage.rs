@@ -36,6 +36,24 @@ pub fn end_pressures_kpa(mean_pressure_kpa: f64, cg_offset_m: f64, contact_lengt
     (mean_pressure_kpa * (1.0 - r), mean_pressure_kpa * (1.0 + r))
 }
 
+/// Rowland's mean maximum pressure of a link or segmented track,
+/// MMP = 1.26·W / (2·n·B·√(T_p·D_r)), kPa, with W in kN, n road wheels per side, and B, T_p and
+/// D_r in m. The peak pressure under the road wheels that the wheel count and diameter set, the
+/// measure NRMM-style specifications limit; it does not enter the ground model.
+///
+/// Sources: D. Rowland, "Tracked vehicle ground pressure and its effect on soft ground
+/// performance", Proc. 4th International Conference of the ISTVS, Stockholm, 1972; J.Y. Wong,
+/// *Theory of Ground Vehicles*, 3rd ed., Wiley, 2001 (section on the mean maximum pressure).
+pub fn mean_maximum_pressure_kpa(
+    weight_kn: f64,
+    road_wheels: u32,
+    track_width_m: f64,
+    track_pitch_m: f64,
+    road_wheel_diameter_m: f64,
+) -> f64 {
+    1.26 * weight_kn / (2.0 * f64::from(road_wheels) * track_width_m * (track_pitch_m * road_wheel_diameter_m).sqrt())
+}
+
 /// Road-wheel spacing s_r = D_r + G (Eq. 35 with equal wheels), m.
 pub fn road_wheel_spacing_m(road_wheel_diameter_m: f64, road_wheel_gap_m: f64) -> f64 {
     road_wheel_diameter_m + road_wheel_gap_m
@@ -76,6 +94,14 @@ mod tests {
         assert!((z - 0.090_35).abs() < 5e-6);
         // The residual of the quadratic vanishes.
         assert!((a * z * z + 171.54 * z - 16.35).abs() < 1e-12);
+    }
+
+    #[test]
+    fn table6_mean_maximum_pressure() {
+        // Hand: √(0.10·0.22) = 0.148324; 2·7·0.30·0.148324 = 0.622961; 1.26·19.62 = 24.7212;
+        // 24.7212 / 0.622961 = 39.683 kPa (issue 10: 39.7).
+        let mmp = mean_maximum_pressure_kpa(19.62, 7, 0.30, 0.10, 0.22);
+        assert!((mmp - 39.683).abs() < 5e-4, "{mmp}");
     }
 
     #[test]

@@ -57,13 +57,17 @@ pub const TERRAIN_FIELDS: [&str; 6] = [
 ];
 
 /// Accepted ranges of the terrain fields (the model's domain; outside it an input is rejected).
+///
+/// K and k_p are divisors (U = sℓ/K; z = p/k_p without a mat), so their lower bounds sit at
+/// 1e-6 (1 µm, 1e-6 kN/m³), the physical truncation of the sensitivity analysis: below it K gives
+/// U = ∞ and a NaN thrust (issue 12: K = 5e-324). The others may be 0.
 pub const TERRAIN_RANGES: [Range; 6] = [
     Range::closed(0.0, 30.0),
     Range::closed(0.0, 200.0),
     Range::closed_open(0.0, 60.0),
-    Range::open_closed(0.0, 2.0),
+    Range::closed(1.0e-6, 2.0),
     Range::closed(0.0, 1.0e5),
-    Range::open_closed(0.0, 1.0e6),
+    Range::closed(1.0e-6, 1.0e6),
 ];
 
 impl Terrain {
@@ -217,5 +221,19 @@ mod tests {
         }
         assert_eq!(preset_names(), ["sepang-undrained", "sepang-drained", "sepang-undrained-design"]);
         assert!(preset("clay").is_none());
+    }
+
+    #[test]
+    fn vanishing_divisors_are_refused_by_name() {
+        // Issue 12: Wong's peak law with K = 5e-324 gave a null thrust; now a range error.
+        let mut t = preset("sepang-undrained-design").unwrap().terrain;
+        t.shear_law = ShearLaw::WongPeak;
+        t.shear_modulus_m = 5e-324;
+        let e = t.check().unwrap_err();
+        assert_eq!(e.field().as_deref(), Some("terrain.shear_modulus_m"));
+        assert_eq!(e.to_string(), "terrain.shear_modulus_m = 5e-324 is outside the allowed range [0.000001, 2]");
+        t.shear_modulus_m = 0.077;
+        t.peat_stiffness_kn_m3 = 1e-300;
+        assert_eq!(t.check().unwrap_err().field().as_deref(), Some("terrain.peat_stiffness_kn_m3"));
     }
 }

@@ -200,6 +200,8 @@ pub fn resolve_design(spec: &DesignSpec, file: &Path) -> Result<Design> {
         sprocket_teeth: spec.sprocket_teeth,
         tread_m: spec.tread_m,
         lateral_resistance_coeff: spec.lateral_resistance_coeff.unwrap_or(DEFAULT_LATERAL_RESISTANCE_COEFF),
+        support_rollers: spec.support_rollers.unwrap_or(0),
+        support_roller_diameter_m: spec.support_roller_diameter_m.unwrap_or(0.0),
     })
 }
 
@@ -213,7 +215,7 @@ mod tests {
         "track_width_m": 0.30, "contact_length_m": 2.00, "grouser_height_m": 0.06,
         "idler_diameter_m": 0.40, "sprocket_pitch_diameter_m": 0.40, "track_pitch_m": 0.10,
         "road_wheels": 7, "road_wheel_diameter_m": 0.22, "road_wheel_gap_m": 0.005,
-        "cg_offset_m": 0.20, "cg_height_m": 0.45}
+        "cg_offset_m": 0.20, "cg_height_m": 0.45, "support_rollers": 3, "support_roller_diameter_m": 0.20}
     }"#;
 
     fn parse(text: &str) -> Result<Problem> {
@@ -253,7 +255,7 @@ mod tests {
     #[test]
     fn negative_value_names_field_value_and_range() {
         let e = parse(&TABLE6.replace("19.62", "-19.62")).unwrap_err().to_string();
-        assert!(e.contains("design.weight_kn = -19.62") && e.contains("(0, 500]"), "{e}");
+        assert!(e.contains("design.weight_kn = -19.62") && e.contains("[0.01, 500]"), "{e}");
     }
 
     #[test]

@@ -54,6 +54,13 @@ pub struct DesignSpec {
     /// μ_l, lateral resistance coefficient (default 0.39).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lateral_resistance_coeff: Option<f64>,
+    /// n_s, supporting rollers per side, carrying the top run (Table 6: 3; default 0). Reported,
+    /// checked to fit; they do not touch the ground model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_rollers: Option<u32>,
+    /// D_s, supporting-roller diameter, m (Table 6: 0.20); needed when `support_rollers` > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_roller_diameter_m: Option<f64>,
 }
 
 /// The terrain block as an object: a preset with overrides, a terrain file, or all fields.
@@ -195,6 +202,17 @@ pub struct SolverSpec {
     pub kkt_tolerance: Option<f64>,
 }
 
+/// The schema of `constraints`: an object whose keys are metric names (the model's list, new
+/// metrics included) and whose values are bounds.
+fn metric_bounds_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    let bound = generator.subschema_for::<BoundSpec>();
+    schemars::json_schema!({
+        "type": ["object", "null"],
+        "propertyNames": { "enum": crate::model::metric_names() },
+        "additionalProperties": bound
+    })
+}
+
 /// The JSON of a problem file, shape-checked only.
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -218,6 +236,7 @@ pub struct ProblemFile {
     pub variables: Option<BTreeMap<String, BoundSpec>>,
     /// Optimisation: limits on named metrics.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(schema_with = "metric_bounds_schema")]
     pub constraints: Option<BTreeMap<String, BoundSpec>>,
     /// Optimisation: `{"maximize": NAME}` or `{"minimize": NAME}`, with `slip`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
