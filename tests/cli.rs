@@ -143,10 +143,10 @@ fn wrong_type_and_huge_numbers_name_the_path() {
 
 #[test]
 fn out_of_range_names_field_value_and_range() {
-    assert_bad_input(&table6().replace("19.62", "-19.62"), &["design.weight_kn = -19.62", "(0, 500]"]);
+    assert_bad_input(&table6().replace("19.62", "-19.62"), &["design.weight_kn = -19.62", "[0.01, 500]"]);
     assert_bad_input(
         &table6().replace("\"transmission_efficiency\": 1.0", "\"transmission_efficiency\": 1.5"),
-        &["design.transmission_efficiency = 1.5", "(0, 1]"],
+        &["design.transmission_efficiency = 1.5", "[0.1, 1]"],
     );
     assert_bad_input(
         &table6().replace(
