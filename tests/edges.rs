@@ -5,7 +5,8 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn table6() -> serde_json::Value {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-table6.json")).unwrap();
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-table6.json")).unwrap();
     serde_json::from_str(&text).unwrap()
 }
 
@@ -65,7 +66,8 @@ fn tiny_width_and_contact_are_refused_by_name() {
 #[test]
 fn vanishing_shear_modulus_is_refused_by_name() {
     // Issue 12: "Wong's peak law with shear_modulus_m 5e-324 gives a null thrust and efficiency".
-    let t = serde_json::json!({"preset": "sepang-undrained-design", "shear_law": "wong-peak", "shear_modulus_m": 5e-324});
+    let t =
+        serde_json::json!({"preset": "sepang-undrained-design", "shear_law": "wong-peak", "shear_modulus_m": 5e-324});
     let (o, _) = eval(serde_json::json!({}), Some(t));
     refused(&o, &["terrain.shear_modulus_m = 5e-324", "[0.000001, 2]"]);
 }

@@ -230,7 +230,8 @@ fn domain_design() -> impl Strategy<Value = Design> {
             (f.set)(&mut d, v);
         }
         d.cg_offset_m = e_frac * d.contact_length_m / 6.0;
-        d.tread_m = if u[14] < 0.5 { None } else { Some(TREAD_RANGE.lo * (TREAD_RANGE.hi / TREAD_RANGE.lo).powf(u[15])) };
+        d.tread_m =
+            if u[14] < 0.5 { None } else { Some(TREAD_RANGE.lo * (TREAD_RANGE.hi / TREAD_RANGE.lo).powf(u[15])) };
         d
     })
 }
@@ -269,7 +270,10 @@ fn the_domain_box_is_mostly_accepted_and_always_physical() {
         }
     }
     eprintln!("domain box: {accepted} of {n} accepted; refused: {refused:?}");
-    assert!(accepted >= n / 10, "only {accepted} of {n} draws from the accepted box were evaluated; refused: {refused:?}");
+    assert!(
+        accepted >= n / 10,
+        "only {accepted} of {n} draws from the accepted box were evaluated; refused: {refused:?}"
+    );
 }
 
 proptest! {

@@ -69,6 +69,44 @@ impl Report {
     }
 }
 
+/// Table 6's geometry rows: the empty wheel slots, the idler's y coordinate and the track's total
+/// length L_c under the belt geometry of `geometry::track_length_m`, with the other readings tried.
+fn table6_geometry(r: &mut Report, t6: &Design, p: &Performance) {
+    r.num("empty road-wheel slots, Eq. 36 quotient − n", 7.11 - 7.0, p.road_wheel_spare_slots, 2, 0.005, "");
+    r.num("idler centre, y coordinate (sprocket centre at 0), m", 0.0, p.idler_center_y_m, 2, 1e-12, "");
+    let (l, d_fi, d_rs) = (t6.contact_length_m, t6.idler_diameter_m, t6.sprocket_pitch_diameter_m);
+    let pitch_line = geometry::track_length_m(l, d_fi, d_rs);
+    // Other readings: the 460 mm outside sprocket diameter of Eq. 36's text, and the track's outer
+    // (grouser-tip) line, each wheel's radius grown by H.
+    let outside = geometry::track_length_m(l, d_fi, 0.46);
+    let h = t6.grouser_height_m;
+    let tips = geometry::track_length_m(l, d_fi + 2.0 * h, d_rs + 2.0 * h);
+    // The top run lifted by the supporting rollers: n_s rollers at even spacing s = L/(n_s + 1),
+    // all raised by y above the tangent, lengthen it by 2(√(s² + y²) − s); the y that closes 5.90 m.
+    let s = l / f64::from(t6.support_rollers + 1);
+    let gap = (5.90 - pitch_line) / 2.0;
+    let lift = ((s + gap).powi(2) - s * s).sqrt();
+    r.num(
+        "track total length per side L_c, m",
+        5.90,
+        p.track_length_m,
+        3,
+        0.005,
+        &format!(
+            "belt on the pitch circles, straight runs on the road wheels and the {} rollers: 2L + π(R_fi + R_rs) = \
+             {} m ({} pitches; 5.90 m is {}); 460 mm outside sprocket: {} m; grouser-tip line: {} m; the rollers \
+             would have to lift the top run {} m. No sensible geometry gives 5.90 m",
+            t6.support_rollers,
+            sig(pitch_line, 4),
+            sig(pitch_line / t6.track_pitch_m, 3),
+            sig(5.90 / t6.track_pitch_m, 3),
+            sig(outside, 4),
+            sig(tips, 4),
+            sig(lift, 2),
+        ),
+    );
+}
+
 fn eval(d: &Design, t: &Terrain, slip: f64, v: Variant) -> Result<Performance> {
     evaluate(d, t, &Operating { slip }, v).map_err(|e| Error::Runtime(format!("reproduce: {e}")))
 }
@@ -189,6 +227,7 @@ pub fn run(root: &Path) -> Result<String> {
         &format!("{} → ⌊⌋ = {n460}", sig(q460, 3)),
         "the paper rounds 6.98 up; a floor (the wheels must fit) gives 6",
     );
+    table6_geometry(&mut r, &t6, &p10);
 
     r.section(
         "Limits at the Table 6 design (a finding the tool reports)",

@@ -200,12 +200,23 @@ impl Design {
             return if self.support_roller_diameter_m == 0.0 {
                 Ok(())
             } else {
-                check_range("design", "support_roller_diameter_m", self.support_roller_diameter_m, SUPPORT_ROLLER_DIAMETER_RANGE)
+                check_range(
+                    "design",
+                    "support_roller_diameter_m",
+                    self.support_roller_diameter_m,
+                    SUPPORT_ROLLER_DIAMETER_RANGE,
+                )
             };
         }
-        check_range("design", "support_roller_diameter_m", self.support_roller_diameter_m, SUPPORT_ROLLER_DIAMETER_RANGE)?;
+        check_range(
+            "design",
+            "support_roller_diameter_m",
+            self.support_roller_diameter_m,
+            SUPPORT_ROLLER_DIAMETER_RANGE,
+        )?;
         let d = self.with_sprocket_resolved();
-        let room_m = super::geometry::road_wheel_room_m(d.contact_length_m, d.sprocket_pitch_diameter_m, d.idler_diameter_m);
+        let room_m =
+            super::geometry::road_wheel_room_m(d.contact_length_m, d.sprocket_pitch_diameter_m, d.idler_diameter_m);
         let needed_m = f64::from(self.support_rollers) * self.support_roller_diameter_m;
         if needed_m > room_m {
             return Err(ModelError::SupportRollersDoNotFit { rollers: self.support_rollers, needed_m, room_m });

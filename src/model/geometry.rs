@@ -141,10 +141,12 @@ mod tests {
             }
             hull.pop();
         }
-        (0..hull.len()).map(|k| {
-            let (a, b) = (hull[k], hull[(k + 1) % hull.len()]);
-            (a.0 - b.0).hypot(a.1 - b.1)
-        }).sum()
+        (0..hull.len())
+            .map(|k| {
+                let (a, b) = (hull[k], hull[(k + 1) % hull.len()]);
+                (a.0 - b.0).hypot(a.1 - b.1)
+            })
+            .sum()
     }
 
     #[test]

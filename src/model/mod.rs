@@ -237,9 +237,10 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     let cos_ti = th_ti.cos();
     let cos_fi = geometry::contact_angle_cos(cos_ti, z_fi, r_fi);
     let cos_rs = geometry::contact_angle_cos(cos_ti, z_rs, r_rs);
-    for (wheel, field, cos, z, r) in
-        [("idler", "idler_diameter_m", cos_fi, z_fi, r_fi), ("sprocket", "sprocket_pitch_diameter_m", cos_rs, z_rs, r_rs)]
-    {
+    for (wheel, field, cos, z, r) in [
+        ("idler", "idler_diameter_m", cos_fi, z_fi, r_fi),
+        ("sprocket", "sprocket_pitch_diameter_m", cos_rs, z_rs, r_rs),
+    ] {
         if cos <= 0.0 {
             let trim_deg = th_ti.to_degrees();
             return Err(ModelError::SunkPastAxle { wheel, field, sinkage_m: z, limit_m: r * cos_ti, trim_deg });
@@ -306,7 +307,12 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     let f_n = power::normal_reaction_kn(w, f_tt, th_ti);
     if f_n < 0.0 {
         let trim_deg = th_ti.to_degrees();
-        return Err(ModelError::ThrustLiftsTrack { cg_offset_m: d.cg_offset_m, thrust_kn: f_tt, weight_kn: w, trim_deg });
+        return Err(ModelError::ThrustLiftsTrack {
+            cg_offset_m: d.cg_offset_m,
+            thrust_kn: f_tt,
+            weight_kn: w,
+            trim_deg,
+        });
     }
 
     // Step 18: sprocket torque and power (Eq. 29–30).
@@ -325,6 +331,15 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
 
     // Steps 19–21: fluctuation, wheel fit, coefficients, steering.
     let room = geometry::road_wheel_room_m(l, d.sprocket_pitch_diameter_m, d.idler_diameter_m);
+    // The supporting rollers must fit on the top run (as `Design::check`), also for the optimiser.
+    let rollers_m = f64::from(d.support_rollers) * d.support_roller_diameter_m;
+    if rollers_m > room && d.support_rollers > 0 {
+        return Err(ModelError::SupportRollersDoNotFit {
+            rollers: d.support_rollers,
+            needed_m: rollers_m,
+            room_m: room,
+        });
+    }
     let (n_max, _) = geometry::max_road_wheels(room, s_r);
     let mmp = sinkage::mean_maximum_pressure_kpa(w, d.road_wheels, b, d.track_pitch_m, d.road_wheel_diameter_m);
     let mu = f_tt / w;
