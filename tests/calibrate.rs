@@ -197,7 +197,7 @@ fn too_few_rows_and_bad_fit_sections_are_refused() {
         GOOD_CSV,
         &["calibrate.fit.cohesion", "unknown parameter `cohesion`", "cohesion_kpa", "grouser_height_m"],
     );
-    assert_bad(one_fit("shear_modulus_m", 0.0, 0.2), GOOD_CSV, &["calibrate.fit.shear_modulus_m.min", "(0, 2]"]);
+    assert_bad(one_fit("shear_modulus_m", 0.0, 0.2), GOOD_CSV, &["calibrate.fit.shear_modulus_m.min", "[0.000001, 2]"]);
     assert_bad(
         one_fit("transmission_efficiency", 0.5, 1.2),
         GOOD_CSV,

@@ -93,7 +93,10 @@ fn a_track_shorter_than_its_sinkage_difference_is_refused() {
     // Issue 12: "On short tracks the trim angle is clamped at ±90°, which gives segment slips up to
     // 188 and η = −1.7". A 10 cm contact with 1.07 kN and 6e/L = 0.9: p_fi = 1.78 and p_rs =
     // 33.9 kPa sink 10 mm and 150 mm, a difference beyond L, so Eq. 5's trim does not exist.
-    let (o, _) = eval(serde_json::json!({"contact_length_m": 0.1, "weight_kn": 1.07, "cg_offset_m": 0.015}), None);
+    let (o, _) = eval(
+        serde_json::json!({"contact_length_m": 0.1, "weight_kn": 1.07, "cg_offset_m": 0.015, "support_rollers": 0}),
+        None,
+    );
     refused(&o, &["design.contact_length_m = 0.1", "too short", "Eq. 5"]);
 }
 

@@ -272,7 +272,7 @@ fn bad_optimisation_sections_are_refused_with_the_field() {
     );
     assert_refused(
         &t.replace("\"min\": 0.3,\n      \"max\": 0.6", "\"min\": 0.3,\n      \"max\": 6.0"),
-        &["variables.idler_diameter_m.max = 6", "(0, 5]"],
+        &["variables.idler_diameter_m.max = 6", "[0.02, 5]"],
     );
     assert_refused(
         &t.replace("\"min\": 4,\n      \"max\": 9", "\"min\": 4.5,\n      \"max\": 9"),
