@@ -106,6 +106,9 @@ pub fn design_tables(columns: &[(&str, &Design)]) -> String {
         ("Sprocket teeth", "z", |d| d.sprocket_teeth.map_or("–".into(), |z| z.to_string())),
         ("Idler diameter, m", "D_fi", |d| num(d.idler_diameter_m)),
         ("Idler centre, x coordinate, m", "x_cfi", |d| num(-d.contact_length_m)),
+        ("Idler centre, y coordinate, m", "y_cfi", |d| {
+            num(crate::model::geometry::idler_center_y_m(d.idler_diameter_m, d.sprocket_pitch_diameter_m))
+        }),
         ("Number of road wheels (each side)", "n", |d| d.road_wheels.to_string()),
         ("Road-wheel diameter, m", "D_r", |d| num(d.road_wheel_diameter_m)),
         ("Road-wheel gap, m", "G", |d| num(d.road_wheel_gap_m)),
