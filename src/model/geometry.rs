@@ -68,8 +68,13 @@ pub fn idler_center_y_m(idler_diameter_m: f64, sprocket_pitch_diameter_m: f64) -
 pub fn track_length_m(contact_length_m: f64, idler_diameter_m: f64, sprocket_pitch_diameter_m: f64) -> f64 {
     let (r_fi, r_rs) = (idler_diameter_m / 2.0, sprocket_pitch_diameter_m / 2.0);
     let dr = r_fi - r_rs;
-    let c = contact_length_m.hypot(dr);
-    2.0 * contact_length_m + std::f64::consts::PI * (r_fi + r_rs) + 2.0 * dr * (dr / c).asin()
+    let wraps = 2.0 * contact_length_m + std::f64::consts::PI * (r_fi + r_rs);
+    if dr == 0.0 {
+        return wraps;
+    }
+    // The lengths are bounded by the design ranges, so L² + ΔR² cannot overflow.
+    let c = (contact_length_m * contact_length_m + dr * dr).sqrt();
+    wraps + 2.0 * dr * (dr / c).asin()
 }
 
 /// Largest whole number of road wheels that fits, ⌊room / s_r⌋ (Eq. 36), and the real quotient.
