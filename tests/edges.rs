@@ -118,3 +118,24 @@ fn new_metrics_and_table6_geometry_are_in_the_output() {
     let (o, _) = eval(serde_json::json!({"support_rollers": 9, "support_roller_diameter_m": 0.20}), None);
     refused(&o, &["design.support_rollers = 9", "do not fit"]);
 }
+
+#[test]
+fn new_metrics_are_constrainable_and_in_the_schema() {
+    let o = Command::new(env!("CARGO_BIN_EXE_trackopt")).arg("schema").output().unwrap();
+    let schema: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let names = schema["properties"]["constraints"]["propertyNames"]["enum"].as_array().unwrap();
+    for m in ["road_wheel_spare_slots", "mean_maximum_pressure_kpa", "track_length_m", "idler_center_y_m"] {
+        assert!(names.iter().any(|n| n == m), "{m} not a constraint key in the schema");
+    }
+    assert!(schema["$defs"]["DesignSpec"]["properties"]["support_rollers"].is_object());
+    // A bundled problem with the two new limits parses into an optimisation with them.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("problems/sepang-max-te.json")).unwrap()).unwrap();
+    p["constraints"]["road_wheel_spare_slots"] = serde_json::json!({"max": 1});
+    p["constraints"]["mean_maximum_pressure_kpa"] = serde_json::json!({"max": 60});
+    let problem = trackopt::problem::Problem::from_json(&p.to_string(), &root.join("problems/x.json")).unwrap();
+    let spec = trackopt::opt::spec::OptSpec::from_problem(problem).unwrap();
+    let names: Vec<&str> = spec.constraints.iter().map(|c| c.metric.name).collect();
+    assert!(names.contains(&"road_wheel_spare_slots") && names.contains(&"mean_maximum_pressure_kpa"), "{names:?}");
+}

@@ -20,7 +20,7 @@ pub struct DesignSpec {
     pub weight_kn: f64,
     /// v_t, theoretical speed, km/h.
     pub speed_kmh: f64,
-    /// μ_t, transmission efficiency, fraction (0, 1].
+    /// μ_t, transmission efficiency, fraction [0.1, 1].
     pub transmission_efficiency: f64,
     /// B, width of one track, m.
     pub track_width_m: f64,
