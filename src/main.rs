@@ -91,8 +91,25 @@ enum Command {
         out: Option<PathBuf>,
     },
     /// The constrained optimum (argmin + clarabel), reported like the paper's Table 6.
+    ///
+    /// Status (exit code 0 unless infeasible):
+    ///   optimal    - feasible, the SQP met its KKT tolerance, and at least two independent SQP
+    ///                starts in the winning integer branch reached the same optimum (1e-7 relative);
+    ///   feasible   - keeps every limit, but some of that evidence is missing (the report says
+    ///                which: the SQP stopped early, or only one start reached the optimum);
+    ///   infeasible - no design found keeps every limit; the least-violation design and the
+    ///                conflicting limits are reported (exit code 3).
+    ///
+    /// Integer branches a proof rules out are pruned; with sprocket teeth enumerated, the rest are
+    /// searched best-first and a branch is skipped when a continuous-teeth relaxation (a
+    /// heuristic bound, labelled in the branch table) cannot beat the incumbent. Set
+    /// `solver.exhaustive: true` to search every branch the proofs leave.
+    #[command(verbatim_doc_comment)]
     Solve {
         problem: PathBuf,
+        /// Seed of the search; overrides `solver.seed`.
+        #[arg(long)]
+        seed: Option<u64>,
         #[command(flatten)]
         format: FormatFlag,
         /// Write report.md, result.json and design.csv into this folder (atomically).
@@ -191,9 +208,13 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             let out = commands::sweep::run(p.clone(), &opts)?;
             Outcome::with_figures(out, plots.map(|dir| commands::plot::sweep_plots(p, &opts, &dir)))
         }
-        Command::Solve { problem, format, out, plots, quiet } => {
+        Command::Solve { problem, seed, format, out, plots, quiet } => {
+            let mut p = Problem::from_file(&problem)?;
+            if let Some(seed) = seed {
+                p.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
+            }
             let r = commands::solve::run(
-                Problem::from_file(&problem)?,
+                p,
                 &commands::solve::SolveOptions { format: format.get(), out },
                 quiet.progress().as_ref(),
             )?;

@@ -9,6 +9,8 @@ use trackopt::opt::solve::{solve, Status};
 use trackopt::opt::spec::OptSpec;
 use trackopt::problem::Problem;
 
+mod oracle;
+
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
@@ -130,6 +132,88 @@ fn pipeline_reaches_the_independent_optimum_for_seeds_1_to_20() {
         );
         assert_eq!((s.design.road_wheels, s.design.sprocket_teeth), (n_ref, Some(z_ref)), "seed {seed}");
     }
+}
+
+fn spec_of(path: &Path, seed: u64, exhaustive: bool) -> OptSpec {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["solver"]["seed"] = seed.into();
+    v["solver"]["exhaustive"] = exhaustive.into();
+    OptSpec::from_problem(Problem::from_json(&v.to_string(), path).unwrap()).unwrap()
+}
+
+/// Issue 9's problem set (tests/problems and sepang-max-te): seeds 1–5 reach the oracle's
+/// optimum, `optimal` comes only with two agreeing starts, and the exhaustive search finds the
+/// bounded search's optimum. Seeds 1–40: scripts/robustness.sh.
+#[test]
+fn problem_set_seeds_1_to_5_reach_the_independent_optimum() {
+    let files = oracle::problem_files(&repo(""));
+    assert!(files.len() >= 9, "{files:?}");
+    for file in &files {
+        let name = file.file_stem().unwrap().to_string_lossy().into_owned();
+        let r = oracle::reference(&spec_of(file, 1, true)).unwrap_or_else(|| panic!("{name}: oracle found nothing"));
+        for seed in 1..=5 {
+            let spec = spec_of(file, seed, false);
+            let s = solve(&spec, &|| {}).unwrap();
+            let gap = oracle::gap(&spec, s.objective, r.objective);
+            assert!(gap <= 1e-6, "{name} seed {seed}: {} short of the oracle's {r:?} by {gap:e}", s.objective);
+            // The oracle is a coarse grid + COBYLA: the pipeline may not beat it by much.
+            assert!(gap >= -1e-4, "{name} seed {seed}: {} beats the oracle's {r:?} by {:e}", s.objective, -gap);
+            assert_ne!(s.status, Status::Infeasible, "{name} seed {seed}");
+            if s.status == Status::Optimal {
+                assert!(s.stats.starts_at_optimum >= 2, "{name} seed {seed}: optimal without two agreeing starts");
+            } else {
+                assert!(!s.status_reason.is_empty(), "{name} seed {seed}");
+            }
+            if seed == 1 {
+                let e = solve(&spec_of(file, 1, true), &|| {}).unwrap();
+                assert!(
+                    (e.objective - s.objective).abs() <= 1e-7 * s.objective.abs(),
+                    "{name}: exhaustive {} vs bounded {}",
+                    e.objective,
+                    s.objective
+                );
+                assert_eq!(e.stats.branches_bounded, 0, "{name}");
+            }
+        }
+    }
+}
+
+/// 3–20 road wheels × 8–60 teeth: the bounded search skips most branches by its relaxations
+/// and still finds the exhaustive search's optimum; every skipped branch says why.
+#[test]
+fn wide_integer_ranges_bounded_equals_exhaustive() {
+    let file = repo("problems/sepang-max-te-wide.json");
+    let b = solve(&spec_of(&file, 1, false), &|| {}).unwrap();
+    let e = solve(&spec_of(&file, 1, true), &|| {}).unwrap();
+    assert_eq!(b.branches.len(), 18 * 53);
+    assert!((b.objective - e.objective).abs() <= 1e-7 * e.objective, "{} vs {}", b.objective, e.objective);
+    assert_eq!((b.design.road_wheels, b.design.sprocket_teeth), (e.design.road_wheels, e.design.sprocket_teeth));
+    assert!(b.stats.branches_bounded > 0 && b.stats.relaxations > 0);
+    assert!(b.stats.evaluations * 4 < e.stats.evaluations, "{} vs {}", b.stats.evaluations, e.stats.evaluations);
+    for br in &b.branches {
+        use trackopt::opt::solve::BranchStatus;
+        match br.status {
+            BranchStatus::Pruned => assert!(br.reason.starts_with("proof: "), "{br:?}"),
+            BranchStatus::Bounded => assert!(br.reason.starts_with("heuristic bound: "), "{br:?}"),
+            _ => {}
+        }
+    }
+}
+
+#[test]
+fn seed_flag_overrides_the_file() {
+    let path = repo("problems/sepang-max-te.json");
+    let run = |extra: &[&str]| {
+        let o = bin().args(["solve", path.to_str().unwrap(), "--format", "json"]).args(extra).output().unwrap();
+        assert_eq!(o.status.code(), Some(0));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let v = run(&["--seed", "7"]);
+    assert_eq!(v["solver"]["seed"], 7);
+    assert_eq!(run(&[])["solver"]["seed"], 1);
+    assert!(v["status_reason"].as_str().unwrap().contains("SQP starts"));
+    assert!(v["solver"]["starts_at_optimum"].as_u64().unwrap() >= 2);
 }
 
 #[test]

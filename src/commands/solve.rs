@@ -67,6 +67,7 @@ struct SensitivityOut<'a> {
 struct SolveOut<'a> {
     name: &'a str,
     status: Status,
+    status_reason: &'a str,
     objective: ObjectiveOut,
     design: &'a Design,
     performance: &'a Performance,
@@ -168,6 +169,7 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
     to_json(&SolveOut {
         name: &spec.problem.name,
         status: sol.status,
+        status_reason: &sol.status_reason,
         objective: ObjectiveOut {
             name: spec.objective.metric.name,
             sense: sense_name(spec.objective.sense),
@@ -205,12 +207,13 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: 
     let o = &spec.objective;
     let mut out = format!("# trackopt solve: {}\n\n", spec.problem.name);
     out.push_str(&format!(
-        "**Status: {}.** {} `{}` at slip {} = **{}** ({}).\n\n",
+        "**Status: {}** ({}). {} `{}` at slip {} = **{}** ({}).\n\n",
         match sol.status {
             Status::Optimal => "optimal",
-            Status::Feasible => "feasible (SQP stopped before its KKT tolerance)",
-            Status::Infeasible => "INFEASIBLE: no design keeps every limit; below is the least-violation design",
+            Status::Feasible => "feasible",
+            Status::Infeasible => "INFEASIBLE",
         },
+        sol.status_reason,
         if o.sense == Sense::Maximize { "Maximise" } else { "Minimise" },
         o.metric.name,
         num(sol.slip),
@@ -312,13 +315,20 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: 
     }
     out.push_str(&t.render());
     out.push_str("\n## Integer branches\n\n");
-    let mut t = Table::new(&["road wheels", "sprocket teeth", "status", "objective", "evaluations", "note"]);
+    out.push_str(
+        "Pruned: ruled out by a proof. Bounded: skipped because a relaxation with continuous teeth, solved by local \
+         multistart, cannot beat the optimum (a heuristic; `solver.exhaustive: true` searches these). Starts: SQP \
+         starts run in the branch, and how many reached its best point.\n\n",
+    );
+    let mut t =
+        Table::new(&["road wheels", "sprocket teeth", "status", "objective", "starts at best", "evaluations", "note"]);
     for b in &sol.branches {
         t.row([
             b.road_wheels.to_string(),
             b.sprocket_teeth.map_or("–".into(), |z| z.to_string()),
             format!("{:?}", b.status).to_lowercase(),
             b.objective.map_or("–".into(), |v| sig(v, 6)),
+            if b.starts > 0 { format!("{}/{}", b.starts_agreeing, b.starts) } else { "–".into() },
             b.evaluations.to_string(),
             b.reason.clone(),
         ]);
@@ -327,10 +337,16 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: 
     out.push_str(&local_text(spec, sens));
     let s = &sol.stats;
     out.push_str(&format!(
-        "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, SQP)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
+        "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, multistart SQP), {} pruned by proof, {} skipped by the heuristic relaxation bound ({} relaxations solved{})\n- SQP starts in the winning branch: {} of {} reached the optimum (within 1e-7 relative)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
         s.seed,
         s.branches_searched,
         sol.branches.len(),
+        s.branches_pruned,
+        s.branches_bounded,
+        s.relaxations,
+        if s.exhaustive { "; solver.exhaustive" } else { "" },
+        s.starts_at_optimum,
+        s.starts,
         s.evaluations,
         s.qp_solves,
         s.sqp_status,

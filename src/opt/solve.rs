@@ -64,6 +64,8 @@ pub struct Evaluator<'a> {
     spec: &'a OptSpec,
     road_wheels: u32,
     teeth: Option<u32>,
+    /// A relaxation: the sprocket teeth are a continuous last coordinate of x over this range.
+    relaxed_teeth: Option<(f64, f64)>,
     rows: Vec<Row>,
     /// Objective scale: minimised value is sign·objective/scale.
     fscale: f64,
@@ -76,15 +78,46 @@ pub struct Evaluator<'a> {
 impl<'a> Evaluator<'a> {
     /// The evaluator of branch (n, z).
     pub fn new(spec: &'a OptSpec, road_wheels: u32, teeth: Option<u32>, counter: &'a AtomicUsize) -> Evaluator<'a> {
+        Evaluator::build(spec, road_wheels, teeth, None, counter)
+    }
+
+    /// The relaxation of the branches (n, z) with z in [z_lo, z_hi]: the teeth become a continuous
+    /// variable ζ (the last coordinate of x), entering only through D_rs = T_p/sin(π/ζ) (Eq. 34).
+    /// Every design of those branches is a point of this problem, so its optimum is at least as
+    /// good as theirs.
+    pub fn relaxed(
+        spec: &'a OptSpec,
+        road_wheels: u32,
+        z_lo: u32,
+        z_hi: u32,
+        counter: &'a AtomicUsize,
+    ) -> Evaluator<'a> {
+        Evaluator::build(spec, road_wheels, None, Some((f64::from(z_lo), f64::from(z_hi))), counter)
+    }
+
+    fn build(
+        spec: &'a OptSpec,
+        road_wheels: u32,
+        teeth: Option<u32>,
+        relaxed_teeth: Option<(f64, f64)>,
+        counter: &'a AtomicUsize,
+    ) -> Evaluator<'a> {
+        let mut lower: Vec<f64> = spec.variables.iter().map(|v| v.lower).collect();
+        let mut upper: Vec<f64> = spec.variables.iter().map(|v| v.upper).collect();
+        if let Some((lo, hi)) = relaxed_teeth {
+            lower.push(lo);
+            upper.push(hi);
+        }
         let mut e = Evaluator {
             spec,
             road_wheels,
             teeth,
+            relaxed_teeth,
             rows: Vec::new(),
             fscale: 1.0,
             sign: if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 },
-            lower: spec.variables.iter().map(|v| v.lower).collect(),
-            upper: spec.variables.iter().map(|v| v.upper).collect(),
+            lower,
+            upper,
             counter,
         };
         // Scales from the centre of the box (or the base design), so that rows and the objective
@@ -116,6 +149,12 @@ impl<'a> Evaluator<'a> {
         d.road_wheels = self.road_wheels;
         if self.teeth.is_some() {
             d.sprocket_teeth = self.teeth;
+        }
+        if self.relaxed_teeth.is_some() {
+            // Eq. 34 with a continuous number of teeth ζ: D_rs = T_p / sin(π/ζ).
+            let zeta = x[self.spec.variables.len()];
+            d.sprocket_teeth = None;
+            d.sprocket_pitch_diameter_m = d.track_pitch_m / (std::f64::consts::PI / zeta).sin();
         }
         d.with_sprocket_resolved()
     }
@@ -178,7 +217,7 @@ impl<'a> Evaluator<'a> {
 
 impl NlpProblem for Evaluator<'_> {
     fn dim(&self) -> usize {
-        self.spec.variables.len()
+        self.lower.len()
     }
     fn num_constraints(&self) -> usize {
         self.rows.len()
@@ -206,12 +245,297 @@ impl CostFunction for PenaltyCost<'_, '_> {
 #[derive(Clone, Debug, Serialize, PartialEq)]
 #[serde(rename_all = "snake_case")]
 pub enum BranchStatus {
-    /// Decided without a search.
+    /// Skipped by a proof: no design of the branch can keep the limits (see `reason`).
     Pruned,
+    /// Skipped by a heuristic bound: the continuous-teeth relaxation holding the branch, solved by
+    /// local multistart, found nothing better than the optimum (see `reason`). Not a proof;
+    /// `solver.exhaustive: true` searches these branches too.
+    Bounded,
     /// The search found no point that keeps every limit.
     Infeasible,
     /// A feasible optimum.
     Feasible,
+}
+
+/// The starts of a search: besides the simplex point of the swarm's best particle, distinct
+/// swarm particles and points of a scrambled Sobol set, each moved by a short simplex run; the
+/// SQP then polishes the best `polish` distinct end points.
+#[derive(Clone, Copy, Debug)]
+struct Starts {
+    particles: usize,
+    sobol: usize,
+    probes: usize,
+    probe_iterations: usize,
+    polish: usize,
+}
+
+impl Starts {
+    /// An integer branch.
+    const BRANCH: Starts = Starts { particles: 2, sobol: 8, probes: 8, probe_iterations: 8, polish: 3 };
+    /// A relaxation: it only bounds, but a bound solved short would skip a better branch, so it
+    /// is searched almost as hard.
+    const RELAXATION: Starts = Starts { particles: 2, sobol: 8, probes: 8, probe_iterations: 8, polish: 2 };
+}
+
+/// Points of the Sobol set tried for starts (refused points are skipped).
+const SOBOL_POOL: u32 = 64;
+/// Branches (the best by objective) that share their optima as starts with each other.
+const CROSS_SEEDED: usize = 4;
+/// Extra SQP starts in the winning branch when fewer than two starts agree on its optimum.
+const CONFIRM_STARTS: usize = 6;
+/// Two starts agree on an optimum when their objectives differ by at most this, relative.
+pub const AGREEMENT_TOL: f64 = 1e-7;
+/// Starts closer than this (∞-norm on the unit cube) are not distinct.
+const DISTINCT: f64 = 0.05;
+/// The points probed and polished by the SQP are at least this far apart (∞-norm on the unit
+/// cube), so that they stand for different basins.
+const DIVERSE: f64 = 0.3;
+/// A relaxation prunes a range only if its optimum is worse than the incumbent by this relative
+/// margin (a guard against a relaxation that the local multistart solved slightly short).
+const BOUND_MARGIN: f64 = 1e-4;
+/// Nodes of the integer search solved in parallel per wave (best-first).
+const WAVE: usize = 4;
+
+/// The result of one multistart search of an evaluator (a branch or a relaxation).
+#[derive(Clone, Debug)]
+struct Search {
+    x: Vec<f64>,
+    /// sign × objective (minimised), in the objective's units.
+    value: f64,
+    violation: f64,
+    /// The SQP run whose end point is `x`, if one is.
+    sqp: Option<sqp::SqpResult>,
+    /// (value, violation) at the end point of every SQP start.
+    runs: Vec<(f64, f64)>,
+    qp_solves: usize,
+    /// Next unused index of the branch's Sobol sequence.
+    next_sobol: u32,
+    seed: u64,
+}
+
+/// Whether (value, violation) `a` beats `b`: feasible first, then by value; else less violation.
+fn beats(a: (f64, f64), b: (f64, f64)) -> bool {
+    let (fa, fb) = (a.1 <= FEASIBILITY_TOL, b.1 <= FEASIBILITY_TOL);
+    if fa != fb {
+        fa
+    } else if fa {
+        a.0 < b.0
+    } else {
+        a.1 < b.1
+    }
+}
+
+impl Search {
+    /// Starts whose end point is feasible and within [`AGREEMENT_TOL`] of the best.
+    fn agreeing(&self) -> usize {
+        if self.violation > FEASIBILITY_TOL {
+            return 0;
+        }
+        let tol = AGREEMENT_TOL * self.value.abs().max(1e-12);
+        self.runs.iter().filter(|&&(v, g)| g <= FEASIBILITY_TOL && (v - self.value).abs() <= tol).count()
+    }
+
+    /// Offers a point; keeps it if it beats the best.
+    fn offer(&mut self, x: Vec<f64>, value: f64, violation: f64, sqp: Option<sqp::SqpResult>) {
+        if beats((value, violation), (self.value, self.violation)) {
+            self.x = x;
+            self.value = value;
+            self.violation = violation;
+            self.sqp = sqp;
+        }
+    }
+
+    /// One SQP start from x0 (in model units).
+    fn polish(&mut self, ev: &Evaluator<'_>, spec: &OptSpec, x0: &[f64]) {
+        let r = sqp::minimize(ev, x0, &ev.lower, &ev.upper, &sqp_config(spec));
+        self.qp_solves += r.qp_solves;
+        if r.status == SqpStatus::NotEvaluable || !r.f.is_finite() {
+            return;
+        }
+        let value = r.f * ev.fscale;
+        let violation = r.g.iter().copied().fold(0.0, f64::max);
+        self.runs.push((value, violation));
+        self.offer(r.x.clone(), value, violation, Some(r));
+    }
+}
+
+/// The i-th point of the search's scrambled Sobol sequence on the unit cube.
+fn sobol_point(i: u32, k: usize, seed: u64) -> Vec<f64> {
+    (0..k).map(|d| f64::from(sobol_burley::sample(i, d as u32, (seed ^ (seed >> 32)) as u32))).collect()
+}
+
+fn distinct_from(u: &[f64], chosen: &[Vec<f64>]) -> bool {
+    distinct_by(u, chosen, DISTINCT)
+}
+
+fn distinct_by(u: &[f64], chosen: &[Vec<f64>], d: f64) -> bool {
+    chosen.iter().all(|c| c.iter().zip(u).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) >= d)
+}
+
+/// Nelder–Mead on the penalty from u (unit cube), at most `iterations`; the best vertex.
+fn simplex(ev: &Evaluator<'_>, u: &[f64], iterations: u64) -> Vec<f64> {
+    simplex_step(ev, u, iterations, 0.05)
+}
+
+/// A simplex run with initial edge `step`, then restarts from its best vertex with edges of a
+/// fifth (a fresh simplex gets Nelder–Mead off the kinks of the exact penalty).
+fn simplex_restarted(ev: &Evaluator<'_>, u: &[f64], iterations: u64, restarts: usize) -> Vec<f64> {
+    let mut u = simplex_step(ev, u, iterations, 0.05);
+    let mut step = 0.05;
+    for _ in 0..restarts {
+        step *= 0.2;
+        u = simplex_step(ev, &u, iterations, step);
+    }
+    u
+}
+
+fn simplex_step(ev: &Evaluator<'_>, u: &[f64], iterations: u64, step: f64) -> Vec<f64> {
+    let start = DVector::from_vec(u.to_vec());
+    let mut vertices = vec![start.clone()];
+    for i in 0..u.len() {
+        let mut v = start.clone();
+        v[i] = if v[i] + step <= 1.0 { v[i] + step } else { v[i] - step };
+        vertices.push(v);
+    }
+    if let Ok(nm) = NelderMead::new(vertices).with_sd_tolerance(1e-14) {
+        if let Ok(res) = Executor::new(PenaltyCost(ev), nm).configure(|st| st.max_iters(iterations)).run() {
+            if let Some(p) = res.state().get_best_param() {
+                return p.as_slice().to_vec();
+            }
+        }
+    }
+    u.to_vec()
+}
+
+/// Multistart search of one evaluator: a particle swarm over the unit cube, Nelder–Mead from
+/// its best particle, then the SQP from the simplex point, from the best distinct particles and
+/// from the best distinct points of a scrambled Sobol pool. `None` if the model refuses every
+/// point tried.
+fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Starts) -> Option<Search> {
+    let k = ev.dim();
+    let mut s = Search {
+        x: Vec::new(),
+        value: f64::INFINITY,
+        violation: f64::INFINITY,
+        sqp: None,
+        runs: Vec::new(),
+        qp_solves: 0,
+        next_sobol: 0,
+        seed,
+    };
+    if k == 0 {
+        let p = ev.performance(&[])?;
+        s.offer(Vec::new(), ev.sign * ev.objective(&p), ev.violation(&p), None);
+        return Some(s);
+    }
+    // 1. Particle swarm over the unit cube; keep its final population for further starts.
+    let swarm = ParticleSwarm::new((DVector::zeros(k), DVector::from_element(k, 1.0)), spec.settings.particles)
+        .with_rng_generator(StdRng::seed_from_u64(seed));
+    let mut best_u = vec![0.5; k];
+    let mut population: Vec<(f64, Vec<f64>)> = Vec::new();
+    if let Ok(res) =
+        Executor::new(PenaltyCost(ev), swarm).configure(|st| st.max_iters(spec.settings.swarm_iterations)).run()
+    {
+        if let Some(p) = res.state().get_best_param() {
+            best_u = p.position.as_slice().to_vec();
+        }
+        if let Some(pop) = res.state().get_population() {
+            population = pop.iter().map(|p| (p.cost, p.position.as_slice().to_vec())).collect();
+        }
+    }
+    // 2. Nelder–Mead from the best particle, on the same penalty.
+    let simplex_u = simplex(ev, &best_u, spec.settings.simplex_iterations);
+    // 3. Local phase: a short simplex run from each start (model evaluations are cheap, QP
+    //    solves are not): distinct particles and the first points of a scrambled Sobol set.
+    let mut seeds = vec![simplex_u.clone()];
+    population.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (cost, u) in &population {
+        if seeds.len() > starts.particles {
+            break;
+        }
+        if *cost < REFUSED_COST && distinct_from(u, &seeds) {
+            seeds.push(u.clone());
+        }
+    }
+    let mut index = 0;
+    let mut sobol = 0;
+    while sobol < starts.sobol && index < SOBOL_POOL {
+        let u = sobol_point(index, k, seed);
+        index += 1;
+        if ev.penalty(&u) < REFUSED_COST {
+            seeds.push(u);
+            sobol += 1;
+        }
+    }
+    s.next_sobol = index;
+    let mut moved: Vec<(f64, Vec<f64>)> = seeds
+        .iter()
+        .enumerate()
+        .map(|(i, u)| {
+            let it = spec.settings.simplex_iterations / 2;
+            let u = if i == 0 { u.clone() } else { simplex_restarted(ev, u, it, 1) };
+            (ev.penalty(&u), u)
+        })
+        .collect();
+    // The simplex point itself is a candidate (the SQP from it may end worse).
+    let x_nm = ev.to_x(&simplex_u);
+    if let Some(p) = ev.performance(&x_nm) {
+        s.offer(x_nm, ev.sign * ev.objective(&p), ev.violation(&p), None);
+    }
+    // 4. A few SQP iterations from each of the best distinct simplex end points rank them (the
+    //    simplex stalls on the kinks of the penalty; the SQP reaches its basin's constraints
+    //    fast); the full SQP then polishes the best distinct ones.
+    moved.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut probes: Vec<(f64, Vec<f64>)> = Vec::new();
+    let mut probed: Vec<Vec<f64>> = Vec::new();
+    let short = SqpConfig { max_iterations: starts.probe_iterations, qp_tolerance: 1e-12, ..sqp_config(spec) };
+    for (cost, u) in &moved {
+        if probed.len() >= starts.probes {
+            break;
+        }
+        if *cost < REFUSED_COST && distinct_by(u, &probed, DIVERSE) {
+            probed.push(u.clone());
+            let r = sqp::minimize(ev, &ev.to_x(u), &ev.lower, &ev.upper, &short);
+            s.qp_solves += r.qp_solves;
+            if r.f.is_finite() {
+                let merit = r.f + PENALTY * r.g.iter().map(|g| g.max(0.0)).sum::<f64>();
+                probes.push((merit, r.x));
+            }
+        }
+    }
+    probes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut polished: Vec<Vec<f64>> = Vec::new();
+    for (_, x) in &probes {
+        if polished.len() >= starts.polish {
+            break;
+        }
+        let u: Vec<f64> =
+            x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
+        if distinct_by(&u, &polished, DIVERSE) {
+            s.polish(ev, spec, x);
+            polished.push(u);
+        }
+    }
+    (s.value.is_finite() || s.violation.is_finite()).then_some(s)
+}
+
+/// More SQP starts from the search's Sobol sequence until two starts agree on the best point,
+/// at most `extra` of them.
+fn confirm(ev: &Evaluator<'_>, spec: &OptSpec, s: &mut Search, extra: usize) {
+    let k = ev.dim();
+    let mut tried = 0;
+    let mut index = s.next_sobol;
+    while tried < extra && s.agreeing() < 2 && index < s.next_sobol + 64 {
+        let u = sobol_point(index, k, s.seed);
+        index += 1;
+        if ev.penalty(&u) >= REFUSED_COST {
+            continue;
+        }
+        let u = simplex(ev, &u, spec.settings.simplex_iterations / 2);
+        s.polish(ev, spec, &ev.to_x(&u));
+        tried += 1;
+    }
+    s.next_sobol = index;
 }
 
 /// The outcome of one integer branch.
@@ -226,13 +550,65 @@ pub struct BranchOutcome {
     pub objective: Option<f64>,
     pub violation: f64,
     pub sqp: Option<sqp::SqpResult>,
-    /// The chosen point is the SQP's (else the simplex point won, and the SQP's multipliers and
-    /// KKT residual do not describe it).
+    /// The chosen point is an SQP end point (else the simplex point won, and no SQP's
+    /// multipliers and KKT residual describe it).
     pub polished: bool,
+    /// SQP starts run in this branch, and how many reached its best point (within
+    /// [`AGREEMENT_TOL`], feasible).
+    pub starts: usize,
+    pub starts_agreeing: usize,
+    pub qp_solves: usize,
     pub evaluations: usize,
+    search: Option<Search>,
 }
 
-/// Why a branch is decided without a search, if it is.
+impl BranchOutcome {
+    fn skipped(n: u32, z: Option<u32>, status: BranchStatus, reason: String) -> BranchOutcome {
+        BranchOutcome {
+            road_wheels: n,
+            sprocket_teeth: z,
+            status,
+            reason,
+            x: Vec::new(),
+            objective: None,
+            violation: f64::INFINITY,
+            sqp: None,
+            polished: false,
+            starts: 0,
+            starts_agreeing: 0,
+            qp_solves: 0,
+            evaluations: 0,
+            search: None,
+        }
+    }
+
+    /// Fills the outcome from a finished search.
+    fn set_search(&mut self, ev: &Evaluator<'_>, s: Search) {
+        self.objective = Some(ev.sign * s.value);
+        self.violation = s.violation;
+        self.status = if s.violation <= FEASIBILITY_TOL { BranchStatus::Feasible } else { BranchStatus::Infeasible };
+        self.reason = if self.status == BranchStatus::Infeasible {
+            format!("least scaled violation {:.3e}", s.violation)
+        } else {
+            String::new()
+        };
+        self.polished = s.sqp.is_some();
+        self.sqp = s.sqp.clone();
+        self.x = s.x.clone();
+        self.starts = s.runs.len();
+        self.starts_agreeing = s.agreeing();
+        self.qp_solves = s.qp_solves;
+        self.search = Some(s);
+    }
+
+    /// Minimised value (sign × objective) of a feasible outcome.
+    fn feasible_value(&self, sign: f64) -> Option<f64> {
+        self.objective.filter(|_| self.status == BranchStatus::Feasible).map(|o| sign * o)
+    }
+}
+
+/// Why a branch is decided without a search, if it is. Both tests are proofs: δ depends on the
+/// teeth alone, and the road-wheel slack is evaluated at the bounds most favourable to it.
 fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
     let range = |name: &str| -> (f64, f64) {
         spec.variables.iter().find(|v| v.field.name == name).map(|v| (v.lower, v.upper)).unwrap_or_else(|| {
@@ -244,13 +620,13 @@ fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
     for c in &spec.constraints {
         match c.metric.name {
             "speed_fluctuation" => {
-                // δ depends on the teeth alone: 1 − cos(π/z).
+                // δ depends on the teeth alone: 1 − cos(π/z) (Eq. 34).
                 if let Some(z) = z {
                     let d = 1.0 - (std::f64::consts::PI / f64::from(z)).cos();
                     let bad = !within_limits(d, c.lower, c.upper);
                     if bad {
                         return Some(format!(
-                            "δ = 1 − cos(π/{z}) = {:.4} outside [{}, {}] (Eq. 34)",
+                            "proof: δ = 1 − cos(π/{z}) = {:.4} outside [{}, {}] (Eq. 34)",
                             d,
                             c.lower.map_or("–".into(), |v| v.to_string()),
                             c.upper.map_or("–".into(), |v| v.to_string())
@@ -260,6 +636,8 @@ fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
             }
             "road_wheel_fit_m" => {
                 if let Some(l) = c.lower {
+                    // Slack L − (D_rs + D_fi)/2 − n(D_r + gap) rises with L and falls with every
+                    // other term; D_rs = T_p/sin(π/z) is smallest at the smallest pitch.
                     let (_, l_max) = range("contact_length_m");
                     let (dfi_min, _) = range("idler_diameter_m");
                     let (dr_min, _) = range("road_wheel_diameter_m");
@@ -271,7 +649,7 @@ fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
                     let best = l_max - (drs_min + dfi_min) / 2.0 - f64::from(n) * (dr_min + g_min);
                     if !within_limits(best, Some(l), None) {
                         return Some(format!(
-                            "{n} road wheels cannot fit even at the most favourable bounds: slack {best:.4} m < {l} m (Eq. 35–36)"
+                            "proof: {n} road wheels cannot fit even at the most favourable bounds: slack {best:.4} m < {l} m (Eq. 35–36)"
                         ));
                     }
                 }
@@ -299,111 +677,162 @@ fn branch_seed(seed: u64, n: u32, z: Option<u32>) -> u64 {
     h ^ (h >> 31)
 }
 
-/// Searches one integer branch: swarm, simplex, SQP.
+/// Searches one integer branch (multistart: swarm, simplex, several SQP starts). A branch that
+/// a proof rules out is returned as [`BranchStatus::Pruned`].
 pub fn solve_branch(spec: &OptSpec, n: u32, z: Option<u32>) -> BranchOutcome {
-    let counter = AtomicUsize::new(0);
-    let mut out = BranchOutcome {
-        road_wheels: n,
-        sprocket_teeth: z,
-        status: BranchStatus::Pruned,
-        reason: String::new(),
-        x: Vec::new(),
-        objective: None,
-        violation: f64::INFINITY,
-        sqp: None,
-        polished: false,
-        evaluations: 0,
-    };
     if let Some(why) = prune(spec, n, z) {
-        out.reason = why;
-        return out;
+        return BranchOutcome::skipped(n, z, BranchStatus::Pruned, why);
     }
+    let counter = AtomicUsize::new(0);
     let ev = Evaluator::new(spec, n, z, &counter);
-    let k = spec.variables.len();
-    let mut candidates: Vec<Vec<f64>> = Vec::new();
-    if k == 0 {
-        candidates.push(Vec::new());
-    } else {
-        // 1. Particle swarm over the unit cube.
-        let lo = DVector::zeros(k);
-        let hi = DVector::from_element(k, 1.0);
-        let swarm = ParticleSwarm::new((lo, hi), spec.settings.particles)
-            .with_rng_generator(StdRng::seed_from_u64(branch_seed(spec.settings.seed, n, z)));
-        let mut best_u = vec![0.5; k];
-        if let Ok(res) =
-            Executor::new(PenaltyCost(&ev), swarm).configure(|s| s.max_iters(spec.settings.swarm_iterations)).run()
-        {
-            if let Some(p) = res.state().get_best_param() {
-                best_u = p.position.as_slice().to_vec();
-            }
-        }
-        // 2. Nelder–Mead from the best particle, on the same penalty.
-        let start = DVector::from_vec(best_u.clone());
-        let mut vertices = vec![start.clone()];
-        for i in 0..k {
-            let mut v = start.clone();
-            v[i] = if v[i] + 0.05 <= 1.0 { v[i] + 0.05 } else { v[i] - 0.05 };
-            vertices.push(v);
-        }
-        let mut simplex_u = best_u.clone();
-        if let Ok(nm) = NelderMead::new(vertices).with_sd_tolerance(1e-14) {
-            if let Ok(res) =
-                Executor::new(PenaltyCost(&ev), nm).configure(|s| s.max_iters(spec.settings.simplex_iterations)).run()
-            {
-                if let Some(p) = res.state().get_best_param() {
-                    simplex_u = p.as_slice().to_vec();
-                }
-            }
-        }
-        let x_nm = ev.to_x(&simplex_u);
-        // 3. SQP polish from the simplex point.
-        let r = sqp::minimize(&ev, &x_nm, &ev.lower, &ev.upper, &sqp_config(spec));
-        candidates.push(r.x.clone());
-        candidates.push(x_nm);
-        out.sqp = Some(r);
-    }
-    // The best candidate: feasible first, then by objective; else least violation.
-    let mut best: Option<(Vec<f64>, f64, f64)> = None;
-    for x in candidates {
-        if let Some(p) = ev.performance(&x) {
-            let (f, v) = (ev.sign * ev.objective(&p), ev.violation(&p));
-            let better = match &best {
-                None => true,
-                Some((_, bf, bv)) => {
-                    let (feas, bfeas) = (v <= FEASIBILITY_TOL, *bv <= FEASIBILITY_TOL);
-                    if feas != bfeas {
-                        feas
-                    } else if feas {
-                        f < *bf
-                    } else {
-                        v < *bv
-                    }
-                }
-            };
-            if better {
-                best = Some((x, f, v));
-            }
-        }
-    }
-    match best {
-        None => {
-            out.status = BranchStatus::Infeasible;
-            out.reason = "the model refuses every point the search tried (lift-off, buried wheel or pitch)".into();
-        }
-        Some((x, f, v)) => {
-            out.objective = Some(ev.sign * f);
-            out.violation = v;
-            out.status = if v <= FEASIBILITY_TOL { BranchStatus::Feasible } else { BranchStatus::Infeasible };
-            if out.status == BranchStatus::Infeasible {
-                out.reason = format!("least scaled violation {v:.3e}");
-            }
-            // The SQP's multipliers and KKT residual belong to its own point only.
-            out.polished = out.sqp.as_ref().is_some_and(|r| r.x == x);
-            out.x = x;
-        }
+    let mut out = BranchOutcome::skipped(n, z, BranchStatus::Infeasible, String::new());
+    match search(&ev, spec, branch_seed(spec.settings.seed, n, z), Starts::BRANCH) {
+        None => out.reason = "the model refuses every point the search tried (lift-off, buried wheel or pitch)".into(),
+        Some(s) => out.set_search(&ev, s),
     }
     out.evaluations = counter.load(Ordering::Relaxed);
     out
+}
+
+/// A node of the integer search: road wheels n and the teeth values still open for it.
+#[derive(Clone, Debug)]
+struct Node {
+    n: u32,
+    teeth: Vec<u32>,
+    /// Lower bound on the minimised value over the node (from the relaxation `from`), −∞ if none.
+    bound: f64,
+    from: Option<(u32, u32)>,
+}
+
+/// A relaxation's outcome: its minimised value (+∞ if no feasible point was found), and the
+/// continuous teeth at its optimum.
+struct Relaxation {
+    value: f64,
+    zeta: f64,
+    evaluations: usize,
+    qp_solves: usize,
+}
+
+fn solve_relaxation(spec: &OptSpec, n: u32, lo: u32, hi: u32) -> Relaxation {
+    let counter = AtomicUsize::new(0);
+    let ev = Evaluator::relaxed(spec, n, lo, hi, &counter);
+    let seed = branch_seed(spec.settings.seed ^ 0x5E1A_7A71_0000_0000 ^ u64::from(lo) << 16, n, Some(hi));
+    let s = search(&ev, spec, seed, Starts::RELAXATION);
+    let (value, zeta, q) = match &s {
+        Some(s) if s.violation <= FEASIBILITY_TOL => (s.value, s.x[ev.dim() - 1], s.qp_solves),
+        Some(s) => (f64::INFINITY, f64::from(lo + hi) / 2.0, s.qp_solves),
+        None => (f64::INFINITY, f64::from(lo + hi) / 2.0, 0),
+    };
+    Relaxation { value, zeta, evaluations: counter.load(Ordering::Relaxed), qp_solves: q }
+}
+
+/// Statistics of the integer search.
+#[derive(Clone, Debug, Default)]
+struct IntegerSearch {
+    relaxations: usize,
+    evaluations: usize,
+    qp_solves: usize,
+}
+
+/// Best-first search over the teeth of each road-wheel count, bounded by continuous-teeth
+/// relaxations. Every branch (n, z) is a point of the relaxation over any teeth range holding z
+/// (ζ = z), so the relaxation's optimum bounds the branches of its range. A range is skipped
+/// when its relaxation is worse than the incumbent by [`BOUND_MARGIN`]; since the relaxation is
+/// solved by local multistart, not to proven global optimality, this is a heuristic and is
+/// labelled so (`solver.exhaustive: true` turns it off). Otherwise the range is split at the
+/// relaxation's ζ*: the nearest open teeth value becomes a branch, the rest two ranges.
+fn bounded_search(
+    spec: &OptSpec,
+    open: Vec<Node>,
+    outcomes: &mut [Option<BranchOutcome>],
+    index: &dyn Fn(u32, u32) -> usize,
+    progress: &(dyn Fn() + Sync),
+) -> IntegerSearch {
+    let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
+    let mut stats = IntegerSearch::default();
+    let mut open = open;
+    let mut incumbent = f64::INFINITY;
+    let mut skipped: Vec<(Node, f64)> = Vec::new();
+    loop {
+        if incumbent.is_finite() {
+            let cut = incumbent + BOUND_MARGIN * incumbent.abs().max(1e-12);
+            let (keep, drop): (Vec<Node>, Vec<Node>) = open.into_iter().partition(|nd| nd.bound < cut);
+            skipped.extend(drop.into_iter().map(|nd| (nd, incumbent)));
+            open = keep;
+        }
+        if open.is_empty() {
+            break;
+        }
+        open.sort_by(|a, b| a.bound.total_cmp(&b.bound).then(a.n.cmp(&b.n)).then(a.teeth[0].cmp(&b.teeth[0])));
+        let wave: Vec<Node> = open.drain(..open.len().min(WAVE)).collect();
+        enum Done {
+            Leaf(Box<BranchOutcome>),
+            Relaxed(Relaxation),
+        }
+        let done: Vec<Done> = wave
+            .par_iter()
+            .map(|nd| {
+                if nd.teeth.len() == 1 {
+                    let o = solve_branch(spec, nd.n, Some(nd.teeth[0]));
+                    progress();
+                    Done::Leaf(Box::new(o))
+                } else {
+                    Done::Relaxed(solve_relaxation(spec, nd.n, nd.teeth[0], *nd.teeth.last().expect("non-empty")))
+                }
+            })
+            .collect();
+        for (nd, d) in wave.into_iter().zip(done) {
+            match d {
+                Done::Leaf(o) => {
+                    if let Some(v) = o.feasible_value(sign) {
+                        incumbent = incumbent.min(v);
+                    }
+                    let i = index(nd.n, nd.teeth[0]);
+                    outcomes[i] = Some(*o);
+                }
+                Done::Relaxed(r) => {
+                    stats.relaxations += 1;
+                    stats.evaluations += r.evaluations;
+                    stats.qp_solves += r.qp_solves;
+                    let from = Some((nd.teeth[0], *nd.teeth.last().expect("non-empty")));
+                    // The nearest open teeth value to ζ* becomes a branch; the rest, two ranges.
+                    let z0 = *nd
+                        .teeth
+                        .iter()
+                        .min_by(|a, b| (f64::from(**a) - r.zeta).abs().total_cmp(&(f64::from(**b) - r.zeta).abs()))
+                        .expect("non-empty");
+                    let left: Vec<u32> = nd.teeth.iter().copied().filter(|&z| z < z0).collect();
+                    let right: Vec<u32> = nd.teeth.iter().copied().filter(|&z| z > z0).collect();
+                    for teeth in [vec![z0], left, right] {
+                        if !teeth.is_empty() {
+                            open.push(Node { n: nd.n, teeth, bound: r.value, from });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let optimum = sign * incumbent;
+    for (nd, _) in skipped {
+        let (lo, hi) = nd.from.expect("only bounded nodes are skipped");
+        let reason = if nd.bound.is_infinite() {
+            format!(
+                "heuristic bound: the relaxation with continuous teeth over z ∈ [{lo}, {hi}] found no point keeping every limit"
+            )
+        } else {
+            format!(
+                "heuristic bound: the relaxation with continuous teeth over z ∈ [{lo}, {hi}] reaches {:.6} (local multistart, not a proof), short of the optimum {:.6}",
+                sign * nd.bound,
+                optimum
+            )
+        };
+        for &z in &nd.teeth {
+            outcomes[index(nd.n, z)] =
+                Some(BranchOutcome::skipped(nd.n, Some(z), BranchStatus::Bounded, reason.clone()));
+            progress();
+        }
+    }
+    stats
 }
 
 /// A constraint at the optimum.
@@ -447,6 +876,10 @@ pub struct BranchReport {
     pub status: BranchStatus,
     #[serde(skip_serializing_if = "String::is_empty")]
     pub reason: String,
+    /// SQP starts run in the branch, and how many reached its best point (feasible, within
+    /// 1e-7 relative).
+    pub starts: usize,
+    pub starts_agreeing: usize,
     pub evaluations: usize,
 }
 
@@ -459,18 +892,35 @@ pub struct SolverStats {
     pub seed: u64,
     pub sqp_status: String,
     pub sqp_iterations: usize,
+    /// Integer branches searched (not pruned, not bounded).
     pub branches_searched: usize,
+    /// Integer branches ruled out by a proof.
+    pub branches_pruned: usize,
+    /// Integer branches skipped by the heuristic relaxation bound.
+    pub branches_bounded: usize,
+    /// Continuous-teeth relaxations solved by the integer search.
+    pub relaxations: usize,
+    /// `solver.exhaustive`: no heuristic bound was used.
+    pub exhaustive: bool,
+    /// SQP starts in the winning branch, and how many reached the optimum (feasible, within
+    /// 1e-7 relative).
+    pub starts: usize,
+    pub starts_at_optimum: usize,
 }
 
-/// Overall status.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+/// Overall status of a solve (`status` in the JSON report; `status_reason` says why). Exit code
+/// 0 for `optimal` and `feasible`, 3 for `infeasible`.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
-    /// Feasible, and the SQP met its KKT tolerance.
+    /// All three hold: the design keeps every limit, the SQP met its KKT tolerance there, and at
+    /// least two independent SQP starts in the winning integer branch reached the same optimum
+    /// (within 1e-7 relative). With no continuous variables: every integer branch evaluated.
     Optimal,
-    /// Feasible, but the SQP stopped before its KKT tolerance (see `solver.sqp_status`).
+    /// The design keeps every limit, but the evidence for `optimal` is incomplete: the SQP
+    /// stopped before its KKT tolerance, or fewer than two starts agree (see `status_reason`).
     Feasible,
-    /// No design keeps every limit; the least-violation design is reported.
+    /// No design the search found keeps every limit; the least-violation design is reported.
     Infeasible,
 }
 
@@ -478,6 +928,8 @@ pub enum Status {
 #[derive(Clone, Debug)]
 pub struct Solution {
     pub status: Status,
+    /// Why the status is what it is (the evidence, or what is missing).
+    pub status_reason: String,
     pub design: Design,
     pub performance: Performance,
     pub slip: f64,
@@ -490,21 +942,109 @@ pub struct Solution {
     pub stats: SolverStats,
 }
 
-/// Runs the whole pipeline. `progress` is called once per finished branch.
+/// Runs the whole pipeline. `progress` is called once per decided integer branch.
+///
+/// Integer branches: those a proof rules out are pruned first ([`BranchStatus::Pruned`]). When
+/// the teeth are enumerated and `solver.exhaustive` is false, the rest are searched best-first
+/// with continuous-teeth relaxations as bounds ([`bounded_search`]); otherwise every branch is
+/// searched. The winning branch gets up to [`CONFIRM_STARTS`] more SQP starts when fewer than
+/// two of its starts agree on its optimum.
 pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, String> {
     let branches = spec.branches();
-    let outcomes: Vec<BranchOutcome> = branches
-        .par_iter()
-        .map(|&(n, z)| {
-            let o = solve_branch(spec, n, z);
-            progress();
-            o
-        })
-        .collect();
-    let searched = outcomes.iter().filter(|o| o.status != BranchStatus::Pruned).count();
-    let mut evaluations: usize = outcomes.iter().map(|o| o.evaluations).sum();
-    let mut qp_solves: usize = outcomes.iter().filter_map(|o| o.sqp.as_ref()).map(|r| r.qp_solves).sum();
+    let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
+    let mut outcomes: Vec<Option<BranchOutcome>> = vec![None; branches.len()];
+    let mut open: Vec<(usize, u32, Option<u32>)> = Vec::new();
+    for (i, &(n, z)) in branches.iter().enumerate() {
+        match prune(spec, n, z) {
+            Some(why) => {
+                outcomes[i] = Some(BranchOutcome::skipped(n, z, BranchStatus::Pruned, why));
+                progress();
+            }
+            None => open.push((i, n, z)),
+        }
+    }
+    let bounding = !spec.settings.exhaustive && spec.sprocket_teeth.is_some_and(|r| r.upper > r.lower);
+    let mut integer = IntegerSearch::default();
+    if bounding {
+        let mut nodes: Vec<Node> = Vec::new();
+        for &(_, n, z) in &open {
+            let z = z.expect("teeth are enumerated");
+            match nodes.last_mut() {
+                Some(nd) if nd.n == n => nd.teeth.push(z),
+                _ => nodes.push(Node { n, teeth: vec![z], bound: f64::NEG_INFINITY, from: None }),
+            }
+        }
+        let index = |n: u32, z: u32| branches.iter().position(|&b| b == (n, Some(z))).expect("every node is a branch");
+        integer = bounded_search(spec, nodes, &mut outcomes, &index, progress);
+    } else {
+        let done: Vec<(usize, BranchOutcome)> = open
+            .par_iter()
+            .map(|&(i, n, z)| {
+                let o = solve_branch(spec, n, z);
+                progress();
+                (i, o)
+            })
+            .collect();
+        for (i, o) in done {
+            outcomes[i] = Some(o);
+        }
+    }
+    let mut outcomes: Vec<BranchOutcome> = outcomes.into_iter().map(|o| o.expect("every branch is decided")).collect();
+    let searched =
+        outcomes.iter().filter(|o| !matches!(o.status, BranchStatus::Pruned | BranchStatus::Bounded)).count();
+    let mut evaluations: usize = integer.evaluations + outcomes.iter().map(|o| o.evaluations).sum::<usize>();
+    let mut qp_solves: usize = integer.qp_solves + outcomes.iter().map(|o| o.qp_solves).sum::<usize>();
 
+    // Cross-seeding: the best few branches share their optima as SQP starts (integer neighbours
+    // tend to share basins, and a basin one branch's starts found is a start for the others).
+    if !spec.variables.is_empty() {
+        let mut ranked: Vec<usize> = (0..outcomes.len()).filter(|&i| outcomes[i].search.is_some()).collect();
+        ranked.sort_by(|&a, &b| {
+            let key = |o: &BranchOutcome| (sign * o.objective.unwrap_or(f64::NAN), o.violation);
+            let (ka, kb) = (key(&outcomes[a]), key(&outcomes[b]));
+            if beats(ka, kb) {
+                std::cmp::Ordering::Less
+            } else if beats(kb, ka) {
+                std::cmp::Ordering::Greater
+            } else {
+                a.cmp(&b)
+            }
+        });
+        ranked.truncate(CROSS_SEEDED);
+        let points: Vec<Vec<f64>> = ranked.iter().map(|&i| outcomes[i].x.clone()).collect();
+        let crossed: Vec<(usize, BranchOutcome, usize)> = ranked
+            .par_iter()
+            .map(|&i| {
+                let mut o = outcomes[i].clone();
+                let counter = AtomicUsize::new(0);
+                let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
+                let mut s = o.search.take().expect("searched");
+                let q0 = s.qp_solves;
+                for x in &points {
+                    let u: Vec<f64> =
+                        x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
+                    let own: Vec<f64> =
+                        s.x.iter()
+                            .zip(ev.lower.iter().zip(&ev.upper))
+                            .map(|(&xi, (l, h))| (xi - l) / (h - l))
+                            .collect();
+                    if distinct_from(&u, &[own]) {
+                        s.polish(&ev, spec, x);
+                    }
+                }
+                let q = s.qp_solves - q0;
+                let evals = o.evaluations + counter.load(Ordering::Relaxed);
+                o.set_search(&ev, s);
+                o.evaluations = evals;
+                (i, o, q)
+            })
+            .collect();
+        for (i, o, q) in crossed {
+            qp_solves += q;
+            evaluations += o.evaluations - outcomes[i].evaluations;
+            outcomes[i] = o;
+        }
+    }
     // Best feasible branch (first on ties, by objective); else least violation.
     let pick = outcomes
         .iter()
@@ -513,15 +1053,8 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
         .fold(None, |best: Option<usize>, (i, o)| {
             let Some(b) = best else { return Some(i) };
             let ob = &outcomes[b];
-            let (feas, bfeas) = (o.status == BranchStatus::Feasible, ob.status == BranchStatus::Feasible);
-            let better = if feas != bfeas {
-                feas
-            } else if feas {
-                let s = if spec.objective.sense == Sense::Maximize { 1.0 } else { -1.0 };
-                s * o.objective.unwrap_or(f64::NAN) > s * ob.objective.unwrap_or(f64::NAN)
-            } else {
-                o.violation < ob.violation
-            };
+            let value = |o: &BranchOutcome| sign * o.objective.unwrap_or(f64::NAN);
+            let better = beats((value(o), o.violation), (value(ob), ob.violation));
             Some(if better { i } else { b })
         })
         .ok_or_else(|| {
@@ -531,6 +1064,26 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
                 .collect();
             format!("no integer branch could be evaluated: {}", reasons.join("; "))
         })?;
+    // Confirmation: more starts in the winning branch until two agree on its optimum.
+    if !spec.variables.is_empty() {
+        let o = &mut outcomes[pick];
+        if let Some(mut s) = o.search.take() {
+            if o.status == BranchStatus::Feasible && s.agreeing() < 2 {
+                let counter = AtomicUsize::new(0);
+                let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
+                let q0 = s.qp_solves;
+                confirm(&ev, spec, &mut s, CONFIRM_STARTS);
+                let e = counter.load(Ordering::Relaxed);
+                evaluations += e;
+                qp_solves += s.qp_solves - q0;
+                let evals = o.evaluations + e;
+                o.set_search(&ev, s);
+                o.evaluations = evals;
+            } else {
+                o.search = Some(s);
+            }
+        }
+    }
     let best = &outcomes[pick];
     let counter = AtomicUsize::new(0);
     let ev = Evaluator::new(spec, best.road_wheels, best.sprocket_teeth, &counter);
@@ -542,6 +1095,40 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
     // enumeration alone is exact.
     let converged =
         if spec.variables.is_empty() { true } else { sqp.is_some_and(|r| r.status == SqpStatus::Converged) };
+    // Optimal also needs two independent starts agreeing on the winning branch's optimum.
+    let agreed = spec.variables.is_empty() || best.starts_agreeing >= 2;
+    let status = if !feasible {
+        Status::Infeasible
+    } else if converged && agreed {
+        Status::Optimal
+    } else {
+        Status::Feasible
+    };
+    let status_reason = match status {
+        Status::Infeasible => "no design the search found keeps every limit; the least-violation design is reported".into(),
+        Status::Optimal if spec.variables.is_empty() => "every integer branch evaluated (no continuous variables)".into(),
+        Status::Optimal => format!(
+            "feasible, the SQP met its KKT tolerance, and {} of {} SQP starts in the winning branch agree on the optimum (within {AGREEMENT_TOL:e} relative)",
+            best.starts_agreeing, best.starts
+        ),
+        Status::Feasible => {
+            let mut why = Vec::new();
+            match sqp {
+                None => why.push("the simplex point beat every SQP end point, so no KKT test holds there".to_string()),
+                Some(r) if r.status != SqpStatus::Converged => {
+                    why.push(format!("the SQP stopped before its KKT tolerance ({:?})", r.status))
+                }
+                Some(_) => {}
+            }
+            if !agreed {
+                why.push(format!(
+                    "only {} of {} SQP starts in the winning branch reached its optimum (within {AGREEMENT_TOL:e} relative); a second agreeing start is required",
+                    best.starts_agreeing, best.starts
+                ));
+            }
+            why.join("; ")
+        }
+    };
 
     // Constraint reports with shadow prices, each checked by a re-solve.
     let mut constraints = Vec::new();
@@ -642,17 +1229,14 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
             feasible: o.status == BranchStatus::Feasible,
             status: o.status.clone(),
             reason: o.reason.clone(),
+            starts: o.starts,
+            starts_agreeing: o.starts_agreeing,
             evaluations: o.evaluations,
         })
         .collect();
     Ok(Solution {
-        status: if !feasible {
-            Status::Infeasible
-        } else if converged {
-            Status::Optimal
-        } else {
-            Status::Feasible
-        },
+        status,
+        status_reason,
         objective: ev.objective(&performance),
         design,
         performance,
@@ -673,6 +1257,12 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
             },
             sqp_iterations: sqp.map_or(0, |r| r.iterations),
             branches_searched: searched,
+            branches_pruned: outcomes.iter().filter(|o| o.status == BranchStatus::Pruned).count(),
+            branches_bounded: outcomes.iter().filter(|o| o.status == BranchStatus::Bounded).count(),
+            relaxations: integer.relaxations,
+            exhaustive: spec.settings.exhaustive,
+            starts: best.starts,
+            starts_at_optimum: best.starts_agreeing,
         },
     })
 }

@@ -65,6 +65,8 @@ pub struct Settings {
     pub kkt_tolerance: f64,
     /// Check every shadow price by re-solving with its limit moved (two SQP runs each).
     pub verify_shadow_prices: bool,
+    /// Search every integer branch a proof does not rule out (no heuristic relaxation bound).
+    pub exhaustive: bool,
 }
 
 impl Default for Settings {
@@ -77,6 +79,7 @@ impl Default for Settings {
             sqp_iterations: 60,
             kkt_tolerance: 1e-8,
             verify_shadow_prices: true,
+            exhaustive: false,
         }
     }
 }
@@ -283,6 +286,7 @@ impl OptSpec {
             sqp_iterations: sv.sqp_iterations.unwrap_or(d.sqp_iterations),
             kkt_tolerance: sv.kkt_tolerance.unwrap_or(d.kkt_tolerance),
             verify_shadow_prices: true,
+            exhaustive: sv.exhaustive.unwrap_or(d.exhaustive),
         };
         let limits: [(&str, f64, f64, f64); 5] = [
             ("solver.particles", settings.particles as f64, 2.0, 10_000.0),

@@ -158,6 +158,9 @@ pub struct SqpConfig {
     /// curvature made a step's violation exceed the linearised one (Maratos
     /// effect).
     pub second_order_correction: bool,
+    /// Gap and feasibility tolerance of Clarabel on each QP (a failed solve is retried at
+    /// `max(1e-8, qp_tolerance)`). Tight by default; a short exploratory run may use a looser one.
+    pub qp_tolerance: f64,
 }
 
 impl Default for SqpConfig {
@@ -170,6 +173,7 @@ impl Default for SqpConfig {
             fd_relative_step: 1e-6,
             active_tolerance: 1e-8,
             second_order_correction: true,
+            qp_tolerance: 1e-12,
         }
     }
 }
@@ -627,6 +631,7 @@ fn solve_qp(
     gconst: &[f64],
     rho: f64,
     delta: f64,
+    qp_tolerance: f64,
     solves: &mut usize,
 ) -> Result<QpSolution, String> {
     let nf = it.u.len();
@@ -700,7 +705,7 @@ fn solve_qp(
 
     let mut last_err = String::new();
     for tight in [true, false] {
-        let tol = if tight { 1e-12 } else { 1e-8 };
+        let tol = if tight { qp_tolerance } else { qp_tolerance.max(1e-8) };
         let settings = DefaultSettings {
             verbose: false,
             tol_gap_abs: tol,
@@ -1054,7 +1059,7 @@ pub fn minimize<P: NlpProblem + ?Sized>(
         }
         iterations += 1;
 
-        let qp = match solve_qp(&b, &it, &it.g, rho, delta, &mut qp_solves) {
+        let qp = match solve_qp(&b, &it, &it.g, rho, delta, config.qp_tolerance, &mut qp_solves) {
             Ok(q) => {
                 qp_failures = 0;
                 q
@@ -1235,7 +1240,7 @@ mod tests {
         let mut it = iterate(2, 1);
         it.grad[0] = f64::NAN;
         let mut solves = 0;
-        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 1.0, 0.1, &mut solves);
+        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 1.0, 0.1, 1e-12, &mut solves);
         assert!(r.is_err());
         assert_eq!(solves, 0);
     }
@@ -1248,16 +1253,16 @@ mod tests {
         let mut it = iterate(2, 1);
         it.grad = vec![0.1, 0.1];
         let mut solves = 0;
-        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 10.0, 2.0, &mut solves).unwrap();
+        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 10.0, 2.0, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.1).abs() < 1e-9 && (r.d[1] + 0.1).abs() < 1e-9, "{:?}", r.d);
         assert!(r.lambda[0] < 1e-9);
         // With g = 0.4 the row d1 + d2 <= -0.4 binds: d = (-0.2, -0.2) and
         // stationarity d + 0.1 + λ = 0 gives λ = 0.1.
-        let r = solve_qp(&identity(2, 1.0), &it, &[0.4], 10.0, 2.0, &mut solves).unwrap();
+        let r = solve_qp(&identity(2, 1.0), &it, &[0.4], 10.0, 2.0, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.2).abs() < 1e-9 && (r.d[1] + 0.2).abs() < 1e-9, "{:?}", r.d);
         assert!((r.lambda[0] - 0.1).abs() < 1e-9, "{:?}", r.lambda);
         // The radius 0.05 cuts the step; the box (u = 0.5) would allow 0.5.
-        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 10.0, 0.05, &mut solves).unwrap();
+        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 10.0, 0.05, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.05).abs() < 1e-9, "{:?}", r.d);
         assert_eq!(solves, 3);
     }

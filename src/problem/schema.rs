@@ -200,6 +200,11 @@ pub struct SolverSpec {
     /// KKT residual at which the SQP stops (default 1e-8).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kkt_tolerance: Option<f64>,
+    /// Search every integer branch that a proof (δ outside its limits, wheels that cannot fit)
+    /// does not rule out (default false: branches whose continuous-teeth relaxation, solved by
+    /// local multistart, cannot beat the incumbent are skipped, a heuristic the report labels).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exhaustive: Option<bool>,
 }
 
 /// The schema of `constraints`: an object whose keys are metric names (the model's list, new
