@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use crate::error::{excerpt, Error, Result};
 
 /// A numeric CSV table: column names and rows of optional numbers (an empty cell is `None`).
 #[derive(Clone, Debug)]
@@ -12,6 +12,17 @@ pub struct DataTable {
     pub rows: Vec<Vec<Option<f64>>>,
     /// File line of each row, for error messages.
     pub lines: Vec<usize>,
+}
+
+/// The longest part of a bad cell quoted in a message, in characters: enough to find the cell,
+/// too little to echo a file that is not a data file.
+pub const CELL_EXCERPT_CHARS: usize = 40;
+
+fn cell_excerpt(cell: &str) -> String {
+    match cell.char_indices().nth(CELL_EXCERPT_CHARS) {
+        None => cell.to_owned(),
+        Some((i, _)) => format!("{}…", &cell[..i]),
+    }
 }
 
 /// Columns that hold text and are kept out of the numeric table.
@@ -71,7 +82,7 @@ impl DataTable {
                     continue;
                 }
                 let v: f64 = cell.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                    err(Some(line), Some(header[k].clone()), format!("`{cell}` is not a finite number"))
+                    err(Some(line), Some(excerpt(&header[k])), format!("`{}` is not a finite number", cell_excerpt(cell)))
                 })?;
                 row.push(Some(v));
             }

@@ -59,8 +59,61 @@ impl Error {
     /// A refused value in a problem file.
     pub fn input(file: impl Into<PathBuf>, field: impl Into<String>, message: impl Into<String>) -> Error {
         let field = field.into();
-        Error::Input { file: file.into(), message: format!("{field}: {}", message.into()), field }
+        // A user's key inside the path is echoed at most as an excerpt.
+        Error::Input { file: file.into(), message: format!("{}: {}", excerpt(&field), message.into()), field }
     }
+}
+
+impl Error {
+    /// The message as the binary prints it: [`tidy`] over the error's text, so that no number
+    /// prints as hundreds of digits and no echoed name runs on.
+    pub fn message(&self) -> String {
+        tidy(&self.to_string())
+    }
+}
+
+/// The longest echoed name (a key, a cell) kept whole, in characters.
+pub const EXCERPT_CHARS: usize = 60;
+
+/// `s` itself when it has at most [`EXCERPT_CHARS`] characters, else its first
+/// [`EXCERPT_CHARS`] characters and "…": for names and cells a user wrote, echoed in messages.
+pub fn excerpt(s: &str) -> String {
+    match s.char_indices().nth(EXCERPT_CHARS) {
+        None => s.to_owned(),
+        Some((i, _)) => format!("{}…", &s[..i]),
+    }
+}
+
+/// A message with every plain decimal longer than 16 characters (Rust prints `1e308` as 309
+/// digits) rewritten in the shortest exponent form that reads back to the same f64 (`1e308`,
+/// `1e-300`), and every `backquoted` span shortened by [`excerpt`].
+pub fn tidy(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len().min(4096));
+    let mut rest = msg;
+    while let Some(c) = rest.chars().next() {
+        if c == '`' {
+            if let Some(end) = rest[1..].find('`') {
+                out.push('`');
+                out.push_str(&excerpt(&rest[1..1 + end]));
+                out.push('`');
+                rest = &rest[end + 2..];
+                continue;
+            }
+        }
+        if c.is_ascii_digit() {
+            let len = rest.find(|ch: char| !(ch.is_ascii_digit() || ch == '.')).unwrap_or(rest.len());
+            let token = &rest[..len];
+            match token.parse::<f64>() {
+                Ok(v) if len > 16 && v.is_finite() => out.push_str(&format!("{v:e}")),
+                _ => out.push_str(token),
+            }
+            rest = &rest[len..];
+            continue;
+        }
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out
 }
 
 impl From<&Error> for std::process::ExitCode {
@@ -74,6 +127,21 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn messages_are_compact() {
+        let huge = format!("design.weight_kn = {} is outside the allowed range (0, 1000]", 1e308);
+        assert!(huge.len() > 300);
+        assert_eq!(tidy(&huge), "design.weight_kn = 1e308 is outside the allowed range (0, 1000]");
+        assert_eq!(tidy(&format!("x = {}", 1e-300)), "x = 1e-300");
+        assert_eq!(tidy(&format!("x = {}", 1.5e-7)), "x = 0.00000015");
+        assert_eq!(tidy("slip 0.1 and 19.62 kN at line 12"), "slip 0.1 and 19.62 kN at line 12");
+        let key = "k".repeat(1_000_000);
+        let t = tidy(&format!("unknown metric `{key}`; valid names: `a`, `b`"));
+        assert_eq!(t, format!("unknown metric `{}…`; valid names: `a`, `b`", "k".repeat(EXCERPT_CHARS)));
+        assert_eq!(excerpt("short"), "short");
+        assert_eq!(excerpt(&"é".repeat(61)).chars().count(), EXCERPT_CHARS + 1);
+    }
 
     #[test]
     fn exit_codes_follow_the_error() {

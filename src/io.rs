@@ -1,7 +1,12 @@
 //! File input and output: reading text (as an input error naming the file), parsing JSON with
 //! line, column and field path, and writing so that nothing half-written is ever left behind.
+//!
+//! Every input file is read by [`read_text`]: only a regular file (a FIFO, a device or a folder
+//! is refused at once, so `/dev/zero` or a named pipe cannot hang or exhaust memory) of at most
+//! [`MAX_INPUT_BYTES`]. Every multi-file `--out` set is written by [`write_set`]: the whole set
+//! in a fresh temporary folder first, then swapped in, or rolled back.
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -11,7 +16,7 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, file: &Path) -> Re
     let mut de = serde_json::Deserializer::from_str(text);
     let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         // serde_path_to_error writes `?` for a segment it cannot name (inside a malformed map).
-        let path = e.path().to_string().replace(".?", "").replace('?', "");
+        let path = crate::error::excerpt(&e.path().to_string().replace(".?", "").replace('?', ""));
         let inner = e.into_inner();
         Error::Json {
             file: file.to_path_buf(),
@@ -39,9 +44,31 @@ fn strip_position(msg: &str) -> String {
     }
 }
 
-/// Reads a file to a string, as an input error when it cannot be read.
+/// The largest input file read (problem, terrain, design or data file): 64 MiB.
+pub const MAX_INPUT_BYTES: u64 = 64 * 1024 * 1024;
+
+/// Reads a regular file of at most [`MAX_INPUT_BYTES`] to a string, as an input error (exit 2)
+/// when it cannot be read, is not a regular file, or is larger.
 pub fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| Error::Read { path: path.to_path_buf(), source })
+    let rerr = |source| Error::Read { path: path.to_path_buf(), source };
+    let refuse = |what: String| rerr(std::io::Error::new(std::io::ErrorKind::InvalidInput, what));
+    // The type is checked before opening: opening a FIFO for reading blocks until a writer comes.
+    let meta = std::fs::metadata(path).map_err(rerr)?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() { "a folder" } else { "not a regular file (a FIFO, socket or device)" };
+        return Err(refuse(format!("it is {kind}; only regular files are read")));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(refuse(format!("{} bytes is more than the limit of {MAX_INPUT_BYTES} bytes (64 MiB)", meta.len())));
+    }
+    let file = std::fs::File::open(path).map_err(rerr)?;
+    // Bounded even if the file grows while it is read.
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes).map_err(rerr)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(refuse(format!("more than the limit of {MAX_INPUT_BYTES} bytes (64 MiB)")));
+    }
+    String::from_utf8(bytes).map_err(|_| refuse("it is not UTF-8 text".into()))
 }
 
 /// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename.
@@ -63,6 +90,111 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
     Ok(())
 }
 
+/// Writes a set of files into `dir` as one: all or nothing. The set is first written into a fresh
+/// temporary folder (beside `dir` when `dir` does not exist yet, then renamed to `dir`; inside it
+/// otherwise), then swapped in: the old files of the same names are renamed away into a second
+/// temporary folder, the new ones renamed in, and the old ones deleted. When any step fails the
+/// old files are put back and both temporary folders removed, so a failed run leaves the old set
+/// untouched and no temporary file. Other files in `dir` (another command's set) are kept. An
+/// existing entry of one of the names that is not a regular file is refused before anything is
+/// written.
+pub fn write_set(dir: &Path, files: &[(&str, String)]) -> Result<()> {
+    let werr = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| Error::Write { path, source }
+    };
+    let in_the_way = |path: &Path| {
+        Error::Write {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(std::io::ErrorKind::AlreadyExists, "in the way: not a regular file"),
+        }
+    };
+    let stamp = format!(
+        "{}-{}",
+        std::process::id(),
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos())
+    );
+    let write_into = |folder: &Path| -> std::io::Result<()> {
+        for (name, text) in files {
+            let mut f = std::fs::File::create(folder.join(name))?;
+            f.write_all(text.as_bytes())?;
+            f.sync_all()?;
+        }
+        Ok(())
+    };
+    match std::fs::symlink_metadata(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            // A new set: stage beside the target, then one rename creates it whole.
+            let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| Path::new("."));
+            let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            std::fs::create_dir_all(parent).map_err(werr(parent))?;
+            let stage = parent.join(format!(".{name}.new-{stamp}"));
+            std::fs::create_dir(&stage).map_err(werr(&stage))?;
+            let r = write_into(&stage).and_then(|_| std::fs::rename(&stage, dir));
+            if let Err(e) = r {
+                let _ = std::fs::remove_dir_all(&stage);
+                return Err(werr(dir)(e));
+            }
+            Ok(())
+        }
+        Err(e) => Err(werr(dir)(e)),
+        Ok(m) if !m.is_dir() => Err(in_the_way(dir)),
+        Ok(_) => {
+            let mut old: Vec<&str> = Vec::new();
+            for (name, _) in files {
+                let p = dir.join(name);
+                match std::fs::symlink_metadata(&p) {
+                    Ok(m) if m.is_file() => old.push(name),
+                    Ok(_) => return Err(in_the_way(&p)),
+                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                    Err(e) => return Err(werr(&p)(e)),
+                }
+            }
+            let stage = dir.join(format!(".trackopt-new-{stamp}"));
+            let backup = dir.join(format!(".trackopt-old-{stamp}"));
+            std::fs::create_dir(&stage).map_err(werr(&stage))?;
+            if let Err(e) = write_into(&stage).and_then(|_| std::fs::create_dir(&backup)) {
+                let _ = std::fs::remove_dir_all(&stage);
+                let _ = std::fs::remove_dir(&backup);
+                return Err(werr(dir)(e));
+            }
+            // Swap: old files away, new files in; on failure, undo in reverse.
+            let mut moved_away: Vec<&str> = Vec::new();
+            let mut moved_in: Vec<&str> = Vec::new();
+            let mut result = Ok(());
+            for name in &old {
+                if let Err(e) = std::fs::rename(dir.join(name), backup.join(name)) {
+                    result = Err(e);
+                    break;
+                }
+                moved_away.push(name);
+            }
+            if result.is_ok() {
+                for (name, _) in files {
+                    if let Err(e) = std::fs::rename(stage.join(name), dir.join(name)) {
+                        result = Err(e);
+                        break;
+                    }
+                    moved_in.push(name);
+                }
+            }
+            if let Err(e) = result {
+                for name in &moved_in {
+                    let _ = std::fs::remove_file(dir.join(name));
+                }
+                for name in &moved_away {
+                    let _ = std::fs::rename(backup.join(name), dir.join(name));
+                }
+                let _ = std::fs::remove_dir_all(&stage);
+                let _ = std::fs::remove_dir_all(&backup);
+                return Err(werr(dir)(e));
+            }
+            let _ = std::fs::remove_dir_all(&backup);
+            std::fs::remove_dir_all(&stage).map_err(werr(&stage))
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -78,6 +210,68 @@ mod tests {
         // Only the file itself is left: no temporary copy beside it.
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, ["f.svg"]);
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> =
+            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_set_is_swapped_in_whole_or_not_at_all() {
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("out");
+        let set = |a: &str| vec![("a.md", a.to_string()), ("b.json", format!("{{\"v\": \"{a}\"}}"))];
+        // New set: created whole, nothing beside it.
+        write_set(&dir, &set("one")).unwrap();
+        assert_eq!(names(root.path()), ["out"]);
+        assert_eq!(names(&dir), ["a.md", "b.json"]);
+        // Another command's file in the folder is kept; the set is replaced.
+        std::fs::write(dir.join("other.csv"), "x").unwrap();
+        write_set(&dir, &set("two")).unwrap();
+        assert_eq!(names(&dir), ["a.md", "b.json", "other.csv"]);
+        assert_eq!(std::fs::read_to_string(dir.join("a.md")).unwrap(), "two");
+        // A failure while writing the new set (a name that cannot be created) leaves the old set.
+        let mut bad = set("three");
+        bad.push(("no-such-folder/c.csv", String::new()));
+        assert!(matches!(write_set(&dir, &bad), Err(Error::Write { .. })));
+        assert_eq!(names(&dir), ["a.md", "b.json", "other.csv"]);
+        assert_eq!(std::fs::read_to_string(dir.join("a.md")).unwrap(), "two");
+        // A folder in the way of one name is refused before anything is written.
+        std::fs::create_dir(dir.join("b.json.d")).unwrap();
+        let mut way = set("four");
+        way.push(("b.json.d", String::new()));
+        assert!(write_set(&dir, &way).unwrap_err().to_string().contains("in the way"));
+        assert_eq!(std::fs::read_to_string(dir.join("b.json")).unwrap(), "{\"v\": \"two\"}");
+        assert_eq!(names(&dir), ["a.md", "b.json", "b.json.d", "other.csv"]);
+        // A target that is a file: refused, and nothing created beside it.
+        let file = root.path().join("file");
+        std::fs::write(&file, "keep").unwrap();
+        assert!(write_set(&file, &set("five")).is_err());
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
+        assert_eq!(names(root.path()), ["file", "out"]);
+        // A new set whose parent is a file: nothing is left behind.
+        assert!(write_set(&file.join("sub"), &set("six")).is_err());
+        assert_eq!(names(root.path()), ["file", "out"]);
+    }
+
+    #[test]
+    fn only_regular_files_of_bounded_size_are_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = read_text(dir.path()).unwrap_err().to_string();
+        assert!(e.contains("a folder; only regular files are read"), "{e}");
+        let e = read_text(Path::new("/dev/zero")).unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+        let big = dir.path().join("big.csv");
+        let f = std::fs::File::create(&big).unwrap();
+        f.set_len(MAX_INPUT_BYTES + 1).unwrap();
+        let e = read_text(&big).unwrap_err().to_string();
+        assert!(e.contains("more than the limit of 67108864 bytes (64 MiB)"), "{e}");
+        let ok = dir.path().join("ok.json");
+        std::fs::write(&ok, "{}").unwrap();
+        assert_eq!(read_text(&ok).unwrap(), "{}");
     }
 
     #[test]

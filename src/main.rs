@@ -273,13 +273,13 @@ fn main() -> ExitCode {
             match o.late {
                 None => ExitCode::SUCCESS,
                 Some(e) => {
-                    eprintln!("error: {e}");
+                    eprintln!("error: {}", e.message());
                     ExitCode::from(&e)
                 }
             }
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", e.message());
             ExitCode::from(&e)
         }
     }

@@ -1,7 +1,7 @@
 //! `trackopt calibrate`: fit terrain (and unknown vehicle) parameters to field measurements
 //! ([`crate::calibrate`]), print the report and optionally write it with the calibrated terrain.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::{to_json, Format};
 use crate::calibrate::{calibrate, plot, report, Calibration};
@@ -37,31 +37,6 @@ pub fn outputs(c: &Calibration) -> Result<Vec<(&'static str, String)>> {
     ])
 }
 
-/// Writes every file to a temporary name in `dir` first and renames them only when all were
-/// written, so an error leaves no half-written file behind.
-pub fn write_all(dir: &Path, files: &[(&str, String)]) -> Result<()> {
-    let werr = |path: PathBuf| move |source| Error::Write { path, source };
-    std::fs::create_dir_all(dir).map_err(werr(dir.to_path_buf()))?;
-    let temp = |name: &str| dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let mut written: Vec<PathBuf> = Vec::new();
-    for (name, text) in files {
-        let path = temp(name);
-        if let Err(e) = std::fs::write(&path, text) {
-            let _ = std::fs::remove_file(&path);
-            for p in &written {
-                let _ = std::fs::remove_file(p);
-            }
-            return Err(Error::Write { path, source: e });
-        }
-        written.push(path);
-    }
-    for ((name, _), from) in files.iter().zip(&written) {
-        let to = dir.join(name);
-        std::fs::rename(from, &to).map_err(werr(to))?;
-    }
-    Ok(())
-}
-
 /// Runs `calibrate`.
 pub fn run(problem: Problem, format: Format, out: Option<&Path>) -> Result<String> {
     if format == Format::Csv {
@@ -70,7 +45,7 @@ pub fn run(problem: Problem, format: Format, out: Option<&Path>) -> Result<Strin
     let c = calibrate(&problem)?;
     let files = outputs(&c)?;
     if let Some(dir) = out {
-        write_all(dir, &files)?;
+        crate::io::write_set(dir, &files)?;
     }
     Ok(match format {
         Format::Json => files[1].1.clone(),

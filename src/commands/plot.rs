@@ -56,7 +56,7 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
         // sensitivity analysis's table and the solver's front; a plain problem at its own design.
         Kind::Tornado | Kind::Tradeoff if problem.raw.objective.is_some() => {
             let spec = OptSpec::from_problem(problem.clone())?;
-            let sol = crate::opt::solve::solve(&spec, &|| {}).map_err(Error::Runtime)?;
+            let sol = crate::opt::solve::solve(&spec, &|| {})?;
             if kind == Kind::Tornado {
                 tornado_of_solution(&spec, &sol, path)
             } else {
@@ -189,11 +189,13 @@ pub const FIGURE_SET: [FigureSpec; 9] = [
 
 /// `trackopt figures`: draws [`FIGURE_SET`] from the problems under `root` into `out`.
 pub fn figures(root: &Path, out: &Path) -> Result<(String, Vec<PlotSummary>)> {
+    // Every input is read and checked before anything is created.
+    let problems =
+        FIGURE_SET.iter().map(|spec| Problem::from_file(&root.join(spec.problem))).collect::<Result<Vec<_>>>()?;
     create_dir(out)?;
     let mut text = String::new();
     let mut summaries = Vec::new();
-    for spec in FIGURE_SET {
-        let problem = Problem::from_file(&root.join(spec.problem))?;
+    for (spec, problem) in FIGURE_SET.into_iter().zip(problems) {
         let opts = PlotOptions {
             out: None,
             cg_offsets: spec.cg_offsets.map(<[f64]>::to_vec),

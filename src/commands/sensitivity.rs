@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use super::{to_json, Format};
 use crate::error::{Error, Result};
-use crate::io::write_atomic;
+use crate::io::write_set;
 use crate::model::{metric, TERRAIN_FIELDS};
 use crate::opt::spec::OptSpec;
 use crate::problem::Problem;
@@ -61,12 +61,9 @@ pub fn render(s: &Sensitivity, opts: &SensitivityOptions) -> Result<String> {
     let json = to_json(s);
     let report = text(s);
     if let Some(dir) = &opts.out {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })?;
-        write_atomic(&dir.join("sensitivity.md"), &report)?;
-        write_atomic(&dir.join("sensitivity.json"), &json)?;
-        for (name, csv) in csvs(s) {
-            write_atomic(&dir.join(name), &csv)?;
-        }
+        let mut files = vec![("sensitivity.md", report.clone()), ("sensitivity.json", json.clone())];
+        files.extend(csvs(s));
+        write_set(dir, &files)?;
     }
     Ok(if opts.format == Format::Json { json } else { report })
 }
@@ -109,15 +106,17 @@ pub fn csvs(s: &Sensitivity) -> Vec<(&'static str, String)> {
             o(r.given_se),
         ]);
     }
-    rel.row([
-        "all".to_string(),
-        String::new(),
-        String::new(),
-        f(s.reliability_all_chosen.0),
-        f(s.reliability_all_chosen.1),
-        o(s.reliability_all_given.map(|g| g.0)),
-        o(s.reliability_all_given.map(|g| g.1)),
-    ]);
+    if let Some((p, se)) = s.reliability_all_chosen {
+        rel.row([
+            "all".to_string(),
+            String::new(),
+            String::new(),
+            f(p),
+            f(se),
+            o(s.reliability_all_given.map(|g| g.0)),
+            o(s.reliability_all_given.map(|g| g.1)),
+        ]);
+    }
     let mut oat = Csv::new(&["parameter", "kind", "value", "change", "perturbed", "objective", "limits_hold"]);
     for r in &s.one_at_a_time {
         for c in &r.cells {
@@ -136,18 +135,8 @@ pub fn csvs(s: &Sensitivity) -> Vec<(&'static str, String)> {
     vec![("sobol.csv", sobol), ("morris.csv", morris), ("reliability.csv", rel), ("one_at_a_time.csv", oat)]
 }
 
-/// The text report.
-pub fn text(s: &Sensitivity) -> String {
-    let obj = s.metrics[0];
-    let mut out = format!(
-        "# trackopt sensitivity: {}\n\nDesign: {} (road wheels {}, sprocket teeth {}). Slip {}. Objective `{obj}`.\n\n",
-        s.name,
-        s.design_source,
-        s.design.road_wheels,
-        s.design.sprocket_teeth.map_or("–".into(), |z| z.to_string()),
-        s.slip
-    );
-    // Reliability first: the plain answer.
+/// The reliability section of the text report (the problem has limits).
+fn reliability_text(s: &Sensitivity, out: &mut String, all: (f64, f64), accepted: f64) {
     out.push_str(&format!(
         "## Reliability on uncertain peat\n\nProbability that each limit holds when the terrain is drawn from the distributions below \
          ({} Monte Carlo samples, seed {}), ± its standard error; beside it the problem file's own design (for the bundled \
@@ -169,18 +158,18 @@ pub fn text(s: &Sensitivity) -> String {
         "model accepts the terrain (no buried idler or sprocket)".to_string(),
         String::new(),
         String::new(),
-        format!("{:.4}", s.accepted_chosen),
+        format!("{accepted:.4}"),
         s.accepted_given.map_or("–".into(), |p| format!("{p:.4}")),
     ]);
     t.row([
         "**all at once**".to_string(),
         String::new(),
         String::new(),
-        pm(s.reliability_all_chosen.0, s.reliability_all_chosen.1),
+        pm(all.0, all.1),
         s.reliability_all_given.map_or("–".into(), |(p, se)| pm(p, se)),
     ]);
     out.push_str(&t.render());
-    let (p_all, _) = s.reliability_all_chosen;
+    let (p_all, _) = all;
     out.push('\n');
     if s.reliability.is_empty() {
         out.push_str("The problem has no limits, so there is nothing to hold.\n\n");
@@ -194,6 +183,27 @@ pub fn text(s: &Sensitivity) -> String {
         ));
     } else {
         out.push_str(&format!("The chosen design holds every limit on {:.1} % of sampled peat.\n\n", 100.0 * p_all));
+    }
+}
+
+/// The text report.
+pub fn text(s: &Sensitivity) -> String {
+    let obj = s.metrics[0];
+    let mut out = format!(
+        "# trackopt sensitivity: {}\n\nDesign: {} (road wheels {}, sprocket teeth {}). Slip {}. Objective `{obj}`.\n\n",
+        s.name,
+        s.design_source,
+        s.design.road_wheels,
+        s.design.sprocket_teeth.map_or("–".into(), |z| z.to_string()),
+        s.slip
+    );
+    // Reliability first: the plain answer.
+    match (s.reliability_all_chosen, s.accepted_chosen) {
+        (Some(all), Some(accepted)) => reliability_text(s, &mut out, all, accepted),
+        _ => out.push_str(
+            "## Reliability on uncertain peat\n\nThe problem has no limits (no `constraints`), so there is nothing to \
+             hold and no reliability table; below is the sensitivity of the given design's metrics to the terrain.\n\n",
+        ),
     }
     out.push_str("### Terrain distributions (truncated normals)\n\n");
     let mut t = Table::new(&["parameter", "mean", "SD", "min", "max"]);

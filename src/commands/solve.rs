@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::{to_json, Format};
 use crate::error::{Error, Result};
-use crate::io::write_atomic;
+use crate::io::write_set;
 use crate::model::{Design, Performance};
 use crate::opt::given::Broken;
 use crate::opt::given::{given, Given};
@@ -107,7 +107,7 @@ pub fn run(problem: Problem, opts: &SolveOptions, progress: &dyn Progress) -> Re
     let started = Instant::now();
     let sol = solve(&spec, &|| progress.step());
     progress.finish();
-    let sol = sol.map_err(Error::Runtime)?;
+    let sol = sol?;
     let wall = started.elapsed();
     let g = given(&spec);
     let sens = local_at_optimum(&spec, &sol);
@@ -135,13 +135,16 @@ fn infeasible(sol: &Solution) -> Error {
     })
 }
 
-/// Writes report.md, result.json and design.csv into `dir`, each atomically.
+/// Writes report.md, result.json and design.csv into `dir` as one set ([`write_set`]).
 pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })?;
-    write_atomic(&dir.join("report.md"), report)?;
-    write_atomic(&dir.join("result.json"), json)?;
-    write_atomic(&dir.join("design.csv"), &design_csv(&sol.design))?;
-    Ok(())
+    write_set(
+        dir,
+        &[
+            ("report.md", report.to_string()),
+            ("result.json", json.to_string()),
+            ("design.csv", design_csv(&sol.design)),
+        ],
+    )
 }
 
 /// The optimum design as `field,value` CSV.

@@ -76,12 +76,17 @@ pub enum ModelError {
     #[error("design.track_pitch_m = {track_pitch_m} must be smaller than sprocket_pitch_diameter_m = {sprocket_pitch_diameter_m} (Eq. 34)")]
     PitchTooLong { track_pitch_m: f64, sprocket_pitch_diameter_m: f64 },
     /// The computed sinkage buries the idler or the sprocket (sinkage ≥ its radius).
-    #[error("the {wheel} is buried: sinkage {sinkage_m:.4} m ≥ its radius {radius_m:.4} m (Eq. 1–2, 6)")]
+    #[error(
+        "the {wheel} is buried: sinkage {sinkage_m:.4} m ≥ its radius {radius_m:.4} m (Eq. 1–2, 6); a larger design.{} \
+         clears it, or a smaller sinkage: a lower design.weight_kn, a larger design.track_width_m or \
+         design.contact_length_m, or a design.cg_offset_m nearer 0",
+        buried_field(wheel)
+    )]
     Buried { wheel: &'static str, sinkage_m: f64, radius_m: f64 },
     /// The sinkage puts a wheel's axle below the surface along the trimmed track: z ≥ R·cos θ_ti,
     /// so Eq. 6 gives an entry (or exit) angle of 90° or more and the track would meet the surface
     /// above the axle. With θ_ti = 0 this is the [`ModelError::Buried`] limit z ≥ R.
-    #[error("the {wheel} is buried past its axle on the trimmed track: sinkage {sinkage_m:.4} m ≥ R·cos θ_ti = {limit_m:.4} m (trim {trim_deg:.2}°; Eq. 5–6 give a contact angle ≥ 90°); design.{field} (the wheel's diameter) or the load on it must change")]
+    #[error("the {wheel} is buried past its axle on the trimmed track: sinkage {sinkage_m:.4} m ≥ R·cos θ_ti = {limit_m:.4} m (trim {trim_deg:.2}°; Eq. 5–6 give a contact angle ≥ 90°); a larger design.{field} (the wheel's diameter) clears it, or a smaller sinkage: a lower design.weight_kn, a larger design.track_width_m or design.contact_length_m, or a design.cg_offset_m nearer 0")]
     SunkPastAxle { wheel: &'static str, field: &'static str, sinkage_m: f64, limit_m: f64, trim_deg: f64 },
     /// The sinkage difference between sprocket and idler is not below the contact length, so Eq. 5's
     /// trim angle asin((z_rs − z_fi)/L) does not exist (a track this short cannot tilt that far).
@@ -115,8 +120,17 @@ impl ModelError {
             ModelError::TrimTooSteep { .. } => Some("design.contact_length_m".into()),
             ModelError::ThrustLiftsTrack { .. } => Some("design.cg_offset_m".into()),
             ModelError::SupportRollersDoNotFit { .. } => Some("design.support_rollers".into()),
-            ModelError::Buried { .. } => None,
+            ModelError::Buried { wheel, .. } => Some(format!("design.{}", buried_field(wheel))),
         }
+    }
+}
+
+/// The design field of a buried wheel's diameter.
+fn buried_field(wheel: &str) -> &'static str {
+    if wheel == "idler" {
+        "idler_diameter_m"
+    } else {
+        "sprocket_pitch_diameter_m"
     }
 }
 

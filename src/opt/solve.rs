@@ -26,6 +26,7 @@ use serde::Serialize;
 use super::spec::{OptSpec, Sense};
 use super::sqp::{self, NlpProblem, SqpConfig, SqpStatus};
 use crate::model::{metric, sprocket_diameter_from_teeth, Design, MetricInfo, Performance};
+use crate::error::Error;
 use crate::tol::{row_scale, within_limits, FEASIBILITY_TOL};
 
 /// Penalty weight on the scaled constraint violation in the swarm and simplex phases (an exact
@@ -548,6 +549,8 @@ pub struct BranchOutcome {
     /// Best continuous point (empty when pruned).
     pub x: Vec<f64>,
     pub objective: Option<f64>,
+    /// The least scaled violation found; for a pruned branch, by how much the limit that prunes
+    /// it is missed, in that limit's unit (∞ when the model refuses every point).
     pub violation: f64,
     pub sqp: Option<sqp::SqpResult>,
     /// The chosen point is an SQP end point (else the simplex point won, and no SQP's
@@ -607,9 +610,10 @@ impl BranchOutcome {
     }
 }
 
-/// Why a branch is decided without a search, if it is. Both tests are proofs: δ depends on the
-/// teeth alone, and the road-wheel slack is evaluated at the bounds most favourable to it.
-fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
+/// Why a branch is decided without a search, if it is, and by how much the limit that prunes it
+/// is missed (in the limit's own unit). Both tests are proofs: δ depends on the teeth alone, and
+/// the road-wheel slack is evaluated at the bounds most favourable to it.
+fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<(String, f64)> {
     let range = |name: &str| -> (f64, f64) {
         spec.variables.iter().find(|v| v.field.name == name).map(|v| (v.lower, v.upper)).unwrap_or_else(|| {
             let f = Design::field(name).expect("known field");
@@ -625,11 +629,15 @@ fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
                     let d = 1.0 - (std::f64::consts::PI / f64::from(z)).cos();
                     let bad = !within_limits(d, c.lower, c.upper);
                     if bad {
-                        return Some(format!(
-                            "proof: δ = 1 − cos(π/{z}) = {:.4} outside [{}, {}] (Eq. 34)",
-                            d,
-                            c.lower.map_or("–".into(), |v| v.to_string()),
-                            c.upper.map_or("–".into(), |v| v.to_string())
+                        let miss = c.lower.map_or(0.0, |l| l - d).max(c.upper.map_or(0.0, |u| d - u));
+                        return Some((
+                            format!(
+                                "proof: δ = 1 − cos(π/{z}) = {:.4} outside [{}, {}] (Eq. 34)",
+                                d,
+                                c.lower.map_or("–".into(), |v| v.to_string()),
+                                c.upper.map_or("–".into(), |v| v.to_string())
+                            ),
+                            miss,
                         ));
                     }
                 }
@@ -648,8 +656,11 @@ fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<String> {
                     };
                     let best = l_max - (drs_min + dfi_min) / 2.0 - f64::from(n) * (dr_min + g_min);
                     if !within_limits(best, Some(l), None) {
-                        return Some(format!(
-                            "proof: {n} road wheels cannot fit even at the most favourable bounds: slack {best:.4} m < {l} m (Eq. 35–36)"
+                        return Some((
+                            format!(
+                                "proof: {n} road wheels cannot fit even at the most favourable bounds: slack {best:.4} m < {l} m (Eq. 35–36)"
+                            ),
+                            l - best,
                         ));
                     }
                 }
@@ -680,8 +691,10 @@ fn branch_seed(seed: u64, n: u32, z: Option<u32>) -> u64 {
 /// Searches one integer branch (multistart: swarm, simplex, several SQP starts). A branch that
 /// a proof rules out is returned as [`BranchStatus::Pruned`].
 pub fn solve_branch(spec: &OptSpec, n: u32, z: Option<u32>) -> BranchOutcome {
-    if let Some(why) = prune(spec, n, z) {
-        return BranchOutcome::skipped(n, z, BranchStatus::Pruned, why);
+    if let Some((why, miss)) = prune(spec, n, z) {
+        let mut o = BranchOutcome::skipped(n, z, BranchStatus::Pruned, why);
+        o.violation = miss;
+        return o;
     }
     let counter = AtomicUsize::new(0);
     let ev = Evaluator::new(spec, n, z, &counter);
@@ -835,6 +848,39 @@ fn bounded_search(
     stats
 }
 
+/// The few-line diagnosis when no branch could be evaluated: how many branches fell for each
+/// reason, and the closest branch (the smallest miss) with its reason.
+pub fn no_branch_diagnosis(outcomes: &[BranchOutcome]) -> String {
+    fn kind(o: &BranchOutcome) -> &'static str {
+        if o.reason.contains("road wheels cannot fit") {
+            "road wheels cannot fit between idler and sprocket (road_wheel_fit_m, Eq. 35–36)"
+        } else if o.reason.contains("(Eq. 34)") {
+            "speed fluctuation outside its limits for these teeth (speed_fluctuation, Eq. 34)"
+        } else if o.status == BranchStatus::Pruned {
+            "pruned"
+        } else {
+            "the model refuses every point the search tried (lift-off, buried wheel or pitch)"
+        }
+    }
+    let mut counts: Vec<(&str, usize)> = Vec::new();
+    for o in outcomes {
+        let k = kind(o);
+        match counts.iter_mut().find(|(n, _)| *n == k) {
+            Some((_, c)) => *c += 1,
+            None => counts.push((k, 1)),
+        }
+    }
+    let mut lines = vec![format!("none of the {} integer branches can keep every limit:", outcomes.len())];
+    lines.extend(counts.iter().map(|(k, c)| format!("  {c} × {k}")));
+    if let Some(o) =
+        outcomes.iter().filter(|o| o.violation.is_finite()).min_by(|a, b| a.violation.total_cmp(&b.violation))
+    {
+        let z = o.sprocket_teeth.map_or(String::new(), |z| format!(", z = {z}"));
+        lines.push(format!("closest: n = {}{z}: {}", o.road_wheels, o.reason));
+    }
+    lines.join("\n")
+}
+
 /// A constraint at the optimum.
 #[derive(Clone, Debug, Serialize)]
 pub struct ConstraintReport {
@@ -949,15 +995,21 @@ pub struct Solution {
 /// with continuous-teeth relaxations as bounds ([`bounded_search`]); otherwise every branch is
 /// searched. The winning branch gets up to [`CONFIRM_STARTS`] more SQP starts when fewer than
 /// two of its starts agree on its optimum.
-pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, String> {
+///
+/// When no branch can be evaluated (each is pruned by a limit or refused by the model everywhere),
+/// the problem is infeasible: [`Error::Infeasible`] with [`no_branch_diagnosis`]; other failures
+/// are [`Error::Runtime`].
+pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
     let branches = spec.branches();
     let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
     let mut outcomes: Vec<Option<BranchOutcome>> = vec![None; branches.len()];
     let mut open: Vec<(usize, u32, Option<u32>)> = Vec::new();
     for (i, &(n, z)) in branches.iter().enumerate() {
         match prune(spec, n, z) {
-            Some(why) => {
-                outcomes[i] = Some(BranchOutcome::skipped(n, z, BranchStatus::Pruned, why));
+            Some((why, miss)) => {
+                let mut o = BranchOutcome::skipped(n, z, BranchStatus::Pruned, why);
+                o.violation = miss;
+                outcomes[i] = Some(o);
                 progress();
             }
             None => open.push((i, n, z)),
@@ -1057,13 +1109,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
             let better = beats((value(o), o.violation), (value(ob), ob.violation));
             Some(if better { i } else { b })
         })
-        .ok_or_else(|| {
-            let reasons: Vec<String> = outcomes
-                .iter()
-                .map(|o| format!("n = {}, z = {:?}: {}", o.road_wheels, o.sprocket_teeth, o.reason))
-                .collect();
-            format!("no integer branch could be evaluated: {}", reasons.join("; "))
-        })?;
+        .ok_or_else(|| Error::Infeasible(no_branch_diagnosis(&outcomes)))?;
     // Confirmation: more starts in the winning branch until two agree on its optimum.
     if !spec.variables.is_empty() {
         let o = &mut outcomes[pick];
@@ -1088,7 +1134,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, S
     let counter = AtomicUsize::new(0);
     let ev = Evaluator::new(spec, best.road_wheels, best.sprocket_teeth, &counter);
     let design = ev.design(&best.x);
-    let (performance, slip) = ev.performance_of(&design).ok_or("the chosen design cannot be evaluated")?;
+    let (performance, slip) = ev.performance_of(&design).ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
     let feasible = best.status == BranchStatus::Feasible;
     let sqp = best.sqp.as_ref().filter(|_| best.polished);
     // Optimal needs the SQP's KKT check at the chosen point; with no continuous variable the

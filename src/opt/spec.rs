@@ -105,7 +105,7 @@ fn bound_err(file: &Path, field: String, msg: String) -> Error {
 }
 
 /// Checks one `{min, max}` pair and returns (min, max).
-fn check_bound(file: &Path, path: &str, b: &BoundSpec, need_both: bool) -> Result<(Option<f64>, Option<f64>)> {
+pub(crate) fn check_bound(file: &Path, path: &str, b: &BoundSpec, need_both: bool) -> Result<(Option<f64>, Option<f64>)> {
     for (k, v) in [("min", b.min), ("max", b.max)] {
         if let Some(v) = v {
             if !v.is_finite() {

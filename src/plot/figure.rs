@@ -315,15 +315,28 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// A range from `lo` to `hi` with ticks every `step` (a multiple of `step` at each end).
+    /// The most ticks an axis carries: the tick count is computed from the data, so it is capped
+    /// rather than trusted (a degenerate range must not allocate without bound).
+    pub const MAX_TICKS: usize = 50;
+
+    /// A range from `lo` to `hi` with ticks every `step` (a multiple of `step` at each end). A
+    /// range or step that is not finite and positive, or that would need more than
+    /// [`Axis::MAX_TICKS`] ticks, gets ticks at its ends only.
     pub fn fixed(lo: f64, hi: f64, step: f64) -> Axis {
-        let n = ((hi - lo) / step + 1e-9).floor() as usize;
-        let ticks = (0..=n).map(|k| round12(lo + k as f64 * step)).collect();
-        Axis { lo, hi, ticks, decimals: decimals_of(step), categories: None }
+        let (lo, hi) = if lo.is_finite() && hi.is_finite() && hi > lo { (lo, hi) } else { (0.0, 1.0) };
+        let count = (hi - lo) / step;
+        let ticks: Vec<f64> = if step.is_finite() && step > 0.0 && count.is_finite() && count < Axis::MAX_TICKS as f64 {
+            let n = (count + 1e-9).floor() as usize;
+            (0..=n).map(|k| round_to(lo + k as f64 * step, step)).collect()
+        } else {
+            vec![lo, hi]
+        };
+        Axis { lo, hi, ticks, decimals: decimals_of(if step.is_finite() && step > 0.0 { step } else { hi - lo }), categories: None }
     }
 
     /// A nice range covering the finite values, widened by `pad` (a fraction of the span) at each
-    /// end before rounding out to ticks.
+    /// end before rounding out to ticks. Any finite values give finite ticks: a single value, a
+    /// span of 1e-300 or one of 1e308 alike (a span that overflows is halved first).
     pub fn nice(values: &[f64], pad: f64) -> Axis {
         let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
         let (mut lo, mut hi) =
@@ -331,8 +344,13 @@ impl Axis {
         if !lo.is_finite() {
             (lo, hi) = (0.0, 1.0);
         }
-        if hi - lo < 1e-12 * (lo.abs() + hi.abs()).max(1e-12) {
-            let d = if lo.abs() > 0.0 { 0.05 * lo.abs() } else { 1.0 };
+        // Keep 3 × span finite (padding and rounding out), even for values near ±f64::MAX.
+        let limit = f64::MAX / 8.0;
+        (lo, hi) = (lo.clamp(-limit, limit), hi.clamp(-limit, limit));
+        // A range too small to split into ticks that differ in f64 is widened around its middle.
+        let scale = lo.abs().max(hi.abs());
+        if hi - lo < 1e-12 * scale || hi - lo < 1e-290 {
+            let d = if scale > 1e-280 { 0.05 * scale } else { 1.0 };
             (lo, hi) = (lo - d, hi + d);
         }
         let span = hi - lo;
@@ -357,7 +375,7 @@ impl Axis {
             let (a, b) = ends(step);
             (step, a, b - a)
         });
-        Axis::fixed(round12(a), round12(a + w), step)
+        Axis::fixed(round_to(a, step), round_to(a + w, step), step)
     }
 
     /// Categories 0 … n−1 on a range of −0.5 … n − 0.5.
@@ -376,6 +394,14 @@ impl Axis {
         match &self.categories {
             Some(names) => names.get(v.round().max(0.0) as usize).cloned().unwrap_or_default(),
             None => {
+                // Tiny or huge axes: the shortest exponent form of the tick (`2e-300`, `1.5e300`).
+                let scale = self.lo.abs().max(self.hi.abs());
+                let step = self.ticks.windows(2).map(|w| w[1] - w[0]).fold(self.hi - self.lo, f64::min);
+                if scale >= 1e9 || step < 1e-4 {
+                    let r = if step > 0.0 { (v / step).round() * step } else { v };
+                    let s = if r.abs() < step * 1e-6 { "0".to_string() } else { format!("{:e}", sig_round(r, 6)) };
+                    return s.replace('-', "−");
+                }
                 let s = format!("{:.*}", self.decimals, v);
                 let s = if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
                     s.replace('-', "")
@@ -388,10 +414,24 @@ impl Axis {
     }
 }
 
-fn round12(x: f64) -> f64 {
-    (x * 1e12).round() / 1e12
+/// `x` to `digits` significant digits (so that labels read `2e-300`, not `2.0000000000000004e-300`).
+fn sig_round(x: f64, digits: usize) -> f64 {
+    format!("{:.*e}", digits.saturating_sub(1), x).parse().unwrap_or(x)
 }
 
+/// `x` rounded to 1e-12 (for ordinary axes, as before), or for steps below 1e-9 to a millionth of
+/// the step, so that tiny axes keep their ticks apart.
+fn round_to(x: f64, step: f64) -> f64 {
+    let r = if step.abs() >= 1e-9 { (x * 1e12).round() / 1e12 } else { x };
+    if r.is_finite() {
+        r
+    } else {
+        x
+    }
+}
+
+/// Decimals that show `step` exactly, up to 8; axes outside 1e-4 … 1e9 print in exponent form
+/// (see [`Axis::label`]).
 fn decimals_of(step: f64) -> usize {
     (0..8).find(|&d| ((step * 10f64.powi(d as i32)).round() - step * 10f64.powi(d as i32)).abs() < 1e-6).unwrap_or(8)
 }

@@ -238,10 +238,12 @@ pub struct ProblemFile {
     pub validation: Option<ValidationSpec>,
     /// Optimisation: design fields to vary, with bounds (`trackopt solve`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "unique::opt_map")]
     pub variables: Option<BTreeMap<String, BoundSpec>>,
     /// Optimisation: limits on named metrics.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(schema_with = "metric_bounds_schema")]
+    #[serde(deserialize_with = "unique::opt_map")]
     pub constraints: Option<BTreeMap<String, BoundSpec>>,
     /// Optimisation: `{"maximize": NAME}` or `{"minimize": NAME}`, with `slip`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -258,11 +260,105 @@ pub struct ProblemFile {
 }
 
 /// Notes: one string or a list of lines.
-#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 #[serde(untagged)]
 pub enum Notes {
     Text(String),
     Lines(Vec<String>),
+}
+
+/// By hand, so that a wrong shape says what is expected ("a string or an array of strings")
+/// instead of serde's "did not match any variant of untagged enum".
+impl<'de> Deserialize<'de> for Notes {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Notes, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Notes;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a string or an array of strings")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Notes, E> {
+                Ok(Notes::Text(v.to_owned()))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<Notes, A::Error> {
+                let mut lines = Vec::new();
+                while let Some(l) = seq.next_element::<NoteLine>()? {
+                    lines.push(l.0);
+                }
+                Ok(Notes::Lines(lines))
+            }
+        }
+        /// One line of the notes: a string, or the same expected-shape message.
+        struct NoteLine(String);
+        impl<'de> Deserialize<'de> for NoteLine {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<NoteLine, D::Error> {
+                struct L;
+                impl Visitor<'_> for L {
+                    type Value = NoteLine;
+                    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                        f.write_str("a string (notes is a string or an array of strings)")
+                    }
+                    fn visit_str<E: de::Error>(self, v: &str) -> Result<NoteLine, E> {
+                        Ok(NoteLine(v.to_owned()))
+                    }
+                }
+                d.deserialize_str(L)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Deserializers for the maps of a problem file (`variables`, `constraints`,
+/// `sensitivity.distributions`, `calibrate.fit`, `calibrate.weights`, `calibrate.columns`): a
+/// repeated key is an error naming the key (serde_json adds its line and column), where a plain
+/// map would keep the last value without a word.
+pub(crate) mod unique {
+    use std::collections::BTreeMap;
+    use std::marker::PhantomData;
+
+    use serde::de::{self, MapAccess, Visitor};
+    use serde::{Deserialize, Deserializer};
+
+    struct Unique<V>(BTreeMap<String, V>);
+
+    impl<'de, V: Deserialize<'de>> Deserialize<'de> for Unique<V> {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Unique<V>, D::Error> {
+            struct M<V>(PhantomData<V>);
+            impl<'de, V: Deserialize<'de>> Visitor<'de> for M<V> {
+                type Value = Unique<V>;
+                fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                    f.write_str("an object whose keys are all different")
+                }
+                fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Unique<V>, A::Error> {
+                    let mut out = BTreeMap::new();
+                    while let Some(k) = map.next_key::<String>()? {
+                        // Checked before the value is read, so the position is the repeated key's.
+                        if out.contains_key(&k) {
+                            return Err(de::Error::custom(format!(
+                                "duplicate key `{}`: each key may appear once (the earlier value would be dropped)",
+                                crate::error::excerpt(&k)
+                            )));
+                        }
+                        let v = map.next_value::<V>()?;
+                        out.insert(k, v);
+                    }
+                    Ok(Unique(out))
+                }
+            }
+            d.deserialize_map(M(PhantomData))
+        }
+    }
+
+    pub fn map<'de, D: Deserializer<'de>, V: Deserialize<'de>>(d: D) -> Result<BTreeMap<String, V>, D::Error> {
+        Unique::deserialize(d).map(|u| u.0)
+    }
+
+    pub fn opt_map<'de, D: Deserializer<'de>, V: Deserialize<'de>>(
+        d: D,
+    ) -> Result<Option<BTreeMap<String, V>>, D::Error> {
+        Option::<Unique<V>>::deserialize(d).map(|o| o.map(|u| u.0))
+    }
 }
 
 impl Notes {
@@ -299,6 +395,7 @@ pub struct SensitivitySpec {
     /// Bootstrap resamples for the Sobol intervals (default 200).
     pub bootstrap: Option<usize>,
     /// Per-parameter overrides of the terrain distributions (truncated normals).
+    #[serde(default, deserialize_with = "unique::opt_map")]
     pub distributions: Option<BTreeMap<String, DistSpec>>,
 }
 
@@ -309,15 +406,16 @@ pub struct CalibrateSpec {
     /// CSV of measurements, relative to the problem file.
     pub data: String,
     /// Parameters to fit, each with `{"min": …, "max": …}`.
+    #[serde(deserialize_with = "unique::map")]
     pub fit: BTreeMap<String, FitBounds>,
     /// Weight per measured quantity (default 1): the weighted residual is
     /// weight × row weight × (predicted − measured), in the quantity's own unit.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique::map")]
     pub weights: BTreeMap<String, f64>,
     /// Where each column the tool reads is in the CSV when the names differ, with an optional
     /// factor (`{"column": "te_measured_pct", "scale": 0.01}`). With a mapping, CSV columns the
     /// tool does not read are ignored; without one they are an error (catches typos).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique::map")]
     pub columns: BTreeMap<String, ColumnSpec>,
     /// Number of starting points (default 12).
     #[serde(default)]

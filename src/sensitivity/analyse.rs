@@ -119,11 +119,13 @@ pub struct Sensitivity {
     pub morris_trajectories: usize,
     pub reliability: Vec<ReliabilityRow>,
     pub reliability_samples: usize,
-    pub reliability_all_chosen: (f64, f64),
+    /// All limits at once at the chosen design (`None` when the problem has no limits: no
+    /// reliability is computed then).
+    pub reliability_all_chosen: Option<(f64, f64)>,
     pub reliability_all_given: Option<(f64, f64)>,
     /// Share of terrain samples the model accepts at the chosen / given design (the rest bury the
-    /// idler or sprocket, and count as breaking every limit).
-    pub accepted_chosen: f64,
+    /// idler or sprocket, and count as breaking every limit); `None` without limits.
+    pub accepted_chosen: Option<f64>,
     pub accepted_given: Option<f64>,
     /// Metrics with zero variance over the terrain samples (they depend on the design only).
     pub terrain_independent: Vec<&'static str>,
@@ -233,7 +235,7 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
     let (design, source) = match (&settings.design_file, &spec) {
         (Some(p), _) => (read_design(p)?, p.display().to_string()),
         (None, Some(s)) => {
-            let sol = solve(s, &|| {}).map_err(Error::Runtime)?;
+            let sol = solve(s, &|| {})?;
             solve_evals = sol.stats.evaluations;
             shadow_prices = sol.constraints.iter().filter(|c| c.active).cloned().collect();
             (sol.design, "optimum".to_string())
@@ -245,13 +247,37 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         spec.as_ref().map_or(metric("tractive_efficiency").expect("exists"), |s| s.objective.metric);
     let mut metrics: Vec<&'static MetricInfo> = vec![objective];
     let mut limits: Vec<(Option<f64>, Option<f64>)> = vec![(None, None)];
-    if let Some(s) = &spec {
-        for c in &s.constraints {
-            metrics.push(c.metric);
-            limits.push((c.lower, c.upper));
+    match &spec {
+        Some(s) => {
+            for c in &s.constraints {
+                metrics.push(c.metric);
+                limits.push((c.lower, c.upper));
+            }
+        }
+        // Without an objective the given design is analysed against whatever limits the file has.
+        None => {
+            for (name, b) in problem.raw.constraints.iter().flatten() {
+                let path = format!("constraints.{name}");
+                let m = metric(name).ok_or_else(|| {
+                    Error::input(
+                        &file,
+                        &path,
+                        format!(
+                            "unknown metric `{}`; valid names: {}",
+                            crate::error::excerpt(name),
+                            crate::model::metric_names().join(", ")
+                        ),
+                    )
+                })?;
+                metrics.push(m);
+                limits.push(crate::opt::spec::check_bound(&file, &path, b, false)?);
+            }
         }
     }
-    for extra in ["tractive_efficiency", "max_sinkage_m"] {
+    // The given design's drawbar pull at the operating slip, beside its efficiency.
+    let extras: &[&str] =
+        if spec.is_none() { &["tractive_efficiency", "drawbar_pull_kn", "max_sinkage_m"] } else { &["tractive_efficiency", "max_sinkage_m"] };
+    for &extra in extras {
         if !metrics.iter().any(|m| m.name == extra) {
             metrics.push(metric(extra).expect("exists"));
             limits.push((None, None));
@@ -313,8 +339,13 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
     let rel_limits: Vec<(Option<f64>, Option<f64>)> =
         constrained.iter().map(|&k| crate::tol::with_tolerance(con_limits[k - 1])).collect();
     let rcfg = ReliabilityConfig { samples: rel_samples, seed: seed.wrapping_add(2) };
-    let rel = gsa::reliability(&inputs, &rel_limits, rel_model(design), &rcfg, progress).map_err(gsa_err)?;
-    let given_rel = if design != problem.design && !constrained.is_empty() {
+    // Without limits there is nothing to hold: no reliability.
+    let rel = if constrained.is_empty() {
+        None
+    } else {
+        Some(gsa::reliability(&inputs, &rel_limits, rel_model(design), &rcfg, progress).map_err(gsa_err)?)
+    };
+    let given_rel = if design != problem.design && rel.is_some() {
         Some(gsa::reliability(&inputs, &rel_limits, rel_model(problem.design), &rcfg, progress).map_err(gsa_err)?)
     } else {
         None
@@ -350,8 +381,8 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
             constraint: metrics[k].name.to_string(),
             lower: limits[k].0,
             upper: limits[k].1,
-            chosen_p: rel.constraints[j].p,
-            chosen_se: rel.constraints[j].se,
+            chosen_p: rel.as_ref().map_or(f64::NAN, |r| r.constraints[j].p),
+            chosen_se: rel.as_ref().map_or(f64::NAN, |r| r.constraints[j].se),
             given_p: given_rel.as_ref().map(|g| g.constraints[j].p),
             given_se: given_rel.as_ref().map(|g| g.constraints[j].se),
         })
@@ -377,9 +408,9 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         morris_trajectories: trajectories,
         reliability,
         reliability_samples: rel_samples,
-        reliability_all_chosen: (rel.all.p, rel.all.se),
+        reliability_all_chosen: rel.as_ref().map(|r| (r.all.p, r.all.se)),
         reliability_all_given: given_rel.as_ref().map(|g| (g.all.p, g.all.se)),
-        accepted_chosen: 1.0 - rel.failed as f64 / rel_samples as f64,
+        accepted_chosen: rel.as_ref().map(|r| 1.0 - r.failed as f64 / rel_samples as f64),
         accepted_given: given_rel.as_ref().map(|g| 1.0 - g.failed as f64 / rel_samples as f64),
         terrain_independent: {
             // Zero variance up to rounding, relative to the metric's value at the chosen design.
