@@ -207,6 +207,19 @@ pub fn setup(problem: &Problem) -> Result<Setup> {
     let (observations, unused_columns) = read_observations(problem, &spec, &data_path)?;
     let measured: Vec<Quantity> =
         QUANTITIES.into_iter().filter(|&q| observations.iter().any(|o| o.measured[q as usize].is_some())).collect();
+    if observations.len() > super::MAX_ROWS {
+        return Err(Error::Data {
+            file: data_path.clone(),
+            row: None,
+            column: None,
+            message: format!(
+                "{} data rows is more than calibrate's limit of {} rows (each model evaluation of the fit covers \
+                 every row); thin or split the data",
+                observations.len(),
+                super::MAX_ROWS
+            ),
+        });
+    }
     if observations.len() <= parameters.len() {
         return Err(input(
             problem,

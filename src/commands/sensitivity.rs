@@ -173,7 +173,7 @@ fn reliability_text(s: &Sensitivity, out: &mut String, all: (f64, f64), accepted
     out.push('\n');
     if s.reliability.is_empty() {
         out.push_str("The problem has no limits, so there is nothing to hold.\n\n");
-    } else if p_all < 0.9 {
+    } else if p_all < 0.9 && s.design_source != "file" {
         out.push_str(&format!(
             "**The chosen design holds every limit on only {:.1} % of sampled peat: it is an optimum for the design terrain, \
              not a robust one.** The design terrain (`sepang-undrained-design`: stiffness at mean − 1 SD) sits near the 16th \

@@ -54,6 +54,11 @@ pub struct Objective {
     pub slip: SlipPoint,
 }
 
+/// The most model evaluations a solve may plan ([`OptSpec::work`]): 2·10⁸, about two minutes at
+/// the measured 1.5 million evaluations per second on two cores (the default settings plan about
+/// 7·10⁴ for the bundled problems). Beyond it the problem file is refused, naming the limit.
+pub const MAX_SOLVER_WORK: f64 = 2e8;
+
 /// Solver settings, with defaults filled in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
@@ -305,7 +310,7 @@ impl OptSpec {
                 ));
             }
         }
-        Ok(OptSpec {
+        let spec = OptSpec {
             problem,
             variables,
             base,
@@ -314,7 +319,41 @@ impl OptSpec {
             constraints,
             objective: Objective { metric: m, sense, slip },
             settings,
-        })
+        };
+        // Each knob is bounded above; their product is bounded here.
+        let work = spec.work();
+        if work > MAX_SOLVER_WORK {
+            let s = &spec.settings;
+            return Err(Error::input(
+                &file,
+                "solver.particles",
+                format!(
+                    "the solve would take about {work:.3e} model evaluations ({} integer branches × (solver.particles {} × \
+                     solver.swarm_iterations {} + solver.simplex_iterations {} + solver.sqp_iterations {} × {} \
+                     variables)), more than the limit of {MAX_SOLVER_WORK:.0e}; lower solver.particles or \
+                     solver.swarm_iterations, or fix integer variables",
+                    spec.branches().len(),
+                    s.particles,
+                    s.swarm_iterations,
+                    s.simplex_iterations,
+                    s.sqp_iterations,
+                    spec.variables.len() + 1
+                ),
+            ));
+        }
+        Ok(spec)
+    }
+
+    /// The solve's work in model evaluations, as the budget counts it: per integer branch the
+    /// swarm (particles × iterations), the simplex (one per iteration) and the SQP (a
+    /// finite-difference gradient, variables + 1 evaluations, per iteration).
+    pub fn work(&self) -> f64 {
+        let s = &self.settings;
+        let k = self.variables.len() as f64 + 1.0;
+        let per_branch = s.particles as f64 * s.swarm_iterations as f64
+            + s.simplex_iterations as f64
+            + s.sqp_iterations as f64 * k;
+        self.branches().len() as f64 * per_branch
     }
 
     /// The integer branches (road wheels × sprocket teeth), in a fixed order.

@@ -132,6 +132,12 @@ pub struct Sensitivity {
     pub model_evaluations: usize,
 }
 
+/// The largest Saltelli N `sensitivity` runs: 2¹⁶ (N·(k + 2) = 524,288 model runs per analysis).
+pub const MAX_SAMPLES: usize = 1 << 16;
+
+/// The largest N × bootstrap resamples (the Sobol intervals' cost): 2²⁴.
+pub const MAX_BOOTSTRAP_WORK: usize = 1 << 24;
+
 fn read_design(path: &Path) -> Result<Design> {
     #[derive(Deserialize)]
     struct WithDesign {
@@ -176,11 +182,22 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         samples, seed, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, ..
     } = *settings;
     // Sizes are checked before anything is allocated or solved.
-    if !samples.is_power_of_two() || !(16..=gsa::MAX_SOBOL_SAMPLES).contains(&samples) {
+    if !samples.is_power_of_two() || !(16..=MAX_SAMPLES).contains(&samples) {
         return Err(Error::Argument(format!(
-            "--samples {samples}: must be a power of two in [16, {}]",
-            gsa::MAX_SOBOL_SAMPLES
+            "--samples {samples}: must be a power of two in [16, {MAX_SAMPLES}] (the limit bounds the run: \
+             N·(k + 2) model runs and N × bootstrap resamples)"
         )));
+    }
+    if samples.saturating_mul(bootstrap) > MAX_BOOTSTRAP_WORK {
+        return Err(Error::input(
+            &file,
+            "sensitivity.bootstrap",
+            format!(
+                "samples {samples} × bootstrap {bootstrap} = {} is more than the limit of {MAX_BOOTSTRAP_WORK}; \
+                 lower one of them",
+                samples.saturating_mul(bootstrap)
+            ),
+        ));
     }
     for (name, v, lo, hi) in [
         ("sensitivity.morris_trajectories", trajectories, 2, gsa::MAX_MORRIS_TRAJECTORIES),
