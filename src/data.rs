@@ -82,7 +82,11 @@ impl DataTable {
                     continue;
                 }
                 let v: f64 = cell.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                    err(Some(line), Some(excerpt(&header[k])), format!("`{}` is not a finite number", cell_excerpt(cell)))
+                    err(
+                        Some(line),
+                        Some(excerpt(&header[k])),
+                        format!("`{}` is not a finite number", cell_excerpt(cell)),
+                    )
                 })?;
                 row.push(Some(v));
             }

@@ -103,11 +103,9 @@ pub fn write_set(dir: &Path, files: &[(&str, String)]) -> Result<()> {
         let path = path.to_path_buf();
         move |source| Error::Write { path, source }
     };
-    let in_the_way = |path: &Path| {
-        Error::Write {
-            path: path.to_path_buf(),
-            source: std::io::Error::new(std::io::ErrorKind::AlreadyExists, "in the way: not a regular file"),
-        }
+    let in_the_way = |path: &Path| Error::Write {
+        path: path.to_path_buf(),
+        source: std::io::Error::new(std::io::ErrorKind::AlreadyExists, "in the way: not a regular file"),
     };
     let stamp = format!(
         "{}-{}",

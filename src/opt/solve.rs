@@ -25,8 +25,8 @@ use serde::Serialize;
 
 use super::spec::{OptSpec, Sense};
 use super::sqp::{self, NlpProblem, SqpConfig, SqpStatus};
-use crate::model::{metric, sprocket_diameter_from_teeth, Design, MetricInfo, Performance};
 use crate::error::Error;
+use crate::model::{metric, sprocket_diameter_from_teeth, Design, MetricInfo, Performance};
 use crate::tol::{row_scale, within_limits, FEASIBILITY_TOL};
 
 /// Penalty weight on the scaled constraint violation in the swarm and simplex phases (an exact
@@ -1134,7 +1134,8 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
     let counter = AtomicUsize::new(0);
     let ev = Evaluator::new(spec, best.road_wheels, best.sprocket_teeth, &counter);
     let design = ev.design(&best.x);
-    let (performance, slip) = ev.performance_of(&design).ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
+    let (performance, slip) =
+        ev.performance_of(&design).ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
     let feasible = best.status == BranchStatus::Feasible;
     let sqp = best.sqp.as_ref().filter(|_| best.polished);
     // Optimal needs the SQP's KKT check at the chosen point; with no continuous variable the

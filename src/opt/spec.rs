@@ -110,7 +110,12 @@ fn bound_err(file: &Path, field: String, msg: String) -> Error {
 }
 
 /// Checks one `{min, max}` pair and returns (min, max).
-pub(crate) fn check_bound(file: &Path, path: &str, b: &BoundSpec, need_both: bool) -> Result<(Option<f64>, Option<f64>)> {
+pub(crate) fn check_bound(
+    file: &Path,
+    path: &str,
+    b: &BoundSpec,
+    need_both: bool,
+) -> Result<(Option<f64>, Option<f64>)> {
     for (k, v) in [("min", b.min), ("max", b.max)] {
         if let Some(v) = v {
             if !v.is_finite() {
@@ -350,9 +355,8 @@ impl OptSpec {
     pub fn work(&self) -> f64 {
         let s = &self.settings;
         let k = self.variables.len() as f64 + 1.0;
-        let per_branch = s.particles as f64 * s.swarm_iterations as f64
-            + s.simplex_iterations as f64
-            + s.sqp_iterations as f64 * k;
+        let per_branch =
+            s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + s.sqp_iterations as f64 * k;
         self.branches().len() as f64 * per_branch
     }
 

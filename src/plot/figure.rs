@@ -331,7 +331,13 @@ impl Axis {
         } else {
             vec![lo, hi]
         };
-        Axis { lo, hi, ticks, decimals: decimals_of(if step.is_finite() && step > 0.0 { step } else { hi - lo }), categories: None }
+        Axis {
+            lo,
+            hi,
+            ticks,
+            decimals: decimals_of(if step.is_finite() && step > 0.0 { step } else { hi - lo }),
+            categories: None,
+        }
     }
 
     /// A nice range covering the finite values, widened by `pad` (a fraction of the span) at each
@@ -1007,6 +1013,46 @@ mod tests {
         assert_eq!(c.label(0.0), "0.0");
         let d = Axis::nice(&[f64::NAN], 0.0);
         assert_eq!((d.lo, d.hi), (0.0, 1.0));
+    }
+
+    #[test]
+    fn axes_of_degenerate_tiny_huge_and_non_finite_ranges() {
+        let cases: Vec<Vec<f64>> = vec![
+            vec![1e-300, 1e-300],
+            vec![0.0, 1e-300],
+            vec![1e-305, 2e-305, 1.5e-305],
+            vec![5e-324],
+            vec![0.0, 5e-324],
+            vec![f64::MIN_POSITIVE, 2.0 * f64::MIN_POSITIVE],
+            vec![-1e308, 1e308],
+            vec![f64::MAX, f64::MAX],
+            vec![-f64::MAX, f64::MAX],
+            vec![1e300, 1e300 * (1.0 + 1e-15)],
+            vec![16.35, 16.35 + 1e-13],
+            vec![f64::NAN, f64::INFINITY, 1e-300],
+            vec![f64::NEG_INFINITY, -3e-310],
+        ];
+        for v in &cases {
+            for pad in [0.0, 0.04] {
+                let a = Axis::nice(v, pad);
+                assert!(a.lo.is_finite() && a.hi.is_finite() && a.lo < a.hi, "{v:?}: {} {}", a.lo, a.hi);
+                assert!((2..=Axis::MAX_TICKS + 1).contains(&a.ticks.len()), "{v:?}: {} ticks", a.ticks.len());
+                assert!(a.ticks.iter().all(|t| t.is_finite()), "{v:?}");
+                for t in &a.ticks {
+                    let l = a.label(*t);
+                    assert!(!l.is_empty() && !l.contains("NaN") && !l.contains("inf") && l.len() < 24, "{v:?}: {l}");
+                }
+            }
+        }
+        // A step far below the range's resolution, or not positive: ends only, never a huge count.
+        assert_eq!(Axis::fixed(0.0, 1.0, 1e-300).ticks, [0.0, 1.0]);
+        assert_eq!(Axis::fixed(0.0, 1.0, 0.0).ticks, [0.0, 1.0]);
+        assert_eq!(Axis::fixed(0.0, 1.0, f64::NAN).ticks, [0.0, 1.0]);
+        // A tiny but resolvable range keeps its own scale, labelled in exponent form.
+        let tiny = Axis::nice(&[1e-280, 3e-280], 0.0);
+        assert!(tiny.lo >= 0.0 && tiny.hi <= 4e-280, "{} {}", tiny.lo, tiny.hi);
+        let labels: Vec<String> = tiny.ticks.iter().map(|t| tiny.label(*t)).collect();
+        assert!(labels.iter().all(|l| l.ends_with("e−280") && l.chars().count() <= 8), "{labels:?}");
     }
 
     #[test]

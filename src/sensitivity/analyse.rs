@@ -292,8 +292,11 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         }
     }
     // The given design's drawbar pull at the operating slip, beside its efficiency.
-    let extras: &[&str] =
-        if spec.is_none() { &["tractive_efficiency", "drawbar_pull_kn", "max_sinkage_m"] } else { &["tractive_efficiency", "max_sinkage_m"] };
+    let extras: &[&str] = if spec.is_none() {
+        &["tractive_efficiency", "drawbar_pull_kn", "max_sinkage_m"]
+    } else {
+        &["tractive_efficiency", "max_sinkage_m"]
+    };
     for &extra in extras {
         if !metrics.iter().any(|m| m.name == extra) {
             metrics.push(metric(extra).expect("exists"));
