@@ -86,7 +86,7 @@ fn duplicate_keys_are_refused_with_key_and_line() {
     let pretty = serde_json::to_string_pretty(&v).unwrap();
     let (key, _) = v["calibrate"]["weights"].as_object().unwrap().iter().next().unwrap();
     let needle = format!("\"{key}\": ");
-    let i = pretty.find(&format!("\"weights\": {{")).unwrap();
+    let i = pretty.find("\"weights\": {").unwrap();
     let at = i + pretty[i..].find(&needle).unwrap();
     let dup = format!("{}{needle}1,\n{}", &pretty[..at], &pretty[at..]);
     let p = write(dir.path(), "dupw.json", &dup);
