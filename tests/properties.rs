@@ -395,3 +395,65 @@ proptest! {
         }
     }
 }
+
+/// A problem file of one design and terrain at one slip, with the Kubota data for the validation
+/// figure.
+fn problem_json(d: &Design, t: &Terrain, slip: f64) -> String {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/kubota_rc20p.csv");
+    let mut design = serde_json::to_value(d).unwrap();
+    design.as_object_mut().unwrap().retain(|_, v| !v.is_null());
+    serde_json::json!({
+        "terrain": serde_json::to_value(t).unwrap(),
+        "design": design,
+        "operating": {"slip": slip},
+        "validation": {"data": data.to_str().unwrap()},
+    })
+    .to_string()
+}
+
+#[test]
+fn every_plot_kind_renders_accepted_wide_box_designs() {
+    // The same as the box tests above, for the figures: over the model's accepted box
+    // (log-uniform over every field's accepted range, which spans many decades), every design the model accepts is drawn in every kind without a panic and without a NaN or
+    // an infinity in the SVG. A fixed stream of draws, counted, so that the test is not vacuous.
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    use trackopt::commands::plot::{plot, PlotOptions};
+    use trackopt::plot::Kind;
+    use trackopt::problem::Problem;
+    let dir = tempfile::tempdir().unwrap();
+    let mut runner = TestRunner::deterministic();
+    let strategy = (domain_design(), domain_terrain(), any_slip());
+    let (mut accepted, mut drawn, mut figures) = (0, 0, 0);
+    let opts = PlotOptions { out: None, cg_offsets: None, weights: None };
+    let kinds = [Kind::Slip, Kind::Design, Kind::Idler, Kind::Validation, Kind::Tornado, Kind::Tradeoff];
+    while accepted < 96 && drawn < 200_000 {
+        drawn += 1;
+        let (d, t, slip) = strategy.new_tree(&mut runner).unwrap().current();
+        if evaluate(&d, &t, &Operating { slip }, Variant::Default).is_err() {
+            continue;
+        }
+        let file = dir.path().join("p.json");
+        let problem = match Problem::from_json(&problem_json(&d, &t, slip), &file) {
+            Ok(p) => p,
+            Err(e) => panic!("an accepted design is refused as a problem file: {e}"),
+        };
+        accepted += 1;
+        for kind in kinds {
+            let path = dir.path().join(format!("{}.svg", kind.name()));
+            let _ = std::fs::remove_file(&path);
+            if plot(&problem, kind, &opts, &path).is_ok() {
+                let svg = std::fs::read_to_string(&path).unwrap();
+                assert!(
+                    !svg.contains("NaN") && !svg.contains("inf"),
+                    "{} of {d:?} {t:?} slip {slip}: a NaN or an infinity in the SVG",
+                    kind.name()
+                );
+                figures += 1;
+            }
+        }
+    }
+    eprintln!("plots over the accepted box: {accepted} accepted designs of {drawn} draws, {figures} figures drawn");
+    assert_eq!(accepted, 96, "only {accepted} of {drawn} draws were accepted");
+    assert!(figures >= accepted * 2, "only {figures} figures drawn for {accepted} designs");
+}
