@@ -145,7 +145,7 @@ fn unbounded_work_is_refused_with_the_limit() {
     let o = run_in(dir.path(), &["solve", &p, "--quiet"]);
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(e.contains("solver.particles") && e.contains("more than the limit of 2e8"), "{e}");
+    assert!(e.contains("solver.particles") && e.contains("more than the limit of 5e7"), "{e}");
     let t6 = repo("problems/sepang-table6.json");
     let o = run_in(dir.path(), &["sensitivity", t6.to_str().unwrap(), "--samples", "1048576", "--quiet"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

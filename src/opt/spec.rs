@@ -54,10 +54,11 @@ pub struct Objective {
     pub slip: SlipPoint,
 }
 
-/// The most model evaluations a solve may plan ([`OptSpec::work`]): 2·10⁸, about two minutes at
-/// the measured 1.5 million evaluations per second on two cores (the default settings plan about
-/// 7·10⁴ for the bundled problems). Beyond it the problem file is refused, naming the limit.
-pub const MAX_SOLVER_WORK: f64 = 2e8;
+/// The most model evaluations a solve may plan ([`OptSpec::work`]): 5·10⁷, at most about 100 s
+/// at the 0.5 million evaluations per second measured for a large solve on the shared two-core
+/// machine (the default settings plan about 7·10⁴ for the bundled problems). Beyond it the
+/// problem file is refused, naming the limit.
+pub const MAX_SOLVER_WORK: f64 = 5e7;
 
 /// Solver settings, with defaults filled in.
 #[derive(Clone, Copy, Debug, PartialEq)]
