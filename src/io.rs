@@ -99,6 +99,24 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
 /// existing entry of one of the names that is not a regular file is refused before anything is
 /// written.
 pub fn write_set(dir: &Path, files: &[(&str, String)]) -> Result<()> {
+    let names: Vec<&str> = files.iter().map(|(n, _)| *n).collect();
+    write_set_with(dir, &names, |folder| {
+        for (name, text) in files {
+            let path = folder.join(name);
+            let r = std::fs::File::create(&path).and_then(|mut f| {
+                f.write_all(text.as_bytes())?;
+                f.sync_all()
+            });
+            r.map_err(|source| Error::Write { path, source })?;
+        }
+        Ok(())
+    })
+}
+
+/// [`write_set`] for files that `fill` writes itself into the folder it is given (figures drawn
+/// straight to disk): `names` are the files it writes there; an error from `fill` rolls back like
+/// any other and is returned as it is.
+pub fn write_set_with(dir: &Path, names: &[&str], fill: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let werr = |path: &Path| {
         let path = path.to_path_buf();
         move |source| Error::Write { path, source }
@@ -112,14 +130,6 @@ pub fn write_set(dir: &Path, files: &[(&str, String)]) -> Result<()> {
         std::process::id(),
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos())
     );
-    let write_into = |folder: &Path| -> std::io::Result<()> {
-        for (name, text) in files {
-            let mut f = std::fs::File::create(folder.join(name))?;
-            f.write_all(text.as_bytes())?;
-            f.sync_all()?;
-        }
-        Ok(())
-    };
     match std::fs::symlink_metadata(dir) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             // A new set: stage beside the target, then one rename creates it whole.
@@ -128,18 +138,17 @@ pub fn write_set(dir: &Path, files: &[(&str, String)]) -> Result<()> {
             std::fs::create_dir_all(parent).map_err(werr(parent))?;
             let stage = parent.join(format!(".{name}.new-{stamp}"));
             std::fs::create_dir(&stage).map_err(werr(&stage))?;
-            let r = write_into(&stage).and_then(|_| std::fs::rename(&stage, dir));
-            if let Err(e) = r {
+            let r = fill(&stage).and_then(|_| std::fs::rename(&stage, dir).map_err(werr(dir)));
+            if r.is_err() {
                 let _ = std::fs::remove_dir_all(&stage);
-                return Err(werr(dir)(e));
             }
-            Ok(())
+            r
         }
         Err(e) => Err(werr(dir)(e)),
         Ok(m) if !m.is_dir() => Err(in_the_way(dir)),
         Ok(_) => {
             let mut old: Vec<&str> = Vec::new();
-            for (name, _) in files {
+            for &name in names {
                 let p = dir.join(name);
                 match std::fs::symlink_metadata(&p) {
                     Ok(m) if m.is_file() => old.push(name),
@@ -151,10 +160,10 @@ pub fn write_set(dir: &Path, files: &[(&str, String)]) -> Result<()> {
             let stage = dir.join(format!(".trackopt-new-{stamp}"));
             let backup = dir.join(format!(".trackopt-old-{stamp}"));
             std::fs::create_dir(&stage).map_err(werr(&stage))?;
-            if let Err(e) = write_into(&stage).and_then(|_| std::fs::create_dir(&backup)) {
+            if let Err(e) = fill(&stage).and_then(|_| std::fs::create_dir(&backup).map_err(werr(&backup))) {
                 let _ = std::fs::remove_dir_all(&stage);
                 let _ = std::fs::remove_dir(&backup);
-                return Err(werr(dir)(e));
+                return Err(e);
             }
             // Swap: old files away, new files in; on failure, undo in reverse.
             let mut moved_away: Vec<&str> = Vec::new();
@@ -168,7 +177,7 @@ pub fn write_set(dir: &Path, files: &[(&str, String)]) -> Result<()> {
                 moved_away.push(name);
             }
             if result.is_ok() {
-                for (name, _) in files {
+                for &name in names {
                     if let Err(e) = std::fs::rename(stage.join(name), dir.join(name)) {
                         result = Err(e);
                         break;

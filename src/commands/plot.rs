@@ -192,18 +192,23 @@ pub fn figures(root: &Path, out: &Path) -> Result<(String, Vec<PlotSummary>)> {
     // Every input is read and checked before anything is created.
     let problems =
         FIGURE_SET.iter().map(|spec| Problem::from_file(&root.join(spec.problem))).collect::<Result<Vec<_>>>()?;
-    create_dir(out)?;
+    // The set is drawn into a temporary folder and swapped in whole (crate::io::write_set_with).
     let mut text = String::new();
     let mut summaries = Vec::new();
-    for (spec, problem) in FIGURE_SET.into_iter().zip(problems) {
-        let opts = PlotOptions {
-            out: None,
-            cg_offsets: spec.cg_offsets.map(<[f64]>::to_vec),
-            weights: spec.weights.map(<[f64]>::to_vec),
-        };
-        let s = plot(&problem, spec.kind, &opts, &out.join(spec.file))?;
-        text.push_str(&s.describe());
-        summaries.push(s);
-    }
+    let names: Vec<&str> = FIGURE_SET.iter().map(|spec| spec.file).collect();
+    crate::io::write_set_with(out, &names, |stage| {
+        for (spec, problem) in FIGURE_SET.into_iter().zip(&problems) {
+            let opts = PlotOptions {
+                out: None,
+                cg_offsets: spec.cg_offsets.map(<[f64]>::to_vec),
+                weights: spec.weights.map(<[f64]>::to_vec),
+            };
+            let mut s = plot(problem, spec.kind, &opts, &stage.join(spec.file))?;
+            s.path = out.join(spec.file);
+            text.push_str(&s.describe());
+            summaries.push(s);
+        }
+        Ok(())
+    })?;
     Ok((text, summaries))
 }
