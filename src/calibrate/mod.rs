@@ -1052,7 +1052,7 @@ mod tests {
     use super::*;
 
     /// Measured: 0.199 kN and 0.077 (the low-slip row 1, which the model cannot match, is the
-    /// worst; most rows agree within 0.001). For scale: the paper's RMSE is 0.92 kN and 0.029.
+    /// worst; in efficiency 14 of the 19 rows agree within 0.001). For scale: the paper's RMSE is 0.92 kN and 0.029.
     const LOO_TOLERANCE_DP_KN: f64 = 0.25;
     const LOO_TOLERANCE_TE: f64 = 0.08;
 
