@@ -290,3 +290,13 @@ fn messages_are_compact_and_name_the_fields() {
         assert!(e.contains("a string or an array of strings") && !e.contains("untagged"), "{e}");
     }
 }
+
+// 7. The work the budget counts for a bundled problem at the default settings.
+#[test]
+fn the_default_solve_is_far_inside_the_work_budget() {
+    let p = trackopt::problem::Problem::from_file(&repo("problems/sepang-max-te.json")).unwrap();
+    let spec = trackopt::opt::spec::OptSpec::from_problem(p).unwrap();
+    assert_eq!(spec.branches().len(), 48);
+    assert_eq!(spec.work(), 48.0 * (24.0 * 30.0 + 150.0 + (64.0 + 3.0 * 60.0) * 8.0));
+    assert!(spec.work() * 300.0 < trackopt::opt::spec::MAX_SOLVER_WORK);
+}

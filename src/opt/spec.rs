@@ -56,7 +56,7 @@ pub struct Objective {
 
 /// The most model evaluations a solve may plan ([`OptSpec::work`]): 5·10⁷, at most about 100 s
 /// at the 0.5 million evaluations per second measured for a large solve on the shared two-core
-/// machine (the default settings plan about 7·10⁴ for the bundled problems). Beyond it the
+/// machine (the default settings plan about 1.4·10⁵ for sepang-max-te: 48 branches × 2822). Beyond it the
 /// problem file is refused, naming the limit.
 pub const MAX_SOLVER_WORK: f64 = 5e7;
 
@@ -335,8 +335,8 @@ impl OptSpec {
                 "solver.particles",
                 format!(
                     "the solve would take about {work:.3e} model evaluations ({} integer branches × (solver.particles {} × \
-                     solver.swarm_iterations {} + solver.simplex_iterations {} + solver.sqp_iterations {} × {} \
-                     variables)), more than the limit of {MAX_SOLVER_WORK:.0e}; lower solver.particles or \
+                     solver.swarm_iterations {} + solver.simplex_iterations {} + (64 + 3 × solver.sqp_iterations {}) × {} \
+                     evaluations per gradient)), more than the limit of {MAX_SOLVER_WORK:.0e}; lower solver.particles or \
                      solver.swarm_iterations, or fix integer variables",
                     spec.branches().len(),
                     s.particles,
@@ -351,13 +351,15 @@ impl OptSpec {
     }
 
     /// The solve's work in model evaluations, as the budget counts it: per integer branch the
-    /// swarm (particles × iterations), the simplex (one per iteration) and the SQP (a
-    /// finite-difference gradient, variables + 1 evaluations, per iteration).
+    /// swarm (particles × iterations), the simplex (one per iteration) and the SQP runs, each
+    /// iteration a finite-difference gradient of variables + 1 evaluations: the multistart's
+    /// short probes (8 × 8 iterations) and up to 3 polished starts of sqp_iterations
+    /// (`Starts::BRANCH` in `opt::solve`).
     pub fn work(&self) -> f64 {
         let s = &self.settings;
         let k = self.variables.len() as f64 + 1.0;
-        let per_branch =
-            s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + s.sqp_iterations as f64 * k;
+        let sqp = 64.0 + 3.0 * s.sqp_iterations as f64;
+        let per_branch = s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + sqp * k;
         self.branches().len() as f64 * per_branch
     }
 
