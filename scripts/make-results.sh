@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
 bin=target/release/trackopt
-"$bin" reproduce > results/reproduction.md
+"$bin" reproduce --wide > results/reproduction.md
 for p in sepang-max-te sepang-min-footprint; do
   "$bin" solve "problems/$p.json" --quiet --out "results/$p" > /dev/null
   "$bin" sensitivity "problems/$p.json" --quiet --out "results/$p" > /dev/null

@@ -7,7 +7,8 @@ use std::process::ExitCode;
 mod cli;
 
 use clap::{Parser, Subcommand};
-use cli::{FormatFlag, KindArg, ModelFlag, QuietFlag};
+use cli::{FormatFlag, KindArg, ModelFlag, QuietFlag, WideFlag};
+use trackopt::commands::Format;
 use trackopt::commands;
 use trackopt::problem::Problem;
 use trackopt::Error;
@@ -35,6 +36,8 @@ enum Command {
         model: ModelFlag,
         #[command(flatten)]
         format: FormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
     },
     /// Slip curves of drawbar pull, efficiency, resistance and power.
     Sweep {
@@ -49,6 +52,8 @@ enum Command {
         model: ModelFlag,
         #[command(flatten)]
         format: FormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
         /// Also draw the slip figure as DIR/slip.svg.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
@@ -60,6 +65,8 @@ enum Command {
         model: ModelFlag,
         #[command(flatten)]
         format: FormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
         /// Also draw the validation figure as DIR/validation.svg.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
@@ -112,6 +119,8 @@ enum Command {
         seed: Option<u64>,
         #[command(flatten)]
         format: FormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
         /// Write report.md, result.json and design.csv into this folder (atomically).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -135,6 +144,8 @@ enum Command {
         seed: Option<u64>,
         #[command(flatten)]
         format: FormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
         /// Write sensitivity.md, sensitivity.json and CSV summaries into this folder.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -157,6 +168,8 @@ enum Command {
         /// The repository folder holding `problems/` (default: the current folder).
         #[arg(long, default_value = ".")]
         root: PathBuf,
+        #[command(flatten)]
+        wide: WideFlag,
     },
     /// Fit terrain (and unknown vehicle) parameters to field measurements, with leave-one-out
     /// cross-validation.
@@ -164,6 +177,8 @@ enum Command {
         problem: PathBuf,
         #[command(flatten)]
         format: FormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
         /// Write report.md, result.json, calibrated.json and fit.svg into this folder.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -172,6 +187,8 @@ enum Command {
     Presets {
         #[command(flatten)]
         format: FormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
     },
 }
 
@@ -198,17 +215,20 @@ impl Outcome {
 fn run(cli: Cli) -> Result<Outcome, Error> {
     let ok = |out: String| Outcome { out, note: String::new(), late: None };
     Ok(match cli.command {
-        Command::Eval { problem, slip, model, format } => ok(commands::eval::run(
-            model.apply(Problem::from_file(&problem)?),
-            &commands::eval::EvalOptions { slip, format: format.get() },
-        )?),
-        Command::Sweep { problem, from, to, step, model, format, plots } => {
+        Command::Eval { problem, slip, model, format, wide } => ok(wide.shape(
+            commands::eval::run(
+                model.apply(Problem::from_file(&problem)?),
+                &commands::eval::EvalOptions { slip, format: format.get() },
+            )?,
+            format.get(),
+        )),
+        Command::Sweep { problem, from, to, step, model, format, wide, plots } => {
             let p = model.apply(Problem::from_file(&problem)?);
             let opts = commands::sweep::SweepOptions { from, to, step, format: format.get() };
-            let out = commands::sweep::run(p.clone(), &opts)?;
+            let out = wide.shape(commands::sweep::run(p.clone(), &opts)?, format.get());
             Outcome::with_figures(out, plots.map(|dir| commands::plot::sweep_plots(p, &opts, &dir)))
         }
-        Command::Solve { problem, seed, format, out, plots, quiet } => {
+        Command::Solve { problem, seed, format, wide, out, plots, quiet } => {
             let mut p = Problem::from_file(&problem)?;
             if let Some(seed) = seed {
                 p.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
@@ -219,26 +239,26 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 quiet.progress().as_ref(),
             )?;
             let figures = plots.map(|dir| commands::plot::solve_plots(&r.spec, &r.solution, &dir));
-            let mut o = Outcome::with_figures(r.output, figures);
+            let mut o = Outcome::with_figures(wide.shape(r.output, format.get()), figures);
             // Infeasible: the report is printed, then the diagnosis, and the exit code is its (3).
             if let Some(e) = r.infeasible {
                 o.late = Some(o.late.take().unwrap_or(e));
             }
             o
         }
-        Command::Sensitivity { problem, design, samples, seed, format, out, plots, quiet } => {
+        Command::Sensitivity { problem, design, samples, seed, format, wide, out, plots, quiet } => {
             let p = Problem::from_file(&problem)?;
             let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format: format.get(), out };
             let (text, s) = commands::sensitivity::run(&p, &opts, quiet.progress().as_ref())?;
-            Outcome::with_figures(text, plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
+            Outcome::with_figures(wide.shape(text, format.get()), plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
         }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),
-        Command::Validate { problem, model, format, plots } => {
+        Command::Validate { problem, model, format, wide, plots } => {
             let p = model.apply(Problem::from_file(&problem)?);
             // Computed once, for the printed report and the figure.
             let v = trackopt::validate::validation(&p)?;
-            let out = commands::validate::render(&v, format.get())?;
+            let out = wide.shape(commands::validate::render(&v, format.get())?, format.get());
             Outcome::with_figures(out, plots.map(|dir| commands::plot::validate_plots(&p, &v, &dir)))
         }
         Command::Plot { kind, problem, out, cg_offsets, weights, model } => ok(commands::plot::run(
@@ -256,11 +276,12 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             });
             ok(commands::plot::figures(&root, &out).map(|(text, _)| text)?)
         }
-        Command::Reproduce { root } => ok(commands::reproduce::run(&root)?),
-        Command::Presets { format } => ok(commands::presets::run(format.get())?),
-        Command::Calibrate { problem, format, out } => {
-            ok(commands::calibrate::run(Problem::from_file(&problem)?, format.get(), out.as_deref())?)
-        }
+        Command::Reproduce { root, wide } => ok(wide.shape(commands::reproduce::run(&root)?, Format::Text)),
+        Command::Presets { format, wide } => ok(wide.shape(commands::presets::run(format.get())?, format.get())),
+        Command::Calibrate { problem, format, wide, out } => ok(wide.shape(
+            commands::calibrate::run(Problem::from_file(&problem)?, format.get(), out.as_deref())?,
+            format.get(),
+        )),
     })
 }
 

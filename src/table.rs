@@ -139,6 +139,126 @@ impl Csv {
     }
 }
 
+/// The column limit of default text output (`--wide` lifts it).
+pub const TEXT_COLUMNS: usize = 100;
+
+/// Fits Markdown text into `max` columns (counted in characters): a pipe table wider than that is
+/// split into parts that each repeat its first column, and a prose or list line is wrapped at
+/// spaces (a list item's continuation is indented under its text). Headings, code blocks and
+/// lines without a space to break at are kept as they are. Every cell and word is kept.
+pub fn fit_width(text: &str, max: usize) -> String {
+    let mut out = String::with_capacity(text.len());
+    let lines: Vec<&str> = text.split('\n').collect();
+    let mut i = 0;
+    let mut fenced = false;
+    while i < lines.len() {
+        let line = lines[i];
+        if line.starts_with("```") {
+            fenced = !fenced;
+        }
+        if !fenced && is_table_line(line) {
+            let start = i;
+            while i < lines.len() && is_table_line(lines[i]) {
+                i += 1;
+            }
+            out.push_str(&split_table(&lines[start..i], max));
+            continue;
+        }
+        if fenced || line.starts_with('#') || width(line) <= max {
+            out.push_str(line);
+        } else {
+            out.push_str(&wrap(line, max));
+        }
+        if i + 1 < lines.len() {
+            out.push('\n');
+        }
+        i += 1;
+    }
+    out
+}
+
+fn width(s: &str) -> usize {
+    s.chars().count()
+}
+
+fn is_table_line(line: &str) -> bool {
+    line.starts_with("| ") && line.ends_with(" |")
+}
+
+/// The cells of one rendered table line (their padding kept).
+fn cells(line: &str) -> Vec<&str> {
+    line[2..line.len() - 2].split(" | ").collect()
+}
+
+/// A rendered table (its lines, each ending without a newline) split into parts of at most `max`
+/// columns, each part repeating the first column; each line returned ends with a newline, and
+/// parts are separated by a blank line.
+fn split_table(lines: &[&str], max: usize) -> String {
+    let rows: Vec<Vec<&str>> = lines.iter().map(|l| cells(l)).collect();
+    let n = rows[0].len();
+    let fits = lines.iter().all(|l| width(l) <= max);
+    if fits || n < 3 || rows.iter().any(|r| r.len() != n) {
+        return lines.iter().map(|l| format!("{l}\n")).collect();
+    }
+    let col_width: Vec<usize> = (0..n).map(|c| rows.iter().map(|r| width(r[c])).max().unwrap_or(0)).collect();
+    // Greedy groups of the other columns, each with the first column in front.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut current: Vec<usize> = Vec::new();
+    let mut used = 4 + col_width[0];
+    for c in 1..n {
+        let add = 3 + col_width[c];
+        if !current.is_empty() && used + add > max {
+            groups.push(std::mem::take(&mut current));
+            used = 4 + col_width[0];
+        }
+        current.push(c);
+        used += add;
+    }
+    groups.push(current);
+    let mut out = String::new();
+    for (k, g) in groups.iter().enumerate() {
+        if k > 0 {
+            out.push('\n');
+        }
+        for r in &rows {
+            let picked: Vec<&str> = std::iter::once(r[0]).chain(g.iter().map(|&c| r[c])).collect();
+            out.push_str(&format!("| {} |\n", picked.join(" | ")));
+        }
+    }
+    out
+}
+
+/// One long line wrapped at spaces into lines of at most `max` columns where the words allow.
+fn wrap(line: &str, max: usize) -> String {
+    let body = line.trim_start();
+    let lead = width(line) - width(body);
+    // A list item ("- ", "* ", "1. ") continues under its text.
+    let marker = if body.starts_with("- ") || body.starts_with("* ") {
+        2
+    } else {
+        body.find(". ").filter(|&k| k > 0 && k <= 3 && body[..k].chars().all(|c| c.is_ascii_digit())).map_or(0, |k| k + 2)
+    };
+    let indent = " ".repeat(lead + marker);
+    let mut out = String::new();
+    let mut current = line[..line.len() - body.len()].to_string();
+    let mut empty = true;
+    for word in body.split(' ') {
+        if !empty && width(&current) + 1 + width(word) > max {
+            out.push_str(current.trim_end());
+            out.push('\n');
+            current = format!("{indent}{word}");
+        } else {
+            if !empty {
+                current.push(' ');
+            }
+            current.push_str(word);
+        }
+        empty = false;
+    }
+    out.push_str(&current);
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,6 +283,24 @@ mod tests {
         assert_eq!(num(0.005), "0.005");
         assert_eq!(num(2.0), "2");
         assert_eq!(num(0.22500001), "0.225");
+    }
+
+    #[test]
+    fn wide_tables_split_and_long_lines_wrap_within_the_limit() {
+        let mut t = Table::new(&["parameter", "a long column header", "another long column header", "third"]);
+        t.row(["x", "1", "2", "3"]).row(["ÿÿÿÿ", "10", "20", "30"]);
+        let text = format!("{}- {}\n", t.render(), "word ".repeat(30).trim_end());
+        let fitted = fit_width(&text, 45);
+        assert!(fitted.lines().all(|l| l.chars().count() <= 45), "{fitted}");
+        // Every cell is still there, and each part starts with the first column.
+        for cell in ["a long column header", "another long column header", "third", "30", "ÿÿÿÿ"] {
+            assert!(fitted.contains(cell), "{cell} lost: {fitted}");
+        }
+        assert_eq!(fitted.lines().filter(|l| l.starts_with("| parameter")).count(), 3, "{fitted}");
+        assert_eq!(fitted.matches("word").count(), 30);
+        assert!(fitted.lines().filter(|l| l.contains("word")).skip(1).all(|l| l.starts_with("  word")), "{fitted}");
+        // Text that fits is unchanged.
+        assert_eq!(fit_width(&text, 1000), text);
     }
 
     #[test]

@@ -9,7 +9,7 @@ fn committed_reproduction_report_is_current() {
     let committed = std::fs::read_to_string(root.join("results/reproduction.md")).unwrap();
     assert!(
         fresh == committed,
-        "results/reproduction.md is stale: regenerate with `cargo run --release -- reproduce > results/reproduction.md`"
+        "results/reproduction.md is stale: regenerate with `cargo run --release -- reproduce --wide > results/reproduction.md`"
     );
 }
 

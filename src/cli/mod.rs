@@ -158,3 +158,25 @@ impl Progress for Bar {
         }
     }
 }
+
+/// `--wide`: the text report in full, its tables unsplit and its lines unwrapped. By default text
+/// output fits 100 columns (`trackopt::table::TEXT_COLUMNS`); `--out` files and JSON are always in
+/// full.
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct WideFlag {
+    /// Print text reports in full width (default: tables split and lines wrapped to 100 columns).
+    #[arg(long)]
+    pub wide: bool,
+}
+
+impl WideFlag {
+    /// The output as printed: in full with `--wide` or for a format other than text, else
+    /// fitted to 100 columns.
+    pub fn shape(self, out: String, format: Format) -> String {
+        if self.wide || format != Format::Text {
+            out
+        } else {
+            trackopt::table::fit_width(&out, trackopt::table::TEXT_COLUMNS)
+        }
+    }
+}

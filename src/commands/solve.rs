@@ -11,7 +11,10 @@ use crate::io::write_atomic;
 use crate::model::{Design, Performance};
 use crate::opt::given::Broken;
 use crate::opt::given::{given, Given};
-use crate::opt::solve::{solve, BranchReport, ConstraintReport, Solution, SolverStats, Status, VariableReport};
+use crate::opt::solve::{
+    solve, BranchReport, BranchStatus, ConstraintReport, Solution, SolverStats, Status, VariableReport,
+};
+use crate::opt::warnings::{warnings, Warning};
 use crate::opt::spec::{OptSpec, Sense};
 use crate::problem::Problem;
 use crate::progress::Progress;
@@ -41,6 +44,8 @@ struct GivenOut<'a> {
     performance: Option<&'a Performance>,
     objective: Option<f64>,
     broken_limits: &'a [Broken],
+    /// Design warnings of the given design (see `warnings`).
+    warnings: Vec<Warning>,
     error: Option<String>,
 }
 
@@ -67,7 +72,6 @@ struct SensitivityOut<'a> {
 struct SolveOut<'a> {
     name: &'a str,
     status: Status,
-    status_reason: &'a str,
     objective: ObjectiveOut,
     design: &'a Design,
     performance: &'a Performance,
@@ -75,6 +79,10 @@ struct SolveOut<'a> {
     variables: &'a [VariableReport],
     #[serde(skip_serializing_if = "Vec::is_empty")]
     conflicts: Vec<Conflict>,
+    /// Design warnings of the optimum: what an engineer wants to know even when the problem does
+    /// not constrain it (more than one empty wheel slot, peak pressure over a mean-pressure
+    /// limit, the CG within 10 % of lift-off).
+    warnings: Vec<Warning>,
     integer_branches: &'a [BranchReport],
     given_design: GivenOut<'a>,
     sensitivity: SensitivityOut<'a>,
@@ -169,7 +177,6 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
     to_json(&SolveOut {
         name: &spec.problem.name,
         status: sol.status,
-        status_reason: &sol.status_reason,
         objective: ObjectiveOut {
             name: spec.objective.metric.name,
             sense: sense_name(spec.objective.sense),
@@ -181,12 +188,14 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
         constraints: &sol.constraints,
         variables: &sol.variables,
         conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n.clone(), violation: *v }).collect(),
+        warnings: warnings(spec, &sol.design, &sol.performance),
         integer_branches: &sol.branches,
         given_design: GivenOut {
             design: &g.design,
             performance: g.performance.as_ref().ok(),
             objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
             broken_limits: &g.broken,
+            warnings: g.performance.as_ref().map_or(Vec::new(), |p| warnings(spec, &g.design, p)),
             error: g.performance.as_ref().err().cloned(),
         },
         sensitivity: SensitivityOut { metrics: sens_metrics(spec), local: sens },
@@ -202,70 +211,229 @@ fn limit(x: Option<f64>) -> String {
     x.map_or("–".into(), num)
 }
 
-/// The text report: Table 6 layout with the optimum beside the given design.
+/// The text report: the headline first (status, objective against the given design, binding
+/// limits with their prices, what the given design breaks, warnings, the integer choice), then the
+/// Table 6 layout with the optimum beside the given design, then the details.
 pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: Option<std::time::Duration>) -> String {
-    let o = &spec.objective;
+    let mut out = headline(spec, sol, g);
+    out.push_str("## Design (laid out like the paper's Table 6)\n\n");
+    out.push_str(
+        "`given` is the problem file's own `design` (for the bundled problems, the paper's Table 6), \
+         evaluated with the same model, terrain and slip; ✗ marks a limit it breaks.\n\n",
+    );
+    out.push_str(&design_tables(&[("optimum", &sol.design), (GIVEN, &g.design)]));
+    out.push_str(&performance_text(sol, g));
+    out.push_str(&constraints_text(spec, sol));
+    out.push_str(&variables_text(sol));
+    out.push_str(&branches_text(sol));
+    out.push_str(&local_text(spec, sens));
+    out.push_str(&solver_text(sol, wall));
+    out
+}
+
+/// The column header of the given design.
+const GIVEN: &str = "given";
+
+/// The metric's short symbol for the headline.
+fn symbol(name: &str) -> &str {
+    match name {
+        "tractive_efficiency" => "η",
+        "drawbar_pull_kn" => "DP",
+        "drawbar_pull_coeff" => "DP/W",
+        "engine_power_kw" => "P_e",
+        "footprint_m2" => "2BL",
+        other => other,
+    }
+}
+
+/// A change of the objective in words and its unit: efficiency in points (hundredths), other
+/// metrics in their unit.
+fn objective_change(spec: &OptSpec, delta: f64) -> String {
+    let m = spec.objective.metric;
+    if m.name == "tractive_efficiency" {
+        format!("{} points", signed(100.0 * delta, 3))
+    } else if m.unit == "-" {
+        signed(delta, 3)
+    } else {
+        format!("{} {}", signed(delta, 3), m.unit)
+    }
+}
+
+fn signed(x: f64, figures: usize) -> String {
+    let s = sig(x, figures);
+    if x > 0.0 {
+        format!("+{s}")
+    } else {
+        s
+    }
+}
+
+/// A metric value with its unit.
+fn with_unit(v: f64, unit: &str) -> String {
+    if unit == "-" {
+        sig(v, 4)
+    } else {
+        format!("{} {unit}", sig(v, 4))
+    }
+}
+
+/// "η 0.7944 (given design 0.7511, +4.33 points)".
+fn objective_line(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
+    let m = spec.objective.metric;
+    let here = format!("{} {}", symbol(m.name), with_unit(sol.objective, m.unit));
+    let against = match &g.performance {
+        Ok(gp) => {
+            let gv = (m.get)(gp);
+            let rel = if gv != 0.0 { format!(", {} %", signed(100.0 * (sol.objective - gv) / gv.abs(), 3)) } else { String::new() };
+            let rel = if m.name == "tractive_efficiency" { String::new() } else { rel };
+            format!(" (given design {}, {}{rel})", with_unit(gv, m.unit), objective_change(spec, sol.objective - gv))
+        }
+        Err(_) => " (the given design cannot be evaluated)".into(),
+    };
+    let sense = if spec.objective.sense == Sense::Maximize { "maximize" } else { "minimize" };
+    format!("- **{here}**{against}: {sense} `{}` at slip {}\n", m.name, num(sol.slip))
+}
+
+/// The first screen of the report.
+fn headline(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
     let mut out = format!("# trackopt solve: {}\n\n", spec.problem.name);
     out.push_str(&format!(
-        "**Status: {}** ({}). {} `{}` at slip {} = **{}** ({}).\n\n",
+        "**Status: {}.**\n\n",
         match sol.status {
             Status::Optimal => "optimal",
-            Status::Feasible => "feasible",
-            Status::Infeasible => "INFEASIBLE",
-        },
-        sol.status_reason,
-        if o.sense == Sense::Maximize { "Maximise" } else { "Minimise" },
-        o.metric.name,
-        num(sol.slip),
-        sig(sol.objective, 6),
-        o.metric.unit,
-    ));
-    if !sol.conflicts.is_empty() {
-        out.push_str("Constraints that conflict (violated at the least-violation design):\n\n");
-        for (n, v) in &sol.conflicts {
-            out.push_str(&format!("- `{n}`: violated by {}\n", sig(*v, 4)));
+            Status::Feasible => "feasible (SQP stopped before its KKT tolerance)",
+            Status::Infeasible => "INFEASIBLE: no design keeps every limit; below is the least-violation design",
         }
-        out.push('\n');
+    ));
+    for (n, v) in &sol.conflicts {
+        out.push_str(&format!("- conflicting limit `{n}`: violated by {}\n", sig(*v, 4)));
     }
-    let given_label = "given design (problem file)";
-    out.push_str(
-        "The right-hand column evaluates the problem file's own `design` (for the bundled problems, the paper's \
-         Table 6) with the same model, terrain and slip; ✗ marks a limit it breaks.\n\n",
-    );
-    out.push_str("## Design (laid out like the paper's Table 6)\n\n");
-    out.push_str(&design_tables(&[("optimum", &sol.design), (given_label, &g.design)]));
-    out.push_str("## Performance at the optimum\n\n");
+    out.push_str(&objective_line(spec, sol, g));
+    out.push_str(&format!("- integer choice: {}\n", integer_choice(sol)));
+    out.push_str(&binding_text(spec, sol));
+    match &g.performance {
+        Ok(gp) => {
+            if g.broken.is_empty() {
+                out.push_str("- the given design keeps every limit\n");
+            } else {
+                out.push_str("- the given design breaks:\n");
+            }
+            for b in &g.broken {
+                let m = crate::model::metric(&b.name).expect("constraint metrics exist");
+                let bound = match (b.lower, b.upper) {
+                    (Some(lo), _) if b.value < lo => format!("below its min {}", num(lo)),
+                    (_, Some(hi)) => format!("above its max {}", num(hi)),
+                    _ => "outside its limits".into(),
+                };
+                out.push_str(&format!("  - `{}` = {}, {bound}\n", b.name, with_unit(b.value, m.unit)));
+            }
+            warnings_text(&mut out, "the given design", &warnings(spec, &g.design, gp));
+        }
+        Err(e) => out.push_str(&format!("- the given design cannot be evaluated: {e}\n")),
+    }
+    warnings_text(&mut out, "the optimum", &warnings(spec, &sol.design, &sol.performance));
+    out.push('\n');
+    out
+}
+
+fn warnings_text(out: &mut String, whose: &str, w: &[Warning]) {
+    if w.is_empty() {
+        out.push_str(&format!("- no design warning for {whose}\n"));
+    } else {
+        out.push_str(&format!("- warnings for {whose}:\n"));
+        for w in w {
+            out.push_str(&format!("  - {}\n", w.message));
+        }
+    }
+}
+
+/// "4 road wheels, 12 sprocket teeth (12 of 48 branches searched)".
+fn integer_choice(sol: &Solution) -> String {
+    let teeth = sol.design.sprocket_teeth.map_or(String::new(), |z| format!(", {z} sprocket teeth"));
+    format!(
+        "{} road wheels{teeth} ({} of {} branches searched)",
+        sol.design.road_wheels,
+        sol.stats.branches_searched,
+        sol.branches.len()
+    )
+}
+
+/// The binding limits and bounds, each with what relaxing it buys, in words.
+fn binding_text(spec: &OptSpec, sol: &Solution) -> String {
+    let mut out = String::new();
+    let priced: Vec<&ConstraintReport> = sol.constraints.iter().filter(|c| c.active).collect();
+    let bounds: Vec<&VariableReport> = sol.variables.iter().filter(|v| v.at_bound.is_some()).collect();
+    if priced.is_empty() && bounds.is_empty() {
+        return "- no limit or bound binds\n".into();
+    }
+    out.push_str("- binding limits (what relaxing each buys, from the duals):\n");
+    for c in priced {
+        let m = crate::model::metric(&c.name).expect("constraint metrics exist");
+        let (step, label) = natural_step(m.unit);
+        let upper_binds = upper_binds(c);
+        let dir = if upper_binds { 1.0 } else { -1.0 };
+        let bound = if upper_binds { c.upper } else { c.lower };
+        let unit = if m.unit == "-" { String::new() } else { format!(" {}", m.unit) };
+        let limit = format!("{} {}{unit}", if upper_binds { "≤" } else { "≥" }, limit(bound));
+        out.push_str(&format!(
+            "  - `{}` {limit}: {} it by {label} changes {} by {}\n",
+            c.name,
+            if upper_binds { "raising" } else { "lowering" },
+            symbol(spec.objective.metric.name),
+            objective_change(spec, dir * step * c.multiplier),
+        ));
+    }
+    for v in bounds {
+        let upper = v.at_bound == Some("upper");
+        let unit = if v.name.ends_with("_m") { "m" } else { "-" };
+        let (step, label) = natural_step(unit);
+        let dir = if upper { 1.0 } else { -1.0 };
+        out.push_str(&format!(
+            "  - `{}` at its {} bound {}: {} it by {label} changes {} by {}\n",
+            v.name,
+            v.at_bound.unwrap_or(""),
+            format!("{}{}", num(if upper { v.upper } else { v.lower }), if unit == "m" { " m" } else { "" }),
+            if upper { "raising" } else { "lowering" },
+            symbol(spec.objective.metric.name),
+            objective_change(spec, dir * step * v.multiplier),
+        ));
+    }
+    out
+}
+
+/// Whether the upper limit (not the lower) is the one that binds.
+fn upper_binds(c: &ConstraintReport) -> bool {
+    c.upper.is_some_and(|u| (c.value - u).abs() <= (c.value - c.lower.unwrap_or(f64::NEG_INFINITY)).abs())
+}
+
+/// The performance tables, optimum beside the given design.
+fn performance_text(sol: &Solution, g: &Given) -> String {
+    let mut out = String::from("## Performance at the optimum\n\n");
     match &g.performance {
         Ok(gp) => {
             let broken: Vec<&str> = g.broken.iter().map(|b| b.name.as_str()).collect();
-            out.push_str(&performance_tables(&[("optimum", &sol.performance), (given_label, gp)], &|name, col| {
+            out.push_str(&performance_tables(&[("optimum", &sol.performance), (GIVEN, gp)], &|name, col| {
                 if col == 1 && broken.contains(&name) {
                     " ✗".into()
                 } else {
                     String::new()
                 }
             }));
-            if !g.broken.is_empty() {
-                out.push_str("The given design breaks these limits:\n\n");
-                for b in &g.broken {
-                    out.push_str(&format!(
-                        "- `{}` = {} (limits {} … {})\n",
-                        b.name,
-                        sig(b.value, 4),
-                        limit(b.lower),
-                        limit(b.upper)
-                    ));
-                }
-                out.push('\n');
-            }
         }
         Err(e) => {
             out.push_str(&performance_tables(&[("optimum", &sol.performance)], &|_, _| String::new()));
             out.push_str(&format!("The given design cannot be evaluated: {e}\n\n"));
         }
     }
+    out
+}
 
-    out.push_str("## Constraints\n\nShadow price: change of the optimal objective per unit increase of the binding limit, from clarabel's duals, beside the same number from re-solving with the limit moved.\n\n");
+/// The constraints table and what relaxing each binding limit buys.
+fn constraints_text(spec: &OptSpec, sol: &Solution) -> String {
+    let mut out = String::from(
+        "## Constraints\n\nShadow price: change of the optimal objective per unit increase of the binding limit, \
+         from clarabel's duals, beside the same number from re-solving with the limit moved.\n\n",
+    );
     let mut t = Table::new(&["metric", "value", "min", "max", "margin", "active", "shadow price", "re-solve check"]);
     for c in &sol.constraints {
         t.row([
@@ -288,20 +456,24 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: 
             let m = crate::model::metric(&c.name).expect("constraint metrics exist");
             let (step, label) = natural_step(m.unit);
             // Relaxing means raising an upper limit or lowering a lower one.
-            let upper_binds =
-                c.upper.is_some_and(|u| (c.value - u).abs() <= (c.value - c.lower.unwrap_or(f64::NEG_INFINITY)).abs());
+            let upper_binds = upper_binds(c);
             let dir = if upper_binds { 1.0 } else { -1.0 };
             out.push_str(&format!(
                 "- {} {label} of `{}` changes `{}` by {}{}\n",
                 if upper_binds { "Raising the upper limit by" } else { "Lowering the lower limit by" },
                 c.name,
-                o.metric.name,
+                spec.objective.metric.name,
                 sig(dir * step * c.multiplier, 4),
                 c.resolve_multiplier.map_or(String::new(), |r| format!(" ({})", sig(dir * step * r, 4))),
             ));
         }
     }
-    out.push_str("\n## Continuous variables\n\n");
+    out
+}
+
+/// The continuous variables at the optimum.
+fn variables_text(sol: &Solution) -> String {
+    let mut out = String::from("\n## Continuous variables\n\n");
     let mut t = Table::new(&["variable", "optimum", "min", "max", "at bound", "bound shadow price"]);
     for v in &sol.variables {
         t.row([
@@ -314,45 +486,85 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: 
         ]);
     }
     out.push_str(&t.render());
-    out.push_str("\n## Integer branches\n\n");
-    out.push_str(
-        "Pruned: ruled out by a proof. Bounded: skipped because a relaxation with continuous teeth, solved by local \
-         multistart, cannot beat the optimum (a heuristic; `solver.exhaustive: true` searches these). Starts: SQP \
-         starts run in the branch, and how many reached its best point.\n\n",
-    );
-    let mut t =
-        Table::new(&["road wheels", "sprocket teeth", "status", "objective", "starts at best", "evaluations", "note"]);
+    out
+}
+
+/// The searched integer branches as a table, and the pruned ones as one line per reason.
+fn branches_text(sol: &Solution) -> String {
+    let mut out = String::from("\n## Integer branches\n\n");
+    let mut t = Table::new(&["road wheels", "sprocket teeth", "status", "objective", "evaluations", "note"]);
+    // Pruned branches grouped by their reason, in first-seen order.
+    let mut pruned: Vec<(&str, Vec<&BranchReport>)> = Vec::new();
     for b in &sol.branches {
+        if b.status == BranchStatus::Pruned {
+            match pruned.iter_mut().find(|(r, _)| *r == b.reason) {
+                Some((_, v)) => v.push(b),
+                None => pruned.push((&b.reason, vec![b])),
+            }
+            continue;
+        }
         t.row([
             b.road_wheels.to_string(),
             b.sprocket_teeth.map_or("–".into(), |z| z.to_string()),
             format!("{:?}", b.status).to_lowercase(),
             b.objective.map_or("–".into(), |v| sig(v, 6)),
-            if b.starts > 0 { format!("{}/{}", b.starts_agreeing, b.starts) } else { "–".into() },
             b.evaluations.to_string(),
             b.reason.clone(),
         ]);
     }
-    out.push_str(&t.render());
-    out.push_str(&local_text(spec, sens));
+    if !t.is_empty() {
+        out.push_str(&t.render());
+    }
+    if !pruned.is_empty() {
+        out.push_str("\nPruned without a search (0 evaluations), one line per reason:\n\n");
+        for (reason, bs) in &pruned {
+            let count = if bs.len() == 1 { "1 branch".to_string() } else { format!("{} branches", bs.len()) };
+            out.push_str(&format!("- {} ({count}): {reason}\n", integer_set(bs)));
+        }
+    }
+    out
+}
+
+/// The (road wheels n, sprocket teeth z) pairs of some branches, compactly: "n 4–9 × z 9" when
+/// they form a box, else the pairs.
+fn integer_set(bs: &[&BranchReport]) -> String {
+    let mut ns: Vec<u32> = bs.iter().map(|b| b.road_wheels).collect();
+    let mut zs: Vec<Option<u32>> = bs.iter().map(|b| b.sprocket_teeth).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    zs.sort_unstable();
+    zs.dedup();
+    let run = |v: &[u32]| -> Option<String> {
+        let contiguous = v.windows(2).all(|w| w[1] == w[0] + 1);
+        contiguous.then(|| if v.len() == 1 { v[0].to_string() } else { format!("{}–{}", v[0], v[v.len() - 1]) })
+    };
+    let zs_known: Option<Vec<u32>> = zs.iter().copied().collect();
+    if ns.len() * zs.len() == bs.len() {
+        if let (Some(n), Some(z)) = (run(&ns), zs_known.as_deref().map_or(Some("–".to_string()), run)) {
+            return format!("n {n} × z {z}");
+        }
+    }
+    let pairs: Vec<String> = bs
+        .iter()
+        .map(|b| format!("({}, {})", b.road_wheels, b.sprocket_teeth.map_or("–".into(), |z| z.to_string())))
+        .collect();
+    format!("(n, z) {}", pairs.join(" "))
+}
+
+/// The solver statistics.
+fn solver_text(sol: &Solution, wall: Option<std::time::Duration>) -> String {
     let s = &sol.stats;
-    out.push_str(&format!(
-        "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, multistart SQP), {} pruned by proof, {} skipped by the heuristic relaxation bound ({} relaxations solved{})\n- SQP starts in the winning branch: {} of {} reached the optimum (within 1e-7 relative)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
+    let mut out = format!(
+        "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, SQP)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
         s.seed,
         s.branches_searched,
         sol.branches.len(),
-        s.branches_pruned,
-        s.branches_bounded,
-        s.relaxations,
-        if s.exhaustive { "; solver.exhaustive" } else { "" },
-        s.starts_at_optimum,
-        s.starts,
         s.evaluations,
         s.qp_solves,
         s.sqp_status,
         s.sqp_iterations,
         s.kkt_residual.map_or("–".into(), |k| format!("{k:.2e}")),
-    ));
+    );
     if let Some(w) = wall {
         out.push_str(&format!("- wall time {:.1} ms\n", 1e3 * w.as_secs_f64()));
     }

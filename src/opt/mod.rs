@@ -1,9 +1,11 @@
 //! Optimisation: the trust-region SQP ([`sqp`]), the problem a file describes ([`spec`]) and the
 //! pipeline that solves it ([`solve`]),
-//! the footprint front ([`front`]) and the given design judged against the limits ([`given`]).
+//! the footprint front ([`front`]), the given design judged against the limits ([`given`]) and
+//! the design warnings of a design ([`warnings`]).
 
 pub mod front;
 pub mod given;
 pub mod solve;
 pub mod spec;
 pub mod sqp;
+pub mod warnings;
