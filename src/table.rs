@@ -164,7 +164,7 @@ pub fn fit_width(text: &str, max: usize) -> String {
             out.push_str(&split_table(&lines[start..i], max));
             continue;
         }
-        if fenced || line.starts_with('#') || width(line) <= max {
+        if fenced || width(line) <= max {
             out.push_str(line);
         } else {
             out.push_str(&wrap(line, max));
@@ -192,7 +192,8 @@ fn cells(line: &str) -> Vec<&str> {
 
 /// A rendered table (its lines, each ending without a newline) split into parts of at most `max`
 /// columns, each part repeating the first column; each line returned ends with a newline, and
-/// parts are separated by a blank line.
+/// parts are separated by a blank line. A column too wide to sit beside the first becomes a list
+/// of "first cell: its cell" lines.
 fn split_table(lines: &[&str], max: usize) -> String {
     let rows: Vec<Vec<&str>> = lines.iter().map(|l| cells(l)).collect();
     let n = rows[0].len();
@@ -219,6 +220,16 @@ fn split_table(lines: &[&str], max: usize) -> String {
     for (k, g) in groups.iter().enumerate() {
         if k > 0 {
             out.push('\n');
+        }
+        if g.len() == 1 && 7 + col_width[0] + col_width[g[0]] > max {
+            // One column too wide even beside the first: a list of "first: cell", wrapped.
+            let c = g[0];
+            out.push_str(&format!("{}:\n\n", rows[0][c].trim()));
+            for r in rows.iter().skip(2) {
+                out.push_str(&wrap(&format!("- {}: {}", r[0].trim(), r[c].trim()), max));
+                out.push('\n');
+            }
+            continue;
         }
         for r in &rows {
             let picked: Vec<&str> = std::iter::once(r[0]).chain(g.iter().map(|&c| r[c])).collect();
@@ -301,6 +312,12 @@ mod tests {
         assert!(fitted.lines().filter(|l| l.contains("word")).skip(1).all(|l| l.starts_with("  word")), "{fitted}");
         // Text that fits is unchanged.
         assert_eq!(fit_width(&text, 1000), text);
+        // A column too wide for any table becomes a wrapped list under its header.
+        let mut t = Table::new(&["key", "verdict"]);
+        t.row(["a", &"long ".repeat(20)]).row(["b", "short"]);
+        let fitted = fit_width(&t.render(), 45);
+        assert!(fitted.lines().all(|l| l.chars().count() <= 45), "{fitted}");
+        assert!(fitted.starts_with("verdict:\n\n- a: long long") && fitted.contains("\n- b: short\n"), "{fitted}");
     }
 
     #[test]
