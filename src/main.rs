@@ -8,8 +8,8 @@ mod cli;
 
 use clap::{Parser, Subcommand};
 use cli::{FormatFlag, KindArg, ModelFlag, QuietFlag, WideFlag};
-use trackopt::commands::Format;
 use trackopt::commands;
+use trackopt::commands::Format;
 use trackopt::problem::Problem;
 use trackopt::Error;
 
@@ -250,7 +250,10 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             let p = Problem::from_file(&problem)?;
             let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format: format.get(), out };
             let (text, s) = commands::sensitivity::run(&p, &opts, quiet.progress().as_ref())?;
-            Outcome::with_figures(wide.shape(text, format.get()), plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
+            Outcome::with_figures(
+                wide.shape(text, format.get()),
+                plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)),
+            )
         }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),

@@ -247,7 +247,9 @@ fn wrap(line: &str, max: usize) -> String {
     let marker = if body.starts_with("- ") || body.starts_with("* ") {
         2
     } else {
-        body.find(". ").filter(|&k| k > 0 && k <= 3 && body[..k].chars().all(|c| c.is_ascii_digit())).map_or(0, |k| k + 2)
+        body.find(". ")
+            .filter(|&k| k > 0 && k <= 3 && body[..k].chars().all(|c| c.is_ascii_digit()))
+            .map_or(0, |k| k + 2)
     };
     let indent = " ".repeat(lead + marker);
     let mut out = String::new();

@@ -13,9 +13,25 @@ fn scores_row(t: &mut Table, q: &QuantityFit, who: &str, s: &Scores) {
     crate::report::scores_row(t, &format!("{} ({})", q.name, q.unit), who, s);
 }
 
-/// The whole report.
+/// The whole report: its sections in order.
 pub fn render(c: &Calibration) -> String {
-    let reference = c.reference.as_deref().unwrap_or("reference");
+    [
+        intro(c),
+        verdict(c),
+        parameters(c),
+        correlation(c),
+        fit_quality(c),
+        residuals(c),
+        resistance(c),
+        tradeoff(c),
+        warnings(c),
+        terrain(c),
+    ]
+    .concat()
+}
+
+/// The title, the notes and what was fitted how.
+fn intro(c: &Calibration) -> String {
     let mut out = format!("## trackopt calibrate: {} (model `{}`, data `{}`)\n\n", c.name, c.model, c.data);
     if !c.notes.is_empty() {
         for line in c.notes.lines() {
@@ -43,7 +59,12 @@ pub fn render(c: &Calibration) -> String {
     if !c.unused_columns.is_empty() {
         out.push_str(&format!("Data columns not read: {}.\n\n", c.unused_columns.join(", ")));
     }
+    out
+}
 
+/// The verdict and the structural evidence behind it.
+fn verdict(c: &Calibration) -> String {
+    let mut out = String::new();
     if let Some(v) = &c.verdict {
         out.push_str("### Verdict\n\n");
         out.push_str(&v.statement);
@@ -58,7 +79,12 @@ pub fn render(c: &Calibration) -> String {
             out.push('\n');
         }
     }
+    out
+}
 
+/// The fitted parameters with their standard errors and leave-one-out ranges.
+fn parameters(c: &Calibration) -> String {
+    let mut out = String::new();
     out.push_str("### Fitted parameters\n\n");
     out.push_str(&format!(
         "SE from cov = s²(JᵀWJ)⁻¹, s² = SSR/(n − p) = {}/{} = {}. LOO range: the smallest and largest value over the \
@@ -83,7 +109,12 @@ pub fn render(c: &Calibration) -> String {
         ]);
     }
     out.push_str(&t.render());
+    out
+}
 
+/// The correlation of the estimates and the condition number.
+fn correlation(c: &Calibration) -> String {
+    let mut out = String::new();
     out.push_str("\n### Correlation of the estimates\n\n");
     match &c.correlation {
         Some(corr) => {
@@ -104,7 +135,13 @@ pub fn render(c: &Calibration) -> String {
          warning above {CORRELATION_WARNING}).\n",
         sig(c.condition_number, 4)
     ));
+    out
+}
 
+/// The prediction statistics per quantity: start, fitted, leave-one-out, reference.
+fn fit_quality(c: &Calibration) -> String {
+    let reference = c.reference.as_deref().unwrap_or("reference");
+    let mut out = String::new();
     out.push_str("\n### Fit quality: predicted − measured\n\n");
     out.push_str(
         "Unweighted, per quantity, in report units (efficiency in percentage points). `start`: the problem's own \
@@ -122,7 +159,12 @@ pub fn render(c: &Calibration) -> String {
         }
     }
     out.push_str(&t.render());
+    out
+}
 
+/// The runs test on the residuals and the residuals against slip, row by row.
+fn residuals(c: &Calibration) -> String {
+    let mut out = String::new();
     out.push_str("\n### Residuals against slip\n\n");
     let mut t = Table::new(&[
         "quantity",
@@ -179,7 +221,12 @@ pub fn render(c: &Calibration) -> String {
         t.row(row);
     }
     out.push_str(&t.render());
+    out
+}
 
+/// The model's motion resistance against the resistance the measurements imply.
+fn resistance(c: &Calibration) -> String {
+    let mut out = String::new();
     let r = &c.resistance;
     out.push_str("\n### Motion resistance\n\n");
     out.push_str(&format!(
@@ -208,7 +255,12 @@ pub fn render(c: &Calibration) -> String {
         ));
     }
     out.push('\n');
+    out
+}
 
+/// The trade-off between the quantities' weights.
+fn tradeoff(c: &Calibration) -> String {
+    let mut out = String::new();
     if let Some(tr) = &c.tradeoff {
         out.push_str(&format!(
             "\n### Trade-off between the quantities\n\nEach row is a separate multi-start fit with the weight of `{}` \
@@ -236,7 +288,12 @@ pub fn render(c: &Calibration) -> String {
         }
         out.push_str(&t.render());
     }
+    out
+}
 
+/// The calibration's warnings.
+fn warnings(c: &Calibration) -> String {
+    let mut out = String::new();
     out.push_str("\n### Warnings\n\n");
     if c.warnings.is_empty() {
         out.push_str("None.\n");
@@ -245,7 +302,12 @@ pub fn render(c: &Calibration) -> String {
             out.push_str(&format!("- {w}\n"));
         }
     }
+    out
+}
 
+/// The calibrated terrain and the fitted design fields.
+fn terrain(c: &Calibration) -> String {
+    let mut out = String::new();
     out.push_str("\n### Calibrated terrain\n\n");
     out.push_str(
         "`calibrated.json` holds it; a problem file uses it as `\"terrain\": {\"file\": \"calibrated.json\"}`.\n\n",

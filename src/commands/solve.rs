@@ -14,8 +14,8 @@ use crate::opt::given::{given, Given};
 use crate::opt::solve::{
     solve, BranchReport, BranchStatus, ConstraintReport, Solution, SolverStats, Status, VariableReport,
 };
-use crate::opt::warnings::{warnings, Warning};
 use crate::opt::spec::{OptSpec, Sense};
+use crate::opt::warnings::{warnings, Warning};
 use crate::problem::Problem;
 use crate::progress::Progress;
 use crate::report::{design_tables, performance_tables};
@@ -284,7 +284,11 @@ fn objective_line(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
     let against = match &g.performance {
         Ok(gp) => {
             let gv = (m.get)(gp);
-            let rel = if gv != 0.0 { format!(", {} %", signed(100.0 * (sol.objective - gv) / gv.abs(), 3)) } else { String::new() };
+            let rel = if gv != 0.0 {
+                format!(", {} %", signed(100.0 * (sol.objective - gv) / gv.abs(), 3))
+            } else {
+                String::new()
+            };
             let rel = if m.name == "tractive_efficiency" { String::new() } else { rel };
             format!(" (given design {}, {}{rel})", with_unit(gv, m.unit), objective_change(spec, sol.objective - gv))
         }
