@@ -392,11 +392,12 @@ fn binding_text(spec: &OptSpec, sol: &Solution) -> String {
         let unit = if v.name.ends_with("_m") { "m" } else { "-" };
         let (step, label) = natural_step(unit);
         let dir = if upper { 1.0 } else { -1.0 };
+        let at = num(if upper { v.upper } else { v.lower });
         out.push_str(&format!(
-            "  - `{}` at its {} bound {}: {} it by {label} changes {} by {}\n",
+            "  - `{}` at its {} bound {at}{}: {} it by {label} changes {} by {}\n",
             v.name,
             v.at_bound.unwrap_or(""),
-            format!("{}{}", num(if upper { v.upper } else { v.lower }), if unit == "m" { " m" } else { "" }),
+            if unit == "m" { " m" } else { "" },
             if upper { "raising" } else { "lowering" },
             symbol(spec.objective.metric.name),
             objective_change(spec, dir * step * v.multiplier),
