@@ -198,7 +198,7 @@ fn split_table(lines: &[&str], max: usize) -> String {
     let rows: Vec<Vec<&str>> = lines.iter().map(|l| cells(l)).collect();
     let n = rows[0].len();
     let fits = lines.iter().all(|l| width(l) <= max);
-    if fits || n < 3 || rows.iter().any(|r| r.len() != n) {
+    if fits || n < 2 || rows.iter().any(|r| r.len() != n) {
         return lines.iter().map(|l| format!("{l}\n")).collect();
     }
     let col_width: Vec<usize> = (0..n).map(|c| rows.iter().map(|r| width(r[c])).max().unwrap_or(0)).collect();
