@@ -188,14 +188,14 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
         constraints: &sol.constraints,
         variables: &sol.variables,
         conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n.clone(), violation: *v }).collect(),
-        warnings: warnings(spec, &sol.design, &sol.performance),
+        warnings: warnings(spec, &sol.performance),
         integer_branches: &sol.branches,
         given_design: GivenOut {
             design: &g.design,
             performance: g.performance.as_ref().ok(),
             objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
             broken_limits: &g.broken,
-            warnings: g.performance.as_ref().map_or(Vec::new(), |p| warnings(spec, &g.design, p)),
+            warnings: g.performance.as_ref().map_or(Vec::new(), |p| warnings(spec, p)),
             error: g.performance.as_ref().err().cloned(),
         },
         sensitivity: SensitivityOut { metrics: sens_metrics(spec), local: sens },
@@ -331,11 +331,11 @@ fn headline(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
                 };
                 out.push_str(&format!("  - `{}` = {}, {bound}\n", b.name, with_unit(b.value, m.unit)));
             }
-            warnings_text(&mut out, "the given design", &warnings(spec, &g.design, gp));
+            warnings_text(&mut out, "the given design", &warnings(spec, gp));
         }
         Err(e) => out.push_str(&format!("- the given design cannot be evaluated: {e}\n")),
     }
-    warnings_text(&mut out, "the optimum", &warnings(spec, &sol.design, &sol.performance));
+    warnings_text(&mut out, "the optimum", &warnings(spec, &sol.performance));
     out.push('\n');
     out
 }

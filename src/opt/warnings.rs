@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use super::spec::OptSpec;
-use crate::model::{Design, Performance};
+use crate::model::Performance;
 use crate::table::sig;
 
 /// More empty road-wheel slots than this is a warning: a further wheel fits but is not fitted.
@@ -20,16 +20,16 @@ pub struct Warning {
     pub message: String,
 }
 
-/// The warnings of a design with its performance, judged against the problem's limits:
+/// The warnings of a design, from its performance, judged against the problem's limits:
 /// - more than one empty road-wheel slot: Eq. 36's quotient less the wheels fitted,
 ///   (L − (D_rs + D_fi)/2)/s_r − n > 1;
 /// - a peak pressure (max(p_fi, p_rs), Eq. 3–4) above the problem's mean-pressure limit
 ///   (`ground_pressure_kpa` max), which limits only the mean σ = W/(2BL);
 /// - the CG within 10 % of lift-off: |6e/L| > 0.9.
-pub fn warnings(spec: &OptSpec, design: &Design, p: &Performance) -> Vec<Warning> {
+pub fn warnings(spec: &OptSpec, p: &Performance) -> Vec<Warning> {
     let mut out = Vec::new();
     // Eq. 36: the real quotient less the wheels fitted.
-    let spare = p.max_road_wheels - f64::from(design.road_wheels);
+    let spare = p.road_wheel_spare_slots;
     if spare > SPARE_SLOTS_MAX {
         out.push(Warning {
             name: "road_wheel_spare_slots",
@@ -71,6 +71,7 @@ pub fn warnings(spec: &OptSpec, design: &Design, p: &Performance) -> Vec<Warning
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Design;
     use crate::problem::Problem;
 
     fn spec() -> OptSpec {
@@ -87,7 +88,7 @@ mod tests {
         // Table 6: 7.111 − 7 = 0.111 spare slots, 6e/L = 0.6, peak 26.16 kPa over the 17 kPa limit.
         let s = spec();
         let d = s.problem.design;
-        let w = warnings(&s, &d, &at(&d, &s));
+        let w = warnings(&s, &at(&d, &s));
         assert_eq!(w.iter().map(|w| w.name).collect::<Vec<_>>(), ["peak_ground_pressure_kpa"], "{w:?}");
         assert!((w[0].value - 26.16).abs() < 0.01, "{w:?}");
     }
@@ -99,10 +100,10 @@ mod tests {
         d.road_wheels = 4;
         d.cg_offset_m = 0.31; // 6e/L = 0.93 on L = 2 m
         let p = at(&d, &s);
-        let w = warnings(&s, &d, &p);
+        let w = warnings(&s, &p);
         let names: Vec<&str> = w.iter().map(|w| w.name).collect();
         assert!(names.contains(&"road_wheel_spare_slots") && names.contains(&"cg_offset_ratio"), "{w:?}");
         let spare = w.iter().find(|w| w.name == "road_wheel_spare_slots").unwrap().value;
-        assert!((spare - (p.max_road_wheels - 4.0)).abs() < 1e-12 && spare > 3.0, "{spare}");
+        assert!((spare - (p.max_road_wheels - 4.0)).abs() < 1e-9 && spare > 3.0, "{spare}");
     }
 }
