@@ -72,6 +72,7 @@ struct SensitivityOut<'a> {
 struct SolveOut<'a> {
     name: &'a str,
     status: Status,
+    status_reason: &'a str,
     objective: ObjectiveOut,
     design: &'a Design,
     performance: &'a Performance,
@@ -177,6 +178,7 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
     to_json(&SolveOut {
         name: &spec.problem.name,
         status: sol.status,
+        status_reason: &sol.status_reason,
         objective: ObjectiveOut {
             name: spec.objective.metric.name,
             sense: sense_name(spec.objective.sense),
@@ -301,14 +303,13 @@ fn objective_line(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
 /// The first screen of the report.
 fn headline(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
     let mut out = format!("# trackopt solve: {}\n\n", spec.problem.name);
-    out.push_str(&format!(
-        "**Status: {}.**\n\n",
-        match sol.status {
-            Status::Optimal => "optimal",
-            Status::Feasible => "feasible (SQP stopped before its KKT tolerance)",
-            Status::Infeasible => "INFEASIBLE: no design keeps every limit; below is the least-violation design",
-        }
-    ));
+    // The reason is on the first screen when the status is not `optimal`; for `optimal` the
+    // multistart evidence is on the integer-choice line.
+    out.push_str(&match sol.status {
+        Status::Optimal => "**Status: optimal.**\n\n".to_string(),
+        Status::Feasible => format!("**Status: feasible** ({}).\n\n", sol.status_reason),
+        Status::Infeasible => format!("**Status: INFEASIBLE** ({}).\n\n", sol.status_reason),
+    });
     for (n, v) in &sol.conflicts {
         out.push_str(&format!("- conflicting limit `{n}`: violated by {}\n", sig(*v, 4)));
     }
@@ -354,11 +355,14 @@ fn warnings_text(out: &mut String, whose: &str, w: &[Warning]) {
 /// "4 road wheels, 12 sprocket teeth (12 of 48 branches searched)".
 fn integer_choice(sol: &Solution) -> String {
     let teeth = sol.design.sprocket_teeth.map_or(String::new(), |z| format!(", {z} sprocket teeth"));
+    let s = &sol.stats;
     format!(
-        "{} road wheels{teeth} ({} of {} branches searched)",
+        "{} road wheels{teeth} ({} of {} branches searched; {} of {} SQP starts in it reached the optimum)",
         sol.design.road_wheels,
-        sol.stats.branches_searched,
-        sol.branches.len()
+        s.branches_searched,
+        sol.branches.len(),
+        s.starts_at_optimum,
+        s.starts,
     )
 }
 
@@ -497,11 +501,17 @@ fn variables_text(sol: &Solution) -> String {
 /// The searched integer branches as a table, and the pruned ones as one line per reason.
 fn branches_text(sol: &Solution) -> String {
     let mut out = String::from("\n## Integer branches\n\n");
-    let mut t = Table::new(&["road wheels", "sprocket teeth", "status", "objective", "evaluations", "note"]);
-    // Pruned branches grouped by their reason, in first-seen order.
+    out.push_str(
+        "Pruned: ruled out by a proof. Bounded: skipped because a relaxation with continuous teeth, solved by local \
+         multistart, cannot beat the optimum (a heuristic; `solver.exhaustive: true` searches these). Starts: SQP \
+         starts run in the branch, and how many reached its best point.\n\n",
+    );
+    let mut t =
+        Table::new(&["road wheels", "sprocket teeth", "status", "objective", "starts at best", "evaluations", "note"]);
+    // Skipped branches (pruned or bounded) grouped by their reason, in first-seen order.
     let mut pruned: Vec<(&str, Vec<&BranchReport>)> = Vec::new();
     for b in &sol.branches {
-        if b.status == BranchStatus::Pruned {
+        if matches!(b.status, BranchStatus::Pruned | BranchStatus::Bounded) {
             match pruned.iter_mut().find(|(r, _)| *r == b.reason) {
                 Some((_, v)) => v.push(b),
                 None => pruned.push((&b.reason, vec![b])),
@@ -513,6 +523,7 @@ fn branches_text(sol: &Solution) -> String {
             b.sprocket_teeth.map_or("–".into(), |z| z.to_string()),
             format!("{:?}", b.status).to_lowercase(),
             b.objective.map_or("–".into(), |v| sig(v, 6)),
+            if b.starts > 0 { format!("{}/{}", b.starts_agreeing, b.starts) } else { "–".into() },
             b.evaluations.to_string(),
             b.reason.clone(),
         ]);
@@ -521,7 +532,7 @@ fn branches_text(sol: &Solution) -> String {
         out.push_str(&t.render());
     }
     if !pruned.is_empty() {
-        out.push_str("\nPruned without a search (0 evaluations), one line per reason:\n\n");
+        out.push_str("\nSkipped without a search, one line per reason:\n\n");
         for (reason, bs) in &pruned {
             let count = if bs.len() == 1 { "1 branch".to_string() } else { format!("{} branches", bs.len()) };
             out.push_str(&format!("- {} ({count}): {reason}\n", integer_set(bs)));
@@ -560,10 +571,16 @@ fn integer_set(bs: &[&BranchReport]) -> String {
 fn solver_text(sol: &Solution, wall: Option<std::time::Duration>) -> String {
     let s = &sol.stats;
     let mut out = format!(
-        "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, SQP)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
+        "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, multistart SQP), {} pruned by proof, {} skipped by the heuristic relaxation bound ({} relaxations solved{})\n- SQP starts in the winning branch: {} of {} reached the optimum (within 1e-7 relative)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
         s.seed,
         s.branches_searched,
         sol.branches.len(),
+        s.branches_pruned,
+        s.branches_bounded,
+        s.relaxations,
+        if s.exhaustive { "; solver.exhaustive" } else { "" },
+        s.starts_at_optimum,
+        s.starts,
         s.evaluations,
         s.qp_solves,
         s.sqp_status,
