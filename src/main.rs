@@ -1,13 +1,13 @@
 //! The `trackopt` command line: a thin shell over the library. Exit codes: 0 success, 1 runtime
 //! failure, 2 bad input, 3 infeasible problem.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod cli;
 
-use clap::{Parser, Subcommand};
-use cli::{FormatFlag, KindArg, ModelFlag, QuietFlag};
+use clap::{CommandFactory, Parser, Subcommand};
+use cli::{DesignFlag, FormatFlag, KindArg, ModelFlag, ProblemArg, QuietFlag, TableFormatFlag};
 use trackopt::commands;
 use trackopt::problem::Problem;
 use trackopt::Error;
@@ -27,10 +27,13 @@ struct Cli {
 enum Command {
     /// Evaluate one design at one slip.
     Eval {
-        problem: PathBuf,
-        /// Slip, fraction in (0, 1); overrides `operating.slip`.
+        #[command(flatten)]
+        problem: ProblemArg,
+        /// Slip, fraction in (0, 1); overrides `operating.slip` (and a result's slip).
         #[arg(long)]
         slip: Option<f64>,
+        #[command(flatten)]
+        design: DesignFlag,
         #[command(flatten)]
         model: ModelFlag,
         #[command(flatten)]
@@ -38,38 +41,48 @@ enum Command {
     },
     /// Slip curves of drawbar pull, efficiency, resistance and power.
     Sweep {
-        problem: PathBuf,
+        #[command(flatten)]
+        problem: ProblemArg,
+        /// First slip of the sweep, fraction in (0, 1).
         #[arg(long, default_value_t = 0.01)]
         from: f64,
+        /// Last slip of the sweep, fraction in (0, 1).
         #[arg(long, default_value_t = 0.50)]
         to: f64,
+        /// Slip step, fraction.
         #[arg(long, default_value_t = 0.01)]
         step: f64,
         #[command(flatten)]
+        design: DesignFlag,
+        #[command(flatten)]
         model: ModelFlag,
         #[command(flatten)]
-        format: FormatFlag,
+        format: TableFormatFlag,
         /// Also draw the slip figure as DIR/slip.svg.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
     },
     /// The model against field measurements, with the statistics of the paper's Tables 4–5.
     Validate {
-        problem: PathBuf,
+        #[command(flatten)]
+        problem: ProblemArg,
         #[command(flatten)]
         model: ModelFlag,
         #[command(flatten)]
-        format: FormatFlag,
+        format: TableFormatFlag,
         /// Also draw the validation figure as DIR/validation.svg.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
     },
-    /// Draw a figure as SVG: slip, design, idler, validation, tornado, tradeoff.
+    /// Draw a figure: slip, design, idler, validation, tornado, tradeoff (SVG, or PNG with a
+    /// `.png` --out name).
     Plot {
+        /// The figure to draw.
         #[arg(value_enum)]
         kind: KindArg,
-        problem: PathBuf,
-        /// Output file (default: KIND.svg in the current folder).
+        #[command(flatten)]
+        problem: ProblemArg,
+        /// Output file: `.svg` for SVG, `.png` for PNG (default: KIND.svg in the current folder).
         #[arg(long)]
         out: Option<PathBuf>,
         /// `slip`: overlay these CG offsets, m, comma-separated.
@@ -79,14 +92,17 @@ enum Command {
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         weights: Option<Vec<f64>>,
         #[command(flatten)]
+        design: DesignFlag,
+        #[command(flatten)]
         model: ModelFlag,
     },
     /// Draw the committed figure set (results/figures) from the bundled problems.
     Figures {
-        /// The repository folder holding `problems/` (default: the current folder).
-        #[arg(long, default_value = ".")]
-        root: PathBuf,
-        /// Output folder (default: ROOT/results/figures).
+        /// The repository folder holding `problems/` and `data/` (default: the current folder when
+        /// it is a trackopt checkout, else the copies built into trackopt).
+        #[arg(long)]
+        root: Option<PathBuf>,
+        /// Output folder (default: ROOT/results/figures with --root, else results/figures).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -106,17 +122,19 @@ enum Command {
     /// `solver.exhaustive: true` to search every branch the proofs leave.
     #[command(verbatim_doc_comment)]
     Solve {
-        problem: PathBuf,
+        #[command(flatten)]
+        problem: ProblemArg,
         /// Seed of the search; overrides `solver.seed`.
         #[arg(long)]
         seed: Option<u64>,
         #[command(flatten)]
         format: FormatFlag,
-        /// Write report.md, result.json and design.csv into this folder (atomically).
-        #[arg(long)]
+        /// Write report.md, result.json, design.csv and problem.json (the problem with the optimum
+        /// as its design) into this folder.
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Write the trade-off front and the tornado at the optimum (SVG) into this folder.
-        #[arg(long)]
+        #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
         #[command(flatten)]
         quiet: QuietFlag,
@@ -124,22 +142,23 @@ enum Command {
     /// Sensitivity and terrain uncertainty around the chosen design: local, one-at-a-time, shadow
     /// prices, Sobol, Morris, reliability.
     Sensitivity {
-        problem: PathBuf,
-        /// A solve result (result.json) whose design to analyse; default: solve the problem.
-        #[arg(long)]
-        design: Option<PathBuf>,
-        /// Saltelli base samples N (a power of two).
+        #[command(flatten)]
+        problem: ProblemArg,
+        #[command(flatten)]
+        design: DesignFlag,
+        /// Saltelli base samples N (a power of two); overrides `sensitivity.samples`.
         #[arg(long)]
         samples: Option<usize>,
+        /// Seed of all sampling; overrides `sensitivity.seed`.
         #[arg(long)]
         seed: Option<u64>,
         #[command(flatten)]
         format: FormatFlag,
         /// Write sensitivity.md, sensitivity.json and CSV summaries into this folder.
-        #[arg(long)]
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Write the tornado chart (SVG) of the one-at-a-time table into this folder.
-        #[arg(long)]
+        #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
         #[command(flatten)]
         quiet: QuietFlag,
@@ -154,24 +173,35 @@ enum Command {
     },
     /// Every paper number of MODEL.md with trackopt's value and a verdict (results/reproduction.md).
     Reproduce {
-        /// The repository folder holding `problems/` (default: the current folder).
-        #[arg(long, default_value = ".")]
-        root: PathBuf,
+        /// The repository folder holding `problems/` and `data/` (default: the current folder when
+        /// it is a trackopt checkout, else the copies built into trackopt).
+        #[arg(long)]
+        root: Option<PathBuf>,
     },
     /// Fit terrain (and unknown vehicle) parameters to field measurements, with leave-one-out
     /// cross-validation.
     Calibrate {
-        problem: PathBuf,
+        #[command(flatten)]
+        problem: ProblemArg,
         #[command(flatten)]
         format: FormatFlag,
-        /// Write report.md, result.json, calibrated.json and fit.svg into this folder.
-        #[arg(long)]
+        /// Write report.md, result.json, calibrated.json (the fitted terrain) and fit.svg into
+        /// this folder; without it nothing is written.
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        quiet: QuietFlag,
     },
     /// The terrain presets with their values and standard deviations.
     Presets {
         #[command(flatten)]
-        format: FormatFlag,
+        format: TableFormatFlag,
+    },
+    /// Print a shell completion script: `trackopt completions bash > ~/.local/share/bash-completion/completions/trackopt`.
+    Completions {
+        /// The shell to complete in.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
     },
 }
 
@@ -195,21 +225,33 @@ impl Outcome {
     }
 }
 
+/// The problem with `--design` and `--slip` applied (the slip of a result's design, unless `--slip`).
+fn with_design(
+    problem: &ProblemArg,
+    design: &DesignFlag,
+    model: ModelFlag,
+    slip: Option<f64>,
+) -> Result<Problem, Error> {
+    let (mut p, slip) = design.apply(model.apply(problem.read()?), slip)?;
+    commands::eval::apply(&mut p, slip)?;
+    Ok(p)
+}
+
 fn run(cli: Cli) -> Result<Outcome, Error> {
     let ok = |out: String| Outcome { out, note: String::new(), late: None };
     Ok(match cli.command {
-        Command::Eval { problem, slip, model, format } => ok(commands::eval::run(
-            model.apply(Problem::from_file(&problem)?),
-            &commands::eval::EvalOptions { slip, format: format.get() },
+        Command::Eval { problem, slip, design, model, format } => ok(commands::eval::run(
+            with_design(&problem, &design, model, slip)?,
+            &commands::eval::EvalOptions { slip: None, format: format.get() },
         )?),
-        Command::Sweep { problem, from, to, step, model, format, plots } => {
-            let p = model.apply(Problem::from_file(&problem)?);
+        Command::Sweep { problem, from, to, step, design, model, format, plots } => {
+            let p = with_design(&problem, &design, model, None)?;
             let opts = commands::sweep::SweepOptions { from, to, step, format: format.get() };
             let out = commands::sweep::run(p.clone(), &opts)?;
             Outcome::with_figures(out, plots.map(|dir| commands::plot::sweep_plots(p, &opts, &dir)))
         }
         Command::Solve { problem, seed, format, out, plots, quiet } => {
-            let mut p = Problem::from_file(&problem)?;
+            let mut p = problem.read()?;
             if let Some(seed) = seed {
                 p.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
             }
@@ -227,39 +269,53 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             o
         }
         Command::Sensitivity { problem, design, samples, seed, format, out, plots, quiet } => {
-            let p = Problem::from_file(&problem)?;
-            let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format: format.get(), out };
+            let p = problem.read()?;
+            // Read here too, so that a bad design file is refused before any work.
+            design.read()?;
+            let opts = commands::sensitivity::SensitivityOptions {
+                design: design.design,
+                samples,
+                seed,
+                format: format.get(),
+                out,
+            };
             let (text, s) = commands::sensitivity::run(&p, &opts, quiet.progress().as_ref())?;
             Outcome::with_figures(text, plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)))
         }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),
         Command::Validate { problem, model, format, plots } => {
-            let p = model.apply(Problem::from_file(&problem)?);
+            let p = model.apply(problem.read()?);
             // Computed once, for the printed report and the figure.
             let v = trackopt::validate::validation(&p)?;
             let out = commands::validate::render(&v, format.get())?;
             Outcome::with_figures(out, plots.map(|dir| commands::plot::validate_plots(&p, &v, &dir)))
         }
-        Command::Plot { kind, problem, out, cg_offsets, weights, model } => ok(commands::plot::run(
-            model.apply(Problem::from_file(&problem)?),
+        Command::Plot { kind, problem, out, cg_offsets, weights, design, model } => ok(commands::plot::run(
+            with_design(&problem, &design, model, None)?,
             kind.into(),
             &commands::plot::PlotOptions { out, cg_offsets, weights },
         )?),
         Command::Figures { root, out } => {
-            let out = out.unwrap_or_else(|| {
-                if root == Path::new(".") {
-                    PathBuf::from("results/figures")
-                } else {
-                    root.join("results/figures")
-                }
+            let out = out.unwrap_or_else(|| match &root {
+                Some(r) => r.join("results/figures"),
+                None => PathBuf::from("results/figures"),
             });
-            ok(commands::plot::figures(&root, &out).map(|(text, _)| text)?)
+            let root = commands::bundled::Root::resolve(root.as_deref())?;
+            ok(commands::plot::figures(root.path(), &out).map(|(text, _)| text)?)
         }
-        Command::Reproduce { root } => ok(commands::reproduce::run(&root)?),
+        Command::Reproduce { root } => {
+            let root = commands::bundled::Root::resolve(root.as_deref())?;
+            ok(commands::reproduce::run(root.path())?)
+        }
         Command::Presets { format } => ok(commands::presets::run(format.get())?),
-        Command::Calibrate { problem, format, out } => {
-            ok(commands::calibrate::run(Problem::from_file(&problem)?, format.get(), out.as_deref())?)
+        Command::Calibrate { problem, format, out, quiet } => {
+            ok(commands::calibrate::run(problem.read()?, format.get(), out.as_deref(), quiet.progress().as_ref())?)
+        }
+        Command::Completions { shell } => {
+            let mut buf = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "trackopt", &mut buf);
+            ok(String::from_utf8_lossy(&buf).into_owned())
         }
     })
 }

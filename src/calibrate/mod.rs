@@ -423,7 +423,24 @@ fn tradeoff(ev: &Evaluator, setup: &Setup, quantities: &[QuantityFit]) -> Option
 
 /// Runs the calibration of a problem with a `calibrate` section.
 pub fn calibrate(problem: &Problem) -> Result<Calibration> {
+    calibrate_with_progress(problem, &crate::progress::Quiet)
+}
+
+/// [`calibrate`], reporting its stages to `progress`: the multi-start fit, the leave-one-out
+/// refits, and the weight trade-off when the problem asks for one.
+pub fn calibrate_with_progress(problem: &Problem, progress: &dyn crate::progress::Progress) -> Result<Calibration> {
     let setup = spec::setup(problem)?;
+    progress.begin("calibrate: fit, leave-one-out, trade-off", Some(2 + u64::from(setup.tradeoff.is_some())));
+    let cal = calibrate_setup(problem, &setup, progress);
+    progress.finish();
+    cal
+}
+
+fn calibrate_setup(
+    problem: &Problem,
+    setup: &spec::Setup,
+    progress: &dyn crate::progress::Progress,
+) -> Result<Calibration> {
     let ev = Evaluator {
         design: problem.design,
         terrain: problem.terrain,
@@ -444,6 +461,7 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
              or breaks a design limit); narrow the bounds",
         )
     })?;
+    progress.step();
     let best = &runs[best_start];
     let reached_best = runs.iter().filter(|r| r.ssr <= best.ssr * (1.0 + SAME_OPTIMUM) + 1e-300).count();
     let x = ev.to_x(&best.u);
@@ -462,6 +480,7 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
     // Leave-one-out, warm-started from the full fit.
     let folds = leave_one_out(&ev, &setup, &setup.weights, &best.u)
         .ok_or_else(|| Error::Runtime("a leave-one-out fit ended where the model cannot be evaluated".into()))?;
+    progress.step();
 
     // Predictions at the data.
     let slips: Vec<f64> = setup.observations.iter().map(|o| o.slip).collect();
@@ -630,7 +649,10 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
         start_design: problem.design,
         variant: problem.variant,
     };
-    cal.tradeoff = tradeoff(&ev, &setup, &cal.quantities);
+    cal.tradeoff = tradeoff(&ev, setup, &cal.quantities);
+    if cal.tradeoff.is_some() {
+        progress.step();
+    }
     cal.warnings = warnings(&cal);
     cal.verdict = verdict(&cal, setup.spec.reference.as_deref());
     Ok(cal)

@@ -248,7 +248,8 @@ pub fn render(c: &Calibration) -> String {
 
     out.push_str("\n### Calibrated terrain\n\n");
     out.push_str(
-        "`calibrated.json` holds it; a problem file uses it as `\"terrain\": {\"file\": \"calibrated.json\"}`.\n\n",
+        "`calibrated.json` (written by `--out DIR`) holds it; a problem file uses it as \
+         `\"terrain\": {\"file\": \"calibrated.json\"}`.\n\n",
     );
     out.push_str(&terrain_table(&c.terrain));
     let design: Vec<String> = c

@@ -2,31 +2,51 @@
 //! that uses clap and indicatif. Each type converts into the library's own.
 
 use std::io::IsTerminal;
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use trackopt::commands::Format;
 use trackopt::model::Variant;
 use trackopt::plot::Kind;
-use trackopt::problem::Problem;
+use trackopt::problem::{read_design_file, DesignFile, Problem};
 use trackopt::progress::{Progress, Quiet};
+use trackopt::Error;
 
-/// Output format of a command.
+/// Output format of a command that writes a report: text or JSON.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum FormatArg {
+pub enum ReportFormatArg {
     /// A readable report (Markdown tables).
     Text,
     /// JSON.
     Json,
-    /// Comma-separated values (tabular commands only).
+}
+
+/// Output format of a command that writes one table: text, JSON or CSV.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum TableFormatArg {
+    /// A readable report (Markdown tables).
+    Text,
+    /// JSON.
+    Json,
+    /// Comma-separated values.
     Csv,
 }
 
-impl From<FormatArg> for Format {
-    fn from(f: FormatArg) -> Format {
+impl From<ReportFormatArg> for Format {
+    fn from(f: ReportFormatArg) -> Format {
         match f {
-            FormatArg::Text => Format::Text,
-            FormatArg::Json => Format::Json,
-            FormatArg::Csv => Format::Csv,
+            ReportFormatArg::Text => Format::Text,
+            ReportFormatArg::Json => Format::Json,
+        }
+    }
+}
+
+impl From<TableFormatArg> for Format {
+    fn from(f: TableFormatArg) -> Format {
+        match f {
+            TableFormatArg::Text => Format::Text,
+            TableFormatArg::Json => Format::Json,
+            TableFormatArg::Csv => Format::Csv,
         }
     }
 }
@@ -65,7 +85,9 @@ impl From<KindArg> for Kind {
 /// The model variant.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum ModelArg {
+    /// MODEL.md's reading of the paper (the default).
     Default,
+    /// The paper's equations as printed.
     Literal,
 }
 
@@ -96,16 +118,75 @@ impl ModelFlag {
     }
 }
 
-/// `--format`.
+/// `--format` of a command that writes a report (text or JSON).
 #[derive(Clone, Copy, Debug, clap::Args)]
 pub struct FormatFlag {
-    #[arg(long, value_enum, default_value_t = FormatArg::Text)]
-    pub format: FormatArg,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ReportFormatArg::Text)]
+    pub format: ReportFormatArg,
 }
 
 impl FormatFlag {
     pub fn get(self) -> Format {
         self.format.into()
+    }
+}
+
+/// `--format` of a command that writes one table (text, JSON or CSV).
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct TableFormatFlag {
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = TableFormatArg::Text)]
+    pub format: TableFormatArg,
+}
+
+impl TableFormatFlag {
+    pub fn get(self) -> Format {
+        self.format.into()
+    }
+}
+
+/// The problem argument: a problem file, or `-` for standard input.
+#[derive(Clone, Debug, clap::Args)]
+pub struct ProblemArg {
+    /// Problem file (JSON; `trackopt schema` describes it), or `-` to read it from standard
+    /// input (relative paths inside then resolve against the current folder).
+    #[arg(value_name = "PROBLEM")]
+    pub problem: PathBuf,
+}
+
+impl ProblemArg {
+    /// Reads and checks the problem.
+    pub fn read(&self) -> Result<Problem, Error> {
+        Problem::from_arg(&self.problem)
+    }
+}
+
+/// `--design FILE`: evaluate another design than the problem file's own.
+#[derive(Clone, Debug, clap::Args)]
+pub struct DesignFlag {
+    /// Use this design instead of the problem's `design`: a solve's result.json, a problem file,
+    /// or a bare design object. With a result.json and no --slip, its objective's slip is used.
+    #[arg(long, value_name = "FILE")]
+    pub design: Option<PathBuf>,
+}
+
+impl DesignFlag {
+    /// Reads the design file, if any.
+    pub fn read(&self) -> Result<Option<DesignFile>, Error> {
+        self.design.as_deref().map(read_design_file).transpose()
+    }
+
+    /// The problem with the design file's design in place of its own, and the slip the file
+    /// brings (a result's objective slip), applied unless `--slip` overrides it.
+    pub fn apply(&self, problem: Problem, slip: Option<f64>) -> Result<(Problem, Option<f64>), Error> {
+        Ok(match self.read()? {
+            None => (problem, slip),
+            Some(d) => {
+                let slip = slip.or(d.slip);
+                (problem.with_design(&d), slip)
+            }
+        })
     }
 }
 

@@ -4,9 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use super::{to_json, Format};
-use crate::calibrate::{calibrate, plot, report, Calibration};
+use crate::calibrate::{calibrate_with_progress, plot, report, Calibration};
 use crate::error::{Error, Result};
 use crate::problem::{Problem, TerrainFields};
+use crate::progress::Progress;
 
 /// Files `--out DIR` writes, in order.
 pub const OUTPUT_FILES: [&str; 4] = ["report.md", "result.json", "calibrated.json", "fit.svg"];
@@ -62,18 +63,23 @@ pub fn write_all(dir: &Path, files: &[(&str, String)]) -> Result<()> {
     Ok(())
 }
 
-/// Runs `calibrate`.
-pub fn run(problem: Problem, format: Format, out: Option<&Path>) -> Result<String> {
+/// What `calibrate` without `--out` adds to its text report: nothing was written, and how to.
+pub const NOT_WRITTEN: &str = "\nNothing was written: run with `--out DIR` to write the calibrated terrain as \
+DIR/calibrated.json, with report.md, result.json and fit.svg.\n";
+
+/// Runs `calibrate`, reporting its stages to `progress`.
+pub fn run(problem: Problem, format: Format, out: Option<&Path>, progress: &dyn Progress) -> Result<String> {
     if format == Format::Csv {
         return Err(Error::Argument("--format csv: calibrate prints `text` or `json`".into()));
     }
-    let c = calibrate(&problem)?;
+    let c = calibrate_with_progress(&problem, progress)?;
     let files = outputs(&c)?;
     if let Some(dir) = out {
         write_all(dir, &files)?;
     }
     Ok(match format {
         Format::Json => files[1].1.clone(),
+        _ if out.is_none() => format!("{}{NOT_WRITTEN}", files[0].1),
         _ => files[0].1.clone(),
     })
 }

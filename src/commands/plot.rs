@@ -5,10 +5,12 @@ use std::path::{Path, PathBuf};
 
 use super::sweep::SweepOptions;
 use crate::error::{Error, Result};
+use crate::io::write_atomic_bytes;
 use crate::opt::front::{footprint_front, footprint_limits};
 use crate::opt::given::given;
 use crate::opt::solve::Solution;
 use crate::opt::spec::OptSpec;
+use crate::plot::png::{svg_to_png, ImageFormat};
 use crate::plot::{self, slip::Overlay, Kind, PlotSummary};
 use crate::problem::Problem;
 use crate::sweep::slip_grid;
@@ -124,10 +126,33 @@ pub fn solve_plots(spec: &OptSpec, sol: &Solution, dir: &Path) -> Result<String>
     Ok(out)
 }
 
-/// Runs `plot`: draws the figure and says where it went.
+/// Runs `plot`: draws the figure and says where it went. An `--out` name ending in `.png` gets
+/// a PNG (the SVG rasterised, [`crate::plot::png`]); `.svg` or no extension an SVG.
 pub fn run(problem: Problem, kind: Kind, opts: &PlotOptions) -> Result<String> {
     let path = opts.out.clone().unwrap_or_else(|| PathBuf::from(format!("{}.svg", kind.name())));
-    Ok(plot(&problem, kind, opts, &path)?.describe())
+    match ImageFormat::of(&path)? {
+        ImageFormat::Svg => Ok(plot(&problem, kind, opts, &path)?.describe()),
+        ImageFormat::Png => {
+            // The SVG goes to a hidden file beside the PNG, which is removed whatever happens.
+            let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| Path::new("."));
+            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let svg_path = dir.join(format!(".{name}.{}.svg", std::process::id()));
+            let drawn = plot(&problem, kind, opts, &svg_path)
+                .and_then(|s| Ok((s, crate::io::read_text(&svg_path)?)))
+                .and_then(|(s, svg)| Ok((s, svg_to_png(&svg)?)));
+            let _ = std::fs::remove_file(&svg_path);
+            let (mut summary, rendered) = drawn?;
+            write_atomic_bytes(&path, &rendered.png)?;
+            summary.path = path;
+            let mut out = summary.describe().replacen(" (", " (PNG, ", 1);
+            if rendered.fonts == 0 {
+                out.push_str(
+                    "note: no fonts found in the system font folders: the PNG has no text; use an .svg name\n",
+                );
+            }
+            Ok(out)
+        }
+    }
 }
 
 fn create_dir(dir: &Path) -> Result<()> {

@@ -13,7 +13,7 @@ use crate::opt::given::Broken;
 use crate::opt::given::{given, Given};
 use crate::opt::solve::{solve, BranchReport, ConstraintReport, Solution, SolverStats, Status, VariableReport};
 use crate::opt::spec::{OptSpec, Sense};
-use crate::problem::Problem;
+use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
 use crate::report::{design_tables, performance_tables};
 use crate::sensitivity::{local_at_optimum, LocalRow};
@@ -37,7 +37,7 @@ struct ObjectiveOut {
 
 #[derive(Serialize)]
 struct GivenOut<'a> {
-    design: &'a Design,
+    design: DesignSpec,
     performance: Option<&'a Performance>,
     objective: Option<f64>,
     broken_limits: &'a [Broken],
@@ -69,7 +69,8 @@ struct SolveOut<'a> {
     status: Status,
     status_reason: &'a str,
     objective: ObjectiveOut,
-    design: &'a Design,
+    /// Valid problem input as it is (one sprocket field): `--design result.json` reads it back.
+    design: DesignSpec,
     performance: &'a Performance,
     constraints: &'a [ConstraintReport],
     variables: &'a [VariableReport],
@@ -114,7 +115,9 @@ pub fn run(problem: Problem, opts: &SolveOptions, progress: &dyn Progress) -> Re
     let json = json(&spec, &sol, &g, &sens);
     let report = text(&spec, &sol, &g, &sens, Some(wall));
     if let Some(dir) = &opts.out {
-        write_outputs(dir, &report, &json, &sol)?;
+        // The folder first: problem.json's relative paths are worked out from where it is.
+        std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })?;
+        write_outputs(dir, &report, &json, &sol, &problem_json(&spec.problem, &sol.design, dir))?;
     }
     let infeasible = (sol.status == Status::Infeasible).then(|| infeasible(&sol));
     let output = if opts.format == Format::Json { json } else { report };
@@ -135,13 +138,38 @@ fn infeasible(sol: &Solution) -> Error {
     })
 }
 
-/// Writes report.md, result.json and design.csv into `dir`, each atomically.
-pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution) -> Result<()> {
+/// Writes report.md, result.json, design.csv and problem.json into `dir`, each atomically.
+pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution, problem: &str) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })?;
     write_atomic(&dir.join("report.md"), report)?;
     write_atomic(&dir.join("result.json"), json)?;
     write_atomic(&dir.join("design.csv"), &design_csv(&sol.design))?;
+    write_atomic(&dir.join("problem.json"), problem)?;
     Ok(())
+}
+
+/// `problem.json` of `solve --out DIR`: the problem as its file gives it, with the optimum as its
+/// `design`, and its relative paths (terrain file, data files) rewritten to resolve from `dir`.
+pub fn problem_json(problem: &Problem, optimum: &Design, dir: &Path) -> String {
+    let mut raw = problem.raw.clone();
+    raw.design = DesignSpec::from_design(optimum);
+    let rebase = |p: &mut String| {
+        if !Path::new(p.as_str()).is_absolute() {
+            *p = crate::io::relative_from(dir, &problem.relative_path(p)).to_string_lossy().into_owned();
+        }
+    };
+    if let crate::problem::TerrainSpec::Fields(f) = &mut raw.terrain {
+        if let Some(file) = &mut f.file {
+            rebase(file);
+        }
+    }
+    if let Some(v) = &mut raw.validation {
+        rebase(&mut v.data);
+    }
+    if let Some(c) = &mut raw.calibrate {
+        rebase(&mut c.data);
+    }
+    to_json(&raw)
 }
 
 /// The optimum design as `field,value` CSV.
@@ -176,14 +204,14 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
             value: sol.objective,
             slip: sol.slip,
         },
-        design: &sol.design,
+        design: DesignSpec::from_design(&sol.design),
         performance: &sol.performance,
         constraints: &sol.constraints,
         variables: &sol.variables,
         conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n.clone(), violation: *v }).collect(),
         integer_branches: &sol.branches,
         given_design: GivenOut {
-            design: &g.design,
+            design: DesignSpec::from_design(&g.design),
             performance: g.performance.as_ref().ok(),
             objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
             broken_limits: &g.broken,

@@ -6,7 +6,7 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::model::design::{DesignField, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE};
 use crate::model::{metric, metric_names, Design, MetricInfo};
-use crate::problem::{BoundSpec, Problem, DEFAULT_SLIP};
+use crate::problem::{BoundSpec, Problem};
 
 /// A continuous design variable.
 #[derive(Clone, Copy, Debug)]
@@ -264,7 +264,9 @@ impl OptSpec {
                 SlipPoint::PeakOver(lo, hi)
             }
             (s, None) => {
-                let s = s.unwrap_or(DEFAULT_SLIP);
+                // Without its own slip the objective works at the problem's `operating.slip`
+                // (itself 0.10 by default).
+                let s = s.unwrap_or(problem.operating.slip);
                 if !slip_ok(s) {
                     return Err(Error::input(
                         &file,

@@ -1,7 +1,14 @@
 //! `design`: the paper's Figs. 4–6. Mean ground pressure, largest sinkage and motion-resistance
 //! coefficient against track width (at the problem's length) and against contact length (at its
-//! width), for several weights, with the CG at the contact mid-point (uniform pressure, e = 0) as
-//! in the paper's figures. The 17 kPa bearing capacity and the 100 mm mat thickness are drawn.
+//! width), with the CG at the contact mid-point (uniform pressure, e = 0) as in the paper's
+//! figures.
+//!
+//! The figure follows the problem: its weight (`--weights` to overlay others), its variable
+//! bounds of B and L when it has them, and the upper limits of its own constraints on
+//! `ground_pressure_kpa` and `max_sinkage_m` (no line when it has none). The paper's own design
+//! (Table 6 on `sepang-undrained-design`) is drawn as the paper draws it: at the paper's four
+//! weights, with the paper's 17 kPa bearing capacity and 100 mm mat thickness, and the numbers of
+//! the paper's text as markers; those markers are drawn for no other design.
 
 use std::path::Path;
 
@@ -33,9 +40,45 @@ fn at(problem: &Problem, w: f64) -> Design {
     Design { weight_kn: w, cg_offset_m: 0.0, ..problem.design }
 }
 
-/// Draws the design figure for `weights` (kN; empty: [`DEFAULT_WEIGHTS`]) to `path`.
+/// Whether the problem is the paper's own: the Table 6 design on the paper's design terrain.
+pub fn is_paper_design(problem: &Problem) -> bool {
+    let t6 = Design::table6();
+    let paper_terrain = crate::model::terrain::preset("sepang-undrained-design").map(|p| p.terrain);
+    problem.design.with_sprocket_resolved() == Design { sprocket_teeth: problem.design.sprocket_teeth, ..t6 }
+        && Some(problem.terrain) == paper_terrain
+}
+
+/// The range of B or L drawn: the problem's variable bounds when it has them, else the paper's
+/// range widened to hold the design's value with a 20 % margin.
+fn range_of(problem: &Problem, field: &str, paper: (f64, f64), value: f64) -> (f64, f64) {
+    let bounds = problem.raw.variables.as_ref().and_then(|v| v.get(field)).and_then(|b| b.min.zip(b.max));
+    match bounds {
+        Some((lo, hi)) if lo < hi => (lo, hi),
+        _ => (paper.0.min(0.8 * value), paper.1.max(1.2 * value)),
+    }
+}
+
+/// An upper limit of the problem's constraints on `metric`, if any.
+fn limit_of(problem: &Problem, metric: &str) -> Option<f64> {
+    problem.raw.constraints.as_ref().and_then(|c| c.get(metric)).and_then(|b| b.max)
+}
+
+/// A tick step of about a fifth of the span, 1, 2 or 5 × a power of ten.
+fn tick_step(lo: f64, hi: f64) -> f64 {
+    let raw = (hi - lo) / 5.0;
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|s| *s >= raw).unwrap_or(10.0 * p)
+}
+
+/// Draws the design figure for `weights` (kN; empty: the problem's weight, or the paper's four
+/// for the paper's own design) to `path`.
 pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSummary> {
-    let weights: Vec<f64> = if weights.is_empty() { DEFAULT_WEIGHTS.to_vec() } else { weights.to_vec() };
+    let paper_design = is_paper_design(problem);
+    let weights: Vec<f64> = match (weights.is_empty(), paper_design) {
+        (false, _) => weights.to_vec(),
+        (true, true) => DEFAULT_WEIGHTS.to_vec(),
+        (true, false) => vec![problem.design.weight_kn],
+    };
     if weights.len() > SERIES_COLOURS.len() {
         return Err(Error::Argument(format!(
             "--weights: at most {} values, got {}",
@@ -48,8 +91,18 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
     }
     let (b0, l0) = (problem.design.track_width_m, problem.design.contact_length_m);
     let op = Operating { slip: problem.operating.slip };
-    let widths = linspace(WIDTH_RANGE.0, WIDTH_RANGE.1, POINTS);
-    let lengths = linspace(LENGTH_RANGE.0, LENGTH_RANGE.1, 37);
+    let width_range = range_of(problem, "track_width_m", WIDTH_RANGE, b0);
+    let length_range = range_of(problem, "contact_length_m", LENGTH_RANGE, l0);
+    let widths = linspace(width_range.0, width_range.1, POINTS);
+    let lengths = linspace(length_range.0, length_range.1, 37);
+    // The limits drawn: the problem's own; for the paper's design without any, the paper's.
+    let (pressure_limit, sinkage_limit) =
+        match (limit_of(problem, "ground_pressure_kpa"), limit_of(problem, "max_sinkage_m")) {
+            (None, None) if paper_design => {
+                (Some((PRESSURE_LIMIT_KPA, "bearing capacity")), Some((SINKAGE_LIMIT_M, "mat thickness")))
+            }
+            (p, z) => (p.map(|v| (v, "limit")), z.map(|v| (v, "limit"))),
+        };
     let mut refused = 0usize;
     // rows[axis][weight][point]: None where the model refuses the design.
     let mut eval = |w: f64, b: f64, l: f64| -> Option<Performance> {
@@ -98,9 +151,13 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
                         .no_legend(),
                 );
             }
-            match q {
-                0 => p.series.push(Series::hlimit("bearing capacity 17 kPa", PRESSURE_LIMIT_KPA).no_legend()),
-                1 => p.series.push(Series::hlimit("mat thickness 100 mm", 1000.0 * SINKAGE_LIMIT_M).no_legend()),
+            match (q, pressure_limit, sinkage_limit) {
+                (0, Some((v, what)), _) => {
+                    p.series.push(Series::hlimit(format!("{what} {} kPa", num(v)), v).no_legend())
+                }
+                (1, _, Some((v, what))) => {
+                    p.series.push(Series::hlimit(format!("{what} {} mm", num(1000.0 * v)), 1000.0 * v).no_legend());
+                }
                 _ => {}
             }
             // The numbers the paper's text gives for a 0.30 × 2.00 m track, at the plotted weights.
@@ -109,7 +166,7 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
                 2 => &PAPER_RESISTANCE_PCT,
                 _ => &[],
             };
-            if (b0 - 0.30).abs() < 1e-9 && (l0 - 2.00).abs() < 1e-9 {
+            if paper_design && (b0 - 0.30).abs() < 1e-9 && (l0 - 2.00).abs() < 1e-9 {
                 let pts: Vec<(f64, f64)> = paper
                     .iter()
                     .filter(|(pw, _)| weights.iter().any(|w| (w - pw).abs() < 0.005))
@@ -124,7 +181,12 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
                 }
             }
             if row == 1 {
-                p.x = Some(Axis::fixed(LENGTH_RANGE.0, LENGTH_RANGE.1, 0.1));
+                let (lo, hi) = length_range;
+                p.x = Some(if length_range == LENGTH_RANGE {
+                    Axis::fixed(lo, hi, 0.1)
+                } else {
+                    Axis::fixed(lo, hi, tick_step(lo, hi))
+                });
             }
             p.series.push(Series::vref("the problem's B and L", x_ref).no_legend());
             cells.push(Cell::Panel(Box::new(p)));
@@ -141,7 +203,24 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
             marker: Some(Marker::nth(k)),
         })
         .collect();
-    legend.push(Series::hlimit("limits: bearing capacity 17 kPa, mat thickness 100 mm", 0.0).entry());
+    let limits: Vec<String> = [
+        pressure_limit.map(|(v, what)| format!("{what} {} kPa", num(v))),
+        sinkage_limit.map(|(v, what)| format!("{what} {} mm", num(1000.0 * v))),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if !limits.is_empty() {
+        let whose = if paper_design
+            && limit_of(problem, "ground_pressure_kpa").is_none()
+            && limit_of(problem, "max_sinkage_m").is_none()
+        {
+            "the paper's limits"
+        } else {
+            "the problem's limits"
+        };
+        legend.push(Series::hlimit(format!("{whose}: {}", limits.join(", ")), 0.0).entry());
+    }
     if cells.iter().any(|c| matches!(c, Cell::Panel(p) if p.series.iter().any(|s| s.name.starts_with("paper")))) {
         legend.push(
             Series::points(
@@ -176,14 +255,14 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
         format!(
             "R_tm/W from B = {} to {} m: {}. The paper's Fig. 6a has it rising 17–24 %; the model's falls \
              (MODEL.md §8).",
-            fix(WIDTH_RANGE.0, 2),
-            fix(WIDTH_RANGE.1, 2),
+            fix(width_range.0, 2),
+            fix(width_range.1, 2),
             list(&by_width)
         ),
         format!(
             "R_tm/W from L = {} to {} m: {}. The paper's Fig. 6b has it falling 21–25 %.",
-            fix(LENGTH_RANGE.0, 2),
-            fix(LENGTH_RANGE.1, 2),
+            fix(length_range.0, 2),
+            fix(length_range.1, 2),
             list(&by_length)
         ),
     ];

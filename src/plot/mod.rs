@@ -19,6 +19,7 @@
 pub mod design;
 pub mod figure;
 pub mod idler;
+pub mod png;
 pub mod slip;
 pub mod tornado;
 pub mod tradeoff;

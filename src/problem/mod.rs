@@ -6,6 +6,7 @@
 //! 2. [`Problem`] is the checked, resolved problem the commands act on: terrain presets and
 //!    overrides applied, the sprocket resolved, every value inside the model's domain.
 
+pub mod design_file;
 pub mod schema;
 
 use std::path::{Path, PathBuf};
@@ -15,6 +16,7 @@ use crate::io::{parse_json, read_text};
 use crate::model::design::{sprocket_diameter_from_teeth, Design, DEFAULT_LATERAL_RESISTANCE_COEFF};
 use crate::model::terrain::{preset, preset_names, Preset, ShearLaw, Terrain};
 use crate::model::{Operating, Variant};
+pub use design_file::{read_design_file, DesignFile};
 pub use schema::*;
 
 /// A checked problem, ready to evaluate.
@@ -34,6 +36,9 @@ pub struct Problem {
     pub raw: ProblemFile,
 }
 
+/// How a problem read from standard input is named; its folder is the current one.
+pub const STDIN_NAME: &str = "<stdin>";
+
 /// Default working slip when a problem file gives none.
 pub const DEFAULT_SLIP: f64 = 0.10;
 
@@ -42,6 +47,20 @@ impl Problem {
     pub fn from_file(path: &Path) -> Result<Problem> {
         let text = read_text(path)?;
         Problem::from_json(&text, path)
+    }
+
+    /// Reads a problem named on the command line: a file, or `-` for standard input. A problem
+    /// read from standard input is named `<stdin>` in messages, and the relative paths inside it
+    /// (`terrain.file`, `validation.data`, `calibrate.data`) resolve against the current folder.
+    pub fn from_arg(path: &Path) -> Result<Problem> {
+        if path != Path::new("-") {
+            return Problem::from_file(path);
+        }
+        let name = Path::new(STDIN_NAME);
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin().lock(), &mut text)
+            .map_err(|source| Error::Read { path: name.to_path_buf(), source })?;
+        Problem::from_json(&text, name)
     }
 
     /// Parses and checks problem JSON; `file` names it in errors and anchors relative paths.

@@ -169,7 +169,7 @@ pub struct ObjectiveSpec {
     /// A metric name to minimise (e.g. `footprint_m2`, `engine_power_kw`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub minimize: Option<String>,
-    /// The working slip at which the objective and every constraint are evaluated (default 0.10).
+    /// The working slip at which the objective and every constraint are evaluated (default: `operating.slip`, itself 0.10 by default).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub slip: Option<f64>,
     /// Instead of a fixed slip: the objective `tractive_efficiency` at its peak over this slip range

@@ -2,17 +2,16 @@
 //! defaults, range checks, the terrain distributions with the problem's overrides, then local and
 //! one-at-a-time tables, Sobol, Morris and reliability under terrain uncertainty.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::{
     default_distributions, local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, TerrainDist, PHYSICAL,
 };
 use crate::error::{Error, Result};
 use crate::gsa::{self, Input, MorrisConfig, ReliabilityConfig, SobolConfig};
-use crate::io::{parse_json, read_text};
 use crate::model::{metric, Design, MetricInfo, TERRAIN_FIELDS};
 use crate::opt::solve::{solve, ConstraintReport};
 use crate::opt::spec::OptSpec;
@@ -130,27 +129,6 @@ pub struct Sensitivity {
     pub model_evaluations: usize,
 }
 
-fn read_design(path: &Path) -> Result<Design> {
-    #[derive(Deserialize)]
-    struct WithDesign {
-        design: Design,
-    }
-    let text = read_text(path)?;
-    let d: WithDesign = {
-        // Only the `design` key is read; the rest of a result.json is ignored.
-        let v: serde_json::Value = parse_json(&text, path)?;
-        serde_path_to_error::deserialize(&v).map_err(|e| Error::Json {
-            file: path.to_path_buf(),
-            line: 0,
-            column: 0,
-            path: e.path().to_string(),
-            message: e.into_inner().to_string(),
-        })?
-    };
-    d.design.check().map_err(|e| Error::model(path, e))?;
-    Ok(d.design.with_sprocket_resolved())
-}
-
 fn gsa_err(e: gsa::GsaError) -> Error {
     Error::Argument(format!("sensitivity: {e}"))
 }
@@ -231,7 +209,7 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
     let mut shadow_prices = Vec::new();
     let mut solve_evals = 0;
     let (design, source) = match (&settings.design_file, &spec) {
-        (Some(p), _) => (read_design(p)?, p.display().to_string()),
+        (Some(p), _) => (crate::problem::read_design_file(p)?.design, p.display().to_string()),
         (None, Some(s)) => {
             let sol = solve(s, &|| {}).map_err(Error::Runtime)?;
             solve_evals = sol.stats.evaluations;
