@@ -324,7 +324,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(o) => {
-            print!("{}", o.out);
+            // A closed pipe (`| head`) ends the output quietly.
+            let _ = std::io::Write::write_all(&mut std::io::stdout(), o.out.as_bytes());
             eprint!("{}", o.note);
             match o.late {
                 None => ExitCode::SUCCESS,

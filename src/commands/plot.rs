@@ -67,6 +67,9 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
         }
         Kind::Tornado => plot::tornado::plot(problem, path),
         Kind::Tradeoff => plot::tradeoff::plot(problem, path),
+        Kind::Calibration => {
+            Err(Error::Argument("the calibration figure is drawn by `trackopt calibrate --out DIR`".into()))
+        }
     }
 }
 

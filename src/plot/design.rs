@@ -49,11 +49,12 @@ pub fn is_paper_design(problem: &Problem) -> bool {
 }
 
 /// The range of B or L drawn: the problem's variable bounds when it has them, else the paper's
-/// range widened to hold the design's value with a 20 % margin.
+/// range, widened to hold the design's value with a 20 % margin when it lies outside.
 fn range_of(problem: &Problem, field: &str, paper: (f64, f64), value: f64) -> (f64, f64) {
     let bounds = problem.raw.variables.as_ref().and_then(|v| v.get(field)).and_then(|b| b.min.zip(b.max));
     match bounds {
         Some((lo, hi)) if lo < hi => (lo, hi),
+        _ if (paper.0..=paper.1).contains(&value) => paper,
         _ => (paper.0.min(0.8 * value), paper.1.max(1.2 * value)),
     }
 }

@@ -50,6 +50,8 @@ pub enum Kind {
     Tornado,
     /// Best η at each footprint 2BL.
     Tradeoff,
+    /// `calibrate`'s `fit.svg`: measured against fitted (not a kind of `trackopt plot`).
+    Calibration,
 }
 
 impl Kind {
@@ -63,6 +65,7 @@ impl Kind {
             Kind::Validation => "validation",
             Kind::Tornado => "tornado",
             Kind::Tradeoff => "tradeoff",
+            Kind::Calibration => "calibration",
         }
     }
 }
