@@ -452,8 +452,8 @@ fn calibrate_setup(
     let all: Vec<usize> = (0..n_rows).collect();
 
     // Multi-start fit.
-    let f_all = |u: &[f64]| residuals(&ev, &setup, &setup.weights, &all, u);
-    let (runs, best_start) = multi_start(&ev, &setup, &setup.weights).ok_or_else(|| {
+    let f_all = |u: &[f64]| residuals(&ev, setup, &setup.weights, &all, u);
+    let (runs, best_start) = multi_start(&ev, setup, &setup.weights).ok_or_else(|| {
         Error::input(
             &problem.file,
             "calibrate.fit",
@@ -478,7 +478,7 @@ fn calibrate_setup(
     let unc = fit::uncertainty(&j, best.ssr);
 
     // Leave-one-out, warm-started from the full fit.
-    let folds = leave_one_out(&ev, &setup, &setup.weights, &best.u)
+    let folds = leave_one_out(&ev, setup, &setup.weights, &best.u)
         .ok_or_else(|| Error::Runtime("a leave-one-out fit ended where the model cannot be evaluated".into()))?;
     progress.step();
 

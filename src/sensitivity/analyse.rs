@@ -377,6 +377,8 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::read_text;
+    use std::path::Path;
 
     fn problem(section: &str) -> Problem {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-table6.json");
