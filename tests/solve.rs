@@ -378,7 +378,7 @@ fn bad_optimisation_sections_are_refused_with_the_field() {
 }
 
 #[test]
-fn out_writes_three_files_atomically() {
+fn out_writes_four_files_atomically() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("res");
     let o = bin()
@@ -390,7 +390,7 @@ fn out_writes_three_files_atomically() {
     let mut names: Vec<String> =
         std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
-    assert_eq!(names, ["design.csv", "report.md", "result.json"]);
+    assert_eq!(names, ["design.csv", "problem.json", "report.md", "result.json"]);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("### Vehicle parameters") && report.contains("## Integer branches"));
     // A file where the folder should be: a write error, exit 1, nothing half-written.
