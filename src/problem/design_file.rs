@@ -40,6 +40,9 @@ impl DesignSpec {
             cg_height_m: d.cg_height_m,
             tread_m: d.tread_m,
             lateral_resistance_coeff: Some(d.lateral_resistance_coeff),
+            // Absent fields resolve to no rollers of no diameter: written only when set.
+            support_rollers: (d.support_rollers != 0).then_some(d.support_rollers),
+            support_roller_diameter_m: (d.support_roller_diameter_m != 0.0).then_some(d.support_roller_diameter_m),
         }
     }
 }
