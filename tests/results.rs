@@ -25,6 +25,8 @@ fn committed_solve_results_are_current() {
         let hint = "stale: regenerate with scripts/make-results.sh";
         assert!(read("result.json") == solve::json(&spec, &sol, &g, &sens), "{name}/result.json {hint}");
         assert!(read("design.csv") == solve::design_csv(&sol.design), "{name}/design.csv {hint}");
+        let problem = solve::problem_json(&spec.problem, &sol.design, &dir);
+        assert!(read("problem.json") == problem, "{name}/problem.json {hint}");
         assert!(
             without_wall_time(&read("report.md")) == without_wall_time(&solve::text(&spec, &sol, &g, &sens, None)),
             "{name}/report.md {hint}"

@@ -333,3 +333,35 @@ fn calibration_figure_uses_the_common_style() {
     assert!(texts.iter().any(|t| t.starts_with("reference: ")), "the legend says what `reference` is: {texts:?}");
     assert!(!texts.iter().any(|t| t.contains("drawbar_pull_kn") || t.contains("points")), "{texts:?}");
 }
+
+#[test]
+fn calibrate_reports_its_stages_to_the_progress_callback() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    #[derive(Default)]
+    struct Count {
+        total: AtomicU64,
+        steps: AtomicU64,
+        finished: AtomicU64,
+    }
+    impl trackopt::progress::Progress for Count {
+        fn begin(&self, _label: &str, total: Option<u64>) {
+            self.total.store(total.unwrap_or(0), Ordering::SeqCst);
+        }
+        fn step(&self) {
+            self.steps.fetch_add(1, Ordering::SeqCst);
+        }
+        fn finish(&self) {
+            self.finished.fetch_add(1, Ordering::SeqCst);
+        }
+    }
+    for name in ["kubota-rc20p-calibrate", "kubota-rc20p-calibrate-wide"] {
+        let p = trackopt::problem::Problem::from_file(&repo(&format!("problems/{name}.json"))).unwrap();
+        let c = Count::default();
+        let cal = trackopt::calibrate::calibrate_with_progress(&p, &c).unwrap();
+        // The fit and the leave-one-out refits, and the trade-off when the problem has one.
+        let expected = 2 + u64::from(cal.tradeoff.is_some());
+        assert_eq!(c.total.load(Ordering::SeqCst), expected, "{name}");
+        assert_eq!(c.steps.load(Ordering::SeqCst), expected, "{name}: every stage reported");
+        assert_eq!(c.finished.load(Ordering::SeqCst), 1, "{name}");
+    }
+}
