@@ -310,7 +310,8 @@ fn terrain(c: &Calibration) -> String {
     let mut out = String::new();
     out.push_str("\n### Calibrated terrain\n\n");
     out.push_str(
-        "`calibrated.json` holds it; a problem file uses it as `\"terrain\": {\"file\": \"calibrated.json\"}`.\n\n",
+        "`calibrated.json` (written by `--out DIR`) holds it; a problem file uses it as \
+         `\"terrain\": {\"file\": \"calibrated.json\"}`.\n\n",
     );
     out.push_str(&terrain_table(&c.terrain));
     let design: Vec<String> = c

@@ -16,7 +16,7 @@ use crate::opt::solve::{
 };
 use crate::opt::spec::{OptSpec, Sense};
 use crate::opt::warnings::{warnings, Warning};
-use crate::problem::Problem;
+use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
 use crate::report::{design_tables, performance_tables};
 use crate::sensitivity::{local_at_optimum, LocalRow};
@@ -40,7 +40,7 @@ struct ObjectiveOut {
 
 #[derive(Serialize)]
 struct GivenOut<'a> {
-    design: &'a Design,
+    design: DesignSpec,
     performance: Option<&'a Performance>,
     objective: Option<f64>,
     broken_limits: &'a [Broken],
@@ -74,7 +74,8 @@ struct SolveOut<'a> {
     status: Status,
     status_reason: &'a str,
     objective: ObjectiveOut,
-    design: &'a Design,
+    /// Valid problem input as it is (one sprocket field): `--design result.json` reads it back.
+    design: DesignSpec,
     performance: &'a Performance,
     constraints: &'a [ConstraintReport],
     variables: &'a [VariableReport],
@@ -123,7 +124,8 @@ pub fn run(problem: Problem, opts: &SolveOptions, progress: &dyn Progress) -> Re
     let json = json(&spec, &sol, &g, &sens);
     let report = text(&spec, &sol, &g, &sens, Some(wall));
     if let Some(dir) = &opts.out {
-        write_outputs(dir, &report, &json, &sol)?;
+        // problem.json's relative paths are worked out from where the folder will be.
+        write_outputs(dir, &report, &json, &sol, &problem_json(&spec.problem, &sol.design, dir))?;
     }
     let infeasible = (sol.status == Status::Infeasible).then(|| infeasible(&sol));
     let output = if opts.format == Format::Json { json } else { report };
@@ -144,16 +146,41 @@ fn infeasible(sol: &Solution) -> Error {
     })
 }
 
-/// Writes report.md, result.json and design.csv into `dir` as one set ([`write_set`]).
-pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution) -> Result<()> {
+/// Writes report.md, result.json, design.csv and problem.json into `dir` as one set ([`write_set`]).
+pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution, problem: &str) -> Result<()> {
     write_set(
         dir,
         &[
             ("report.md", report.to_string()),
             ("result.json", json.to_string()),
             ("design.csv", design_csv(&sol.design)),
+            ("problem.json", problem.to_string()),
         ],
     )
+}
+
+/// `problem.json` of `solve --out DIR`: the problem as its file gives it, with the optimum as its
+/// `design`, and its relative paths (terrain file, data files) rewritten to resolve from `dir`.
+pub fn problem_json(problem: &Problem, optimum: &Design, dir: &Path) -> String {
+    let mut raw = problem.raw.clone();
+    raw.design = DesignSpec::from_design(optimum);
+    let rebase = |p: &mut String| {
+        if !Path::new(p.as_str()).is_absolute() {
+            *p = crate::io::relative_from(dir, &problem.relative_path(p)).to_string_lossy().into_owned();
+        }
+    };
+    if let crate::problem::TerrainSpec::Fields(f) = &mut raw.terrain {
+        if let Some(file) = &mut f.file {
+            rebase(file);
+        }
+    }
+    if let Some(v) = &mut raw.validation {
+        rebase(&mut v.data);
+    }
+    if let Some(c) = &mut raw.calibrate {
+        rebase(&mut c.data);
+    }
+    to_json(&raw)
 }
 
 /// The optimum design as `field,value` CSV.
@@ -188,7 +215,7 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
             value: sol.objective,
             slip: sol.slip,
         },
-        design: &sol.design,
+        design: DesignSpec::from_design(&sol.design),
         performance: &sol.performance,
         constraints: &sol.constraints,
         variables: &sol.variables,
@@ -196,7 +223,7 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
         warnings: warnings(spec, &sol.performance),
         integer_branches: &sol.branches,
         given_design: GivenOut {
-            design: &g.design,
+            design: DesignSpec::from_design(&g.design),
             performance: g.performance.as_ref().ok(),
             objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
             broken_limits: &g.broken,
