@@ -279,8 +279,11 @@ fn the_domain_box_is_mostly_accepted_and_always_physical() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
+    // Draws over many decades beyond the accepted ranges: almost all are refused, and each
+    // refusal must carry a message (the accepted ones are covered, counted, by the domain box
+    // test above, whose box is log-uniform over every field's whole accepted range).
     #[test]
-    fn wide_box_accepted_designs_are_physical(d in wide_design(), t in wide_terrain(), slip in any_slip(), v in variant()) {
+    fn wide_box_draws_are_refused_with_a_message_or_physical(d in wide_design(), t in wide_terrain(), slip in any_slip(), v in variant()) {
         let r = accepted_is_physical(&d, &t, slip, v);
         prop_assert!(r.is_ok(), "{}", r.unwrap_err());
     }
