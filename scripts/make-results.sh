@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 cargo build --release --quiet
 bin=target/release/trackopt
 "$bin" reproduce --wide > results/reproduction.md
-for p in sepang-max-te sepang-min-footprint; do
+for p in sepang-max-te sepang-min-footprint sepang-buildable sepang-robust; do
   "$bin" solve "problems/$p.json" --quiet --out "results/$p" > /dev/null
   "$bin" sensitivity "problems/$p.json" --quiet --out "results/$p" > /dev/null
 done

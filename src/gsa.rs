@@ -742,6 +742,43 @@ where
 // ---------------------------------------------------------------------------
 // Reliability
 
+/// `n` independent draws of the inputs, row-major (`n × inputs.len()`): draw s comes from its own
+/// seeded stream `(seed, stream, s)`, so the draws do not depend on the thread count. With
+/// `stream = 4` they are the draws of [`reliability`] with the same seed.
+pub fn draw(inputs: &[Input], n: usize, seed: u64, stream: u64) -> Result<Vec<Vec<f64>>, GsaError> {
+    if n == 0 {
+        return Err(GsaError::ZeroSamples);
+    }
+    if n > MAX_RELIABILITY_SAMPLES {
+        return Err(GsaError::TooManySamples { samples: n, max: MAX_RELIABILITY_SAMPLES });
+    }
+    check_inputs(inputs)?;
+    // The bounds' CDF values once per input (the same quantiles as `Dist::inverse_cdf`).
+    let prepared: Vec<Result<crate::stats::PreparedTruncatedNormal, Dist>> = inputs
+        .iter()
+        .map(|inp| match inp.dist {
+            Dist::TruncNormal(t) => Ok(t.prepare()),
+            d => Err(d),
+        })
+        .collect();
+    Ok((0..n)
+        .into_par_iter()
+        .map(|s| {
+            let mut rng = rng_for(seed, stream, s as u64);
+            prepared
+                .iter()
+                .map(|d| {
+                    let u = rng.sample(rand::distr::Open01);
+                    match d {
+                        Ok(t) => t.inverse_cdf(u),
+                        Err(d) => d.inverse_cdf(u),
+                    }
+                })
+                .collect()
+        })
+        .collect())
+}
+
 /// Monte Carlo probability that each constraint `lower ≤ metric_j ≤ upper`
 /// holds (bounds inclusive, `None` = unbounded), and that all hold at once.
 ///

@@ -15,8 +15,10 @@
 //! - [`problem`]: problem files, their sections' serde types ([`problem::schema`]), resolved and checked.
 //! - [`data`]: measured data files (CSV) with row and column in every error.
 //! - [`sweep`]: slip curves, the slip of peak efficiency, and the slip point of an evaluation.
-//! - [`opt`]: the optimisation problem, the SQP and the solve pipeline, the footprint front.
 //! - [`gsa`]: global sensitivity: Sobol, Morris and Monte Carlo reliability over sampled inputs.
+//! - [`uncertainty`]: the terrain distributions of `sensitivity` and of chance constraints.
+//! - [`opt`]: the optimisation problem, the SQP and the solve pipeline, the footprint front, and
+//!   chance-constrained design ([`opt::reliability`]).
 //! - [`sensitivity`]: local, one-at-a-time and global sensitivity around a chosen design.
 //! - [`validate`]: the model against field measurements (the paper's Tables 2–5).
 //! - [`report`]: the text tables shared by the reports (Table 6 layout, performance, scores).
@@ -38,9 +40,11 @@ pub mod data;
 pub mod problem;
 pub mod sweep;
 
+pub mod gsa;
+pub mod uncertainty;
+
 pub mod opt;
 
-pub mod gsa;
 pub mod sensitivity;
 pub mod validate;
 

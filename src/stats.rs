@@ -457,19 +457,59 @@ impl TruncatedNormal {
     /// is so far in the tail that its probability underflows (|α| ≳ 37), the
     /// exponential tail limit is used.
     pub fn inverse_cdf(&self, u: f64) -> f64 {
+        self.prepare().inverse_cdf(u)
+    }
+
+    /// The distribution with the normal CDF at its bounds computed once, for many quantiles
+    /// ([`PreparedTruncatedNormal::inverse_cdf`] gives exactly [`TruncatedNormal::inverse_cdf`]).
+    pub fn prepare(&self) -> PreparedTruncatedNormal {
+        let (a, b) = if self.sd == 0.0 {
+            (0.0, 0.0)
+        } else {
+            ((self.lower - self.mean) / self.sd, (self.upper - self.mean) / self.sd)
+        };
+        let (c0, c1) = if self.sd == 0.0 {
+            (0.0, 0.0)
+        } else if a >= 0.0 {
+            (normal_cdf(-a), normal_cdf(-b))
+        } else {
+            (normal_cdf(a), normal_cdf(b))
+        };
+        PreparedTruncatedNormal { t: *self, a, b, c0, c1 }
+    }
+    /// Draws one value by inversion of an open-interval uniform.
+    pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        let u: f64 = rng.sample(Open01);
+        self.inverse_cdf(u)
+    }
+}
+
+/// A [`TruncatedNormal`] prepared for many quantiles ([`TruncatedNormal::prepare`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreparedTruncatedNormal {
+    t: TruncatedNormal,
+    /// Standardised bounds.
+    a: f64,
+    b: f64,
+    /// Φ(−a), Φ(−b) when the interval lies above the mean, else Φ(a), Φ(b).
+    c0: f64,
+    c1: f64,
+}
+
+impl PreparedTruncatedNormal {
+    /// [`TruncatedNormal::inverse_cdf`].
+    pub fn inverse_cdf(&self, u: f64) -> f64 {
         if u.is_nan() {
             return f64::NAN;
         }
         let u = u.clamp(0.0, 1.0);
-        if self.sd == 0.0 {
-            return self.mean.clamp(self.lower, self.upper);
+        if self.t.sd == 0.0 {
+            return self.t.mean.clamp(self.t.lower, self.t.upper);
         }
-        let a = (self.lower - self.mean) / self.sd;
-        let b = (self.upper - self.mean) / self.sd;
+        let (a, b) = (self.a, self.b);
         let z = if a >= 0.0 {
             // Upper half: use Q(z) = Φ(−z), decreasing from Q(a) to Q(b).
-            let qa = normal_cdf(-a);
-            let qb = normal_cdf(-b);
+            let (qa, qb) = (self.c0, self.c1);
             if qa - qb > 0.0 {
                 -normal_inv_cdf(qa - u * (qa - qb))
             } else {
@@ -477,26 +517,18 @@ impl TruncatedNormal {
             }
         } else if b <= 0.0 {
             // Lower half, mirror image.
-            let pa = normal_cdf(a);
-            let pb = normal_cdf(b);
+            let (pa, pb) = (self.c0, self.c1);
             if pb - pa > 0.0 {
                 normal_inv_cdf(pa + u * (pb - pa))
             } else {
                 -exp_tail(-b, -a, 1.0 - u)
             }
         } else {
-            let pa = normal_cdf(a);
-            let pb = normal_cdf(b);
+            let (pa, pb) = (self.c0, self.c1);
             normal_inv_cdf(pa + u * (pb - pa))
         };
         let z = z.clamp(a, b);
-        (self.mean + self.sd * z).clamp(self.lower, self.upper)
-    }
-
-    /// Draws one value by inversion of an open-interval uniform.
-    pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
-        let u: f64 = rng.sample(Open01);
-        self.inverse_cdf(u)
+        (self.t.mean + self.t.sd * z).clamp(self.t.lower, self.t.upper)
     }
 }
 

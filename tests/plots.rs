@@ -538,6 +538,7 @@ fn committed_figures_are_current() {
             "idler" => Kind::Idler,
             "validation" => Kind::Validation,
             "tornado" => Kind::Tornado,
+            "reliability" => Kind::Reliability,
             _ => Kind::Tradeoff,
         })
         .collect();

@@ -14,7 +14,7 @@ fn without_wall_time(s: &str) -> String {
 #[test]
 fn committed_solve_results_are_current() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for name in ["sepang-max-te", "sepang-min-footprint"] {
+    for name in ["sepang-max-te", "sepang-min-footprint", "sepang-buildable", "sepang-robust"] {
         let p = Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap();
         let spec = OptSpec::from_problem(p).unwrap();
         let sol = trackopt::opt::solve::solve(&spec, &|| {}).unwrap();
@@ -37,7 +37,7 @@ fn committed_sensitivity_results_are_current() {
     use trackopt::commands::sensitivity::{csvs, text};
     use trackopt::sensitivity::{analyse, Settings};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for name in ["sepang-max-te", "sepang-min-footprint"] {
+    for name in ["sepang-max-te", "sepang-min-footprint", "sepang-buildable", "sepang-robust"] {
         let p = Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap();
         let s = analyse(&p, &Settings::from_problem(&p)).unwrap();
         let dir = root.join("results").join(name);

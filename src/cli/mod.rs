@@ -47,6 +47,8 @@ pub enum KindArg {
     Tornado,
     /// Best η at each footprint 2BL.
     Tradeoff,
+    /// The optimal objective against the reliability target 0.5–0.99 of a chance constraint.
+    Reliability,
 }
 
 impl From<KindArg> for Kind {
@@ -58,6 +60,7 @@ impl From<KindArg> for Kind {
             KindArg::Validation => Kind::Validation,
             KindArg::Tornado => Kind::Tornado,
             KindArg::Tradeoff => Kind::Tradeoff,
+            KindArg::Reliability => Kind::Reliability,
         }
     }
 }

@@ -65,6 +65,12 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
         }
         Kind::Tornado => plot::tornado::plot(problem, path),
         Kind::Tradeoff => plot::tradeoff::plot(problem, path),
+        // The price of reliability: chance-constrained solves at each target, then drawn.
+        Kind::Reliability => {
+            let curve = crate::opt::reliability::curve(problem)?;
+            let spec = crate::opt::reliability::at_target(problem, curve.problem_target.unwrap_or(0.95))?;
+            plot::reliability::draw(&spec, &curve, path)
+        }
     }
 }
 
@@ -161,9 +167,10 @@ pub struct FigureSpec {
 const TABLE6: &str = "problems/sepang-table6.json";
 const KUBOTA: &str = "problems/kubota-rc20p.json";
 const MAX_TE: &str = "problems/sepang-max-te.json";
+const ROBUST: &str = "problems/sepang-robust.json";
 
 /// The committed figure set: every kind for the bundled problems.
-pub const FIGURE_SET: [FigureSpec; 9] = [
+pub const FIGURE_SET: [FigureSpec; 10] = [
     FigureSpec {
         file: "slip.svg",
         kind: Kind::Slip,
@@ -185,6 +192,7 @@ pub const FIGURE_SET: [FigureSpec; 9] = [
     FigureSpec { file: "tornado-optimum.svg", kind: Kind::Tornado, problem: MAX_TE, cg_offsets: None, weights: None },
     FigureSpec { file: "tradeoff.svg", kind: Kind::Tradeoff, problem: MAX_TE, cg_offsets: None, weights: None },
     FigureSpec { file: "tradeoff-grid.svg", kind: Kind::Tradeoff, problem: TABLE6, cg_offsets: None, weights: None },
+    FigureSpec { file: "reliability.svg", kind: Kind::Reliability, problem: ROBUST, cg_offsets: None, weights: None },
 ];
 
 /// `trackopt figures`: draws [`FIGURE_SET`] from the problems under `root` into `out`.

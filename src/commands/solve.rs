@@ -88,6 +88,8 @@ struct SolveOut<'a> {
     given_design: GivenOut<'a>,
     sensitivity: SensitivityOut<'a>,
     solver: &'a SolverStats,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reliability: Option<&'a crate::opt::reliability::Outcome>,
 }
 
 #[derive(Serialize)]
@@ -205,6 +207,7 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
         },
         sensitivity: SensitivityOut { metrics: sens_metrics(spec), local: sens },
         solver: &sol.stats,
+        reliability: sol.reliability.as_ref(),
     })
 }
 
@@ -229,6 +232,9 @@ pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: 
     out.push_str(&design_tables(&[("optimum", &sol.design), (GIVEN, &g.design)]));
     out.push_str(&performance_text(sol, g));
     out.push_str(&constraints_text(spec, sol));
+    if let Some(r) = &sol.reliability {
+        out.push_str(&crate::opt::reliability::text(spec, r));
+    }
     out.push_str(&variables_text(sol));
     out.push_str(&branches_text(sol));
     out.push_str(&local_text(spec, sens));

@@ -126,6 +126,10 @@ impl<'a> Evaluator<'a> {
         let centre: Vec<f64> = e.lower.iter().zip(&e.upper).map(|(l, u)| 0.5 * (l + u)).collect();
         let reference = e.performance(&centre).or_else(|| e.performance_of(&spec.base).map(|(p, _)| p));
         for (k, c) in spec.constraints.iter().enumerate() {
+            // A terrain-dependent limit of a reliability problem is held in probability instead.
+            if spec.chance.as_ref().is_some_and(|ch| ch.covers(k)) {
+                continue;
+            }
             for (upper, limit) in [(false, c.lower), (true, c.upper)] {
                 if let Some(limit) = limit {
                     e.rows.push(Row { constraint: Some(k), upper, limit, scale: row_scale(limit), metric: c.metric });
@@ -177,9 +181,14 @@ impl<'a> Evaluator<'a> {
         (self.spec.objective.metric.get)(p)
     }
 
-    /// Largest scaled violation of a performance (0 when feasible).
-    fn violation(&self, p: &Performance) -> f64 {
-        self.rows.iter().map(|r| r.value(p)).fold(0.0, f64::max)
+    /// Largest scaled violation of a performance at x (0 when feasible), the chance row included.
+    fn violation(&self, x: &[f64], p: &Performance) -> f64 {
+        self.rows.iter().map(|r| r.value(p)).fold(self.chance_row(x), f64::max).max(0.0)
+    }
+
+    /// The chance-constraint row at x (scaled, ≤ 0 holds; [`crate::reliability`]), or −∞ without one.
+    fn chance_row(&self, x: &[f64]) -> f64 {
+        self.spec.chance.as_ref().map_or(f64::NEG_INFINITY, |c| c.value(&self.design(x)))
     }
 
     /// Exact-penalty cost on the unit cube (for the swarm and the simplex).
@@ -197,7 +206,8 @@ impl<'a> Evaluator<'a> {
         match self.performance(&x) {
             None => REFUSED_COST + outside,
             Some(p) => {
-                let viol: f64 = self.rows.iter().map(|r| r.value(&p).max(0.0)).sum();
+                let viol: f64 =
+                    self.rows.iter().map(|r| r.value(&p).max(0.0)).sum::<f64>() + self.chance_row(&x).max(0.0);
                 self.sign * self.objective(&p) / self.fscale + PENALTY * (viol + outside)
             }
         }
@@ -221,12 +231,15 @@ impl NlpProblem for Evaluator<'_> {
         self.lower.len()
     }
     fn num_constraints(&self) -> usize {
-        self.rows.len()
+        self.rows.len() + usize::from(self.spec.chance.is_some())
     }
     fn eval(&self, x: &[f64], g: &mut [f64]) -> Option<f64> {
         let p = self.performance(x)?;
         for (gi, r) in g.iter_mut().zip(&self.rows) {
             *gi = r.value(&p);
+        }
+        if self.spec.chance.is_some() {
+            g[self.rows.len()] = self.chance_row(x);
         }
         Some(self.sign * self.objective(&p) / self.fscale)
     }
@@ -426,7 +439,7 @@ fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Starts) -> Opti
     };
     if k == 0 {
         let p = ev.performance(&[])?;
-        s.offer(Vec::new(), ev.sign * ev.objective(&p), ev.violation(&p), None);
+        s.offer(Vec::new(), ev.sign * ev.objective(&p), ev.violation(&[], &p), None);
         return Some(s);
     }
     // 1. Particle swarm over the unit cube; keep its final population for further starts.
@@ -481,7 +494,8 @@ fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Starts) -> Opti
     // The simplex point itself is a candidate (the SQP from it may end worse).
     let x_nm = ev.to_x(&simplex_u);
     if let Some(p) = ev.performance(&x_nm) {
-        s.offer(x_nm, ev.sign * ev.objective(&p), ev.violation(&p), None);
+        let v = ev.violation(&x_nm, &p);
+        s.offer(x_nm, ev.sign * ev.objective(&p), v, None);
     }
     // 4. A few SQP iterations from each of the best distinct simplex end points rank them (the
     //    simplex stalls on the kinks of the penalty; the SQP reaches its basin's constraints
@@ -986,9 +1000,23 @@ pub struct Solution {
     pub conflicts: Vec<(String, f64)>,
     pub branches: Vec<BranchReport>,
     pub stats: SolverStats,
+    /// The verified chance constraint of a `reliability` section.
+    pub reliability: Option<crate::opt::reliability::Outcome>,
 }
 
-/// Runs the whole pipeline. `progress` is called once per decided integer branch.
+/// Runs the whole pipeline: [`solve_once`], or for a problem with a `reliability` section the
+/// verified chance-constrained solve of [`crate::opt::reliability::solve`] (itself made of
+/// [`solve_once`] runs). `progress` is called once per finished branch.
+pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
+    if spec.chance.is_some() {
+        crate::opt::reliability::solve(spec, progress)
+    } else {
+        solve_once(spec, progress)
+    }
+}
+
+/// One run of the pipeline, the chance row of `spec.chance` included as it stands. `progress` is
+/// called once per decided integer branch.
 ///
 /// Integer branches: those a proof rules out are pruned first ([`BranchStatus::Pruned`]). When
 /// the teeth are enumerated and `solver.exhaustive` is false, the rest are searched best-first
@@ -999,7 +1027,7 @@ pub struct Solution {
 /// When no branch can be evaluated (each is pruned by a limit or refused by the model everywhere),
 /// the problem is infeasible: [`Error::Infeasible`] with [`no_branch_diagnosis`]; other failures
 /// are [`Error::Runtime`].
-pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
+pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
     let branches = spec.branches();
     let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
     let mut outcomes: Vec<Option<BranchOutcome>> = vec![None; branches.len()];
@@ -1252,6 +1280,11 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
     let conflicts = if feasible {
         Vec::new()
     } else {
+        let chance = ev.chance_row(&best.x);
+        let chance = (chance > FEASIBILITY_TOL).then(|| {
+            let target = spec.chance.as_ref().map_or(0.0, |c| c.level);
+            (format!("reliability (level {target:.4}: scaled quantile of the joint violation)"), chance)
+        });
         ev.rows
             .iter()
             .filter(|r| r.value(&performance) > FEASIBILITY_TOL)
@@ -1264,6 +1297,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
                 };
                 (format!("{name} ({side} {})", r.limit), (v - r.limit).abs())
             })
+            .chain(chance)
             .collect()
     };
 
@@ -1311,6 +1345,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
             starts: best.starts,
             starts_at_optimum: best.starts_agreeing,
         },
+        reliability: None,
     })
 }
 

@@ -104,6 +104,8 @@ pub struct OptSpec {
     pub constraints: Vec<Constraint>,
     pub objective: Objective,
     pub settings: Settings,
+    /// The chance constraint of a `reliability` section ([`crate::reliability`]).
+    pub chance: Option<crate::opt::reliability::Chance>,
 }
 
 fn bound_err(file: &Path, field: String, msg: String) -> Error {
@@ -316,7 +318,7 @@ impl OptSpec {
                 ));
             }
         }
-        let spec = OptSpec {
+        let mut spec = OptSpec {
             problem,
             variables,
             base,
@@ -325,7 +327,9 @@ impl OptSpec {
             constraints,
             objective: Objective { metric: m, sense, slip },
             settings,
+            chance: None,
         };
+        spec.chance = crate::opt::reliability::chance(&spec)?;
         // Each knob is bounded above; their product is bounded here.
         let work = spec.work();
         if work > MAX_SOLVER_WORK {

@@ -8,6 +8,7 @@
 //! | `validation` | [`validation`] | Tables 2–3: Kubota RC20P measured, the paper's prediction, trackopt |
 //! | `tornado` | [`mod@tornado`] | one-at-a-time sensitivity (MODEL.md section 6) |
 //! | `tradeoff` | [`mod@tradeoff`] | best η at each footprint 2BL |
+//! | `reliability` | [`mod@reliability`] | optimal objective against the reliability target (chance constraint) |
 //!
 //! Every plot function draws into memory, then writes the SVG atomically
 //! ([`crate::io::write_atomic`]: a temporary file, then a rename), and returns a [`PlotSummary`]:
@@ -19,6 +20,7 @@
 pub mod design;
 pub mod figure;
 pub mod idler;
+pub mod reliability;
 pub mod slip;
 pub mod tornado;
 pub mod tradeoff;
@@ -49,10 +51,13 @@ pub enum Kind {
     Tornado,
     /// Best η at each footprint 2BL.
     Tradeoff,
+    /// The optimal objective against the reliability target 0.5–0.99 of a chance constraint.
+    Reliability,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 6] = [Kind::Slip, Kind::Design, Kind::Idler, Kind::Validation, Kind::Tornado, Kind::Tradeoff];
+    pub const ALL: [Kind; 7] =
+        [Kind::Slip, Kind::Design, Kind::Idler, Kind::Validation, Kind::Tornado, Kind::Tradeoff, Kind::Reliability];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -62,6 +67,7 @@ impl Kind {
             Kind::Validation => "validation",
             Kind::Tornado => "tornado",
             Kind::Tradeoff => "tradeoff",
+            Kind::Reliability => "reliability",
         }
     }
 }

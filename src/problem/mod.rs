@@ -58,6 +58,7 @@ impl Problem {
         design.check().map_err(|e| Error::model(file, e))?;
         let operating = Operating { slip: raw.operating.as_ref().and_then(|o| o.slip).unwrap_or(DEFAULT_SLIP) };
         operating.check().map_err(|e| Error::model(file, e))?;
+        reliability_settings(&raw, file)?;
         Ok(Problem {
             file: file.to_path_buf(),
             name: raw
@@ -203,6 +204,88 @@ pub fn resolve_design(spec: &DesignSpec, file: &Path) -> Result<Design> {
         support_rollers: spec.support_rollers.unwrap_or(0),
         support_roller_diameter_m: spec.support_roller_diameter_m.unwrap_or(0.0),
     })
+}
+
+/// Default number of SAA terrain draws of a `reliability` section.
+pub const DEFAULT_RELIABILITY_SAMPLES: usize = 20_000;
+/// Default seed of the SAA draws.
+pub const DEFAULT_RELIABILITY_SEED: u64 = 1;
+/// Default number of verification draws.
+pub const DEFAULT_VERIFY_SAMPLES: usize = 200_000;
+/// Fewest expected failures N·(1 − target) a sample size must give.
+pub const MIN_EXPECTED_FAILURES: f64 = 20.0;
+/// Most SAA draws (kept in memory for the whole solve).
+pub const MAX_SAA_SAMPLES: usize = 1 << 21;
+/// Most verification draws (as many as `gsa::reliability` accepts).
+pub const MAX_VERIFY_SAMPLES: usize = 1 << 24;
+
+/// The checked `reliability` section, defaults filled in.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct ReliabilitySettings {
+    pub target: f64,
+    pub samples: usize,
+    pub seed: u64,
+    pub verify_samples: usize,
+}
+
+impl ReliabilitySettings {
+    /// Seed of the verification draws.
+    pub fn verify_seed(&self) -> u64 {
+        self.seed.wrapping_add(1)
+    }
+    /// The level the SAA enforces first: the target plus two standard errors of its estimate.
+    pub fn saa_level(&self) -> f64 {
+        let b = self.target;
+        (b + 2.0 * (b * (1.0 - b) / self.samples as f64).sqrt()).min(self.max_level())
+    }
+    /// The highest level the SAA can enforce: 20 allowed exceedances of the N draws.
+    pub fn max_level(&self) -> f64 {
+        1.0 - MIN_EXPECTED_FAILURES / self.samples as f64
+    }
+}
+
+/// Checks a problem file's `reliability` section: `None` when there is none.
+pub fn reliability_settings(raw: &ProblemFile, file: &Path) -> Result<Option<ReliabilitySettings>> {
+    let Some(r) = &raw.reliability else { return Ok(None) };
+    if raw.variables.as_ref().is_none_or(|v| v.is_empty()) {
+        return Err(Error::input(
+            file,
+            "reliability",
+            "a reliability section needs `variables` to choose a design from; this problem has none",
+        ));
+    }
+    let t = r.target;
+    if !(t.is_finite() && t > 0.0 && t < 1.0) {
+        return Err(Error::input(
+            file,
+            "reliability.target",
+            format!("reliability.target = {t} is outside the allowed range (0, 1)"),
+        ));
+    }
+    let samples = r.samples.unwrap_or(DEFAULT_RELIABILITY_SAMPLES);
+    let verify_samples = r.verify_samples.unwrap_or(DEFAULT_VERIFY_SAMPLES);
+    let need = (MIN_EXPECTED_FAILURES / (1.0 - t)).ceil();
+    for (name, n, max) in [
+        ("reliability.samples", samples, MAX_SAA_SAMPLES),
+        ("reliability.verify_samples", verify_samples, MAX_VERIFY_SAMPLES),
+    ] {
+        if (n as f64) < need || n > max {
+            return Err(Error::input(
+                file,
+                name,
+                format!(
+                    "{name} = {n} is outside the allowed range [{need}, {max}]: the target {t} needs at least \
+                     {MIN_EXPECTED_FAILURES} expected failures, n·(1 − target) ≥ {MIN_EXPECTED_FAILURES}"
+                ),
+            ));
+        }
+    }
+    Ok(Some(ReliabilitySettings {
+        target: t,
+        samples,
+        seed: r.seed.unwrap_or(DEFAULT_RELIABILITY_SEED),
+        verify_samples,
+    }))
 }
 
 #[cfg(test)]

@@ -257,6 +257,36 @@ pub struct ProblemFile {
     /// Calibration settings (`trackopt calibrate`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibrate: Option<CalibrateSpec>,
+    /// Chance-constrained design (`trackopt solve`): the terrain-dependent limits must hold on at
+    /// least `target` of the uncertain terrain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reliability: Option<ReliabilitySpec>,
+}
+
+/// The `reliability` section of a problem file: a chance-constrained optimum
+/// (`crate::opt::reliability`). Only `target` is required.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ReliabilitySpec {
+    /// Probability in (0, 1) with which every terrain-dependent limit must hold jointly when the
+    /// terrain is drawn from the `sensitivity` distributions (a draw the model refuses counts as a
+    /// violation). Required.
+    #[schemars(extend("exclusiveMinimum" = 0, "exclusiveMaximum" = 1))]
+    pub target: f64,
+    /// Terrain draws N of the sample-average approximation (default 20000). Needs
+    /// N·(1 − target) ≥ 20 expected failures; at most 2097152.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 20000))]
+    pub samples: Option<usize>,
+    /// Seed of the N draws (default 1). The verification draws use seed + 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 1))]
+    pub seed: Option<u64>,
+    /// Fresh Monte Carlo draws that verify the returned design (default 200000). Needs
+    /// verify_samples·(1 − target) ≥ 20; at most 16777216.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 200000))]
+    pub verify_samples: Option<usize>,
 }
 
 /// Notes: one string or a list of lines.

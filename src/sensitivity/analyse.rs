@@ -7,11 +7,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::{Deserialize, Serialize};
 
-use super::{
-    default_distributions, local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, TerrainDist, PHYSICAL,
-};
+use super::{local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, TerrainDist};
 use crate::error::{Error, Result};
-use crate::gsa::{self, Input, MorrisConfig, ReliabilityConfig, SobolConfig};
+use crate::gsa::{self, MorrisConfig, ReliabilityConfig, SobolConfig};
 use crate::io::{parse_json, read_text};
 use crate::model::{metric, Design, MetricInfo, TERRAIN_FIELDS};
 use crate::opt::solve::{solve, ConstraintReport};
@@ -209,40 +207,9 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         }
     }
 
-    // Distributions: defaults, then overrides.
-    let mut dists = default_distributions(&problem.terrain, problem.preset.as_ref());
-    let overrides = problem.raw.sensitivity.as_ref().and_then(|s| s.distributions.clone()).unwrap_or_default();
-    for (name, o) in overrides {
-        let path = format!("sensitivity.distributions.{name}");
-        let k = TERRAIN_FIELDS.iter().position(|f| *f == name).ok_or_else(|| {
-            Error::input(
-                &file,
-                &path,
-                format!("`{name}` is not a terrain parameter; valid: {}", TERRAIN_FIELDS.join(", ")),
-            )
-        })?;
-        let d = &mut dists[k];
-        d.mean = o.mean.unwrap_or(d.mean);
-        d.sd = o.sd.unwrap_or(d.sd);
-        d.lower = o.min.unwrap_or(d.lower);
-        d.upper = o.max.unwrap_or(d.upper);
-        let phys = PHYSICAL[k];
-        if !(d.sd >= 0.0 && d.sd.is_finite() && d.lower < d.upper && d.lower >= phys.0 && d.upper <= phys.1) {
-            return Err(Error::input(
-                &file,
-                &path,
-                format!(
-                    "needs sd ≥ 0 and {} ≤ min < max ≤ {} (physical values); got sd {}, [{}, {}]",
-                    phys.0, phys.1, d.sd, d.lower, d.upper
-                ),
-            ));
-        }
-    }
-    let inputs: Vec<Input> = dists
-        .iter()
-        .map(|d| Input::trunc_normal(d.parameter, d.mean, d.sd, d.lower, d.upper))
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| Error::input(&file, "sensitivity.distributions", e))?;
+    // Distributions: defaults, then overrides (one source for `sensitivity` and `reliability`).
+    let dists = crate::uncertainty::distributions(problem)?;
+    let inputs = crate::uncertainty::inputs(&dists, &file)?;
 
     // The chosen design, its slip, its metrics.
     let has_objective = problem.raw.objective.is_some();

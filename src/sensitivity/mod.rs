@@ -7,9 +7,10 @@ pub mod analyse;
 use serde::Serialize;
 
 use crate::model::terrain::{TERRAIN_FIELDS, TERRAIN_RANGES};
-use crate::model::{Design, MetricInfo, Preset, Range, Terrain, Variant};
+use crate::model::{Design, MetricInfo, Range, Terrain, Variant};
 pub use crate::problem::schema::{DistSpec, SensitivitySpec};
 use crate::sweep::SlipPoint;
+pub use crate::uncertainty::{default_distributions, distributions, inputs, TerrainDist, PHYSICAL};
 pub use analyse::{analyse, analyse_with_progress, MorrisRow, ReliabilityRow, Sensitivity, Settings, SobolRow};
 
 /// What is evaluated: a design on a terrain at a slip point, read out as a list of metrics.
@@ -239,40 +240,6 @@ pub fn one_at_a_time(target: &Target, params: &[Param], limits: &[(Option<f64>, 
     // Stable sort: ties keep the parameter order.
     rows.sort_by(|a, b| b.effect.partial_cmp(&a.effect).unwrap_or(std::cmp::Ordering::Equal));
     rows
-}
-
-/// Distribution of one terrain parameter for the global analysis.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
-pub struct TerrainDist {
-    pub parameter: &'static str,
-    pub mean: f64,
-    pub sd: f64,
-    pub lower: f64,
-    pub upper: f64,
-}
-
-/// Physical truncation of each terrain parameter: stiffness, cohesion, K and γ_d positive,
-/// 0 < φ < 60°.
-pub const PHYSICAL: [(f64, f64); 6] =
-    [(1e-6, 30.0), (1e-6, 200.0), (1e-6, 60.0 - 1e-6), (1e-6, 2.0), (1e-6, 1.0e5), (1e-6, 1.0e6)];
-
-/// Default distributions (MODEL.md section 6): the preset's uncertainty means and SDs (Table 1's
-/// undrained means and SDs; for K the preset's K with Table 1's 8.4 % relative SD), truncated to
-/// physical values. Without a preset: the terrain's values with Table 1's undrained relative SDs.
-pub fn default_distributions(terrain: &Terrain, preset: Option<&Preset>) -> Vec<TerrainDist> {
-    let undrained = crate::model::preset("sepang-undrained").expect("preset exists");
-    (0..6)
-        .map(|k| {
-            let (mean, sd) = match preset {
-                Some(p) => (p.uncertainty_mean[k], p.sd[k]),
-                None => {
-                    let rel = undrained.sd[k] / undrained.terrain.values()[k];
-                    (terrain.values()[k], rel * terrain.values()[k])
-                }
-            };
-            TerrainDist { parameter: TERRAIN_FIELDS[k], mean, sd, lower: PHYSICAL[k].0, upper: PHYSICAL[k].1 }
-        })
-        .collect()
 }
 
 /// Local sensitivity of the objective and every constrained metric at the optimum, over the
