@@ -1008,8 +1008,7 @@ pub fn curve(problem: &Problem) -> Result<Curve> {
     // One deterministic solve and one set of verification draws serve every target (they do not
     // depend on it).
     let first = at_target(problem, 0.5)?;
-    let det =
-        crate::opt::solve::solve_once(&OptSpec { chance: None, ..first.clone() }, &|| {})?;
+    let det = crate::opt::solve::solve_once(&OptSpec { chance: None, ..first.clone() }, &|| {})?;
     let verifier = first.chance.as_ref().expect("a reliability section").verifier()?;
     for &t in TARGETS.iter().filter(|&&t| fits(t)) {
         let spec = at_target(problem, t)?;
