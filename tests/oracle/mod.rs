@@ -132,7 +132,8 @@ pub fn gap(spec: &OptSpec, value: f64, reference: f64) -> f64 {
     s * (reference - value) / reference.abs().max(1e-12)
 }
 
-/// The problem set: every file under tests/problems, plus the bundled sepang-max-te.
+/// The problem set: every file under tests/problems, plus the bundled sepang-max-te and
+/// sepang-buildable.
 pub fn problem_files(root: &std::path::Path) -> Vec<std::path::PathBuf> {
     let mut v: Vec<_> = std::fs::read_dir(root.join("tests/problems"))
         .expect("tests/problems")
@@ -141,5 +142,6 @@ pub fn problem_files(root: &std::path::Path) -> Vec<std::path::PathBuf> {
         .collect();
     v.sort();
     v.push(root.join("problems/sepang-max-te.json"));
+    v.push(root.join("problems/sepang-buildable.json"));
     v
 }
