@@ -5,7 +5,7 @@
 //! `src/main.rs` with its argument types in `src/cli`, sits on top and is the only user of clap
 //! and indicatif, which come with the default feature `cli`; `tests/layering.rs` checks this):
 //!
-//! - [`model`]: the paper's model as `MODEL.md` reads it, pure functions over typed inputs.
+//! - [`model`]: the paper's model as `docs/MODEL.md` reads it, pure functions over typed inputs.
 //! - [`error`]: the typed error of every input, model and runtime failure, and its exit code.
 //! - [`tol`]: the feasibility tolerance and its per-limit scaling, shared by solver and reports.
 //! - [`io`]: reading text, parsing JSON with line and column, writing files atomically.

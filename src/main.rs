@@ -182,7 +182,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Every paper number of MODEL.md with trackopt's value and a verdict (results/reproduction.md).
+    /// Every paper number of docs/MODEL.md with trackopt's value and a verdict (results/reproduction.md).
     Reproduce {
         /// The repository folder holding `problems/` and `data/` (default: the current folder when
         /// it is a trackopt checkout, else the copies built into trackopt).

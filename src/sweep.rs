@@ -149,7 +149,7 @@ mod tests {
     fn peak_of_table6_matches_model_md() {
         let t = preset("sepang-undrained-design").unwrap().terrain;
         let (s, p) = peak_efficiency(&Design::table6(), &t, Variant::Default, 0.01, 0.5).unwrap();
-        // MODEL.md section 3: 0.7528 at i ≈ 0.087.
+        // docs/MODEL.md §3: 0.7528 at i ≈ 0.087.
         assert!(
             (p.tractive_efficiency - 0.7528).abs() < 5e-5 && (s - 0.087).abs() < 1e-3,
             "{s} {}",

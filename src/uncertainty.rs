@@ -25,7 +25,7 @@ pub struct TerrainDist {
 pub const PHYSICAL: [(f64, f64); 6] =
     [(1e-6, 30.0), (1e-6, 200.0), (1e-6, 60.0 - 1e-6), (1e-6, 2.0), (1e-6, 1.0e5), (1e-6, 1.0e6)];
 
-/// Default distributions (MODEL.md section 6): the preset's uncertainty means and SDs (Table 1's
+/// Default distributions (docs/MODEL.md §5): the preset's uncertainty means and SDs (Table 1's
 /// undrained means and SDs; for K the preset's K with Table 1's 8.4 % relative SD), truncated to
 /// physical values. Without a preset: the terrain's values with Table 1's undrained relative SDs.
 pub fn default_distributions(terrain: &Terrain, preset: Option<&Preset>) -> Vec<TerrainDist> {

@@ -1,4 +1,4 @@
-//! MODEL.md section 3: the numbers the default model must give for the Table 6 design on the
+//! docs/MODEL.md §3: the numbers the default model must give for the Table 6 design on the
 //! `sepang-undrained-design` terrain, to 4 significant figures.
 
 use trackopt::model::{evaluate, preset, Design, Operating, Performance, Variant};

@@ -257,7 +257,7 @@ fn slip_figure_is_the_model() {
     let lines: Vec<&SeriesSummary> = a.series.iter().filter(|x| x.style == SeriesStyle::Line).collect();
     assert_eq!(lines.len(), 3);
     assert!(lines.iter().all(|l| l.points.len() == 50), "0.01 … 0.50 by 0.01");
-    // η at 5, 10, 20 % slip, read back from the SVG, is the model's (MODEL.md section 3).
+    // η at 5, 10, 20 % slip, read back from the SVG, is the model's (docs/MODEL.md §3).
     let name = "e = +0.2 m (CG behind the mid-point), as the problem";
     for (slip, paper_model) in [(5.0, 72.90), (10.0, 75.11), (20.0, 69.36)] {
         let (v, drawn, tol) = drawn_value(&s, "(a)", name, slip);
@@ -265,7 +265,7 @@ fn slip_figure_is_the_model() {
         close(v, paper_model, 0.01);
         close(drawn, v, tol);
     }
-    // The peak marker: 75.28 % at i ≈ 8.7 % (MODEL.md section 3).
+    // The peak marker: 75.28 % at i ≈ 8.7 % (docs/MODEL.md §3).
     let peak = a.series(&format!("peak η, {name}")).unwrap();
     assert_eq!(peak.points.len(), 1);
     close(peak.points[0].1, 75.28, 0.005);
@@ -319,7 +319,7 @@ fn design_figure_is_the_model() {
         evaluate(&d, &design_terrain(), &Operating { slip: 0.1 }, Variant::Default).unwrap()
     };
     let (v, drawn, tol) = drawn_value(&s, "(b)", "W = 19.62 kN", 0.30);
-    close(v, 90.35, 0.01); // MODEL.md section 3: uniform sinkage 90.4 mm
+    close(v, 90.35, 0.01); // docs/MODEL.md §3: uniform sinkage 90.4 mm
     close(drawn, v, tol);
     for b in [0.2, 0.4] {
         let (v, drawn, tol) = drawn_value(&s, "(c)", "W = 19.62 kN", b);
@@ -328,7 +328,7 @@ fn design_figure_is_the_model() {
     }
     let (v, _, _) = drawn_value(&s, "(d)", "W = 13.73 kN", 1.3);
     close(v, 13.73 / (2.0 * 0.3 * 1.3), 1e-9);
-    // The model's R_tm/W falls with width (the paper's Fig. 6a says it rises: MODEL.md section 8).
+    // The model's R_tm/W falls with width (the paper's Fig. 6a says it rises: docs/MODEL.md §8).
     assert!(at(0.4, 2.0).motion_resistance_coeff < at(0.2, 2.0).motion_resistance_coeff);
     // Limits: 17 kPa and 100 mm.
     let limit = |panel: &str| {
@@ -347,7 +347,7 @@ fn idler_figure_is_the_model() {
     let s = draw(&table6(), Kind::Idler, &none(), &dir);
     assert_eq!(s.panels.len(), 5);
     let (v, drawn, tol) = drawn_value(&s, "(a)", "model: entry angle θ_fi", 0.4);
-    close(v, 35.68, 0.005); // MODEL.md section 3
+    close(v, 35.68, 0.005); // docs/MODEL.md §3
     close(drawn, v, tol);
     let (v, _, _) = drawn_value(&s, "(b)", "under the sprocket z_rs", 0.6);
     close(v, 140.5, 0.05);

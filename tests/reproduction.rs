@@ -15,7 +15,7 @@ fn committed_reproduction_report_is_current() {
 
 #[test]
 fn validation_scores_of_the_papers_prediction() {
-    // MODEL.md section 4: the paper's own prediction on the cleaned data.
+    // docs/MODEL.md §7: the paper's own prediction on the cleaned data.
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let p = trackopt::problem::Problem::from_file(&root.join("problems/kubota-rc20p.json")).unwrap();
     let v = trackopt::validate::validation(&p).unwrap();

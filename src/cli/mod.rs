@@ -88,7 +88,7 @@ impl From<KindArg> for Kind {
 /// The model variant.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum ModelArg {
-    /// MODEL.md's reading of the paper (the default).
+    /// docs/MODEL.md's reading of the paper (the default).
     Default,
     /// The paper's equations as printed.
     Literal,

@@ -15,7 +15,7 @@ pub struct EvalOptions {
     pub format: Format,
 }
 
-/// The JSON shape of `eval` (MODEL.md section 9).
+/// The JSON shape of `eval` (docs/MODEL.md §4).
 #[derive(Serialize)]
 pub struct EvalOutput<'a> {
     pub name: &'a str,

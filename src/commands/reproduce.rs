@@ -1,4 +1,4 @@
-//! `trackopt reproduce`: every paper number MODEL.md lists (sections 3, 4 and 8), the paper's
+//! `trackopt reproduce`: every paper number docs/MODEL.md lists (§3, §7 and §8), the paper's
 //! value beside trackopt's, the difference, and a verdict. Its output is committed as
 //! `results/reproduction.md`; a test checks the committed file against a fresh run.
 //!
@@ -252,7 +252,7 @@ fn reproduced_if(ok: bool) -> String {
 /// The report's sections and their checks, in order.
 const SECTIONS: &[Section] = &[
     Section {
-        title: "Table 6 design: pressure, sinkage, resistance, efficiency (MODEL.md section 3)",
+        title: "Table 6 design: pressure, sinkage, resistance, efficiency (docs/MODEL.md §3)",
         intro: "The paper's performance claims for its chosen design.",
         checks: &[
             num("mean ground pressure, kPa", 16.35, 4, 0.005, |c| c.p10.ground_pressure_kpa, ""),
@@ -392,12 +392,12 @@ const SECTIONS: &[Section] = &[
                 "largest CG offset behind the mid-point with rear sinkage ≤ 100 mm, m",
                 "–",
                 |c| sig(c.cg_limit_m, 3),
-                |_| "MODEL.md: e ≈ 0.0376 m".into(),
+                |_| "docs/MODEL.md: e ≈ 0.0376 m".into(),
             ),
         ],
     },
     Section {
-        title: "Design figures and the centre of gravity (MODEL.md sections 3, 7 and 8)",
+        title: "Design figures and the centre of gravity (docs/MODEL.md §3 and §8)",
         intro: "Numbers the paper reads off its Figs. 4–12.",
         checks: FIGURE_CHECKS,
     },
@@ -420,12 +420,12 @@ const SECTIONS: &[Section] = &[
                 "drawbar pull at 10 % slip, e = 0, kN",
                 "–",
                 |c| sig(c.literal_level.drawbar_pull_kn, 3),
-                |_| "MODEL.md: ≈ 0.773 kN".into(),
+                |_| "docs/MODEL.md: ≈ 0.773 kN".into(),
             ),
         ],
     },
     Section {
-        title: "Inconsistencies inside the paper (MODEL.md section 8)",
+        title: "Inconsistencies inside the paper (docs/MODEL.md §8)",
         intro: "Numbers the paper gives twice, differently. trackopt uses Table 6 where the two disagree.",
         checks: &[
             fixed(
@@ -448,7 +448,7 @@ const SECTIONS: &[Section] = &[
         ],
     },
     Section {
-        title: "Validation against the Kubota RC20P (Tables 2–5; MODEL.md section 4)",
+        title: "Validation against the Kubota RC20P (Tables 2–5; docs/MODEL.md §7)",
         intro:
             "Predicted − measured on the cleaned data (`data/kubota_rc20p.csv`). The paper's Table 4 was computed on \
                 the printed data with its copy errors; Table 5's on the same data as here.",
@@ -456,7 +456,7 @@ const SECTIONS: &[Section] = &[
     },
 ];
 
-const SINKAGE_REASON: &str = "no reading of Eq. 1 gives both these and 90 mm at 19.62 kN (MODEL.md section 8)";
+const SINKAGE_REASON: &str = "no reading of Eq. 1 gives both these and 90 mm at 19.62 kN (docs/MODEL.md §8)";
 const CONSTANT_R: &str = "no term of Eq. 21–28 depends on slip, so the model's coefficient is constant";
 const FIG6A: &str = "the model's coefficient falls with width; the paper says it rises";
 const FIG6B: &str = "same sign, different size";
@@ -613,7 +613,7 @@ const FIGURE_CHECKS: &[Check] = &[
         "turning-moment resistance μ_l W L/4, N·m (Fig. 7–8)",
         "3800",
         |_| format!("{:.0}", 1000.0 * 0.39 * 19.62 * 2.0 / 4.0),
-        |_| "by construction: μ_l = 0.39 is chosen to match (MODEL.md section 2)".into(),
+        |_| "by construction: μ_l = 0.39 is chosen to match (docs/MODEL.md §3)".into(),
     ),
     fixed("sprocket torque when turning, N·m", "4900", "–", "not reproducible: the paper gives no turning model"),
 ];
@@ -624,15 +624,15 @@ const KUBOTA_CHECKS: &[Check] = &[
     num("paper's DP prediction: SD, kN (Table 4)", 0.6198, 4, 0.0005, |c| c.dp_paper.sd, "as above"),
     num("paper's DP prediction: SE, kN (Table 4)", 0.1422, 4, 0.0005, |c| c.dp_paper.se, "as above"),
     num("paper's DP prediction: t (Table 4)", 5.133, 4, 0.005, |c| c.dp_paper.t, "as above"),
-    num("paper's DP prediction: RMSE, kN (MODEL.md)", 0.920, 3, 0.0005, |c| c.dp_paper.rmse, ""),
+    num("paper's DP prediction: RMSE, kN (docs/MODEL.md)", 0.920, 3, 0.0005, |c| c.dp_paper.rmse, ""),
     num("paper's TE prediction: mean difference, points (Table 5)", 1.7698, 5, 0.0005, |c| c.te_paper.mean, ""),
     num("paper's TE prediction: SD, points (Table 5)", 2.3788, 5, 0.0005, |c| c.te_paper.sd, ""),
     num("paper's TE prediction: SE, points (Table 5)", 0.5457, 4, 0.0005, |c| c.te_paper.se, ""),
     num("paper's TE prediction: t (Table 5)", 3.2429, 5, 0.0005, |c| c.te_paper.t, ""),
     num("paper's TE prediction: p (Table 5)", 0.0045, 2, 0.00005, |c| c.te_paper.p_two_sided, ""),
-    num("paper's TE prediction: RMSE, points (MODEL.md)", 2.91, 3, 0.005, |c| c.te_paper.rmse, ""),
+    num("paper's TE prediction: RMSE, points (docs/MODEL.md)", 2.91, 3, 0.005, |c| c.te_paper.rmse, ""),
     num(
-        "trackopt DP RMSE, kN (MODEL.md: ≈ 2.8)",
+        "trackopt DP RMSE, kN (docs/MODEL.md: ≈ 2.8)",
         0.920,
         3,
         0.05,
@@ -640,7 +640,7 @@ const KUBOTA_CHECKS: &[Check] = &[
         "the model's resistance is too high for this vehicle (below)",
     ),
     num(
-        "trackopt TE RMSE, points (MODEL.md: ≈ 15)",
+        "trackopt TE RMSE, points (docs/MODEL.md: ≈ 15)",
         2.91,
         3,
         0.5,
@@ -663,7 +663,7 @@ const KUBOTA_CHECKS: &[Check] = &[
         ours: Text::Made(|c| format!("{} at every slip", sig(c.kubota.resistance_trackopt_kn, 3))),
         verdict: Text::Fixed(
             "**not reproduced**: the paper's resistance is several times smaller at low slip and rises with slip; \
-             Eq. 21–28 give a constant. MODEL.md quotes ≈ 0.22 kN; this reading of Tables 2–3 gives the values shown.",
+             Eq. 21–28 give a constant. An earlier reading quoted ≈ 0.22 kN; this reading of Tables 2–3 gives the values shown.",
         ),
     },
     Check::Note {
@@ -703,7 +703,7 @@ pub fn run(root: &Path) -> Result<String> {
         "# Reproduction of the paper's numbers\n\n\
          Made by `trackopt reproduce --wide > results/reproduction.md`; never edited by hand (a test compares this file \
          with a fresh run). Terrain `sepang-undrained-design`, model `default`, design Table 6 (e = +0.20 m) unless \
-         a row says otherwise. Paper numbers are as printed; trackopt's are MODEL.md's reading of Eq. 1–36. \
+         a row says otherwise. Paper numbers are as printed; trackopt's are docs/MODEL.md's reading of Eq. 1–36. \
          A row is *reproduced* when the difference is within the paper's own rounding (or the stated tolerance).\n\n",
     );
     for s in SECTIONS {

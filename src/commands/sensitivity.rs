@@ -1,5 +1,5 @@
 //! `trackopt sensitivity`: what moves the result, what relaxing a limit buys, and whether the
-//! design still works on weaker peat (MODEL.md section 6).
+//! design still works on weaker peat (docs/MODEL.md §5).
 //!
 //! At a fixed chosen design (the optimum by default): local derivatives and elasticities, the
 //! one-at-a-time ±5/10 % table, the shadow prices of the solve, and under terrain uncertainty

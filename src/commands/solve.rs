@@ -205,7 +205,7 @@ fn sense_name(s: Sense) -> &'static str {
     }
 }
 
-/// The JSON report (MODEL.md section 9). Deterministic: no wall time.
+/// The JSON report (docs/MODEL.md §4). Deterministic: no wall time.
 pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> String {
     to_json(&SolveOut {
         name: &spec.problem.name,

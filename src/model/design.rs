@@ -1,4 +1,4 @@
-//! The vehicle design: MODEL.md section 1, one vehicle with two identical tracks.
+//! The vehicle design: docs/MODEL.md §1, one vehicle with two identical tracks.
 
 use serde::{Deserialize, Serialize};
 
@@ -54,7 +54,7 @@ pub struct Design {
     pub support_roller_diameter_m: f64,
 }
 
-/// Default μ_l (MODEL.md section 2, steering).
+/// Default μ_l (docs/MODEL.md §3, steering).
 pub const DEFAULT_LATERAL_RESISTANCE_COEFF: f64 = 0.39;
 
 /// Sprocket pitch diameter from its teeth and the track pitch: D_rs = T_p / sin(π/z).
@@ -235,7 +235,7 @@ impl Design {
         self
     }
 
-    /// The paper's Table 6 design (MODEL.md section 1), with e = +0.20 m (x_cg = −0.80 m with the
+    /// The paper's Table 6 design (docs/MODEL.md §1), with e = +0.20 m (x_cg = −0.80 m with the
     /// idler at −2.0 m and the sprocket at 0).
     pub fn table6() -> Design {
         Design {

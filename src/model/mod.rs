@@ -1,4 +1,4 @@
-//! The terramechanics model of the paper, as `MODEL.md` reads it: pure functions over typed
+//! The terramechanics model of the paper, as `docs/MODEL.md` reads it: pure functions over typed
 //! inputs, no I/O.
 //!
 //! One module per physical piece, each formula with its paper equation number:
@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Variant {
-    /// MODEL.md's fixed reading.
+    /// docs/MODEL.md's fixed reading.
     #[default]
     Default,
     /// The paper as printed: Wong's peak shear law whatever the terrain says, and
@@ -175,7 +175,7 @@ pub fn metric_names() -> Vec<&'static str> {
     METRICS.iter().map(|m| m.name).collect()
 }
 
-/// Evaluates one design on one terrain at one slip (MODEL.md section 2, steps 1–21).
+/// Evaluates one design on one terrain at one slip (docs/MODEL.md §3, step 1–21).
 ///
 /// Every input is checked first ([`Design::check`], [`Terrain::check`], [`Operating::check`]).
 /// Then the design is refused where the model's geometry or statics break down: a sinkage at or
@@ -254,8 +254,8 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     // Step 9: road-wheel sinkage (Eq. 3–4, 35).
     let s_r = sinkage::road_wheel_spacing_m(d.road_wheel_diameter_m, d.road_wheel_gap_m);
     // Floored at 0: with the CG far forward (θ_ti < 0) and many wheels, Eq. 3–4 could place the
-    // mean road-wheel sinkage above the surface; MODEL.md step 9 says nothing of it, and a
-    // negative sinkage has no meaning for Eq. 22–26.
+    // mean road-wheel sinkage above the surface; a track cannot rise above it (docs/MODEL.md §3,
+    // step 9), and a negative sinkage has no meaning for Eq. 22–26.
     let z_mp = sinkage::main_sinkage_m(z_fi, d.road_wheels, s_r, th_ti).max(0.0);
 
     // Step 10: segment slips (Eq. 8–11).

@@ -1,12 +1,12 @@
 //! Sprocket torque and power, engine and drawbar power, tractive efficiency (Eq. 29–33), and
-//! the steering check (Wong, *Theory of Ground Vehicles*); MODEL.md steps 17–18.
+//! the steering check (Wong, *Theory of Ground Vehicles*); docs/MODEL.md §3, steps 17–18.
 
 /// Normal reaction F_n = (W − F_tt sin θ_ti)/cos θ_ti, kN (with Eq. 29).
 pub fn normal_reaction_kn(weight_kn: f64, thrust_kn: f64, trim_rad: f64) -> f64 {
     (weight_kn - thrust_kn * trim_rad.sin()) / trim_rad.cos()
 }
 
-/// Sprocket torque of the whole vehicle, kN·m (Eq. 29 as MODEL.md reads the garbled print):
+/// Sprocket torque of the whole vehicle, kN·m (Eq. 29 as docs/MODEL.md reads the garbled print):
 /// Q = (F_tt − R_tm)(R_rs + H) + W(h_cg − R_rs) sin θ_ti + (L/2 − e) cos θ_ti (F_n − W).
 pub struct TorqueInputs {
     pub thrust_kn: f64,

@@ -1,5 +1,5 @@
 //! Motion resistance: compaction (Eq. 21–23), bulldozing (Eq. 24–26) and internal (Eq. 27);
-//! MODEL.md steps 13–16.
+//! docs/MODEL.md §3, steps 13–16.
 
 /// Standard gravity used to turn the weight into a mass, m/s².
 pub const G_M_S2: f64 = 9.81;
@@ -30,7 +30,7 @@ pub fn n_phi(friction_angle_rad: f64) -> f64 {
     t * t
 }
 
-/// Bulldozing resistance of both tracks at one segment's sinkage (Eq. 24–26, as MODEL.md reads
+/// Bulldozing resistance of both tracks at one segment's sinkage (Eq. 24–26, as docs/MODEL.md reads
 /// them): R_b(z) = 2B·[γ_d z² N_φ + c z √N_φ], kN.
 pub fn bulldozing_kn(
     track_width_m: f64,

@@ -1,7 +1,7 @@
 //! Ground pressure and sinkage under the idler, the main straight track and the sprocket
-//! (paper Eq. 1–4; MODEL.md section 2, steps 1–5 and 9).
+//! (paper Eq. 1–4; docs/MODEL.md §3, step 1–5 and 9).
 
-/// Mean ground pressure σ = W / (2BL), kPa, for two tracks (MODEL.md step 1).
+/// Mean ground pressure σ = W / (2BL), kPa, for two tracks (docs/MODEL.md §3, step 1).
 pub fn mean_pressure_kpa(weight_kn: f64, track_width_m: f64, contact_length_m: f64) -> f64 {
     weight_kn / (2.0 * track_width_m * contact_length_m)
 }
@@ -30,7 +30,7 @@ pub fn sinkage_m(
 }
 
 /// End pressures (idler, sprocket) from the CG offset, kPa: the linear pressure of a rigid track
-/// in moment balance, p = σ(1 ∓ 6e/L) (MODEL.md step 4). Valid for |6e/L| ≤ 1.
+/// in moment balance, p = σ(1 ∓ 6e/L) (docs/MODEL.md §3, step 4). Valid for |6e/L| ≤ 1.
 pub fn end_pressures_kpa(mean_pressure_kpa: f64, cg_offset_m: f64, contact_length_m: f64) -> (f64, f64) {
     let r = 6.0 * cg_offset_m / contact_length_m;
     (mean_pressure_kpa * (1.0 - r), mean_pressure_kpa * (1.0 + r))

@@ -1,4 +1,4 @@
-//! Slip of each track segment (Eq. 8–11; MODEL.md section 2, step 10).
+//! Slip of each track segment (Eq. 8–11; docs/MODEL.md §3, step 10).
 
 /// Mean slip over a wheel arc, from integrating Eq. 8 (the result is Eq. 9):
 /// i_arc = [θ − (1 − i)(sin(θ + θ_ti) − sin θ_ti)] / (θ + θ_ti).
@@ -19,7 +19,7 @@ pub fn arc_slip(slip: f64, angle_rad: f64, trim_rad: f64) -> f64 {
 /// θ + θ_ti, so with the CG ahead of the mid-point (θ_ti < 0) and a vanishing sprocket arc
 /// (θ_rs + θ_ti → 0) its numerator stays finite while the span goes to zero: 15.96 at
 /// e = −0.3333 on Table 6 (issue 12). Eq. 9 is kept where it lies in [lo, hi] (every ordinary
-/// design: MODEL.md section 3 is unchanged) and clamped to that range elsewhere, so a vanishing
+/// design: docs/MODEL.md §3 is unchanged) and clamped to that range elsewhere, so a vanishing
 /// arc takes the local slip of its one point, which tends to i as θ_ti → 0. That arc has no length,
 /// so it carries no thrust whatever its slip. With θ < 90° (the model refuses a wheel sunk past
 /// its axle), hi < 1 and every arc slip is in [i, 1).
@@ -63,7 +63,7 @@ mod tests {
 
     #[test]
     fn eq9_is_kept_inside_the_local_range() {
-        // Table 6 at e = +0.20 (MODEL.md section 3): θ_ti = 2.958°, θ_fi = 35.68°, θ_rs = 72.77°.
+        // Table 6 at e = +0.20 (docs/MODEL.md §3): θ_ti = 2.958°, θ_fi = 35.68°, θ_rs = 72.77°.
         let tt = 2.958_f64.to_radians();
         for (th, want) in [(35.68_f64, 0.1590), (72.77, 0.3362)] {
             let th = th.to_radians();

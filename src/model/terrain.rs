@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{check_range, ModelError, Range};
 
-/// The shear stress–displacement law used for thrust (MODEL.md section 2, step 11).
+/// The shear stress–displacement law used for thrust (docs/MODEL.md §3, step 11).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShearLaw {
@@ -117,7 +117,7 @@ pub struct Preset {
     pub terrain: Terrain,
     /// Standard deviations of the six numeric parameters (order of [`TERRAIN_FIELDS`]), for
     /// uncertainty work. These are Table 1's SDs; for K of the design preset, Table 1's relative
-    /// SD (8.4 %) applied to the preset's K (MODEL.md section 6).
+    /// SD (8.4 %) applied to the preset's K (docs/MODEL.md §5).
     pub sd: [f64; 6],
     /// Means of the uncertainty distribution (Table 1's means; for K the preset's value).
     pub uncertainty_mean: [f64; 6],
@@ -137,7 +137,7 @@ const DRAINED_SD: [f64; 6] = [0.78, 0.39, 2.19, 0.0017, 13.37, 74.27];
 /// Why not Table 1's K = 1.19 cm: with it the thrust of a 2 m track saturates (Janosi) or
 /// collapses (Wong's peak law) below 2 % slip, which contradicts Tables 2–3 and every slip curve
 /// of the paper. K = 0.077 m is what Table 2's predicted drawbar-pull curve implies (rms 0.18 kN);
-/// the paper's own design figures at 5 % and 20 % slip imply 0.070 m (MODEL.md section 1).
+/// the paper's own design figures at 5 % and 20 % slip imply 0.070 m (docs/MODEL.md §2).
 pub const DESIGN_SHEAR_MODULUS_M: f64 = 0.077;
 
 fn terrain_from(values: [f64; 6], shear_law: ShearLaw) -> Terrain {

@@ -1,4 +1,4 @@
-//! Thrust of the track bottom and the grouser sides (Eq. 12–20; MODEL.md steps 11–12).
+//! Thrust of the track bottom and the grouser sides (Eq. 12–20; docs/MODEL.md §3, steps 11–12).
 
 use super::terrain::ShearLaw;
 
@@ -17,7 +17,7 @@ fn inv_factorial(k: i32) -> f64 {
     (1..=k).fold(1.0, |acc, j| acc / f64::from(j))
 }
 
-/// Mean of τ/τ_max over a length ℓ sheared at slip s, with U = s·ℓ/K (MODEL.md step 11).
+/// Mean of τ/τ_max over a length ℓ sheared at slip s, with U = s·ℓ/K (docs/MODEL.md §3, step 11).
 ///
 /// - Janosi–Hanamoto: g(U) = 1 − (1 − e^(−U))/U.
 /// - Wong peak (the exact integral of Eq. 12, Eq. 13): g(U) = (e/U)(1 − (1 + U)e^(−U)).

@@ -53,7 +53,7 @@ pub fn footprint_front(spec: &OptSpec, limits_m2: &[f64]) -> Vec<FrontPoint> {
 }
 
 /// Footprint limits of the front: 17 points from W/p (the ground-pressure limit `max_pressure_kpa`,
-/// 17 kPa in MODEL.md section 5) to the box's largest 2BL.
+/// 17 kPa in docs/MODEL.md §6) to the box's largest 2BL.
 pub fn footprint_limits(spec: &OptSpec, max_pressure_kpa: f64) -> Vec<f64> {
     let range = |name: &str| {
         spec.variables.iter().find(|v| v.field.name == name).map(|v| (v.lower, v.upper)).unwrap_or_else(|| {

@@ -216,7 +216,7 @@ struct SinkagePre {
 
 impl SinkagePre {
     fn new(d: &Design) -> SinkagePre {
-        // The same steps as `model::evaluate_unchecked` (MODEL.md steps 1–5 and 9).
+        // The same steps as `model::evaluate_unchecked` (docs/MODEL.md §3, steps 1–5 and 9).
         let d = d.with_sprocket_resolved();
         let (b, l) = (d.track_width_m, d.contact_length_m);
         let sigma = sinkage::mean_pressure_kpa(d.weight_kn, b, l); // Eq. 1 (σ = W/(2BL))

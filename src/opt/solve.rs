@@ -1,4 +1,4 @@
-//! The design optimiser (MODEL.md section 5): an integer layer over (road wheels, sprocket
+//! The design optimiser (docs/MODEL.md §6): an integer layer over (road wheels, sprocket
 //! teeth), and for each pair a particle swarm (argmin), Nelder–Mead (argmin) and a trust-region
 //! SQP polish whose QPs clarabel solves ([`super::sqp`]). The SQP's multipliers are the shadow
 //! prices of the active constraints; each is checked by re-solving with the limit moved.

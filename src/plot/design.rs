@@ -255,7 +255,7 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
         ),
         format!(
             "R_tm/W from B = {} to {} m: {}. The paper's Fig. 6a has it rising 17–24 %; the model's falls \
-             (MODEL.md §8).",
+             (docs/MODEL.md §8).",
             fix(width_range.0, 2),
             fix(width_range.1, 2),
             list(&by_width)

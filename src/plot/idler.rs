@@ -219,7 +219,7 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
             problem.variant.name()
         ),
         "Sinkage does not depend on the idler diameter in the model (Eq. 1–4): the paper's Fig. 9 has it falling. \
-         Eq. 6 gives about 60° at 100 mm sinkage with a 0.40 m idler, not the paper's 78° (MODEL.md §8)."
+         Eq. 6 gives about 60° at 100 mm sinkage with a 0.40 m idler, not the paper's 78° (docs/MODEL.md §8)."
             .to_string(),
         "The paper's 4900 N·m (Figs. 7–8) is the torque in a turn, which the paper does not model; (e) is the \
          straight-running torque of Eq. 29."

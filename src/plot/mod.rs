@@ -6,7 +6,7 @@
 //! | `design` | [`design`] | Figs. 4–6: ground pressure, sinkage, motion-resistance coefficient against B and L |
 //! | `idler` | [`idler`] | Figs. 7, 9, 10: entry angle, sinkage, η and torque against idler and sprocket size |
 //! | `validation` | [`validation`] | Tables 2–3: Kubota RC20P measured, the paper's prediction, trackopt |
-//! | `tornado` | [`mod@tornado`] | one-at-a-time sensitivity (MODEL.md section 6) |
+//! | `tornado` | [`mod@tornado`] | one-at-a-time sensitivity (docs/MODEL.md §5) |
 //! | `tradeoff` | [`mod@tradeoff`] | best η at each footprint 2BL |
 //! | `reliability` | [`mod@reliability`] | optimal objective against the reliability target (chance constraint) |
 //!

@@ -213,13 +213,13 @@ pub fn plot(problem: &Problem, overlay: &Overlay, slips: &[f64], path: &Path) ->
             problem.variant.name()
         ),
         "R_tm does not depend on slip in the model (Eq. 21–28), so panels (c) and (e) are flat; the paper's Fig. 13 \
-         has it rising from 7.23 to 10.19 % of W over 5–20 % slip (MODEL.md §8)."
+         has it rising from 7.23 to 10.19 % of W over 5–20 % slip (docs/MODEL.md §8)."
             .to_string(),
     ];
     if matches!(overlay, Overlay::CgOffsets(_)) {
         notes.push(
             "Paper Fig. 12: peak η 70.5 % (e = 0) and 79.8 % (e = +0.30 m); the model's gain from moving the CG \
-             back is far smaller (MODEL.md §3, §8)."
+             back is far smaller (docs/MODEL.md §3, §8)."
                 .into(),
         );
     }

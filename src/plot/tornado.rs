@@ -1,4 +1,4 @@
-//! `tornado`: a one-at-a-time sensitivity chart (MODEL.md section 6).
+//! `tornado`: a one-at-a-time sensitivity chart (docs/MODEL.md §5).
 //!
 //! [`tornado`] draws any table of low/high results as plain data; the sensitivity command can
 //! feed it its own table. [`one_at_a_time`] computes the simple table the `tornado` kind draws

@@ -27,7 +27,7 @@ pub struct TradeoffMarker {
     pub feasible: bool,
 }
 
-/// Limits of the grid search (MODEL.md section 5).
+/// Limits of the grid search (docs/MODEL.md §6).
 pub const MAX_SINKAGE_M: f64 = 0.10;
 pub const MAX_GROUND_PRESSURE_KPA: f64 = 17.0;
 /// The grid: B and L over the paper's ranges, e over ±0.30 m.

@@ -90,7 +90,7 @@ pub fn plot_validation(problem: &Problem, v: &Validation, path: &Path) -> Result
     let notes = vec![
         format!(
             "{}: W = {} kN, B × L = {} × {} m, e = {} m, H = {} m, D_fi = D_rs = {} m, v = {} km/h (H, D and v are \
-             assumed: the paper does not give them, MODEL.md §4); terrain {}, model `{}`; data {}.",
+             assumed: the paper does not give them, docs/MODEL.md §7); terrain {}, model `{}`; data {}.",
             v.name,
             num(d.weight_kn),
             num(d.track_width_m),
@@ -106,7 +106,7 @@ pub fn plot_validation(problem: &Problem, v: &Validation, path: &Path) -> Result
         format!(
             "RMSE over the {} measured slips. trackopt's motion resistance is {} kN at every slip (Eq. 21–28 do not \
              depend on slip); Table 3 at low slip implies about 0.22 kN, and the paper's 1 % efficiency row (27.5 %) \
-             contradicts the rest of its table (MODEL.md §8).",
+             contradicts the rest of its table (docs/MODEL.md §8).",
             v.rows.len(),
             fix(v.resistance_trackopt_kn, 2)
         ),

@@ -12,7 +12,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::model::terrain::{preset_names, ShearLaw};
 use crate::model::Variant;
 
-/// The design block of a problem file (MODEL.md section 1 names).
+/// The design block of a problem file (docs/MODEL.md §1 names).
 #[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DesignSpec {
@@ -227,7 +227,7 @@ pub struct ProblemFile {
     /// Free text: where the numbers come from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub notes: Option<Notes>,
-    /// `default` (MODEL.md's reading) or `literal` (the paper as printed).
+    /// `default` (docs/MODEL.md's reading) or `literal` (the paper as printed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<Variant>,
     pub terrain: TerrainSpec,

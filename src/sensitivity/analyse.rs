@@ -1,4 +1,4 @@
-//! The sensitivity pipeline around a chosen design (MODEL.md section 6): the settings with their
+//! The sensitivity pipeline around a chosen design (docs/MODEL.md §5): the settings with their
 //! defaults, range checks, the terrain distributions with the problem's overrides, then local and
 //! one-at-a-time tables, Sobol, Morris and reliability under terrain uncertainty.
 

@@ -1,4 +1,4 @@
-//! Sensitivity around a chosen design (MODEL.md section 6): local derivatives and elasticities,
+//! Sensitivity around a chosen design (docs/MODEL.md §5): local derivatives and elasticities,
 //! one-at-a-time perturbations (the tornado table), and the terrain distributions that the global
 //! analysis ([`crate::gsa`]) samples.
 
