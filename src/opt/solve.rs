@@ -294,6 +294,9 @@ const DIVERSE: f64 = 0.3;
 /// A relaxation prunes a range only if its optimum is worse than the incumbent by this relative
 /// margin (a guard against a relaxation that the local multistart solved slightly short).
 const BOUND_MARGIN: f64 = 1e-4;
+/// A relaxation bound that would skip its range but lies within this relative distance of the
+/// incumbent is re-examined from the far side of the box first ([`recheck_relaxation`]).
+const NEAR_BOUND: f64 = 0.02;
 /// Nodes of the integer search solved in parallel per wave (best-first).
 const WAVE: usize = 4;
 
@@ -539,6 +542,40 @@ fn confirm(ev: &Evaluator<'_>, spec: &OptSpec, s: &mut Search, extra: usize) {
     s.next_sobol = index;
 }
 
+/// Starts on the far side of the box: the point x with one variable that sits on a bound moved
+/// to its opposite bound, for each such variable (the relaxation's continuous teeth excluded).
+/// Basins of these problems often differ by which bound a variable sits on (a narrow or a wide
+/// track), and a multistart that found one such corner can miss its mirror image.
+fn flipped_starts(ev: &Evaluator<'_>, x: &[f64]) -> Vec<Vec<f64>> {
+    let k = ev.spec.variables.len().min(x.len());
+    let mut out = Vec::new();
+    for i in 0..k {
+        let (l, h) = (ev.lower[i], ev.upper[i]);
+        let tol = 1e-6 * (h - l);
+        let other = if x[i] - l <= tol {
+            h
+        } else if h - x[i] <= tol {
+            l
+        } else {
+            continue;
+        };
+        let mut y = x.to_vec();
+        y[i] = other;
+        out.push(y);
+    }
+    out
+}
+
+/// SQP starts from the [`flipped_starts`] of the search's best point.
+fn polish_flipped(ev: &Evaluator<'_>, spec: &OptSpec, s: &mut Search) {
+    if s.violation > FEASIBILITY_TOL {
+        return;
+    }
+    for y in flipped_starts(ev, &s.x.clone()) {
+        s.polish(ev, spec, &y);
+    }
+}
+
 /// The outcome of one integer branch.
 #[derive(Clone, Debug)]
 pub struct BranchOutcome {
@@ -701,7 +738,10 @@ pub fn solve_branch(spec: &OptSpec, n: u32, z: Option<u32>) -> BranchOutcome {
     let mut out = BranchOutcome::skipped(n, z, BranchStatus::Infeasible, String::new());
     match search(&ev, spec, branch_seed(spec.settings.seed, n, z), Starts::BRANCH) {
         None => out.reason = "the model refuses every point the search tried (lift-off, buried wheel or pitch)".into(),
-        Some(s) => out.set_search(&ev, s),
+        Some(mut s) => {
+            polish_flipped(&ev, spec, &mut s);
+            out.set_search(&ev, s);
+        }
     }
     out.evaluations = counter.load(Ordering::Relaxed);
     out
@@ -715,6 +755,8 @@ struct Node {
     /// Lower bound on the minimised value over the node (from the relaxation `from`), −∞ if none.
     bound: f64,
     from: Option<(u32, u32)>,
+    /// The relaxation's optimum (x with the continuous teeth last), if it found a feasible one.
+    at: Option<Vec<f64>>,
 }
 
 /// A relaxation's outcome: its minimised value (+∞ if no feasible point was found), and the
@@ -722,6 +764,7 @@ struct Node {
 struct Relaxation {
     value: f64,
     zeta: f64,
+    x: Option<Vec<f64>>,
     evaluations: usize,
     qp_solves: usize,
 }
@@ -731,12 +774,33 @@ fn solve_relaxation(spec: &OptSpec, n: u32, lo: u32, hi: u32) -> Relaxation {
     let ev = Evaluator::relaxed(spec, n, lo, hi, &counter);
     let seed = branch_seed(spec.settings.seed ^ 0x5E1A_7A71_0000_0000 ^ u64::from(lo) << 16, n, Some(hi));
     let s = search(&ev, spec, seed, Starts::RELAXATION);
-    let (value, zeta, q) = match &s {
-        Some(s) if s.violation <= FEASIBILITY_TOL => (s.value, s.x[ev.dim() - 1], s.qp_solves),
-        Some(s) => (f64::INFINITY, f64::from(lo + hi) / 2.0, s.qp_solves),
-        None => (f64::INFINITY, f64::from(lo + hi) / 2.0, 0),
+    let (value, zeta, x, q) = match &s {
+        Some(s) if s.violation <= FEASIBILITY_TOL => (s.value, s.x[ev.dim() - 1], Some(s.x.clone()), s.qp_solves),
+        Some(s) => (f64::INFINITY, f64::from(lo + hi) / 2.0, None, s.qp_solves),
+        None => (f64::INFINITY, f64::from(lo + hi) / 2.0, None, 0),
     };
-    Relaxation { value, zeta, evaluations: counter.load(Ordering::Relaxed), qp_solves: q }
+    Relaxation { value, zeta, x, evaluations: counter.load(Ordering::Relaxed), qp_solves: q }
+}
+
+/// A second look at a relaxation whose bound would skip its range although it is close to the
+/// incumbent: SQP starts from the [`flipped_starts`] of its optimum. Returns the improved
+/// (value, x) if one is found, with evaluations and QP solves.
+fn recheck_relaxation(spec: &OptSpec, n: u32, lo: u32, hi: u32, x: &[f64]) -> (Option<(f64, Vec<f64>)>, usize, usize) {
+    let counter = AtomicUsize::new(0);
+    let ev = Evaluator::relaxed(spec, n, lo, hi, &counter);
+    let (mut best, mut q) = (None::<(f64, Vec<f64>)>, 0);
+    for y in flipped_starts(&ev, x) {
+        let r = sqp::minimize(&ev, &y, &ev.lower, &ev.upper, &sqp_config(spec));
+        q += r.qp_solves;
+        let feasible = r.g.iter().all(|&g| g <= FEASIBILITY_TOL);
+        if r.status != SqpStatus::NotEvaluable && r.f.is_finite() && feasible {
+            let v = r.f * ev.fscale;
+            if best.as_ref().is_none_or(|b| v < b.0) {
+                best = Some((v, r.x));
+            }
+        }
+    }
+    (best, counter.load(Ordering::Relaxed), q)
 }
 
 /// Statistics of the integer search.
@@ -766,11 +830,53 @@ fn bounded_search(
     let mut open = open;
     let mut incumbent = f64::INFINITY;
     let mut skipped: Vec<(Node, f64)> = Vec::new();
+    let mut rechecked: Vec<(u32, u32, u32)> = Vec::new();
     loop {
         if incumbent.is_finite() {
             let cut = incumbent + BOUND_MARGIN * incumbent.abs().max(1e-12);
-            let (keep, drop): (Vec<Node>, Vec<Node>) = open.into_iter().partition(|nd| nd.bound < cut);
-            skipped.extend(drop.into_iter().map(|nd| (nd, incumbent)));
+            let (mut keep, drop): (Vec<Node>, Vec<Node>) = open.into_iter().partition(|nd| nd.bound < cut);
+            // A bound within NEAR_BOUND of the incumbent is looked at again before it skips
+            // its range (once per relaxation; the nodes split off one share its result).
+            let near = incumbent + NEAR_BOUND * incumbent.abs().max(1e-12);
+            let mut recheck: Vec<((u32, u32, u32), Vec<f64>)> = Vec::new();
+            for nd in &drop {
+                if let (Some((lo, hi)), Some(x)) = (nd.from, &nd.at) {
+                    let key = (nd.n, lo, hi);
+                    if nd.bound < near && !rechecked.contains(&key) && !recheck.iter().any(|(k, _)| *k == key) {
+                        recheck.push((key, x.clone()));
+                    }
+                }
+            }
+            let found: Vec<((u32, u32, u32), Option<(f64, Vec<f64>)>, usize, usize)> = recheck
+                .par_iter()
+                .map(|((n, lo, hi), x)| {
+                    let (b, e, q) = recheck_relaxation(spec, *n, *lo, *hi, x);
+                    ((*n, *lo, *hi), b, e, q)
+                })
+                .collect();
+            let mut better: Vec<((u32, u32, u32), f64, Vec<f64>)> = Vec::new();
+            for (key, b, e, q) in found {
+                rechecked.push(key);
+                stats.evaluations += e;
+                stats.qp_solves += q;
+                if let Some((v, x)) = b {
+                    better.push((key, v, x));
+                }
+            }
+            for mut nd in drop {
+                let key = nd.from.map(|(lo, hi)| (nd.n, lo, hi));
+                if let Some((_, v, x)) = better.iter().find(|(k, _, _)| Some(*k) == key) {
+                    if *v < nd.bound {
+                        nd.bound = *v;
+                        nd.at = Some(x.clone());
+                    }
+                }
+                if nd.bound < cut {
+                    keep.push(nd);
+                } else {
+                    skipped.push((nd, incumbent));
+                }
+            }
             open = keep;
         }
         if open.is_empty() {
@@ -818,7 +924,7 @@ fn bounded_search(
                     let right: Vec<u32> = nd.teeth.iter().copied().filter(|&z| z > z0).collect();
                     for teeth in [vec![z0], left, right] {
                         if !teeth.is_empty() {
-                            open.push(Node { n: nd.n, teeth, bound: r.value, from });
+                            open.push(Node { n: nd.n, teeth, bound: r.value, from, at: r.x.clone() });
                         }
                     }
                 }
@@ -1023,7 +1129,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
             let z = z.expect("teeth are enumerated");
             match nodes.last_mut() {
                 Some(nd) if nd.n == n => nd.teeth.push(z),
-                _ => nodes.push(Node { n, teeth: vec![z], bound: f64::NEG_INFINITY, from: None }),
+                _ => nodes.push(Node { n, teeth: vec![z], bound: f64::NEG_INFINITY, from: None, at: None }),
             }
         }
         let index = |n: u32, z: u32| branches.iter().position(|&b| b == (n, Some(z))).expect("every node is a branch");
