@@ -803,6 +803,17 @@ fn recheck_relaxation(spec: &OptSpec, n: u32, lo: u32, hi: u32, x: &[f64]) -> (O
     (best, counter.load(Ordering::Relaxed), q)
 }
 
+/// A relaxation (road wheels, lowest and highest teeth) of the integer search.
+type RelaxKey = (u32, u32, u32);
+
+/// The outcome of [`recheck_relaxation`] for one relaxation.
+struct Recheck {
+    key: RelaxKey,
+    better: Option<(f64, Vec<f64>)>,
+    evaluations: usize,
+    qp_solves: usize,
+}
+
 /// Statistics of the integer search.
 #[derive(Clone, Debug, Default)]
 struct IntegerSearch {
@@ -830,7 +841,7 @@ fn bounded_search(
     let mut open = open;
     let mut incumbent = f64::INFINITY;
     let mut skipped: Vec<(Node, f64)> = Vec::new();
-    let mut rechecked: Vec<(u32, u32, u32)> = Vec::new();
+    let mut rechecked: Vec<RelaxKey> = Vec::new();
     loop {
         if incumbent.is_finite() {
             let cut = incumbent + BOUND_MARGIN * incumbent.abs().max(1e-12);
@@ -838,7 +849,7 @@ fn bounded_search(
             // A bound within NEAR_BOUND of the incumbent is looked at again before it skips
             // its range (once per relaxation; the nodes split off one share its result).
             let near = incumbent + NEAR_BOUND * incumbent.abs().max(1e-12);
-            let mut recheck: Vec<((u32, u32, u32), Vec<f64>)> = Vec::new();
+            let mut recheck: Vec<(RelaxKey, Vec<f64>)> = Vec::new();
             for nd in &drop {
                 if let (Some((lo, hi)), Some(x)) = (nd.from, &nd.at) {
                     let key = (nd.n, lo, hi);
@@ -847,25 +858,22 @@ fn bounded_search(
                     }
                 }
             }
-            let found: Vec<((u32, u32, u32), Option<(f64, Vec<f64>)>, usize, usize)> = recheck
+            let found: Vec<Recheck> = recheck
                 .par_iter()
-                .map(|((n, lo, hi), x)| {
-                    let (b, e, q) = recheck_relaxation(spec, *n, *lo, *hi, x);
-                    ((*n, *lo, *hi), b, e, q)
+                .map(|&(key, ref x)| {
+                    let (n, lo, hi) = key;
+                    let (better, evaluations, qp_solves) = recheck_relaxation(spec, n, lo, hi, x);
+                    Recheck { key, better, evaluations, qp_solves }
                 })
                 .collect();
-            let mut better: Vec<((u32, u32, u32), f64, Vec<f64>)> = Vec::new();
-            for (key, b, e, q) in found {
-                rechecked.push(key);
-                stats.evaluations += e;
-                stats.qp_solves += q;
-                if let Some((v, x)) = b {
-                    better.push((key, v, x));
-                }
+            for r in &found {
+                rechecked.push(r.key);
+                stats.evaluations += r.evaluations;
+                stats.qp_solves += r.qp_solves;
             }
             for mut nd in drop {
                 let key = nd.from.map(|(lo, hi)| (nd.n, lo, hi));
-                if let Some((_, v, x)) = better.iter().find(|(k, _, _)| Some(*k) == key) {
+                if let Some((v, x)) = found.iter().find(|r| Some(r.key) == key).and_then(|r| r.better.as_ref()) {
                     if *v < nd.bound {
                         nd.bound = *v;
                         nd.at = Some(x.clone());
