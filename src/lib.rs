@@ -8,6 +8,7 @@
 //! - [`model`]: the paper's model as `MODEL.md` reads it, pure functions over typed inputs.
 //! - [`error`]: the typed error of every input, model and runtime failure, and its exit code.
 //! - [`tol`]: the feasibility tolerance and its per-limit scaling, shared by solver and reports.
+//! - [`fd`]: finite differences (stencils, step rules, noise floor) for the SQP, calibration and sensitivity.
 //! - [`io`]: reading text, parsing JSON with line and column, writing files atomically.
 //! - [`progress`]: the trait through which long runs report progress.
 //! - [`table`]: Markdown tables and number formatting for the text reports.
@@ -27,6 +28,7 @@
 pub mod model;
 
 pub mod error;
+pub mod fd;
 pub mod io;
 pub mod progress;
 pub mod table;

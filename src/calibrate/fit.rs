@@ -19,6 +19,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::fd;
+
 /// Settings of [`minimize`].
 #[derive(Clone, Debug)]
 pub struct LmConfig {
@@ -74,24 +76,14 @@ pub fn jacobian<F: Fn(&[f64]) -> Option<Vec<f64>>>(f: &F, u: &[f64], r0: &[f64],
     let mut j = DMatrix::zeros(n, p);
     let mut count = 0;
     for i in 0..p {
-        let at = |x: f64, count: &mut usize| {
+        let probe = |step: f64| {
             let mut v = u.to_vec();
-            v[i] = x;
-            eval(f, &v, count).filter(|r| r.len() == n)
+            v[i] = u[i] + step;
+            eval(f, &v, &mut count).filter(|r| r.len() == n).map(|values| fd::Point { offset: step, values })
         };
-        let up = if u[i] + h <= 1.0 { at(u[i] + h, &mut count) } else { None };
-        let down = if u[i] - h >= 0.0 { at(u[i] - h, &mut count) } else { None };
-        let col: Option<Vec<f64>> = match (&up, &down) {
-            (Some(a), Some(b)) => Some(a.iter().zip(b).map(|(x, y)| (x - y) / (2.0 * h)).collect()),
-            // Second-order one-sided differences: (−3r0 + 4r(h) − r(2h)) / 2h.
-            (Some(a), None) => at(u[i] + 2.0 * h, &mut count)
-                .map(|b| (0..n).map(|k| (-3.0 * r0[k] + 4.0 * a[k] - b[k]) / (2.0 * h)).collect())
-                .or_else(|| Some(a.iter().zip(r0).map(|(x, y)| (x - y) / h).collect())),
-            (None, Some(a)) => at(u[i] - 2.0 * h, &mut count)
-                .map(|b| (0..n).map(|k| (3.0 * r0[k] - 4.0 * a[k] + b[k]) / (2.0 * h)).collect())
-                .or_else(|| Some(r0.iter().zip(a).map(|(x, y)| (x - y) / h).collect())),
-            (None, None) => None,
-        };
+        // The near points stay in the unit box; the far one-sided point may leave it.
+        let in_box = |step: f64| if step > 0.0 { u[i] + step <= 1.0 } else { u[i] + step >= 0.0 };
+        let col = fd::stencil(h, in_box, probe).and_then(|s| s.derivative(r0, h, fd::Formula::Values));
         if let Some(c) = col {
             for k in 0..n {
                 j[(k, i)] = c[k];

@@ -124,6 +124,8 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
+use crate::fd;
+
 /// A smooth NLP: minimise f(x) subject to g_j(x) <= 0 (j < m) and lower <= x <= upper.
 pub trait NlpProblem {
     /// Number of variables `n`.
@@ -371,53 +373,27 @@ impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
             curv_g: vec![vec![f64::NAN; nf]; m],
         };
         let mut x = self.to_x(u);
+        // f and g together: component 0 is f, component 1 + j is g_j.
+        let v0: Vec<f64> = std::iter::once(f0).chain(g0.iter().copied()).collect();
         for k in 0..nf {
-            let plus = self.probe(&mut x, k, u[k], h);
-            let minus = if plus.is_some() || u[k] - h >= 0.0 { self.probe(&mut x, k, u[k], -h) } else { None };
-            // Weights (w0, w1, w2) for values at (0, a, b).
-            let (w, p1, p2): ((f64, f64, f64), _, _) = match (plus, minus) {
-                (Some(p), Some(q)) => {
-                    let d = p.0 - q.0;
-                    ((0.0, 1.0 / d, -1.0 / d), p, q)
-                }
-                (Some(p), None) | (None, Some(p)) => {
-                    let a = p.0;
-                    match self.probe(&mut x, k, u[k], 2.0 * a) {
-                        Some(q) => {
-                            let b = q.0;
-                            ((-(a + b) / (a * b), b / (a * (b - a)), -a / (b * (b - a))), p, q)
-                        }
-                        None => ((-1.0 / a, 1.0 / a, 0.0), p, (0.0, 0.0, vec![0.0; m])),
-                    }
-                }
-                (None, None) => continue,
+            let probe = |du: f64| {
+                self.probe(&mut x, k, u[k], du)
+                    .map(|(offset, f, g)| fd::Point { offset, values: std::iter::once(f).chain(g).collect() })
             };
-            out.grad[k] = w.0 * f0 + w.1 * p1.1 + w.2 * p2.1;
+            let Some(s) = fd::stencil(h, |_| true, probe) else { continue };
+            let d = s.derivative(&v0, h, fd::Formula::Offsets).expect("offset weights need no far point");
+            out.grad[k] = d[0];
             for j in 0..m {
-                out.jac[j][k] = w.0 * g0[j] + w.1 * p1.2[j] + w.2 * p2.2[j];
+                out.jac[j][k] = d[1 + j];
             }
-            if w.2 != 0.0 {
-                let (a, b) = (p1.0, p2.0);
-                out.curv_f[k] = second_difference(f0, p1.1, p2.1, a, b);
+            if let Some(c) = s.curvature(&v0) {
+                out.curv_f[k] = c[0];
                 for j in 0..m {
-                    out.curv_g[j][k] = second_difference(g0[j], p1.2[j], p2.2[j], a, b);
+                    out.curv_g[j][k] = c[1 + j];
                 }
             }
         }
         out
-    }
-}
-
-/// Second derivative at 0 from values at offsets 0, `a`, `b` (distinct,
-/// non-zero); NaN unless it stands well above rounding noise.
-fn second_difference(v0: f64, va: f64, vb: f64, a: f64, b: f64) -> f64 {
-    let c = 2.0 * ((va - v0) / a - (vb - v0) / b) / (a - b);
-    let scale = v0.abs().max(va.abs()).max(vb.abs());
-    let noise = 8.0 * f64::EPSILON * scale / (a.abs() * b.abs());
-    if c.is_finite() && c.abs() > 100.0 * noise {
-        c
-    } else {
-        f64::NAN
     }
 }
 
@@ -833,18 +809,13 @@ fn least_squares_correction(
 /// The finite-difference step actually used (NaN or out-of-range settings
 /// fall back to the default or are clamped to `[1e-12, 0.1]`).
 fn fd_step(config: &SqpConfig) -> f64 {
-    if config.fd_relative_step.is_finite() {
-        config.fd_relative_step.clamp(1e-12, 0.1)
-    } else {
-        SqpConfig::default().fd_relative_step
-    }
+    fd::relative_step(config.fd_relative_step, SqpConfig::default().fd_relative_step)
 }
 
 /// Rounding floor of the stationarity measure: central differences of an
-/// objective of size |f| carry an error of about ε|f|/h (scaled units); the
-/// factor 2 allows for evaluation rounding somewhat above ε|f|.
+/// objective of size |f| carry an error of about ε|f|/h (scaled units).
 fn noise_floor(f: f64, h: f64) -> f64 {
-    2.0 * f64::EPSILON * (1.0 + f.abs()) / h
+    fd::noise_floor(f, h)
 }
 
 fn build_result<P: NlpProblem + ?Sized>(

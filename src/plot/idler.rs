@@ -83,18 +83,8 @@ fn refusals(what: &str, s: &Scan) -> Vec<String> {
     out
 }
 
-/// Draws the idler figure of `problem` to `path`.
-pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
-    let slip = problem.operating.slip;
-    let d = problem.design;
-    let set_idler: fn(&mut Design, f64) = |d, x| d.idler_diameter_m = x;
-    let set_sprocket: fn(&mut Design, f64) = |d, x| d.sprocket_pitch_diameter_m = x;
-    let idler = scan(problem, slip, set_idler);
-    let sprocket = scan(problem, slip, set_sprocket);
-    let at_slips: Vec<Scan> = ENTRY_ANGLE_SLIPS.iter().map(|&s| scan(problem, s, set_idler)).collect();
-    let working = format!("slip {} %", fix(100.0 * slip, 1));
-    let is_table6 = d == Design::table6();
-
+/// (a): the entry angle against the idler diameter (Fig. 9), with the paper's 78° at 0.40 m.
+fn entry_angle_panel(idler: &Scan, d: &Design, is_table6: bool) -> Panel {
     let mut a = Panel::new(
         "(a) Entry angle vs idler diameter (Fig. 9)",
         "idler diameter D_fi, m",
@@ -102,7 +92,7 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
     );
     a.y_include.push(0.0);
     a.series.push(
-        Series::line("model: entry angle θ_fi", SERIES_COLOURS[0], curve(&idler, |p| p.entry_angle_deg)).markers(
+        Series::line("model: entry angle θ_fi", SERIES_COLOURS[0], curve(idler, |p| p.entry_angle_deg)).markers(
             Marker::nth(0),
             10,
             0,
@@ -116,7 +106,11 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
     }
     a.series.push(Series::vref(format!("the problem's D_fi = {} m", num(d.idler_diameter_m)), d.idler_diameter_m));
     a.legend = true;
+    a
+}
 
+/// (b): the three sinkages against the idler diameter (Fig. 9), with the mat thickness.
+fn sinkage_panel(idler: &Scan, d: &Design) -> Panel {
     let mut b = Panel::new("(b) Sinkage vs idler diameter (Fig. 9)", "idler diameter D_fi, m", "sinkage, mm");
     b.y_include.push(0.0);
     type Get = fn(&Performance) -> f64;
@@ -126,18 +120,22 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
         ("under the sprocket z_rs", |p| 1000.0 * p.sinkage_rear_m),
     ];
     for (k, (name, get)) in sinkages.iter().enumerate() {
-        b.series.push(Series::line(*name, SERIES_COLOURS[k], curve(&idler, *get)).markers(Marker::nth(k), 10, 3 * k));
+        b.series.push(Series::line(*name, SERIES_COLOURS[k], curve(idler, *get)).markers(Marker::nth(k), 10, 3 * k));
     }
     b.series.push(Series::hlimit("mat thickness 100 mm", 100.0));
     b.series.push(Series::vref("the problem's D_fi", d.idler_diameter_m));
     b.legend = true;
+    b
+}
 
+/// (c): efficiency against entry angle at several slips (Fig. 10), traced by the idler diameter.
+fn efficiency_entry_panel(at_slips: &[Scan], is_table6: bool) -> Panel {
     let mut c = Panel::new(
         "(c) Efficiency vs entry angle (Fig. 10)",
         "track entry angle θ_fi, deg",
         "tractive efficiency η, %",
     );
-    for (k, (s, sc)) in ENTRY_ANGLE_SLIPS.iter().zip(&at_slips).enumerate() {
+    for (k, (s, sc)) in ENTRY_ANGLE_SLIPS.iter().zip(at_slips).enumerate() {
         let pts = sc
             .rows
             .iter()
@@ -161,7 +159,11 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
         );
     }
     c.legend = true;
+    c
+}
 
+/// (d): efficiency against the sprocket pitch diameter (Fig. 7).
+fn efficiency_sprocket_panel(sprocket: &Scan, d: &Design, working: &str, is_table6: bool) -> Panel {
     let mut e = Panel::new(
         "(d) Efficiency vs sprocket diameter (Fig. 7)",
         "sprocket pitch diameter D_rs, m",
@@ -171,7 +173,7 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
         Series::line(
             format!("model, {working}"),
             SERIES_COLOURS[0],
-            curve(&sprocket, |p| 100.0 * p.tractive_efficiency),
+            curve(sprocket, |p| 100.0 * p.tractive_efficiency),
         )
         .markers(Marker::nth(0), 10, 0),
     );
@@ -191,7 +193,11 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
         d.sprocket_pitch_diameter_m,
     ));
     e.legend = true;
+    e
+}
 
+/// (e): the straight-running sprocket torque against the sprocket pitch diameter (Fig. 7).
+fn torque_panel(sprocket: &Scan, d: &Design, working: &str) -> Panel {
     let mut f = Panel::new(
         "(e) Sprocket torque vs sprocket diameter (Fig. 7)",
         "sprocket pitch diameter D_rs, m",
@@ -202,13 +208,18 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
         Series::line(
             format!("model (Eq. 29), {working}"),
             SERIES_COLOURS[1],
-            curve(&sprocket, |p| p.sprocket_torque_knm),
+            curve(sprocket, |p| p.sprocket_torque_knm),
         )
         .markers(Marker::nth(1), 10, 0),
     );
     f.series.push(Series::vref("the problem's D_rs", d.sprocket_pitch_diameter_m));
     f.legend = true;
+    f
+}
 
+/// The notes cell: the problem, what the model and the paper disagree on, and the refused diameters.
+fn notes(problem: &Problem, working: &str, idler: &Scan, sprocket: &Scan) -> Vec<String> {
+    let d = problem.design;
     let mut notes = vec![
         format!(
             "{}: e = {} m, W = {} kN, terrain {}, model `{}`; (a), (b), (d), (e) at the problem's {working}.",
@@ -225,19 +236,34 @@ pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
          straight-running torque of Eq. 29."
             .to_string(),
     ];
-    notes.extend(refusals("Idler diameters", &idler));
-    notes.extend(refusals("Sprocket diameters", &sprocket));
+    notes.extend(refusals("Idler diameters", idler));
+    notes.extend(refusals("Sprocket diameters", sprocket));
+    notes
+}
+
+/// Draws the idler figure of `problem` to `path`.
+pub fn plot(problem: &Problem, path: &Path) -> Result<PlotSummary> {
+    let slip = problem.operating.slip;
+    let d = problem.design;
+    let set_idler: fn(&mut Design, f64) = |d, x| d.idler_diameter_m = x;
+    let set_sprocket: fn(&mut Design, f64) = |d, x| d.sprocket_pitch_diameter_m = x;
+    let idler = scan(problem, slip, set_idler);
+    let sprocket = scan(problem, slip, set_sprocket);
+    let at_slips: Vec<Scan> = ENTRY_ANGLE_SLIPS.iter().map(|&s| scan(problem, s, set_idler)).collect();
+    let working = format!("slip {} %", fix(100.0 * slip, 1));
+    let is_table6 = d == Design::table6();
+    let notes = notes(problem, &working, &idler, &sprocket);
     let fig = Figure {
         kind: Kind::Idler,
         title: format!("Idler and sprocket size: entry angle, sinkage, efficiency and torque, {}", problem.name),
         cols: 3,
         cell: (470, 340),
         cells: vec![
-            Cell::Panel(Box::new(a)),
-            Cell::Panel(Box::new(b)),
-            Cell::Panel(Box::new(c)),
-            Cell::Panel(Box::new(e)),
-            Cell::Panel(Box::new(f)),
+            Cell::Panel(Box::new(entry_angle_panel(&idler, &d, is_table6))),
+            Cell::Panel(Box::new(sinkage_panel(&idler, &d))),
+            Cell::Panel(Box::new(efficiency_entry_panel(&at_slips, is_table6))),
+            Cell::Panel(Box::new(efficiency_sprocket_panel(&sprocket, &d, &working, is_table6))),
+            Cell::Panel(Box::new(torque_panel(&sprocket, &d, &working))),
             Cell::Legend { heading: "Notes".into(), entries: vec![], notes },
         ],
         legend: vec![],

@@ -106,12 +106,9 @@ pub fn curves(problem: &Problem, overlay: &Overlay, slips: &[f64]) -> Result<Vec
         .collect()
 }
 
-/// Draws the slip figure of `problem` over `slips` (fractions) to `path`.
-pub fn plot(problem: &Problem, overlay: &Overlay, slips: &[f64], path: &Path) -> Result<PlotSummary> {
-    if slips.is_empty() {
-        return Err(Error::Argument("the slip grid is empty".into()));
-    }
-    let curves = curves(problem, overlay, slips)?;
+/// Panels (a)–(e): one quantity against slip each, a curve per design, the peak of η, Wong's bound
+/// on (e) and the working slip where the grid holds it.
+fn panels(curves: &[SlipCurve], slips: &[f64], working: f64, in_range: bool) -> Vec<Panel> {
     let pct = |v: f64| 100.0 * v;
     type Get = fn(&Performance) -> f64;
     let quantities: [(&str, &str, Get, bool); 5] = [
@@ -132,9 +129,7 @@ pub fn plot(problem: &Problem, overlay: &Overlay, slips: &[f64], path: &Path) ->
         ),
     ];
     let every = (slips.len() / 7).max(1);
-    let working = problem.operating.slip;
-    let in_range = slips.first().is_some_and(|a| working >= *a) && slips.last().is_some_and(|b| working <= *b);
-    let panels: Vec<Panel> = quantities
+    quantities
         .iter()
         .enumerate()
         .map(|(q, (title, y_label, get, zero))| {
@@ -172,8 +167,12 @@ pub fn plot(problem: &Problem, overlay: &Overlay, slips: &[f64], path: &Path) ->
             }
             p
         })
-        .collect();
+        .collect()
+}
 
+/// The legend: each curve with its peak η, then the peak marker, Wong's bound and the working slip.
+fn legend_entries(curves: &[SlipCurve], working: f64, in_range: bool) -> Vec<LegendEntry> {
+    let pct = |v: f64| 100.0 * v;
     let mut entries: Vec<LegendEntry> = curves
         .iter()
         .enumerate()
@@ -201,7 +200,12 @@ pub fn plot(problem: &Problem, overlay: &Overlay, slips: &[f64], path: &Path) ->
     if in_range {
         entries.push(Series::vref(format!("problem's working slip, {} %", fix(pct(working), 1)), 0.0).entry());
     }
+    entries
+}
 
+/// The notes: the problem, the flat resistance, and the paper's figures beside the model's.
+fn notes(problem: &Problem, overlay: &Overlay, curves: &[SlipCurve], slips: &[f64]) -> Vec<String> {
+    let working = problem.operating.slip;
     let d = problem.design;
     let mut notes = vec![
         format!(
@@ -244,6 +248,20 @@ pub fn plot(problem: &Problem, overlay: &Overlay, slips: &[f64], path: &Path) ->
             ));
         }
     }
+    notes
+}
+
+/// Draws the slip figure of `problem` over `slips` (fractions) to `path`.
+pub fn plot(problem: &Problem, overlay: &Overlay, slips: &[f64], path: &Path) -> Result<PlotSummary> {
+    if slips.is_empty() {
+        return Err(Error::Argument("the slip grid is empty".into()));
+    }
+    let curves = curves(problem, overlay, slips)?;
+    let working = problem.operating.slip;
+    let in_range = slips.first().is_some_and(|a| working >= *a) && slips.last().is_some_and(|b| working <= *b);
+    let panels = panels(&curves, slips, working, in_range);
+    let entries = legend_entries(&curves, working, in_range);
+    let notes = notes(problem, overlay, &curves, slips);
     let mut cells: Vec<Cell> = panels.into_iter().map(|p| Cell::Panel(Box::new(p))).collect();
     let coefficient_panels = cells.split_off(3);
     cells.push(Cell::Legend { heading: "Legend".into(), entries, notes });

@@ -6,6 +6,7 @@ pub mod analyse;
 
 use serde::Serialize;
 
+use crate::fd;
 use crate::model::terrain::{TERRAIN_FIELDS, TERRAIN_RANGES};
 use crate::model::{Design, MetricInfo, Preset, Range, Terrain, Variant};
 pub use crate::problem::schema::{DistSpec, SensitivitySpec};
@@ -109,7 +110,7 @@ pub fn local(target: &Target, params: &[Param]) -> Vec<LocalRow> {
         .iter()
         .map(|p| {
             let x = p.get(&target.design, &target.terrain);
-            let h = 1e-5 * p.typical(x);
+            let h = fd::scaled_step(1e-5, p.typical(x));
             let (lo, hi) = match p {
                 Param::Design { bounds: Some(b), .. } => *b,
                 _ => (f64::NEG_INFINITY, f64::INFINITY),
@@ -121,20 +122,30 @@ pub fn local(target: &Target, params: &[Param]) -> Vec<LocalRow> {
                 p.set(&mut d, &mut t, v);
                 target.eval(&d, &t)
             };
+            // Central where both sides lie in the box and the model's domain, else one-sided of
+            // second order on the side that does (no first-order fallback: then no derivative).
             let deriv = |h: f64| -> (&'static str, Option<Vec<f64>>) {
-                if inside(x - h) && inside(x + h) {
-                    let (a, b) = (at(x + h), at(x - h));
-                    ("central", a.zip(b).map(|(a, b)| a.iter().zip(&b).map(|(a, b)| (a - b) / (2.0 * h)).collect()))
-                } else {
-                    let s = if inside(x + 2.0 * h) { 1.0 } else { -1.0 };
-                    let f0 = base.clone();
-                    let (f1, f2) = (at(x + s * h), at(x + 2.0 * s * h));
-                    let d = f0.zip(f1).zip(f2).map(|((f0, f1), f2)| {
-                        // (−3f₀ + 4f₁ − f₂)/(2h), written in differences so that a metric that does
-                        // not depend on x gives exactly 0.
-                        (0..f0.len()).map(|k| s * (4.0 * (f1[k] - f0[k]) - (f2[k] - f0[k])) / (2.0 * h)).collect()
-                    });
-                    (if s > 0.0 { "forward" } else { "backward" }, d)
+                let probe = |step: f64| inside(x + step).then(|| at(x + step)).flatten();
+                let point = |step: f64| probe(step).map(|values| fd::Point { offset: step, values });
+                match fd::stencil(h, |_| true, point) {
+                    Some(s) => {
+                        let d = match (s.side, &base) {
+                            (fd::Side::Central, _) => s.derivative(&[], h, fd::Formula::Differences),
+                            (_, Some(f0)) => s.derivative(f0, h, fd::Formula::Differences),
+                            (_, None) => None,
+                        };
+                        (s.side.name(), d)
+                    }
+                    None => (
+                        if inside(x - h) && inside(x + h) {
+                            "central"
+                        } else if inside(x + 2.0 * h) {
+                            "forward"
+                        } else {
+                            "backward"
+                        },
+                        None,
+                    ),
                 }
             };
             let (kind, d1) = deriv(h);
@@ -148,19 +159,10 @@ pub fn local(target: &Target, params: &[Param]) -> Vec<LocalRow> {
                     (f.abs() > 1e-12).then(|| x / f * d)
                 })
                 .collect();
-            let step_disagreement = match (&d1, &d2) {
-                (Some(a), Some(b)) => a
-                    .iter()
-                    .zip(b)
-                    .zip(base.as_deref().unwrap_or(&[]))
-                    .map(|((a, b), f)| {
-                        // Relative to the derivative, floored at the metric's own scale per unit x.
-                        let floor = 1e-6 * f.abs().max(1e-9) / p.typical(x);
-                        (a - b).abs() / a.abs().max(b.abs()).max(floor)
-                    })
-                    .fold(0.0, f64::max),
-                _ => f64::NAN,
-            };
+            // Relative to the derivative, floored at the metric's own scale per unit x.
+            let floors: Vec<f64> =
+                base.as_deref().unwrap_or(&[]).iter().map(|f| 1e-6 * f.abs().max(1e-9) / p.typical(x)).collect();
+            let step_disagreement = fd::two_step_disagreement(d1.as_deref(), d2.as_deref(), &floors);
             LocalRow {
                 parameter: p.name(),
                 kind: p.kind(),
