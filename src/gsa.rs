@@ -454,22 +454,8 @@ fn sobol_estimates(rows: &[Row], idx: &[usize], out: usize, k: usize) -> (Vec<f6
     (first, total, v)
 }
 
-/// Variance-based first-order and total Sobol indices with bootstrap
-/// confidence intervals (see the module documentation).
-///
-/// `model` receives one physical value per input and must return
-/// `n_outputs` values (or `None` on failure).
-pub fn sobol<F>(
-    inputs: &[Input],
-    n_outputs: usize,
-    model: F,
-    cfg: &SobolConfig,
-    progress: &(dyn Fn(usize) + Sync),
-) -> Result<SobolResult, GsaError>
-where
-    F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
-{
-    // All checks before any allocation.
+/// The checks of [`sobol`]'s settings, before any allocation; the number of model evaluations.
+fn sobol_evaluations(inputs: &[Input], n_outputs: usize, cfg: &SobolConfig) -> Result<usize, GsaError> {
     let n = cfg.samples;
     if n == 0 {
         return Err(GsaError::ZeroSamples);
@@ -490,12 +476,134 @@ where
     if !(cfg.confidence > 0.0 && cfg.confidence < 1.0) {
         return Err(GsaError::BadConfig(format!("confidence {} must be in (0, 1)", cfg.confidence)));
     }
+    let stride = inputs.len() + 2;
+    n.checked_mul(stride)
+        .filter(|e| e.checked_mul(n_outputs).is_some())
+        .ok_or_else(|| GsaError::BadConfig("design too large".into()))
+}
+
+/// The 2k unit-cube coordinates of row `j`: a scrambled Sobol' point (half-cell offset) or
+/// pseudo-random draws from the row's own seeded stream.
+fn unit_point(j: usize, k: usize, sampling: Sampling, sobol_seed: u32, seed: u64) -> Vec<f64> {
+    let mut u = vec![0.0f64; 2 * k];
+    match sampling {
+        Sampling::Sobol => {
+            for (d, ud) in u.iter_mut().enumerate() {
+                let s = sobol_burley::sample(j as u32, d as u32, sobol_seed);
+                // Half-cell offset: f32 values are multiples of 2^-24.
+                *ud = s as f64 + 2f64.powi(-25);
+            }
+        }
+        Sampling::PseudoRandom => {
+            let mut rng = rng_for(seed, 1, j as u64);
+            for ud in u.iter_mut() {
+                *ud = rng.sample(rand::distr::Open01);
+            }
+        }
+    }
+    u
+}
+
+/// The model at the k + 2 points of one row (A, B and each A with input i from B), laid out
+/// `[out][point]`; `None` with the number of failed points if any failed.
+fn sobol_row<F>(inputs: &[Input], n_outputs: usize, model: &F, u: &[f64]) -> Result<(Option<Row>, usize), GsaError>
+where
+    F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
+{
     let k = inputs.len();
     let stride = k + 2;
-    let evaluations = n
-        .checked_mul(stride)
-        .filter(|e| e.checked_mul(n_outputs).is_some())
-        .ok_or_else(|| GsaError::BadConfig("design too large".into()))?;
+    let a: Vec<f64> = (0..k).map(|i| inputs[i].dist.inverse_cdf(u[i])).collect();
+    let b: Vec<f64> = (0..k).map(|i| inputs[i].dist.inverse_cdf(u[k + i])).collect();
+    let mut vals: Vec<Option<Vec<f64>>> = Vec::with_capacity(stride);
+    let mut failed = 0usize;
+    let mut record = |y: Option<Vec<f64>>| {
+        if y.is_none() {
+            failed += 1;
+        }
+        vals.push(y);
+    };
+    record(eval(model, &a, n_outputs)?);
+    record(eval(model, &b, n_outputs)?);
+    let mut ab = a.clone();
+    for i in 0..k {
+        ab[i] = b[i];
+        record(eval(model, &ab, n_outputs)?);
+        ab[i] = a[i];
+    }
+    if failed > 0 {
+        return Ok((None, failed));
+    }
+    let mut row = vec![0.0; n_outputs * stride];
+    for (p, y) in vals.iter().enumerate() {
+        let y = y.as_ref().expect("checked above");
+        for (o, &yo) in y.iter().enumerate() {
+            row[o * stride + p] = yo;
+        }
+    }
+    Ok((Some(row), 0))
+}
+
+/// The indices of every output from the evaluated rows, with bootstrap percentile intervals.
+fn sobol_indices(rows: &[Row], n_outputs: usize, k: usize, cfg: &SobolConfig) -> (Vec<Vec<SobolIndex>>, Vec<f64>) {
+    let m = rows.len();
+    let all: Vec<usize> = (0..m).collect();
+
+    // Bootstrap: resample b uses its own seeded stream; resamples are
+    // computed in parallel and collected in order.
+    let boot: Vec<Vec<(Vec<f64>, Vec<f64>)>> = (0..cfg.bootstrap)
+        .into_par_iter()
+        .map(|b| {
+            let mut rng = rng_for(cfg.seed, 2, b as u64);
+            let idx: Vec<usize> = (0..m).map(|_| rng.random_range(0..m)).collect();
+            (0..n_outputs)
+                .map(|o| {
+                    let (s1, st, _) = sobol_estimates(rows, &idx, o, k);
+                    (s1, st)
+                })
+                .collect()
+        })
+        .collect();
+
+    let mut indices = Vec::with_capacity(n_outputs);
+    let mut variance = Vec::with_capacity(n_outputs);
+    for o in 0..n_outputs {
+        let (s1, st, v) = sobol_estimates(rows, &all, o, k);
+        variance.push(v);
+        let mut per_input = Vec::with_capacity(k);
+        for i in 0..k {
+            let (first_ci, total_ci) = if cfg.bootstrap == 0 {
+                ((f64::NAN, f64::NAN), (f64::NAN, f64::NAN))
+            } else {
+                let f: Vec<f64> = boot.iter().map(|r| r[o].0[i]).collect();
+                let t: Vec<f64> = boot.iter().map(|r| r[o].1[i]).collect();
+                (percentile_ci(f, cfg.confidence), percentile_ci(t, cfg.confidence))
+            };
+            per_input.push(SobolIndex { first: s1[i], first_ci, total: st[i], total_ci });
+        }
+        indices.push(per_input);
+    }
+    (indices, variance)
+}
+
+/// Variance-based first-order and total Sobol indices with bootstrap
+/// confidence intervals (see the module documentation).
+///
+/// `model` receives one physical value per input and must return
+/// `n_outputs` values (or `None` on failure).
+pub fn sobol<F>(
+    inputs: &[Input],
+    n_outputs: usize,
+    model: F,
+    cfg: &SobolConfig,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<SobolResult, GsaError>
+where
+    F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
+{
+    let evaluations = sobol_evaluations(inputs, n_outputs, cfg)?;
+    let n = cfg.samples;
+    let k = inputs.len();
+    let stride = k + 2;
 
     let sampling =
         if cfg.sampling == Sampling::Sobol && n <= (1 << 16) && 2 * k <= sobol_burley::NUM_DIMENSIONS as usize {
@@ -510,54 +618,11 @@ where
     let results: Vec<Result<(Option<Row>, usize), GsaError>> = (0..n)
         .into_par_iter()
         .map(|j| {
-            let mut u = vec![0.0f64; 2 * k];
-            match sampling {
-                Sampling::Sobol => {
-                    for (d, ud) in u.iter_mut().enumerate() {
-                        let s = sobol_burley::sample(j as u32, d as u32, sobol_seed);
-                        // Half-cell offset: f32 values are multiples of 2^-24.
-                        *ud = s as f64 + 2f64.powi(-25);
-                    }
-                }
-                Sampling::PseudoRandom => {
-                    let mut rng = rng_for(cfg.seed, 1, j as u64);
-                    for ud in u.iter_mut() {
-                        *ud = rng.sample(rand::distr::Open01);
-                    }
-                }
-            }
-            let a: Vec<f64> = (0..k).map(|i| inputs[i].dist.inverse_cdf(u[i])).collect();
-            let b: Vec<f64> = (0..k).map(|i| inputs[i].dist.inverse_cdf(u[k + i])).collect();
-            let mut vals: Vec<Option<Vec<f64>>> = Vec::with_capacity(stride);
-            let mut failed = 0usize;
-            let mut record = |y: Option<Vec<f64>>| {
-                if y.is_none() {
-                    failed += 1;
-                }
-                vals.push(y);
-            };
-            record(eval(&model, &a, n_outputs)?);
-            record(eval(&model, &b, n_outputs)?);
-            let mut ab = a.clone();
-            for i in 0..k {
-                ab[i] = b[i];
-                record(eval(&model, &ab, n_outputs)?);
-                ab[i] = a[i];
-            }
+            let u = unit_point(j, k, sampling, sobol_seed, cfg.seed);
+            let row = sobol_row(inputs, n_outputs, &model, &u)?;
             let d = done.fetch_add(stride, Ordering::Relaxed) + stride;
             progress(d);
-            if failed > 0 {
-                return Ok((None, failed));
-            }
-            // Layout [out][point].
-            let mut row = vec![0.0; n_outputs * stride];
-            for (p, y) in vals.iter().enumerate() {
-                let y = y.as_ref().expect("checked above");
-                for (o, &yo) in y.iter().enumerate() {
-                    row[o * stride + p] = yo;
-                }
-            }
-            Ok((Some(row), 0))
+            Ok(row)
         })
         .collect();
 
@@ -573,44 +638,9 @@ where
     if 2 * failed > evaluations || rows.len() < 2 {
         return Err(GsaError::TooManyFailures { failed, evaluations });
     }
-    let m = rows.len();
-    let all: Vec<usize> = (0..m).collect();
 
-    // Bootstrap: resample b uses its own seeded stream; resamples are
-    // computed in parallel and collected in order.
-    let boot: Vec<Vec<(Vec<f64>, Vec<f64>)>> = (0..cfg.bootstrap)
-        .into_par_iter()
-        .map(|b| {
-            let mut rng = rng_for(cfg.seed, 2, b as u64);
-            let idx: Vec<usize> = (0..m).map(|_| rng.random_range(0..m)).collect();
-            (0..n_outputs)
-                .map(|o| {
-                    let (s1, st, _) = sobol_estimates(&rows, &idx, o, k);
-                    (s1, st)
-                })
-                .collect()
-        })
-        .collect();
-
-    let mut indices = Vec::with_capacity(n_outputs);
-    let mut variance = Vec::with_capacity(n_outputs);
-    for o in 0..n_outputs {
-        let (s1, st, v) = sobol_estimates(&rows, &all, o, k);
-        variance.push(v);
-        let mut per_input = Vec::with_capacity(k);
-        for i in 0..k {
-            let (first_ci, total_ci) = if cfg.bootstrap == 0 {
-                ((f64::NAN, f64::NAN), (f64::NAN, f64::NAN))
-            } else {
-                let f: Vec<f64> = boot.iter().map(|r| r[o].0[i]).collect();
-                let t: Vec<f64> = boot.iter().map(|r| r[o].1[i]).collect();
-                (percentile_ci(f, cfg.confidence), percentile_ci(t, cfg.confidence))
-            };
-            per_input.push(SobolIndex { first: s1[i], first_ci, total: st[i], total_ci });
-        }
-        indices.push(per_input);
-    }
-    Ok(SobolResult { indices, variance, evaluations, failed, rows_used: m, sampling })
+    let (indices, variance) = sobol_indices(&rows, n_outputs, k, cfg);
+    Ok(SobolResult { indices, variance, evaluations, failed, rows_used: rows.len(), sampling })
 }
 
 // ---------------------------------------------------------------------------

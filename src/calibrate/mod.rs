@@ -603,6 +603,153 @@ fn tradeoff(ev: &Evaluator, setup: &Setup, quantities: &[QuantityFit]) -> Option
     Some(Tradeoff { quantity: q.name(), rows })
 }
 
+/// The fit of each measured quantity: start, fitted, leave-one-out and reference scores, and the
+/// runs test of its residuals in slip order.
+fn quantity_fits(
+    setup: &Setup,
+    slips: &[f64],
+    fitted: &[Performance],
+    folds: &[Fold],
+    start_perf: Option<&[Performance]>,
+) -> Vec<QuantityFit> {
+    let all: Vec<usize> = (0..setup.observations.len()).collect();
+    let mut quantities = Vec::new();
+    for &q in &setup.measured {
+        let qi = q as usize;
+        let s = q.report_scale();
+        let rows: Vec<usize> = all.iter().copied().filter(|&k| setup.observations[k].measured[qi].is_some()).collect();
+        let meas: Vec<f64> = rows.iter().map(|&k| s * setup.observations[k].measured[qi].unwrap_or(f64::NAN)).collect();
+        let fit_v: Vec<f64> = rows.iter().map(|&k| s * q.get(&fitted[k])).collect();
+        let loo_v: Vec<f64> = rows.iter().map(|&k| s * q.get(&folds[k].2)).collect();
+        let start = start_perf.map(|sp| {
+            let v: Vec<f64> = rows.iter().map(|&k| s * q.get(&sp[k])).collect();
+            Scores::from(error_stats(&v, &meas))
+        });
+        let ref_rows: Vec<usize> =
+            rows.iter().copied().filter(|&k| setup.observations[k].reference[qi].is_some()).collect();
+        let reference = (!ref_rows.is_empty()).then(|| {
+            let v: Vec<f64> =
+                ref_rows.iter().map(|&k| s * setup.observations[k].reference[qi].unwrap_or(0.0)).collect();
+            let m: Vec<f64> = ref_rows.iter().map(|&k| s * setup.observations[k].measured[qi].unwrap_or(0.0)).collect();
+            Scores::from(error_stats(&v, &m))
+        });
+        // Residuals in slip order for the runs test.
+        let mut ordered: Vec<(f64, f64)> =
+            rows.iter().zip(fit_v.iter().zip(&meas)).map(|(&k, (f, m))| (slips[k], f - m)).collect();
+        ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let res: Vec<f64> = ordered.iter().map(|r| r.1).collect();
+        quantities.push(QuantityFit {
+            name: q.name(),
+            unit: q.report_unit(),
+            weight: setup.weights[qi],
+            start,
+            fitted: error_stats(&fit_v, &meas),
+            loo: error_stats(&loo_v, &meas),
+            reference,
+            runs: wald_wolfowitz(&res),
+        });
+    }
+    quantities
+}
+
+/// Every data row with its measured, start, fitted, leave-one-out and reference values, and the
+/// resistance and thrust the measurements imply.
+fn data_points(
+    setup: &Setup,
+    mu_t: f64,
+    fitted: &[Performance],
+    folds: &[Fold],
+    start_perf: Option<&[Performance]>,
+) -> Vec<Point> {
+    let n_rows = setup.observations.len();
+    (0..n_rows)
+        .map(|k| {
+            let o: &Observation = &setup.observations[k];
+            let values = setup
+                .measured
+                .iter()
+                .filter_map(|&q| {
+                    let (qi, s) = (q as usize, q.report_scale());
+                    o.measured[qi].map(|m| PointValue {
+                        name: q.name(),
+                        measured: s * m,
+                        start: start_perf.map(|sp| s * q.get(&sp[k])),
+                        fitted: s * q.get(&fitted[k]),
+                        loo: s * q.get(&folds[k].2),
+                        reference: o.reference[qi].map(|v| s * v),
+                    })
+                })
+                .collect();
+            let thrust = match (o.measured[0], o.measured[1]) {
+                (Some(dp), Some(te)) if te > 0.0 => Some(mu_t * (1.0 - o.slip) * dp / te),
+                _ => None,
+            };
+            let implied = thrust.zip(o.measured[0]).map(|(f, dp)| f - dp);
+            Point {
+                line: o.line,
+                slip: o.slip,
+                weight: o.weight,
+                values,
+                implied_resistance_kn: implied,
+                model_resistance_kn: fitted[k].resistance_kn,
+                implied_thrust_kn: thrust,
+                model_thrust_kn: fitted[k].thrust_kn,
+            }
+        })
+        .collect()
+}
+
+/// The model's resistance beside the resistance the measurements imply, in slip order.
+fn resistance_check(points: &[Point], fitted: &[Performance]) -> ResistanceCheck {
+    let mut implied: Vec<(f64, f64)> =
+        points.iter().filter_map(|pt| pt.implied_resistance_kn.map(|r| (pt.slip, r))).collect();
+    implied.sort_by(|a, b| a.0.total_cmp(&b.0));
+    ResistanceCheck {
+        model_kn: fitted[0].resistance_kn,
+        internal_kn: fitted[0].internal_kn,
+        compaction_kn: fitted[0].compaction_kn,
+        bulldozing_kn: fitted[0].bulldozing_kn,
+        implied,
+    }
+}
+
+/// The fitted parameters with their standard errors, bounds and leave-one-out spread.
+fn fitted_parameters(
+    setup: &Setup,
+    u_best: &[f64],
+    x: &[f64],
+    unc: &fit::Uncertainty,
+    folds: &[Fold],
+) -> Vec<FittedParameter> {
+    setup
+        .parameters
+        .iter()
+        .enumerate()
+        .map(|(i, par)| {
+            let on_bound = if u_best[i] <= BOUND_TOLERANCE {
+                Some("min")
+            } else if u_best[i] >= 1.0 - BOUND_TOLERANCE {
+                Some("max")
+            } else {
+                None
+            };
+            let fold_values = folds.iter().map(|f| f.1[i]);
+            FittedParameter {
+                name: par.name,
+                kind: par.kind(),
+                start: par.start,
+                value: x[i],
+                standard_error: unc.standard_errors[i],
+                min: par.min,
+                max: par.max,
+                on_bound,
+                loo_min: fold_values.clone().fold(f64::INFINITY, f64::min),
+                loo_max: fold_values.fold(f64::NEG_INFINITY, f64::max),
+            }
+        })
+        .collect()
+}
+
 /// Runs the calibration of a problem with a `calibrate` section.
 pub fn calibrate(problem: &Problem) -> Result<Calibration> {
     calibrate_with_progress(problem, &crate::progress::Quiet)
@@ -671,117 +818,10 @@ fn calibrate_setup(
     let start_perf = crate::sweep::sweep(&problem.design, &problem.terrain, problem.variant, &slips).ok();
     let (design, terrain) = ev.apply(&x);
 
-    let mut quantities = Vec::new();
-    for &q in &setup.measured {
-        let qi = q as usize;
-        let s = q.report_scale();
-        let rows: Vec<usize> = all.iter().copied().filter(|&k| setup.observations[k].measured[qi].is_some()).collect();
-        let meas: Vec<f64> = rows.iter().map(|&k| s * setup.observations[k].measured[qi].unwrap_or(f64::NAN)).collect();
-        let fit_v: Vec<f64> = rows.iter().map(|&k| s * q.get(&fitted[k])).collect();
-        let loo_v: Vec<f64> = rows.iter().map(|&k| s * q.get(&folds[k].2)).collect();
-        let start = start_perf.as_ref().map(|sp| {
-            let v: Vec<f64> = rows.iter().map(|&k| s * q.get(&sp[k])).collect();
-            Scores::from(error_stats(&v, &meas))
-        });
-        let ref_rows: Vec<usize> =
-            rows.iter().copied().filter(|&k| setup.observations[k].reference[qi].is_some()).collect();
-        let reference = (!ref_rows.is_empty()).then(|| {
-            let v: Vec<f64> =
-                ref_rows.iter().map(|&k| s * setup.observations[k].reference[qi].unwrap_or(0.0)).collect();
-            let m: Vec<f64> = ref_rows.iter().map(|&k| s * setup.observations[k].measured[qi].unwrap_or(0.0)).collect();
-            Scores::from(error_stats(&v, &m))
-        });
-        // Residuals in slip order for the runs test.
-        let mut ordered: Vec<(f64, f64)> =
-            rows.iter().zip(fit_v.iter().zip(&meas)).map(|(&k, (f, m))| (slips[k], f - m)).collect();
-        ordered.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let res: Vec<f64> = ordered.iter().map(|r| r.1).collect();
-        quantities.push(QuantityFit {
-            name: q.name(),
-            unit: q.report_unit(),
-            weight: setup.weights[qi],
-            start,
-            fitted: error_stats(&fit_v, &meas),
-            loo: error_stats(&loo_v, &meas),
-            reference,
-            runs: wald_wolfowitz(&res),
-        });
-    }
-
-    let mu_t = design.transmission_efficiency;
-    let points: Vec<Point> = (0..n_rows)
-        .map(|k| {
-            let o: &Observation = &setup.observations[k];
-            let values = setup
-                .measured
-                .iter()
-                .filter_map(|&q| {
-                    let (qi, s) = (q as usize, q.report_scale());
-                    o.measured[qi].map(|m| PointValue {
-                        name: q.name(),
-                        measured: s * m,
-                        start: start_perf.as_ref().map(|sp| s * q.get(&sp[k])),
-                        fitted: s * q.get(&fitted[k]),
-                        loo: s * q.get(&folds[k].2),
-                        reference: o.reference[qi].map(|v| s * v),
-                    })
-                })
-                .collect();
-            let thrust = match (o.measured[0], o.measured[1]) {
-                (Some(dp), Some(te)) if te > 0.0 => Some(mu_t * (1.0 - o.slip) * dp / te),
-                _ => None,
-            };
-            let implied = thrust.zip(o.measured[0]).map(|(f, dp)| f - dp);
-            Point {
-                line: o.line,
-                slip: o.slip,
-                weight: o.weight,
-                values,
-                implied_resistance_kn: implied,
-                model_resistance_kn: fitted[k].resistance_kn,
-                implied_thrust_kn: thrust,
-                model_thrust_kn: fitted[k].thrust_kn,
-            }
-        })
-        .collect();
-    let mut implied: Vec<(f64, f64)> =
-        points.iter().filter_map(|pt| pt.implied_resistance_kn.map(|r| (pt.slip, r))).collect();
-    implied.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let resistance = ResistanceCheck {
-        model_kn: fitted[0].resistance_kn,
-        internal_kn: fitted[0].internal_kn,
-        compaction_kn: fitted[0].compaction_kn,
-        bulldozing_kn: fitted[0].bulldozing_kn,
-        implied,
-    };
-
-    let parameters: Vec<FittedParameter> = setup
-        .parameters
-        .iter()
-        .enumerate()
-        .map(|(i, par)| {
-            let on_bound = if best.u[i] <= BOUND_TOLERANCE {
-                Some("min")
-            } else if best.u[i] >= 1.0 - BOUND_TOLERANCE {
-                Some("max")
-            } else {
-                None
-            };
-            let fold_values = folds.iter().map(|f| f.1[i]);
-            FittedParameter {
-                name: par.name,
-                kind: par.kind(),
-                start: par.start,
-                value: x[i],
-                standard_error: unc.standard_errors[i],
-                min: par.min,
-                max: par.max,
-                on_bound,
-                loo_min: fold_values.clone().fold(f64::INFINITY, f64::min),
-                loo_max: fold_values.fold(f64::NEG_INFINITY, f64::max),
-            }
-        })
-        .collect();
+    let quantities = quantity_fits(&setup, &slips, &fitted, &folds, start_perf.as_deref());
+    let points = data_points(&setup, design.transmission_efficiency, &fitted, &folds, start_perf.as_deref());
+    let resistance = resistance_check(&points, &fitted);
+    let parameters = fitted_parameters(&setup, &best.u, &x, &unc, &folds);
 
     let loo_not_converged = folds.iter().filter(|f| f.0.status == LmStatus::MaxIterations).count();
     let method = Method {
