@@ -1,6 +1,7 @@
 //! The optimisation problem a problem file describes, checked up front: variables with bounds
 //! inside the model's domain, constraints and an objective on named metrics, solver settings.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -152,6 +153,96 @@ fn int_bound(file: &Path, path: &str, b: &BoundSpec, range: (u32, u32)) -> Resul
     Ok(IntRange { lower: lo as u32, upper: hi as u32 })
 }
 
+/// What the `variables` section makes of the problem's design.
+struct Variables {
+    variables: Vec<Variable>,
+    base: Design,
+    road_wheels: IntRange,
+    sprocket_teeth: Option<IntRange>,
+}
+
+/// The design variables of `variables` (a range of equal ends fixes the field in the base
+/// design), the integer ranges of road wheels and sprocket teeth, and the base design.
+fn design_variables(file: &Path, vars: &BTreeMap<String, BoundSpec>, design: Design) -> Result<Variables> {
+    let mut base = design;
+    let mut variables = Vec::new();
+    let mut road_wheels = IntRange { lower: base.road_wheels, upper: base.road_wheels };
+    let mut sprocket_teeth = base.sprocket_teeth.map(|z| IntRange { lower: z, upper: z });
+    let mut teeth_var = false;
+    let mut drs_var = false;
+    for (name, b) in vars {
+        let path = format!("variables.{name}");
+        match name.as_str() {
+            "road_wheels" => road_wheels = int_bound(file, &path, b, ROAD_WHEELS_RANGE)?,
+            "sprocket_teeth" => {
+                sprocket_teeth = Some(int_bound(file, &path, b, SPROCKET_TEETH_RANGE)?);
+                teeth_var = true;
+            }
+            _ => {
+                let field = Design::field(name).ok_or_else(|| {
+                    let mut valid: Vec<&str> = crate::model::design::DESIGN_FIELDS.iter().map(|f| f.name).collect();
+                    valid.extend(["road_wheels", "sprocket_teeth"]);
+                    Error::input(
+                        file,
+                        &path,
+                        format!("`{name}` is not a design variable; valid names: {}", valid.join(", ")),
+                    )
+                })?;
+                let (lo, hi) = check_bound(file, &path, b, true)?;
+                let (lo, hi) = (lo.unwrap_or_default(), hi.unwrap_or_default());
+                for (k, v) in [("min", lo), ("max", hi)] {
+                    if !field.range.contains(v) {
+                        return Err(Error::input(
+                            file,
+                            format!("{path}.{k}"),
+                            format!("{path}.{k} = {v} is outside the allowed range {}", field.range),
+                        ));
+                    }
+                }
+                if name == "sprocket_pitch_diameter_m" {
+                    drs_var = true;
+                }
+                if lo == hi {
+                    (field.set)(&mut base, lo);
+                } else {
+                    variables.push(Variable { field, lower: lo, upper: hi });
+                }
+            }
+        }
+    }
+    if teeth_var && drs_var {
+        return Err(Error::input(
+            file,
+            "variables.sprocket_pitch_diameter_m",
+            "with `sprocket_teeth` as a variable the pitch diameter follows from the teeth (D = T_p/sin(π/z)); \
+             remove `sprocket_pitch_diameter_m`",
+        ));
+    }
+    if drs_var {
+        // The diameter is free: forget the teeth of the base design.
+        base.sprocket_teeth = None;
+        sprocket_teeth = None;
+    }
+    Ok(Variables { variables, base, road_wheels, sprocket_teeth })
+}
+
+/// The constraints of `constraints`, each a metric with a lower and/or upper limit.
+fn constraints(file: &Path, cons: &BTreeMap<String, BoundSpec>, base: &Design) -> Result<Vec<Constraint>> {
+    let mut constraints = Vec::new();
+    for (name, b) in cons {
+        let path = format!("constraints.{name}");
+        let m = metric(name).ok_or_else(|| {
+            Error::input(file, &path, format!("unknown metric `{name}`; valid names: {}", metric_names().join(", ")))
+        })?;
+        if name == "steerability_margin" && base.tread_m.is_none() {
+            return Err(Error::input(file, &path, "needs design.tread_m (the track centre distance)"));
+        }
+        let (lower, upper) = check_bound(file, &path, b, false)?;
+        constraints.push(Constraint { metric: m, lower, upper });
+    }
+    Ok(constraints)
+}
+
 impl OptSpec {
     /// Builds the optimisation problem of a checked problem file. Every error names its field.
     pub fn from_problem(problem: Problem) -> Result<OptSpec> {
@@ -163,82 +254,9 @@ impl OptSpec {
             Error::input(&file, "objective", "missing: `solve` needs {\"maximize\": METRIC} or {\"minimize\": METRIC}")
         })?;
 
-        let mut base = problem.design;
-        let mut variables = Vec::new();
-        let mut road_wheels = IntRange { lower: base.road_wheels, upper: base.road_wheels };
-        let mut sprocket_teeth = base.sprocket_teeth.map(|z| IntRange { lower: z, upper: z });
-        let mut teeth_var = false;
-        let mut drs_var = false;
-        for (name, b) in &vars {
-            let path = format!("variables.{name}");
-            match name.as_str() {
-                "road_wheels" => road_wheels = int_bound(&file, &path, b, ROAD_WHEELS_RANGE)?,
-                "sprocket_teeth" => {
-                    sprocket_teeth = Some(int_bound(&file, &path, b, SPROCKET_TEETH_RANGE)?);
-                    teeth_var = true;
-                }
-                _ => {
-                    let field = Design::field(name).ok_or_else(|| {
-                        let mut valid: Vec<&str> = crate::model::design::DESIGN_FIELDS.iter().map(|f| f.name).collect();
-                        valid.extend(["road_wheels", "sprocket_teeth"]);
-                        Error::input(
-                            &file,
-                            &path,
-                            format!("`{name}` is not a design variable; valid names: {}", valid.join(", ")),
-                        )
-                    })?;
-                    let (lo, hi) = check_bound(&file, &path, b, true)?;
-                    let (lo, hi) = (lo.unwrap_or_default(), hi.unwrap_or_default());
-                    for (k, v) in [("min", lo), ("max", hi)] {
-                        if !field.range.contains(v) {
-                            return Err(Error::input(
-                                &file,
-                                format!("{path}.{k}"),
-                                format!("{path}.{k} = {v} is outside the allowed range {}", field.range),
-                            ));
-                        }
-                    }
-                    if name == "sprocket_pitch_diameter_m" {
-                        drs_var = true;
-                    }
-                    if lo == hi {
-                        (field.set)(&mut base, lo);
-                    } else {
-                        variables.push(Variable { field, lower: lo, upper: hi });
-                    }
-                }
-            }
-        }
-        if teeth_var && drs_var {
-            return Err(Error::input(
-                &file,
-                "variables.sprocket_pitch_diameter_m",
-                "with `sprocket_teeth` as a variable the pitch diameter follows from the teeth (D = T_p/sin(π/z)); \
-                 remove `sprocket_pitch_diameter_m`",
-            ));
-        }
-        if drs_var {
-            // The diameter is free: forget the teeth of the base design.
-            base.sprocket_teeth = None;
-            sprocket_teeth = None;
-        }
-
-        let mut constraints = Vec::new();
-        for (name, b) in &cons {
-            let path = format!("constraints.{name}");
-            let m = metric(name).ok_or_else(|| {
-                Error::input(
-                    &file,
-                    &path,
-                    format!("unknown metric `{name}`; valid names: {}", metric_names().join(", ")),
-                )
-            })?;
-            if name == "steerability_margin" && base.tread_m.is_none() {
-                return Err(Error::input(&file, &path, "needs design.tread_m (the track centre distance)"));
-            }
-            let (lower, upper) = check_bound(&file, &path, b, false)?;
-            constraints.push(Constraint { metric: m, lower, upper });
-        }
+        let Variables { variables, base, road_wheels, sprocket_teeth } =
+            design_variables(&file, &vars, problem.design)?;
+        let constraints = constraints(&file, &cons, &base)?;
 
         let (name, sense) = match (&obj.maximize, &obj.minimize) {
             (Some(n), None) => (n, Sense::Maximize),
