@@ -228,8 +228,6 @@ const LONG_FUNCTIONS: &[(&str, &str, usize)] = &[
     ("commands/reproduce.rs", "run", 401),
     ("commands/sensitivity.rs", "text", 178),
     ("opt/solve.rs", "solve", 185),
-    ("opt/spec.rs", "from_problem", 172),
-    ("opt/sqp.rs", "minimize", 245),
     ("plot/design.rs", "plot", 170),
     ("sensitivity/analyse.rs", "run", 227),
 ];

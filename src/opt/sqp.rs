@@ -967,17 +967,7 @@ pub fn minimize<P: NlpProblem + ?Sized>(
         .collect();
     let u0 = sc.to_u(&x0c);
     let Some((f0, g0)) = sc.eval_u(&u0) else {
-        let nf = u0.len();
-        let derivs = Derivs {
-            grad: vec![0.0; nf],
-            jac: vec![vec![0.0; nf]; m],
-            curv_f: vec![f64::NAN; nf],
-            curv_g: vec![vec![f64::NAN; nf]; m],
-        };
-        let it = Iterate::new(u0, f64::NAN, vec![f64::NAN; m], derivs);
-        let mut r = build_result(&sc, &it, &vec![0.0; m], config, (0, 0), SqpStatus::NotEvaluable);
-        r.kkt_residual = f64::INFINITY;
-        return r;
+        return not_evaluable(&sc, u0, config);
     };
     let derivs0 = sc.gradients(&u0, f0, &g0, h);
     let curv0 = derivs0.curv_f.clone();
@@ -992,31 +982,13 @@ pub fn minimize<P: NlpProblem + ?Sized>(
         return build_result(&sc, &it, &lambda, config, (0, 0), status);
     }
 
-    // Initial B: the reliable finite-difference curvatures of f (absolute
-    // values, floored at 1e-3 of the largest); identity if there are none.
-    // Otherwise B is rescaled to (yᵀy/sᵀy) I before the first update.
-    let cmax = curv0.iter().filter(|c| c.is_finite()).fold(0.0f64, |a, c| a.max(c.abs()));
-    let mut b_scaled = cmax > 0.0;
-    let mut b = identity(nf, 1.0);
-    if b_scaled {
-        for (k, c) in curv0.iter().enumerate() {
-            b[k * nf + k] = if c.is_finite() { c.abs().max(1e-3 * cmax) } else { cmax };
-        }
-    }
-    let mut delta = if config.initial_radius.is_finite() && config.initial_radius > 0.0 {
-        config.initial_radius.min(1.0)
-    } else {
-        SqpConfig::default().initial_radius
-    }
-    .max(2.0 * min_radius)
-    .max(1e-12);
-    let gmax = it.jac.iter().map(|r| inf_norm(r)).fold(0.0, f64::max);
-    let mut rho = if gmax > 0.0 { (10.0 * inf_norm(&it.grad) / gmax).clamp(1.0, 1e8) } else { 1.0 };
+    let (mut b, mut b_scaled) = initial_hessian(&curv0);
+    let mut delta = initial_radius(config, min_radius);
+    let mut rho = initial_penalty(&it);
     // Bounds on ρ relative to its start keep the QP data well scaled.
     let rho_min = 1e-3 * rho;
     let rho_max = 1e4 * rho;
     let mut qp_failures = 0usize;
-    let eta = 1e-3;
     let status;
 
     loop {
@@ -1064,80 +1036,16 @@ pub fn minimize<P: NlpProblem + ?Sized>(
             break;
         }
 
-        // Predicted and actual merit reduction.
-        let viol0 = violation(&it.g);
-        let phi0 = it.f + rho * viol0;
-        let bd = mat_vec(&b, nf, &d);
-        let lin_viol = linear_violation(&it, &it.g, &d);
-        let model = dot(&it.grad, &d) + 0.5 * dot(&d, &bd) + rho * lin_viol;
-        let pred = rho * viol0 - model;
-        // Rounding level of merit differences: below it the ratio test is
-        // meaningless and a step is accepted unless it visibly increases φ.
-        // Each value is taken to carry rounding of the order of ε times its
-        // own size plus its variation over the box (‖∇‖₁ in scaled units),
-        // a proxy for the size of the terms it is summed from.
-        let f_scale = it.f.abs() + it.grad.iter().map(|v| v.abs()).sum::<f64>();
-        let g_scale: f64 =
-            it.g.iter().zip(&it.jac).map(|(gj, row)| gj.abs() + row.iter().map(|v| v.abs()).sum::<f64>()).sum();
-        let noise = 20.0 * f64::EPSILON * (1.0 + f_scale + rho * g_scale);
+        let merit = Merit::new(&it, &b, &d, rho);
         let dnorm = inf_norm(&d);
-
-        let ratio_of = |phi_t: f64| -> f64 {
-            let ared = phi0 - phi_t;
-            if pred > noise {
-                ared / pred
-            } else if ared >= -noise {
-                // Model predicts (almost) nothing; accept a step that does not
-                // increase the merit beyond rounding.
-                1.0
-            } else {
-                -1.0
-            }
-        };
-
         let u_trial: Vec<f64> = it.u.iter().zip(&d).map(|(u, di)| (u + di).clamp(0.0, 1.0)).collect();
         let zero_step = u_trial == it.u;
         // A zero step leaves nothing to evaluate (handled after the penalty update).
-        let trial = if zero_step { None } else { sc.eval_u(&u_trial) };
-        let mut accepted: Option<Candidate> = None;
-        if let Some((ft, gt)) = trial {
-            let ratio = ratio_of(ft + rho * violation(&gt));
-            // Second-order correction when the step is not clearly good and
-            // constraint curvature made the violation larger than the
-            // linearisation predicted: re-linearise at the trial point
-            // (least-squares, no QP) and keep whichever point is better.
-            let soc = if config.second_order_correction && m > 0 && ratio < 0.75 && violation(&gt) > lin_viol + noise {
-                least_squares_correction(&it, &d, &gt, &lambda, config.active_tolerance).and_then(|sd| {
-                    let u_soc: Vec<f64> = it.u.iter().zip(&sd).map(|(u, di)| (u + di).clamp(0.0, 1.0)).collect();
-                    let (fs, gs) = sc.eval_u(&u_soc)?;
-                    let ratio_s = ratio_of(fs + rho * violation(&gs));
-                    Some(Candidate { u: u_soc, f: fs, g: gs, ratio: ratio_s, step: inf_norm(&sd) })
-                })
-            } else {
-                None
-            };
-            accepted = match soc {
-                Some(c) if c.ratio >= eta && c.ratio > ratio => Some(c),
-                _ if ratio >= eta => Some(Candidate { u: u_trial, f: ft, g: gt, ratio, step: dnorm }),
-                _ => None,
-            };
-        }
+        let accepted = if zero_step { None } else { trial_step(&mut sc, &it, &d, u_trial, &lambda, &merit, config) };
 
         // Penalty update for the next iteration (ρ > max λ, with margin).
-        let lam_max = lambda.iter().fold(0.0f64, |a, &l| a.max(l));
-        let elastic = (0..m).any(|j| {
-            let c = it.g[j] + dot(&it.jac[j], &d);
-            c > 1e-9 * (1.0 + it.g[j].abs()) && lambda[j] >= 0.99 * rho
-        });
-        if elastic {
-            rho = (10.0 * rho).min(rho_max);
-        } else if lam_max > 0.5 * rho {
-            rho = (2.0 * lam_max).min(rho_max);
-        } else {
-            // Powell's (1978) rule: let ρ relax towards 2‖λ‖∞ gradually, so a
-            // large early estimate does not amplify rounding in the merit.
-            rho = (0.5 * (rho + 2.0 * lam_max)).max(rho_min);
-        }
+        let elastic;
+        (rho, elastic) = updated_penalty(&it, &d, &lambda, rho, (rho_min, rho_max));
 
         if zero_step {
             // Stationary for the penalty model at this ρ but not a KKT point:
@@ -1161,35 +1069,204 @@ pub fn minimize<P: NlpProblem + ?Sized>(
                 }
                 let derivs = sc.gradients(&u_new, f_new, &g_new, h);
                 let new_it = Iterate::new(u_new, f_new, g_new, derivs);
-                let s: Vec<f64> = new_it.u.iter().zip(&it.u).map(|(a, c)| a - c).collect();
-                let gl_new = lagrangian_gradient(&new_it, &lambda);
-                let gl_old = lagrangian_gradient(&it, &lambda);
-                let y: Vec<f64> = gl_new.iter().zip(&gl_old).map(|(a, c)| a - c).collect();
-                let sy = dot(&s, &y);
-                // Skip the update when y is at the level of finite-difference
-                // noise (tiny steps near convergence).
-                let lam_g: f64 = lambda.iter().zip(&it.g).map(|(l, g)| l * g.abs()).sum();
-                let y_noise = 1e2 * f64::EPSILON * (1.0 + it.f.abs() + lam_g) / h;
-                let informative = inf_norm(&y) > y_noise;
-                if informative && !b_scaled && sy > 0.0 {
-                    let yy = dot(&y, &y);
-                    let scale = yy / sy;
-                    if scale.is_finite() && scale > 0.0 {
-                        b = identity(nf, scale);
-                        b_scaled = true;
-                    }
-                }
-                let backup = b.clone();
-                if informative && !damped_bfgs(&mut b, nf, &s, &y) {
-                    b = backup;
-                }
-                diagonal_safeguard(&mut b, nf, &new_it.lagrangian_curvature(&lambda));
+                update_hessian(&mut b, &mut b_scaled, &it, &new_it, &lambda, h);
                 it = new_it;
             }
         }
     }
 
     build_result(&sc, &it, &lambda, config, (iterations, qp_solves), status)
+}
+
+/// The result of a start the model cannot evaluate.
+fn not_evaluable<P: NlpProblem + ?Sized>(sc: &Scaled<'_, P>, u0: Vec<f64>, config: &SqpConfig) -> SqpResult {
+    let (nf, m) = (u0.len(), sc.m);
+    let derivs = Derivs {
+        grad: vec![0.0; nf],
+        jac: vec![vec![0.0; nf]; m],
+        curv_f: vec![f64::NAN; nf],
+        curv_g: vec![vec![f64::NAN; nf]; m],
+    };
+    let it = Iterate::new(u0, f64::NAN, vec![f64::NAN; m], derivs);
+    let mut r = build_result(sc, &it, &vec![0.0; m], config, (0, 0), SqpStatus::NotEvaluable);
+    r.kkt_residual = f64::INFINITY;
+    r
+}
+
+/// Initial B: the reliable finite-difference curvatures of f (absolute
+/// values, floored at 1e-3 of the largest); identity if there are none, and
+/// then B is rescaled to (yᵀy/sᵀy) I before the first update. Returns B and
+/// whether it is already scaled.
+fn initial_hessian(curv0: &[f64]) -> (Vec<f64>, bool) {
+    let nf = curv0.len();
+    let cmax = curv0.iter().filter(|c| c.is_finite()).fold(0.0f64, |a, c| a.max(c.abs()));
+    let b_scaled = cmax > 0.0;
+    let mut b = identity(nf, 1.0);
+    if b_scaled {
+        for (k, c) in curv0.iter().enumerate() {
+            b[k * nf + k] = if c.is_finite() { c.abs().max(1e-3 * cmax) } else { cmax };
+        }
+    }
+    (b, b_scaled)
+}
+
+/// The first trust radius: the setting (at most 1, default if not positive), at least twice the
+/// smallest radius.
+fn initial_radius(config: &SqpConfig, min_radius: f64) -> f64 {
+    if config.initial_radius.is_finite() && config.initial_radius > 0.0 {
+        config.initial_radius.min(1.0)
+    } else {
+        SqpConfig::default().initial_radius
+    }
+    .max(2.0 * min_radius)
+    .max(1e-12)
+}
+
+/// The first penalty ρ: ten times the objective's gradient over the largest constraint gradient,
+/// in `[1, 1e8]`.
+fn initial_penalty(it: &Iterate) -> f64 {
+    let gmax = it.jac.iter().map(|r| inf_norm(r)).fold(0.0, f64::max);
+    if gmax > 0.0 {
+        (10.0 * inf_norm(&it.grad) / gmax).clamp(1.0, 1e8)
+    } else {
+        1.0
+    }
+}
+
+/// The ℓ1 merit φ = f + ρ·violation at the current point, the reduction the QP model predicts for
+/// step `d`, the linearised violation after it and the rounding level of merit differences.
+struct Merit {
+    phi0: f64,
+    pred: f64,
+    lin_viol: f64,
+    noise: f64,
+    rho: f64,
+}
+
+impl Merit {
+    fn new(it: &Iterate, b: &[f64], d: &[f64], rho: f64) -> Merit {
+        let nf = d.len();
+        // Predicted and actual merit reduction.
+        let viol0 = violation(&it.g);
+        let phi0 = it.f + rho * viol0;
+        let bd = mat_vec(b, nf, d);
+        let lin_viol = linear_violation(it, &it.g, d);
+        let model = dot(&it.grad, d) + 0.5 * dot(d, &bd) + rho * lin_viol;
+        let pred = rho * viol0 - model;
+        // Rounding level of merit differences: below it the ratio test is
+        // meaningless and a step is accepted unless it visibly increases φ.
+        // Each value is taken to carry rounding of the order of ε times its
+        // own size plus its variation over the box (‖∇‖₁ in scaled units),
+        // a proxy for the size of the terms it is summed from.
+        let f_scale = it.f.abs() + it.grad.iter().map(|v| v.abs()).sum::<f64>();
+        let g_scale: f64 =
+            it.g.iter().zip(&it.jac).map(|(gj, row)| gj.abs() + row.iter().map(|v| v.abs()).sum::<f64>()).sum();
+        let noise = 20.0 * f64::EPSILON * (1.0 + f_scale + rho * g_scale);
+        Merit { phi0, pred, lin_viol, noise, rho }
+    }
+
+    /// Actual over predicted reduction for a trial point of objective `f` and constraints `g`.
+    fn ratio(&self, f: f64, g: &[f64]) -> f64 {
+        let ared = self.phi0 - (f + self.rho * violation(g));
+        if self.pred > self.noise {
+            ared / self.pred
+        } else if ared >= -self.noise {
+            // Model predicts (almost) nothing; accept a step that does not
+            // increase the merit beyond rounding.
+            1.0
+        } else {
+            -1.0
+        }
+    }
+}
+
+/// Evaluates the trial point `u_trial` = u + d (clamped) and, where it helps, its second-order
+/// correction; the accepted candidate if its ratio reaches η = 1e-3.
+fn trial_step<P: NlpProblem + ?Sized>(
+    sc: &mut Scaled<'_, P>,
+    it: &Iterate,
+    d: &[f64],
+    u_trial: Vec<f64>,
+    lambda: &[f64],
+    merit: &Merit,
+    config: &SqpConfig,
+) -> Option<Candidate> {
+    let eta = 1e-3;
+    let (ft, gt) = sc.eval_u(&u_trial)?;
+    let ratio = merit.ratio(ft, &gt);
+    // Second-order correction when the step is not clearly good and
+    // constraint curvature made the violation larger than the
+    // linearisation predicted: re-linearise at the trial point
+    // (least-squares, no QP) and keep whichever point is better.
+    let soc = if config.second_order_correction
+        && sc.m > 0
+        && ratio < 0.75
+        && violation(&gt) > merit.lin_viol + merit.noise
+    {
+        least_squares_correction(it, d, &gt, lambda, config.active_tolerance).and_then(|sd| {
+            let u_soc: Vec<f64> = it.u.iter().zip(&sd).map(|(u, di)| (u + di).clamp(0.0, 1.0)).collect();
+            let (fs, gs) = sc.eval_u(&u_soc)?;
+            let ratio_s = merit.ratio(fs, &gs);
+            Some(Candidate { u: u_soc, f: fs, g: gs, ratio: ratio_s, step: inf_norm(&sd) })
+        })
+    } else {
+        None
+    };
+    match soc {
+        Some(c) if c.ratio >= eta && c.ratio > ratio => Some(c),
+        _ if ratio >= eta => Some(Candidate { u: u_trial, f: ft, g: gt, ratio, step: inf_norm(d) }),
+        _ => None,
+    }
+}
+
+/// The penalty for the next iteration (ρ > max λ, with margin, within `(rho_min, rho_max)`) and
+/// whether the step left a linearised constraint violated at a multiplier near ρ (elastic).
+fn updated_penalty(it: &Iterate, d: &[f64], lambda: &[f64], rho: f64, (rho_min, rho_max): (f64, f64)) -> (f64, bool) {
+    let lam_max = lambda.iter().fold(0.0f64, |a, &l| a.max(l));
+    let elastic = (0..lambda.len()).any(|j| {
+        let c = it.g[j] + dot(&it.jac[j], d);
+        c > 1e-9 * (1.0 + it.g[j].abs()) && lambda[j] >= 0.99 * rho
+    });
+    let rho = if elastic {
+        (10.0 * rho).min(rho_max)
+    } else if lam_max > 0.5 * rho {
+        (2.0 * lam_max).min(rho_max)
+    } else {
+        // Powell's (1978) rule: let ρ relax towards 2‖λ‖∞ gradually, so a
+        // large early estimate does not amplify rounding in the merit.
+        (0.5 * (rho + 2.0 * lam_max)).max(rho_min)
+    };
+    (rho, elastic)
+}
+
+/// The quasi-Newton update from `it` to `new_it`: a first scaling of B to (yᵀy/sᵀy) I if it is
+/// not scaled yet, the damped BFGS update unless y is at finite-difference noise level, then the
+/// diagonal safeguard.
+fn update_hessian(b: &mut Vec<f64>, b_scaled: &mut bool, it: &Iterate, new_it: &Iterate, lambda: &[f64], h: f64) {
+    let nf = it.u.len();
+    let s: Vec<f64> = new_it.u.iter().zip(&it.u).map(|(a, c)| a - c).collect();
+    let gl_new = lagrangian_gradient(new_it, lambda);
+    let gl_old = lagrangian_gradient(it, lambda);
+    let y: Vec<f64> = gl_new.iter().zip(&gl_old).map(|(a, c)| a - c).collect();
+    let sy = dot(&s, &y);
+    // Skip the update when y is at the level of finite-difference
+    // noise (tiny steps near convergence).
+    let lam_g: f64 = lambda.iter().zip(&it.g).map(|(l, g)| l * g.abs()).sum();
+    let y_noise = 1e2 * f64::EPSILON * (1.0 + it.f.abs() + lam_g) / h;
+    let informative = inf_norm(&y) > y_noise;
+    if informative && !*b_scaled && sy > 0.0 {
+        let yy = dot(&y, &y);
+        let scale = yy / sy;
+        if scale.is_finite() && scale > 0.0 {
+            *b = identity(nf, scale);
+            *b_scaled = true;
+        }
+    }
+    let backup = b.clone();
+    if informative && !damped_bfgs(b, nf, &s, &y) {
+        *b = backup;
+    }
+    diagonal_safeguard(b, nf, &new_it.lagrangian_curvature(lambda));
 }
 
 #[cfg(test)]
