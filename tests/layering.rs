@@ -227,7 +227,7 @@ const LONG_FUNCTIONS: &[(&str, &str, usize)] = &[
     ("calibrate/report.rs", "render", 251),
     ("commands/reproduce.rs", "run", 401),
     ("commands/sensitivity.rs", "text", 178),
-    ("opt/solve.rs", "solve", 185),
+    ("commands/solve.rs", "text", 155),
     ("plot/design.rs", "plot", 170),
     ("sensitivity/analyse.rs", "run", 227),
 ];

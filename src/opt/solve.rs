@@ -988,20 +988,14 @@ pub struct Solution {
     pub stats: SolverStats,
 }
 
-/// Runs the whole pipeline. `progress` is called once per decided integer branch.
-///
-/// Integer branches: those a proof rules out are pruned first ([`BranchStatus::Pruned`]). When
-/// the teeth are enumerated and `solver.exhaustive` is false, the rest are searched best-first
-/// with continuous-teeth relaxations as bounds ([`bounded_search`]); otherwise every branch is
-/// searched. The winning branch gets up to [`CONFIRM_STARTS`] more SQP starts when fewer than
-/// two of its starts agree on its optimum.
-///
-/// When no branch can be evaluated (each is pruned by a limit or refused by the model everywhere),
-/// the problem is infeasible: [`Error::Infeasible`] with [`no_branch_diagnosis`]; other failures
-/// are [`Error::Runtime`].
-pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
-    let branches = spec.branches();
-    let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
+/// Decides every integer branch: pruned by a limit, searched one by one in parallel, or (with a
+/// range of sprocket teeth) by the bounded best-first search. Returns each branch's outcome, in
+/// the order of `branches`, and what the bounded search spent.
+fn decide_branches(
+    spec: &OptSpec,
+    branches: &[(u32, Option<u32>)],
+    progress: &(dyn Fn() + Sync),
+) -> (Vec<BranchOutcome>, IntegerSearch) {
     let mut outcomes: Vec<Option<BranchOutcome>> = vec![None; branches.len()];
     let mut open: Vec<(usize, u32, Option<u32>)> = Vec::new();
     for (i, &(n, z)) in branches.iter().enumerate() {
@@ -1041,103 +1035,86 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
             outcomes[i] = Some(o);
         }
     }
-    let mut outcomes: Vec<BranchOutcome> = outcomes.into_iter().map(|o| o.expect("every branch is decided")).collect();
-    let searched =
-        outcomes.iter().filter(|o| !matches!(o.status, BranchStatus::Pruned | BranchStatus::Bounded)).count();
-    let mut evaluations: usize = integer.evaluations + outcomes.iter().map(|o| o.evaluations).sum::<usize>();
-    let mut qp_solves: usize = integer.qp_solves + outcomes.iter().map(|o| o.qp_solves).sum::<usize>();
+    (outcomes.into_iter().map(|o| o.expect("every branch is decided")).collect(), integer)
+}
 
-    // Cross-seeding: the best few branches share their optima as SQP starts (integer neighbours
-    // tend to share basins, and a basin one branch's starts found is a start for the others).
-    if !spec.variables.is_empty() {
-        let mut ranked: Vec<usize> = (0..outcomes.len()).filter(|&i| outcomes[i].search.is_some()).collect();
-        ranked.sort_by(|&a, &b| {
-            let key = |o: &BranchOutcome| (sign * o.objective.unwrap_or(f64::NAN), o.violation);
-            let (ka, kb) = (key(&outcomes[a]), key(&outcomes[b]));
-            if beats(ka, kb) {
-                std::cmp::Ordering::Less
-            } else if beats(kb, ka) {
-                std::cmp::Ordering::Greater
-            } else {
-                a.cmp(&b)
-            }
-        });
-        ranked.truncate(CROSS_SEEDED);
-        let points: Vec<Vec<f64>> = ranked.iter().map(|&i| outcomes[i].x.clone()).collect();
-        let crossed: Vec<(usize, BranchOutcome, usize)> = ranked
-            .par_iter()
-            .map(|&i| {
-                let mut o = outcomes[i].clone();
-                let counter = AtomicUsize::new(0);
-                let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
-                let mut s = o.search.take().expect("searched");
-                let q0 = s.qp_solves;
-                for x in &points {
-                    let u: Vec<f64> =
-                        x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
-                    let own: Vec<f64> =
-                        s.x.iter()
-                            .zip(ev.lower.iter().zip(&ev.upper))
-                            .map(|(&xi, (l, h))| (xi - l) / (h - l))
-                            .collect();
-                    if distinct_from(&u, &[own]) {
-                        s.polish(&ev, spec, x);
-                    }
+/// Cross-seeding: the best few branches share their optima as SQP starts (integer neighbours
+/// tend to share basins, and a basin one branch's starts found is a start for the others).
+/// Returns the evaluations and QP solves it spent.
+fn cross_seed(spec: &OptSpec, outcomes: &mut [BranchOutcome], sign: f64) -> (usize, usize) {
+    let (mut evaluations, mut qp_solves) = (0usize, 0usize);
+    let mut ranked: Vec<usize> = (0..outcomes.len()).filter(|&i| outcomes[i].search.is_some()).collect();
+    ranked.sort_by(|&a, &b| {
+        let key = |o: &BranchOutcome| (sign * o.objective.unwrap_or(f64::NAN), o.violation);
+        let (ka, kb) = (key(&outcomes[a]), key(&outcomes[b]));
+        if beats(ka, kb) {
+            std::cmp::Ordering::Less
+        } else if beats(kb, ka) {
+            std::cmp::Ordering::Greater
+        } else {
+            a.cmp(&b)
+        }
+    });
+    ranked.truncate(CROSS_SEEDED);
+    let points: Vec<Vec<f64>> = ranked.iter().map(|&i| outcomes[i].x.clone()).collect();
+    let crossed: Vec<(usize, BranchOutcome, usize)> = ranked
+        .par_iter()
+        .map(|&i| {
+            let mut o = outcomes[i].clone();
+            let counter = AtomicUsize::new(0);
+            let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
+            let mut s = o.search.take().expect("searched");
+            let q0 = s.qp_solves;
+            for x in &points {
+                let u: Vec<f64> =
+                    x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
+                let own: Vec<f64> =
+                    s.x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
+                if distinct_from(&u, &[own]) {
+                    s.polish(&ev, spec, x);
                 }
-                let q = s.qp_solves - q0;
-                let evals = o.evaluations + counter.load(Ordering::Relaxed);
-                o.set_search(&ev, s);
-                o.evaluations = evals;
-                (i, o, q)
-            })
-            .collect();
-        for (i, o, q) in crossed {
-            qp_solves += q;
-            evaluations += o.evaluations - outcomes[i].evaluations;
-            outcomes[i] = o;
-        }
-    }
-    // Best feasible branch (first on ties, by objective); else least violation.
-    let pick = outcomes
-        .iter()
-        .enumerate()
-        .filter(|(_, o)| o.objective.is_some())
-        .fold(None, |best: Option<usize>, (i, o)| {
-            let Some(b) = best else { return Some(i) };
-            let ob = &outcomes[b];
-            let value = |o: &BranchOutcome| sign * o.objective.unwrap_or(f64::NAN);
-            let better = beats((value(o), o.violation), (value(ob), ob.violation));
-            Some(if better { i } else { b })
-        })
-        .ok_or_else(|| Error::Infeasible(no_branch_diagnosis(&outcomes)))?;
-    // Confirmation: more starts in the winning branch until two agree on its optimum.
-    if !spec.variables.is_empty() {
-        let o = &mut outcomes[pick];
-        if let Some(mut s) = o.search.take() {
-            if o.status == BranchStatus::Feasible && s.agreeing() < 2 {
-                let counter = AtomicUsize::new(0);
-                let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
-                let q0 = s.qp_solves;
-                confirm(&ev, spec, &mut s, CONFIRM_STARTS);
-                let e = counter.load(Ordering::Relaxed);
-                evaluations += e;
-                qp_solves += s.qp_solves - q0;
-                let evals = o.evaluations + e;
-                o.set_search(&ev, s);
-                o.evaluations = evals;
-            } else {
-                o.search = Some(s);
             }
+            let q = s.qp_solves - q0;
+            let evals = o.evaluations + counter.load(Ordering::Relaxed);
+            o.set_search(&ev, s);
+            o.evaluations = evals;
+            (i, o, q)
+        })
+        .collect();
+    for (i, o, q) in crossed {
+        qp_solves += q;
+        evaluations += o.evaluations - outcomes[i].evaluations;
+        outcomes[i] = o;
+    }
+    (evaluations, qp_solves)
+}
+
+/// Confirmation: more starts in the winning branch until two agree on its optimum. Returns the
+/// evaluations and QP solves it spent.
+fn confirm_winner(spec: &OptSpec, o: &mut BranchOutcome) -> (usize, usize) {
+    let (mut evaluations, mut qp_solves) = (0usize, 0usize);
+    if let Some(mut s) = o.search.take() {
+        if o.status == BranchStatus::Feasible && s.agreeing() < 2 {
+            let counter = AtomicUsize::new(0);
+            let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
+            let q0 = s.qp_solves;
+            confirm(&ev, spec, &mut s, CONFIRM_STARTS);
+            let e = counter.load(Ordering::Relaxed);
+            evaluations += e;
+            qp_solves += s.qp_solves - q0;
+            let evals = o.evaluations + e;
+            o.set_search(&ev, s);
+            o.evaluations = evals;
+        } else {
+            o.search = Some(s);
         }
     }
-    let best = &outcomes[pick];
-    let counter = AtomicUsize::new(0);
-    let ev = Evaluator::new(spec, best.road_wheels, best.sprocket_teeth, &counter);
-    let design = ev.design(&best.x);
-    let (performance, slip) =
-        ev.performance_of(&design).ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
-    let feasible = best.status == BranchStatus::Feasible;
-    let sqp = best.sqp.as_ref().filter(|_| best.polished);
+    (evaluations, qp_solves)
+}
+
+/// The status of the chosen branch and why: infeasible, optimal (KKT met and two starts agree,
+/// or pure enumeration) or feasible.
+fn status_of(spec: &OptSpec, best: &BranchOutcome, sqp: Option<&sqp::SqpResult>, feasible: bool) -> (Status, String) {
     // Optimal needs the SQP's KKT check at the chosen point; with no continuous variable the
     // enumeration alone is exact.
     let converged =
@@ -1176,6 +1153,113 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
             why.join("; ")
         }
     };
+    (status, status_reason)
+}
+
+/// Each continuous variable at the optimum: its value, box, the bound it sits on and that bound's
+/// multiplier.
+fn variable_reports(
+    spec: &OptSpec,
+    ev: &Evaluator,
+    best: &BranchOutcome,
+    sqp: Option<&sqp::SqpResult>,
+    feasible: bool,
+) -> Vec<VariableReport> {
+    spec.variables
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let x = best.x[i];
+            // The SQP's own test for a variable on its bound (scaled by the box width).
+            let tol = sqp_config(spec).active_tolerance * (v.upper - v.lower);
+            let at_bound = if x - v.lower <= tol {
+                Some("lower")
+            } else if v.upper - x <= tol {
+                Some("upper")
+            } else {
+                None
+            };
+            // ∂f_min*/∂lower = +μ_l, ∂f_min*/∂upper = −μ_u; objective = sign·fscale·f_min.
+            let multiplier = match (sqp.filter(|_| feasible), at_bound) {
+                (Some(r), Some("lower")) => ev.sign * ev.fscale * r.lower_bound_multipliers[i],
+                (Some(r), Some("upper")) => -ev.sign * ev.fscale * r.upper_bound_multipliers[i],
+                _ => 0.0,
+            };
+            VariableReport { name: v.field.name, value: x, lower: v.lower, upper: v.upper, at_bound, multiplier }
+        })
+        .collect()
+}
+
+/// The report of every integer branch.
+fn branch_reports(outcomes: &[BranchOutcome]) -> Vec<BranchReport> {
+    outcomes
+        .iter()
+        .map(|o| BranchReport {
+            road_wheels: o.road_wheels,
+            sprocket_teeth: o.sprocket_teeth,
+            objective: o.objective.filter(|_| o.status == BranchStatus::Feasible),
+            feasible: o.status == BranchStatus::Feasible,
+            status: o.status.clone(),
+            reason: o.reason.clone(),
+            starts: o.starts,
+            starts_agreeing: o.starts_agreeing,
+            evaluations: o.evaluations,
+        })
+        .collect()
+}
+
+/// Runs the whole pipeline. `progress` is called once per decided integer branch.
+///
+/// Integer branches: those a proof rules out are pruned first ([`BranchStatus::Pruned`]). When
+/// the teeth are enumerated and `solver.exhaustive` is false, the rest are searched best-first
+/// with continuous-teeth relaxations as bounds ([`bounded_search`]); otherwise every branch is
+/// searched. The winning branch gets up to [`CONFIRM_STARTS`] more SQP starts when fewer than
+/// two of its starts agree on its optimum.
+///
+/// When no branch can be evaluated (each is pruned by a limit or refused by the model everywhere),
+/// the problem is infeasible: [`Error::Infeasible`] with [`no_branch_diagnosis`]; other failures
+/// are [`Error::Runtime`].
+pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
+    let branches = spec.branches();
+    let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
+    let (mut outcomes, integer) = decide_branches(spec, &branches, progress);
+    let searched =
+        outcomes.iter().filter(|o| !matches!(o.status, BranchStatus::Pruned | BranchStatus::Bounded)).count();
+    let mut evaluations: usize = integer.evaluations + outcomes.iter().map(|o| o.evaluations).sum::<usize>();
+    let mut qp_solves: usize = integer.qp_solves + outcomes.iter().map(|o| o.qp_solves).sum::<usize>();
+
+    if !spec.variables.is_empty() {
+        let (e, q) = cross_seed(spec, &mut outcomes, sign);
+        evaluations += e;
+        qp_solves += q;
+    }
+    // Best feasible branch (first on ties, by objective); else least violation.
+    let pick = outcomes
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.objective.is_some())
+        .fold(None, |best: Option<usize>, (i, o)| {
+            let Some(b) = best else { return Some(i) };
+            let ob = &outcomes[b];
+            let value = |o: &BranchOutcome| sign * o.objective.unwrap_or(f64::NAN);
+            let better = beats((value(o), o.violation), (value(ob), ob.violation));
+            Some(if better { i } else { b })
+        })
+        .ok_or_else(|| Error::Infeasible(no_branch_diagnosis(&outcomes)))?;
+    if !spec.variables.is_empty() {
+        let (e, q) = confirm_winner(spec, &mut outcomes[pick]);
+        evaluations += e;
+        qp_solves += q;
+    }
+    let best = &outcomes[pick];
+    let counter = AtomicUsize::new(0);
+    let ev = Evaluator::new(spec, best.road_wheels, best.sprocket_teeth, &counter);
+    let design = ev.design(&best.x);
+    let (performance, slip) =
+        ev.performance_of(&design).ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
+    let feasible = best.status == BranchStatus::Feasible;
+    let sqp = best.sqp.as_ref().filter(|_| best.polished);
+    let (status, status_reason) = status_of(spec, best, sqp, feasible);
 
     // Constraint reports with shadow prices, each checked by a re-solve.
     let mut constraints = Vec::new();
@@ -1224,30 +1308,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
     }
     evaluations += counter.load(Ordering::Relaxed);
 
-    let variables = spec
-        .variables
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let x = best.x[i];
-            // The SQP's own test for a variable on its bound (scaled by the box width).
-            let tol = sqp_config(spec).active_tolerance * (v.upper - v.lower);
-            let at_bound = if x - v.lower <= tol {
-                Some("lower")
-            } else if v.upper - x <= tol {
-                Some("upper")
-            } else {
-                None
-            };
-            // ∂f_min*/∂lower = +μ_l, ∂f_min*/∂upper = −μ_u; objective = sign·fscale·f_min.
-            let multiplier = match (sqp.filter(|_| feasible), at_bound) {
-                (Some(r), Some("lower")) => ev.sign * ev.fscale * r.lower_bound_multipliers[i],
-                (Some(r), Some("upper")) => -ev.sign * ev.fscale * r.upper_bound_multipliers[i],
-                _ => 0.0,
-            };
-            VariableReport { name: v.field.name, value: x, lower: v.lower, upper: v.upper, at_bound, multiplier }
-        })
-        .collect();
+    let variables = variable_reports(spec, &ev, best, sqp, feasible);
 
     let conflicts = if feasible {
         Vec::new()
@@ -1267,20 +1328,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
             .collect()
     };
 
-    let branches = outcomes
-        .iter()
-        .map(|o| BranchReport {
-            road_wheels: o.road_wheels,
-            sprocket_teeth: o.sprocket_teeth,
-            objective: o.objective.filter(|_| o.status == BranchStatus::Feasible),
-            feasible: o.status == BranchStatus::Feasible,
-            status: o.status.clone(),
-            reason: o.reason.clone(),
-            starts: o.starts,
-            starts_agreeing: o.starts_agreeing,
-            evaluations: o.evaluations,
-        })
-        .collect();
+    let branches = branch_reports(&outcomes);
     Ok(Solution {
         status,
         status_reason,
