@@ -818,10 +818,10 @@ fn calibrate_setup(
     let start_perf = crate::sweep::sweep(&problem.design, &problem.terrain, problem.variant, &slips).ok();
     let (design, terrain) = ev.apply(&x);
 
-    let quantities = quantity_fits(&setup, &slips, &fitted, &folds, start_perf.as_deref());
-    let points = data_points(&setup, design.transmission_efficiency, &fitted, &folds, start_perf.as_deref());
+    let quantities = quantity_fits(setup, &slips, &fitted, &folds, start_perf.as_deref());
+    let points = data_points(setup, design.transmission_efficiency, &fitted, &folds, start_perf.as_deref());
     let resistance = resistance_check(&points, &fitted);
-    let parameters = fitted_parameters(&setup, &best.u, &x, &unc, &folds);
+    let parameters = fitted_parameters(setup, &best.u, &x, &unc, &folds);
 
     let loo_not_converged = folds.iter().filter(|f| f.0.status == LmStatus::MaxIterations).count();
     let method = Method {
