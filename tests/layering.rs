@@ -222,8 +222,8 @@ fn body_end(lines: &[&str], start: usize) -> Option<usize> {
 
 /// Functions still over the limit, with their length now: each may only shrink, and one that
 /// drops under the limit must leave this list.
-/// Owned by work in progress elsewhere (issue 13's `roundtrip` rewrites the design plot; issues 11
-/// and 13 rework the sensitivity pipeline).
+/// Not yet split: the chance-constrained solve pipeline, the design plot and the sensitivity
+/// pipeline were being rewritten by other work when the rest was split.
 const LONG_FUNCTIONS: &[(&str, &str, usize)] =
     &[("opt/solve.rs", "solve_once", 321), ("plot/design.rs", "plot", 211), ("sensitivity/analyse.rs", "run", 239)];
 
