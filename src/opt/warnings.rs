@@ -6,6 +6,7 @@ use serde::Serialize;
 use super::spec::OptSpec;
 use crate::model::Performance;
 use crate::table::sig;
+use crate::tol::within_limits;
 
 /// More empty road-wheel slots than this is a warning: a further wheel fits but is not fitted.
 pub const SPARE_SLOTS_MAX: f64 = 1.0;
@@ -30,7 +31,9 @@ pub fn warnings(spec: &OptSpec, p: &Performance) -> Vec<Warning> {
     let mut out = Vec::new();
     // Eq. 36: the real quotient less the wheels fitted.
     let spare = p.road_wheel_spare_slots;
-    if spare > SPARE_SLOTS_MAX {
+    // Above a limit means beyond the feasibility tolerance, as for every limit (crate::tol): an
+    // optimum that sits on a limit is not warned about.
+    if !within_limits(spare, None, Some(SPARE_SLOTS_MAX)) {
         out.push(Warning {
             name: "road_wheel_spare_slots",
             value: spare,
@@ -43,7 +46,7 @@ pub fn warnings(spec: &OptSpec, p: &Performance) -> Vec<Warning> {
     }
     let mean_limit = spec.constraints.iter().find(|c| c.metric.name == "ground_pressure_kpa").and_then(|c| c.upper);
     if let Some(limit) = mean_limit {
-        if p.peak_ground_pressure_kpa > limit {
+        if !within_limits(p.peak_ground_pressure_kpa, None, Some(limit)) {
             out.push(Warning {
                 name: "peak_ground_pressure_kpa",
                 value: p.peak_ground_pressure_kpa,
