@@ -307,7 +307,7 @@ fn reproduce_and_figures_work_from_any_folder() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("not a trackopt checkout") && stderr(&o).contains("--root"), "{}", stderr(&o));
     let out = ok(&run_in(dir.path(), &["figures", "--out", "figs"]));
-    assert_eq!(out.lines().count(), 9, "{out}");
+    assert_eq!(out.lines().count(), trackopt::commands::plot::FIGURE_SET.len(), "{out}");
     for name in ["design.svg", "validation.svg"] {
         let same = std::fs::read_to_string(dir.path().join("figs").join(name)).unwrap()
             == std::fs::read_to_string(repo("results/figures").join(name)).unwrap();

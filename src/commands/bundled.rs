@@ -8,10 +8,11 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 
 /// Every file `reproduce` and `figures` read, relative to the repository root, with its text.
-pub const FILES: [(&str, &str); 4] = [
+pub const FILES: [(&str, &str); 5] = [
     ("problems/sepang-table6.json", include_str!("../../problems/sepang-table6.json")),
     ("problems/sepang-max-te.json", include_str!("../../problems/sepang-max-te.json")),
     ("problems/kubota-rc20p.json", include_str!("../../problems/kubota-rc20p.json")),
+    ("problems/sepang-robust.json", include_str!("../../problems/sepang-robust.json")),
     ("data/kubota_rc20p.csv", include_str!("../../data/kubota_rc20p.csv")),
 ];
 
