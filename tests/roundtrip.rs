@@ -149,13 +149,7 @@ fn plot_design_follows_the_problem() {
     let out = dir.path().join("d.svg");
     ok(&run_in(dir.path(), &["plot", "design", p.to_str().unwrap(), "--out", out.to_str().unwrap()]));
     let svg = std::fs::read_to_string(&out).unwrap();
-    let doc = roxmltree::Document::parse(&svg).unwrap();
-    let texts: Vec<String> = doc
-        .descendants()
-        .filter(|n| n.has_tag_name("text"))
-        .filter_map(|n| n.text())
-        .map(|t| t.trim().to_string())
-        .collect();
+    let texts = svg_texts(&svg);
     assert!(texts.iter().any(|t| t == "W = 30 kN"), "{texts:?}");
     assert!(!texts.iter().any(|t| t.contains("19.62") || t.contains("13.73")), "{texts:?}");
     // Its own limits, not the paper's 17 kPa; no paper markers on a user's vehicle.
@@ -318,13 +312,7 @@ fn reproduce_and_figures_work_from_any_folder() {
 #[test]
 fn calibration_figure_uses_the_common_style() {
     let svg = std::fs::read_to_string(repo("results/kubota-rc20p-calibrate/fit.svg")).unwrap();
-    let doc = roxmltree::Document::parse(&svg).unwrap();
-    let texts: Vec<String> = doc
-        .descendants()
-        .filter(|n| n.has_tag_name("text"))
-        .filter_map(|n| n.text())
-        .map(|t| t.trim().to_string())
-        .collect();
+    let texts = svg_texts(&svg);
     for label in
         ["Drawbar pull, kN", "Tractive efficiency, %", "slip, %", "measured", "fitted", "leave-one-out prediction"]
     {
@@ -364,4 +352,14 @@ fn calibrate_reports_its_stages_to_the_progress_callback() {
         assert_eq!(c.steps.load(Ordering::SeqCst), expected, "{name}: every stage reported");
         assert_eq!(c.finished.load(Ordering::SeqCst), 1, "{name}");
     }
+}
+
+/// The trimmed text of every `<text>` element of an SVG.
+fn svg_texts(svg: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text())
+        .map(|t| t.trim().to_string())
+        .collect()
 }
