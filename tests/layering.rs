@@ -222,10 +222,10 @@ fn body_end(lines: &[&str], start: usize) -> Option<usize> {
 
 /// Functions still over the limit, with their length now: each may only shrink, and one that
 /// drops under the limit must leave this list.
-/// Not yet split: the chance-constrained solve pipeline, the design plot and the sensitivity
-/// pipeline were being rewritten by other work when the rest was split.
+/// Not yet split: the design plot and the sensitivity pipeline were being rewritten by other
+/// work when the rest was split.
 const LONG_FUNCTIONS: &[(&str, &str, usize)] =
-    &[("opt/solve.rs", "solve_once", 321), ("plot/design.rs", "plot", 211), ("sensitivity/analyse.rs", "run", 239)];
+    &[("plot/design.rs", "plot", 211), ("sensitivity/analyse.rs", "run", 239)];
 
 #[test]
 fn no_function_in_src_exceeds_150_lines() {

@@ -1142,10 +1142,86 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
 /// the problem is infeasible: [`Error::Infeasible`] with [`no_branch_diagnosis`]; other failures
 /// are [`Error::Runtime`].
 pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
-    let branches = spec.branches();
     let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
+    let (mut outcomes, integer) = decide_branches(spec, progress);
+    let searched =
+        outcomes.iter().filter(|o| !matches!(o.status, BranchStatus::Pruned | BranchStatus::Bounded)).count();
+    let mut evaluations: usize = integer.evaluations + outcomes.iter().map(|o| o.evaluations).sum::<usize>();
+    let mut qp_solves: usize = integer.qp_solves + outcomes.iter().map(|o| o.qp_solves).sum::<usize>();
+    if !spec.variables.is_empty() {
+        let (e, q) = cross_seed(spec, sign, &mut outcomes);
+        evaluations += e;
+        qp_solves += q;
+    }
+    let pick = pick_branch(sign, &outcomes)?;
+    if !spec.variables.is_empty() {
+        let (e, q) = confirm_winner(spec, &mut outcomes[pick]);
+        evaluations += e;
+        qp_solves += q;
+    }
+    let best = &outcomes[pick];
+    let counter = AtomicUsize::new(0);
+    let ev = Evaluator::new(spec, best.road_wheels, best.sprocket_teeth, &counter);
+    let design = ev.design(&best.x);
+    let (performance, slip) =
+        ev.performance_of(&design).ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
+    let feasible = best.status == BranchStatus::Feasible;
+    let sqp = best.sqp.as_ref().filter(|_| best.polished);
+    let (status, status_reason) = status_of(spec, best, sqp);
+    // The SQP's multipliers price the limits only at a feasible SQP end point.
+    let priced = sqp.filter(|_| feasible);
+    let (constraints, e, q) = constraint_reports(spec, &ev, &best.x, &performance, priced);
+    evaluations += e;
+    qp_solves += q;
+    evaluations += counter.load(Ordering::Relaxed);
+    let variables = variable_reports(spec, &ev, &best.x, priced);
+    let conflicts = if feasible { Vec::new() } else { conflicts_at(spec, &ev, &best.x, &performance) };
+    let branches = branch_reports(&outcomes);
+    Ok(Solution {
+        status,
+        status_reason,
+        objective: ev.objective(&performance),
+        design,
+        performance,
+        slip,
+        constraints,
+        variables,
+        conflicts,
+        branches,
+        stats: SolverStats {
+            evaluations,
+            qp_solves,
+            kkt_residual: sqp.map(|r| r.kkt_residual),
+            seed: spec.settings.seed,
+            sqp_status: match (&best.sqp, best.polished) {
+                (None, _) => "not run (no continuous variables)".into(),
+                (Some(r), true) => format!("{:?}", r.status),
+                (Some(r), false) => format!("{:?}, but the simplex point was better (no KKT check there)", r.status),
+            },
+            sqp_iterations: sqp.map_or(0, |r| r.iterations),
+            branches_searched: searched,
+            branches_pruned: outcomes.iter().filter(|o| o.status == BranchStatus::Pruned).count(),
+            branches_bounded: outcomes.iter().filter(|o| o.status == BranchStatus::Bounded).count(),
+            relaxations: integer.relaxations,
+            exhaustive: spec.settings.exhaustive,
+            starts: best.starts,
+            starts_at_optimum: best.starts_agreeing,
+        },
+        reliability: None,
+    })
+}
+
+/// A branch still open after pruning: its index, road wheels and teeth.
+type OpenBranch = (usize, u32, Option<u32>);
+
+/// Prunes the branches a proof rules out: the outcomes so far, and the branches left open.
+fn prune_branches(
+    spec: &OptSpec,
+    branches: &[(u32, Option<u32>)],
+    progress: &(dyn Fn() + Sync),
+) -> (Vec<Option<BranchOutcome>>, Vec<OpenBranch>) {
     let mut outcomes: Vec<Option<BranchOutcome>> = vec![None; branches.len()];
-    let mut open: Vec<(usize, u32, Option<u32>)> = Vec::new();
+    let mut open: Vec<OpenBranch> = Vec::new();
     for (i, &(n, z)) in branches.iter().enumerate() {
         match prune(spec, n, z) {
             Some((why, miss)) => {
@@ -1157,6 +1233,13 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
             None => open.push((i, n, z)),
         }
     }
+    (outcomes, open)
+}
+
+/// Decides every integer branch: pruned, then searched best-first or all (in branch order).
+fn decide_branches(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> (Vec<BranchOutcome>, IntegerSearch) {
+    let branches = spec.branches();
+    let (mut outcomes, open) = prune_branches(spec, &branches, progress);
     let bounding = !spec.settings.exhaustive && spec.sprocket_teeth.is_some_and(|r| r.upper > r.lower);
     let mut integer = IntegerSearch::default();
     if bounding {
@@ -1183,64 +1266,64 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
             outcomes[i] = Some(o);
         }
     }
-    let mut outcomes: Vec<BranchOutcome> = outcomes.into_iter().map(|o| o.expect("every branch is decided")).collect();
-    let searched =
-        outcomes.iter().filter(|o| !matches!(o.status, BranchStatus::Pruned | BranchStatus::Bounded)).count();
-    let mut evaluations: usize = integer.evaluations + outcomes.iter().map(|o| o.evaluations).sum::<usize>();
-    let mut qp_solves: usize = integer.qp_solves + outcomes.iter().map(|o| o.qp_solves).sum::<usize>();
+    let outcomes: Vec<BranchOutcome> = outcomes.into_iter().map(|o| o.expect("every branch is decided")).collect();
+    (outcomes, integer)
+}
 
-    // Cross-seeding: the best few branches share their optima as SQP starts (integer neighbours
-    // tend to share basins, and a basin one branch's starts found is a start for the others).
-    if !spec.variables.is_empty() {
-        let mut ranked: Vec<usize> = (0..outcomes.len()).filter(|&i| outcomes[i].search.is_some()).collect();
-        ranked.sort_by(|&a, &b| {
-            let key = |o: &BranchOutcome| (sign * o.objective.unwrap_or(f64::NAN), o.violation);
-            let (ka, kb) = (key(&outcomes[a]), key(&outcomes[b]));
-            if beats(ka, kb) {
-                std::cmp::Ordering::Less
-            } else if beats(kb, ka) {
-                std::cmp::Ordering::Greater
-            } else {
-                a.cmp(&b)
-            }
-        });
-        ranked.truncate(CROSS_SEEDED);
-        let points: Vec<Vec<f64>> = ranked.iter().map(|&i| outcomes[i].x.clone()).collect();
-        let crossed: Vec<(usize, BranchOutcome, usize)> = ranked
-            .par_iter()
-            .map(|&i| {
-                let mut o = outcomes[i].clone();
-                let counter = AtomicUsize::new(0);
-                let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
-                let mut s = o.search.take().expect("searched");
-                let q0 = s.qp_solves;
-                for x in &points {
-                    let u: Vec<f64> =
-                        x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
-                    let own: Vec<f64> =
-                        s.x.iter()
-                            .zip(ev.lower.iter().zip(&ev.upper))
-                            .map(|(&xi, (l, h))| (xi - l) / (h - l))
-                            .collect();
-                    if distinct_from(&u, &[own]) {
-                        s.polish(&ev, spec, x);
-                    }
-                }
-                let q = s.qp_solves - q0;
-                let evals = o.evaluations + counter.load(Ordering::Relaxed);
-                o.set_search(&ev, s);
-                o.evaluations = evals;
-                (i, o, q)
-            })
-            .collect();
-        for (i, o, q) in crossed {
-            qp_solves += q;
-            evaluations += o.evaluations - outcomes[i].evaluations;
-            outcomes[i] = o;
+/// Cross-seeds the best few branches with each other's optima; returns (evaluations, QP solves).
+fn cross_seed(spec: &OptSpec, sign: f64, outcomes: &mut [BranchOutcome]) -> (usize, usize) {
+    // Integer neighbours tend to share basins, and a basin one branch's starts found is a start
+    // for the others.
+    let (mut evaluations, mut qp_solves) = (0, 0);
+    let mut ranked: Vec<usize> = (0..outcomes.len()).filter(|&i| outcomes[i].search.is_some()).collect();
+    ranked.sort_by(|&a, &b| {
+        let key = |o: &BranchOutcome| (sign * o.objective.unwrap_or(f64::NAN), o.violation);
+        let (ka, kb) = (key(&outcomes[a]), key(&outcomes[b]));
+        if beats(ka, kb) {
+            std::cmp::Ordering::Less
+        } else if beats(kb, ka) {
+            std::cmp::Ordering::Greater
+        } else {
+            a.cmp(&b)
         }
+    });
+    ranked.truncate(CROSS_SEEDED);
+    let points: Vec<Vec<f64>> = ranked.iter().map(|&i| outcomes[i].x.clone()).collect();
+    let crossed: Vec<(usize, BranchOutcome, usize)> = ranked
+        .par_iter()
+        .map(|&i| {
+            let mut o = outcomes[i].clone();
+            let counter = AtomicUsize::new(0);
+            let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
+            let mut s = o.search.take().expect("searched");
+            let q0 = s.qp_solves;
+            for x in &points {
+                let u: Vec<f64> =
+                    x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
+                let own: Vec<f64> =
+                    s.x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
+                if distinct_from(&u, &[own]) {
+                    s.polish(&ev, spec, x);
+                }
+            }
+            let q = s.qp_solves - q0;
+            let evals = o.evaluations + counter.load(Ordering::Relaxed);
+            o.set_search(&ev, s);
+            o.evaluations = evals;
+            (i, o, q)
+        })
+        .collect();
+    for (i, o, q) in crossed {
+        qp_solves += q;
+        evaluations += o.evaluations - outcomes[i].evaluations;
+        outcomes[i] = o;
     }
-    // Best feasible branch (first on ties, by objective); else least violation.
-    let pick = outcomes
+    (evaluations, qp_solves)
+}
+
+/// The winning branch: best feasible (first on ties, by objective), else least violation.
+fn pick_branch(sign: f64, outcomes: &[BranchOutcome]) -> Result<usize, Error> {
+    outcomes
         .iter()
         .enumerate()
         .filter(|(_, o)| o.objective.is_some())
@@ -1251,35 +1334,34 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
             let better = beats((value(o), o.violation), (value(ob), ob.violation));
             Some(if better { i } else { b })
         })
-        .ok_or_else(|| Error::Infeasible(no_branch_diagnosis(&outcomes)))?;
-    // Confirmation: more starts in the winning branch until two agree on its optimum.
-    if !spec.variables.is_empty() {
-        let o = &mut outcomes[pick];
-        if let Some(mut s) = o.search.take() {
-            if o.status == BranchStatus::Feasible && s.agreeing() < 2 {
-                let counter = AtomicUsize::new(0);
-                let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
-                let q0 = s.qp_solves;
-                confirm(&ev, spec, &mut s, CONFIRM_STARTS);
-                let e = counter.load(Ordering::Relaxed);
-                evaluations += e;
-                qp_solves += s.qp_solves - q0;
-                let evals = o.evaluations + e;
-                o.set_search(&ev, s);
-                o.evaluations = evals;
-            } else {
-                o.search = Some(s);
-            }
+        .ok_or_else(|| Error::Infeasible(no_branch_diagnosis(outcomes)))
+}
+
+/// Runs more starts in the winner until two agree on its optimum; returns (evaluations, QP solves).
+fn confirm_winner(spec: &OptSpec, o: &mut BranchOutcome) -> (usize, usize) {
+    let (mut evaluations, mut qp_solves) = (0, 0);
+    if let Some(mut s) = o.search.take() {
+        if o.status == BranchStatus::Feasible && s.agreeing() < 2 {
+            let counter = AtomicUsize::new(0);
+            let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
+            let q0 = s.qp_solves;
+            confirm(&ev, spec, &mut s, CONFIRM_STARTS);
+            let e = counter.load(Ordering::Relaxed);
+            evaluations += e;
+            qp_solves += s.qp_solves - q0;
+            let evals = o.evaluations + e;
+            o.set_search(&ev, s);
+            o.evaluations = evals;
+        } else {
+            o.search = Some(s);
         }
     }
-    let best = &outcomes[pick];
-    let counter = AtomicUsize::new(0);
-    let ev = Evaluator::new(spec, best.road_wheels, best.sprocket_teeth, &counter);
-    let design = ev.design(&best.x);
-    let (performance, slip) =
-        ev.performance_of(&design).ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
+    (evaluations, qp_solves)
+}
+
+/// The [`Status`] of the winning branch and why (`sqp`: its end point, if that was chosen).
+fn status_of(spec: &OptSpec, best: &BranchOutcome, sqp: Option<&sqp::SqpResult>) -> (Status, String) {
     let feasible = best.status == BranchStatus::Feasible;
-    let sqp = best.sqp.as_ref().filter(|_| best.polished);
     // Optimal needs the SQP's KKT check at the chosen point; with no continuous variable the
     // enumeration alone is exact.
     let converged =
@@ -1318,11 +1400,21 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
             why.join("; ")
         }
     };
+    (status, status_reason)
+}
 
-    // Constraint reports with shadow prices, each checked by a re-solve.
+/// Constraint reports at x with shadow prices, each checked by a re-solve (with its evaluations, QP solves).
+fn constraint_reports(
+    spec: &OptSpec,
+    ev: &Evaluator<'_>,
+    x: &[f64],
+    performance: &Performance,
+    priced: Option<&sqp::SqpResult>,
+) -> (Vec<ConstraintReport>, usize, usize) {
+    let (mut evaluations, mut qp_solves) = (0, 0);
     let mut constraints = Vec::new();
     for (k, c) in spec.constraints.iter().enumerate() {
-        let value = (c.metric.get)(&performance);
+        let value = (c.metric.get)(performance);
         let margin = [c.lower.map(|l| value - l), c.upper.map(|u| u - value)]
             .into_iter()
             .flatten()
@@ -1338,13 +1430,13 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
             resolve_multiplier: None,
             resolve_step: None,
         };
-        if let (Some(r), true) = (sqp, feasible) {
+        if let Some(r) = priced {
             for (j, row) in ev.rows.iter().enumerate() {
                 if row.constraint != Some(k) {
                     continue;
                 }
                 let lam = r.multipliers[j];
-                let tight = row.value(&performance).abs() <= 1e-6;
+                let tight = row.value(performance).abs() <= 1e-6;
                 if lam > ACTIVE_MULTIPLIER && tight {
                     rep.active = true;
                     rep.multiplier = ev.shadow_price(j, lam);
@@ -1352,7 +1444,7 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
                         continue;
                     }
                     let step = 1e-3 * row.scale;
-                    let (fp, fm, e, q) = resolve_moved(spec, &ev, &best.x, j, step);
+                    let (fp, fm, e, q) = resolve_moved(spec, ev, x, j, step);
                     evaluations += e;
                     qp_solves += q;
                     if let (Some(fp), Some(fm)) = (fp, fm) {
@@ -1364,14 +1456,21 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
         }
         constraints.push(rep);
     }
-    evaluations += counter.load(Ordering::Relaxed);
+    (constraints, evaluations, qp_solves)
+}
 
-    let variables = spec
-        .variables
+/// Variable reports at x, with bound multipliers from `priced` (a feasible SQP end point).
+fn variable_reports(
+    spec: &OptSpec,
+    ev: &Evaluator<'_>,
+    x: &[f64],
+    priced: Option<&sqp::SqpResult>,
+) -> Vec<VariableReport> {
+    spec.variables
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            let x = best.x[i];
+            let x = x[i];
             // The SQP's own test for a variable on its bound (scaled by the box width).
             let tol = sqp_config(spec).active_tolerance * (v.upper - v.lower);
             let at_bound = if x - v.lower <= tol {
@@ -1382,40 +1481,42 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
                 None
             };
             // ∂f_min*/∂lower = +μ_l, ∂f_min*/∂upper = −μ_u; objective = sign·fscale·f_min.
-            let multiplier = match (sqp.filter(|_| feasible), at_bound) {
+            let multiplier = match (priced, at_bound) {
                 (Some(r), Some("lower")) => ev.sign * ev.fscale * r.lower_bound_multipliers[i],
                 (Some(r), Some("upper")) => -ev.sign * ev.fscale * r.upper_bound_multipliers[i],
                 _ => 0.0,
             };
             VariableReport { name: v.field.name, value: x, lower: v.lower, upper: v.upper, at_bound, multiplier }
         })
-        .collect();
+        .collect()
+}
 
-    let conflicts = if feasible {
-        Vec::new()
-    } else {
-        let chance = ev.chance_row(&best.x);
-        let chance = (chance > FEASIBILITY_TOL).then(|| {
-            let target = spec.chance.as_ref().map_or(0.0, |c| c.level);
-            (format!("reliability (level {target:.4}: scaled quantile of the joint violation)"), chance)
-        });
-        ev.rows
-            .iter()
-            .filter(|r| r.value(&performance) > FEASIBILITY_TOL)
-            .map(|r| {
-                let v = (r.metric.get)(&performance);
-                let side = if r.upper { "max" } else { "min" };
-                let name = match r.constraint {
-                    Some(_) => r.metric.name.to_string(),
-                    None => "no lift-off |6e/L| ≤ 1".to_string(),
-                };
-                (format!("{name} ({side} {})", r.limit), (v - r.limit).abs())
-            })
-            .chain(chance)
-            .collect()
-    };
+/// The violated limits at the least-violation design x, each with by how much it is missed.
+fn conflicts_at(spec: &OptSpec, ev: &Evaluator<'_>, x: &[f64], performance: &Performance) -> Vec<(String, f64)> {
+    let chance = ev.chance_row(x);
+    let chance = (chance > FEASIBILITY_TOL).then(|| {
+        let target = spec.chance.as_ref().map_or(0.0, |c| c.level);
+        (format!("reliability (level {target:.4}: scaled quantile of the joint violation)"), chance)
+    });
+    ev.rows
+        .iter()
+        .filter(|r| r.value(performance) > FEASIBILITY_TOL)
+        .map(|r| {
+            let v = (r.metric.get)(performance);
+            let side = if r.upper { "max" } else { "min" };
+            let name = match r.constraint {
+                Some(_) => r.metric.name.to_string(),
+                None => "no lift-off |6e/L| ≤ 1".to_string(),
+            };
+            (format!("{name} ({side} {})", r.limit), (v - r.limit).abs())
+        })
+        .chain(chance)
+        .collect()
+}
 
-    let branches = outcomes
+/// One report per integer branch, in branch order.
+fn branch_reports(outcomes: &[BranchOutcome]) -> Vec<BranchReport> {
+    outcomes
         .iter()
         .map(|o| BranchReport {
             road_wheels: o.road_wheels,
@@ -1428,39 +1529,7 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
             starts_agreeing: o.starts_agreeing,
             evaluations: o.evaluations,
         })
-        .collect();
-    Ok(Solution {
-        status,
-        status_reason,
-        objective: ev.objective(&performance),
-        design,
-        performance,
-        slip,
-        constraints,
-        variables,
-        conflicts,
-        branches,
-        stats: SolverStats {
-            evaluations,
-            qp_solves,
-            kkt_residual: sqp.map(|r| r.kkt_residual),
-            seed: spec.settings.seed,
-            sqp_status: match (&best.sqp, best.polished) {
-                (None, _) => "not run (no continuous variables)".into(),
-                (Some(r), true) => format!("{:?}", r.status),
-                (Some(r), false) => format!("{:?}, but the simplex point was better (no KKT check there)", r.status),
-            },
-            sqp_iterations: sqp.map_or(0, |r| r.iterations),
-            branches_searched: searched,
-            branches_pruned: outcomes.iter().filter(|o| o.status == BranchStatus::Pruned).count(),
-            branches_bounded: outcomes.iter().filter(|o| o.status == BranchStatus::Bounded).count(),
-            relaxations: integer.relaxations,
-            exhaustive: spec.settings.exhaustive,
-            starts: best.starts,
-            starts_at_optimum: best.starts_agreeing,
-        },
-        reliability: None,
-    })
+        .collect()
 }
 
 /// Re-solves the branch with row j's limit moved by ±step (SQP from the optimum); returns the
