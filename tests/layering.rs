@@ -222,10 +222,9 @@ fn body_end(lines: &[&str], start: usize) -> Option<usize> {
 
 /// Functions still over the limit, with their length now: each may only shrink, and one that
 /// drops under the limit must leave this list.
-/// Not yet split: the design plot and the sensitivity pipeline were being rewritten by other
-/// work when the rest was split.
-const LONG_FUNCTIONS: &[(&str, &str, usize)] =
-    &[("plot/design.rs", "plot", 211), ("sensitivity/analyse.rs", "run", 239)];
+/// Not yet split: the sensitivity pipeline was being rewritten by other work when the rest was
+/// split.
+const LONG_FUNCTIONS: &[(&str, &str, usize)] = &[("sensitivity/analyse.rs", "run", 239)];
 
 #[test]
 fn no_function_in_src_exceeds_150_lines() {

@@ -71,10 +71,64 @@ fn tick_step(lo: f64, hi: f64) -> f64 {
     [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|s| *s >= raw).unwrap_or(10.0 * p)
 }
 
+/// A limit line drawn: its value (the metric's unit) and what it is.
+type Limit = (f64, &'static str);
+
+/// A quantity of the figure: its panel name, its y label and how to read it (in the y unit).
+type Quantity = (&'static str, &'static str, fn(&Performance) -> f64);
+
+/// The three quantities, one per column (Figs. 4, 5 and 6).
+const QUANTITIES: [Quantity; 3] = [
+    ("Mean ground pressure", "mean ground pressure σ, kPa", |p| p.ground_pressure_kpa),
+    ("Largest sinkage", "largest sinkage, mm", |p| 1000.0 * p.max_sinkage_m),
+    ("Motion-resistance coeff.", "motion-resistance coeff. R_tm/W, %", |p| 100.0 * p.motion_resistance_coeff),
+];
+
+/// The designs swept for the figure, their performance, and the limits drawn over them.
+struct Sweep<'a> {
+    problem: &'a Problem,
+    weights: Vec<f64>,
+    paper_design: bool,
+    /// The problem's track width B and contact length L, m.
+    b0: f64,
+    l0: f64,
+    width_range: (f64, f64),
+    length_range: (f64, f64),
+    widths: Vec<f64>,
+    lengths: Vec<f64>,
+    /// Performance by weight and point against B (at L = l0) and against L (at B = b0); `None`
+    /// where the model refuses the design.
+    by_width: Vec<Vec<Option<Performance>>>,
+    by_length: Vec<Vec<Option<Performance>>>,
+    /// Designs the model refuses.
+    refused: usize,
+    pressure_limit: Option<Limit>,
+    sinkage_limit: Option<Limit>,
+}
+
 /// Draws the design figure for `weights` (kN; empty: the problem's weight, or the paper's four
 /// for the paper's own design) to `path`.
 pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSummary> {
-    let paper_design = is_paper_design(problem);
+    let sweep = Sweep::new(problem, weights)?;
+    let cells = sweep.panels();
+    let legend = sweep.legend(&cells);
+    let fig = Figure {
+        kind: Kind::Design,
+        title: format!(
+            "Track size: pressure, sinkage and motion resistance, CG at mid-point (e = 0), {}",
+            problem.name
+        ),
+        cols: 3,
+        cell: (470, 340),
+        cells,
+        legend,
+        notes: sweep.notes(),
+    };
+    super::figure::draw(&fig, path)
+}
+
+/// The weights drawn (kN): `weights`, else the paper's four for its design, else the problem's.
+fn chosen_weights(problem: &Problem, weights: &[f64], paper_design: bool) -> Result<Vec<f64>> {
     let weights: Vec<f64> = match (weights.is_empty(), paper_design) {
         (false, _) => weights.to_vec(),
         (true, true) => DEFAULT_WEIGHTS.to_vec(),
@@ -90,197 +144,230 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
     for &w in &weights {
         at(problem, w).check().map_err(|e| Error::Argument(format!("--weights {w}: {e}")))?;
     }
-    let (b0, l0) = (problem.design.track_width_m, problem.design.contact_length_m);
-    let op = Operating { slip: problem.operating.slip };
-    let width_range = range_of(problem, "track_width_m", WIDTH_RANGE, b0);
-    let length_range = range_of(problem, "contact_length_m", LENGTH_RANGE, l0);
-    let widths = linspace(width_range.0, width_range.1, POINTS);
-    let lengths = linspace(length_range.0, length_range.1, 37);
-    // The limits drawn: the problem's own; for the paper's design without any, the paper's.
-    let (pressure_limit, sinkage_limit) =
-        match (limit_of(problem, "ground_pressure_kpa"), limit_of(problem, "max_sinkage_m")) {
-            (None, None) if paper_design => {
-                (Some((PRESSURE_LIMIT_KPA, "bearing capacity")), Some((SINKAGE_LIMIT_M, "mat thickness")))
-            }
-            (p, z) => (p.map(|v| (v, "limit")), z.map(|v| (v, "limit"))),
-        };
-    let mut refused = 0usize;
-    // rows[axis][weight][point]: None where the model refuses the design.
-    let mut eval = |w: f64, b: f64, l: f64| -> Option<Performance> {
-        let d = Design { track_width_m: b, contact_length_m: l, ..at(problem, w) };
-        let r = evaluate(&d, &problem.terrain, &op, problem.variant).ok();
-        refused += usize::from(r.is_none());
-        r
-    };
-    let by_width: Vec<Vec<Option<Performance>>> =
-        weights.iter().map(|&w| widths.iter().map(|&b| eval(w, b, l0)).collect()).collect();
-    let by_length: Vec<Vec<Option<Performance>>> =
-        weights.iter().map(|&w| lengths.iter().map(|&l| eval(w, b0, l)).collect()).collect();
+    Ok(weights)
+}
 
-    type Get = fn(&Performance) -> f64;
-    let quantities: [(&str, &str, Get); 3] = [
-        ("Mean ground pressure", "mean ground pressure σ, kPa", |p| p.ground_pressure_kpa),
-        ("Largest sinkage", "largest sinkage, mm", |p| 1000.0 * p.max_sinkage_m),
-        ("Motion-resistance coeff.", "motion-resistance coeff. R_tm/W, %", |p| 100.0 * p.motion_resistance_coeff),
-    ];
-    let figs = ["Fig. 4", "Fig. 5", "Fig. 6"];
-    let mut cells = Vec::new();
-    for (row, (xs, rows, x_label, x_ref)) in [
-        (&widths, &by_width, format!("track width B, m (L = {} m)", num(l0)), b0),
-        (&lengths, &by_length, format!("contact length L, m (B = {} m)", num(b0)), l0),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        for (q, (name, y_label, get)) in quantities.iter().enumerate() {
-            let title = format!(
-                "({}) {name} vs {} ({}{})",
-                ["a", "b", "c", "d", "e", "f"][row * 3 + q],
-                ["width", "length"][row],
-                figs[q],
-                ["a", "b"][row]
-            );
-            let mut p = Panel::new(title, x_label.clone(), *y_label);
-            if q < 2 {
-                p.y_include.push(0.0);
+impl<'a> Sweep<'a> {
+    /// Picks the weights, ranges and limits, and evaluates every design of the figure.
+    fn new(problem: &'a Problem, weights: &[f64]) -> Result<Sweep<'a>> {
+        let paper_design = is_paper_design(problem);
+        let weights = chosen_weights(problem, weights, paper_design)?;
+        let (b0, l0) = (problem.design.track_width_m, problem.design.contact_length_m);
+        let op = Operating { slip: problem.operating.slip };
+        let width_range = range_of(problem, "track_width_m", WIDTH_RANGE, b0);
+        let length_range = range_of(problem, "contact_length_m", LENGTH_RANGE, l0);
+        let widths = linspace(width_range.0, width_range.1, POINTS);
+        let lengths = linspace(length_range.0, length_range.1, 37);
+        // The limits drawn: the problem's own; for the paper's design without any, the paper's.
+        let (pressure_limit, sinkage_limit) =
+            match (limit_of(problem, "ground_pressure_kpa"), limit_of(problem, "max_sinkage_m")) {
+                (None, None) if paper_design => {
+                    (Some((PRESSURE_LIMIT_KPA, "bearing capacity")), Some((SINKAGE_LIMIT_M, "mat thickness")))
+                }
+                (p, z) => (p.map(|v| (v, "limit")), z.map(|v| (v, "limit"))),
+            };
+        let mut refused = 0usize;
+        let mut eval = |w: f64, b: f64, l: f64| -> Option<Performance> {
+            let d = Design { track_width_m: b, contact_length_m: l, ..at(problem, w) };
+            let r = evaluate(&d, &problem.terrain, &op, problem.variant).ok();
+            refused += usize::from(r.is_none());
+            r
+        };
+        let by_width: Vec<Vec<Option<Performance>>> =
+            weights.iter().map(|&w| widths.iter().map(|&b| eval(w, b, l0)).collect()).collect();
+        let by_length: Vec<Vec<Option<Performance>>> =
+            weights.iter().map(|&w| lengths.iter().map(|&l| eval(w, b0, l)).collect()).collect();
+        Ok(Sweep {
+            problem,
+            weights,
+            paper_design,
+            b0,
+            l0,
+            width_range,
+            length_range,
+            widths,
+            lengths,
+            by_width,
+            by_length,
+            refused,
+            pressure_limit,
+            sinkage_limit,
+        })
+    }
+
+    /// The six panels: the three quantities against B (first row), then against L.
+    fn panels(&self) -> Vec<Cell> {
+        let mut cells = Vec::new();
+        for row in 0..2 {
+            for q in 0..QUANTITIES.len() {
+                cells.push(Cell::Panel(Box::new(self.panel(row, q))));
             }
-            for (k, w) in weights.iter().enumerate() {
-                let pts = xs.iter().zip(&rows[k]).map(|(&x, r)| (x, r.as_ref().map_or(f64::NAN, get))).collect();
+        }
+        cells
+    }
+
+    /// The panel of quantity `q` against B (`row` 0) or L (`row` 1), with its limit and references.
+    fn panel(&self, row: usize, q: usize) -> Panel {
+        let (b0, l0) = (self.b0, self.l0);
+        let (xs, rows, x_label, x_ref) = if row == 0 {
+            (&self.widths, &self.by_width, format!("track width B, m (L = {} m)", num(l0)), b0)
+        } else {
+            (&self.lengths, &self.by_length, format!("contact length L, m (B = {} m)", num(b0)), l0)
+        };
+        let (name, y_label, get) = &QUANTITIES[q];
+        let title = format!(
+            "({}) {name} vs {} ({}{})",
+            ["a", "b", "c", "d", "e", "f"][row * 3 + q],
+            ["width", "length"][row],
+            ["Fig. 4", "Fig. 5", "Fig. 6"][q],
+            ["a", "b"][row]
+        );
+        let mut p = Panel::new(title, x_label, *y_label);
+        if q < 2 {
+            p.y_include.push(0.0);
+        }
+        for (k, w) in self.weights.iter().enumerate() {
+            let pts = xs.iter().zip(&rows[k]).map(|(&x, r)| (x, r.as_ref().map_or(f64::NAN, get))).collect();
+            p.series.push(
+                Series::line(format!("W = {} kN", num(*w)), SERIES_COLOURS[k], pts)
+                    .markers(Marker::nth(k), 8, (2 * k) % 8)
+                    .no_legend(),
+            );
+        }
+        match (q, self.pressure_limit, self.sinkage_limit) {
+            (0, Some((v, what)), _) => p.series.push(Series::hlimit(format!("{what} {} kPa", num(v)), v).no_legend()),
+            (1, _, Some((v, what))) => {
+                p.series.push(Series::hlimit(format!("{what} {} mm", num(1000.0 * v)), 1000.0 * v).no_legend());
+            }
+            _ => {}
+        }
+        // The numbers the paper's text gives for a 0.30 × 2.00 m track, at the plotted weights.
+        let paper: &[(f64, f64)] = match q {
+            1 => &PAPER_SINKAGE_MM,
+            2 => &PAPER_RESISTANCE_PCT,
+            _ => &[],
+        };
+        if self.paper_design && (b0 - 0.30).abs() < 1e-9 && (l0 - 2.00).abs() < 1e-9 {
+            let pts: Vec<(f64, f64)> = paper
+                .iter()
+                .filter(|(pw, _)| self.weights.iter().any(|w| (w - pw).abs() < 0.005))
+                .map(|(_, v)| ([0.30, 2.00][row], *v))
+                .collect();
+            if !pts.is_empty() {
                 p.series.push(
-                    Series::line(format!("W = {} kN", num(*w)), SERIES_COLOURS[k], pts)
-                        .markers(Marker::nth(k), 8, (2 * k) % 8)
+                    Series::points("paper's text (0.30 × 2.00 m)", LIMIT_COLOUR, Marker::OpenDiamond, pts)
+                        .size(5)
                         .no_legend(),
                 );
             }
-            match (q, pressure_limit, sinkage_limit) {
-                (0, Some((v, what)), _) => {
-                    p.series.push(Series::hlimit(format!("{what} {} kPa", num(v)), v).no_legend())
-                }
-                (1, _, Some((v, what))) => {
-                    p.series.push(Series::hlimit(format!("{what} {} mm", num(1000.0 * v)), 1000.0 * v).no_legend());
-                }
-                _ => {}
-            }
-            // The numbers the paper's text gives for a 0.30 × 2.00 m track, at the plotted weights.
-            let paper: &[(f64, f64)] = match q {
-                1 => &PAPER_SINKAGE_MM,
-                2 => &PAPER_RESISTANCE_PCT,
-                _ => &[],
-            };
-            if paper_design && (b0 - 0.30).abs() < 1e-9 && (l0 - 2.00).abs() < 1e-9 {
-                let pts: Vec<(f64, f64)> = paper
-                    .iter()
-                    .filter(|(pw, _)| weights.iter().any(|w| (w - pw).abs() < 0.005))
-                    .map(|(_, v)| ([0.30, 2.00][row], *v))
-                    .collect();
-                if !pts.is_empty() {
-                    p.series.push(
-                        Series::points("paper's text (0.30 × 2.00 m)", LIMIT_COLOUR, Marker::OpenDiamond, pts)
-                            .size(5)
-                            .no_legend(),
-                    );
-                }
-            }
-            if row == 1 {
-                let (lo, hi) = length_range;
-                p.x = Some(if length_range == LENGTH_RANGE {
-                    Axis::fixed(lo, hi, 0.1)
-                } else {
-                    Axis::fixed(lo, hi, tick_step(lo, hi))
-                });
-            }
-            p.series.push(Series::vref("the problem's B and L", x_ref).no_legend());
-            cells.push(Cell::Panel(Box::new(p)));
         }
+        if row == 1 {
+            let (lo, hi) = self.length_range;
+            p.x = Some(if self.length_range == LENGTH_RANGE {
+                Axis::fixed(lo, hi, 0.1)
+            } else {
+                Axis::fixed(lo, hi, tick_step(lo, hi))
+            });
+        }
+        p.series.push(Series::vref("the problem's B and L", x_ref).no_legend());
+        p
     }
 
-    let mut legend: Vec<LegendEntry> = weights
-        .iter()
-        .enumerate()
-        .map(|(k, w)| LegendEntry {
-            label: format!("W = {} kN", num(*w)),
-            colour: SERIES_COLOURS[k],
-            sample: super::figure::Sample::Solid,
-            marker: Some(Marker::nth(k)),
-        })
+    /// The legend: weights, limits, the paper's numbers if `cells` show them, the problem's B and L.
+    fn legend(&self, cells: &[Cell]) -> Vec<LegendEntry> {
+        let problem = self.problem;
+        let mut legend: Vec<LegendEntry> = self
+            .weights
+            .iter()
+            .enumerate()
+            .map(|(k, w)| LegendEntry {
+                label: format!("W = {} kN", num(*w)),
+                colour: SERIES_COLOURS[k],
+                sample: super::figure::Sample::Solid,
+                marker: Some(Marker::nth(k)),
+            })
+            .collect();
+        let limits: Vec<String> = [
+            self.pressure_limit.map(|(v, what)| format!("{what} {} kPa", num(v))),
+            self.sinkage_limit.map(|(v, what)| format!("{what} {} mm", num(1000.0 * v))),
+        ]
+        .into_iter()
+        .flatten()
         .collect();
-    let limits: Vec<String> = [
-        pressure_limit.map(|(v, what)| format!("{what} {} kPa", num(v))),
-        sinkage_limit.map(|(v, what)| format!("{what} {} mm", num(1000.0 * v))),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
-    if !limits.is_empty() {
-        let whose = if paper_design
-            && limit_of(problem, "ground_pressure_kpa").is_none()
-            && limit_of(problem, "max_sinkage_m").is_none()
-        {
-            "the paper's limits"
-        } else {
-            "the problem's limits"
-        };
-        legend.push(Series::hlimit(format!("{whose}: {}", limits.join(", ")), 0.0).entry());
-    }
-    if cells.iter().any(|c| matches!(c, Cell::Panel(p) if p.series.iter().any(|s| s.name.starts_with("paper")))) {
-        legend.push(
-            Series::points(
-                "paper's text for a 0.30 × 2.00 m track (sinkage; R_tm/W 5.4 % at 19.62 kN)",
-                LIMIT_COLOUR,
-                Marker::OpenDiamond,
-                vec![],
-            )
-            .entry(),
-        );
-    }
-    legend.push(Series::vref(format!("the problem's B = {} m and L = {} m", num(b0), num(l0)), 0.0).entry());
-
-    // The trends the paper's Fig. 6 text states, as the model has them.
-    let change = |rows: &Vec<Option<Performance>>| match (rows.first(), rows.last()) {
-        (Some(Some(a)), Some(Some(b))) => {
-            format!("{:+.1} %", 100.0 * (b.motion_resistance_coeff / a.motion_resistance_coeff - 1.0)).replace('-', "−")
+        if !limits.is_empty() {
+            let whose = if self.paper_design
+                && limit_of(problem, "ground_pressure_kpa").is_none()
+                && limit_of(problem, "max_sinkage_m").is_none()
+            {
+                "the paper's limits"
+            } else {
+                "the problem's limits"
+            };
+            legend.push(Series::hlimit(format!("{whose}: {}", limits.join(", ")), 0.0).entry());
         }
-        _ => "–".into(),
-    };
-    let list = |rows: &Vec<Vec<Option<Performance>>>| {
-        weights.iter().zip(rows).map(|(w, r)| format!("{} kN {}", num(*w), change(r))).collect::<Vec<_>>().join(", ")
-    };
-    let mut notes = vec![
-        format!(
-            "Uniform pressure: CG at the contact mid-point (e = 0), as in the paper's Figs. 4–6; every other field \
-             from {} (terrain {}, model `{}`). Slip does not enter these quantities.",
-            problem.name,
-            problem.preset.as_ref().map_or("as given", |p| p.name),
-            problem.variant.name()
-        ),
-        format!(
-            "R_tm/W from B = {} to {} m: {}. The paper's Fig. 6a has it rising 17–24 %; the model's falls \
-             (docs/MODEL.md §8).",
-            fix(width_range.0, 2),
-            fix(width_range.1, 2),
-            list(&by_width)
-        ),
-        format!(
-            "R_tm/W from L = {} to {} m: {}. The paper's Fig. 6b has it falling 21–25 %.",
-            fix(length_range.0, 2),
-            fix(length_range.1, 2),
-            list(&by_length)
-        ),
-    ];
-    if refused > 0 {
-        notes.push(format!("{refused} designs the model refuses (a buried idler or sprocket) are left out."));
+        if cells.iter().any(|c| matches!(c, Cell::Panel(p) if p.series.iter().any(|s| s.name.starts_with("paper")))) {
+            legend.push(
+                Series::points(
+                    "paper's text for a 0.30 × 2.00 m track (sinkage; R_tm/W 5.4 % at 19.62 kN)",
+                    LIMIT_COLOUR,
+                    Marker::OpenDiamond,
+                    vec![],
+                )
+                .entry(),
+            );
+        }
+        legend.push(
+            Series::vref(format!("the problem's B = {} m and L = {} m", num(self.b0), num(self.l0)), 0.0).entry(),
+        );
+        legend
     }
-    let fig = Figure {
-        kind: Kind::Design,
-        title: format!(
-            "Track size: pressure, sinkage and motion resistance, CG at mid-point (e = 0), {}",
-            problem.name
-        ),
-        cols: 3,
-        cell: (470, 340),
-        cells,
-        legend,
-        notes,
-    };
-    super::figure::draw(&fig, path)
+
+    /// The notes: what is held fixed, the model's Fig. 6 trends, and the designs the model refuses.
+    fn notes(&self) -> Vec<String> {
+        let problem = self.problem;
+        let change = |rows: &Vec<Option<Performance>>| match (rows.first(), rows.last()) {
+            (Some(Some(a)), Some(Some(b))) => {
+                format!("{:+.1} %", 100.0 * (b.motion_resistance_coeff / a.motion_resistance_coeff - 1.0))
+                    .replace('-', "−")
+            }
+            _ => "–".into(),
+        };
+        let list = |rows: &Vec<Vec<Option<Performance>>>| {
+            self.weights
+                .iter()
+                .zip(rows)
+                .map(|(w, r)| format!("{} kN {}", num(*w), change(r)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut notes = vec![
+            format!(
+                "Uniform pressure: CG at the contact mid-point (e = 0), as in the paper's Figs. 4–6; every other field \
+                 from {} (terrain {}, model `{}`). Slip does not enter these quantities.",
+                problem.name,
+                problem.preset.as_ref().map_or("as given", |p| p.name),
+                problem.variant.name()
+            ),
+            format!(
+                "R_tm/W from B = {} to {} m: {}. The paper's Fig. 6a has it rising 17–24 %; the model's falls \
+                 (docs/MODEL.md §8).",
+                fix(self.width_range.0, 2),
+                fix(self.width_range.1, 2),
+                list(&self.by_width)
+            ),
+            format!(
+                "R_tm/W from L = {} to {} m: {}. The paper's Fig. 6b has it falling 21–25 %.",
+                fix(self.length_range.0, 2),
+                fix(self.length_range.1, 2),
+                list(&self.by_length)
+            ),
+        ];
+        if self.refused > 0 {
+            notes.push(format!(
+                "{refused} designs the model refuses (a buried idler or sprocket) are left out.",
+                refused = self.refused
+            ));
+        }
+        notes
+    }
 }
