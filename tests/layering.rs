@@ -220,12 +220,6 @@ fn body_end(lines: &[&str], start: usize) -> Option<usize> {
     None
 }
 
-/// Functions still over the limit, with their length now: each may only shrink, and one that
-/// drops under the limit must leave this list.
-/// Not yet split: the sensitivity pipeline was being rewritten by other work when the rest was
-/// split.
-const LONG_FUNCTIONS: &[(&str, &str, usize)] = &[("sensitivity/analyse.rs", "run", 239)];
-
 #[test]
 fn no_function_in_src_exceeds_150_lines() {
     const LIMIT: usize = 150;
@@ -239,24 +233,11 @@ fn no_function_in_src_exceeds_150_lines() {
         for (name, len) in function_lengths(&std::fs::read_to_string(f).unwrap()) {
             // The model's straight-line pipeline reads as the paper's sequence of equations.
             if len > LIMIT && name != "evaluate_unchecked" {
-                long.push((rel.clone(), name, len));
+                long.push(format!("src/{rel}: `{name}` is {len} lines"));
             }
         }
     }
-    eprintln!("functions over {LIMIT} lines: {long:?}");
-    for (file, name, len) in &long {
-        let known = LONG_FUNCTIONS.iter().find(|(f, n, _)| f == file && n == name);
-        assert!(
-            known.is_some_and(|&(_, _, max)| *len <= max),
-            "src/{file}: `{name}` is {len} lines (limit {LIMIT}): split it into named steps"
-        );
-    }
-    for (file, name, _) in LONG_FUNCTIONS {
-        assert!(
-            long.iter().any(|(f, n, _)| f == file && n == name),
-            "src/{file}: `{name}` is now within {LIMIT} lines: remove it from LONG_FUNCTIONS"
-        );
-    }
+    assert!(long.is_empty(), "over {LIMIT} lines: split into named steps:\n{}", long.join("\n"));
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! defaults, range checks, the terrain distributions with the problem's overrides, then local and
 //! one-at-a-time tables, Sobol, Morris and reliability under terrain uncertainty.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::Serialize;
@@ -152,12 +152,70 @@ pub fn analyse_with_progress(problem: &Problem, settings: &Settings, progress: &
     result
 }
 
+/// A metric's limits (lower, upper), either open.
+type Bounds = (Option<f64>, Option<f64>);
+
+/// The analysis: checks, distributions, the chosen design, local tables, then the global analyses.
 fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)) -> Result<Sensitivity> {
     let file = problem.file.clone();
-    let Settings {
-        samples, seed, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, ..
-    } = *settings;
-    // Sizes are checked before anything is allocated or solved.
+    check_sizes(settings, &file)?;
+
+    // Distributions: defaults, then overrides (one source for `sensitivity` and `reliability`).
+    let dists = crate::uncertainty::distributions(problem)?;
+    let inputs = crate::uncertainty::inputs(&dists, &file)?;
+
+    // The chosen design, its slip, its metrics.
+    let has_objective = problem.raw.objective.is_some();
+    let spec = if has_objective { Some(OptSpec::from_problem(problem.clone())?) } else { None };
+    let chosen = chosen_design(problem, settings, spec.as_ref())?;
+    let design = chosen.design;
+    let slip = spec.as_ref().map_or(SlipPoint::Fixed(problem.operating.slip), |s| s.objective.slip);
+    let (metrics, limits) = metrics_and_limits(problem, spec.as_ref())?;
+    let target = Target { design, terrain: problem.terrain, variant: problem.variant, slip, metrics: metrics.clone() };
+    let params = local_parameters(spec.as_ref());
+    let local_rows = local(&target, &params);
+    let tolerant: Vec<Bounds> = limits.iter().map(|&l| crate::tol::with_tolerance(l)).collect();
+    let oat = one_at_a_time(&target, &params, &tolerant);
+
+    let global = global_analyses(&target, &inputs, &limits, problem.design, settings, progress)?;
+    let (sobol_rows, morris_rows) = index_rows(&metrics, &global);
+    let reliability = reliability_rows(&metrics, &limits, &global);
+    let rel_samples = settings.reliability_samples;
+    let (rel, given_rel) = (&global.chosen, &global.given);
+    Ok(Sensitivity {
+        name: problem.name.clone(),
+        design_source: chosen.source,
+        design,
+        slip: match slip {
+            SlipPoint::Fixed(s) => format!("{s}"),
+            SlipPoint::PeakOver(a, b) => format!("peak over [{a}, {b}]"),
+        },
+        metrics: metrics.iter().map(|m| m.name).collect(),
+        distributions: dists,
+        local: local_rows,
+        one_at_a_time: oat,
+        shadow_prices: chosen.shadow_prices,
+        samples: settings.samples,
+        seed: settings.seed,
+        sobol: sobol_rows,
+        sobol_sampling: format!("{:?}", global.sobol.sampling),
+        morris: morris_rows,
+        morris_trajectories: settings.morris_trajectories,
+        reliability,
+        reliability_samples: rel_samples,
+        reliability_all_chosen: rel.as_ref().map(|r| (r.all.p, r.all.se)),
+        reliability_all_given: given_rel.as_ref().map(|g| (g.all.p, g.all.se)),
+        accepted_chosen: rel.as_ref().map(|r| 1.0 - r.failed as f64 / rel_samples as f64),
+        accepted_given: given_rel.as_ref().map(|g| 1.0 - g.failed as f64 / rel_samples as f64),
+        terrain_independent: terrain_independent(&target, problem, &metrics, &global.sobol.variance),
+        model_evaluations: global.evaluations + chosen.solve_evaluations,
+    })
+}
+
+/// Checks the sizes of the settings, before anything is allocated or solved.
+fn check_sizes(settings: &Settings, file: &Path) -> Result<()> {
+    let Settings { samples, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, .. } =
+        *settings;
     if !samples.is_power_of_two() || !(16..=MAX_SAMPLES).contains(&samples) {
         return Err(Error::Argument(format!(
             "--samples {samples}: must be a power of two in [16, {MAX_SAMPLES}] (the limit bounds the run: \
@@ -166,7 +224,7 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
     }
     if samples.saturating_mul(bootstrap) > MAX_BOOTSTRAP_WORK {
         return Err(Error::input(
-            &file,
+            file,
             "sensitivity.bootstrap",
             format!(
                 "samples {samples} × bootstrap {bootstrap} = {} is more than the limit of {MAX_BOOTSTRAP_WORK}; \
@@ -181,20 +239,28 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         ("sensitivity.bootstrap", bootstrap, 10, 100_000),
     ] {
         if v < lo || v > hi {
-            return Err(Error::input(&file, name, format!("{name} = {v} is outside the allowed range [{lo}, {hi}]")));
+            return Err(Error::input(file, name, format!("{name} = {v} is outside the allowed range [{lo}, {hi}]")));
         }
     }
+    Ok(())
+}
 
-    // Distributions: defaults, then overrides (one source for `sensitivity` and `reliability`).
-    let dists = crate::uncertainty::distributions(problem)?;
-    let inputs = crate::uncertainty::inputs(&dists, &file)?;
+/// The design analysed, where it comes from, and what solving for it found.
+struct Chosen {
+    design: Design,
+    /// `optimum`, `file`, or the `--design` path.
+    source: String,
+    /// The active constraints at the optimum (empty when not solved).
+    shadow_prices: Vec<ConstraintReport>,
+    /// Model runs of the solve (0 when not solved).
+    solve_evaluations: usize,
+}
 
-    // The chosen design, its slip, its metrics.
-    let has_objective = problem.raw.objective.is_some();
-    let spec = if has_objective { Some(OptSpec::from_problem(problem.clone())?) } else { None };
+/// The design analysed: the `--design` file's, else the optimum of `spec`, else the problem's.
+fn chosen_design(problem: &Problem, settings: &Settings, spec: Option<&OptSpec>) -> Result<Chosen> {
     let mut shadow_prices = Vec::new();
     let mut solve_evals = 0;
-    let (design, source) = match (&settings.design_file, &spec) {
+    let (design, source) = match (&settings.design_file, spec) {
         (Some(p), _) => (crate::problem::read_design_file(p)?.design, p.display().to_string()),
         (None, Some(s)) => {
             let sol = solve(s, &|| {})?;
@@ -204,12 +270,17 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         }
         (None, None) => (problem.design, "file".to_string()),
     };
-    let slip = spec.as_ref().map_or(SlipPoint::Fixed(problem.operating.slip), |s| s.objective.slip);
+    Ok(Chosen { design, source, shadow_prices, solve_evaluations: solve_evals })
+}
+
+/// The metrics analysed (the objective first, then the limited ones and the extras) and their limits.
+fn metrics_and_limits(problem: &Problem, spec: Option<&OptSpec>) -> Result<(Vec<&'static MetricInfo>, Vec<Bounds>)> {
+    let file = &problem.file;
     let objective: &'static MetricInfo =
-        spec.as_ref().map_or(metric("tractive_efficiency").expect("exists"), |s| s.objective.metric);
+        spec.map_or(metric("tractive_efficiency").expect("exists"), |s| s.objective.metric);
     let mut metrics: Vec<&'static MetricInfo> = vec![objective];
-    let mut limits: Vec<(Option<f64>, Option<f64>)> = vec![(None, None)];
-    match &spec {
+    let mut limits: Vec<Bounds> = vec![(None, None)];
+    match spec {
         Some(s) => {
             for c in &s.constraints {
                 metrics.push(c.metric);
@@ -222,7 +293,7 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
                 let path = format!("constraints.{name}");
                 let m = metric(name).ok_or_else(|| {
                     Error::input(
-                        &file,
+                        file,
                         &path,
                         format!(
                             "unknown metric `{}`; valid names: {}",
@@ -232,7 +303,7 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
                     )
                 })?;
                 metrics.push(m);
-                limits.push(crate::opt::spec::check_bound(&file, &path, b, false)?);
+                limits.push(crate::opt::spec::check_bound(file, &path, b, false)?);
             }
         }
     }
@@ -248,23 +319,50 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
             limits.push((None, None));
         }
     }
-    let target = Target { design, terrain: problem.terrain, variant: problem.variant, slip, metrics: metrics.clone() };
-    let params: Vec<Param> = match &spec {
+    Ok((metrics, limits))
+}
+
+/// The parameters of the local tables: the problem's variables, else five design fields and the terrain.
+fn local_parameters(spec: Option<&OptSpec>) -> Vec<Param> {
+    match spec {
         Some(s) => parameters(&s.variables),
         None => ["track_width_m", "contact_length_m", "grouser_height_m", "idler_diameter_m", "cg_offset_m"]
             .iter()
             .map(|n| Param::Design { field: crate::model::Design::field(n).expect("field"), bounds: None })
             .chain((0..6).map(|index| Param::Terrain { index }))
             .collect(),
-    };
-    let local_rows = local(&target, &params);
-    let tolerant: Vec<(Option<f64>, Option<f64>)> = limits.iter().map(|&l| crate::tol::with_tolerance(l)).collect();
-    let oat = one_at_a_time(&target, &params, &tolerant);
+    }
+}
 
-    // The global analyses at the fixed design.
+/// The global analyses at the chosen design, under terrain uncertainty.
+struct Global {
+    sobol: gsa::SobolResult,
+    morris: gsa::MorrisResult,
+    /// The metrics with a limit (indices into the metrics, the objective excluded).
+    constrained: Vec<usize>,
+    /// The reliability at the chosen design (`None` without limits) and at the given one (`None`
+    /// when it is the chosen one).
+    chosen: Option<gsa::ReliabilityResult>,
+    given: Option<gsa::ReliabilityResult>,
+    /// Model runs of these analyses.
+    evaluations: usize,
+}
+
+/// Runs Sobol, Morris and the reliabilities (chosen, then `given` design) over the terrain inputs.
+fn global_analyses(
+    target: &Target,
+    inputs: &[gsa::Input],
+    limits: &[Bounds],
+    given: Design,
+    settings: &Settings,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Global> {
+    let Settings {
+        samples, seed, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, ..
+    } = *settings;
+    let design = target.design;
     let evals = AtomicUsize::new(0);
     let model_at = |d: Design| {
-        let target = &target;
         let evals = &evals;
         move |x: &[f64]| {
             evals.fetch_add(1, Ordering::Relaxed);
@@ -275,9 +373,9 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
             target.eval(&d, &t)
         }
     };
-    let nm = metrics.len();
+    let nm = target.metrics.len();
     let sob = gsa::sobol(
-        &inputs,
+        inputs,
         nm,
         model_at(design),
         &SobolConfig { samples, bootstrap, confidence: 0.95, seed, sampling: gsa::Sampling::Sobol },
@@ -285,14 +383,14 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
     )
     .map_err(gsa_err)?;
     let mor = gsa::morris(
-        &inputs,
+        inputs,
         nm,
         model_at(design),
         &MorrisConfig { trajectories, levels: 8, seed: seed.wrapping_add(1), clip: 0.005 },
         progress,
     )
     .map_err(gsa_err)?;
-    let con_limits: Vec<(Option<f64>, Option<f64>)> = limits.iter().skip(1).copied().collect();
+    let con_limits: Vec<Bounds> = limits.iter().skip(1).copied().collect();
     let constrained: Vec<usize> = (1..nm).filter(|&k| limits[k] != (None, None)).collect();
     let rel_model = |d: Design| {
         let f = model_at(d);
@@ -301,21 +399,26 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
     };
     // A limit holds within the solver's feasibility tolerance (scaled like the solver's rows), so
     // that an optimum sitting on a limit is not counted as breaking it by rounding.
-    let rel_limits: Vec<(Option<f64>, Option<f64>)> =
-        constrained.iter().map(|&k| crate::tol::with_tolerance(con_limits[k - 1])).collect();
+    let rel_limits: Vec<Bounds> = constrained.iter().map(|&k| crate::tol::with_tolerance(con_limits[k - 1])).collect();
     let rcfg = ReliabilityConfig { samples: rel_samples, seed: seed.wrapping_add(2) };
     // Without limits there is nothing to hold: no reliability.
     let rel = if constrained.is_empty() {
         None
     } else {
-        Some(gsa::reliability(&inputs, &rel_limits, rel_model(design), &rcfg, progress).map_err(gsa_err)?)
+        Some(gsa::reliability(inputs, &rel_limits, rel_model(design), &rcfg, progress).map_err(gsa_err)?)
     };
-    let given_rel = if design != problem.design && rel.is_some() {
-        Some(gsa::reliability(&inputs, &rel_limits, rel_model(problem.design), &rcfg, progress).map_err(gsa_err)?)
+    let given_rel = if design != given && rel.is_some() {
+        Some(gsa::reliability(inputs, &rel_limits, rel_model(given), &rcfg, progress).map_err(gsa_err)?)
     } else {
         None
     };
+    let evaluations = evals.load(Ordering::Relaxed);
+    Ok(Global { sobol: sob, morris: mor, constrained, chosen: rel, given: given_rel, evaluations })
+}
 
+/// The Sobol and Morris rows, by metric then terrain parameter.
+fn index_rows(metrics: &[&'static MetricInfo], global: &Global) -> (Vec<SobolRow>, Vec<MorrisRow>) {
+    let (sob, mor) = (&global.sobol, &global.morris);
     let mut sobol_rows = Vec::new();
     let mut morris_rows = Vec::new();
     for (m, metric) in metrics.iter().enumerate() {
@@ -339,7 +442,14 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
             });
         }
     }
-    let reliability = constrained
+    (sobol_rows, morris_rows)
+}
+
+/// One reliability row per limited metric, at the chosen and the given design.
+fn reliability_rows(metrics: &[&'static MetricInfo], limits: &[Bounds], global: &Global) -> Vec<ReliabilityRow> {
+    let (rel, given_rel) = (&global.chosen, &global.given);
+    global
+        .constrained
         .iter()
         .enumerate()
         .map(|(j, &k)| ReliabilityRow {
@@ -351,45 +461,25 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
             given_p: given_rel.as_ref().map(|g| g.constraints[j].p),
             given_se: given_rel.as_ref().map(|g| g.constraints[j].se),
         })
-        .collect();
-    Ok(Sensitivity {
-        name: problem.name.clone(),
-        design_source: source,
-        design,
-        slip: match slip {
-            SlipPoint::Fixed(s) => format!("{s}"),
-            SlipPoint::PeakOver(a, b) => format!("peak over [{a}, {b}]"),
-        },
-        metrics: metrics.iter().map(|m| m.name).collect(),
-        distributions: dists,
-        local: local_rows,
-        one_at_a_time: oat,
-        shadow_prices,
-        samples,
-        seed,
-        sobol: sobol_rows,
-        sobol_sampling: format!("{:?}", sob.sampling),
-        morris: morris_rows,
-        morris_trajectories: trajectories,
-        reliability,
-        reliability_samples: rel_samples,
-        reliability_all_chosen: rel.as_ref().map(|r| (r.all.p, r.all.se)),
-        reliability_all_given: given_rel.as_ref().map(|g| (g.all.p, g.all.se)),
-        accepted_chosen: rel.as_ref().map(|r| 1.0 - r.failed as f64 / rel_samples as f64),
-        accepted_given: given_rel.as_ref().map(|g| 1.0 - g.failed as f64 / rel_samples as f64),
-        terrain_independent: {
-            // Zero variance up to rounding, relative to the metric's value at the chosen design.
-            let at = target.eval(&design, &problem.terrain).unwrap_or_else(|| vec![0.0; nm]);
-            metrics
-                .iter()
-                .zip(&sob.variance)
-                .zip(&at)
-                .filter(|((_, v), f)| v.sqrt() <= 1e-9 * f.abs().max(1e-12))
-                .map(|((m, _), _)| m.name)
-                .collect()
-        },
-        model_evaluations: evals.load(Ordering::Relaxed) + solve_evals,
-    })
+        .collect()
+}
+
+/// The metrics with zero variance over the terrain samples (`variance`, from Sobol).
+fn terrain_independent(
+    target: &Target,
+    problem: &Problem,
+    metrics: &[&'static MetricInfo],
+    variance: &[f64],
+) -> Vec<&'static str> {
+    // Zero variance up to rounding, relative to the metric's value at the chosen design.
+    let at = target.eval(&target.design, &problem.terrain).unwrap_or_else(|| vec![0.0; metrics.len()]);
+    metrics
+        .iter()
+        .zip(variance)
+        .zip(&at)
+        .filter(|((_, v), f)| v.sqrt() <= 1e-9 * f.abs().max(1e-12))
+        .map(|((m, _), _)| m.name)
+        .collect()
 }
 
 #[cfg(test)]
