@@ -52,9 +52,8 @@ const TRUE_VALUES: [(&str, f64); 3] =
 
 /// Model-made rows: slip, DP, TE, sinkage, with optional Gaussian noise (SDs in model units).
 fn synthetic_csv(noise: Option<(u64, f64, f64)>) -> String {
-    let design =
-        trackopt::problem::resolve_design(&serde_json::from_value(kubota_design()).unwrap(), Path::new("kubota"))
-            .unwrap();
+    let spec: trackopt::problem::DesignSpec = serde_json::from_value(kubota_design()).unwrap();
+    let design = trackopt::model::Design::try_from(&spec).unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(noise.map_or(0, |n| n.0));
     let mut gauss = || normal_inv_cdf(rng.random_range(1e-12..1.0 - 1e-12));
     let mut out = String::from("slip,drawbar_pull_kn,tractive_efficiency,max_sinkage_m\n");

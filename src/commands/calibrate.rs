@@ -6,26 +6,16 @@ use std::path::Path;
 use super::{to_json, Format};
 use crate::calibrate::{calibrate_with_progress, plot, report, Calibration};
 use crate::error::{Error, Result};
-use crate::problem::{Problem, TerrainFields};
+use crate::problem::Problem;
 use crate::progress::Progress;
 
 /// Files `--out DIR` writes, in order.
 pub const OUTPUT_FILES: [&str; 4] = ["report.md", "result.json", "calibrated.json", "fit.svg"];
 
-/// The calibrated terrain as a terrain file (all six fields and the shear law).
+/// The calibrated terrain as a terrain file: the model's form of a terrain, all six fields and the
+/// shear law, which a problem's `terrain.file` reads back.
 pub fn terrain_file(c: &Calibration) -> String {
-    let t = &c.terrain;
-    to_json(&TerrainFields {
-        preset: None,
-        file: None,
-        bulk_density_kn_m3: Some(t.bulk_density_kn_m3),
-        cohesion_kpa: Some(t.cohesion_kpa),
-        friction_angle_deg: Some(t.friction_angle_deg),
-        shear_modulus_m: Some(t.shear_modulus_m),
-        mat_stiffness_kn_m3: Some(t.mat_stiffness_kn_m3),
-        peat_stiffness_kn_m3: Some(t.peat_stiffness_kn_m3),
-        shear_law: Some(t.shear_law),
-    })
+    to_json(&c.terrain)
 }
 
 /// The contents of the files of `--out`, named as in [`OUTPUT_FILES`].

@@ -165,7 +165,7 @@ pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution, probl
 /// `design`, and its relative paths (terrain file, data files) rewritten to resolve from `dir`.
 pub fn problem_json(problem: &Problem, optimum: &Design, dir: &Path) -> String {
     let mut raw = problem.raw.clone();
-    raw.design = DesignSpec::from_design(optimum);
+    raw.design = DesignSpec::from(optimum);
     let rebase = |p: &mut String| {
         if !Path::new(p.as_str()).is_absolute() {
             *p = crate::io::relative_from(dir, &problem.relative_path(p)).to_string_lossy().into_owned();
@@ -217,7 +217,7 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
             value: sol.objective,
             slip: sol.slip,
         },
-        design: DesignSpec::from_design(&sol.design),
+        design: DesignSpec::from(&sol.design),
         performance: &sol.performance,
         constraints: &sol.constraints,
         variables: &sol.variables,
@@ -225,7 +225,7 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
         warnings: warnings(spec, &sol.performance),
         integer_branches: &sol.branches,
         given_design: GivenOut {
-            design: DesignSpec::from_design(&g.design),
+            design: DesignSpec::from(&g.design),
             performance: g.performance.as_ref().ok(),
             objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
             broken_limits: &g.broken,

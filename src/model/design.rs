@@ -6,7 +6,12 @@ use super::error::{check_range, ModelError, Range};
 
 /// A design at the model's boundary units. `sprocket_pitch_diameter_m` is always resolved: when
 /// the sprocket is given by its teeth, it is T_p / sin(π/z) (see [`sprocket_diameter_from_teeth`]).
+///
+/// Its serde form has every field. What a problem file may leave out has a serde default here (μ_l,
+/// the supporting rollers), and this is the only place these defaults live. A problem file gives
+/// the sprocket by one field of two and has a form of its own, in the problem layer.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Design {
     /// W, total weight including payload, kN.
     pub weight_kn: f64,
@@ -44,6 +49,7 @@ pub struct Design {
     pub tread_m: Option<f64>,
     /// μ_l, lateral resistance coefficient for the turning moment (Wong); default 0.39, what the
     /// paper's 3800 N·m at L = 2 m implies.
+    #[serde(default = "default_lateral_resistance_coeff")]
     pub lateral_resistance_coeff: f64,
     /// n_s, supporting (return) rollers per side that carry the top run (Table 6: 3). They do not
     /// touch the ground model; 0 (the default) when the problem does not give them.
@@ -56,6 +62,10 @@ pub struct Design {
 
 /// Default μ_l (docs/MODEL.md §3, steering).
 pub const DEFAULT_LATERAL_RESISTANCE_COEFF: f64 = 0.39;
+
+fn default_lateral_resistance_coeff() -> f64 {
+    DEFAULT_LATERAL_RESISTANCE_COEFF
+}
 
 /// Sprocket pitch diameter from its teeth and the track pitch: D_rs = T_p / sin(π/z).
 pub fn sprocket_diameter_from_teeth(track_pitch_m: f64, teeth: u32) -> f64 {

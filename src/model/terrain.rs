@@ -9,10 +9,11 @@ use serde::{Deserialize, Serialize};
 use super::error::{check_range, ModelError, Range};
 
 /// The shear stress–displacement law used for thrust (docs/MODEL.md §3, step 11).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShearLaw {
     /// Janosi–Hanamoto: τ = τ_max (1 − e^(−j/K)).
+    #[default]
     JanosiHanamoto,
     /// Wong's peak law (Eq. 12): τ = τ_max (j/K) e^(1 − j/K).
     WongPeak,
@@ -28,7 +29,12 @@ impl ShearLaw {
 }
 
 /// Terrain parameters at the model's boundary units.
+///
+/// Its serde form has every field (a terrain file as `trackopt calibrate` writes it), and the shear
+/// law defaults to Janosi–Hanamoto. A problem file's terrain block (a preset or a file with
+/// overrides) has a form of its own, in the problem layer.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Terrain {
     /// γ_d, bulk density (dry basis), kN/m³ (Eq. 24–26).
     pub bulk_density_kn_m3: f64,
@@ -43,6 +49,7 @@ pub struct Terrain {
     /// k_p, underlying-peat stiffness, kN/m³ (Eq. 1–2).
     pub peat_stiffness_kn_m3: f64,
     /// Shear law used for the thrust.
+    #[serde(default)]
     pub shear_law: ShearLaw,
 }
 

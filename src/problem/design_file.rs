@@ -10,42 +10,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::{resolve_design, DesignSpec, Problem};
+use super::{DesignSpec, Problem};
 use crate::error::{Error, Result};
 use crate::io::{parse_json, read_text};
 use crate::model::Design;
-
-impl DesignSpec {
-    /// The problem-file form of a resolved design, with one sprocket field: the teeth when the
-    /// sprocket was given (or enumerated) by its teeth, else the pitch diameter. Resolving it
-    /// again ([`resolve_design`]) gives back `d` bit for bit: the diameter from the teeth is the
-    /// same expression, T_p / sin(π/z) (Eq. 34), of the same track pitch.
-    pub fn from_design(d: &Design) -> DesignSpec {
-        let teeth = d.sprocket_teeth;
-        DesignSpec {
-            weight_kn: d.weight_kn,
-            speed_kmh: d.speed_kmh,
-            transmission_efficiency: d.transmission_efficiency,
-            track_width_m: d.track_width_m,
-            contact_length_m: d.contact_length_m,
-            grouser_height_m: d.grouser_height_m,
-            idler_diameter_m: d.idler_diameter_m,
-            sprocket_pitch_diameter_m: if teeth.is_some() { None } else { Some(d.sprocket_pitch_diameter_m) },
-            sprocket_teeth: teeth,
-            track_pitch_m: d.track_pitch_m,
-            road_wheels: d.road_wheels,
-            road_wheel_diameter_m: d.road_wheel_diameter_m,
-            road_wheel_gap_m: d.road_wheel_gap_m,
-            cg_offset_m: d.cg_offset_m,
-            cg_height_m: d.cg_height_m,
-            tread_m: d.tread_m,
-            lateral_resistance_coeff: Some(d.lateral_resistance_coeff),
-            // Absent fields resolve to no rollers of no diameter: written only when set.
-            support_rollers: (d.support_rollers != 0).then_some(d.support_rollers),
-            support_roller_diameter_m: (d.support_roller_diameter_m != 0.0).then_some(d.support_roller_diameter_m),
-        }
-    }
-}
 
 /// A design read by `--design FILE`.
 #[derive(Clone, Debug)]
@@ -98,8 +66,7 @@ pub fn read_design_file(path: &Path) -> Result<DesignFile> {
             message: e.into_inner().to_string(),
         }
     })?;
-    let design = resolve_design(&spec, path)?;
-    design.check().map_err(|e| Error::model(path, e))?;
+    let design = Design::try_from(&spec).map_err(|e| e.in_file(path))?;
     // A solve result carries the slip its objective was optimised at.
     let slip = if prefix == "design" && obj.contains_key("status") {
         serde_json::from_value::<ResultSlip>(value.clone()).ok().and_then(|r| r.objective).and_then(|o| o.slip)
@@ -114,7 +81,7 @@ impl Problem {
     /// raw form, so that what is written back out carries it).
     pub fn with_design(mut self, d: &DesignFile) -> Problem {
         self.design = d.design;
-        self.raw.design = DesignSpec::from_design(&d.design);
+        self.raw.design = DesignSpec::from(&d.design);
         self
     }
 }
@@ -124,25 +91,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn design_spec_round_trips_bit_for_bit() {
-        let mut d = Design::table6();
-        d.sprocket_teeth = Some(12);
-        d.track_pitch_m = 0.080_000_000_000_000_86;
-        let d = d.with_sprocket_resolved();
-        let spec = DesignSpec::from_design(&d);
-        assert_eq!(spec.sprocket_pitch_diameter_m, None);
-        let back = resolve_design(&spec, Path::new("x.json")).unwrap();
-        assert_eq!(back, d);
-        let plain = Design::table6();
-        let spec = DesignSpec::from_design(&plain);
-        assert_eq!((spec.sprocket_pitch_diameter_m, spec.sprocket_teeth), (Some(0.40), None));
-        assert_eq!(resolve_design(&spec, Path::new("x.json")).unwrap(), plain);
-    }
-
-    #[test]
     fn reads_result_problem_and_bare_design() {
         let dir = tempfile::tempdir().unwrap();
-        let spec = serde_json::to_value(DesignSpec::from_design(&Design::table6())).unwrap();
+        let spec = serde_json::to_value(DesignSpec::from(&Design::table6())).unwrap();
         let bare = dir.path().join("bare.json");
         std::fs::write(&bare, spec.to_string()).unwrap();
         let d = read_design_file(&bare).unwrap();

@@ -4,19 +4,22 @@
 //!    that list the valid names, malformed JSON reports line and column, and a wrong type or an
 //!    out-of-range number names the field by its path (`design.weight_kn`).
 //! 2. [`Problem`] is the checked, resolved problem the commands act on: terrain presets and
-//!    overrides applied, the sprocket resolved, every value inside the model's domain.
+//!    overrides applied, the sprocket resolved, every value inside the model's domain
+//!    ([`resolve`]: the file's forms to the model's values).
 
 pub mod design_file;
+pub mod resolve;
 pub mod schema;
 
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::io::{parse_json, read_text};
-use crate::model::design::{sprocket_diameter_from_teeth, Design, DEFAULT_LATERAL_RESISTANCE_COEFF};
-use crate::model::terrain::{preset, preset_names, Preset, ShearLaw, Terrain};
+use crate::model::design::Design;
+use crate::model::terrain::{preset, preset_names, Preset, Terrain};
 use crate::model::{Operating, Variant};
 pub use design_file::{read_design_file, DesignFile};
+pub use resolve::SpecError;
 pub use schema::*;
 
 /// A checked problem, ready to evaluate.
@@ -73,8 +76,7 @@ impl Problem {
     pub fn from_raw(raw: ProblemFile, file: &Path) -> Result<Problem> {
         let (terrain, preset) = resolve_terrain(&raw.terrain, file)?;
         terrain.check().map_err(|e| Error::model(file, e))?;
-        let design = resolve_design(&raw.design, file)?;
-        design.check().map_err(|e| Error::model(file, e))?;
+        let design = Design::try_from(&raw.design).map_err(|e| e.in_file(file))?;
         let operating = Operating { slip: raw.operating.as_ref().and_then(|o| o.slip).unwrap_or(DEFAULT_SLIP) };
         operating.check().map_err(|e| Error::model(file, e))?;
         reliability_settings(&raw, file)?;
@@ -114,7 +116,8 @@ fn unknown_preset(file: &Path, field: &str, name: &str) -> Error {
     Error::input(file, field, format!("unknown terrain preset `{name}`; valid presets: {}", preset_names().join(", ")))
 }
 
-/// Applies a terrain spec: preset or file first, then overrides; or all fields.
+/// Applies a terrain spec: preset or file first, then overrides ([`TerrainFields::over`]); or all
+/// fields. Not yet checked against the model's domain ([`Problem::from_raw`] checks the result).
 pub fn resolve_terrain(spec: &TerrainSpec, file: &Path) -> Result<(Terrain, Option<Preset>)> {
     let fields = match spec {
         TerrainSpec::Preset(name) => {
@@ -141,88 +144,8 @@ pub fn resolve_terrain(spec: &TerrainSpec, file: &Path) -> Result<(Terrain, Opti
     } else {
         (None, None)
     };
-    let pick = |name: &str, v: Option<f64>, b: Option<f64>| -> Result<f64> {
-        v.or(b).ok_or_else(|| {
-            Error::input(
-                file,
-                format!("terrain.{name}"),
-                "missing: give a `preset`, a `file`, or all six terrain fields \
-                 (bulk_density_kn_m3, cohesion_kpa, friction_angle_deg, shear_modulus_m, \
-                 mat_stiffness_kn_m3, peat_stiffness_kn_m3)",
-            )
-        })
-    };
-    let t = Terrain {
-        bulk_density_kn_m3: pick("bulk_density_kn_m3", fields.bulk_density_kn_m3, base.map(|b| b.bulk_density_kn_m3))?,
-        cohesion_kpa: pick("cohesion_kpa", fields.cohesion_kpa, base.map(|b| b.cohesion_kpa))?,
-        friction_angle_deg: pick("friction_angle_deg", fields.friction_angle_deg, base.map(|b| b.friction_angle_deg))?,
-        shear_modulus_m: pick("shear_modulus_m", fields.shear_modulus_m, base.map(|b| b.shear_modulus_m))?,
-        mat_stiffness_kn_m3: pick(
-            "mat_stiffness_kn_m3",
-            fields.mat_stiffness_kn_m3,
-            base.map(|b| b.mat_stiffness_kn_m3),
-        )?,
-        peat_stiffness_kn_m3: pick(
-            "peat_stiffness_kn_m3",
-            fields.peat_stiffness_kn_m3,
-            base.map(|b| b.peat_stiffness_kn_m3),
-        )?,
-        shear_law: fields.shear_law.or(base.map(|b| b.shear_law)).unwrap_or(ShearLaw::JanosiHanamoto),
-    };
+    let t = fields.over(base.as_ref()).map_err(|e| e.in_file(file))?;
     Ok((t, base_preset))
-}
-
-/// Resolves the sprocket and defaults of a design spec.
-pub fn resolve_design(spec: &DesignSpec, file: &Path) -> Result<Design> {
-    let d_rs = match (spec.sprocket_pitch_diameter_m, spec.sprocket_teeth) {
-        (Some(_), Some(_)) => {
-            return Err(Error::input(
-                file,
-                "design.sprocket_teeth",
-                "give `sprocket_pitch_diameter_m` or `sprocket_teeth`, not both",
-            ))
-        }
-        (None, None) => {
-            return Err(Error::input(
-                file,
-                "design.sprocket_pitch_diameter_m",
-                "missing: give `sprocket_pitch_diameter_m` or `sprocket_teeth`",
-            ))
-        }
-        (Some(d), None) => d,
-        (None, Some(z)) => {
-            let (lo, hi) = crate::model::design::SPROCKET_TEETH_RANGE;
-            if !(lo..=hi).contains(&z) {
-                return Err(Error::input(
-                    file,
-                    "design.sprocket_teeth",
-                    format!("design.sprocket_teeth = {z} is outside the allowed range [{lo}, {hi}]"),
-                ));
-            }
-            sprocket_diameter_from_teeth(spec.track_pitch_m, z)
-        }
-    };
-    Ok(Design {
-        weight_kn: spec.weight_kn,
-        speed_kmh: spec.speed_kmh,
-        transmission_efficiency: spec.transmission_efficiency,
-        track_width_m: spec.track_width_m,
-        contact_length_m: spec.contact_length_m,
-        grouser_height_m: spec.grouser_height_m,
-        idler_diameter_m: spec.idler_diameter_m,
-        sprocket_pitch_diameter_m: d_rs,
-        track_pitch_m: spec.track_pitch_m,
-        road_wheels: spec.road_wheels,
-        road_wheel_diameter_m: spec.road_wheel_diameter_m,
-        road_wheel_gap_m: spec.road_wheel_gap_m,
-        cg_offset_m: spec.cg_offset_m,
-        cg_height_m: spec.cg_height_m,
-        sprocket_teeth: spec.sprocket_teeth,
-        tread_m: spec.tread_m,
-        lateral_resistance_coeff: spec.lateral_resistance_coeff.unwrap_or(DEFAULT_LATERAL_RESISTANCE_COEFF),
-        support_rollers: spec.support_rollers.unwrap_or(0),
-        support_roller_diameter_m: spec.support_roller_diameter_m.unwrap_or(0.0),
-    })
 }
 
 /// Default number of SAA terrain draws of a `reliability` section.

@@ -12,8 +12,13 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::model::terrain::{preset_names, ShearLaw};
 use crate::model::Variant;
 
+// Not `crate::model::Design`, because a file gives the sprocket by one field of two (the pitch
+// diameter or the teeth) where the model keeps both, resolved. It may also leave μ_l and the
+// rollers out. `crate::problem::resolve` converts between the two without naming a field, and
+// `Design::try_from(&DesignSpec)` checks the result. (Plain comments: doc comments here are the
+// schema's descriptions.)
 /// The design block of a problem file (docs/MODEL.md §1 names).
-#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DesignSpec {
     /// W, total weight including payload, kN.
@@ -63,6 +68,8 @@ pub struct DesignSpec {
     pub support_roller_diameter_m: Option<f64>,
 }
 
+// Every field is optional here. `TerrainFields::over` lays the given ones over the preset's or the
+// file's `crate::model::Terrain`.
 /// The terrain block as an object: a preset with overrides, a terrain file, or all fields.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
