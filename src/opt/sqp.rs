@@ -9,7 +9,8 @@
 //! for a handful of variables (3–10) and constraints, where `f` and `g` are
 //! only available as a black box ([`NlpProblem::eval`]) that may fail in parts
 //! of the box. Each QP subproblem is solved with the Clarabel interior-point
-//! solver; nothing else beyond `std` is used.
+//! solver; the dense algebra (the quasi-Newton matrix, the Jacobian, the
+//! least-squares correction) is nalgebra's.
 //!
 //! # Algorithm
 //!
@@ -123,6 +124,7 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::{DMatrix, DVector};
 
 use crate::fd;
 
@@ -304,7 +306,7 @@ impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
         (self.lower[i] + u * (self.upper[i] - self.lower[i])).clamp(self.lower[i], self.upper[i])
     }
 
-    fn to_x(&self, u: &[f64]) -> Vec<f64> {
+    fn to_x(&self, u: &DVector<f64>) -> Vec<f64> {
         let mut x = self.x_full.clone();
         for (k, &uk) in u.iter().enumerate() {
             x[self.free[k]] = self.x_of(k, uk);
@@ -312,8 +314,11 @@ impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
         x
     }
 
-    fn to_u(&self, x: &[f64]) -> Vec<f64> {
-        self.free.iter().map(|&i| ((x[i] - self.lower[i]) / (self.upper[i] - self.lower[i])).clamp(0.0, 1.0)).collect()
+    fn to_u(&self, x: &[f64]) -> DVector<f64> {
+        DVector::from_iterator(
+            self.free.len(),
+            self.free.iter().map(|&i| ((x[i] - self.lower[i]) / (self.upper[i] - self.lower[i])).clamp(0.0, 1.0)),
+        )
     }
 
     /// Evaluate at a full-length point; `None` if not evaluable or non-finite.
@@ -328,9 +333,9 @@ impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
         }
     }
 
-    fn eval_u(&mut self, u: &[f64]) -> Option<(f64, Vec<f64>)> {
+    fn eval_u(&mut self, u: &DVector<f64>) -> Option<(f64, DVector<f64>)> {
         let x = self.to_x(u);
-        self.eval_x(&x)
+        self.eval_x(&x).map(|(f, g)| (f, DVector::from_vec(g)))
     }
 
     /// Evaluate with free variable `k` moved by `du` (scaled) from `x`;
@@ -362,145 +367,115 @@ impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
     /// Also returns the diagonal second derivatives `∂²f/∂u_k²` and
     /// `∂²g_j/∂u_k²` where the three points allow a reliable estimate (NaN
     /// elsewhere); they scale and safeguard the quasi-Newton matrix.
-    #[allow(clippy::needless_range_loop)] // index k runs over u, grad and jac columns alike
-    fn gradients(&mut self, u: &[f64], f0: f64, g0: &[f64], h: f64) -> Derivs {
+    fn gradients(&mut self, u: &DVector<f64>, f0: f64, g0: &DVector<f64>, h: f64) -> Derivs {
         let nf = u.len();
-        let m = self.m;
-        let mut out = Derivs {
-            grad: vec![0.0; nf],
-            jac: vec![vec![0.0; nf]; m],
-            curv_f: vec![f64::NAN; nf],
-            curv_g: vec![vec![f64::NAN; nf]; m],
-        };
+        let mut out = Derivs::zero(nf, self.m);
         let mut x = self.to_x(u);
         // f and g together: component 0 is f, component 1 + j is g_j.
         let v0: Vec<f64> = std::iter::once(f0).chain(g0.iter().copied()).collect();
-        for k in 0..nf {
+        for (k, &uk) in u.iter().enumerate() {
             let probe = |du: f64| {
-                self.probe(&mut x, k, u[k], du)
+                self.probe(&mut x, k, uk, du)
                     .map(|(offset, f, g)| fd::Point { offset, values: std::iter::once(f).chain(g).collect() })
             };
             let Some(s) = fd::stencil(h, |_| true, probe) else { continue };
             let d = s.derivative(&v0, h, fd::Formula::Offsets).expect("offset weights need no far point");
             out.grad[k] = d[0];
-            for j in 0..m {
-                out.jac[j][k] = d[1 + j];
-            }
+            out.jac.column_mut(k).copy_from_slice(&d[1..]);
             if let Some(c) = s.curvature(&v0) {
                 out.curv_f[k] = c[0];
-                for j in 0..m {
-                    out.curv_g[j][k] = c[1 + j];
-                }
+                out.curv_g.column_mut(k).copy_from_slice(&c[1..]);
             }
         }
         out
     }
 }
 
-/// Finite-difference derivatives at a point (scaled variables).
+/// Finite-difference derivatives at a point (scaled variables): the gradient of f, the Jacobian
+/// of g (row j is ∇g_jᵀ) and the diagonal second derivatives of f and of each g_j (row j).
 struct Derivs {
-    grad: Vec<f64>,
-    jac: Vec<Vec<f64>>,
-    curv_f: Vec<f64>,
-    curv_g: Vec<Vec<f64>>,
+    grad: DVector<f64>,
+    jac: DMatrix<f64>,
+    curv_f: DVector<f64>,
+    curv_g: DMatrix<f64>,
+}
+
+impl Derivs {
+    /// `nf` variables and `m` constraints: zero first derivatives, unknown (NaN) curvatures.
+    fn zero(nf: usize, m: usize) -> Derivs {
+        Derivs {
+            grad: DVector::zeros(nf),
+            jac: DMatrix::zeros(m, nf),
+            curv_f: DVector::from_element(nf, f64::NAN),
+            curv_g: DMatrix::from_element(m, nf, f64::NAN),
+        }
+    }
 }
 
 /// An evaluated iterate with derivatives (scaled variables).
 #[derive(Clone)]
 struct Iterate {
-    u: Vec<f64>,
+    u: DVector<f64>,
     f: f64,
-    g: Vec<f64>,
-    grad: Vec<f64>,
-    jac: Vec<Vec<f64>>,
-    curv_f: Vec<f64>,
-    curv_g: Vec<Vec<f64>>,
+    g: DVector<f64>,
+    grad: DVector<f64>,
+    /// Jacobian of g, `m × nf` (row j is ∇g_jᵀ).
+    jac: DMatrix<f64>,
+    curv_f: DVector<f64>,
+    curv_g: DMatrix<f64>,
 }
 
 impl Iterate {
-    fn new(u: Vec<f64>, f: f64, g: Vec<f64>, d: Derivs) -> Self {
+    fn new(u: DVector<f64>, f: f64, g: DVector<f64>, d: Derivs) -> Self {
         Iterate { u, f, g, grad: d.grad, jac: d.jac, curv_f: d.curv_f, curv_g: d.curv_g }
     }
 
     /// Diagonal of the Lagrangian Hessian from the finite differences (NaN
-    /// where a needed term is unavailable).
-    fn lagrangian_curvature(&self, lambda: &[f64]) -> Vec<f64> {
-        (0..self.u.len())
-            .map(|k| {
-                let mut c = self.curv_f[k];
-                for (j, &l) in lambda.iter().enumerate() {
-                    if l > 0.0 {
-                        c += l * self.curv_g[j][k];
-                    }
-                }
-                c
-            })
-            .collect()
+    /// where a needed term is unavailable; constraints with `λ_j = 0` do not count).
+    fn lagrangian_curvature(&self, lambda: &DVector<f64>) -> DVector<f64> {
+        let mut c = self.curv_f.clone();
+        for (j, &l) in lambda.iter().enumerate() {
+            if l > 0.0 {
+                c += l * self.curv_g.row(j).transpose();
+            }
+        }
+        c
+    }
+
+    /// The linearised constraints `g + J d` after step `d`.
+    fn linearised(&self, d: &DVector<f64>) -> DVector<f64> {
+        &self.g + &self.jac * d
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-fn inf_norm(a: &[f64]) -> f64 {
-    a.iter().fold(0.0, |m, v| m.max(v.abs()))
-}
-
-fn violation(g: &[f64]) -> f64 {
+/// Σ_j max(0, g_j).
+fn violation(g: &DVector<f64>) -> f64 {
     g.iter().map(|v| v.max(0.0)).sum()
 }
 
-fn mat_vec(b: &[f64], n: usize, s: &[f64]) -> Vec<f64> {
-    (0..n).map(|i| dot(&b[i * n..(i + 1) * n], s)).collect()
+/// Gradient of the Lagrangian `∇f + Jᵀλ` (scaled variables).
+fn lagrangian_gradient(it: &Iterate, lambda: &DVector<f64>) -> DVector<f64> {
+    &it.grad + it.jac.tr_mul(lambda)
 }
 
-fn identity(n: usize, scale: f64) -> Vec<f64> {
-    let mut b = vec![0.0; n * n];
-    for i in 0..n {
-        b[i * n + i] = scale;
-    }
-    b
-}
-
-/// Gradient of the Lagrangian (scaled variables).
-fn lagrangian_gradient(it: &Iterate, lambda: &[f64]) -> Vec<f64> {
-    let mut r = it.grad.clone();
-    for (row, &l) in it.jac.iter().zip(lambda) {
-        for (rk, &jk) in r.iter_mut().zip(row) {
-            *rk += l * jk;
-        }
-    }
-    r
-}
-
-/// Powell-damped BFGS update of `b` (n×n, row-major). Returns false if skipped.
-fn damped_bfgs(b: &mut [f64], n: usize, s: &[f64], y: &[f64]) -> bool {
-    let bs = mat_vec(b, n, s);
-    let sbs = dot(s, &bs);
-    let sy = dot(s, y);
+/// Powell-damped BFGS update of the symmetric `b` (Nocedal & Wright Procedure 18.2). Returns
+/// false if skipped.
+fn damped_bfgs(b: &mut DMatrix<f64>, s: &DVector<f64>, y: &DVector<f64>) -> bool {
+    let bs = &*b * s;
+    let sbs = s.dot(&bs);
+    let sy = s.dot(y);
     if sbs.is_nan() || sbs <= 1e-300 || !sy.is_finite() {
         return false;
     }
     let theta = if sy >= 0.2 * sbs { 1.0 } else { 0.8 * sbs / (sbs - sy) };
-    let r: Vec<f64> = y.iter().zip(&bs).map(|(yi, bsi)| theta * yi + (1.0 - theta) * bsi).collect();
-    let sr = dot(s, &r);
+    let r = theta * y + (1.0 - theta) * &bs;
+    let sr = s.dot(&r);
     if sr.is_nan() || sr <= 0.0 {
         return false;
     }
-    for i in 0..n {
-        for j in 0..n {
-            b[i * n + j] += r[i] * r[j] / sr - bs[i] * bs[j] / sbs;
-        }
-    }
-    // Keep exactly symmetric.
-    for i in 0..n {
-        for j in 0..i {
-            let v = 0.5 * (b[i * n + j] + b[j * n + i]);
-            b[i * n + j] = v;
-            b[j * n + i] = v;
-        }
-    }
+    // B + r rᵀ/sᵀr − Bs (Bs)ᵀ/sᵀBs, kept exactly symmetric.
+    *b += &r * r.transpose() / sr - &bs * bs.transpose() / sbs;
+    *b = (&*b + b.transpose()) * 0.5;
     b.iter().all(|v| v.is_finite())
 }
 
@@ -508,46 +483,41 @@ fn damped_bfgs(b: &mut [f64], n: usize, s: &[f64], y: &[f64]) -> bool {
 /// curvature of the Lagrangian (floored at 1e-3 of the largest), scale that
 /// row and column down to it (a diagonal congruence: B stays positive
 /// definite). Damped BFGS lowers overestimated curvature only slowly.
-fn diagonal_safeguard(b: &mut [f64], n: usize, diag: &[f64]) {
+fn diagonal_safeguard(b: &mut DMatrix<f64>, diag: &DVector<f64>) {
     let dmax = diag.iter().filter(|c| c.is_finite()).fold(0.0f64, |a, c| a.max(c.abs()));
     if dmax <= 0.0 {
         return;
     }
-    let scale: Vec<f64> = (0..n)
-        .map(|k| {
-            let c = diag[k];
-            let bkk = b[k * n + k];
-            if c.is_finite() && bkk > 0.0 {
-                let cap = 10.0 * c.abs().max(1e-3 * dmax);
-                if bkk > cap {
-                    return (cap / bkk).sqrt();
-                }
+    let scale = DVector::from_fn(diag.len(), |k, _| {
+        let c = diag[k];
+        let bkk = b[(k, k)];
+        if c.is_finite() && bkk > 0.0 {
+            let cap = 10.0 * c.abs().max(1e-3 * dmax);
+            if bkk > cap {
+                return (cap / bkk).sqrt();
             }
-            1.0
-        })
-        .collect();
-    for i in 0..n {
-        for j in 0..n {
-            b[i * n + j] *= scale[i] * scale[j];
         }
-    }
+        1.0
+    });
+    // B ← S B S with S = diag(scale), entrywise b_ij s_i s_j.
+    b.component_mul_assign(&(&scale * scale.transpose()));
 }
 
-/// KKT measurement in scaled variables; returns (check, scaled μ_l, scaled μ_u).
+/// KKT measurement in scaled variables, with the scaled bound multipliers μ_l, μ_u.
 struct KktScaled {
     residual: f64,
     stationarity: f64,
     infeasibility: f64,
     complementarity: f64,
-    mu_lower: Vec<f64>,
-    mu_upper: Vec<f64>,
+    mu_lower: DVector<f64>,
+    mu_upper: DVector<f64>,
 }
 
-fn kkt_scaled(it: &Iterate, lambda: &[f64], active_tol: f64) -> KktScaled {
+fn kkt_scaled(it: &Iterate, lambda: &DVector<f64>, active_tol: f64) -> KktScaled {
     let r = lagrangian_gradient(it, lambda);
     let nf = r.len();
-    let mut mu_lower = vec![0.0; nf];
-    let mut mu_upper = vec![0.0; nf];
+    let mut mu_lower = DVector::zeros(nf);
+    let mut mu_upper = DVector::zeros(nf);
     let mut stat: f64 = 0.0;
     let mut comp: f64 = 0.0;
     for k in 0..nf {
@@ -562,9 +532,7 @@ fn kkt_scaled(it: &Iterate, lambda: &[f64], active_tol: f64) -> KktScaled {
             stat = stat.max(r[k].abs());
         }
     }
-    for (gj, lj) in it.g.iter().zip(lambda) {
-        comp = comp.max((gj * lj).abs());
-    }
+    comp = comp.max(it.g.component_mul(lambda).amax());
     let infeas = it.g.iter().fold(0.0f64, |m, v| m.max(*v));
     KktScaled {
         residual: stat.max(infeas).max(comp),
@@ -578,17 +546,17 @@ fn kkt_scaled(it: &Iterate, lambda: &[f64], active_tol: f64) -> KktScaled {
 
 /// A trial point that passed the ratio test.
 struct Candidate {
-    u: Vec<f64>,
+    u: DVector<f64>,
     f: f64,
-    g: Vec<f64>,
+    g: DVector<f64>,
     ratio: f64,
     /// ∞-norm of the step that led to it (scaled).
     step: f64,
 }
 
 struct QpSolution {
-    d: Vec<f64>,
-    lambda: Vec<f64>,
+    d: DVector<f64>,
+    lambda: DVector<f64>,
 }
 
 /// Solve the elastic QP subproblem with Clarabel. `Err` carries the reason
@@ -602,18 +570,16 @@ struct QpSolution {
 /// Constraints that cannot become active inside the radius
 /// (`g_j + Δ‖∇g_j‖₁ < 0`) are left out and get `λ_j = 0`.
 fn solve_qp(
-    b: &[f64],
+    b: &DMatrix<f64>,
     it: &Iterate,
-    gconst: &[f64],
+    gconst: &DVector<f64>,
     rho: f64,
     delta: f64,
     qp_tolerance: f64,
     solves: &mut usize,
 ) -> Result<QpSolution, String> {
     let nf = it.u.len();
-    let kept: Vec<usize> = (0..gconst.len())
-        .filter(|&j| gconst[j] + delta * it.jac[j].iter().map(|v| v.abs()).sum::<f64>() >= 0.0)
-        .collect();
+    let kept: Vec<usize> = (0..gconst.len()).filter(|&j| gconst[j] + delta * it.jac.row(j).lp_norm(1) >= 0.0).collect();
     let m = kept.len();
     let nv = nf + m;
     let rows = 2 * m + 2 * nf;
@@ -624,7 +590,7 @@ fn solve_qp(
     let mut pval = Vec::new();
     for j in 0..nf {
         for i in 0..=j {
-            let v = 0.5 * delta * (b[i * nf + j] + b[j * nf + i]);
+            let v = 0.5 * delta * (b[(i, j)] + b[(j, i)]);
             if v != 0.0 || i == j {
                 prow.push(i);
                 pval.push(v);
@@ -637,7 +603,7 @@ fn solve_qp(
     }
     let p = CscMatrix::new(nv, nv, pcol, prow, pval);
 
-    let mut q = it.grad.clone();
+    let mut q: Vec<f64> = it.grad.iter().copied().collect();
     q.extend(std::iter::repeat_n(rho, m));
 
     // A and b: rows [0,m) linearised constraints J p - τ <= -g/Δ,
@@ -647,7 +613,7 @@ fn solve_qp(
     let mut aval = Vec::new();
     for k in 0..nf {
         for (r, &j) in kept.iter().enumerate() {
-            let v = it.jac[j][k];
+            let v = it.jac[(j, k)];
             if v != 0.0 {
                 arow.push(r);
                 aval.push(v);
@@ -699,8 +665,8 @@ fn solve_qp(
         match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 if sol.x.len() == nv && sol.z.len() == rows && sol.x.iter().chain(sol.z.iter()).all(|v| v.is_finite()) {
-                    let d = sol.x[..nf].iter().map(|v| v * delta).collect();
-                    let mut lambda = vec![0.0; gconst.len()];
+                    let d = DVector::from_iterator(nf, sol.x[..nf].iter().map(|v| v * delta));
+                    let mut lambda = DVector::zeros(gconst.len());
                     for (r, &j) in kept.iter().enumerate() {
                         lambda[j] = sol.z[r].max(0.0);
                     }
@@ -726,8 +692,8 @@ fn solve_qp(
 }
 
 /// Linearised violation Σ max(0, g_j + ∇g_jᵀd).
-fn linear_violation(it: &Iterate, gconst: &[f64], d: &[f64]) -> f64 {
-    it.jac.iter().zip(gconst).map(|(row, gj)| (gj + dot(row, d)).max(0.0)).sum()
+fn linear_violation(it: &Iterate, d: &DVector<f64>) -> f64 {
+    violation(&it.linearised(d))
 }
 
 /// Second-order correction without a QP: the minimum-norm change `c` of
@@ -737,19 +703,16 @@ fn linear_violation(it: &Iterate, gconst: &[f64], d: &[f64]) -> f64 {
 /// singular.
 fn least_squares_correction(
     it: &Iterate,
-    d: &[f64],
-    g_trial: &[f64],
-    lambda: &[f64],
+    d: &DVector<f64>,
+    g_trial: &DVector<f64>,
+    lambda: &DVector<f64>,
     active_tol: f64,
-) -> Option<Vec<f64>> {
-    let nf = d.len();
+) -> Option<DVector<f64>> {
+    let lin = it.linearised(d);
     let active: Vec<usize> = (0..g_trial.len())
-        .filter(|&j| {
-            let lin = it.g[j] + dot(&it.jac[j], d);
-            lambda[j] > active_tol || lin >= -1e-9 * (1.0 + it.g[j].abs()) || g_trial[j] > 0.0
-        })
+        .filter(|&j| lambda[j] > active_tol || lin[j] >= -1e-9 * (1.0 + it.g[j].abs()) || g_trial[j] > 0.0)
         .collect();
-    let free: Vec<usize> = (0..nf)
+    let free: Vec<usize> = (0..d.len())
         .filter(|&k| {
             let ut = it.u[k] + d[k];
             ut > active_tol && ut < 1.0 - active_tol
@@ -759,49 +722,20 @@ fn least_squares_correction(
     if na == 0 || free.len() < na {
         return None;
     }
-    // Normal matrix M = J_AF J_AFᵀ (na × na), Cholesky.
-    let mut mm = vec![0.0; na * na];
-    for (a, &ja) in active.iter().enumerate() {
-        for (bb, &jb) in active.iter().enumerate() {
-            mm[a * na + bb] = free.iter().map(|&k| it.jac[ja][k] * it.jac[jb][k]).sum();
-        }
+    // c = J_AFᵀ y with the normal equations (J_AF J_AFᵀ) y = -g_A(trial), by Cholesky.
+    let j_af = DMatrix::from_fn(na, free.len(), |a, k| it.jac[(active[a], free[k])]);
+    let normal = &j_af * j_af.transpose();
+    let chol = normal.clone().cholesky()?;
+    // A pivot l_ii² at rounding level of M_ii: numerically singular.
+    let l = chol.l_dirty();
+    if (0..na).any(|i| l[(i, i)] * l[(i, i)] <= 1e-14 * normal[(i, i)].max(1e-300)) {
+        return None;
     }
-    let mut l = vec![0.0; na * na];
-    for i in 0..na {
-        for j in 0..=i {
-            let mut sum = mm[i * na + j];
-            for k in 0..j {
-                sum -= l[i * na + k] * l[j * na + k];
-            }
-            if i == j {
-                if sum.is_nan() || sum <= 1e-14 * mm[i * na + i].max(1e-300) {
-                    return None;
-                }
-                l[i * na + i] = sum.sqrt();
-            } else {
-                l[i * na + j] = sum / l[j * na + j];
-            }
-        }
-    }
-    // Solve M y = -g_A(trial).
-    let mut y: Vec<f64> = active.iter().map(|&j| -g_trial[j]).collect();
-    for i in 0..na {
-        let mut sum = y[i];
-        for k in 0..i {
-            sum -= l[i * na + k] * y[k];
-        }
-        y[i] = sum / l[i * na + i];
-    }
-    for i in (0..na).rev() {
-        let mut sum = y[i];
-        for k in i + 1..na {
-            sum -= l[k * na + i] * y[k];
-        }
-        y[i] = sum / l[i * na + i];
-    }
-    let mut out = d.to_vec();
-    for &k in &free {
-        out[k] += active.iter().zip(&y).map(|(&j, yj)| it.jac[j][k] * yj).sum::<f64>();
+    let y = chol.solve(&DVector::from_fn(na, |a, _| -g_trial[active[a]]));
+    let c = j_af.tr_mul(&y);
+    let mut out = d.clone();
+    for (&k, ck) in free.iter().zip(c.iter()) {
+        out[k] += ck;
     }
     out.iter().all(|v| v.is_finite()).then_some(out)
 }
@@ -818,17 +752,9 @@ fn noise_floor(f: f64, h: f64) -> f64 {
     fd::noise_floor(f, h)
 }
 
-fn build_result<P: NlpProblem + ?Sized>(
-    sc: &Scaled<'_, P>,
-    it: &Iterate,
-    lambda: &[f64],
-    config: &SqpConfig,
-    counts: (usize, usize),
-    status: SqpStatus,
-) -> SqpResult {
+/// Bound multipliers of the free variables (scaled) in original units, zero for the fixed ones.
+fn bound_multipliers<P: NlpProblem + ?Sized>(sc: &Scaled<'_, P>, kkt: &KktScaled) -> (Vec<f64>, Vec<f64>) {
     let n = sc.problem.dim();
-    let lam: Vec<f64> = lambda.iter().map(|&l| if l < config.active_tolerance { 0.0 } else { l }).collect();
-    let kkt = kkt_scaled(it, &lam, config.active_tolerance);
     let mut lo = vec![0.0; n];
     let mut up = vec![0.0; n];
     for (k, &i) in sc.free.iter().enumerate() {
@@ -836,11 +762,25 @@ fn build_result<P: NlpProblem + ?Sized>(
         lo[i] = kkt.mu_lower[k] / w;
         up[i] = kkt.mu_upper[k] / w;
     }
+    (lo, up)
+}
+
+fn build_result<P: NlpProblem + ?Sized>(
+    sc: &Scaled<'_, P>,
+    it: &Iterate,
+    lambda: &DVector<f64>,
+    config: &SqpConfig,
+    counts: (usize, usize),
+    status: SqpStatus,
+) -> SqpResult {
+    let lam = lambda.map(|l| if l < config.active_tolerance { 0.0 } else { l });
+    let kkt = kkt_scaled(it, &lam, config.active_tolerance);
+    let (lo, up) = bound_multipliers(sc, &kkt);
     SqpResult {
         x: sc.to_x(&it.u),
         f: it.f,
-        g: it.g.clone(),
-        multipliers: lam,
+        g: it.g.iter().copied().collect(),
+        multipliers: lam.iter().copied().collect(),
         lower_bound_multipliers: lo,
         upper_bound_multipliers: up,
         kkt_residual: kkt.residual,
@@ -874,15 +814,8 @@ pub fn kkt_check<P: NlpProblem + ?Sized>(
     let (f, g) = sc.eval_u(&u)?;
     let derivs = sc.gradients(&u, f, &g, fd_step(config));
     let it = Iterate::new(u, f, g, derivs);
-    let k = kkt_scaled(&it, multipliers, config.active_tolerance);
-    let n = problem.dim();
-    let mut lo = vec![0.0; n];
-    let mut up = vec![0.0; n];
-    for (kk, &i) in sc.free.iter().enumerate() {
-        let w = sc.width(kk);
-        lo[i] = k.mu_lower[kk] / w;
-        up[i] = k.mu_upper[kk] / w;
-    }
+    let k = kkt_scaled(&it, &DVector::from_column_slice(multipliers), config.active_tolerance);
+    let (lo, up) = bound_multipliers(&sc, &k);
     Some(KktCheck {
         residual: k.residual,
         stationarity: k.stationarity,
@@ -891,7 +824,7 @@ pub fn kkt_check<P: NlpProblem + ?Sized>(
         lower_bound_multipliers: lo,
         upper_bound_multipliers: up,
         f: it.f,
-        g: it.g,
+        g: it.g.iter().copied().collect(),
         evaluations: sc.evaluations,
     })
 }
@@ -973,7 +906,7 @@ pub fn minimize<P: NlpProblem + ?Sized>(
     let curv0 = derivs0.curv_f.clone();
     let mut it = Iterate::new(u0, f0, g0, derivs0);
     let nf = it.u.len();
-    let mut lambda = vec![0.0; m];
+    let mut lambda = DVector::zeros(m);
 
     if nf == 0 {
         // Everything fixed: nothing to optimise.
@@ -1014,9 +947,9 @@ pub fn minimize<P: NlpProblem + ?Sized>(
                     break;
                 }
                 if qp_failures >= 2 {
-                    let scale = (0..nf).map(|i| b[i * nf + i]).sum::<f64>() / nf as f64;
+                    let scale = b.trace() / nf as f64;
                     let scale = if scale.is_finite() && scale > 0.0 { scale } else { 1.0 };
-                    b = identity(nf, scale);
+                    b = DMatrix::from_diagonal_element(nf, nf, scale);
                 }
                 delta *= 0.25;
                 continue;
@@ -1037,8 +970,8 @@ pub fn minimize<P: NlpProblem + ?Sized>(
         }
 
         let merit = Merit::new(&it, &b, &d, rho);
-        let dnorm = inf_norm(&d);
-        let u_trial: Vec<f64> = it.u.iter().zip(&d).map(|(u, di)| (u + di).clamp(0.0, 1.0)).collect();
+        let dnorm = d.amax();
+        let u_trial = (&it.u + &d).map(|v| v.clamp(0.0, 1.0));
         let zero_step = u_trial == it.u;
         // A zero step leaves nothing to evaluate (handled after the penalty update).
         let accepted = if zero_step { None } else { trial_step(&mut sc, &it, &d, u_trial, &lambda, &merit, config) };
@@ -1079,16 +1012,10 @@ pub fn minimize<P: NlpProblem + ?Sized>(
 }
 
 /// The result of a start the model cannot evaluate.
-fn not_evaluable<P: NlpProblem + ?Sized>(sc: &Scaled<'_, P>, u0: Vec<f64>, config: &SqpConfig) -> SqpResult {
+fn not_evaluable<P: NlpProblem + ?Sized>(sc: &Scaled<'_, P>, u0: DVector<f64>, config: &SqpConfig) -> SqpResult {
     let (nf, m) = (u0.len(), sc.m);
-    let derivs = Derivs {
-        grad: vec![0.0; nf],
-        jac: vec![vec![0.0; nf]; m],
-        curv_f: vec![f64::NAN; nf],
-        curv_g: vec![vec![f64::NAN; nf]; m],
-    };
-    let it = Iterate::new(u0, f64::NAN, vec![f64::NAN; m], derivs);
-    let mut r = build_result(sc, &it, &vec![0.0; m], config, (0, 0), SqpStatus::NotEvaluable);
+    let it = Iterate::new(u0, f64::NAN, DVector::from_element(m, f64::NAN), Derivs::zero(nf, m));
+    let mut r = build_result(sc, &it, &DVector::zeros(m), config, (0, 0), SqpStatus::NotEvaluable);
     r.kkt_residual = f64::INFINITY;
     r
 }
@@ -1097,17 +1024,15 @@ fn not_evaluable<P: NlpProblem + ?Sized>(sc: &Scaled<'_, P>, u0: Vec<f64>, confi
 /// values, floored at 1e-3 of the largest); identity if there are none, and
 /// then B is rescaled to (yᵀy/sᵀy) I before the first update. Returns B and
 /// whether it is already scaled.
-fn initial_hessian(curv0: &[f64]) -> (Vec<f64>, bool) {
-    let nf = curv0.len();
+fn initial_hessian(curv0: &DVector<f64>) -> (DMatrix<f64>, bool) {
     let cmax = curv0.iter().filter(|c| c.is_finite()).fold(0.0f64, |a, c| a.max(c.abs()));
     let b_scaled = cmax > 0.0;
-    let mut b = identity(nf, 1.0);
-    if b_scaled {
-        for (k, c) in curv0.iter().enumerate() {
-            b[k * nf + k] = if c.is_finite() { c.abs().max(1e-3 * cmax) } else { cmax };
-        }
-    }
-    (b, b_scaled)
+    let diag = if b_scaled {
+        curv0.map(|c| if c.is_finite() { c.abs().max(1e-3 * cmax) } else { cmax })
+    } else {
+        curv0.map(|_| 1.0)
+    };
+    (DMatrix::from_diagonal(&diag), b_scaled)
 }
 
 /// The first trust radius: the setting (at most 1, default if not positive), at least twice the
@@ -1125,9 +1050,9 @@ fn initial_radius(config: &SqpConfig, min_radius: f64) -> f64 {
 /// The first penalty ρ: ten times the objective's gradient over the largest constraint gradient,
 /// in `[1, 1e8]`.
 fn initial_penalty(it: &Iterate) -> f64 {
-    let gmax = it.jac.iter().map(|r| inf_norm(r)).fold(0.0, f64::max);
+    let gmax = it.jac.amax();
     if gmax > 0.0 {
-        (10.0 * inf_norm(&it.grad) / gmax).clamp(1.0, 1e8)
+        (10.0 * it.grad.amax() / gmax).clamp(1.0, 1e8)
     } else {
         1.0
     }
@@ -1144,29 +1069,26 @@ struct Merit {
 }
 
 impl Merit {
-    fn new(it: &Iterate, b: &[f64], d: &[f64], rho: f64) -> Merit {
-        let nf = d.len();
+    fn new(it: &Iterate, b: &DMatrix<f64>, d: &DVector<f64>, rho: f64) -> Merit {
         // Predicted and actual merit reduction.
         let viol0 = violation(&it.g);
         let phi0 = it.f + rho * viol0;
-        let bd = mat_vec(b, nf, d);
-        let lin_viol = linear_violation(it, &it.g, d);
-        let model = dot(&it.grad, d) + 0.5 * dot(d, &bd) + rho * lin_viol;
+        let lin_viol = linear_violation(it, d);
+        let model = it.grad.dot(d) + 0.5 * d.dot(&(b * d)) + rho * lin_viol;
         let pred = rho * viol0 - model;
         // Rounding level of merit differences: below it the ratio test is
         // meaningless and a step is accepted unless it visibly increases φ.
         // Each value is taken to carry rounding of the order of ε times its
         // own size plus its variation over the box (‖∇‖₁ in scaled units),
         // a proxy for the size of the terms it is summed from.
-        let f_scale = it.f.abs() + it.grad.iter().map(|v| v.abs()).sum::<f64>();
-        let g_scale: f64 =
-            it.g.iter().zip(&it.jac).map(|(gj, row)| gj.abs() + row.iter().map(|v| v.abs()).sum::<f64>()).sum();
+        let f_scale = it.f.abs() + it.grad.lp_norm(1);
+        let g_scale: f64 = it.g.iter().zip(it.jac.row_iter()).map(|(gj, row)| gj.abs() + row.lp_norm(1)).sum();
         let noise = 20.0 * f64::EPSILON * (1.0 + f_scale + rho * g_scale);
         Merit { phi0, pred, lin_viol, noise, rho }
     }
 
     /// Actual over predicted reduction for a trial point of objective `f` and constraints `g`.
-    fn ratio(&self, f: f64, g: &[f64]) -> f64 {
+    fn ratio(&self, f: f64, g: &DVector<f64>) -> f64 {
         let ared = self.phi0 - (f + self.rho * violation(g));
         if self.pred > self.noise {
             ared / self.pred
@@ -1185,9 +1107,9 @@ impl Merit {
 fn trial_step<P: NlpProblem + ?Sized>(
     sc: &mut Scaled<'_, P>,
     it: &Iterate,
-    d: &[f64],
-    u_trial: Vec<f64>,
-    lambda: &[f64],
+    d: &DVector<f64>,
+    u_trial: DVector<f64>,
+    lambda: &DVector<f64>,
     merit: &Merit,
     config: &SqpConfig,
 ) -> Option<Candidate> {
@@ -1204,29 +1126,33 @@ fn trial_step<P: NlpProblem + ?Sized>(
         && violation(&gt) > merit.lin_viol + merit.noise
     {
         least_squares_correction(it, d, &gt, lambda, config.active_tolerance).and_then(|sd| {
-            let u_soc: Vec<f64> = it.u.iter().zip(&sd).map(|(u, di)| (u + di).clamp(0.0, 1.0)).collect();
+            let u_soc = (&it.u + &sd).map(|v| v.clamp(0.0, 1.0));
             let (fs, gs) = sc.eval_u(&u_soc)?;
             let ratio_s = merit.ratio(fs, &gs);
-            Some(Candidate { u: u_soc, f: fs, g: gs, ratio: ratio_s, step: inf_norm(&sd) })
+            Some(Candidate { u: u_soc, f: fs, g: gs, ratio: ratio_s, step: sd.amax() })
         })
     } else {
         None
     };
     match soc {
         Some(c) if c.ratio >= eta && c.ratio > ratio => Some(c),
-        _ if ratio >= eta => Some(Candidate { u: u_trial, f: ft, g: gt, ratio, step: inf_norm(d) }),
+        _ if ratio >= eta => Some(Candidate { u: u_trial, f: ft, g: gt, ratio, step: d.amax() }),
         _ => None,
     }
 }
 
 /// The penalty for the next iteration (ρ > max λ, with margin, within `(rho_min, rho_max)`) and
 /// whether the step left a linearised constraint violated at a multiplier near ρ (elastic).
-fn updated_penalty(it: &Iterate, d: &[f64], lambda: &[f64], rho: f64, (rho_min, rho_max): (f64, f64)) -> (f64, bool) {
+fn updated_penalty(
+    it: &Iterate,
+    d: &DVector<f64>,
+    lambda: &DVector<f64>,
+    rho: f64,
+    (rho_min, rho_max): (f64, f64),
+) -> (f64, bool) {
     let lam_max = lambda.iter().fold(0.0f64, |a, &l| a.max(l));
-    let elastic = (0..lambda.len()).any(|j| {
-        let c = it.g[j] + dot(&it.jac[j], d);
-        c > 1e-9 * (1.0 + it.g[j].abs()) && lambda[j] >= 0.99 * rho
-    });
+    let lin = it.linearised(d);
+    let elastic = (0..lambda.len()).any(|j| lin[j] > 1e-9 * (1.0 + it.g[j].abs()) && lambda[j] >= 0.99 * rho);
     let rho = if elastic {
         (10.0 * rho).min(rho_max)
     } else if lam_max > 0.5 * rho {
@@ -1242,31 +1168,35 @@ fn updated_penalty(it: &Iterate, d: &[f64], lambda: &[f64], rho: f64, (rho_min, 
 /// The quasi-Newton update from `it` to `new_it`: a first scaling of B to (yᵀy/sᵀy) I if it is
 /// not scaled yet, the damped BFGS update unless y is at finite-difference noise level, then the
 /// diagonal safeguard.
-fn update_hessian(b: &mut Vec<f64>, b_scaled: &mut bool, it: &Iterate, new_it: &Iterate, lambda: &[f64], h: f64) {
+fn update_hessian(
+    b: &mut DMatrix<f64>,
+    b_scaled: &mut bool,
+    it: &Iterate,
+    new_it: &Iterate,
+    lambda: &DVector<f64>,
+    h: f64,
+) {
     let nf = it.u.len();
-    let s: Vec<f64> = new_it.u.iter().zip(&it.u).map(|(a, c)| a - c).collect();
-    let gl_new = lagrangian_gradient(new_it, lambda);
-    let gl_old = lagrangian_gradient(it, lambda);
-    let y: Vec<f64> = gl_new.iter().zip(&gl_old).map(|(a, c)| a - c).collect();
-    let sy = dot(&s, &y);
+    let s = &new_it.u - &it.u;
+    let y = lagrangian_gradient(new_it, lambda) - lagrangian_gradient(it, lambda);
+    let sy = s.dot(&y);
     // Skip the update when y is at the level of finite-difference
     // noise (tiny steps near convergence).
-    let lam_g: f64 = lambda.iter().zip(&it.g).map(|(l, g)| l * g.abs()).sum();
+    let lam_g = lambda.dot(&it.g.abs());
     let y_noise = 1e2 * f64::EPSILON * (1.0 + it.f.abs() + lam_g) / h;
-    let informative = inf_norm(&y) > y_noise;
+    let informative = y.amax() > y_noise;
     if informative && !*b_scaled && sy > 0.0 {
-        let yy = dot(&y, &y);
-        let scale = yy / sy;
+        let scale = y.norm_squared() / sy;
         if scale.is_finite() && scale > 0.0 {
-            *b = identity(nf, scale);
+            *b = DMatrix::from_diagonal_element(nf, nf, scale);
             *b_scaled = true;
         }
     }
     let backup = b.clone();
-    if informative && !damped_bfgs(b, nf, &s, &y) {
+    if informative && !damped_bfgs(b, &s, &y) {
         *b = backup;
     }
-    diagonal_safeguard(b, nf, &new_it.lagrangian_curvature(lambda));
+    diagonal_safeguard(b, &new_it.lagrangian_curvature(lambda));
 }
 
 #[cfg(test)]
@@ -1274,13 +1204,18 @@ mod tests {
     use super::*;
 
     fn iterate(nf: usize, m: usize) -> Iterate {
-        let d = Derivs {
-            grad: vec![1.0; nf],
-            jac: vec![vec![1.0; nf]; m],
-            curv_f: vec![f64::NAN; nf],
-            curv_g: vec![vec![f64::NAN; nf]; m],
-        };
-        Iterate::new(vec![0.5; nf], 0.0, vec![0.0; m], d)
+        let mut d = Derivs::zero(nf, m);
+        d.grad.fill(1.0);
+        d.jac.fill(1.0);
+        Iterate::new(DVector::from_element(nf, 0.5), 0.0, DVector::zeros(m), d)
+    }
+
+    fn identity(n: usize) -> DMatrix<f64> {
+        DMatrix::identity(n, n)
+    }
+
+    fn vector(v: &[f64]) -> DVector<f64> {
+        DVector::from_column_slice(v)
     }
 
     #[test]
@@ -1288,7 +1223,7 @@ mod tests {
         let mut it = iterate(2, 1);
         it.grad[0] = f64::NAN;
         let mut solves = 0;
-        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 1.0, 0.1, 1e-12, &mut solves);
+        let r = solve_qp(&identity(2), &it, &vector(&[0.0]), 1.0, 0.1, 1e-12, &mut solves);
         assert!(r.is_err());
         assert_eq!(solves, 0);
     }
@@ -1299,29 +1234,30 @@ mod tests {
         // min ½|d|² + 0.1(d1 + d2) + ρt s.t. d1 + d2 <= t gives d = (-0.1, -0.1)
         // and λ = 0 (the linearisation does not bind).
         let mut it = iterate(2, 1);
-        it.grad = vec![0.1, 0.1];
+        it.grad = vector(&[0.1, 0.1]);
         let mut solves = 0;
-        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 10.0, 2.0, 1e-12, &mut solves).unwrap();
+        let r = solve_qp(&identity(2), &it, &vector(&[0.0]), 10.0, 2.0, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.1).abs() < 1e-9 && (r.d[1] + 0.1).abs() < 1e-9, "{:?}", r.d);
         assert!(r.lambda[0] < 1e-9);
         // With g = 0.4 the row d1 + d2 <= -0.4 binds: d = (-0.2, -0.2) and
         // stationarity d + 0.1 + λ = 0 gives λ = 0.1.
-        let r = solve_qp(&identity(2, 1.0), &it, &[0.4], 10.0, 2.0, 1e-12, &mut solves).unwrap();
+        let r = solve_qp(&identity(2), &it, &vector(&[0.4]), 10.0, 2.0, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.2).abs() < 1e-9 && (r.d[1] + 0.2).abs() < 1e-9, "{:?}", r.d);
         assert!((r.lambda[0] - 0.1).abs() < 1e-9, "{:?}", r.lambda);
         // The radius 0.05 cuts the step; the box (u = 0.5) would allow 0.5.
-        let r = solve_qp(&identity(2, 1.0), &it, &[0.0], 10.0, 0.05, 1e-12, &mut solves).unwrap();
+        let r = solve_qp(&identity(2), &it, &vector(&[0.0]), 10.0, 0.05, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.05).abs() < 1e-9, "{:?}", r.d);
         assert_eq!(solves, 3);
     }
 
     #[test]
     fn damped_bfgs_keeps_positive_definite() {
-        let mut b = identity(2, 1.0);
+        let mut b = identity(2);
         // Negative curvature along s: damping must keep sᵀBs > 0.
-        assert!(damped_bfgs(&mut b, 2, &[1.0, 0.0], &[-1.0, 0.0]));
-        let bs = mat_vec(&b, 2, &[1.0, 0.0]);
-        assert!(dot(&[1.0, 0.0], &bs) > 0.0);
-        assert!(b[0] > 0.0 && b[3] > 0.0 && b[0] * b[3] - b[1] * b[2] > 0.0);
+        let s = vector(&[1.0, 0.0]);
+        assert!(damped_bfgs(&mut b, &s, &vector(&[-1.0, 0.0])));
+        assert!(s.dot(&(&b * &s)) > 0.0);
+        assert!(b[(0, 0)] > 0.0 && b[(1, 1)] > 0.0 && b.determinant() > 0.0);
+        assert_eq!(b, b.transpose());
     }
 }
