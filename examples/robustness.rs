@@ -49,12 +49,14 @@ fn main() {
         let mut optimal = 0;
         let mut worst = f64::NEG_INFINITY;
         let mut times = Vec::new();
+        let mut qps = Vec::new();
         let mut first = None;
         for seed in 1..=SEEDS {
             let spec = spec_of(&file, seed, false);
             let t = Instant::now();
             let s = solve(&spec, &|| {}).expect("solve");
             times.push(t.elapsed().as_secs_f64() * 1e3);
+            qps.push(s.stats.qp_solves);
             let gap = oracle::gap(&spec, s.objective, reference.objective);
             worst = worst.max(gap);
             if gap <= AT_OPTIMUM {
@@ -86,7 +88,12 @@ fn main() {
             if same { "yes" } else { "NO" },
             e.objective,
         ));
-        eprintln!("{name}: {at}/{SEEDS} at the optimum, worst gap {worst:.1e}");
+        qps.sort_unstable();
+        eprintln!(
+            "{name}: {at}/{SEEDS} at the optimum, worst gap {worst:.1e}, QP solves median {} max {}",
+            qps[qps.len() / 2],
+            qps[qps.len() - 1]
+        );
     }
     md.push_str(&format!(
         "\n{}\n",

@@ -267,6 +267,9 @@ pub struct KktCheck {
 // Internals
 // ---------------------------------------------------------------------------
 
+/// Step (scaled) of the finite-difference Hessian of the Lagrangian.
+const HESSIAN_STEP: f64 = 1e-4;
+
 /// Box scaling and evaluation bookkeeping.
 struct Scaled<'a, P: NlpProblem + ?Sized> {
     problem: &'a P,
@@ -389,6 +392,60 @@ impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
         }
         out
     }
+}
+
+impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
+    /// Finite-difference Hessian of the Lagrangian at the iterate `it` with multipliers `lambda`
+    /// (scaled variables): second differences of L = f + Σ λ_j g_j over steps of `hh`,
+    /// `(L(u + a_i + a_j) − L(u + a_i) − L(u + a_j) + L(u)) / (a_i a_j)` with `a_k = ±hh e_k`
+    /// (backward where the forward point would leave the box), n(n+3)/2 evaluations. `None` when
+    /// a point cannot be evaluated.
+    fn lagrangian_hessian(&mut self, it: &Iterate, lambda: &DVector<f64>, hh: f64) -> Option<DMatrix<f64>> {
+        let nf = it.u.len();
+        let lag = |f: f64, g: &DVector<f64>| f + lambda.dot(g);
+        let l0 = lag(it.f, &it.g);
+        let step = it.u.map(|u| if u + 2.0 * hh <= 1.0 { hh } else { -hh });
+        let mut single = DVector::zeros(nf);
+        for k in 0..nf {
+            let mut u = it.u.clone();
+            u[k] += step[k];
+            let (f, g) = self.eval_u(&u)?;
+            single[k] = lag(f, &g);
+        }
+        let mut hess = DMatrix::zeros(nf, nf);
+        for i in 0..nf {
+            for j in 0..=i {
+                let mut u = it.u.clone();
+                u[i] += step[i];
+                u[j] += step[j];
+                let (f, g) = self.eval_u(&u)?;
+                let v = if i == j {
+                    // u + 2a_i: (L(u + 2a) − 2L(u + a) + L(u)) / a².
+                    (lag(f, &g) - 2.0 * single[i] + l0) / (step[i] * step[i])
+                } else {
+                    (lag(f, &g) - single[i] - single[j] + l0) / (step[i] * step[j])
+                };
+                hess[(i, j)] = v;
+                hess[(j, i)] = v;
+            }
+        }
+        hess.iter().all(|v| v.is_finite()).then_some(hess)
+    }
+}
+
+/// The positive semidefinite part of a symmetric matrix: eigenvalues below a floor of 1e-8 of
+/// the largest magnitude (and 1e-12) are raised to it, so every QP stays convex while a direction
+/// of zero or negative curvature is left to the trust region.
+fn psd_part(hess: DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let eig = nalgebra::SymmetricEigen::new(hess);
+    let top = eig.eigenvalues.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    if !top.is_finite() {
+        return None;
+    }
+    let floor = (1e-8 * top).max(1e-12);
+    let clipped = eig.eigenvalues.map(|v| v.max(floor));
+    let b = &eig.eigenvectors * DMatrix::from_diagonal(&clipped) * eig.eigenvectors.transpose();
+    Some((&b + b.transpose()) * 0.5)
 }
 
 /// Finite-difference derivatives at a point (scaled variables): the gradient of f, the Jacobian
@@ -653,6 +710,7 @@ fn solve_qp(
             tol_gap_abs: tol,
             tol_gap_rel: tol,
             tol_feas: tol,
+            iterative_refinement_enable: false,
             ..DefaultSettings::default()
         };
         *solves += 1;
@@ -916,6 +974,10 @@ pub fn minimize<P: NlpProblem + ?Sized>(
     }
 
     let (mut b, mut b_scaled) = initial_hessian(&curv0);
+    if let Some(hs) = sc.lagrangian_hessian(&it, &DVector::zeros(m), HESSIAN_STEP).and_then(psd_part) {
+        b = hs;
+        b_scaled = true;
+    }
     let mut delta = initial_radius(config, min_radius);
     let mut rho = initial_penalty(&it);
     // Bounds on ρ relative to its start keep the QP data well scaled.
@@ -1002,7 +1064,10 @@ pub fn minimize<P: NlpProblem + ?Sized>(
                 }
                 let derivs = sc.gradients(&u_new, f_new, &g_new, h);
                 let new_it = Iterate::new(u_new, f_new, g_new, derivs);
-                update_hessian(&mut b, &mut b_scaled, &it, &new_it, &lambda, h);
+                match sc.lagrangian_hessian(&new_it, &lambda, HESSIAN_STEP).and_then(psd_part) {
+                    Some(hs) => b = hs,
+                    None => update_hessian(&mut b, &mut b_scaled, &it, &new_it, &lambda, h),
+                }
                 it = new_it;
             }
         }
