@@ -297,6 +297,9 @@ fn the_default_solve_is_far_inside_the_work_budget() {
     let p = trackopt::problem::Problem::from_file(&repo("problems/sepang-max-te.json")).unwrap();
     let spec = trackopt::opt::spec::OptSpec::from_problem(p).unwrap();
     assert_eq!(spec.branches().len(), 48);
-    assert_eq!(spec.work(), 48.0 * (24.0 * 30.0 + 150.0 + (64.0 + 3.0 * 60.0) * 8.0));
-    assert!(spec.work() * 300.0 < trackopt::opt::spec::MAX_SOLVER_WORK);
+    // 7 continuous variables: 2·7 + 7·10/2 + 2 = 51 evaluations per SQP iteration, and
+    // 64 + 8·7 + 3·60 = 300 iterations per branch.
+    assert_eq!(spec.per_sqp_iteration(), 51);
+    assert_eq!(spec.work(), 48.0 * (24.0 * 30.0 + 150.0 + 300.0 * 51.0));
+    assert!(spec.work() * 50.0 < trackopt::opt::spec::MAX_SOLVER_WORK);
 }

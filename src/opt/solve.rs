@@ -489,7 +489,7 @@ fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Starts) -> Opti
         .iter()
         .enumerate()
         .map(|(i, u)| {
-            let it = spec.settings.simplex_iterations / 2;
+            let it = spec.settings.simplex_iterations / 4;
             let u = if i == 0 { u.clone() } else { simplex_restarted(ev, u, it, 1) };
             (ev.penalty(&u), u)
         })

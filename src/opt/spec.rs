@@ -57,8 +57,9 @@ pub struct Objective {
 
 /// The most model evaluations a solve may plan ([`OptSpec::work`]): 5·10⁷, at most about 100 s
 /// at the 0.5 million evaluations per second measured for a large solve on the shared two-core
-/// machine (the default settings plan about 1.4·10⁵ for sepang-max-te: 48 branches × 2822). Beyond it the
-/// problem file is refused, naming the limit.
+/// machine (the default settings plan about 7.8·10⁵ for sepang-max-te: 48 branches × 16 170; a
+/// solve spends about 4·10⁴, since most branches are pruned or bounded and the SQP converges in a
+/// few iterations). Beyond it the problem file is refused, naming the limit.
 pub const MAX_SOLVER_WORK: f64 = 5e7;
 
 /// Solver settings, with defaults filled in.
@@ -359,15 +360,16 @@ impl OptSpec {
                 "solver.particles",
                 format!(
                     "the solve would take about {work:.3e} model evaluations ({} integer branches × (solver.particles {} × \
-                     solver.swarm_iterations {} + solver.simplex_iterations {} + (64 + 3 × solver.sqp_iterations {}) × {} \
-                     evaluations per gradient)), more than the limit of {MAX_SOLVER_WORK:.0e}; lower solver.particles or \
+                     solver.swarm_iterations {} + solver.simplex_iterations {} + (64 + 8 × {} variables + 3 × solver.sqp_iterations {}) \
+                     × {} evaluations per SQP iteration)), more than the limit of {MAX_SOLVER_WORK:.0e}; lower solver.particles or \
                      solver.swarm_iterations, or fix integer variables",
                     spec.branches().len(),
                     s.particles,
                     s.swarm_iterations,
                     s.simplex_iterations,
+                    spec.variables.len(),
                     s.sqp_iterations,
-                    spec.variables.len() + 1
+                    spec.per_sqp_iteration()
                 ),
             ));
         }
@@ -376,15 +378,27 @@ impl OptSpec {
 
     /// The solve's work in model evaluations, as the budget counts it: per integer branch the
     /// swarm (particles × iterations), the simplex (one per iteration) and the SQP runs, each
-    /// iteration a finite-difference gradient of variables + 1 evaluations: the multistart's
-    /// short probes (8 × 8 iterations) and up to 3 polished starts of sqp_iterations
-    /// (`Starts::BRANCH` in `opt::solve`).
+    /// iteration a central-difference gradient (2v evaluations for v variables), the
+    /// finite-difference Hessian of the Lagrangian (v(v + 3)/2) and the trial point with its
+    /// second-order correction (2): the multistart's short probes (8 × 8 iterations), one
+    /// 8-iteration restart per variable from the far side of the box, and up to 3 polished starts
+    /// of sqp_iterations (`Starts::BRANCH` in `opt::solve`). The relaxations of the integer
+    /// search and the cross-seeded starts are not counted: they cost less than the branches they
+    /// skip.
     pub fn work(&self) -> f64 {
         let s = &self.settings;
-        let k = self.variables.len() as f64 + 1.0;
-        let sqp = 64.0 + 3.0 * s.sqp_iterations as f64;
-        let per_branch = s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + sqp * k;
+        let v = self.variables.len() as f64;
+        let per_iteration = self.per_sqp_iteration() as f64;
+        let iterations = 64.0 + 8.0 * v + 3.0 * s.sqp_iterations as f64;
+        let per_branch = s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + iterations * per_iteration;
         self.branches().len() as f64 * per_branch
+    }
+
+    /// Model evaluations of one SQP iteration (at most): gradient 2v, Hessian v(v + 3)/2, trial
+    /// point and correction 2, for v continuous variables.
+    pub fn per_sqp_iteration(&self) -> usize {
+        let v = self.variables.len();
+        2 * v + v * (v + 3) / 2 + 2
     }
 
     /// The integer branches (road wheels × sprocket teeth), in a fixed order.

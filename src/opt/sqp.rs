@@ -9,8 +9,8 @@
 //! for a handful of variables (3–10) and constraints, where `f` and `g` are
 //! only available as a black box ([`NlpProblem::eval`]) that may fail in parts
 //! of the box. Each QP subproblem is solved with the Clarabel interior-point
-//! solver; the dense algebra (the quasi-Newton matrix, the Jacobian, the
-//! least-squares correction) is nalgebra's.
+//! solver; the dense algebra (the Hessian and its eigen-decomposition, the
+//! Jacobian, the least-squares correction) is nalgebra's.
 //!
 //! # Algorithm
 //!
@@ -57,18 +57,25 @@
 //!   10⁻³ of its start, nor above 10⁴ times it), so `ρ >= 2‖λ‖∞ > ‖λ‖∞`
 //!   (exactness of the ℓ1 penalty) without a large early value amplifying
 //!   rounding in `φ`.
-//! * **Hessian.** `B` is a damped BFGS approximation of the Hessian of the
-//!   *Lagrangian* `L = f + Σ λ_j g_j` (constraint curvature matters: without
-//!   it SQP stalls on curved constraints with a wrong multiplier). After an
-//!   accepted step `s`, `y = ∇L(u+s, λ⁺) - ∇L(u, λ⁺)` with the newest QP
-//!   multipliers `λ⁺`, and Powell's damping replaces `y` by `θy + (1-θ)Bs`
-//!   so that `sᵀy >= 0.2 sᵀBs`; `B` therefore stays positive definite and
-//!   every QP is convex. Updates whose `y` is at finite-difference noise level
-//!   are skipped. `B₀` is the diagonal of `∂²f/∂u_k²` that the central
-//!   differences give for free (identity if none is reliable; then `B` is
-//!   rescaled to `(yᵀy / sᵀy) I` before the first update). After each update,
-//!   a diagonal entry more than 10× the finite-difference curvature of `L` is
-//!   scaled down to it (damped BFGS lowers overestimated curvature slowly).
+//! * **Hessian.** `B` is the positive semidefinite part of a finite-difference
+//!   Hessian of the *Lagrangian* `L = f + Σ λ_j g_j` at the current point,
+//!   with the newest QP multipliers (constraint curvature matters: without it
+//!   SQP stalls on curved constraints with a wrong multiplier). Second
+//!   differences of `L` over scaled steps of 10⁻⁴ (backward where the
+//!   forward point would leave the box) cost `n(n+3)/2` evaluations, far
+//!   less than one QP; the symmetric eigen-decomposition (nalgebra) raises
+//!   eigenvalues below 10⁻⁸ of the largest to that floor, so every QP is
+//!   convex and a direction of zero or negative curvature is left to the
+//!   trust region. This is what makes the method converge in a few
+//!   iterations: a quasi-Newton matrix started from a scaled identity
+//!   needed one iteration per factor of 5 of overestimated curvature along a
+//!   nearly flat direction (Powell's damping). Where a point of the
+//!   difference cannot be evaluated, `B` falls back to a damped BFGS update:
+//!   after an accepted step `s`, `y = ∇L(u+s, λ⁺) - ∇L(u, λ⁺)`, and Powell's
+//!   damping replaces `y` by `θy + (1-θ)Bs` so that `sᵀy >= 0.2 sᵀBs`
+//!   (updates whose `y` is at finite-difference noise level are skipped;
+//!   a diagonal entry more than 10× the finite-difference curvature of `L`
+//!   is scaled down to it).
 //! * **Stopping.** At the current point and with the multipliers of the QP
 //!   just solved there, the KKT residual ([`SqpResult::kkt_residual`]) is
 //!   the max of stationarity (projected for bounds, in scaled variables),
@@ -87,7 +94,10 @@
 //!   from the returned point and multipliers with [`kkt_check`].
 //! * **Cost** per iteration: one QP (two if the tight solve fails), one
 //!   evaluation at the trial point, one more for a second-order correction,
-//!   `2n` for the gradient at an accepted point. Everything is deterministic.
+//!   `2n` for the gradient and `n(n+3)/2` for the Hessian at an accepted
+//!   point. Clarabel runs without iterative refinement (on these QPs of a
+//!   few dozen rows it cost a fifth of the solve time and changed no
+//!   outcome of the robustness set). Everything is deterministic.
 //!
 //! # Sign conventions
 //!
@@ -1324,5 +1334,53 @@ mod tests {
         assert!(s.dot(&(&b * &s)) > 0.0);
         assert!(b[(0, 0)] > 0.0 && b[(1, 1)] > 0.0 && b.determinant() > 0.0);
         assert_eq!(b, b.transpose());
+    }
+
+    /// f = u₀² + 3u₀u₁ − 2u₁², g = u₀u₁ − 1: ∇²L = [[2, 3 + λ], [3 + λ, −4]] everywhere.
+    struct Quadratic;
+
+    impl NlpProblem for Quadratic {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn num_constraints(&self) -> usize {
+            1
+        }
+        fn eval(&self, x: &[f64], g: &mut [f64]) -> Option<f64> {
+            g[0] = x[0] * x[1] - 1.0;
+            Some(x[0] * x[0] + 3.0 * x[0] * x[1] - 2.0 * x[1] * x[1])
+        }
+    }
+
+    #[test]
+    fn lagrangian_hessian_of_a_quadratic_is_exact() {
+        let (lower, upper) = ([0.0, 0.0], [1.0, 1.0]);
+        let mut sc = Scaled::new(&Quadratic, &lower, &upper);
+        // An interior point (forward steps) and a corner (backward steps on both variables).
+        for u in [DVector::from_vec(vec![0.3, 0.6]), DVector::from_vec(vec![1.0, 1.0])] {
+            let (f, g) = sc.eval_u(&u).unwrap();
+            let d = sc.gradients(&u, f, &g, 1e-6);
+            let it = Iterate::new(u.clone(), f, g, d);
+            let before = sc.evaluations;
+            let h = sc.lagrangian_hessian(&it, &DVector::from_element(1, 0.5), HESSIAN_STEP).unwrap();
+            assert_eq!(sc.evaluations - before, 5, "n(n+3)/2 evaluations");
+            let want = DMatrix::from_row_slice(2, 2, &[2.0, 3.5, 3.5, -4.0]);
+            assert!((&h - &want).abs().max() < 1e-6, "at {u:?}: {h:?}");
+        }
+    }
+
+    #[test]
+    fn psd_part_raises_negative_eigenvalues_to_the_floor() {
+        // [[2, 3.5], [3.5, −4]] has eigenvalues −1 ± √(9 + 12.25) = 3.6098 and −5.6098.
+        let b = psd_part(DMatrix::from_row_slice(2, 2, &[2.0, 3.5, 3.5, -4.0])).unwrap();
+        let (l1, l2) = (-1.0 + 21.25f64.sqrt(), -1.0 - 21.25f64.sqrt());
+        assert!(l2 < 0.0);
+        let eig = nalgebra::SymmetricEigen::new(b.clone());
+        let mut ev: Vec<f64> = eig.eigenvalues.iter().copied().collect();
+        ev.sort_by(f64::total_cmp);
+        assert!((ev[1] - l1).abs() < 1e-12, "{ev:?}");
+        assert!((ev[0] - 1e-8 * l2.abs()).abs() < 1e-15, "{ev:?}");
+        // Exactly symmetric.
+        assert_eq!(b[(0, 1)], b[(1, 0)]);
     }
 }
