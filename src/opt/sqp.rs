@@ -181,7 +181,7 @@ impl Default for SqpConfig {
     fn default() -> Self {
         SqpConfig {
             max_iterations: 100,
-            initial_radius: 0.25,
+            initial_radius: 1.0,
             min_radius: 1e-10,
             kkt_tolerance: 1e-8,
             fd_relative_step: 1e-6,
