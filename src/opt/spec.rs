@@ -390,7 +390,8 @@ impl OptSpec {
         let v = self.variables.len() as f64;
         let per_iteration = self.per_sqp_iteration() as f64;
         let iterations = 64.0 + 8.0 * v + 3.0 * s.sqp_iterations as f64;
-        let per_branch = s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + iterations * per_iteration;
+        let per_branch =
+            s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + iterations * per_iteration;
         self.branches().len() as f64 * per_branch
     }
 
