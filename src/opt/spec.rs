@@ -380,9 +380,10 @@ impl OptSpec {
     /// swarm (particles × iterations), the simplex (one per iteration) and the SQP runs, each
     /// iteration a central-difference gradient (2v evaluations for v variables), the
     /// finite-difference Hessian of the Lagrangian (v(v + 3)/2) and the trial point with its
-    /// second-order correction (2): the multistart's short probes (8 × 8 iterations), one
-    /// 8-iteration restart per variable from the far side of the box, and up to 3 polished starts
-    /// of sqp_iterations (`Starts::BRANCH` in `opt::solve`). The relaxations of the integer
+    /// second-order correction (2): the multistart's short probes (8 × 8 iterations), one restart
+    /// per variable from the far side of the box (counted at 8 iterations: it starts next to a
+    /// converged optimum), and up to 3 polished starts of sqp_iterations (`Starts::BRANCH` in
+    /// `opt::solve`). The relaxations of the integer
     /// search and the cross-seeded starts are not counted: they cost less than the branches they
     /// skip.
     pub fn work(&self) -> f64 {

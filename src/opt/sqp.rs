@@ -402,9 +402,7 @@ impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
         }
         out
     }
-}
 
-impl<'a, P: NlpProblem + ?Sized> Scaled<'a, P> {
     /// Finite-difference Hessian of the Lagrangian at the iterate `it` with multipliers `lambda`
     /// (scaled variables): second differences of L = f + Σ λ_j g_j over steps of `hh`,
     /// `(L(u + a_i + a_j) − L(u + a_i) − L(u + a_j) + L(u)) / (a_i a_j)` with `a_k = ±hh e_k`
