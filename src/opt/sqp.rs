@@ -981,11 +981,11 @@ pub fn minimize<P: NlpProblem + ?Sized>(
         return build_result(&sc, &it, &lambda, config, (0, 0), status);
     }
 
-    let (mut b, mut b_scaled) = initial_hessian(&curv0);
-    if let Some(hs) = sc.lagrangian_hessian(&it, &DVector::zeros(m), HESSIAN_STEP).and_then(psd_part) {
-        b = hs;
-        b_scaled = true;
-    }
+    // The Hessian of f (no multipliers yet); the curvature diagonal only where it cannot be had.
+    let (mut b, mut b_scaled) = match sc.lagrangian_hessian(&it, &DVector::zeros(m), HESSIAN_STEP).and_then(psd_part) {
+        Some(hs) => (hs, true),
+        None => initial_hessian(&curv0),
+    };
     let mut delta = initial_radius(config, min_radius);
     let mut rho = initial_penalty(&it);
     // Bounds on ρ relative to its start keep the QP data well scaled.
