@@ -217,6 +217,11 @@ impl<'a> Evaluator<'a> {
         u.iter().zip(self.lower.iter().zip(&self.upper)).map(|(&ui, (l, h))| l + ui.clamp(0.0, 1.0) * (h - l)).collect()
     }
 
+    /// The point x (model units) on the unit cube: the inverse of `to_x`.
+    fn to_u(&self, x: &[f64]) -> Vec<f64> {
+        x.iter().zip(self.lower.iter().zip(&self.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect()
+    }
+
     /// The SQP's multiplier λ of row j as a shadow price: the change of the optimal objective per
     /// unit increase of that row's limit (objective units per metric unit).
     fn shadow_price(&self, j: usize, lambda: f64) -> f64 {
@@ -310,6 +315,10 @@ const BOUND_MARGIN: f64 = 1e-4;
 /// A relaxation bound that would skip its range but lies within this relative distance of the
 /// incumbent is re-examined from the far side of the box first ([`recheck_relaxation`]).
 const NEAR_BOUND: f64 = 0.02;
+/// A probe (or a relaxation's re-check start) whose SQP iterate comes this close (∞-norm on the
+/// unit cube) to a point an earlier run converged to has joined that basin, and stops there: the
+/// SQP with the Lagrangian's Hessian would end at the same point, and another QP buys nothing.
+const JOINED: f64 = 1e-3;
 /// Nodes of the integer search solved in parallel per wave (best-first).
 const WAVE: usize = 4;
 
@@ -506,6 +515,7 @@ fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Starts) -> Opti
     moved.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut probes: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut probed: Vec<Vec<f64>> = Vec::new();
+    let mut basins: Vec<Vec<f64>> = Vec::new();
     let short = SqpConfig { max_iterations: starts.probe_iterations, qp_tolerance: 1e-12, ..sqp_config(spec) };
     for (cost, u) in &moved {
         if probed.len() >= starts.probes {
@@ -513,8 +523,13 @@ fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Starts) -> Opti
         }
         if *cost < REFUSED_COST && distinct_by(u, &probed, DIVERSE) {
             probed.push(u.clone());
-            let r = sqp::minimize(ev, &ev.to_x(u), &ev.lower, &ev.upper, &short);
+            // A probe that reaches a basin an earlier probe converged in stops there.
+            let joined = |x: &[f64]| !distinct_by(&ev.to_u(x), &basins, JOINED);
+            let r = sqp::minimize_until(ev, &ev.to_x(u), &ev.lower, &ev.upper, &short, &joined);
             s.qp_solves += r.qp_solves;
+            if r.status == SqpStatus::Converged {
+                basins.push(ev.to_u(&r.x));
+            }
             if r.f.is_finite() {
                 let merit = r.f + PENALTY * r.g.iter().map(|g| g.max(0.0)).sum::<f64>();
                 probes.push((merit, r.x));
@@ -527,8 +542,7 @@ fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Starts) -> Opti
         if polished.len() >= starts.polish {
             break;
         }
-        let u: Vec<f64> =
-            x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
+        let u = ev.to_u(x);
         if distinct_by(&u, &polished, DIVERSE) {
             s.polish(ev, spec, x);
             polished.push(u);
@@ -803,11 +817,15 @@ fn recheck_relaxation(spec: &OptSpec, n: u32, lo: u32, hi: u32, x: &[f64]) -> (O
     let counter = AtomicUsize::new(0);
     let ev = Evaluator::relaxed(spec, n, lo, hi, &counter);
     let (mut best, mut q) = (None::<(f64, Vec<f64>)>, 0);
+    // A start that comes back to the relaxation's optimum stops there: it has nothing new.
+    let own = [ev.to_u(x)];
+    let joined = |y: &[f64]| !distinct_by(&ev.to_u(y), &own, JOINED);
     for y in flipped_starts(&ev, x) {
-        let r = sqp::minimize(&ev, &y, &ev.lower, &ev.upper, &sqp_config(spec));
+        let r = sqp::minimize_until(&ev, &y, &ev.lower, &ev.upper, &sqp_config(spec), &joined);
         q += r.qp_solves;
         let feasible = r.g.iter().all(|&g| g <= FEASIBILITY_TOL);
-        if r.status != SqpStatus::NotEvaluable && r.f.is_finite() && feasible {
+        let ended = !matches!(r.status, SqpStatus::NotEvaluable | SqpStatus::Stopped);
+        if ended && r.f.is_finite() && feasible {
             let v = r.f * ev.fscale;
             if best.as_ref().is_none_or(|b| v < b.0) {
                 best = Some((v, r.x));
@@ -1298,11 +1316,7 @@ fn cross_seed(spec: &OptSpec, sign: f64, outcomes: &mut [BranchOutcome]) -> (usi
             let mut s = o.search.take().expect("searched");
             let q0 = s.qp_solves;
             for x in &points {
-                let u: Vec<f64> =
-                    x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
-                let own: Vec<f64> =
-                    s.x.iter().zip(ev.lower.iter().zip(&ev.upper)).map(|(&xi, (l, h))| (xi - l) / (h - l)).collect();
-                if distinct_from(&u, &[own]) {
+                if distinct_from(&ev.to_u(x), &[ev.to_u(&s.x)]) {
                     s.polish(&ev, spec, x);
                 }
             }

@@ -37,6 +37,11 @@
 //!   posed in `d/Δ` so that its data stay O(1) for any radius (Clarabel's
 //!   absolute gap tolerance would otherwise end tiny-radius QPs early), and
 //!   constraints that cannot become active within the radius are left out.
+//!   At a feasible point the QP without the slacks is solved first (`d = 0`
+//!   keeps its rows): when all its multipliers are below `ρ`, its solution
+//!   with `t = 0` meets the KKT conditions of the elastic QP (the multiplier
+//!   of `t_j >= 0` is `ρ - λ_j >= 0`), so it is that QP's solution, had from
+//!   a QP a third smaller; otherwise the elastic QP is solved as well.
 //! * **Step acceptance** by the ℓ1 merit `φ(x) = f(x) + ρ Σ_j max(0, g_j(x))`:
 //!   the ratio of actual to predicted reduction (the prediction uses the QP
 //!   model with the same `ρ`) decides acceptance (ratio ≥ 10⁻³) and the radius
@@ -85,14 +90,18 @@
 //!   finite-difference rounding floor [`SqpResult::kkt_noise_floor`]
 //!   (`2ε(1+|f|)/h`, which only matters for large `|f|`); with
 //!   [`SqpStatus::SmallTrustRegion`] when `Δ < min_radius`; with
-//!   [`SqpStatus::MaxIterations`] after `max_iterations` QP iterations. A QP
+//!   [`SqpStatus::MaxIterations`] after `max_iterations` QP iterations; with
+//!   [`SqpStatus::Stopped`] when the caller's test of [`minimize_until`]
+//!   holds at an accepted point (the multistart stops a start that has come
+//!   back to a point another start converged to). A QP
 //!   that Clarabel does not solve (any status but `Solved`/`AlmostSolved`,
 //!   or non-finite output) is retried once with looser tolerances, then the
 //!   radius is cut to a quarter (and `B` reset to a scaled identity from the
 //!   second failure on); four failures in a row end the run with
 //!   [`SqpStatus::QpFailure`]. The residual can be recomputed independently
 //!   from the returned point and multipliers with [`kkt_check`].
-//! * **Cost** per iteration: one QP (two if the tight solve fails), one
+//! * **Cost** per iteration: one QP (two if the tight solve fails, or if the
+//!   QP without slacks was tried first and its multipliers reached `ρ`), one
 //!   evaluation at the trial point, one more for a second-order correction,
 //!   `2n` for the gradient and `n(n+3)/2` for the Hessian at an accepted
 //!   point. Clarabel runs without iterative refinement (on these QPs of a
@@ -209,6 +218,8 @@ pub enum SqpStatus {
     QpFailure(String),
     /// The (clamped) starting point cannot be evaluated.
     NotEvaluable,
+    /// The caller's stop test held at an accepted point ([`minimize_until`]).
+    Stopped,
 }
 
 /// Outcome of [`minimize`].
@@ -634,20 +645,46 @@ struct QpSolution {
 /// duals are unchanged by this scaling and are the multipliers `λ`.
 /// Constraints that cannot become active inside the radius
 /// (`g_j + Δ‖∇g_j‖₁ < 0`) are left out and get `λ_j = 0`.
+///
+/// At a feasible point the QP without elastic variables is solved first: `p = 0` keeps its
+/// rows, and when its multipliers are all below ρ, (p, τ = 0) meets the KKT conditions of the
+/// elastic QP (the multiplier of τ_j ≥ 0 is ρ − λ_j ≥ 0), so it is that QP's solution, found
+/// with half the variables and rows. Otherwise the elastic QP is solved.
 fn solve_qp(
     b: &DMatrix<f64>,
     it: &Iterate,
-    gconst: &DVector<f64>,
     rho: f64,
     delta: f64,
     qp_tolerance: f64,
     solves: &mut usize,
 ) -> Result<QpSolution, String> {
+    let kept: Vec<usize> = (0..it.g.len()).filter(|&j| it.g[j] + delta * it.jac.row(j).lp_norm(1) >= 0.0).collect();
+    if kept.iter().all(|&j| it.g[j] <= 0.0) {
+        if let Ok(sol) = solve_qp_form(b, it, &kept, None, delta, qp_tolerance, solves) {
+            if sol.lambda.iter().all(|&l| l < rho) {
+                return Ok(sol);
+            }
+        }
+    }
+    solve_qp_form(b, it, &kept, Some(rho), delta, qp_tolerance, solves)
+}
+
+/// One form of the QP of [`solve_qp`] over the `kept` constraints: elastic with penalty ρ when
+/// `elastic` is `Some(ρ)`, else with the linearised constraints as hard rows.
+fn solve_qp_form(
+    b: &DMatrix<f64>,
+    it: &Iterate,
+    kept: &[usize],
+    elastic: Option<f64>,
+    delta: f64,
+    qp_tolerance: f64,
+    solves: &mut usize,
+) -> Result<QpSolution, String> {
     let nf = it.u.len();
-    let kept: Vec<usize> = (0..gconst.len()).filter(|&j| gconst[j] + delta * it.jac.row(j).lp_norm(1) >= 0.0).collect();
     let m = kept.len();
-    let nv = nf + m;
-    let rows = 2 * m + 2 * nf;
+    let me = if elastic.is_some() { m } else { 0 };
+    let nv = nf + me;
+    let rows = m + me + 2 * nf;
 
     // P: upper triangle of blockdiag(ΔB, 0), column-wise.
     let mut pcol = vec![0usize];
@@ -663,16 +700,17 @@ fn solve_qp(
         }
         pcol.push(prow.len());
     }
-    for _ in 0..m {
+    for _ in 0..me {
         pcol.push(prow.len());
     }
     let p = CscMatrix::new(nv, nv, pcol, prow, pval);
 
     let mut q: Vec<f64> = it.grad.iter().copied().collect();
-    q.extend(std::iter::repeat_n(rho, m));
+    q.extend(std::iter::repeat_n(elastic.unwrap_or(0.0), me));
 
-    // A and b: rows [0,m) linearised constraints J p - τ <= -g/Δ,
-    // [m,2m) -τ <= 0, [2m, 2m+nf) p <= hi, [2m+nf, 2m+2nf) -p <= -lo.
+    // A and b: rows [0,m) linearised constraints J p - τ <= -g/Δ (no τ when not elastic),
+    // [m,m+me) -τ <= 0, then [m+me, m+me+nf) p <= hi, [m+me+nf, m+me+2nf) -p <= -lo.
+    let box0 = m + me;
     let mut acol = vec![0usize];
     let mut arow = Vec::new();
     let mut aval = Vec::new();
@@ -684,13 +722,13 @@ fn solve_qp(
                 aval.push(v);
             }
         }
-        arow.push(2 * m + k);
+        arow.push(box0 + k);
         aval.push(1.0);
-        arow.push(2 * m + nf + k);
+        arow.push(box0 + nf + k);
         aval.push(-1.0);
         acol.push(arow.len());
     }
-    for r in 0..m {
+    for r in 0..me {
         arow.push(r);
         aval.push(-1.0);
         arow.push(m + r);
@@ -700,8 +738,8 @@ fn solve_qp(
     let a = CscMatrix::new(rows, nv, acol, arow, aval);
 
     let mut rhs = Vec::with_capacity(rows);
-    rhs.extend(kept.iter().map(|&j| -gconst[j] / delta));
-    rhs.extend(std::iter::repeat_n(0.0, m));
+    rhs.extend(kept.iter().map(|&j| -it.g[j] / delta));
+    rhs.extend(std::iter::repeat_n(0.0, me));
     rhs.extend(it.u.iter().map(|u| ((1.0 - u) / delta).clamp(0.0, 1.0)));
     rhs.extend(it.u.iter().map(|u| (u / delta).clamp(0.0, 1.0)));
     let cones = [SupportedConeT::NonnegativeConeT(rows)];
@@ -732,7 +770,7 @@ fn solve_qp(
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 if sol.x.len() == nv && sol.z.len() == rows && sol.x.iter().chain(sol.z.iter()).all(|v| v.is_finite()) {
                     let d = DVector::from_iterator(nf, sol.x[..nf].iter().map(|v| v * delta));
-                    let mut lambda = DVector::zeros(gconst.len());
+                    let mut lambda = DVector::zeros(it.g.len());
                     for (r, &j) in kept.iter().enumerate() {
                         lambda[j] = sol.z[r].max(0.0);
                     }
@@ -952,6 +990,19 @@ pub fn minimize<P: NlpProblem + ?Sized>(
     upper: &[f64],
     config: &SqpConfig,
 ) -> SqpResult {
+    minimize_until(problem, x0, lower, upper, config, &|_| false)
+}
+
+/// [`minimize`] that also stops, with [`SqpStatus::Stopped`], at the first accepted point x
+/// (model units) where `stop(x)` holds.
+pub fn minimize_until<P: NlpProblem + ?Sized>(
+    problem: &P,
+    x0: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    config: &SqpConfig,
+    stop: &dyn Fn(&[f64]) -> bool,
+) -> SqpResult {
     let mut sc = Scaled::new(problem, lower, upper);
     assert_eq!(x0.len(), problem.dim(), "sqp: x0 has wrong length");
     let m = sc.m;
@@ -1005,7 +1056,7 @@ pub fn minimize<P: NlpProblem + ?Sized>(
         }
         iterations += 1;
 
-        let qp = match solve_qp(&b, &it, &it.g, rho, delta, config.qp_tolerance, &mut qp_solves) {
+        let qp = match solve_qp(&b, &it, rho, delta, config.qp_tolerance, &mut qp_solves) {
             Ok(q) => {
                 qp_failures = 0;
                 q
@@ -1072,6 +1123,11 @@ pub fn minimize<P: NlpProblem + ?Sized>(
                 }
                 let derivs = sc.gradients(&u_new, f_new, &g_new, h);
                 let new_it = Iterate::new(u_new, f_new, g_new, derivs);
+                if stop(&sc.to_x(&new_it.u)) {
+                    it = new_it;
+                    status = SqpStatus::Stopped;
+                    break;
+                }
                 match sc.lagrangian_hessian(&new_it, &lambda, HESSIAN_STEP).and_then(psd_part) {
                     Some(hs) => b = hs,
                     None => update_hessian(&mut b, &mut b_scaled, &it, &new_it, &lambda, h),
@@ -1296,7 +1352,7 @@ mod tests {
         let mut it = iterate(2, 1);
         it.grad[0] = f64::NAN;
         let mut solves = 0;
-        let r = solve_qp(&identity(2), &it, &vector(&[0.0]), 1.0, 0.1, 1e-12, &mut solves);
+        let r = solve_qp(&identity(2), &it, 1.0, 0.1, 1e-12, &mut solves);
         assert!(r.is_err());
         assert_eq!(solves, 0);
     }
@@ -1309,18 +1365,59 @@ mod tests {
         let mut it = iterate(2, 1);
         it.grad = vector(&[0.1, 0.1]);
         let mut solves = 0;
-        let r = solve_qp(&identity(2), &it, &vector(&[0.0]), 10.0, 2.0, 1e-12, &mut solves).unwrap();
+        let r = solve_qp(&identity(2), &it, 10.0, 2.0, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.1).abs() < 1e-9 && (r.d[1] + 0.1).abs() < 1e-9, "{:?}", r.d);
         assert!(r.lambda[0] < 1e-9);
         // With g = 0.4 the row d1 + d2 <= -0.4 binds: d = (-0.2, -0.2) and
         // stationarity d + 0.1 + λ = 0 gives λ = 0.1.
-        let r = solve_qp(&identity(2), &it, &vector(&[0.4]), 10.0, 2.0, 1e-12, &mut solves).unwrap();
+        it.g = vector(&[0.4]);
+        let r = solve_qp(&identity(2), &it, 10.0, 2.0, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.2).abs() < 1e-9 && (r.d[1] + 0.2).abs() < 1e-9, "{:?}", r.d);
         assert!((r.lambda[0] - 0.1).abs() < 1e-9, "{:?}", r.lambda);
         // The radius 0.05 cuts the step; the box (u = 0.5) would allow 0.5.
-        let r = solve_qp(&identity(2), &it, &vector(&[0.0]), 10.0, 0.05, 1e-12, &mut solves).unwrap();
+        it.g = vector(&[0.0]);
+        let r = solve_qp(&identity(2), &it, 10.0, 0.05, 1e-12, &mut solves).unwrap();
         assert!((r.d[0] + 0.05).abs() < 1e-9, "{:?}", r.d);
+        // One solve each: the feasible points take the QP without slacks, the infeasible one
+        // (g = 0.4) the elastic QP.
         assert_eq!(solves, 3);
+    }
+
+    #[test]
+    fn qp_without_slacks_is_the_elastic_solution_or_falls_back() {
+        // At u = (0.5, 0.5) with ∇f = (−1, −1), B = I, g = 0, ∇g = (1, 1), Δ = 2 (|d_i| <= 0.5
+        // by the box): min ½|d|² − (d1 + d2) s.t. d1 + d2 <= 0 gives d = 0, λ = 1.
+        let mut it = iterate(2, 1);
+        it.grad = vector(&[-1.0, -1.0]);
+        let kept = [0];
+        // ρ = 10 > λ: one solve, and the elastic QP has the same solution.
+        let mut solves = 0;
+        let r = solve_qp(&identity(2), &it, 10.0, 2.0, 1e-12, &mut solves).unwrap();
+        assert_eq!(solves, 1);
+        let e = solve_qp_form(&identity(2), &it, &kept, Some(10.0), 2.0, 1e-12, &mut solves).unwrap();
+        assert!(r.d.amax() < 1e-9 && e.d.amax() < 1e-9, "{:?} {:?}", r.d, e.d);
+        assert!((r.lambda[0] - 1.0).abs() < 1e-9 && (e.lambda[0] - 1.0).abs() < 1e-9);
+        // ρ = 0.8 < λ: the slack pays, so the elastic QP is solved too. Stationarity
+        // d_i − 1 + λ = 0 with λ = ρ gives d = (0.2, 0.2), t = 0.4.
+        let mut solves = 0;
+        let r = solve_qp(&identity(2), &it, 0.8, 2.0, 1e-12, &mut solves).unwrap();
+        assert_eq!(solves, 2);
+        assert!((r.d[0] - 0.2).abs() < 1e-9 && (r.d[1] - 0.2).abs() < 1e-9, "{:?}", r.d);
+        assert!((r.lambda[0] - 0.8).abs() < 1e-9, "{:?}", r.lambda);
+    }
+
+    #[test]
+    fn minimize_until_stops_at_the_first_point_its_test_accepts() {
+        let (lower, upper) = ([0.0, 0.0], [1.0, 1.0]);
+        let config = SqpConfig::default();
+        let full = minimize(&Quadratic, &[0.3, 0.6], &lower, &upper, &config);
+        let stopped = minimize_until(&Quadratic, &[0.3, 0.6], &lower, &upper, &config, &|_| true);
+        assert_eq!(stopped.status, SqpStatus::Stopped);
+        assert!(stopped.iterations < full.iterations, "{} vs {}", stopped.iterations, full.iterations);
+        assert!(stopped.x != vec![0.3, 0.6], "it stops at an accepted point, not at the start");
+        // A test that never holds is the plain minimize.
+        let never = minimize_until(&Quadratic, &[0.3, 0.6], &lower, &upper, &config, &|_| false);
+        assert_eq!((never.x, never.status, never.evaluations), (full.x, full.status, full.evaluations));
     }
 
     #[test]
