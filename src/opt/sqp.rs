@@ -37,11 +37,13 @@
 //!   posed in `d/Δ` so that its data stay O(1) for any radius (Clarabel's
 //!   absolute gap tolerance would otherwise end tiny-radius QPs early), and
 //!   constraints that cannot become active within the radius are left out.
-//!   At a feasible point the QP without the slacks is solved first (`d = 0`
-//!   keeps its rows): when all its multipliers are below `ρ`, its solution
-//!   with `t = 0` meets the KKT conditions of the elastic QP (the multiplier
-//!   of `t_j >= 0` is `ρ - λ_j >= 0`), so it is that QP's solution, had from
-//!   a QP a third smaller; otherwise the elastic QP is solved as well.
+//!   At a feasible point, or one within 10⁻³ (scaled) of it, the QP without
+//!   the slacks is solved first: when it is feasible and all its multipliers
+//!   are below `ρ`, its solution with `t = 0` meets the KKT conditions of the
+//!   elastic QP (the multiplier of `t_j >= 0` is `ρ - λ_j >= 0`), so it is
+//!   that QP's solution, had from a QP a third smaller; otherwise the
+//!   elastic QP is solved as well. (Further outside, the linearisation is
+//!   mostly not met inside the radius, and trying costs a wasted solve.)
 //! * **Step acceptance** by the ℓ1 merit `φ(x) = f(x) + ρ Σ_j max(0, g_j(x))`:
 //!   the ratio of actual to predicted reduction (the prediction uses the QP
 //!   model with the same `ρ`) decides acceptance (ratio ≥ 10⁻³) and the radius
@@ -635,6 +637,12 @@ struct QpSolution {
     lambda: DVector<f64>,
 }
 
+/// The QP without slacks is tried first at points whose scaled constraint values are all at most
+/// this: at a feasible point (`p = 0` keeps its rows) and just outside, where the linearisation
+/// is still met inside the radius in nearly every case. Further out it mostly is not, and the
+/// infeasible QP would be a wasted solve. Only the cost depends on it, not the step.
+const NEARLY_FEASIBLE: f64 = 1e-3;
+
 /// Solve the elastic QP subproblem with Clarabel. `Err` carries the reason
 /// when neither the tight nor the relaxed solve produced a usable answer.
 /// `solves` is incremented for each Clarabel call.
@@ -646,10 +654,10 @@ struct QpSolution {
 /// Constraints that cannot become active inside the radius
 /// (`g_j + Δ‖∇g_j‖₁ < 0`) are left out and get `λ_j = 0`.
 ///
-/// At a feasible point the QP without elastic variables is solved first: `p = 0` keeps its
-/// rows, and when its multipliers are all below ρ, (p, τ = 0) meets the KKT conditions of the
-/// elastic QP (the multiplier of τ_j ≥ 0 is ρ − λ_j ≥ 0), so it is that QP's solution, found
-/// with half the variables and rows. Otherwise the elastic QP is solved.
+/// At a feasible or [`NEARLY_FEASIBLE`] point the QP without elastic variables is solved first:
+/// when it is feasible and its multipliers are all below ρ, (p, τ = 0) meets the KKT conditions
+/// of the elastic QP (the multiplier of τ_j ≥ 0 is ρ − λ_j ≥ 0), so it is that QP's solution,
+/// found with fewer variables and rows. Otherwise the elastic QP is solved.
 fn solve_qp(
     b: &DMatrix<f64>,
     it: &Iterate,
@@ -659,7 +667,7 @@ fn solve_qp(
     solves: &mut usize,
 ) -> Result<QpSolution, String> {
     let kept: Vec<usize> = (0..it.g.len()).filter(|&j| it.g[j] + delta * it.jac.row(j).lp_norm(1) >= 0.0).collect();
-    if kept.iter().all(|&j| it.g[j] <= 0.0) {
+    if kept.iter().all(|&j| it.g[j] <= NEARLY_FEASIBLE) {
         if let Ok(sol) = solve_qp_form(b, it, &kept, None, delta, qp_tolerance, solves) {
             if sol.lambda.iter().all(|&l| l < rho) {
                 return Ok(sol);
