@@ -511,7 +511,8 @@ fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Starts) -> Opti
     }
     // 4. A few SQP iterations from each of the best distinct simplex end points rank them (the
     //    simplex stalls on the kinks of the penalty; the SQP reaches its basin's constraints
-    //    fast); the full SQP then polishes the best distinct ones.
+    //    fast; a probe stops once it has joined the basin of an earlier one, see [`JOINED`]);
+    //    the full SQP then polishes the best distinct ones.
     moved.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut probes: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut probed: Vec<Vec<f64>> = Vec::new();
