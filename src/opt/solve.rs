@@ -319,6 +319,9 @@ const NEAR_BOUND: f64 = 0.02;
 /// unit cube) to a point an earlier run converged to has joined that basin, and stops there: the
 /// SQP with the Lagrangian's Hessian would end at the same point, and another QP buys nothing.
 const JOINED: f64 = 1e-3;
+/// A shadow-price re-solve that ends short of convergence still counts within this factor of the
+/// KKT tolerance ([`settled`]).
+const SETTLED_KKT: f64 = 100.0;
 /// Nodes of the integer search solved in parallel per wave (best-first).
 const WAVE: usize = 4;
 
@@ -1549,6 +1552,20 @@ fn branch_reports(outcomes: &[BranchOutcome]) -> Vec<BranchReport> {
 
 /// Re-solves the branch with row j's limit moved by ±step (SQP from the optimum); returns the
 /// optimal objectives (+, −), evaluations and QP solves.
+/// Whether an SQP re-solve's objective can be used: the run converged, or it ran out of
+/// iterations or radius within [`SETTLED_KKT`] times the KKT tolerance. On a degenerate optimum
+/// (a valley of designs with nearly the same objective, as when only the product of track width
+/// and length matters) the SQP can creep along the valley with the residual just above the
+/// tolerance for its whole budget, while the objective no longer moves by anything the shadow
+/// price's central difference could see.
+fn settled(r: &sqp::SqpResult, kkt_tolerance: f64) -> bool {
+    match r.status {
+        SqpStatus::Converged => true,
+        SqpStatus::MaxIterations | SqpStatus::SmallTrustRegion => r.kkt_residual <= SETTLED_KKT * kkt_tolerance,
+        _ => false,
+    }
+}
+
 fn resolve_moved(
     spec: &OptSpec,
     ev: &Evaluator<'_>,
@@ -1566,7 +1583,7 @@ fn resolve_moved(
         let r = sqp::minimize(&moved, x, &moved.lower, &moved.upper, &sqp_config(spec));
         q += r.qp_solves;
         let feasible = r.g.iter().all(|&g| g <= FEASIBILITY_TOL);
-        if r.status == SqpStatus::Converged && feasible {
+        if settled(&r, spec.settings.kkt_tolerance) && feasible {
             *slot = moved.performance(&r.x).map(|p| moved.objective(&p));
         }
         e += counter.load(Ordering::Relaxed);

@@ -101,7 +101,11 @@
 //!   radius is cut to a quarter (and `B` reset to a scaled identity from the
 //!   second failure on); four failures in a row end the run with
 //!   [`SqpStatus::QpFailure`]. The residual can be recomputed independently
-//!   from the returned point and multipliers with [`kkt_check`].
+//!   from the returned point and multipliers with [`kkt_check`]. A converged
+//!   point that still breaks a curved limit by a little (the last step met
+//!   only its linearisation) is moved back by the minimum-norm correction
+//!   of the free variables, kept when it breaks the limits by less and still
+//!   meets the KKT test with the same multipliers.
 //! * **Cost** per iteration: one QP (two if the tight solve fails, or if the
 //!   QP without slacks was tried first and its multipliers reached `ρ`), one
 //!   evaluation at the trial point, one more for a second-order correction,
@@ -1145,7 +1149,40 @@ pub fn minimize_until<P: NlpProblem + ?Sized>(
         }
     }
 
+    if status == SqpStatus::Converged && violation(&it.g) > 0.0 {
+        if let Some(restored) = restore_feasibility(&mut sc, &it, &lambda, config, h) {
+            it = restored;
+        }
+    }
     build_result(&sc, &it, &lambda, config, (iterations, qp_solves), status)
+}
+
+/// A converged point may still break a limit by a little (the last step's linearisation is met,
+/// the curved constraint only to second order). The minimum-norm correction of the free
+/// variables that zeroes the active constraints' values ([`least_squares_correction`] with a
+/// zero step) moves it back; the corrected point replaces it when it breaks the limits by less
+/// and still meets the KKT test with the same multipliers (one evaluation and one gradient).
+fn restore_feasibility<P: NlpProblem + ?Sized>(
+    sc: &mut Scaled<'_, P>,
+    it: &Iterate,
+    lambda: &DVector<f64>,
+    config: &SqpConfig,
+    h: f64,
+) -> Option<Iterate> {
+    let zero = DVector::zeros(it.u.len());
+    let c = least_squares_correction(it, &zero, &it.g, lambda, config.active_tolerance)?;
+    let u = c.zip_map(&it.u, |ci, ui| (ui + ci).clamp(0.0, 1.0));
+    let (f, g) = sc.eval_u(&u)?;
+    if violation(&g) >= violation(&it.g) {
+        return None;
+    }
+    let derivs = sc.gradients(&u, f, &g, h);
+    let restored = Iterate::new(u, f, g, derivs);
+    let kkt = kkt_scaled(&restored, lambda, config.active_tolerance);
+    let met = kkt.stationarity < config.kkt_tolerance.max(noise_floor(restored.f, h))
+        && kkt.infeasibility < config.kkt_tolerance
+        && kkt.complementarity < config.kkt_tolerance;
+    met.then_some(restored)
 }
 
 /// The result of a start the model cannot evaluate.
@@ -1469,6 +1506,33 @@ mod tests {
             assert_eq!(sc.evaluations - before, 5, "n(n+3)/2 evaluations");
             let want = DMatrix::from_row_slice(2, 2, &[2.0, 3.5, 3.5, -4.0]);
             assert!((&h - &want).abs().max() < 1e-6, "at {u:?}: {h:?}");
+        }
+    }
+
+    /// max x₀ + x₁ on the disc x₀² + x₁² <= 0.5: the optimum (0.5, 0.5) on the curved boundary.
+    struct Disc;
+
+    impl NlpProblem for Disc {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn num_constraints(&self) -> usize {
+            1
+        }
+        fn eval(&self, x: &[f64], g: &mut [f64]) -> Option<f64> {
+            g[0] = x[0] * x[0] + x[1] * x[1] - 0.5;
+            Some(-(x[0] + x[1]))
+        }
+    }
+
+    #[test]
+    fn a_converged_point_keeps_its_curved_limit() {
+        let (lower, upper) = ([0.0, 0.0], [1.0, 1.0]);
+        for x0 in [[0.1, 0.2], [0.9, 0.05], [0.3, 0.95], [0.6, 0.6]] {
+            let r = minimize(&Disc, &x0, &lower, &upper, &SqpConfig::default());
+            assert_eq!(r.status, SqpStatus::Converged, "from {x0:?}");
+            assert!(r.g[0] <= 0.0, "from {x0:?}: g = {:e}", r.g[0]);
+            assert!((r.x[0] - 0.5).abs() < 1e-7 && (r.x[1] - 0.5).abs() < 1e-7, "from {x0:?}: {:?}", r.x);
         }
     }
 
