@@ -1550,14 +1550,12 @@ fn branch_reports(outcomes: &[BranchOutcome]) -> Vec<BranchReport> {
         .collect()
 }
 
-/// Re-solves the branch with row j's limit moved by ±step (SQP from the optimum); returns the
-/// optimal objectives (+, −), evaluations and QP solves.
 /// Whether an SQP re-solve's objective can be used: the run converged, or it ran out of
 /// iterations or radius within [`SETTLED_KKT`] times the KKT tolerance. On a degenerate optimum
-/// (a valley of designs with nearly the same objective, as when only the product of track width
-/// and length matters) the SQP can creep along the valley with the residual just above the
-/// tolerance for its whole budget, while the objective no longer moves by anything the shadow
-/// price's central difference could see.
+/// (a valley of designs with nearly the same objective, as in `sepang-min-footprint`, whose
+/// footprint 2BL is held by the pressure limit W/(2BL)) the SQP can creep along the valley with
+/// the residual just above the tolerance for its whole budget, while the objective no longer
+/// moves by anything the shadow price's central difference could see.
 fn settled(r: &sqp::SqpResult, kkt_tolerance: f64) -> bool {
     match r.status {
         SqpStatus::Converged => true,
@@ -1566,6 +1564,8 @@ fn settled(r: &sqp::SqpResult, kkt_tolerance: f64) -> bool {
     }
 }
 
+/// Re-solves the branch with row j's limit moved by ±step (SQP from the optimum); returns the
+/// optimal objectives (+, −), evaluations and QP solves (a re-solve counts when [`settled`]).
 fn resolve_moved(
     spec: &OptSpec,
     ev: &Evaluator<'_>,
