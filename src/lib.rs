@@ -55,6 +55,16 @@ pub mod report;
 
 pub mod plot;
 
+pub mod api;
+
 pub mod commands;
 
+pub use api::{
+    calibrate, evaluate, sensitivity, solve, sweep, CalibrateOptions, EvalOptions, Evaluation, SensitivityOptions,
+    Solution, SolveOptions, Status, Sweep, SweepOptions,
+};
+pub use calibrate::Calibration;
 pub use error::{Error, Result};
+pub use problem::Problem;
+pub use progress::{Progress, Quiet};
+pub use sensitivity::{DesignChoice, Sensitivity};

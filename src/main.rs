@@ -249,9 +249,8 @@ fn with_design(
     model: ModelFlag,
     slip: Option<f64>,
 ) -> Result<Problem, Error> {
-    let (mut p, slip) = design.apply(model.apply(problem.read()?), slip)?;
-    commands::eval::apply(&mut p, slip)?;
-    Ok(p)
+    let (p, slip) = design.apply(model.apply(problem.read()?), slip)?;
+    trackopt::api::with_slip(p, slip)
 }
 
 fn run(cli: Cli) -> Result<Outcome, Error> {
@@ -259,28 +258,25 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
     Ok(match cli.command {
         Command::Eval { problem, slip, design, model, format, wide } => ok(wide.shape(
             commands::eval::run(
-                with_design(&problem, &design, model, slip)?,
-                &commands::eval::EvalOptions { slip: None, format: format.get() },
+                &with_design(&problem, &design, model, slip)?,
+                &commands::eval::EvalOptions { eval: Default::default(), format: format.get() },
             )?,
             format.get(),
         )),
         Command::Sweep { problem, from, to, step, design, model, format, wide, plots } => {
             let p = with_design(&problem, &design, model, None)?;
-            let opts = commands::sweep::SweepOptions { from, to, step, format: format.get() };
-            let out = wide.shape(commands::sweep::run(p.clone(), &opts)?, format.get());
+            let opts =
+                commands::sweep::SweepOptions { grid: trackopt::SweepOptions { from, to, step }, format: format.get() };
+            let out = wide.shape(commands::sweep::run(&p, &opts)?, format.get());
             Outcome::with_figures(out, plots.map(|dir| commands::plot::sweep_plots(p, &opts, &dir)))
         }
         Command::Solve { problem, seed, format, wide, out, plots, quiet } => {
-            let mut p = problem.read()?;
-            if let Some(seed) = seed {
-                p.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
-            }
             let r = commands::solve::run(
-                p,
-                &commands::solve::SolveOptions { format: format.get(), out },
+                &problem.read()?,
+                &commands::solve::SolveOptions { solve: trackopt::SolveOptions { seed }, format: format.get(), out },
                 quiet.progress().as_ref(),
             )?;
-            let figures = plots.map(|dir| commands::plot::solve_plots(&r.spec, &r.solution, &dir));
+            let figures = plots.map(|dir| commands::plot::solve_plots(&r.solution, &dir));
             let mut o = Outcome::with_figures(wide.shape(r.output, format.get()), figures);
             // Infeasible: the report is printed, then the diagnosis, and the exit code is its (3).
             if let Some(e) = r.infeasible {
@@ -290,12 +286,10 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         }
         Command::Sensitivity { problem, design, samples, seed, format, wide, out, plots, quiet } => {
             let p = problem.read()?;
-            // Read here too, so that a bad design file is refused before any work.
-            design.read()?;
+            // Read before any work, so that a bad design file is refused first.
+            let chosen = design.read()?.map(|d| trackopt::DesignChoice::from_file(&d));
             let opts = commands::sensitivity::SensitivityOptions {
-                design: design.design,
-                samples,
-                seed,
+                analysis: trackopt::SensitivityOptions { design: chosen, samples, seed },
                 format: format.get(),
                 out,
             };
@@ -333,7 +327,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         }
         Command::Presets { format, wide } => ok(wide.shape(commands::presets::run(format.get())?, format.get())),
         Command::Calibrate { problem, format, wide, out, quiet } => ok(wide.shape(
-            commands::calibrate::run(problem.read()?, format.get(), out.as_deref(), quiet.progress().as_ref())?,
+            commands::calibrate::run(&problem.read()?, format.get(), out.as_deref(), quiet.progress().as_ref())?,
             format.get(),
         )),
         Command::Completions { shell } => {

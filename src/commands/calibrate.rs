@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::{to_json, Format};
-use crate::calibrate::{calibrate_with_progress, plot, report, Calibration};
+use crate::calibrate::{plot, report, Calibration};
 use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::progress::Progress;
@@ -33,11 +33,11 @@ pub const NOT_WRITTEN: &str = "\nNothing was written: run with `--out DIR` to wr
 DIR/calibrated.json, with report.md, result.json and fit.svg.\n";
 
 /// Runs `calibrate`, reporting its stages to `progress`.
-pub fn run(problem: Problem, format: Format, out: Option<&Path>, progress: &dyn Progress) -> Result<String> {
+pub fn run(problem: &Problem, format: Format, out: Option<&Path>, progress: &dyn Progress) -> Result<String> {
     if format == Format::Csv {
         return Err(Error::Argument("--format csv: calibrate prints `text` or `json`".into()));
     }
-    let c = calibrate_with_progress(&problem, progress)?;
+    let c = crate::api::calibrate(problem, &crate::api::CalibrateOptions::default(), progress)?;
     let files = outputs(&c)?;
     if let Some(dir) = out {
         crate::io::write_set(dir, &files)?;

@@ -1,68 +1,43 @@
 //! `trackopt eval`: one design at one slip.
 
-use serde::Serialize;
-
 use super::{to_json, Format};
+use crate::api::{evaluate, Evaluation};
 use crate::error::{Error, Result};
-use crate::model::{evaluate, Design, Performance, Terrain};
 use crate::problem::Problem;
 use crate::report::{design_tables, performance_tables, terrain_table};
 
-/// Options of `eval` that override the problem file.
+/// Options of `eval`.
 #[derive(Clone, Debug, Default)]
 pub struct EvalOptions {
-    pub slip: Option<f64>,
+    /// The slip override (`--slip`).
+    pub eval: crate::api::EvalOptions,
     pub format: Format,
 }
 
-/// The JSON shape of `eval` (docs/MODEL.md §4).
-#[derive(Serialize)]
-pub struct EvalOutput<'a> {
-    pub name: &'a str,
-    pub model: &'static str,
-    pub design: &'a Design,
-    pub terrain: &'a Terrain,
-    pub performance: Performance,
-}
-
-/// Applies the slip override to a problem (the model variant is overridden on the problem itself).
-pub fn apply(problem: &mut Problem, slip: Option<f64>) -> Result<()> {
-    if let Some(s) = slip {
-        problem.operating.slip = s;
-        problem.operating.check().map_err(|e| Error::Argument(format!("--slip: {e}")))?;
-    }
-    Ok(())
-}
-
 /// Runs `eval`.
-pub fn run(mut problem: Problem, opts: &EvalOptions) -> Result<String> {
-    apply(&mut problem, opts.slip)?;
-    let p = evaluate(&problem.design, &problem.terrain, &problem.operating, problem.variant)
-        .map_err(|e| Error::model(&problem.file, e))?;
+pub fn run(problem: &Problem, opts: &EvalOptions) -> Result<String> {
+    if opts.format == Format::Csv {
+        return Err(Error::Argument("eval has no CSV output; use --format text or json".into()));
+    }
+    let e = evaluate(problem, &opts.eval)?;
     Ok(match opts.format {
-        Format::Json => to_json(&EvalOutput {
-            name: &problem.name,
-            model: problem.variant.name(),
-            design: &problem.design,
-            terrain: &problem.terrain,
-            performance: p,
-        }),
-        Format::Csv => return Err(Error::Argument("eval has no CSV output; use --format text or json".into())),
-        Format::Text => text(&problem, &p),
+        Format::Json => to_json(&e),
+        _ => text(problem, &e),
     })
 }
 
-fn text(problem: &Problem, p: &Performance) -> String {
+fn text(problem: &Problem, e: &Evaluation) -> String {
+    let p = &e.performance;
     let mut out = format!(
         "## trackopt eval: {}\n\nModel `{}`, slip {:.2} %, terrain {}.\n\n",
-        problem.name,
-        problem.variant.name(),
-        100.0 * problem.operating.slip,
+        e.name,
+        e.model,
+        100.0 * p.slip,
         problem.preset.as_ref().map_or("as given".to_string(), |p| format!("from preset `{}`", p.name)),
     );
-    out.push_str(&design_tables(&[("value", &problem.design)]));
+    out.push_str(&design_tables(&[("value", &e.design)]));
     out.push_str("### Terrain\n\n");
-    out.push_str(&terrain_table(&problem.terrain));
+    out.push_str(&terrain_table(&e.terrain));
     out.push('\n');
     out.push_str(&performance_tables(&[("value", p)], &|_, _| String::new()));
     out

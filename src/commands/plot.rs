@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::io::write_atomic_bytes;
 use crate::opt::front::{footprint_front, footprint_limits};
 use crate::opt::given::given;
-use crate::opt::solve::Solution;
+use crate::opt::solve::Optimum;
 use crate::opt::spec::OptSpec;
 use crate::plot::png::{svg_to_png, ImageFormat};
 use crate::plot::{self, slip::Overlay, Kind, PlotSummary};
@@ -81,7 +81,7 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
 
 /// The trade-off figure of a solved optimisation problem: the footprint front is solved here
 /// ([`crate::opt::front`]), then drawn.
-pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Result<PlotSummary> {
+pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Optimum, path: &Path) -> Result<PlotSummary> {
     plot::tradeoff::check_front_objective(spec)?;
     let limits = footprint_limits(spec, plot::tradeoff::MAX_GROUND_PRESSURE_KPA);
     let front = footprint_front(spec, &limits);
@@ -90,7 +90,7 @@ pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Resu
 
 /// Tornado of the objective at the optimum of a solved optimisation problem: the one-at-a-time
 /// table of [`crate::sensitivity`] (free design variables and terrain, integers held) at ±10 %.
-pub fn tornado_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Result<PlotSummary> {
+pub fn tornado_of_solution(spec: &OptSpec, sol: &Optimum, path: &Path) -> Result<PlotSummary> {
     let at = if sol.status == crate::opt::solve::Status::Infeasible {
         "at the least-violation design"
     } else {
@@ -124,7 +124,8 @@ pub fn tornado_from_rows(
 }
 
 /// `solve --plots DIR`: the trade-off front and the tornado at the optimum.
-pub fn solve_plots(spec: &OptSpec, sol: &Solution, dir: &Path) -> Result<String> {
+pub fn solve_plots(solution: &crate::api::Solution, dir: &Path) -> Result<String> {
+    let (spec, sol) = (solution.spec(), solution.optimum());
     create_dir(dir)?;
     let mut out = String::new();
     let o = &spec.objective;
@@ -170,7 +171,7 @@ fn create_dir(dir: &Path) -> Result<()> {
 
 /// `sweep --plots DIR`: the slip figure over the sweep's grid, as `DIR/slip.svg`.
 pub fn sweep_plots(problem: Problem, opts: &SweepOptions, dir: &Path) -> Result<String> {
-    let slips = slip_grid(opts.from, opts.to, opts.step).map_err(Error::Argument)?;
+    let slips = slip_grid(opts.grid.from, opts.grid.to, opts.grid.step).map_err(Error::Argument)?;
     create_dir(dir)?;
     Ok(plot::slip::plot(&problem, &Overlay::Problem, &slips, &dir.join("slip.svg"))?.describe())
 }

@@ -16,31 +16,17 @@ use crate::opt::spec::OptSpec;
 use crate::problem::Problem;
 use crate::progress::Progress;
 pub use crate::sensitivity::Sensitivity;
-use crate::sensitivity::{analyse_with_progress, Settings, SobolRow, Target};
+use crate::sensitivity::{SobolRow, Target};
 use crate::sweep::SlipPoint;
 use crate::table::{num, sig, Csv, Table};
 
 /// Options of the command.
 #[derive(Clone, Debug, Default)]
 pub struct SensitivityOptions {
-    /// A `solve` result (`result.json`) whose `design` is analysed instead of solving again.
-    pub design: Option<PathBuf>,
-    pub samples: Option<usize>,
-    pub seed: Option<u64>,
+    /// The design (`--design`), samples and seed that override the problem.
+    pub analysis: crate::api::SensitivityOptions,
     pub format: Format,
     pub out: Option<PathBuf>,
-}
-
-impl SensitivityOptions {
-    /// The analysis settings: the problem's `sensitivity` section over the defaults, then the
-    /// command line's `--samples`, `--seed` and `--design`.
-    pub fn settings(&self, problem: &Problem) -> Settings {
-        let mut s = Settings::from_problem(problem);
-        s.samples = self.samples.unwrap_or(s.samples);
-        s.seed = self.seed.unwrap_or(s.seed);
-        s.design_file.clone_from(&self.design);
-        s
-    }
 }
 
 /// Runs the command: the analysis (its options checked first), printed as text or JSON, and with
@@ -49,7 +35,7 @@ pub fn run(problem: &Problem, opts: &SensitivityOptions, progress: &dyn Progress
     if opts.format == Format::Csv {
         return Err(Error::Argument("sensitivity writes CSV files with --out DIR; use --format text or json".into()));
     }
-    let s = analyse_with_progress(problem, &opts.settings(problem), progress)?;
+    let s = crate::api::sensitivity(problem, &opts.analysis, progress)?;
     Ok((render(&s, opts)?, s))
 }
 

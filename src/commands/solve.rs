@@ -1,52 +1,30 @@
 //! `trackopt solve`: the constrained optimum, reported like the paper's Table 6.
 
 use std::path::Path;
-use std::time::Instant;
-
-use serde::Serialize;
 
 use super::{to_json, Format};
+use crate::api::{sensitivity_metrics, Solution};
 use crate::error::{Error, Result};
 use crate::io::write_set;
-use crate::model::{Design, Performance};
-use crate::opt::given::Broken;
-use crate::opt::given::{given, Given};
-use crate::opt::solve::{
-    solve, BranchReport, BranchStatus, ConstraintReport, Solution, SolverStats, Status, VariableReport,
-};
+use crate::model::Design;
+use crate::opt::given::Given;
+use crate::opt::solve::{BranchReport, BranchStatus, ConstraintReport, Optimum, Status, VariableReport};
 use crate::opt::spec::{OptSpec, Sense};
 use crate::opt::warnings::{warnings, Warning};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
 use crate::report::{design_tables, performance_tables};
-use crate::sensitivity::{local_at_optimum, LocalRow};
+use crate::sensitivity::LocalRow;
 use crate::table::{num, sig, Csv, Table};
 
 /// Options of `solve`.
 #[derive(Clone, Debug, Default)]
 pub struct SolveOptions {
+    /// What overrides the problem's `solver` section (`--seed`).
+    pub solve: crate::api::SolveOptions,
     pub format: Format,
-    /// Folder for report.md, result.json and design.csv.
+    /// Folder for report.md, result.json, design.csv and problem.json.
     pub out: Option<std::path::PathBuf>,
-}
-
-#[derive(Serialize)]
-struct ObjectiveOut {
-    name: &'static str,
-    sense: &'static str,
-    value: f64,
-    slip: f64,
-}
-
-#[derive(Serialize)]
-struct GivenOut<'a> {
-    design: DesignSpec,
-    performance: Option<&'a Performance>,
-    objective: Option<f64>,
-    broken_limits: &'a [Broken],
-    /// Design warnings of the given design (see `warnings`).
-    warnings: Vec<Warning>,
-    error: Option<String>,
 }
 
 /// A natural step for a shadow-price statement in a metric's unit: (step, label).
@@ -61,101 +39,40 @@ fn natural_step(unit: &str) -> (f64, &'static str) {
     }
 }
 
-#[derive(Serialize)]
-struct SensitivityOut<'a> {
-    /// The metrics differentiated: the objective first, then each constrained metric.
-    metrics: Vec<&'static str>,
-    local: &'a [LocalRow],
-}
-
-#[derive(Serialize)]
-struct SolveOut<'a> {
-    name: &'a str,
-    status: Status,
-    status_reason: &'a str,
-    objective: ObjectiveOut,
-    /// Valid problem input as it is (one sprocket field): `--design result.json` reads it back.
-    design: DesignSpec,
-    performance: &'a Performance,
-    constraints: &'a [ConstraintReport],
-    variables: &'a [VariableReport],
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    conflicts: Vec<Conflict>,
-    /// Design warnings of the optimum: what an engineer wants to know even when the problem does
-    /// not constrain it (more than one empty wheel slot, peak pressure over a mean-pressure
-    /// limit, the CG within 10 % of lift-off).
-    warnings: Vec<Warning>,
-    integer_branches: &'a [BranchReport],
-    given_design: GivenOut<'a>,
-    sensitivity: SensitivityOut<'a>,
-    solver: &'a SolverStats,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    reliability: Option<&'a crate::opt::reliability::Outcome>,
-}
-
-#[derive(Serialize)]
-struct Conflict {
-    name: String,
-    violation: f64,
-}
-
 /// What `solve` produced: the printed output, [`Error::Infeasible`] when no design keeps every
-/// limit (the output then reports the least-violation design), and the solution with its problem
-/// (for figures).
+/// limit (the output then reports the least-violation design), and the solution (for figures).
 pub struct SolveRun {
     pub output: String,
     pub infeasible: Option<Error>,
-    pub spec: OptSpec,
     pub solution: Solution,
 }
 
 /// Runs `solve`, reporting each integer branch searched to `progress`.
-pub fn run(problem: Problem, opts: &SolveOptions, progress: &dyn Progress) -> Result<SolveRun> {
-    let spec = OptSpec::from_problem(problem)?;
+pub fn run(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) -> Result<SolveRun> {
     if opts.format == Format::Csv {
         return Err(Error::Argument("solve has no CSV output on stdout; use --out DIR for design.csv".into()));
     }
-    progress.begin("integer branches", Some(spec.branches().len() as u64));
-    let started = Instant::now();
-    let sol = solve(&spec, &|| progress.step());
-    progress.finish();
-    let sol = sol?;
-    let wall = started.elapsed();
-    let g = given(&spec);
-    let sens = local_at_optimum(&spec, &sol);
-    let json = json(&spec, &sol, &g, &sens);
-    let report = text(&spec, &sol, &g, &sens, Some(wall));
+    let sol = crate::api::solve(problem, &opts.solve, progress)?;
+    let json = to_json(&sol);
+    let report = text(&sol, Some(sol.wall_time()));
     if let Some(dir) = &opts.out {
         // problem.json's relative paths are worked out from where the folder will be.
-        write_outputs(dir, &report, &json, &sol, &problem_json(&spec.problem, &sol.design, dir))?;
+        let problem = problem_json(&sol.spec().problem, sol.design(), dir);
+        write_outputs(dir, &report, &json, sol.design(), &problem)?;
     }
-    let infeasible = (sol.status == Status::Infeasible).then(|| infeasible(&sol));
+    let infeasible = sol.infeasibility();
     let output = if opts.format == Format::Json { json } else { report };
-    Ok(SolveRun { output, infeasible, spec, solution: sol })
-}
-
-/// The short diagnosis of an infeasible solve: the limits that conflict at the least-violation
-/// design.
-fn infeasible(sol: &Solution) -> Error {
-    let names: Vec<&str> = sol.conflicts.iter().map(|(n, _)| n.as_str()).collect();
-    Error::Infeasible(if names.is_empty() {
-        "no design keeps every limit; the report shows the least-violation design".into()
-    } else {
-        format!(
-            "no design keeps every limit (conflicting: {}); the report shows the least-violation design",
-            names.join(", ")
-        )
-    })
+    Ok(SolveRun { output, infeasible, solution: sol })
 }
 
 /// Writes report.md, result.json, design.csv and problem.json into `dir` as one set ([`write_set`]).
-pub fn write_outputs(dir: &Path, report: &str, json: &str, sol: &Solution, problem: &str) -> Result<()> {
+pub fn write_outputs(dir: &Path, report: &str, json: &str, optimum: &Design, problem: &str) -> Result<()> {
     write_set(
         dir,
         &[
             ("report.md", report.to_string()),
             ("result.json", json.to_string()),
-            ("design.csv", design_csv(&sol.design)),
+            ("design.csv", design_csv(optimum)),
             ("problem.json", problem.to_string()),
         ],
     )
@@ -198,50 +115,6 @@ pub fn design_csv(d: &Design) -> String {
     csv.finish()
 }
 
-fn sense_name(s: Sense) -> &'static str {
-    match s {
-        Sense::Maximize => "maximize",
-        Sense::Minimize => "minimize",
-    }
-}
-
-/// The JSON report (docs/MODEL.md §4). Deterministic: no wall time.
-pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> String {
-    to_json(&SolveOut {
-        name: &spec.problem.name,
-        status: sol.status,
-        status_reason: &sol.status_reason,
-        objective: ObjectiveOut {
-            name: spec.objective.metric.name,
-            sense: sense_name(spec.objective.sense),
-            value: sol.objective,
-            slip: sol.slip,
-        },
-        design: DesignSpec::from(&sol.design),
-        performance: &sol.performance,
-        constraints: &sol.constraints,
-        variables: &sol.variables,
-        conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n.clone(), violation: *v }).collect(),
-        warnings: warnings(spec, &sol.performance),
-        integer_branches: &sol.branches,
-        given_design: GivenOut {
-            design: DesignSpec::from(&g.design),
-            performance: g.performance.as_ref().ok(),
-            objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
-            broken_limits: &g.broken,
-            warnings: g.performance.as_ref().map_or(Vec::new(), |p| warnings(spec, p)),
-            error: g.performance.as_ref().err().cloned(),
-        },
-        sensitivity: SensitivityOut { metrics: sens_metrics(spec), local: sens },
-        solver: &sol.stats,
-        reliability: sol.reliability.as_ref(),
-    })
-}
-
-fn sens_metrics(spec: &OptSpec) -> Vec<&'static str> {
-    std::iter::once(spec.objective.metric.name).chain(spec.constraints.iter().map(|c| c.metric.name)).collect()
-}
-
 fn limit(x: Option<f64>) -> String {
     x.map_or("–".into(), num)
 }
@@ -249,7 +122,8 @@ fn limit(x: Option<f64>) -> String {
 /// The text report: the headline first (status, objective against the given design, binding
 /// limits with their prices, what the given design breaks, warnings, the integer choice), then the
 /// Table 6 layout with the optimum beside the given design, then the details.
-pub fn text(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow], wall: Option<std::time::Duration>) -> String {
+pub fn text(solution: &Solution, wall: Option<std::time::Duration>) -> String {
+    let (spec, sol, g, sens) = (solution.spec(), solution.optimum(), solution.given(), solution.local_sensitivity());
     let mut out = headline(spec, sol, g);
     out.push_str("## Design (laid out like the paper's Table 6)\n\n");
     out.push_str(
@@ -316,7 +190,7 @@ fn with_unit(v: f64, unit: &str) -> String {
 }
 
 /// "η 0.7944 (given design 0.7511, +4.33 points)".
-fn objective_line(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
+fn objective_line(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
     let m = spec.objective.metric;
     let here = format!("{} {}", symbol(m.name), with_unit(sol.objective, m.unit));
     let against = match &g.performance {
@@ -337,7 +211,7 @@ fn objective_line(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
 }
 
 /// The first screen of the report.
-fn headline(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
+fn headline(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
     let mut out = format!("# trackopt solve: {}\n\n", spec.problem.name);
     // The reason is on the first screen when the status is not `optimal`; for `optimal` the
     // multistart evidence is on the integer-choice line.
@@ -389,7 +263,7 @@ fn warnings_text(out: &mut String, whose: &str, w: &[Warning]) {
 }
 
 /// "4 road wheels, 12 sprocket teeth (12 of 48 branches searched)".
-fn integer_choice(sol: &Solution) -> String {
+fn integer_choice(sol: &Optimum) -> String {
     let teeth = sol.design.sprocket_teeth.map_or(String::new(), |z| format!(", {z} sprocket teeth"));
     let s = &sol.stats;
     format!(
@@ -403,7 +277,7 @@ fn integer_choice(sol: &Solution) -> String {
 }
 
 /// The binding limits and bounds, each with what relaxing it buys, in words.
-fn binding_text(spec: &OptSpec, sol: &Solution) -> String {
+fn binding_text(spec: &OptSpec, sol: &Optimum) -> String {
     let mut out = String::new();
     let priced: Vec<&ConstraintReport> = sol.constraints.iter().filter(|c| c.active).collect();
     let bounds: Vec<&VariableReport> = sol.variables.iter().filter(|v| v.at_bound.is_some()).collect();
@@ -452,7 +326,7 @@ fn upper_binds(c: &ConstraintReport) -> bool {
 }
 
 /// The performance tables, optimum beside the given design.
-fn performance_text(sol: &Solution, g: &Given) -> String {
+fn performance_text(sol: &Optimum, g: &Given) -> String {
     let mut out = String::from("## Performance at the optimum\n\n");
     match &g.performance {
         Ok(gp) => {
@@ -474,7 +348,7 @@ fn performance_text(sol: &Solution, g: &Given) -> String {
 }
 
 /// The constraints table and what relaxing each binding limit buys.
-fn constraints_text(spec: &OptSpec, sol: &Solution) -> String {
+fn constraints_text(spec: &OptSpec, sol: &Optimum) -> String {
     let mut out = String::from(
         "## Constraints\n\nShadow price: change of the optimal objective per unit increase of the binding limit, \
          from clarabel's duals, beside the same number from re-solving with the limit moved.\n\n",
@@ -517,7 +391,7 @@ fn constraints_text(spec: &OptSpec, sol: &Solution) -> String {
 }
 
 /// The continuous variables at the optimum.
-fn variables_text(sol: &Solution) -> String {
+fn variables_text(sol: &Optimum) -> String {
     let mut out = String::from("\n## Continuous variables\n\n");
     let mut t = Table::new(&["variable", "optimum", "min", "max", "at bound", "bound shadow price"]);
     for v in &sol.variables {
@@ -535,7 +409,7 @@ fn variables_text(sol: &Solution) -> String {
 }
 
 /// The searched integer branches as a table, and the pruned ones as one line per reason.
-fn branches_text(sol: &Solution) -> String {
+fn branches_text(sol: &Optimum) -> String {
     let mut out = String::from("\n## Integer branches\n\n");
     out.push_str(
         "Pruned: ruled out by a proof. Bounded: skipped because a relaxation with continuous teeth, solved by local \
@@ -604,7 +478,7 @@ fn integer_set(bs: &[&BranchReport]) -> String {
 }
 
 /// The solver statistics.
-fn solver_text(sol: &Solution, wall: Option<std::time::Duration>) -> String {
+fn solver_text(sol: &Optimum, wall: Option<std::time::Duration>) -> String {
     let s = &sol.stats;
     let mut out = format!(
         "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, multistart SQP), {} pruned by proof, {} skipped by the heuristic relaxation bound ({} relaxations solved{})\n- SQP starts in the winning branch: {} of {} reached the optimum (within 1e-7 relative)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
@@ -631,7 +505,7 @@ fn solver_text(sol: &Solution, wall: Option<std::time::Duration>) -> String {
 
 /// The local-sensitivity section of the report.
 fn local_text(spec: &OptSpec, sens: &[LocalRow]) -> String {
-    let names = sens_metrics(spec);
+    let names = sensitivity_metrics(spec);
     let mut out = format!(
         "\n## Local sensitivity at the optimum\n\nCentral differences (one-sided at a bound, marked) with a step of 1e-5 × the variable's box width \
          (terrain: × its value), checked against a 10× step; integers held. Derivative of the objective `{}`, and the \

@@ -1,27 +1,18 @@
 //! `trackopt sweep`: slip curves.
 
-use serde::Serialize;
-
 use super::{to_json, Format};
-use crate::error::{Error, Result};
+use crate::api::Sweep;
+use crate::error::Result;
 use crate::model::{metric, Performance};
 use crate::problem::Problem;
-use crate::sweep::{peak_efficiency, peak_index, slip_grid, sweep};
 use crate::table::{num, sig, Csv, Table};
 
 /// Options of `sweep`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct SweepOptions {
-    pub from: f64,
-    pub to: f64,
-    pub step: f64,
+    /// The slip grid.
+    pub grid: crate::api::SweepOptions,
     pub format: Format,
-}
-
-impl Default for SweepOptions {
-    fn default() -> Self {
-        SweepOptions { from: 0.01, to: 0.50, step: 0.01, format: Format::Text }
-    }
 }
 
 /// Columns of the sweep table and CSV.
@@ -40,45 +31,14 @@ pub const SWEEP_COLUMNS: &[&str] = &[
     "slip_rear",
 ];
 
-#[derive(Serialize)]
-struct SweepOut<'a> {
-    name: &'a str,
-    model: &'static str,
-    peak: Peak,
-    rows: Vec<Performance>,
-}
-
-#[derive(Serialize)]
-struct Peak {
-    /// Grid slip of the largest η.
-    grid_slip: f64,
-    grid_tractive_efficiency: f64,
-    /// Slip of the largest η refined by golden-section search inside the swept range.
-    refined_slip: f64,
-    refined_tractive_efficiency: f64,
-}
-
 /// Runs `sweep`.
-pub fn run(problem: Problem, opts: &SweepOptions) -> Result<String> {
-    let slips = slip_grid(opts.from, opts.to, opts.step).map_err(Error::Argument)?;
-    let model_err = |e| Error::model(&problem.file, e);
-    let rows = sweep(&problem.design, &problem.terrain, problem.variant, &slips).map_err(model_err)?;
-    let k = peak_index(&rows).expect("a grid has at least one point");
-    let (lo, hi) = (opts.from, opts.to);
-    let (refined_slip, refined) = if hi > lo {
-        peak_efficiency(&problem.design, &problem.terrain, problem.variant, lo, hi).map_err(model_err)?
-    } else {
-        (rows[k].slip, rows[k])
-    };
-    let peak = Peak {
-        grid_slip: rows[k].slip,
-        grid_tractive_efficiency: rows[k].tractive_efficiency,
-        refined_slip,
-        refined_tractive_efficiency: refined.tractive_efficiency,
-    };
+pub fn run(problem: &Problem, opts: &SweepOptions) -> Result<String> {
+    let sw = crate::api::sweep(problem, &opts.grid)?;
+    let Sweep { peak, rows, peak_row: k, .. } = &sw;
+    let k = *k;
     let value = |p: &Performance, c: &str| (metric(c).expect("sweep columns are metrics").get)(p);
     Ok(match opts.format {
-        Format::Json => to_json(&SweepOut { name: &problem.name, model: problem.variant.name(), peak, rows }),
+        Format::Json => to_json(&sw),
         Format::Csv => {
             let mut csv = Csv::new(&[SWEEP_COLUMNS, &["peak"]].concat());
             for (i, p) in rows.iter().enumerate() {

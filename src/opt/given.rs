@@ -16,6 +16,7 @@ pub struct Broken {
 }
 
 /// The problem file's own design evaluated at the working slip, with the limits it breaks.
+#[derive(Clone, Debug)]
 pub struct Given {
     pub design: Design,
     pub performance: std::result::Result<Performance, String>,

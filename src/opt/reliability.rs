@@ -65,7 +65,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::gsa::{self, Input};
 use crate::model::{geometry, sinkage, Design, MetricInfo, Terrain, Variant, TERRAIN_FIELDS};
-use crate::opt::solve::{Solution, Status};
+use crate::opt::solve::{Optimum, Status};
 use crate::opt::spec::{OptSpec, Sense};
 use crate::problem::Problem;
 use crate::sweep::SlipPoint;
@@ -873,7 +873,7 @@ pub struct Outcome {
 
 /// Solves a spec with a chance constraint: the deterministic optimum, then the SAA solve, verified,
 /// re-solved at a raised level while the verification falls short (module docs).
-pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution> {
+pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimum> {
     let chance = spec.chance.clone().ok_or_else(|| Error::Runtime("no reliability section".into()))?;
     let det = crate::opt::solve::solve_once(&OptSpec { chance: None, ..spec.clone() }, progress)?;
     let verifier = chance.verifier()?;
@@ -882,12 +882,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution> {
 
 /// [`solve`] given the deterministic optimum (the spec without its chance constraint) and the
 /// verification draws, for callers that solve one problem at several targets.
-pub fn solve_with(
-    spec: &OptSpec,
-    progress: &(dyn Fn() + Sync),
-    det: &Solution,
-    verifier: &Verifier,
-) -> Result<Solution> {
+pub fn solve_with(spec: &OptSpec, progress: &(dyn Fn() + Sync), det: &Optimum, verifier: &Verifier) -> Result<Optimum> {
     let chance = spec.chance.clone().ok_or_else(|| Error::Runtime("no reliability section".into()))?;
     let set = chance.model.settings;
     let det_ok = det.status != Status::Infeasible;

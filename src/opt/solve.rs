@@ -1122,7 +1122,7 @@ pub enum Status {
 
 /// The outcome of `solve`.
 #[derive(Clone, Debug)]
-pub struct Solution {
+pub struct Optimum {
     pub status: Status,
     /// Why the status is what it is (the evidence, or what is missing).
     pub status_reason: String,
@@ -1143,7 +1143,7 @@ pub struct Solution {
 /// Runs the whole pipeline: [`solve_once`], or for a problem with a `reliability` section the
 /// verified chance-constrained solve of [`crate::opt::reliability::solve`] (itself made of
 /// [`solve_once`] runs). `progress` is called once per finished branch.
-pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
+pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimum, Error> {
     if spec.chance.is_some() {
         crate::opt::reliability::solve(spec, progress)
     } else {
@@ -1163,7 +1163,7 @@ pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, E
 /// When no branch can be evaluated (each is pruned by a limit or refused by the model everywhere),
 /// the problem is infeasible: [`Error::Infeasible`] with [`no_branch_diagnosis`]; other failures
 /// are [`Error::Runtime`].
-pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Solution, Error> {
+pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimum, Error> {
     let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
     let (mut outcomes, integer) = decide_branches(spec, progress);
     let searched =
@@ -1199,7 +1199,7 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Soluti
     let variables = variable_reports(spec, &ev, &best.x, priced);
     let conflicts = if feasible { Vec::new() } else { conflicts_at(spec, &ev, &best.x, &performance) };
     let branches = branch_reports(&outcomes);
-    Ok(Solution {
+    Ok(Optimum {
         status,
         status_reason,
         objective: ev.objective(&performance),

@@ -265,7 +265,7 @@ pub fn check_front_objective(spec: &crate::opt::spec::OptSpec) -> Result<()> {
 /// `best` and the problem's own design `given` marked.
 pub fn plot_front(
     spec: &crate::opt::spec::OptSpec,
-    best: &crate::opt::solve::Solution,
+    best: &crate::opt::solve::Optimum,
     given: &crate::opt::given::Given,
     limits: &[f64],
     front: &[crate::opt::front::FrontPoint],

@@ -79,9 +79,15 @@ pub fn read_design_file(path: &Path) -> Result<DesignFile> {
 impl Problem {
     /// The problem with the design of `--design FILE` in place of its own `design` (also in its
     /// raw form, so that what is written back out carries it).
-    pub fn with_design(mut self, d: &DesignFile) -> Problem {
-        self.design = d.design;
-        self.raw.design = DesignSpec::from(&d.design);
+    pub fn with_design(self, d: &DesignFile) -> Problem {
+        self.with_design_of(&d.design)
+    }
+
+    /// The problem with `design` in place of its own (also in its raw form, so that what is
+    /// written back out carries it).
+    pub fn with_design_of(mut self, design: &Design) -> Problem {
+        self.design = design.with_sprocket_resolved();
+        self.raw.design = DesignSpec::from(design);
         self
     }
 }

@@ -42,10 +42,43 @@ pub struct Problem {
 /// How a problem read from standard input is named; its folder is the current one.
 pub const STDIN_NAME: &str = "<stdin>";
 
+/// How a problem parsed from a string ([`Problem::from_json_str`]) is named.
+pub const STRING_NAME: &str = "<string>";
+
+/// How a problem given as a JSON value ([`Problem::from_value`]) is named.
+pub const VALUE_NAME: &str = "<value>";
+
 /// Default working slip when a problem file gives none.
 pub const DEFAULT_SLIP: f64 = 0.10;
 
 impl Problem {
+    /// Reads and checks a problem file: the library's way in (errors carry the file, line and
+    /// column, and the field's path).
+    ///
+    /// ```
+    /// let p = trackopt::Problem::from_path("problems/sepang-table6.json").unwrap();
+    /// assert_eq!(p.name, "sepang-table6");
+    /// let e = trackopt::Problem::from_path("no-such.json").unwrap_err();
+    /// assert_eq!(e.exit_code(), 2);
+    /// ```
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Problem> {
+        Problem::from_file(path.as_ref())
+    }
+
+    /// Parses and checks problem JSON held in a string, named `<string>` in messages; relative
+    /// paths inside it resolve against the current folder.
+    pub fn from_json_str(text: &str) -> Result<Problem> {
+        Problem::from_json(text, Path::new(STRING_NAME))
+    }
+
+    /// Checks a problem given as a JSON value (a notebook's dict), named `<value>` in messages;
+    /// relative paths inside it resolve against the current folder. Errors name the field's path;
+    /// their line and column count in the value's pretty-printed JSON.
+    pub fn from_value(value: &serde_json::Value) -> Result<Problem> {
+        let text = serde_json::to_string_pretty(value).expect("a JSON value serialises");
+        Problem::from_json(&text, Path::new(VALUE_NAME))
+    }
+
     /// Reads and checks a problem file.
     pub fn from_file(path: &Path) -> Result<Problem> {
         let text = read_text(path)?;

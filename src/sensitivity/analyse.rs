@@ -2,7 +2,7 @@
 //! defaults, range checks, the terrain distributions with the problem's overrides, then local and
 //! one-at-a-time tables, Sobol, Morris and reliability under terrain uncertainty.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::Serialize;
@@ -31,8 +31,23 @@ pub struct Settings {
     pub reliability_samples: usize,
     /// Bootstrap resamples for the Sobol intervals.
     pub bootstrap: usize,
-    /// A `solve` result (`result.json`) whose `design` is analysed instead of solving again.
-    pub design_file: Option<PathBuf>,
+    /// The design analysed instead of solving again (`--design FILE`), named in the report.
+    pub design: Option<DesignChoice>,
+}
+
+/// A design chosen by the caller, with where it came from (the report names it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignChoice {
+    pub design: Design,
+    /// `--design`'s file, or what else gave it.
+    pub source: String,
+}
+
+impl DesignChoice {
+    /// The design of `--design FILE`, named by its file.
+    pub fn from_file(d: &crate::problem::DesignFile) -> DesignChoice {
+        DesignChoice { design: d.design, source: d.file.display().to_string() }
+    }
 }
 
 impl Default for Settings {
@@ -43,7 +58,7 @@ impl Default for Settings {
             morris_trajectories: 50,
             reliability_samples: 20_000,
             bootstrap: 200,
-            design_file: None,
+            design: None,
         }
     }
 }
@@ -60,7 +75,7 @@ impl Settings {
             morris_trajectories: s.morris_trajectories.unwrap_or(d.morris_trajectories),
             reliability_samples: s.reliability_samples.unwrap_or(d.reliability_samples),
             bootstrap: s.bootstrap.unwrap_or(d.bootstrap),
-            design_file: None,
+            design: None,
         }
     }
 }
@@ -260,8 +275,8 @@ struct Chosen {
 fn chosen_design(problem: &Problem, settings: &Settings, spec: Option<&OptSpec>) -> Result<Chosen> {
     let mut shadow_prices = Vec::new();
     let mut solve_evals = 0;
-    let (design, source) = match (&settings.design_file, spec) {
-        (Some(p), _) => (crate::problem::read_design_file(p)?.design, p.display().to_string()),
+    let (design, source) = match (&settings.design, spec) {
+        (Some(c), _) => (c.design, c.source.clone()),
         (None, Some(s)) => {
             let sol = solve(s, &|| {})?;
             solve_evals = sol.stats.evaluations;

@@ -12,7 +12,9 @@ use crate::model::{Design, MetricInfo, Range, Terrain, Variant};
 pub use crate::problem::schema::{DistSpec, SensitivitySpec};
 use crate::sweep::SlipPoint;
 pub use crate::uncertainty::{default_distributions, distributions, inputs, TerrainDist, PHYSICAL};
-pub use analyse::{analyse, analyse_with_progress, MorrisRow, ReliabilityRow, Sensitivity, Settings, SobolRow};
+pub use analyse::{
+    analyse, analyse_with_progress, DesignChoice, MorrisRow, ReliabilityRow, Sensitivity, Settings, SobolRow,
+};
 
 /// What is evaluated: a design on a terrain at a slip point, read out as a list of metrics.
 #[derive(Clone, Debug)]
@@ -246,7 +248,7 @@ pub fn one_at_a_time(target: &Target, params: &[Param], limits: &[(Option<f64>, 
 
 /// Local sensitivity of the objective and every constrained metric at the optimum, over the
 /// free design variables (integers fixed) and the terrain parameters.
-pub fn local_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve::Solution) -> Vec<LocalRow> {
+pub fn local_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve::Optimum) -> Vec<LocalRow> {
     let target = Target {
         design: sol.design,
         terrain: spec.problem.terrain,
@@ -259,7 +261,7 @@ pub fn local_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solv
 
 /// The one-at-a-time table of the objective at the optimum, over the free design variables
 /// (integers held) and the terrain parameters.
-pub fn oat_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve::Solution) -> Vec<OatRow> {
+pub fn oat_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve::Optimum) -> Vec<OatRow> {
     let target = Target {
         design: sol.design,
         terrain: spec.problem.terrain,

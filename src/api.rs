@@ -1,0 +1,388 @@
+//! The library's front door: read a [`Problem`], then [`evaluate`], [`solve`], [`sensitivity`],
+//! [`sweep`] or [`calibrate`] it. Each takes an options struct with a `Default`, returns a
+//! result type that is [`Serialize`] (its JSON is what the command's `--format json` prints),
+//! and fails with the same typed [`Error`] the command line prints. The commands of the
+//! `trackopt` binary and the integration tests call these and nothing below them.
+//!
+//! ```
+//! use trackopt::{Problem, SolveOptions, Quiet};
+//!
+//! let problem = Problem::from_path("problems/sepang-max-te.json")?;
+//! let solution = trackopt::solve(&problem, &SolveOptions::default(), &Quiet)?;
+//! assert_eq!(solution.status(), trackopt::Status::Optimal);
+//! assert!(solution.objective() > 0.79); // η at 10 % slip, against 0.7511 for Table 6
+//! let json = serde_json::to_value(&solution).unwrap(); // = `trackopt solve --format json`
+//! assert_eq!(json["design"]["road_wheels"], 4);
+//! let at_optimum = problem.clone().with_design_of(solution.design());
+//! let eval = trackopt::evaluate(&at_optimum, &trackopt::EvalOptions::default())?;
+//! assert_eq!(eval.performance.tractive_efficiency, solution.objective());
+//! # Ok::<(), trackopt::Error>(())
+//! ```
+
+use std::time::{Duration, Instant};
+
+use serde::{Serialize, Serializer};
+
+use crate::calibrate::{calibrate_with_progress, Calibration};
+use crate::error::{Error, Result};
+use crate::model::{evaluate as evaluate_model, Design, Performance, Terrain};
+use crate::opt::given::{given, Broken, Given};
+use crate::opt::solve::{solve as solve_spec, BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
+use crate::opt::spec::{OptSpec, Sense};
+use crate::opt::warnings::{warnings, Warning};
+use crate::problem::{DesignSpec, Problem};
+use crate::progress::Progress;
+use crate::sensitivity::{analyse_with_progress, local_at_optimum, DesignChoice, LocalRow, Sensitivity, Settings};
+use crate::sweep::{peak_efficiency, peak_index, slip_grid, sweep as sweep_model};
+
+pub use crate::opt::solve::Status;
+
+/// Options of [`evaluate`]: what overrides the problem (the design itself is replaced on the
+/// problem, with [`Problem::with_design_of`]).
+#[derive(Clone, Debug, Default)]
+pub struct EvalOptions {
+    /// The slip, fraction in (0, 1); `None`: the problem's `operating.slip`.
+    pub slip: Option<f64>,
+}
+
+/// One design at one slip: the JSON of `trackopt eval --format json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Evaluation {
+    pub name: String,
+    /// The model variant's name.
+    pub model: &'static str,
+    pub design: Design,
+    pub terrain: Terrain,
+    pub performance: Performance,
+}
+
+/// The problem with a slip override applied and checked (`--slip`).
+pub fn with_slip(mut problem: Problem, slip: Option<f64>) -> Result<Problem> {
+    if let Some(s) = slip {
+        problem.operating.slip = s;
+        problem.operating.check().map_err(|e| Error::Argument(format!("--slip: {e}")))?;
+    }
+    Ok(problem)
+}
+
+/// Evaluates the problem's design on its terrain at its slip (or `opts.slip`): every
+/// intermediate quantity of the model (docs/MODEL.md §3).
+pub fn evaluate(problem: &Problem, opts: &EvalOptions) -> Result<Evaluation> {
+    let problem = with_slip(problem.clone(), opts.slip)?;
+    let performance = evaluate_model(&problem.design, &problem.terrain, &problem.operating, problem.variant)
+        .map_err(|e| Error::model(&problem.file, e))?;
+    Ok(Evaluation {
+        name: problem.name,
+        model: problem.variant.name(),
+        design: problem.design,
+        terrain: problem.terrain,
+        performance,
+    })
+}
+
+/// Options of [`solve`]: what overrides the problem's `solver` section.
+#[derive(Clone, Debug, Default)]
+pub struct SolveOptions {
+    /// The seed of the search; `None`: `solver.seed` (or its default).
+    pub seed: Option<u64>,
+}
+
+impl SolveOptions {
+    /// The problem with these overrides written into its `solver` section, so that what is
+    /// written back out (`problem.json`, the HTML report) carries them.
+    pub fn apply(&self, mut problem: Problem) -> Problem {
+        if let Some(seed) = self.seed {
+            problem.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
+        }
+        problem
+    }
+}
+
+/// The constrained optimum of a problem, with the problem file's own design evaluated beside it
+/// and the local sensitivity at the optimum. Its JSON is `trackopt solve --format json`.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    spec: OptSpec,
+    optimum: Optimum,
+    given: Given,
+    local: Vec<LocalRow>,
+    wall: Duration,
+}
+
+impl Solution {
+    /// `optimal`, `feasible` or `infeasible` (see [`Status`]); [`Solution::status_reason`] says why.
+    pub fn status(&self) -> Status {
+        self.optimum.status
+    }
+    /// Why the status is what it is.
+    pub fn status_reason(&self) -> &str {
+        &self.optimum.status_reason
+    }
+    /// The objective's value at the optimum.
+    pub fn objective(&self) -> f64 {
+        self.optimum.objective
+    }
+    /// The optimum design, its sprocket resolved.
+    pub fn design(&self) -> &Design {
+        &self.optimum.design
+    }
+    /// Every quantity of the model at the optimum, at the objective's slip.
+    pub fn performance(&self) -> &Performance {
+        &self.optimum.performance
+    }
+    /// The whole outcome of the search: constraints with their multipliers, variables, branches,
+    /// solver statistics, and the chance constraint's verification.
+    pub fn optimum(&self) -> &Optimum {
+        &self.optimum
+    }
+    /// The optimisation problem as checked (variables, limits, objective, settings).
+    pub fn spec(&self) -> &OptSpec {
+        &self.spec
+    }
+    /// The problem file's own design, evaluated against the same limits.
+    pub fn given(&self) -> &Given {
+        &self.given
+    }
+    /// The local sensitivity of the objective and each constrained metric at the optimum.
+    pub fn local_sensitivity(&self) -> &[LocalRow] {
+        &self.local
+    }
+    /// The wall time of the search (not in the JSON, which is deterministic).
+    pub fn wall_time(&self) -> Duration {
+        self.wall
+    }
+    /// For an infeasible problem, the diagnosis the command line ends with (exit code 3): the
+    /// limits that conflict at the least-violation design.
+    pub fn infeasibility(&self) -> Option<Error> {
+        (self.status() == Status::Infeasible).then(|| {
+            let names: Vec<&str> = self.optimum.conflicts.iter().map(|(n, _)| n.as_str()).collect();
+            Error::Infeasible(if names.is_empty() {
+                "no design keeps every limit; the report shows the least-violation design".into()
+            } else {
+                format!(
+                    "no design keeps every limit (conflicting: {}); the report shows the least-violation design",
+                    names.join(", ")
+                )
+            })
+        })
+    }
+}
+
+/// Solves the problem's optimisation (`objective`, `variables`, `constraints`, `solver`, and a
+/// chance constraint for a `reliability` section), reporting each decided integer branch to
+/// `progress`. An infeasible problem is a solution with status `infeasible` (the least-violation
+/// design); when no design can be evaluated at all, the error is [`Error::Infeasible`].
+pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) -> Result<Solution> {
+    let spec = OptSpec::from_problem(opts.apply(problem.clone()))?;
+    progress.begin("integer branches", Some(spec.branches().len() as u64));
+    let started = Instant::now();
+    let optimum = solve_spec(&spec, &|| progress.step());
+    progress.finish();
+    let optimum = optimum?;
+    let wall = started.elapsed();
+    let given = given(&spec);
+    let local = local_at_optimum(&spec, &optimum);
+    Ok(Solution { spec, optimum, given, local, wall })
+}
+
+#[derive(Serialize)]
+struct ObjectiveOut {
+    name: &'static str,
+    sense: &'static str,
+    value: f64,
+    slip: f64,
+}
+
+#[derive(Serialize)]
+struct GivenOut<'a> {
+    design: DesignSpec,
+    performance: Option<&'a Performance>,
+    objective: Option<f64>,
+    broken_limits: &'a [Broken],
+    /// Design warnings of the given design (see `warnings`).
+    warnings: Vec<Warning>,
+    error: Option<String>,
+}
+
+#[derive(Serialize)]
+struct SensitivityOut<'a> {
+    /// The metrics differentiated: the objective first, then each constrained metric.
+    metrics: Vec<&'static str>,
+    local: &'a [LocalRow],
+}
+
+#[derive(Serialize)]
+struct Conflict<'a> {
+    name: &'a str,
+    violation: f64,
+}
+
+#[derive(Serialize)]
+struct SolveOut<'a> {
+    name: &'a str,
+    status: Status,
+    status_reason: &'a str,
+    objective: ObjectiveOut,
+    /// Valid problem input as it is (one sprocket field): `--design result.json` reads it back.
+    design: DesignSpec,
+    performance: &'a Performance,
+    constraints: &'a [ConstraintReport],
+    variables: &'a [VariableReport],
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    conflicts: Vec<Conflict<'a>>,
+    /// Design warnings of the optimum: what an engineer wants to know even when the problem does
+    /// not constrain it (more than one empty wheel slot, peak pressure over a mean-pressure
+    /// limit, the CG within 10 % of lift-off).
+    warnings: Vec<Warning>,
+    integer_branches: &'a [BranchReport],
+    given_design: GivenOut<'a>,
+    sensitivity: SensitivityOut<'a>,
+    solver: &'a SolverStats,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reliability: Option<&'a crate::opt::reliability::Outcome>,
+}
+
+/// The metrics of the local sensitivity: the objective first, then each constrained metric.
+pub fn sensitivity_metrics(spec: &OptSpec) -> Vec<&'static str> {
+    std::iter::once(spec.objective.metric.name).chain(spec.constraints.iter().map(|c| c.metric.name)).collect()
+}
+
+impl Serialize for Solution {
+    /// `trackopt solve --format json` (docs/MODEL.md §9). Deterministic: no wall time.
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        let (spec, sol, g) = (&self.spec, &self.optimum, &self.given);
+        SolveOut {
+            name: &spec.problem.name,
+            status: sol.status,
+            status_reason: &sol.status_reason,
+            objective: ObjectiveOut {
+                name: spec.objective.metric.name,
+                sense: match spec.objective.sense {
+                    Sense::Maximize => "maximize",
+                    Sense::Minimize => "minimize",
+                },
+                value: sol.objective,
+                slip: sol.slip,
+            },
+            design: DesignSpec::from(&sol.design),
+            performance: &sol.performance,
+            constraints: &sol.constraints,
+            variables: &sol.variables,
+            conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n, violation: *v }).collect(),
+            warnings: warnings(spec, &sol.performance),
+            integer_branches: &sol.branches,
+            given_design: GivenOut {
+                design: DesignSpec::from(&g.design),
+                performance: g.performance.as_ref().ok(),
+                objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
+                broken_limits: &g.broken,
+                warnings: g.performance.as_ref().map_or(Vec::new(), |p| warnings(spec, p)),
+                error: g.performance.as_ref().err().cloned(),
+            },
+            sensitivity: SensitivityOut { metrics: sensitivity_metrics(spec), local: &self.local },
+            solver: &sol.stats,
+            reliability: sol.reliability.as_ref(),
+        }
+        .serialize(serializer)
+    }
+}
+
+/// Options of [`sensitivity`]: what overrides the problem's `sensitivity` section.
+#[derive(Clone, Debug, Default)]
+pub struct SensitivityOptions {
+    /// The design analysed, with where it came from; `None`: the optimum of a `solve` of the
+    /// problem (or the problem's design when it has no objective).
+    pub design: Option<DesignChoice>,
+    /// Saltelli base samples N (a power of two).
+    pub samples: Option<usize>,
+    /// Seed of all sampling.
+    pub seed: Option<u64>,
+}
+
+impl SensitivityOptions {
+    /// The analysis settings: the problem's `sensitivity` section over the defaults, then these.
+    pub fn settings(&self, problem: &Problem) -> Settings {
+        let mut s = Settings::from_problem(problem);
+        s.samples = self.samples.unwrap_or(s.samples);
+        s.seed = self.seed.unwrap_or(s.seed);
+        s.design.clone_from(&self.design);
+        s
+    }
+}
+
+/// Local, one-at-a-time and global sensitivity around the chosen design, with the probability
+/// that each limit holds on the terrain distribution (the JSON of `trackopt sensitivity`).
+pub fn sensitivity(problem: &Problem, opts: &SensitivityOptions, progress: &dyn Progress) -> Result<Sensitivity> {
+    analyse_with_progress(problem, &opts.settings(problem), progress)
+}
+
+/// Options of [`sweep`]: the slip grid.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepOptions {
+    pub from: f64,
+    pub to: f64,
+    pub step: f64,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions { from: 0.01, to: 0.50, step: 0.01 }
+    }
+}
+
+/// The slip of the largest efficiency on the grid and refined between its ends.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Peak {
+    /// Grid slip of the largest η.
+    pub grid_slip: f64,
+    pub grid_tractive_efficiency: f64,
+    /// Slip of the largest η refined by golden-section search inside the swept range.
+    pub refined_slip: f64,
+    pub refined_tractive_efficiency: f64,
+}
+
+/// Slip curves of the problem's design: the JSON of `trackopt sweep --format json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sweep {
+    pub name: String,
+    /// The model variant's name.
+    pub model: &'static str,
+    pub peak: Peak,
+    /// One evaluation per grid slip.
+    pub rows: Vec<Performance>,
+    /// The index of the row with the largest η.
+    #[serde(skip)]
+    pub peak_row: usize,
+}
+
+/// Evaluates the problem's design over a slip grid and finds the slip of peak efficiency.
+pub fn sweep(problem: &Problem, opts: &SweepOptions) -> Result<Sweep> {
+    let slips = slip_grid(opts.from, opts.to, opts.step).map_err(Error::Argument)?;
+    let model_err = |e| Error::model(&problem.file, e);
+    let rows = sweep_model(&problem.design, &problem.terrain, problem.variant, &slips).map_err(model_err)?;
+    let k = peak_index(&rows).expect("a grid has at least one point");
+    let (lo, hi) = (opts.from, opts.to);
+    let (refined_slip, refined) = if hi > lo {
+        peak_efficiency(&problem.design, &problem.terrain, problem.variant, lo, hi).map_err(model_err)?
+    } else {
+        (rows[k].slip, rows[k])
+    };
+    let peak = Peak {
+        grid_slip: rows[k].slip,
+        grid_tractive_efficiency: rows[k].tractive_efficiency,
+        refined_slip,
+        refined_tractive_efficiency: refined.tractive_efficiency,
+    };
+    Ok(Sweep { name: problem.name.clone(), model: problem.variant.name(), peak, rows, peak_row: k })
+}
+
+/// Options of [`calibrate`] (everything is in the problem's `calibrate` section today).
+#[derive(Clone, Debug, Default)]
+pub struct CalibrateOptions {}
+
+/// Fits the problem's `calibrate.fit` parameters to its field data by bounded weighted least
+/// squares, with standard errors, correlations and leave-one-out errors (the JSON of
+/// `trackopt calibrate`).
+pub fn calibrate(problem: &Problem, _opts: &CalibrateOptions, progress: &dyn Progress) -> Result<Calibration> {
+    calibrate_with_progress(problem, progress)
+}
