@@ -1,61 +1,76 @@
 //! Text reports: the design laid out like the paper's Table 6 and the performance grouped like
 //! the paper (sinkage, angles, slips, thrust, resistance, power). Shared by `eval` and `solve`.
 
-use crate::model::{metric, Design, Performance, Terrain, TERRAIN_FIELDS};
+use crate::model::{Design, Metric, Performance, Terrain, TERRAIN_FIELDS};
 use crate::table::{num, sig, Table};
 
 /// The performance metrics shown in reports, grouped like the paper.
-pub const PERFORMANCE_SECTIONS: &[(&str, &[&str])] = &[
+pub const PERFORMANCE_SECTIONS: &[(&str, &[Metric])] = &[
     (
         "Pressure and sinkage (Eq. 1–4)",
         &[
-            "ground_pressure_kpa",
-            "pressure_front_kpa",
-            "pressure_rear_kpa",
-            "peak_ground_pressure_kpa",
-            "mean_maximum_pressure_kpa",
-            "sinkage_front_m",
-            "sinkage_main_m",
-            "sinkage_rear_m",
-            "max_sinkage_m",
+            Metric::GroundPressureKpa,
+            Metric::PressureFrontKpa,
+            Metric::PressureRearKpa,
+            Metric::PeakGroundPressureKpa,
+            Metric::MeanMaximumPressureKpa,
+            Metric::SinkageFrontM,
+            Metric::SinkageMainM,
+            Metric::SinkageRearM,
+            Metric::MaxSinkageM,
         ],
     ),
     (
         "Angles and contact arcs (Eq. 5–7)",
-        &["trim_angle_deg", "entry_angle_deg", "exit_angle_deg", "arc_length_front_m", "arc_length_rear_m"],
+        &[
+            Metric::TrimAngleDeg,
+            Metric::EntryAngleDeg,
+            Metric::ExitAngleDeg,
+            Metric::ArcLengthFrontM,
+            Metric::ArcLengthRearM,
+        ],
     ),
-    ("Slip (Eq. 8–11)", &["slip", "slip_front", "slip_main", "slip_rear"]),
-    ("Thrust (Eq. 12–20)", &["grouser_angle_deg", "thrust_front_kn", "thrust_main_kn", "thrust_rear_kn", "thrust_kn"]),
+    ("Slip (Eq. 8–11)", &[Metric::Slip, Metric::SlipFront, Metric::SlipMain, Metric::SlipRear]),
+    (
+        "Thrust (Eq. 12–20)",
+        &[Metric::GrouserAngleDeg, Metric::ThrustFrontKn, Metric::ThrustMainKn, Metric::ThrustRearKn, Metric::ThrustKn],
+    ),
     (
         "Motion resistance (Eq. 21–28)",
-        &["compaction_kn", "bulldozing_kn", "internal_kn", "resistance_kn", "motion_resistance_coeff"],
+        &[
+            Metric::CompactionKn,
+            Metric::BulldozingKn,
+            Metric::InternalKn,
+            Metric::ResistanceKn,
+            Metric::MotionResistanceCoeff,
+        ],
     ),
     (
         "Drawbar pull, power and efficiency (Eq. 29–33)",
         &[
-            "drawbar_pull_kn",
-            "drawbar_pull_coeff",
-            "engine_power_kw",
-            "drawbar_power_kw",
-            "tractive_efficiency",
-            "sprocket_torque_knm",
-            "sprocket_speed_rpm",
-            "sprocket_power_kw",
+            Metric::DrawbarPullKn,
+            Metric::DrawbarPullCoeff,
+            Metric::EnginePowerKw,
+            Metric::DrawbarPowerKw,
+            Metric::TractiveEfficiency,
+            Metric::SprocketTorqueKnm,
+            Metric::SprocketSpeedRpm,
+            Metric::SprocketPowerKw,
         ],
     ),
     (
         "Sprocket and road wheels (Eq. 34–36)",
         &[
-            "speed_fluctuation",
-            "sprocket_to_pitch",
-            "road_wheel_spacing_m",
-            "wheel_spacing_to_pitch",
-            "max_road_wheels",
-            "road_wheel_spare_slots",
-            "road_wheel_fit_m",
-            "footprint_m2",
-            "cg_offset_ratio",
-            "turning_resistance_knm",
+            Metric::SpeedFluctuation,
+            Metric::SprocketToPitch,
+            Metric::RoadWheelSpacingM,
+            Metric::WheelSpacingToPitch,
+            Metric::MaxRoadWheels,
+            Metric::RoadWheelSpareSlots,
+            Metric::RoadWheelFitM,
+            Metric::FootprintM2,
+            Metric::CgOffsetRatio,
+            Metric::TurningResistanceKnm,
         ],
     ),
 ];
@@ -74,12 +89,12 @@ pub fn performance_tables(columns: &[(&str, &Performance)], mark: &dyn Fn(&str, 
         let mut header = vec!["quantity", "metric", "unit", "equation"];
         header.extend(columns.iter().map(|(l, _)| *l));
         let mut t = Table::new(&header);
-        for name in *names {
-            let m = metric(name).expect("section names are metric names");
+        for id in *names {
+            let m = id.info();
             let mut row =
                 vec![m.description.to_string(), format!("`{}`", m.name), m.unit.to_string(), m.equation.to_string()];
             for (k, (_, p)) in columns.iter().enumerate() {
-                row.push(format!("{}{}", format_metric((m.get)(p)), mark(name, k)));
+                row.push(format!("{}{}", format_metric((m.get)(p)), mark(m.name, k)));
             }
             t.row(row);
         }

@@ -237,13 +237,13 @@ fn shadow_prices_agree_with_re_solves() {
 #[test]
 fn max_te_optimum_is_sinkage_bound_and_positive_price() {
     let s = solve(&spec_with_seed("problems/sepang-max-te.json", 1), &|| {}).unwrap();
-    let sink = s.constraints.iter().find(|c| c.name == "max_sinkage_m").unwrap();
+    let sink = s.constraints.iter().find(|c| c.name == trackopt::model::Metric::MaxSinkageM).unwrap();
     assert!(sink.active && sink.multiplier > 0.0, "{sink:?}");
     assert!((s.performance.max_sinkage_m - 0.10).abs() < 1e-8);
     // Minimum footprint: the 17 kPa limit binds, so 2BL = W/17 exactly.
     let f = solve(&spec_with_seed("problems/sepang-min-footprint.json", 1), &|| {}).unwrap();
     assert!((f.objective - 19.62 / 17.0).abs() < 1e-6, "{}", f.objective);
-    let p = f.constraints.iter().find(|c| c.name == "ground_pressure_kpa").unwrap();
+    let p = f.constraints.iter().find(|c| c.name == trackopt::model::Metric::GroundPressureKpa).unwrap();
     // ∂(W/σ)/∂σ = −W/σ² at σ = 17.
     assert!((p.multiplier + 19.62 / 289.0).abs() < 1e-5, "{}", p.multiplier);
 }

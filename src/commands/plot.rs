@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use super::sweep::SweepOptions;
 use crate::error::{Error, Result};
 use crate::io::write_atomic_bytes;
+use crate::model::Metric;
 use crate::opt::front::{footprint_front, footprint_limits};
 use crate::opt::given::given;
 use crate::opt::solve::Optimum;
@@ -109,12 +110,12 @@ pub fn tornado_from_rows(
     at: &str,
     path: &Path,
 ) -> Result<PlotSummary> {
-    let scale = if metric.name == "tractive_efficiency" { 100.0 } else { 1.0 };
+    let scale = if metric.id == Metric::TractiveEfficiency { 100.0 } else { 1.0 };
     let unit = if scale == 100.0 { "%" } else { metric.unit };
     plot::tornado::tornado(
         &format!(
             "One at a time ±10 %: {} {at} of {name}",
-            if metric.name == "tractive_efficiency" { "η" } else { metric.name }
+            if metric.id == Metric::TractiveEfficiency { "η" } else { metric.name }
         ),
         &format!("{}, {unit}", metric.description),
         scale * baseline,
@@ -129,7 +130,7 @@ pub fn solve_plots(solution: &crate::api::Solution, dir: &Path) -> Result<String
     create_dir(dir)?;
     let mut out = String::new();
     let o = &spec.objective;
-    if o.metric.name == "tractive_efficiency" && o.sense == crate::opt::spec::Sense::Maximize {
+    if o.metric.id == Metric::TractiveEfficiency && o.sense == crate::opt::spec::Sense::Maximize {
         out.push_str(&tradeoff_of_solution(spec, sol, &dir.join("tradeoff.svg"))?.describe());
     }
     out.push_str(&tornado_of_solution(spec, sol, &dir.join("tornado.svg"))?.describe());

@@ -6,7 +6,7 @@ use super::{to_json, Format};
 use crate::api::{sensitivity_metrics, Solution};
 use crate::error::{Error, Result};
 use crate::io::write_set;
-use crate::model::Design;
+use crate::model::{Design, Metric};
 use crate::opt::given::Given;
 use crate::opt::solve::{BranchReport, BranchStatus, ConstraintReport, Optimum, Status, VariableReport};
 use crate::opt::spec::{OptSpec, Sense};
@@ -162,7 +162,7 @@ fn symbol(name: &str) -> &str {
 /// metrics in their unit.
 fn objective_change(spec: &OptSpec, delta: f64) -> String {
     let m = spec.objective.metric;
-    if m.name == "tractive_efficiency" {
+    if m.id == Metric::TractiveEfficiency {
         format!("{} points", signed(100.0 * delta, 3))
     } else if m.unit == "-" {
         signed(delta, 3)
@@ -201,7 +201,7 @@ fn objective_line(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
             } else {
                 String::new()
             };
-            let rel = if m.name == "tractive_efficiency" { String::new() } else { rel };
+            let rel = if m.id == Metric::TractiveEfficiency { String::new() } else { rel };
             format!(" (given design {}, {}{rel})", with_unit(gv, m.unit), objective_change(spec, sol.objective - gv))
         }
         Err(_) => " (the given design cannot be evaluated)".into(),
@@ -234,7 +234,7 @@ fn headline(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
                 out.push_str("- the given design breaks:\n");
             }
             for b in &g.broken {
-                let m = crate::model::metric(&b.name).expect("constraint metrics exist");
+                let m = b.name.info();
                 let bound = match (b.lower, b.upper) {
                     (Some(lo), _) if b.value < lo => format!("below its min {}", num(lo)),
                     (_, Some(hi)) => format!("above its max {}", num(hi)),
@@ -286,7 +286,7 @@ fn binding_text(spec: &OptSpec, sol: &Optimum) -> String {
     }
     out.push_str("- binding limits (what relaxing each buys, from the duals):\n");
     for c in priced {
-        let m = crate::model::metric(&c.name).expect("constraint metrics exist");
+        let m = c.name.info();
         let (step, label) = natural_step(m.unit);
         let upper_binds = upper_binds(c);
         let dir = if upper_binds { 1.0 } else { -1.0 };
@@ -330,7 +330,7 @@ fn performance_text(sol: &Optimum, g: &Given) -> String {
     let mut out = String::from("## Performance at the optimum\n\n");
     match &g.performance {
         Ok(gp) => {
-            let broken: Vec<&str> = g.broken.iter().map(|b| b.name.as_str()).collect();
+            let broken: Vec<&str> = g.broken.iter().map(|b| b.name.name()).collect();
             out.push_str(&performance_tables(&[("optimum", &sol.performance), (GIVEN, gp)], &|name, col| {
                 if col == 1 && broken.contains(&name) {
                     " ✗".into()
@@ -372,7 +372,7 @@ fn constraints_text(spec: &OptSpec, sol: &Optimum) -> String {
     if !priced.is_empty() {
         out.push_str("\nWhat relaxing a binding limit buys (shadow price × a natural step; re-solve in brackets):\n\n");
         for c in priced {
-            let m = crate::model::metric(&c.name).expect("constraint metrics exist");
+            let m = c.name.info();
             let (step, label) = natural_step(m.unit);
             // Relaxing means raising an upper limit or lowering a lower one.
             let upper_binds = upper_binds(c);

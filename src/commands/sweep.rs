@@ -3,7 +3,7 @@
 use super::{to_json, Format};
 use crate::api::Sweep;
 use crate::error::Result;
-use crate::model::{metric, Performance};
+use crate::model::Metric;
 use crate::problem::Problem;
 use crate::table::{num, sig, Csv, Table};
 
@@ -16,19 +16,19 @@ pub struct SweepOptions {
 }
 
 /// Columns of the sweep table and CSV.
-pub const SWEEP_COLUMNS: &[&str] = &[
-    "slip",
-    "thrust_kn",
-    "resistance_kn",
-    "drawbar_pull_kn",
-    "tractive_efficiency",
-    "motion_resistance_coeff",
-    "drawbar_pull_coeff",
-    "engine_power_kw",
-    "drawbar_power_kw",
-    "sprocket_torque_knm",
-    "slip_front",
-    "slip_rear",
+pub const SWEEP_COLUMNS: &[Metric] = &[
+    Metric::Slip,
+    Metric::ThrustKn,
+    Metric::ResistanceKn,
+    Metric::DrawbarPullKn,
+    Metric::TractiveEfficiency,
+    Metric::MotionResistanceCoeff,
+    Metric::DrawbarPullCoeff,
+    Metric::EnginePowerKw,
+    Metric::DrawbarPowerKw,
+    Metric::SprocketTorqueKnm,
+    Metric::SlipFront,
+    Metric::SlipRear,
 ];
 
 /// Runs `sweep`.
@@ -36,13 +36,13 @@ pub fn run(problem: &Problem, opts: &SweepOptions) -> Result<String> {
     let sw = crate::api::sweep(problem, &opts.grid)?;
     let Sweep { peak, rows, peak_row: k, .. } = &sw;
     let k = *k;
-    let value = |p: &Performance, c: &str| (metric(c).expect("sweep columns are metrics").get)(p);
     Ok(match opts.format {
         Format::Json => to_json(&sw),
         Format::Csv => {
-            let mut csv = Csv::new(&[SWEEP_COLUMNS, &["peak"]].concat());
+            let header: Vec<&str> = SWEEP_COLUMNS.iter().map(|c| c.name()).chain(["peak"]).collect();
+            let mut csv = Csv::new(&header);
             for (i, p) in rows.iter().enumerate() {
-                let cells = SWEEP_COLUMNS.iter().map(|c| value(p, c).to_string());
+                let cells = SWEEP_COLUMNS.iter().map(|c| c.of(p).to_string());
                 csv.row(cells.chain(std::iter::once(u8::from(i == k).to_string())));
             }
             csv.finish()
@@ -63,7 +63,7 @@ pub fn run(problem: &Problem, opts: &SweepOptions) -> Result<String> {
             for (i, p) in rows.iter().enumerate() {
                 let mut cells: Vec<String> = SWEEP_COLUMNS
                     .iter()
-                    .map(|c| if *c == "slip" { num(p.slip) } else { sig(value(p, c), 4) })
+                    .map(|c| if *c == Metric::Slip { num(p.slip) } else { sig(c.of(p), 4) })
                     .collect();
                 cells.push(if i == k { "◀ peak η".into() } else { String::new() });
                 t.row(cells);

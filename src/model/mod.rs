@@ -72,6 +72,8 @@ impl Operating {
 /// One named scalar output of the model: its unit, its equation and how to read it.
 #[derive(Clone, Copy)]
 pub struct MetricInfo {
+    /// Its typed name.
+    pub id: Metric,
     pub name: &'static str,
     pub unit: &'static str,
     pub equation: &'static str,
@@ -86,7 +88,7 @@ impl std::fmt::Debug for MetricInfo {
 }
 
 macro_rules! performance {
-    ($( $field:ident : $unit:literal, $eq:literal, $doc:literal; )*) => {
+    ($( $variant:ident $field:ident : $unit:literal, $eq:literal, $doc:literal; )*) => {
         /// Every quantity the model computes for one design at one slip. Names carry units.
         #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
         pub struct Performance {
@@ -96,12 +98,23 @@ macro_rules! performance {
             pub steerability_margin: Option<f64>,
         }
 
-        /// The metrics a problem file can constrain or optimise, one per numeric field of
-        /// [`Performance`], plus `steerability_margin`.
+        /// A metric by its typed name: one per numeric field of [`Performance`], plus
+        /// `steerability_margin`. Its text form is the field's name ([`Metric::name`],
+        /// [`std::str::FromStr`]); [`Metric::info`] gives its unit, equation and description.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        #[non_exhaustive]
+        pub enum Metric {
+            $( #[doc = $doc] $variant, )*
+            /// steerability margin of skid steering (needs design.tread_m)
+            SteerabilityMargin,
+        }
+
+        /// The metrics a problem file can constrain or optimise, in [`Metric`]'s order.
         pub const METRICS: &[MetricInfo] = &[
-            $( MetricInfo { name: stringify!($field), unit: $unit, equation: $eq, description: $doc,
-                            get: |p: &Performance| p.$field }, )*
-            MetricInfo { name: "steerability_margin", unit: "-", equation: "Wong: 2(μ − f_r)/μ_l − L/T",
+            $( MetricInfo { id: Metric::$variant, name: stringify!($field), unit: $unit, equation: $eq,
+                            description: $doc, get: |p: &Performance| p.$field }, )*
+            MetricInfo { id: Metric::SteerabilityMargin, name: "steerability_margin", unit: "-",
+                         equation: "Wong: 2(μ − f_r)/μ_l − L/T",
                          description: "steerability margin of skid steering (needs design.tread_m)",
                          get: |p: &Performance| p.steerability_margin.unwrap_or(f64::NAN) },
         ];
@@ -109,60 +122,60 @@ macro_rules! performance {
 }
 
 performance! {
-    slip: "-", "operating point", "vehicle slip i";
-    ground_pressure_kpa: "kPa", "σ = W/(2BL)", "mean ground pressure";
-    pressure_front_kpa: "kPa", "p_fi = σ(1 − 6e/L)", "pressure under the idler";
-    pressure_rear_kpa: "kPa", "p_rs = σ(1 + 6e/L)", "pressure under the sprocket";
-    peak_ground_pressure_kpa: "kPa", "max(p_fi, p_rs)", "peak ground pressure";
-    mean_maximum_pressure_kpa: "kPa", "Rowland 1972: 1.26 W/(2nB√(T_p D_r))", "mean maximum pressure (Rowland)";
-    hydraulic_diameter_m: "m", "D_h = 4BL/(2(L + B)) (Eq. 1)", "hydraulic diameter of the contact";
-    sinkage_front_m: "m", "Eq. 1", "sinkage under the idler z_fi";
-    sinkage_main_m: "m", "Eq. 3–4", "mean sinkage of the main straight part z_mp";
-    sinkage_rear_m: "m", "Eq. 2", "sinkage under the sprocket z_rs";
-    max_sinkage_m: "m", "max(z_fi, z_mp, z_rs)", "largest sinkage";
-    trim_angle_deg: "deg", "Eq. 5", "trim angle θ_ti";
-    entry_angle_deg: "deg", "Eq. 6", "track entry angle at the idler θ_fi";
-    exit_angle_deg: "deg", "Eq. 6 mirrored (Eq. 7)", "track exit angle at the sprocket θ_rs";
-    arc_length_front_m: "m", "L_fib = R_fi(θ_fi + θ_ti)", "idler arc contact length";
-    arc_length_rear_m: "m", "L_rsb = R_rs(θ_rs + θ_ti)", "sprocket arc contact length";
-    slip_front: "-", "Eq. 9", "slip of the idler arc i_fi";
-    slip_main: "-", "i (default) or (i_fi + i_rs)/2 (literal, Eq. 15)", "slip of the main part i_mp";
-    slip_rear: "-", "Eq. 9 form with θ_rs (replaces Eq. 11)", "slip of the sprocket arc i_rs";
-    grouser_angle_deg: "deg", "Eq. 17: α = π/2 − H/B", "grouser-side angle α";
-    thrust_front_kn: "kN", "Eq. 14 + 17", "thrust of the idler arc (bottom and sides)";
-    thrust_main_kn: "kN", "Eq. 15 + 18", "thrust of the main part (bottom and sides)";
-    thrust_rear_kn: "kN", "Eq. 16 + 19", "thrust of the sprocket arc (bottom and sides)";
-    thrust_kn: "kN", "Eq. 20", "total thrust F_tt";
-    compaction_kn: "kN", "Eq. 21–23", "compaction resistance R_c";
-    bulldozing_front_kn: "kN", "Eq. 24", "bulldozing resistance at the idler";
-    bulldozing_main_kn: "kN", "Eq. 25", "bulldozing resistance of the main part";
-    bulldozing_rear_kn: "kN", "Eq. 26", "bulldozing resistance at the sprocket";
-    bulldozing_kn: "kN", "Eq. 24–26, summed as Eq. 28", "total bulldozing resistance R_bull";
-    internal_kn: "kN", "Eq. 27", "internal resistance R_in";
-    resistance_kn: "kN", "Eq. 28", "total motion resistance R_tm";
-    drawbar_pull_kn: "kN", "Eq. 32: DP = F_tt − R_tm", "drawbar pull";
-    engine_power_kw: "kW", "Eq. 31", "engine power P_e";
-    drawbar_power_kw: "kW", "Eq. 32", "drawbar power P_d";
-    tractive_efficiency: "-", "Eq. 33", "tractive efficiency η = P_d/P_e";
-    normal_reaction_kn: "kN", "with Eq. 29", "normal reaction F_n";
-    sprocket_torque_knm: "kN·m", "Eq. 29", "sprocket torque Q (whole vehicle)";
-    sprocket_speed_rpm: "rpm", "N_rs = v_t/(π D_rs)", "sprocket speed";
-    sprocket_power_kw: "kW", "Eq. 30", "effective sprocket power P_es";
-    speed_fluctuation: "-", "Eq. 34", "sprocket speed fluctuation δ";
-    motion_resistance_coeff: "-", "R_tm/W", "motion-resistance coefficient";
-    drawbar_pull_coeff: "-", "DP/W", "drawbar-pull coefficient";
-    thrust_coeff: "-", "F_tt/W", "thrust coefficient μ";
-    road_wheel_spacing_m: "m", "Eq. 35: s_r = D_r + G", "road-wheel spacing";
-    road_wheel_fit_m: "m", "Eq. 35–36: L − (D_rs + D_fi)/2 − n s_r", "road-wheel fit slack";
-    max_road_wheels: "-", "Eq. 36: (L − (D_rs + D_fi)/2)/s_r", "road wheels that fit (real quotient)";
-    road_wheel_spare_slots: "-", "Eq. 36 quotient − n", "empty road-wheel slots (< 1: filled)";
-    idler_center_y_m: "m", "y_cfi = R_fi − R_rs", "idler centre above the sprocket centre";
-    track_length_m: "m", "2L + π(R_fi + R_rs) + 2ΔR asin(ΔR/C)", "total track length per side L_c";
-    wheel_spacing_to_pitch: "-", "s_r/T_p", "road-wheel spacing to track pitch";
-    sprocket_to_pitch: "-", "D_rs/T_p", "sprocket pitch diameter to track pitch";
-    footprint_m2: "m²", "2BL", "ground-contact area of both tracks";
-    cg_offset_ratio: "-", "6e/L (within ±1: no lift-off)", "CG offset ratio";
-    turning_resistance_knm: "kN·m", "Wong: μ_l W L/4", "turning-moment resistance";
+    Slip slip: "-", "operating point", "vehicle slip i";
+    GroundPressureKpa ground_pressure_kpa: "kPa", "σ = W/(2BL)", "mean ground pressure";
+    PressureFrontKpa pressure_front_kpa: "kPa", "p_fi = σ(1 − 6e/L)", "pressure under the idler";
+    PressureRearKpa pressure_rear_kpa: "kPa", "p_rs = σ(1 + 6e/L)", "pressure under the sprocket";
+    PeakGroundPressureKpa peak_ground_pressure_kpa: "kPa", "max(p_fi, p_rs)", "peak ground pressure";
+    MeanMaximumPressureKpa mean_maximum_pressure_kpa: "kPa", "Rowland 1972: 1.26 W/(2nB√(T_p D_r))", "mean maximum pressure (Rowland)";
+    HydraulicDiameterM hydraulic_diameter_m: "m", "D_h = 4BL/(2(L + B)) (Eq. 1)", "hydraulic diameter of the contact";
+    SinkageFrontM sinkage_front_m: "m", "Eq. 1", "sinkage under the idler z_fi";
+    SinkageMainM sinkage_main_m: "m", "Eq. 3–4", "mean sinkage of the main straight part z_mp";
+    SinkageRearM sinkage_rear_m: "m", "Eq. 2", "sinkage under the sprocket z_rs";
+    MaxSinkageM max_sinkage_m: "m", "max(z_fi, z_mp, z_rs)", "largest sinkage";
+    TrimAngleDeg trim_angle_deg: "deg", "Eq. 5", "trim angle θ_ti";
+    EntryAngleDeg entry_angle_deg: "deg", "Eq. 6", "track entry angle at the idler θ_fi";
+    ExitAngleDeg exit_angle_deg: "deg", "Eq. 6 mirrored (Eq. 7)", "track exit angle at the sprocket θ_rs";
+    ArcLengthFrontM arc_length_front_m: "m", "L_fib = R_fi(θ_fi + θ_ti)", "idler arc contact length";
+    ArcLengthRearM arc_length_rear_m: "m", "L_rsb = R_rs(θ_rs + θ_ti)", "sprocket arc contact length";
+    SlipFront slip_front: "-", "Eq. 9", "slip of the idler arc i_fi";
+    SlipMain slip_main: "-", "i (default) or (i_fi + i_rs)/2 (literal, Eq. 15)", "slip of the main part i_mp";
+    SlipRear slip_rear: "-", "Eq. 9 form with θ_rs (replaces Eq. 11)", "slip of the sprocket arc i_rs";
+    GrouserAngleDeg grouser_angle_deg: "deg", "Eq. 17: α = π/2 − H/B", "grouser-side angle α";
+    ThrustFrontKn thrust_front_kn: "kN", "Eq. 14 + 17", "thrust of the idler arc (bottom and sides)";
+    ThrustMainKn thrust_main_kn: "kN", "Eq. 15 + 18", "thrust of the main part (bottom and sides)";
+    ThrustRearKn thrust_rear_kn: "kN", "Eq. 16 + 19", "thrust of the sprocket arc (bottom and sides)";
+    ThrustKn thrust_kn: "kN", "Eq. 20", "total thrust F_tt";
+    CompactionKn compaction_kn: "kN", "Eq. 21–23", "compaction resistance R_c";
+    BulldozingFrontKn bulldozing_front_kn: "kN", "Eq. 24", "bulldozing resistance at the idler";
+    BulldozingMainKn bulldozing_main_kn: "kN", "Eq. 25", "bulldozing resistance of the main part";
+    BulldozingRearKn bulldozing_rear_kn: "kN", "Eq. 26", "bulldozing resistance at the sprocket";
+    BulldozingKn bulldozing_kn: "kN", "Eq. 24–26, summed as Eq. 28", "total bulldozing resistance R_bull";
+    InternalKn internal_kn: "kN", "Eq. 27", "internal resistance R_in";
+    ResistanceKn resistance_kn: "kN", "Eq. 28", "total motion resistance R_tm";
+    DrawbarPullKn drawbar_pull_kn: "kN", "Eq. 32: DP = F_tt − R_tm", "drawbar pull";
+    EnginePowerKw engine_power_kw: "kW", "Eq. 31", "engine power P_e";
+    DrawbarPowerKw drawbar_power_kw: "kW", "Eq. 32", "drawbar power P_d";
+    TractiveEfficiency tractive_efficiency: "-", "Eq. 33", "tractive efficiency η = P_d/P_e";
+    NormalReactionKn normal_reaction_kn: "kN", "with Eq. 29", "normal reaction F_n";
+    SprocketTorqueKnm sprocket_torque_knm: "kN·m", "Eq. 29", "sprocket torque Q (whole vehicle)";
+    SprocketSpeedRpm sprocket_speed_rpm: "rpm", "N_rs = v_t/(π D_rs)", "sprocket speed";
+    SprocketPowerKw sprocket_power_kw: "kW", "Eq. 30", "effective sprocket power P_es";
+    SpeedFluctuation speed_fluctuation: "-", "Eq. 34", "sprocket speed fluctuation δ";
+    MotionResistanceCoeff motion_resistance_coeff: "-", "R_tm/W", "motion-resistance coefficient";
+    DrawbarPullCoeff drawbar_pull_coeff: "-", "DP/W", "drawbar-pull coefficient";
+    ThrustCoeff thrust_coeff: "-", "F_tt/W", "thrust coefficient μ";
+    RoadWheelSpacingM road_wheel_spacing_m: "m", "Eq. 35: s_r = D_r + G", "road-wheel spacing";
+    RoadWheelFitM road_wheel_fit_m: "m", "Eq. 35–36: L − (D_rs + D_fi)/2 − n s_r", "road-wheel fit slack";
+    MaxRoadWheels max_road_wheels: "-", "Eq. 36: (L − (D_rs + D_fi)/2)/s_r", "road wheels that fit (real quotient)";
+    RoadWheelSpareSlots road_wheel_spare_slots: "-", "Eq. 36 quotient − n", "empty road-wheel slots (< 1: filled)";
+    IdlerCenterYM idler_center_y_m: "m", "y_cfi = R_fi − R_rs", "idler centre above the sprocket centre";
+    TrackLengthM track_length_m: "m", "2L + π(R_fi + R_rs) + 2ΔR asin(ΔR/C)", "total track length per side L_c";
+    WheelSpacingToPitch wheel_spacing_to_pitch: "-", "s_r/T_p", "road-wheel spacing to track pitch";
+    SprocketToPitch sprocket_to_pitch: "-", "D_rs/T_p", "sprocket pitch diameter to track pitch";
+    FootprintM2 footprint_m2: "m²", "2BL", "ground-contact area of both tracks";
+    CgOffsetRatio cg_offset_ratio: "-", "6e/L (within ±1: no lift-off)", "CG offset ratio";
+    TurningResistanceKnm turning_resistance_knm: "kN·m", "Wong: μ_l W L/4", "turning-moment resistance";
 }
 
 /// Looks a metric up by name.
@@ -173,6 +186,62 @@ pub fn metric(name: &str) -> Option<&'static MetricInfo> {
 /// Names of all metrics.
 pub fn metric_names() -> Vec<&'static str> {
     METRICS.iter().map(|m| m.name).collect()
+}
+
+impl Metric {
+    /// The metric's unit, equation, description and accessor.
+    pub fn info(self) -> &'static MetricInfo {
+        &METRICS[self as usize]
+    }
+
+    /// Its name in problem files and reports (`tractive_efficiency`).
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+
+    /// Its value in an evaluation.
+    pub fn of(self, p: &Performance) -> f64 {
+        (self.info().get)(p)
+    }
+}
+
+impl Serialize for Metric {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl std::fmt::Display for Metric {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is no metric: its message says so, suggests the closest name (edit distance at
+/// most 2) and lists the valid ones.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}", unknown_name_message("metric", name, &metric_names()))]
+pub struct UnknownMetric {
+    pub name: String,
+}
+
+/// "unknown KIND `NAME`; did you mean `X`? valid names: a, b, …": the suggestion when one valid
+/// name is within an edit distance of 2 (the closest, first in list order on a tie).
+pub fn unknown_name_message(kind: &str, name: &str, valid: &[&str]) -> String {
+    let close = valid
+        .iter()
+        .map(|v| (strsim::levenshtein(name, v), *v))
+        .filter(|(d, _)| *d <= 2)
+        .min_by_key(|(d, _)| *d)
+        .map_or(String::new(), |(_, v)| format!(" did you mean `{v}`?"));
+    format!("unknown {kind} `{name}`;{close} valid names: {}", valid.join(", "))
+}
+
+impl std::str::FromStr for Metric {
+    type Err = UnknownMetric;
+    fn from_str(name: &str) -> Result<Metric, UnknownMetric> {
+        metric(name).map(|m| m.id).ok_or_else(|| UnknownMetric { name: name.to_string() })
+    }
 }
 
 /// Evaluates one design on one terrain at one slip (docs/MODEL.md §3, step 1–21).
@@ -409,6 +478,46 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn metric_names_parse_to_their_variant_and_back() {
+        for (k, m) in METRICS.iter().enumerate() {
+            assert_eq!(m.id as usize, k, "{}", m.name);
+            assert_eq!(m.name.parse::<Metric>(), Ok(m.id));
+            assert_eq!(m.id.name(), m.name);
+            assert_eq!(serde_json::to_value(m.id).unwrap(), m.name);
+        }
+        assert_eq!(
+            Metric::TractiveEfficiency.of(&evaluate(
+                &Design::table6(),
+                &preset("sepang-undrained-design").unwrap().terrain,
+                &Operating { slip: 0.1 },
+                Variant::Default
+            )
+            .unwrap()),
+            evaluate(
+                &Design::table6(),
+                &preset("sepang-undrained-design").unwrap().terrain,
+                &Operating { slip: 0.1 },
+                Variant::Default
+            )
+            .unwrap()
+            .tractive_efficiency
+        );
+    }
+
+    #[test]
+    fn an_unknown_metric_suggests_the_closest_name() {
+        let e = "drawbar_pul_kn".parse::<Metric>().unwrap_err().to_string();
+        assert!(
+            e.starts_with("unknown metric `drawbar_pul_kn`; did you mean `drawbar_pull_kn`? valid names: slip, "),
+            "{e}"
+        );
+        // Beyond an edit distance of 2: no suggestion, today's text.
+        let e = "efficiency".parse::<Metric>().unwrap_err().to_string();
+        assert!(e.starts_with("unknown metric `efficiency`; valid names: slip, ground_pressure_kpa, "), "{e}");
+        assert!(e.ends_with(&format!("{}", metric_names().last().unwrap())), "{e}");
+    }
 
     #[test]
     fn metric_table_reads_fields() {

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::solve::{solve, Status};
 use super::spec::{Constraint, OptSpec};
-use crate::model::metric;
+use crate::model::Metric;
 
 /// One point of the front.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -23,12 +23,12 @@ pub struct FrontPoint {
 /// Solves `spec` once per footprint limit (an extra `footprint_m2 ≤ F` constraint, on top of any
 /// the problem has). Limits with no feasible design are left out.
 pub fn footprint_front(spec: &OptSpec, limits_m2: &[f64]) -> Vec<FrontPoint> {
-    let footprint = metric("footprint_m2").expect("metric exists");
+    let footprint = Metric::FootprintM2.info();
     let mut out = Vec::new();
     for &f in limits_m2 {
         let mut s = spec.clone();
         // The problem's own footprint limits stay: the sweep only tightens the upper one.
-        let own = s.constraints.iter().position(|c| c.metric.name == "footprint_m2");
+        let own = s.constraints.iter().position(|c| c.metric.id == Metric::FootprintM2);
         let (lower, upper) = own.map_or((None, Some(f)), |k| {
             let c = s.constraints.remove(k);
             (c.lower, Some(c.upper.map_or(f, |u| u.min(f))))

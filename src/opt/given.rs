@@ -4,12 +4,12 @@
 use serde::Serialize;
 
 use super::spec::OptSpec;
-use crate::model::{Design, Performance};
+use crate::model::{Design, Metric, Performance};
 
 /// A limit of the problem that the given (paper's) design breaks.
 #[derive(Clone, Debug, Serialize)]
 pub struct Broken {
-    pub name: String,
+    pub name: Metric,
     pub value: f64,
     pub lower: Option<f64>,
     pub upper: Option<f64>,
@@ -40,7 +40,7 @@ pub fn given(spec: &OptSpec) -> Given {
             .filter_map(|c| {
                 let v = (c.metric.get)(p);
                 let bad = !crate::tol::within_limits(v, c.lower, c.upper);
-                bad.then(|| Broken { name: c.metric.name.into(), value: v, lower: c.lower, upper: c.upper })
+                bad.then(|| Broken { name: c.metric.id, value: v, lower: c.lower, upper: c.upper })
             })
             .collect(),
         Err(_) => Vec::new(),

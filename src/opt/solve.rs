@@ -26,7 +26,7 @@ use serde::Serialize;
 use super::spec::{OptSpec, Sense};
 use super::sqp::{self, NlpProblem, SqpConfig, SqpStatus};
 use crate::error::Error;
-use crate::model::{metric, sprocket_diameter_from_teeth, Design, MetricInfo, Performance};
+use crate::model::{sprocket_diameter_from_teeth, Design, Metric, MetricInfo, Performance};
 use crate::tol::{row_scale, within_limits, FEASIBILITY_TOL};
 
 /// Penalty weight on the scaled constraint violation in the swarm and simplex phases (an exact
@@ -136,7 +136,7 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
-        let ratio = metric("cg_offset_ratio").expect("metric exists");
+        let ratio = Metric::CgOffsetRatio.info();
         e.rows.push(Row { constraint: None, upper: true, limit: 1.0, scale: 1.0, metric: ratio });
         e.rows.push(Row { constraint: None, upper: false, limit: -1.0, scale: 1.0, metric: ratio });
         if let Some(p) = reference {
@@ -1034,7 +1034,7 @@ pub fn no_branch_diagnosis(outcomes: &[BranchOutcome]) -> String {
 /// A constraint at the optimum.
 #[derive(Clone, Debug, Serialize)]
 pub struct ConstraintReport {
-    pub name: String,
+    pub name: Metric,
     pub value: f64,
     pub lower: Option<f64>,
     pub upper: Option<f64>,
@@ -1438,7 +1438,7 @@ fn constraint_reports(
             .flatten()
             .fold(f64::INFINITY, f64::min);
         let mut rep = ConstraintReport {
-            name: c.metric.name.to_string(),
+            name: c.metric.id,
             value,
             lower: c.lower,
             upper: c.upper,

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::model::design::{DesignField, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE};
-use crate::model::{metric, metric_names, Design, MetricInfo};
+use crate::model::{Design, Metric, MetricInfo};
 use crate::problem::{BoundSpec, Problem};
 
 /// A continuous design variable.
@@ -234,10 +234,8 @@ fn constraints(file: &Path, cons: &BTreeMap<String, BoundSpec>, base: &Design) -
     let mut constraints = Vec::new();
     for (name, b) in cons {
         let path = format!("constraints.{name}");
-        let m = metric(name).ok_or_else(|| {
-            Error::input(file, &path, format!("unknown metric `{name}`; valid names: {}", metric_names().join(", ")))
-        })?;
-        if name == "steerability_margin" && base.tread_m.is_none() {
+        let m = name.parse::<Metric>().map_err(|e| Error::input(file, &path, e.to_string()))?.info();
+        if m.id == Metric::SteerabilityMargin && base.tread_m.is_none() {
             return Err(Error::input(file, &path, "needs design.tread_m (the track centre distance)"));
         }
         let (lower, upper) = check_bound(file, &path, b, false)?;
@@ -267,10 +265,8 @@ impl OptSpec {
             _ => return Err(Error::input(&file, "objective", "give exactly one of `maximize` and `minimize`")),
         };
         let key = if sense == Sense::Maximize { "objective.maximize" } else { "objective.minimize" };
-        let m = metric(name).ok_or_else(|| {
-            Error::input(&file, key, format!("unknown metric `{name}`; valid names: {}", metric_names().join(", ")))
-        })?;
-        if name == "steerability_margin" && base.tread_m.is_none() {
+        let m = name.parse::<Metric>().map_err(|e| Error::input(&file, key, e.to_string()))?.info();
+        if m.id == Metric::SteerabilityMargin && base.tread_m.is_none() {
             return Err(Error::input(&file, key, "needs design.tread_m (the track centre distance)"));
         }
         let slip_ok = |s: f64| s.is_finite() && s > 0.0 && s < 1.0;

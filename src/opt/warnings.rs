@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use super::spec::OptSpec;
-use crate::model::Performance;
+use crate::model::{Metric, Performance};
 use crate::table::sig;
 use crate::tol::within_limits;
 
@@ -44,7 +44,7 @@ pub fn warnings(spec: &OptSpec, p: &Performance) -> Vec<Warning> {
             ),
         });
     }
-    let mean_limit = spec.constraints.iter().find(|c| c.metric.name == "ground_pressure_kpa").and_then(|c| c.upper);
+    let mean_limit = spec.constraints.iter().find(|c| c.metric.id == Metric::GroundPressureKpa).and_then(|c| c.upper);
     if let Some(limit) = mean_limit {
         if !within_limits(p.peak_ground_pressure_kpa, None, Some(limit)) {
             out.push(Warning {

@@ -8,15 +8,16 @@ use std::path::Path;
 use super::figure::{Cell, Figure, Panel, Series};
 use super::{Kind, Marker, PlotSummary, SERIES_COLOURS};
 use crate::error::Result;
+use crate::model::Metric;
 use crate::opt::reliability::Curve;
 use crate::opt::spec::OptSpec;
 
 /// Draws a price-of-reliability curve of `spec` (the problem at its own target).
 pub fn draw(spec: &OptSpec, c: &Curve, path: &Path) -> Result<PlotSummary> {
     let m = spec.objective.metric;
-    let (scale, unit) = if m.name == "tractive_efficiency" { (100.0, "%") } else { (1.0, m.unit) };
+    let (scale, unit) = if m.id == Metric::TractiveEfficiency { (100.0, "%") } else { (1.0, m.unit) };
     let name =
-        if m.name == "tractive_efficiency" { "tractive efficiency η".to_string() } else { format!("`{}`", m.name) };
+        if m.id == Metric::TractiveEfficiency { "tractive efficiency η".to_string() } else { format!("`{}`", m.name) };
     let mut p = Panel::new(
         "Optimal objective against the reliability target",
         "target: probability that every terrain-dependent limit holds, %",

@@ -82,7 +82,7 @@ pub fn one_at_a_time(problem: &Problem) -> Result<(f64, Vec<TornadoBar>)> {
         terrain: problem.terrain,
         variant: problem.variant,
         slip: SlipPoint::Fixed(op.slip),
-        metrics: vec![crate::model::metric("tractive_efficiency").expect("metric exists")],
+        metrics: vec![crate::model::Metric::TractiveEfficiency.info()],
     };
     let mut params = Vec::new();
     for (field, _, _) in DESIGN_PARAMETERS {

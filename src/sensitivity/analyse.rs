@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::{local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, TerrainDist};
 use crate::error::{Error, Result};
 use crate::gsa::{self, MorrisConfig, ReliabilityConfig, SobolConfig};
-use crate::model::{metric, Design, MetricInfo, TERRAIN_FIELDS};
+use crate::model::{Design, Metric, MetricInfo, TERRAIN_FIELDS};
 use crate::opt::solve::{solve, ConstraintReport};
 use crate::opt::spec::OptSpec;
 use crate::problem::Problem;
@@ -291,8 +291,7 @@ fn chosen_design(problem: &Problem, settings: &Settings, spec: Option<&OptSpec>)
 /// The metrics analysed (the objective first, then the limited ones and the extras) and their limits.
 fn metrics_and_limits(problem: &Problem, spec: Option<&OptSpec>) -> Result<(Vec<&'static MetricInfo>, Vec<Bounds>)> {
     let file = &problem.file;
-    let objective: &'static MetricInfo =
-        spec.map_or(metric("tractive_efficiency").expect("exists"), |s| s.objective.metric);
+    let objective: &'static MetricInfo = spec.map_or(Metric::TractiveEfficiency.info(), |s| s.objective.metric);
     let mut metrics: Vec<&'static MetricInfo> = vec![objective];
     let mut limits: Vec<Bounds> = vec![(None, None)];
     match spec {
@@ -306,31 +305,21 @@ fn metrics_and_limits(problem: &Problem, spec: Option<&OptSpec>) -> Result<(Vec<
         None => {
             for (name, b) in problem.raw.constraints.iter().flatten() {
                 let path = format!("constraints.{name}");
-                let m = metric(name).ok_or_else(|| {
-                    Error::input(
-                        file,
-                        &path,
-                        format!(
-                            "unknown metric `{}`; valid names: {}",
-                            crate::error::excerpt(name),
-                            crate::model::metric_names().join(", ")
-                        ),
-                    )
-                })?;
+                let m = name.parse::<Metric>().map_err(|e| Error::input(file, &path, e.to_string()))?.info();
                 metrics.push(m);
                 limits.push(crate::opt::spec::check_bound(file, &path, b, false)?);
             }
         }
     }
     // The given design's drawbar pull at the operating slip, beside its efficiency.
-    let extras: &[&str] = if spec.is_none() {
-        &["tractive_efficiency", "drawbar_pull_kn", "max_sinkage_m"]
+    let extras: &[Metric] = if spec.is_none() {
+        &[Metric::TractiveEfficiency, Metric::DrawbarPullKn, Metric::MaxSinkageM]
     } else {
-        &["tractive_efficiency", "max_sinkage_m"]
+        &[Metric::TractiveEfficiency, Metric::MaxSinkageM]
     };
     for &extra in extras {
-        if !metrics.iter().any(|m| m.name == extra) {
-            metrics.push(metric(extra).expect("exists"));
+        if !metrics.iter().any(|m| m.id == extra) {
+            metrics.push(extra.info());
             limits.push((None, None));
         }
     }
