@@ -6,7 +6,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::path::Path;
-use trackopt::opt::solve::solve;
+use trackopt::opt::optimise as solve;
 use trackopt::opt::spec::OptSpec;
 use trackopt::problem::Problem;
 

@@ -6,7 +6,8 @@
 use std::path::Path;
 use std::time::Instant;
 
-use trackopt::opt::solve::{solve, Status};
+use trackopt::opt::optimise as solve;
+use trackopt::opt::solve::Status;
 use trackopt::opt::spec::OptSpec;
 use trackopt::problem::Problem;
 

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use trackopt::opt::solve::solve;
+use trackopt::opt::optimise as solve;
 use trackopt::opt::spec::OptSpec;
 use trackopt::problem::Problem;
 

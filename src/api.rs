@@ -27,7 +27,8 @@ use crate::calibrate::{calibrate_with_progress, Calibration};
 use crate::error::{Error, Result};
 use crate::model::{evaluate as evaluate_model, Design, Performance, Terrain};
 use crate::opt::given::{given, Broken, Given};
-use crate::opt::solve::{solve as solve_spec, BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
+use crate::opt::optimise as solve_spec;
+use crate::opt::solve::{BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
 use crate::opt::spec::{OptSpec, Sense};
 use crate::opt::warnings::{warnings, Warning};
 use crate::problem::{DesignSpec, Problem};
@@ -239,7 +240,7 @@ struct SolveOut<'a> {
     sensitivity: SensitivityOut<'a>,
     solver: &'a SolverStats,
     #[serde(skip_serializing_if = "Option::is_none")]
-    reliability: Option<&'a crate::opt::reliability::Outcome>,
+    reliability: Option<&'a crate::opt::chance::Outcome>,
 }
 
 /// The metrics of the local sensitivity: the objective first, then each constrained metric.

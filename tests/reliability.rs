@@ -7,7 +7,8 @@ use std::process::Command;
 
 use rayon::prelude::*;
 use serde_json::{json, Value};
-use trackopt::opt::solve::{solve, Status};
+use trackopt::opt::optimise as solve;
+use trackopt::opt::solve::Status;
 use trackopt::opt::spec::{OptSpec, Sense};
 use trackopt::problem::Problem;
 use trackopt::sensitivity::Target;

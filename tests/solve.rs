@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use trackopt::model::{evaluate, sprocket_diameter_from_teeth, Design, Operating, Variant};
-use trackopt::opt::solve::{solve, Status};
+use trackopt::opt::optimise as solve;
+use trackopt::opt::solve::Status;
 use trackopt::opt::spec::OptSpec;
 use trackopt::problem::Problem;
 

@@ -59,7 +59,7 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
         // sensitivity analysis's table and the solver's front; a plain problem at its own design.
         Kind::Tornado | Kind::Tradeoff if problem.raw.objective.is_some() => {
             let spec = OptSpec::from_problem(problem.clone())?;
-            let sol = crate::opt::solve::solve(&spec, &|| {})?;
+            let sol = crate::opt::optimise(&spec, &|| {})?;
             if kind == Kind::Tornado {
                 tornado_of_solution(&spec, &sol, path)
             } else {

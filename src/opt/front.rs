@@ -3,7 +3,8 @@
 
 use serde::Serialize;
 
-use super::solve::{solve, Status};
+use super::optimise as solve;
+use super::solve::Status;
 use super::spec::{Constraint, OptSpec};
 use crate::model::Metric;
 

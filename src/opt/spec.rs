@@ -107,7 +107,7 @@ pub struct OptSpec {
     pub objective: Objective,
     pub settings: Settings,
     /// The chance constraint of a `reliability` section ([`crate::reliability`]).
-    pub chance: Option<crate::opt::reliability::Chance>,
+    pub chance: Option<crate::opt::chance::Chance>,
 }
 
 fn bound_err(file: &Path, field: String, msg: String) -> Error {
@@ -346,7 +346,7 @@ impl OptSpec {
             settings,
             chance: None,
         };
-        spec.chance = crate::opt::reliability::chance(&spec)?;
+        spec.chance = crate::opt::chance::chance(&spec)?;
         // Each knob is bounded above; their product is bounded here.
         let work = spec.work();
         if work > MAX_SOLVER_WORK {

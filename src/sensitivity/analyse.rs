@@ -11,7 +11,8 @@ use super::{local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, T
 use crate::error::{Error, Result};
 use crate::gsa::{self, MorrisConfig, ReliabilityConfig, SobolConfig};
 use crate::model::{Design, Metric, MetricInfo, TERRAIN_FIELDS};
-use crate::opt::solve::{solve, ConstraintReport};
+use crate::opt::optimise;
+use crate::opt::solve::ConstraintReport;
 use crate::opt::spec::OptSpec;
 use crate::problem::Problem;
 use crate::progress::{Progress, Quiet};
@@ -278,7 +279,7 @@ fn chosen_design(problem: &Problem, settings: &Settings, spec: Option<&OptSpec>)
     let (design, source) = match (&settings.design, spec) {
         (Some(c), _) => (c.design, c.source.clone()),
         (None, Some(s)) => {
-            let sol = solve(s, &|| {})?;
+            let sol = optimise(s, &|| {})?;
             solve_evals = sol.stats.evaluations;
             shadow_prices = sol.constraints.iter().filter(|c| c.active).cloned().collect();
             (sol.design, "optimum".to_string())

@@ -10,7 +10,7 @@
 use std::sync::atomic::AtomicUsize;
 
 use rayon::prelude::*;
-use trackopt::opt::solve::Evaluator;
+use trackopt::opt::nlp::Evaluator;
 use trackopt::opt::spec::{OptSpec, Sense};
 use trackopt::opt::sqp::NlpProblem;
 

@@ -1,0 +1,130 @@
+//! What a solve returns: the optimum ([`Optimum`]), its status, the constraint and variable
+//! reports with their multipliers, the integer branches and the solver's statistics.
+
+use crate::model::{Design, Metric, Performance};
+use serde::Serialize;
+
+/// What became of an integer branch.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum BranchStatus {
+    /// Skipped by a proof: no design of the branch can keep the limits (see `reason`).
+    Pruned,
+    /// Skipped by a heuristic bound: the continuous-teeth relaxation holding the branch, solved by
+    /// local multistart, found nothing better than the optimum (see `reason`). Not a proof;
+    /// `solver.exhaustive: true` searches these branches too.
+    Bounded,
+    /// The search found no point that keeps every limit.
+    Infeasible,
+    /// A feasible optimum.
+    Feasible,
+}
+
+/// A constraint at the optimum.
+#[derive(Clone, Debug, Serialize)]
+pub struct ConstraintReport {
+    pub name: Metric,
+    pub value: f64,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    /// Distance to the nearer limit (negative when violated), in metric units.
+    pub margin: f64,
+    pub active: bool,
+    /// Shadow price from clarabel's duals: change of the optimal objective per unit increase of
+    /// the binding limit (0 when inactive).
+    pub multiplier: f64,
+    /// The same by re-solving with the limit moved ± `resolve_step` (central difference).
+    pub resolve_multiplier: Option<f64>,
+    pub resolve_step: Option<f64>,
+}
+
+/// A continuous variable at the optimum.
+#[derive(Clone, Debug, Serialize)]
+pub struct VariableReport {
+    pub name: &'static str,
+    pub value: f64,
+    pub lower: f64,
+    pub upper: f64,
+    /// `lower` or `upper` when the optimum sits on that bound.
+    pub at_bound: Option<&'static str>,
+    /// Change of the optimal objective per unit increase of that bound (0 when not at a bound).
+    pub multiplier: f64,
+}
+
+/// One integer branch in the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct BranchReport {
+    pub road_wheels: u32,
+    pub sprocket_teeth: Option<u32>,
+    pub objective: Option<f64>,
+    pub feasible: bool,
+    pub status: BranchStatus,
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub reason: String,
+    /// SQP starts run in the branch, and how many reached its best point (feasible, within
+    /// 1e-7 relative).
+    pub starts: usize,
+    pub starts_agreeing: usize,
+    pub evaluations: usize,
+}
+
+/// Solver statistics.
+#[derive(Clone, Debug, Serialize)]
+pub struct SolverStats {
+    pub evaluations: usize,
+    pub qp_solves: usize,
+    pub kkt_residual: Option<f64>,
+    pub seed: u64,
+    pub sqp_status: String,
+    pub sqp_iterations: usize,
+    /// Integer branches searched (not pruned, not bounded).
+    pub branches_searched: usize,
+    /// Integer branches ruled out by a proof.
+    pub branches_pruned: usize,
+    /// Integer branches skipped by the heuristic relaxation bound.
+    pub branches_bounded: usize,
+    /// Continuous-teeth relaxations solved by the integer search.
+    pub relaxations: usize,
+    /// `solver.exhaustive`: no heuristic bound was used.
+    pub exhaustive: bool,
+    /// SQP starts in the winning branch, and how many reached the optimum (feasible, within
+    /// 1e-7 relative).
+    pub starts: usize,
+    pub starts_at_optimum: usize,
+}
+
+/// Overall status of a solve (`status` in the JSON report; `status_reason` says why). Exit code
+/// 0 for `optimal` and `feasible`, 3 for `infeasible`.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// All three hold: the design keeps every limit, the SQP met its KKT tolerance there, and at
+    /// least two independent SQP starts in the winning integer branch reached the same optimum
+    /// (within 1e-7 relative). With no continuous variables: every integer branch evaluated.
+    Optimal,
+    /// The design keeps every limit, but the evidence for `optimal` is incomplete: the SQP
+    /// stopped before its KKT tolerance, or fewer than two starts agree (see `status_reason`).
+    Feasible,
+    /// No design the search found keeps every limit; the least-violation design is reported.
+    Infeasible,
+}
+
+/// The outcome of `solve`.
+#[derive(Clone, Debug)]
+pub struct Optimum {
+    pub status: Status,
+    /// Why the status is what it is (the evidence, or what is missing).
+    pub status_reason: String,
+    pub design: Design,
+    pub performance: Performance,
+    pub slip: f64,
+    pub objective: f64,
+    pub constraints: Vec<ConstraintReport>,
+    pub variables: Vec<VariableReport>,
+    /// For an infeasible problem: the violated constraints at the least-violation design.
+    pub conflicts: Vec<(String, f64)>,
+    pub branches: Vec<BranchReport>,
+    pub stats: SolverStats,
+    /// The verified chance constraint of a `reliability` section.
+    pub reliability: Option<crate::opt::chance::Outcome>,
+}
