@@ -1,6 +1,10 @@
 //! trackopt: the terramechanics of segmented-rubber-track vehicles on peat, and an optimiser for
 //! their running gear.
 //!
+//! Start at the front door ([`api`], re-exported here): read a [`Problem`], then call [`solve`]
+//! or another entry point with its options; every result serialises to the JSON the command
+//! line prints.
+//!
 //! The modules, in dependency order (each uses only modules above it; the `trackopt` binary,
 //! `src/main.rs` with its argument types in `src/cli`, sits on top and is the only user of clap
 //! and indicatif, which come with the default feature `cli`; `tests/layering.rs` checks this):
@@ -23,8 +27,10 @@
 //! - [`sensitivity`]: local, one-at-a-time and global sensitivity around a chosen design.
 //! - [`validate`]: the model against field measurements (the paper's Tables 2–5).
 //! - [`report`]: the text tables shared by the reports (Table 6 layout, performance, scores).
-//! - [`calibrate`]: fitting terrain and vehicle parameters to measurements, with cross-validation.
 //! - [`plot`]: the paper's figures drawn as SVG from model results and solved data.
+//! - [`calibrate`]: fitting terrain and vehicle parameters to measurements, with cross-validation.
+//! - [`api`]: the front door: [`Problem`] in, [`evaluate`], [`solve`], [`sensitivity()`],
+//!   [`sweep()`] and [`calibrate()`] out, each with an options struct and a serialisable result.
 //! - [`commands`]: each command of the `trackopt` binary as a function returning its output.
 
 pub mod model;
@@ -50,10 +56,11 @@ pub mod opt;
 pub mod sensitivity;
 pub mod validate;
 
-pub mod calibrate;
 pub mod report;
 
 pub mod plot;
+
+pub mod calibrate;
 
 pub mod api;
 

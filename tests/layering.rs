@@ -104,6 +104,58 @@ fn library_modules_form_no_cycle() {
     assert!(graph["model"].is_empty(), "`model` uses {:?}", graph["model"]);
 }
 
+/// The library's layers, bottom first, as `src/lib.rs` lists them: each module uses only modules
+/// listed before it.
+const LAYERS: &[&str] = &[
+    "model",
+    "error",
+    "tol",
+    "fd",
+    "io",
+    "progress",
+    "table",
+    "stats",
+    "problem",
+    "data",
+    "sweep",
+    "gsa",
+    "uncertainty",
+    "opt",
+    "sensitivity",
+    "validate",
+    "report",
+    "plot",
+    "calibrate",
+    "api",
+    "commands",
+];
+
+#[test]
+fn each_module_uses_only_the_layers_listed_before_it() {
+    let lib = library();
+    let listed: BTreeSet<&str> = LAYERS.iter().copied().collect();
+    let modules: BTreeSet<&str> = lib.keys().map(String::as_str).collect();
+    assert_eq!(listed, modules, "LAYERS and src/ disagree: list every top-level module once");
+    let mut upward = Vec::new();
+    for (k, m) in LAYERS.iter().enumerate() {
+        for f in &lib[*m] {
+            for d in crate_deps(&code(f)) {
+                if let Some(j) = LAYERS.iter().position(|l| *l == d) {
+                    if j > k {
+                        upward.push(format!("{} uses `{d}`, listed above `{m}`", f.display()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(upward.is_empty(), "a module uses a layer above it:\n{}", upward.join("\n"));
+    // lib.rs documents the same order.
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
+    let documented: Vec<&str> =
+        doc.lines().filter_map(|l| l.strip_prefix("//! - [`")).filter_map(|l| l.split('`').next()).collect();
+    assert_eq!(documented, LAYERS, "src/lib.rs lists the layers in another order");
+}
+
 #[test]
 fn no_library_module_imports_commands_clap_or_indicatif() {
     for (m, files) in library() {
