@@ -156,6 +156,67 @@ fn each_module_uses_only_the_layers_listed_before_it() {
     assert_eq!(documented, LAYERS, "src/lib.rs lists the layers in another order");
 }
 
+/// The source before its `#[cfg(test)]` module (tests may use any module).
+fn code_outside_tests(path: &Path) -> String {
+    let c = code(path);
+    c.find("#[cfg(test)]").map_or(c.clone(), |i| c[..i].to_string())
+}
+
+/// The sibling modules that a module of a folder uses (`super::x`, `crate::FOLDER::x`).
+fn sibling_deps(code: &str, folder: &str, siblings: &BTreeSet<String>) -> BTreeSet<String> {
+    let mut deps = BTreeSet::new();
+    for prefix in ["super::".to_string(), format!("crate::{folder}::")] {
+        let mut rest = code;
+        while let Some(i) = rest.find(&prefix) {
+            rest = &rest[i + prefix.len()..];
+            let groups: Vec<&str> = match rest.strip_prefix('{') {
+                Some(g) => g[..g.find('}').unwrap_or(g.len())].split(',').collect(),
+                None => vec![rest],
+            };
+            for g in groups {
+                if let Some(name) = first_segment(g).filter(|n| siblings.contains(n)) {
+                    deps.insert(name);
+                }
+            }
+        }
+    }
+    deps
+}
+
+#[test]
+fn no_module_circle_inside_a_folder() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    for folder in ["opt", "model", "problem", "calibrate", "plot", "commands", "sensitivity"] {
+        let dir = src.join(folder);
+        let mut files = Vec::new();
+        rust_files(&dir, &mut files);
+        let name = |f: &PathBuf| f.file_stem().unwrap().to_string_lossy().into_owned();
+        let siblings: BTreeSet<String> = files.iter().map(name).filter(|n| n != "mod").collect();
+        let graph: BTreeMap<String, BTreeSet<String>> = files
+            .iter()
+            .filter(|f| name(f) != "mod")
+            .map(|f| {
+                let mut d = sibling_deps(&code_outside_tests(f), folder, &siblings);
+                d.remove(&name(f));
+                (name(f), d)
+            })
+            .collect();
+        let mut done: BTreeSet<String> = BTreeSet::new();
+        while let Some(next) = graph.keys().find(|m| !done.contains(*m) && graph[*m].iter().all(|d| done.contains(d))) {
+            done.insert(next.clone());
+        }
+        let left: Vec<_> = graph.iter().filter(|(m, _)| !done.contains(*m)).collect();
+        assert!(left.is_empty(), "module circle inside src/{folder}: {left:?}");
+    }
+}
+
+#[test]
+fn the_sibling_reader_finds_super_and_crate_paths() {
+    let siblings: BTreeSet<String> = ["a", "b", "c"].iter().map(|s| s.to_string()).collect();
+    let deps = sibling_deps("use super::{a::X, b};\nlet y = crate::opt::c::f();", "opt", &siblings);
+    assert_eq!(deps.into_iter().collect::<Vec<_>>(), ["a", "b", "c"]);
+}
+
 #[test]
 fn no_library_module_imports_commands_clap_or_indicatif() {
     for (m, files) in library() {

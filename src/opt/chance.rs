@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::gsa::{self, Input};
 use crate::model::{geometry, sinkage, Design, MetricInfo, Terrain, Variant, TERRAIN_FIELDS};
-use crate::opt::spec::OptSpec;
+use crate::opt::formulation::Formulation;
 use crate::problem::{reliability_settings as settings, ReliabilitySettings as Settings};
 use crate::sweep::SlipPoint;
 use crate::tol::{row_scale, with_tolerance};
@@ -253,7 +253,7 @@ pub fn smoothed_quantile(h: &mut [f64], allowed: f64, b: f64) -> f64 {
 
 /// Which constrained metrics of a problem depend on the terrain, by perturbation (see the module
 /// documentation): one flag per `spec.constraints` entry.
-pub fn terrain_dependence(spec: &OptSpec) -> Vec<bool> {
+pub fn terrain_dependence(spec: &Formulation) -> Vec<bool> {
     use rand::{Rng, SeedableRng};
     let mut rng = rand::rngs::StdRng::seed_from_u64(0x7e11_ab1e);
     let vars = &spec.variables;
@@ -303,7 +303,7 @@ pub fn terrain_dependence(spec: &OptSpec) -> Vec<bool> {
 }
 
 /// The design at continuous point x in branch (n, z) (as the solver builds it).
-pub fn design_at(spec: &OptSpec, x: &[f64], n: u32, z: Option<u32>) -> Design {
+pub fn design_at(spec: &Formulation, x: &[f64], n: u32, z: Option<u32>) -> Design {
     let mut d = spec.base;
     for (v, &xi) in spec.variables.iter().zip(x) {
         (v.field.set)(&mut d, xi);
@@ -316,7 +316,7 @@ pub fn design_at(spec: &OptSpec, x: &[f64], n: u32, z: Option<u32>) -> Design {
 }
 
 /// Builds the chance constraint of a spec whose problem has a `reliability` section.
-pub fn chance(spec: &OptSpec) -> Result<Option<Chance>> {
+pub fn chance(spec: &Formulation) -> Result<Option<Chance>> {
     let file = &spec.problem.file;
     let Some(settings) = settings(&spec.problem.raw, file)? else { return Ok(None) };
     let dists = crate::uncertainty::distributions(&spec.problem)?;
@@ -698,12 +698,17 @@ impl Verifier {
     /// The probability that every limit of the spec holds jointly (each within the solver's
     /// feasibility tolerance, as `sensitivity` counts), with its standard error: the full model on
     /// every draw; a draw it refuses breaks every limit.
-    pub fn probability(&self, spec: &OptSpec, d: &Design) -> gsa::Probability {
+    pub fn probability(&self, spec: &Formulation, d: &Design) -> gsa::Probability {
         self.probability_of(spec, d, |_| true)
     }
 
     /// [`Verifier::probability`] of the limits `spec.constraints[k]` for which `which(k)` holds.
-    pub fn probability_of(&self, spec: &OptSpec, d: &Design, which: impl Fn(usize) -> bool + Sync) -> gsa::Probability {
+    pub fn probability_of(
+        &self,
+        spec: &Formulation,
+        d: &Design,
+        which: impl Fn(usize) -> bool + Sync,
+    ) -> gsa::Probability {
         use rayon::prelude::*;
         let limits: Vec<(Option<f64>, Option<f64>)> =
             spec.constraints.iter().map(|c| with_tolerance((c.lower, c.upper))).collect();
@@ -811,6 +816,7 @@ pub struct Outcome {
 mod tests {
     use super::*;
     use crate::opt::reliability::*;
+    use crate::opt::spec::OptSpec;
     use crate::problem::ProblemFile;
 
     #[test]

@@ -6,6 +6,7 @@
 //! the design warnings of a design ([`warnings`]) and chance-constrained design ([`reliability`]).
 
 pub mod chance;
+pub mod formulation;
 pub mod front;
 pub mod given;
 pub mod integer;

@@ -78,7 +78,7 @@ pub const MAX_ROUNDS: usize = 3;
 /// re-solved at a raised level while the verification falls short (module docs).
 pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimum> {
     let chance = spec.chance.clone().ok_or_else(|| Error::Runtime("no reliability section".into()))?;
-    let det = crate::opt::solve::solve_once(&OptSpec { chance: None, ..spec.clone() }, progress)?;
+    let det = crate::opt::solve::solve_once(&spec.with_chance(None), progress)?;
     let verifier = chance.verifier()?;
     solve_with(spec, progress, &det, &verifier)
 }
@@ -94,7 +94,7 @@ pub fn solve_with(spec: &OptSpec, progress: &(dyn Fn() + Sync), det: &Optimum, v
     let mut solves = 0;
     let (sol, p, ch) = loop {
         let ch = chance.at_level(level);
-        let s = OptSpec { chance: Some(ch.clone()), ..spec.clone() };
+        let s = spec.with_chance(Some(ch.clone()));
         let sol = crate::opt::solve::solve_once(&s, progress)?;
         solves += 1;
         let p = verifier.probability(spec, &sol.design);
@@ -206,7 +206,7 @@ pub fn curve(problem: &Problem) -> Result<Curve> {
     // One deterministic solve and one set of verification draws serve every target (they do not
     // depend on it).
     let first = at_target(problem, 0.5)?;
-    let det = crate::opt::solve::solve_once(&OptSpec { chance: None, ..first.clone() }, &|| {})?;
+    let det = crate::opt::solve::solve_once(&first.with_chance(None), &|| {})?;
     let verifier = first.chance.as_ref().expect("a reliability section").verifier()?;
     for &t in TARGETS.iter().filter(|&&t| fits(t)) {
         let spec = at_target(problem, t)?;

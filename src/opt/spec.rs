@@ -5,109 +5,40 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::model::design::{DesignField, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE};
-use crate::model::{Design, Metric, MetricInfo};
+use crate::model::design::{ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE};
+use crate::model::{Design, Metric};
 use crate::problem::{BoundSpec, Problem};
 
-/// A continuous design variable.
-#[derive(Clone, Copy, Debug)]
-pub struct Variable {
-    pub field: &'static DesignField,
-    pub lower: f64,
-    pub upper: f64,
-}
+use super::chance::Chance;
+pub use super::formulation::*;
 
-/// An inclusive range of whole numbers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct IntRange {
-    pub lower: u32,
-    pub upper: u32,
-}
-
-impl IntRange {
-    pub fn values(&self) -> impl Iterator<Item = u32> {
-        self.lower..=self.upper
-    }
-}
-
-/// A limit on a metric.
-#[derive(Clone, Copy, Debug)]
-pub struct Constraint {
-    pub metric: &'static MetricInfo,
-    pub lower: Option<f64>,
-    pub upper: Option<f64>,
-}
-
-/// Maximise or minimise.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Sense {
-    Maximize,
-    Minimize,
-}
-
-pub use crate::sweep::SlipPoint;
-
-/// The objective.
-#[derive(Clone, Copy, Debug)]
-pub struct Objective {
-    pub metric: &'static MetricInfo,
-    pub sense: Sense,
-    pub slip: SlipPoint,
-}
-
-/// The most model evaluations a solve may plan ([`OptSpec::work`]): 5·10⁷, at most about 100 s
-/// at the 0.5 million evaluations per second measured for a large solve on the shared two-core
-/// machine (the default settings plan about 7.8·10⁵ for sepang-max-te: 48 branches × 16 170; a
-/// solve spends about 4·10⁴, since most branches are pruned or bounded and the SQP converges in a
-/// few iterations). Beyond it the problem file is refused, naming the limit.
-pub const MAX_SOLVER_WORK: f64 = 5e7;
-
-/// Solver settings, with defaults filled in.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Settings {
-    pub seed: u64,
-    pub particles: usize,
-    pub swarm_iterations: u64,
-    pub simplex_iterations: u64,
-    pub sqp_iterations: usize,
-    pub kkt_tolerance: f64,
-    /// Check every shadow price by re-solving with its limit moved (two SQP runs each).
-    pub verify_shadow_prices: bool,
-    /// Search every integer branch a proof does not rule out (no heuristic relaxation bound).
-    pub exhaustive: bool,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Settings {
-            seed: 1,
-            particles: 24,
-            swarm_iterations: 30,
-            simplex_iterations: 150,
-            sqp_iterations: 60,
-            kkt_tolerance: 1e-8,
-            verify_shadow_prices: true,
-            exhaustive: false,
-        }
-    }
-}
-
-/// A checked optimisation problem.
+/// A checked optimisation problem: its [`Formulation`] (which it dereferences to) and the chance
+/// constraint of a `reliability` section.
 #[derive(Clone, Debug)]
 pub struct OptSpec {
-    pub problem: Problem,
-    /// Free continuous variables (a variable with min = max is fixed and not listed).
-    pub variables: Vec<Variable>,
-    /// The base design with fixed variables applied.
-    pub base: Design,
-    pub road_wheels: IntRange,
-    /// `Some` when the sprocket is given by its teeth (fixed or enumerated).
-    pub sprocket_teeth: Option<IntRange>,
-    pub constraints: Vec<Constraint>,
-    pub objective: Objective,
-    pub settings: Settings,
-    /// The chance constraint of a `reliability` section ([`crate::reliability`]).
-    pub chance: Option<crate::opt::chance::Chance>,
+    pub formulation: Formulation,
+    /// The chance constraint of a `reliability` section ([`super::reliability`]).
+    pub chance: Option<Chance>,
+}
+
+impl std::ops::Deref for OptSpec {
+    type Target = Formulation;
+    fn deref(&self) -> &Formulation {
+        &self.formulation
+    }
+}
+
+impl std::ops::DerefMut for OptSpec {
+    fn deref_mut(&mut self) -> &mut Formulation {
+        &mut self.formulation
+    }
+}
+
+impl OptSpec {
+    /// The same problem with another chance constraint (`None`: the deterministic problem).
+    pub fn with_chance(&self, chance: Option<Chance>) -> OptSpec {
+        OptSpec { formulation: self.formulation.clone(), chance }
+    }
 }
 
 fn bound_err(file: &Path, field: String, msg: String) -> Error {
@@ -335,7 +266,7 @@ impl OptSpec {
                 ));
             }
         }
-        let mut spec = OptSpec {
+        let formulation = Formulation {
             problem,
             variables,
             base,
@@ -344,9 +275,9 @@ impl OptSpec {
             constraints,
             objective: Objective { metric: m, sense, slip },
             settings,
-            chance: None,
         };
-        spec.chance = crate::opt::chance::chance(&spec)?;
+        let chance = super::chance::chance(&formulation)?;
+        let spec = OptSpec { formulation, chance };
         // Each knob is bounded above; their product is bounded here.
         let work = spec.work();
         if work > MAX_SOLVER_WORK {
@@ -371,7 +302,9 @@ impl OptSpec {
         }
         Ok(spec)
     }
+}
 
+impl Formulation {
     /// The solve's work in model evaluations, as the budget counts it: per integer branch the
     /// swarm (particles × iterations), the simplex (one per iteration) and the SQP runs, each
     /// iteration a central-difference gradient (2v evaluations for v variables), the

@@ -1,0 +1,107 @@
+//! The parts of an optimisation problem: variables with bounds, integer ranges, constraints and
+//! an objective on named metrics, solver settings ([`Formulation`]). [`super::spec`] checks them
+//! from a problem file and adds the chance constraint.
+
+use crate::model::design::DesignField;
+use crate::model::{Design, MetricInfo};
+use crate::problem::Problem;
+
+/// A continuous design variable.
+#[derive(Clone, Copy, Debug)]
+pub struct Variable {
+    pub field: &'static DesignField,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// An inclusive range of whole numbers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct IntRange {
+    pub lower: u32,
+    pub upper: u32,
+}
+
+impl IntRange {
+    pub fn values(&self) -> impl Iterator<Item = u32> {
+        self.lower..=self.upper
+    }
+}
+
+/// A limit on a metric.
+#[derive(Clone, Copy, Debug)]
+pub struct Constraint {
+    pub metric: &'static MetricInfo,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+}
+
+/// Maximise or minimise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sense {
+    Maximize,
+    Minimize,
+}
+
+pub use crate::sweep::SlipPoint;
+
+/// The objective.
+#[derive(Clone, Copy, Debug)]
+pub struct Objective {
+    pub metric: &'static MetricInfo,
+    pub sense: Sense,
+    pub slip: SlipPoint,
+}
+
+/// The most model evaluations a solve may plan ([`OptSpec::work`]): 5·10⁷, at most about 100 s
+/// at the 0.5 million evaluations per second measured for a large solve on the shared two-core
+/// machine (the default settings plan about 7.8·10⁵ for sepang-max-te: 48 branches × 16 170; a
+/// solve spends about 4·10⁴, since most branches are pruned or bounded and the SQP converges in a
+/// few iterations). Beyond it the problem file is refused, naming the limit.
+pub const MAX_SOLVER_WORK: f64 = 5e7;
+
+/// Solver settings, with defaults filled in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    pub seed: u64,
+    pub particles: usize,
+    pub swarm_iterations: u64,
+    pub simplex_iterations: u64,
+    pub sqp_iterations: usize,
+    pub kkt_tolerance: f64,
+    /// Check every shadow price by re-solving with its limit moved (two SQP runs each).
+    pub verify_shadow_prices: bool,
+    /// Search every integer branch a proof does not rule out (no heuristic relaxation bound).
+    pub exhaustive: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            seed: 1,
+            particles: 24,
+            swarm_iterations: 30,
+            simplex_iterations: 150,
+            sqp_iterations: 60,
+            kkt_tolerance: 1e-8,
+            verify_shadow_prices: true,
+            exhaustive: false,
+        }
+    }
+}
+
+/// A checked optimisation problem without its chance constraint: what the chance constraint is
+/// built from ([`super::chance::chance`]), and what [`super::spec::OptSpec`] dereferences to.
+#[derive(Clone, Debug)]
+pub struct Formulation {
+    pub problem: Problem,
+    /// Free continuous variables (a variable with min = max is fixed and not listed).
+    pub variables: Vec<Variable>,
+    /// The base design with fixed variables applied.
+    pub base: Design,
+    pub road_wheels: IntRange,
+    /// `Some` when the sprocket is given by its teeth (fixed or enumerated).
+    pub sprocket_teeth: Option<IntRange>,
+    pub constraints: Vec<Constraint>,
+    pub objective: Objective,
+    pub settings: Settings,
+}
