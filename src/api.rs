@@ -29,7 +29,7 @@ use crate::model::{evaluate as evaluate_model, Design, Performance, Terrain};
 use crate::opt::given::{given, Broken, Given};
 use crate::opt::optimise as solve_spec;
 use crate::opt::solve::{BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
-use crate::opt::spec::{OptSpec, Sense};
+use crate::opt::spec::OptSpec;
 use crate::opt::warnings::{warnings, Warning};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
@@ -258,10 +258,7 @@ impl Serialize for Solution {
             status_reason: &sol.status_reason,
             objective: ObjectiveOut {
                 name: spec.objective.metric.name,
-                sense: match spec.objective.sense {
-                    Sense::Maximize => "maximize",
-                    Sense::Minimize => "minimize",
-                },
+                sense: spec.objective.sense.word(),
                 value: sol.objective,
                 slip: sol.slip,
             },

@@ -9,7 +9,7 @@ use crate::io::write_set;
 use crate::model::{Design, Metric};
 use crate::opt::given::Given;
 use crate::opt::solve::{BranchReport, BranchStatus, ConstraintReport, Optimum, Status, VariableReport};
-use crate::opt::spec::{OptSpec, Sense};
+use crate::opt::spec::OptSpec;
 use crate::opt::warnings::{warnings, Warning};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
@@ -206,7 +206,7 @@ fn objective_line(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
         }
         Err(_) => " (the given design cannot be evaluated)".into(),
     };
-    let sense = if spec.objective.sense == Sense::Maximize { "maximize" } else { "minimize" };
+    let sense = spec.objective.sense.word();
     format!("- **{here}**{against}: {sense} `{}` at slip {}\n", m.name, num(sol.slip))
 }
 
@@ -493,7 +493,11 @@ fn solver_text(sol: &Optimum, wall: Option<std::time::Duration>) -> String {
         s.starts,
         s.evaluations,
         s.qp_solves,
-        s.sqp_status,
+        match (&s.sqp_status, s.sqp_polished) {
+            (None, _) => "not run (no continuous variables)".to_string(),
+            (Some(r), true) => r.word().to_string(),
+            (Some(r), false) => format!("{}, but the simplex point was better (no KKT check there)", r.word()),
+        },
         s.sqp_iterations,
         s.kkt_residual.map_or("–".into(), |k| format!("{k:.2e}")),
     );

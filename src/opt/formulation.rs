@@ -42,6 +42,25 @@ pub enum Sense {
     Minimize,
 }
 
+impl Sense {
+    /// The factor that turns the objective into a value to minimise: −1 to maximise, +1 to
+    /// minimise. The one place that knows the objective's sign.
+    pub fn to_minimise(self) -> f64 {
+        match self {
+            Sense::Maximize => -1.0,
+            Sense::Minimize => 1.0,
+        }
+    }
+
+    /// Its word in problem files and reports.
+    pub fn word(self) -> &'static str {
+        match self {
+            Sense::Maximize => "maximize",
+            Sense::Minimize => "minimize",
+        }
+    }
+}
+
 pub use crate::sweep::SlipPoint;
 
 /// The objective.

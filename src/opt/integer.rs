@@ -7,9 +7,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use super::multistart::*;
 use super::nlp::*;
 use super::solution::*;
-use super::spec::{OptSpec, Sense};
+use super::spec::OptSpec;
 use super::sqp::{self, NlpProblem, SqpStatus};
-use crate::model::{sprocket_diameter_from_teeth, Design};
+use crate::model::{sprocket_diameter_from_teeth, Design, Metric};
 use crate::tol::{within_limits, FEASIBILITY_TOL};
 use rayon::prelude::*;
 
@@ -19,7 +19,7 @@ pub(super) const WAVE: usize = 4;
 /// Why a branch is decided without a search, if it is, and by how much the limit that prunes it
 /// is missed (in the limit's own unit). Both tests are proofs: δ depends on the teeth alone, and
 /// the road-wheel slack is evaluated at the bounds most favourable to it.
-pub(super) fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<(String, f64)> {
+pub(super) fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<(PruneReason, f64)> {
     let range = |name: &str| -> (f64, f64) {
         spec.variables.iter().find(|v| v.field.name == name).map(|v| (v.lower, v.upper)).unwrap_or_else(|| {
             let f = Design::field(name).expect("known field");
@@ -28,27 +28,20 @@ pub(super) fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<(String, f
         })
     };
     for c in &spec.constraints {
-        match c.metric.name {
-            "speed_fluctuation" => {
+        match c.metric.id {
+            Metric::SpeedFluctuation => {
                 // δ depends on the teeth alone: 1 − cos(π/z) (Eq. 34).
                 if let Some(z) = z {
                     let d = 1.0 - (std::f64::consts::PI / f64::from(z)).cos();
-                    let bad = !within_limits(d, c.lower, c.upper);
-                    if bad {
+                    if !within_limits(d, c.lower, c.upper) {
                         let miss = c.lower.map_or(0.0, |l| l - d).max(c.upper.map_or(0.0, |u| d - u));
-                        return Some((
-                            format!(
-                                "proof: δ = 1 − cos(π/{z}) = {:.4} outside [{}, {}] (Eq. 34)",
-                                d,
-                                c.lower.map_or("–".into(), |v| v.to_string()),
-                                c.upper.map_or("–".into(), |v| v.to_string())
-                            ),
-                            miss,
-                        ));
+                        let why =
+                            PruneReason::SpeedFluctuation { teeth: z, fluctuation: d, lower: c.lower, upper: c.upper };
+                        return Some((why, miss));
                     }
                 }
             }
-            "road_wheel_fit_m" => {
+            Metric::RoadWheelFitM => {
                 if let Some(l) = c.lower {
                     // Slack L − (D_rs + D_fi)/2 − n(D_r + gap) rises with L and falls with every
                     // other term; D_rs = T_p/sin(π/z) is smallest at the smallest pitch.
@@ -62,12 +55,8 @@ pub(super) fn prune(spec: &OptSpec, n: u32, z: Option<u32>) -> Option<(String, f
                     };
                     let best = l_max - (drs_min + dfi_min) / 2.0 - f64::from(n) * (dr_min + g_min);
                     if !within_limits(best, Some(l), None) {
-                        return Some((
-                            format!(
-                                "proof: {n} road wheels cannot fit even at the most favourable bounds: slack {best:.4} m < {l} m (Eq. 35–36)"
-                            ),
-                            l - best,
-                        ));
+                        let why = PruneReason::WheelsDoNotFit { road_wheels: n, best_slack_m: best, limit_m: l };
+                        return Some((why, l - best));
                     }
                 }
             }
@@ -95,8 +84,7 @@ pub(super) struct Relaxation {
     pub(super) value: f64,
     pub(super) zeta: f64,
     pub(super) x: Option<Vec<f64>>,
-    pub(super) evaluations: usize,
-    pub(super) qp_solves: usize,
+    pub(super) work: Work,
 }
 
 pub(super) fn solve_relaxation(spec: &OptSpec, n: u32, lo: u32, hi: u32) -> Relaxation {
@@ -109,19 +97,19 @@ pub(super) fn solve_relaxation(spec: &OptSpec, n: u32, lo: u32, hi: u32) -> Rela
         Some(s) => (f64::INFINITY, f64::from(lo + hi) / 2.0, None, s.qp_solves),
         None => (f64::INFINITY, f64::from(lo + hi) / 2.0, None, 0),
     };
-    Relaxation { value, zeta, x, evaluations: counter.load(Ordering::Relaxed), qp_solves: q }
+    Relaxation { value, zeta, x, work: Work { evaluations: counter.load(Ordering::Relaxed), qp_solves: q } }
 }
 
 /// A second look at a relaxation whose bound would skip its range although it is close to the
 /// incumbent: SQP starts from the [`flipped_starts`] of its optimum. Returns the improved
-/// (value, x) if one is found, with evaluations and QP solves.
+/// (value, x) if one is found, with what the starts cost.
 pub(super) fn recheck_relaxation(
     spec: &OptSpec,
     n: u32,
     lo: u32,
     hi: u32,
     x: &[f64],
-) -> (Option<(f64, Vec<f64>)>, usize, usize) {
+) -> (Option<(f64, Vec<f64>)>, Work) {
     let counter = AtomicUsize::new(0);
     let ev = Evaluator::relaxed(spec, n, lo, hi, &counter);
     let (mut best, mut q) = (None::<(f64, Vec<f64>)>, 0);
@@ -140,7 +128,7 @@ pub(super) fn recheck_relaxation(
             }
         }
     }
-    (best, counter.load(Ordering::Relaxed), q)
+    (best, Work { evaluations: counter.load(Ordering::Relaxed), qp_solves: q })
 }
 
 /// A relaxation (road wheels, lowest and highest teeth) of the integer search.
@@ -150,16 +138,14 @@ pub(super) type RelaxKey = (u32, u32, u32);
 pub(super) struct Recheck {
     pub(super) key: RelaxKey,
     pub(super) better: Option<(f64, Vec<f64>)>,
-    pub(super) evaluations: usize,
-    pub(super) qp_solves: usize,
+    pub(super) work: Work,
 }
 
 /// Statistics of the integer search.
 #[derive(Clone, Debug, Default)]
 pub(super) struct IntegerSearch {
     pub(super) relaxations: usize,
-    pub(super) evaluations: usize,
-    pub(super) qp_solves: usize,
+    pub(super) work: Work,
 }
 
 /// Best-first search over the teeth of each road-wheel count, bounded by continuous-teeth
@@ -176,7 +162,7 @@ pub(super) fn bounded_search(
     index: &dyn Fn(u32, u32) -> usize,
     progress: &(dyn Fn() + Sync),
 ) -> IntegerSearch {
-    let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
+    let sign = spec.objective.sense.to_minimise();
     let mut stats = IntegerSearch::default();
     let mut open = open;
     let mut incumbent = f64::INFINITY;
@@ -202,14 +188,13 @@ pub(super) fn bounded_search(
                 .par_iter()
                 .map(|&(key, ref x)| {
                     let (n, lo, hi) = key;
-                    let (better, evaluations, qp_solves) = recheck_relaxation(spec, n, lo, hi, x);
-                    Recheck { key, better, evaluations, qp_solves }
+                    let (better, work) = recheck_relaxation(spec, n, lo, hi, x);
+                    Recheck { key, better, work }
                 })
                 .collect();
             for r in &found {
                 rechecked.push(r.key);
-                stats.evaluations += r.evaluations;
-                stats.qp_solves += r.qp_solves;
+                stats.work += r.work;
             }
             for mut nd in drop {
                 let key = nd.from.map(|(lo, hi)| (nd.n, lo, hi));
@@ -259,8 +244,7 @@ pub(super) fn bounded_search(
                 }
                 Done::Relaxed(r) => {
                     stats.relaxations += 1;
-                    stats.evaluations += r.evaluations;
-                    stats.qp_solves += r.qp_solves;
+                    stats.work += r.work;
                     let from = Some((nd.teeth[0], *nd.teeth.last().expect("non-empty")));
                     // The nearest open teeth value to ζ* becomes a branch; the rest, two ranges.
                     let z0 = *nd
@@ -306,14 +290,10 @@ pub(super) fn bounded_search(
 /// reason, and the closest branch (the smallest miss) with its reason.
 pub fn no_branch_diagnosis(outcomes: &[BranchOutcome]) -> String {
     fn kind(o: &BranchOutcome) -> &'static str {
-        if o.reason.contains("road wheels cannot fit") {
-            "road wheels cannot fit between idler and sprocket (road_wheel_fit_m, Eq. 35–36)"
-        } else if o.reason.contains("(Eq. 34)") {
-            "speed fluctuation outside its limits for these teeth (speed_fluctuation, Eq. 34)"
-        } else if o.status == BranchStatus::Pruned {
-            "pruned"
-        } else {
-            "the model refuses every point the search tried (lift-off, buried wheel or pitch)"
+        match &o.pruned {
+            Some(why) => why.kind(),
+            None if o.status == BranchStatus::Pruned => "pruned",
+            None => "the model refuses every point the search tried (lift-off, buried wheel or pitch)",
         }
     }
     let mut counts: Vec<(&str, usize)> = Vec::new();
@@ -349,9 +329,7 @@ pub(super) fn prune_branches(
     for (i, &(n, z)) in branches.iter().enumerate() {
         match prune(spec, n, z) {
             Some((why, miss)) => {
-                let mut o = BranchOutcome::skipped(n, z, BranchStatus::Pruned, why);
-                o.violation = miss;
-                outcomes[i] = Some(o);
+                outcomes[i] = Some(BranchOutcome::pruned(n, z, why, miss));
                 progress();
             }
             None => open.push((i, n, z)),
@@ -398,9 +376,7 @@ pub(super) fn decide_branches(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> (
 /// a proof rules out is returned as [`BranchStatus::Pruned`].
 pub fn solve_branch(spec: &OptSpec, n: u32, z: Option<u32>) -> BranchOutcome {
     if let Some((why, miss)) = prune(spec, n, z) {
-        let mut o = BranchOutcome::skipped(n, z, BranchStatus::Pruned, why);
-        o.violation = miss;
-        return o;
+        return BranchOutcome::pruned(n, z, why, miss);
     }
     let counter = AtomicUsize::new(0);
     let ev = Evaluator::new(spec, n, z, &counter);

@@ -347,6 +347,8 @@ pub struct BranchOutcome {
     pub sprocket_teeth: Option<u32>,
     pub status: BranchStatus,
     pub reason: String,
+    /// The proof that rules the branch out, when it is [`BranchStatus::Pruned`] by one.
+    pub pruned: Option<PruneReason>,
     /// Best continuous point (empty when pruned).
     pub x: Vec<f64>,
     pub objective: Option<f64>,
@@ -373,6 +375,7 @@ impl BranchOutcome {
             sprocket_teeth: z,
             status,
             reason,
+            pruned: None,
             x: Vec::new(),
             objective: None,
             violation: f64::INFINITY,
@@ -384,6 +387,14 @@ impl BranchOutcome {
             evaluations: 0,
             search: None,
         }
+    }
+
+    /// A branch a proof rules out, missing its limit by `miss` (in the limit's unit).
+    pub(super) fn pruned(n: u32, z: Option<u32>, why: PruneReason, miss: f64) -> BranchOutcome {
+        let mut o = BranchOutcome::skipped(n, z, BranchStatus::Pruned, why.text());
+        o.violation = miss;
+        o.pruned = Some(why);
+        o
     }
 
     /// Fills the outcome from a finished search.

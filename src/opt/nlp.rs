@@ -2,7 +2,7 @@
 //! design, evaluates it once and gives the objective and one scaled [`Row`] per limit (the chance
 //! row of a `reliability` section included), as the SQP's [`NlpProblem`] and as the swarm's penalty cost.
 
-use super::spec::{OptSpec, Sense};
+use super::spec::OptSpec;
 use super::sqp::NlpProblem;
 use crate::model::{Design, Metric, MetricInfo, Performance};
 use crate::tol::row_scale;
@@ -94,7 +94,7 @@ impl<'a> Evaluator<'a> {
             relaxed_teeth,
             rows: Vec::new(),
             fscale: 1.0,
-            sign: if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 },
+            sign: spec.objective.sense.to_minimise(),
             lower,
             upper,
             counter,

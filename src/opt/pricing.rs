@@ -16,15 +16,15 @@ pub(super) const ACTIVE_MULTIPLIER: f64 = 1e-7;
 /// A shadow-price re-solve that ends short of convergence still counts within this factor of the
 /// KKT tolerance ([`settled`]).
 pub(super) const SETTLED_KKT: f64 = 100.0;
-/// Constraint reports at x with shadow prices, each checked by a re-solve (with its evaluations, QP solves).
+/// Constraint reports at x with shadow prices, each checked by a re-solve (with what the re-solves cost).
 pub(super) fn constraint_reports(
     spec: &OptSpec,
     ev: &Evaluator<'_>,
     x: &[f64],
     performance: &Performance,
     priced: Option<&sqp::SqpResult>,
-) -> (Vec<ConstraintReport>, usize, usize) {
-    let (mut evaluations, mut qp_solves) = (0, 0);
+) -> (Vec<ConstraintReport>, Work) {
+    let mut work = Work::default();
     let mut constraints = Vec::new();
     for (k, c) in spec.constraints.iter().enumerate() {
         let value = (c.metric.get)(performance);
@@ -57,9 +57,8 @@ pub(super) fn constraint_reports(
                         continue;
                     }
                     let step = 1e-3 * row.scale;
-                    let (fp, fm, e, q) = resolve_moved(spec, ev, x, j, step);
-                    evaluations += e;
-                    qp_solves += q;
+                    let (fp, fm, w) = resolve_moved(spec, ev, x, j, step);
+                    work += w;
                     if let (Some(fp), Some(fm)) = (fp, fm) {
                         rep.resolve_multiplier = Some((fp - fm) / (2.0 * step));
                         rep.resolve_step = Some(step);
@@ -69,7 +68,7 @@ pub(super) fn constraint_reports(
         }
         constraints.push(rep);
     }
-    (constraints, evaluations, qp_solves)
+    (constraints, work)
 }
 
 /// Variable reports at x, with bound multipliers from `priced` (a feasible SQP end point).
@@ -119,28 +118,28 @@ pub(super) fn settled(r: &sqp::SqpResult, kkt_tolerance: f64) -> bool {
 }
 
 /// Re-solves the branch with row j's limit moved by ±step (SQP from the optimum); returns the
-/// optimal objectives (+, −), evaluations and QP solves (a re-solve counts when [`settled`]).
+/// optimal objectives (+, −) and what the re-solves cost (a re-solve counts when [`settled`]).
 pub(super) fn resolve_moved(
     spec: &OptSpec,
     ev: &Evaluator<'_>,
     x: &[f64],
     j: usize,
     step: f64,
-) -> (Option<f64>, Option<f64>, usize, usize) {
+) -> (Option<f64>, Option<f64>, Work) {
     let mut res = [None, None];
-    let (mut e, mut q) = (0, 0);
+    let mut work = Work::default();
     for (slot, s) in res.iter_mut().zip([step, -step]) {
         let counter = AtomicUsize::new(0);
         let mut moved = ev.clone();
         moved.counter = &counter;
         moved.rows[j].limit += s;
         let r = sqp::minimize(&moved, x, &moved.lower, &moved.upper, &sqp_config(spec));
-        q += r.qp_solves;
+        work.qp_solves += r.qp_solves;
         let feasible = r.g.iter().all(|&g| g <= FEASIBILITY_TOL);
         if settled(&r, spec.settings.kkt_tolerance) && feasible {
             *slot = moved.performance(&r.x).map(|p| moved.objective(&p));
         }
-        e += counter.load(Ordering::Relaxed);
+        work.evaluations += counter.load(Ordering::Relaxed);
     }
-    (res[0], res[1], e, q)
+    (res[0], res[1], work)
 }

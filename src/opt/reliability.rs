@@ -60,7 +60,7 @@
 
 use crate::error::{Error, Result};
 use crate::opt::solve::{Optimum, Status};
-use crate::opt::spec::{OptSpec, Sense};
+use crate::opt::spec::OptSpec;
 use crate::problem::Problem;
 
 pub use super::chance::*;
@@ -106,7 +106,6 @@ pub fn solve_with(spec: &OptSpec, progress: &(dyn Fn() + Sync), det: &Optimum, v
     };
     let mut sol = sol;
     let meets = sol.status != Status::Infeasible && p.p >= set.target - 3.0 * p.se;
-    let sign = if spec.objective.sense == Sense::Maximize { 1.0 } else { -1.0 };
     let det_obj = det_ok.then_some(det.objective);
     let binding = ch.binding(&sol.design);
     if !meets && sol.status != Status::Infeasible {
@@ -120,7 +119,8 @@ pub fn solve_with(spec: &OptSpec, progress: &(dyn Fn() + Sync), det: &Optimum, v
         verify_samples: set.verify_samples,
         verify_seed: set.verify_seed(),
         deterministic_objective: det_obj,
-        cost: det_obj.map(|d| sign * (d - sol.objective)),
+        // What the reliability costs: the objective given up, ≥ 0 when the target costs.
+        cost: det_obj.map(|d| spec.objective.sense.to_minimise() * (sol.objective - d)),
         deterministic_achieved: det_p,
         meets_target: meets,
         samples: set.samples,

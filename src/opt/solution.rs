@@ -4,6 +4,8 @@
 use crate::model::{Design, Metric, Performance};
 use serde::Serialize;
 
+use super::sqp::SqpStatus;
+
 /// What became of an integer branch.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 #[serde(rename_all = "snake_case")]
@@ -68,6 +70,33 @@ pub struct BranchReport {
     pub evaluations: usize,
 }
 
+/// What a phase of a solve cost: model evaluations and QP solves (clarabel).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Work {
+    pub evaluations: usize,
+    pub qp_solves: usize,
+}
+
+impl std::ops::AddAssign for Work {
+    fn add_assign(&mut self, other: Work) {
+        self.evaluations += other.evaluations;
+        self.qp_solves += other.qp_solves;
+    }
+}
+
+impl std::iter::Sum for Work {
+    fn sum<I: Iterator<Item = Work>>(iter: I) -> Work {
+        iter.fold(Work::default(), |mut a, b| {
+            a += b;
+            a
+        })
+    }
+}
+
+fn sqp_word<S: serde::Serializer>(status: &Option<SqpStatus>, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(status.as_ref().map_or("not_run", SqpStatus::word))
+}
+
 /// Solver statistics.
 #[derive(Clone, Debug, Serialize)]
 pub struct SolverStats {
@@ -75,7 +104,13 @@ pub struct SolverStats {
     pub qp_solves: usize,
     pub kkt_residual: Option<f64>,
     pub seed: u64,
-    pub sqp_status: String,
+    /// How the SQP ended at the winning branch's best point: a stable word
+    /// ([`SqpStatus::word`]), or `not_run` without continuous variables.
+    #[serde(serialize_with = "sqp_word")]
+    pub sqp_status: Option<SqpStatus>,
+    /// Whether the reported point is the SQP's end point (false: the simplex point was better,
+    /// and no KKT test was made there).
+    pub sqp_polished: bool,
     pub sqp_iterations: usize,
     /// Integer branches searched (not pruned, not bounded).
     pub branches_searched: usize,
@@ -127,4 +162,43 @@ pub struct Optimum {
     pub stats: SolverStats,
     /// The verified chance constraint of a `reliability` section.
     pub reliability: Option<crate::opt::chance::Outcome>,
+}
+
+/// Why a proof rules an integer branch out.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum PruneReason {
+    /// δ = 1 − cos(π/z) (Eq. 34) is outside the `speed_fluctuation` limits for these teeth.
+    SpeedFluctuation { teeth: u32, fluctuation: f64, lower: Option<f64>, upper: Option<f64> },
+    /// n road wheels do not fit between idler and sprocket even at the most favourable bounds
+    /// (`road_wheel_fit_m`, Eq. 35–36).
+    WheelsDoNotFit { road_wheels: u32, best_slack_m: f64, limit_m: f64 },
+}
+
+impl PruneReason {
+    /// The proof, as the branch table gives it.
+    pub fn text(&self) -> String {
+        match self {
+            PruneReason::SpeedFluctuation { teeth, fluctuation, lower, upper } => format!(
+                "proof: δ = 1 − cos(π/{teeth}) = {fluctuation:.4} outside [{}, {}] (Eq. 34)",
+                lower.map_or("–".into(), |v| v.to_string()),
+                upper.map_or("–".into(), |v| v.to_string())
+            ),
+            PruneReason::WheelsDoNotFit { road_wheels, best_slack_m, limit_m } => format!(
+                "proof: {road_wheels} road wheels cannot fit even at the most favourable bounds: slack {best_slack_m:.4} m < {limit_m} m (Eq. 35–36)"
+            ),
+        }
+    }
+
+    /// The kind of proof, for the diagnosis of a problem no branch can solve.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            PruneReason::SpeedFluctuation { .. } => {
+                "speed fluctuation outside its limits for these teeth (speed_fluctuation, Eq. 34)"
+            }
+            PruneReason::WheelsDoNotFit { .. } => {
+                "road wheels cannot fit between idler and sprocket (road_wheel_fit_m, Eq. 35–36)"
+            }
+        }
+    }
 }

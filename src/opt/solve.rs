@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::spec::{OptSpec, Sense};
+use super::spec::OptSpec;
 use super::sqp::{self, SqpStatus};
 use crate::error::Error;
 use crate::model::Performance;
@@ -41,22 +41,18 @@ pub use super::solution::*;
 /// the problem is infeasible: [`Error::Infeasible`] with [`no_branch_diagnosis`]; other failures
 /// are [`Error::Runtime`].
 pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimum, Error> {
-    let sign = if spec.objective.sense == Sense::Maximize { -1.0 } else { 1.0 };
+    let sign = spec.objective.sense.to_minimise();
     let (mut outcomes, integer) = decide_branches(spec, progress);
     let searched =
         outcomes.iter().filter(|o| !matches!(o.status, BranchStatus::Pruned | BranchStatus::Bounded)).count();
-    let mut evaluations: usize = integer.evaluations + outcomes.iter().map(|o| o.evaluations).sum::<usize>();
-    let mut qp_solves: usize = integer.qp_solves + outcomes.iter().map(|o| o.qp_solves).sum::<usize>();
+    let mut work = integer.work;
+    work += outcomes.iter().map(|o| Work { evaluations: o.evaluations, qp_solves: o.qp_solves }).sum();
     if !spec.variables.is_empty() {
-        let (e, q) = cross_seed(spec, sign, &mut outcomes);
-        evaluations += e;
-        qp_solves += q;
+        work += cross_seed(spec, sign, &mut outcomes);
     }
     let pick = pick_branch(sign, &outcomes)?;
     if !spec.variables.is_empty() {
-        let (e, q) = confirm_winner(spec, &mut outcomes[pick]);
-        evaluations += e;
-        qp_solves += q;
+        work += confirm_winner(spec, &mut outcomes[pick]);
     }
     let best = &outcomes[pick];
     let counter = AtomicUsize::new(0);
@@ -69,10 +65,9 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimu
     let (status, status_reason) = status_of(spec, best, sqp);
     // The SQP's multipliers price the limits only at a feasible SQP end point.
     let priced = sqp.filter(|_| feasible);
-    let (constraints, e, q) = constraint_reports(spec, &ev, &best.x, &performance, priced);
-    evaluations += e;
-    qp_solves += q;
-    evaluations += counter.load(Ordering::Relaxed);
+    let (constraints, priced_work) = constraint_reports(spec, &ev, &best.x, &performance, priced);
+    work += priced_work;
+    work.evaluations += counter.load(Ordering::Relaxed);
     let variables = variable_reports(spec, &ev, &best.x, priced);
     let conflicts = if feasible { Vec::new() } else { conflicts_at(spec, &ev, &best.x, &performance) };
     let branches = branch_reports(&outcomes);
@@ -88,15 +83,12 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimu
         conflicts,
         branches,
         stats: SolverStats {
-            evaluations,
-            qp_solves,
+            evaluations: work.evaluations,
+            qp_solves: work.qp_solves,
             kkt_residual: sqp.map(|r| r.kkt_residual),
             seed: spec.settings.seed,
-            sqp_status: match (&best.sqp, best.polished) {
-                (None, _) => "not run (no continuous variables)".into(),
-                (Some(r), true) => format!("{:?}", r.status),
-                (Some(r), false) => format!("{:?}, but the simplex point was better (no KKT check there)", r.status),
-            },
+            sqp_status: best.sqp.as_ref().map(|r| r.status.clone()),
+            sqp_polished: best.sqp.is_some() && best.polished,
             sqp_iterations: sqp.map_or(0, |r| r.iterations),
             branches_searched: searched,
             branches_pruned: outcomes.iter().filter(|o| o.status == BranchStatus::Pruned).count(),
@@ -110,11 +102,11 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimu
     })
 }
 
-/// Cross-seeds the best few branches with each other's optima; returns (evaluations, QP solves).
-pub(super) fn cross_seed(spec: &OptSpec, sign: f64, outcomes: &mut [BranchOutcome]) -> (usize, usize) {
+/// Cross-seeds the best few branches with each other's optima; returns what it cost.
+pub(super) fn cross_seed(spec: &OptSpec, sign: f64, outcomes: &mut [BranchOutcome]) -> Work {
     // Integer neighbours tend to share basins, and a basin one branch's starts found is a start
     // for the others.
-    let (mut evaluations, mut qp_solves) = (0, 0);
+    let mut work = Work::default();
     let mut ranked: Vec<usize> = (0..outcomes.len()).filter(|&i| outcomes[i].search.is_some()).collect();
     ranked.sort_by(|&a, &b| {
         let key = |o: &BranchOutcome| (sign * o.objective.unwrap_or(f64::NAN), o.violation);
@@ -150,11 +142,10 @@ pub(super) fn cross_seed(spec: &OptSpec, sign: f64, outcomes: &mut [BranchOutcom
         })
         .collect();
     for (i, o, q) in crossed {
-        qp_solves += q;
-        evaluations += o.evaluations - outcomes[i].evaluations;
+        work += Work { evaluations: o.evaluations - outcomes[i].evaluations, qp_solves: q };
         outcomes[i] = o;
     }
-    (evaluations, qp_solves)
+    work
 }
 
 /// The winning branch: best feasible (first on ties, by objective), else least violation.
@@ -173,9 +164,9 @@ pub(super) fn pick_branch(sign: f64, outcomes: &[BranchOutcome]) -> Result<usize
         .ok_or_else(|| Error::Infeasible(no_branch_diagnosis(outcomes)))
 }
 
-/// Runs more starts in the winner until two agree on its optimum; returns (evaluations, QP solves).
-pub(super) fn confirm_winner(spec: &OptSpec, o: &mut BranchOutcome) -> (usize, usize) {
-    let (mut evaluations, mut qp_solves) = (0, 0);
+/// Runs more starts in the winner until two agree on its optimum; returns what it cost.
+pub(super) fn confirm_winner(spec: &OptSpec, o: &mut BranchOutcome) -> Work {
+    let mut work = Work::default();
     if let Some(mut s) = o.search.take() {
         if o.status == BranchStatus::Feasible && s.agreeing() < 2 {
             let counter = AtomicUsize::new(0);
@@ -183,8 +174,7 @@ pub(super) fn confirm_winner(spec: &OptSpec, o: &mut BranchOutcome) -> (usize, u
             let q0 = s.qp_solves;
             confirm(&ev, spec, &mut s, CONFIRM_STARTS);
             let e = counter.load(Ordering::Relaxed);
-            evaluations += e;
-            qp_solves += s.qp_solves - q0;
+            work += Work { evaluations: e, qp_solves: s.qp_solves - q0 };
             let evals = o.evaluations + e;
             o.set_search(&ev, s);
             o.evaluations = evals;
@@ -192,7 +182,7 @@ pub(super) fn confirm_winner(spec: &OptSpec, o: &mut BranchOutcome) -> (usize, u
             o.search = Some(s);
         }
     }
-    (evaluations, qp_solves)
+    work
 }
 
 /// The [`Status`] of the winning branch and why (`sqp`: its end point, if that was chosen).

@@ -232,6 +232,27 @@ pub enum SqpStatus {
     Stopped,
 }
 
+impl SqpStatus {
+    /// The status as one stable word, as reports and JSON give it (`converged`,
+    /// `max_iterations`, `small_trust_region`, `qp_failure`, `not_evaluable`, `stopped`).
+    pub fn word(&self) -> &'static str {
+        match self {
+            SqpStatus::Converged => "converged",
+            SqpStatus::MaxIterations => "max_iterations",
+            SqpStatus::SmallTrustRegion => "small_trust_region",
+            SqpStatus::QpFailure(_) => "qp_failure",
+            SqpStatus::NotEvaluable => "not_evaluable",
+            SqpStatus::Stopped => "stopped",
+        }
+    }
+}
+
+impl serde::Serialize for SqpStatus {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.word())
+    }
+}
+
 /// Outcome of [`minimize`].
 #[derive(Clone, Debug)]
 pub struct SqpResult {
