@@ -139,7 +139,7 @@ pub fn text(solution: &Solution, wall: Option<std::time::Duration>) -> String {
     out.push_str(&variables_text(sol));
     out.push_str(&branches_text(sol));
     out.push_str(&local_text(spec, sens));
-    out.push_str(&solver_text(sol, wall));
+    out.push_str(&solver_text(sol, !spec.variables.is_empty(), wall));
     out
 }
 
@@ -478,7 +478,7 @@ fn integer_set(bs: &[&BranchReport]) -> String {
 }
 
 /// The solver statistics.
-fn solver_text(sol: &Optimum, wall: Option<std::time::Duration>) -> String {
+fn solver_text(sol: &Optimum, continuous: bool, wall: Option<std::time::Duration>) -> String {
     let s = &sol.stats;
     let mut out = format!(
         "\n## Solver\n\n- seed {}; {} of {} integer branches searched (particle swarm, Nelder–Mead, multistart SQP), {} pruned by proof, {} skipped by the heuristic relaxation bound ({} relaxations solved{})\n- SQP starts in the winning branch: {} of {} reached the optimum (within 1e-7 relative)\n- model evaluations {}, QP solves (clarabel) {}\n- SQP at the optimum: {}, {} iterations, KKT residual {}\n",
@@ -494,6 +494,7 @@ fn solver_text(sol: &Optimum, wall: Option<std::time::Duration>) -> String {
         s.evaluations,
         s.qp_solves,
         match (&s.sqp_status, s.sqp_polished) {
+            (None, false) if continuous => "no SQP end point was kept (the simplex point was better)".to_string(),
             (None, _) => "not run (no continuous variables)".to_string(),
             (Some(r), true) => r.word().to_string(),
             (Some(r), false) => format!("{}, but the simplex point was better (no KKT check there)", r.word()),

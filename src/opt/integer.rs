@@ -342,7 +342,11 @@ pub(super) fn prune_branches(
 pub(super) fn decide_branches(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> (Vec<BranchOutcome>, IntegerSearch) {
     let branches = spec.branches();
     let (mut outcomes, open) = prune_branches(spec, &branches, progress);
-    let bounding = !spec.settings.exhaustive && spec.sprocket_teeth.is_some_and(|r| r.upper > r.lower);
+    // Without continuous variables a branch is one model evaluation: enumerating them all is exact
+    // and cheaper than any relaxation.
+    let bounding = !spec.settings.exhaustive
+        && !spec.variables.is_empty()
+        && spec.sprocket_teeth.is_some_and(|r| r.upper > r.lower);
     let mut integer = IntegerSearch::default();
     if bounding {
         let mut nodes: Vec<Node> = Vec::new();

@@ -53,6 +53,7 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimu
     let pick = pick_branch(sign, &outcomes)?;
     if !spec.variables.is_empty() {
         work += confirm_winner(spec, &mut outcomes[pick]);
+        work += certify_simplex_point(spec, &mut outcomes[pick]);
     }
     let best = &outcomes[pick];
     let counter = AtomicUsize::new(0);
@@ -183,6 +184,41 @@ pub(super) fn confirm_winner(spec: &OptSpec, o: &mut BranchOutcome) -> Work {
         }
     }
     work
+}
+
+/// A winning point that the simplex found and no SQP end point beat (a vertex of the box, where
+/// every variable sits on a bound, is the usual case): an SQP run from the point itself gives
+/// the limits' multipliers, and the KKT test is made at the point with them (at a vertex it is
+/// the signs of the bound multipliers). When it holds, that SQP run describes the point, which
+/// keeps its value; returns what it cost.
+pub(super) fn certify_simplex_point(spec: &OptSpec, o: &mut BranchOutcome) -> Work {
+    if o.polished || o.status != BranchStatus::Feasible {
+        return Work::default();
+    }
+    let counter = AtomicUsize::new(0);
+    let ev = Evaluator::new(spec, o.road_wheels, o.sprocket_teeth, &counter);
+    let config = sqp_config(spec);
+    let r = sqp::minimize(&ev, &o.x, &ev.lower, &ev.upper, &config);
+    let qp_solves = r.qp_solves;
+    if r.status == SqpStatus::Converged {
+        let check = sqp::kkt_check(&ev, &o.x, &ev.lower, &ev.upper, &r.multipliers, &config);
+        if let Some(k) = check.filter(|k| k.residual <= config.kkt_tolerance && k.infeasibility <= FEASIBILITY_TOL) {
+            o.sqp = Some(sqp::SqpResult {
+                x: o.x.clone(),
+                f: k.f,
+                g: k.g,
+                lower_bound_multipliers: k.lower_bound_multipliers,
+                upper_bound_multipliers: k.upper_bound_multipliers,
+                kkt_residual: k.residual,
+                ..r
+            });
+            o.polished = true;
+        }
+    }
+    let evaluations = counter.load(Ordering::Relaxed);
+    o.evaluations += evaluations;
+    o.qp_solves += qp_solves;
+    Work { evaluations, qp_solves }
 }
 
 /// The [`Status`] of the winning branch and why (`sqp`: its end point, if that was chosen).

@@ -1,0 +1,77 @@
+//! Statuses that say what the solver knows (issue 24, items 1 and 2), through the front door.
+
+use std::path::Path;
+
+use trackopt::{Problem, Quiet, SolveOptions, Status};
+
+fn problem_with(edit: impl Fn(&mut serde_json::Value)) -> Problem {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-max-te.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    edit(&mut v);
+    Problem::from_value(&v).unwrap()
+}
+
+fn solve(p: &Problem) -> serde_json::Value {
+    serde_json::to_value(trackopt::solve(p, &SolveOptions::default(), &Quiet).unwrap()).unwrap()
+}
+
+/// With no continuous variable every open branch is evaluated: `optimal` then means what its
+/// reason says, and it is the best of all branches, each evaluated on its own.
+#[test]
+fn an_integer_only_problem_evaluates_every_branch() {
+    let p = problem_with(|v| {
+        let vars = v["variables"].as_object_mut().unwrap();
+        vars.retain(|k, _| k == "road_wheels" || k == "sprocket_teeth");
+        vars.insert("sprocket_teeth".into(), serde_json::json!({"min": 9, "max": 30}));
+        // Without the speed-fluctuation limit the teeth prune nothing: 6 × 22 branches.
+        v["constraints"].as_object_mut().unwrap().remove("speed_fluctuation");
+        v["design"]["cg_offset_m"] = 0.0.into();
+    });
+    let s = solve(&p);
+    assert_eq!(s["status"], "optimal", "{}", s["status_reason"]);
+    assert_eq!(s["solver"]["branches_bounded"], 0);
+    assert_eq!(s["solver"]["relaxations"], 0);
+    // Every branch a proof does not rule out (road wheels that cannot fit) is evaluated.
+    let searched = s["solver"]["branches_searched"].as_u64().unwrap();
+    assert_eq!(searched + s["solver"]["branches_pruned"].as_u64().unwrap(), 6 * 22);
+    assert!(searched >= 70, "{searched}");
+    assert!(s["solver"]["evaluations"].as_u64().unwrap() < 1000, "{}", s["solver"]["evaluations"]);
+    // The best feasible branch, found by evaluating each design directly.
+    let mut best = f64::NEG_INFINITY;
+    for n in 4..=9u32 {
+        for z in 9..=30u32 {
+            let mut design = p.raw.design.clone();
+            design.road_wheels = n;
+            design.sprocket_teeth = Some(z);
+            design.sprocket_pitch_diameter_m = None;
+            let q = p.clone().with_design_of(&trackopt::model::Design::try_from(&design).unwrap());
+            let Ok(e) = trackopt::evaluate(&q, &Default::default()) else { continue };
+            let perf = e.performance;
+            let keeps = perf.max_sinkage_m <= 0.1 + 1e-9
+                && perf.ground_pressure_kpa <= 17.0 + 1e-9
+                && perf.road_wheel_fit_m >= -1e-9
+                && (2.0 - 1e-9..=2.5 + 1e-9).contains(&perf.wheel_spacing_to_pitch);
+            if keeps {
+                best = best.max(perf.tractive_efficiency);
+            }
+        }
+    }
+    assert_eq!(s["objective"]["value"].as_f64().unwrap(), best);
+}
+
+/// An optimum at a vertex of the box (every continuous variable on a bound) is recognised: the
+/// KKT test there is the signs of the bound multipliers, and it is made.
+#[test]
+fn a_vertex_optimum_is_optimal_with_its_kkt_test() {
+    let p = problem_with(|v| v["variables"]["cg_offset_m"]["max"] = 0.0.into());
+    let s = solve(&p);
+    assert_eq!(s["status"], "optimal", "{}", s["status_reason"]);
+    assert_eq!(s["solver"]["sqp_status"], "converged");
+    assert_eq!(s["solver"]["sqp_polished"], true);
+    let kkt = s["solver"]["kkt_residual"].as_f64().expect("a KKT residual, not null");
+    assert!(kkt <= 1e-6, "{kkt}");
+    let vars = s["variables"].as_array().unwrap();
+    assert!(vars.iter().all(|v| !v["at_bound"].is_null()), "every variable at a bound: {vars:?}");
+    // Maximising η, the bounds that bind have multipliers of the right sign (≥ 0).
+    assert!(vars.iter().all(|v| v["multiplier"].as_f64().unwrap() >= 0.0), "{vars:?}");
+}
