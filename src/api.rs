@@ -25,16 +25,17 @@ use serde::{Serialize, Serializer};
 
 use crate::calibrate::{calibrate_with_progress, Calibration};
 use crate::error::{Error, Result};
-use crate::model::{evaluate as evaluate_model, Design, Performance, Terrain};
+use crate::model::{evaluate as evaluate_model, Design, Metric, Performance, Terrain};
 use crate::opt::given::{given, Broken, Given};
 use crate::opt::optimise as solve_spec;
 use crate::opt::solve::{BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
-use crate::opt::spec::OptSpec;
+use crate::opt::spec::{Objective, OptSpec, Sense};
 use crate::opt::warnings::{warnings, Warning};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
 use crate::sensitivity::{analyse_with_progress, local_at_optimum, DesignChoice, LocalRow, Sensitivity, Settings};
 use crate::sweep::{peak_efficiency, peak_index, slip_grid, sweep as sweep_model};
+use crate::tol::within_limits;
 
 pub use crate::opt::solve::Status;
 
@@ -107,7 +108,47 @@ pub struct Solution {
     optimum: Optimum,
     given: Given,
     local: Vec<LocalRow>,
+    reachable: Vec<Reach>,
     wall: Duration,
+}
+
+/// For an infeasible problem, one limit the least-violation design breaks: what it asks, what
+/// that design reaches, and the best any design reaches while keeping the other limits (an
+/// optimisation of that metric alone).
+#[derive(Clone, Debug, Serialize)]
+pub struct Reach {
+    pub name: Metric,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    /// Its value at the least-violation design.
+    pub value: f64,
+    /// The best value of the metric over the designs that keep every other limit (`None` when no
+    /// design keeps them: then the other limits conflict among themselves too).
+    pub best: Option<f64>,
+    /// Whether `best` meets this limit: then the limit can be met alone, and conflicts only with
+    /// the others jointly.
+    pub met_alone: bool,
+}
+
+/// The broken limits of a least-violation design, each with the best value it can reach under
+/// the other limits.
+fn reachable(spec: &OptSpec, optimum: &Optimum) -> Vec<Reach> {
+    let p = &optimum.performance;
+    let broken =
+        spec.constraints.iter().enumerate().filter(|(_, c)| !within_limits(c.metric.id.of(p), c.lower, c.upper));
+    broken
+        .map(|(k, c)| {
+            let value = c.metric.id.of(p);
+            // Relax toward the side the design misses: up for a lower limit, down for an upper one.
+            let sense = if c.lower.is_some_and(|l| value < l) { Sense::Maximize } else { Sense::Minimize };
+            let mut alone = spec.with_chance(None);
+            alone.constraints.remove(k);
+            alone.objective = Objective { metric: c.metric, sense, slip: spec.objective.slip };
+            let best = solve_spec(&alone, &|| {}).ok().filter(|o| o.status != Status::Infeasible).map(|o| o.objective);
+            let met_alone = best.is_some_and(|b| within_limits(b, c.lower, c.upper));
+            Reach { name: c.metric.id, lower: c.lower, upper: c.upper, value, best, met_alone }
+        })
+        .collect()
 }
 
 impl Solution {
@@ -148,6 +189,11 @@ impl Solution {
     pub fn local_sensitivity(&self) -> &[LocalRow] {
         &self.local
     }
+    /// For an infeasible problem: each limit the least-violation design breaks, with the best
+    /// value any design reaches under the other limits.
+    pub fn reachable(&self) -> &[Reach] {
+        &self.reachable
+    }
     /// The wall time of the search (not in the JSON, which is deterministic).
     pub fn wall_time(&self) -> Duration {
         self.wall
@@ -183,7 +229,8 @@ pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) ->
     let wall = started.elapsed();
     let given = given(&spec);
     let local = local_at_optimum(&spec, &optimum);
-    Ok(Solution { spec, optimum, given, local, wall })
+    let reachable = if optimum.status == Status::Infeasible { reachable(&spec, &optimum) } else { Vec::new() };
+    Ok(Solution { spec, optimum, given, local, reachable, wall })
 }
 
 #[derive(Serialize)]
@@ -231,6 +278,9 @@ struct SolveOut<'a> {
     variables: &'a [VariableReport],
     #[serde(skip_serializing_if = "Vec::is_empty")]
     conflicts: Vec<Conflict<'a>>,
+    /// For an infeasible problem: the best value each broken limit can reach.
+    #[serde(skip_serializing_if = "<[Reach]>::is_empty")]
+    reachable: &'a [Reach],
     /// Design warnings of the optimum: what an engineer wants to know even when the problem does
     /// not constrain it (more than one empty wheel slot, peak pressure over a mean-pressure
     /// limit, the CG within 10 % of lift-off).
@@ -267,6 +317,7 @@ impl Serialize for Solution {
             constraints: &sol.constraints,
             variables: &sol.variables,
             conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n, violation: *v }).collect(),
+            reachable: &self.reachable,
             warnings: warnings(spec, &sol.performance),
             integer_branches: &sol.branches,
             given_design: GivenOut {

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use trackopt::{Problem, Quiet, SolveOptions, Status};
+use trackopt::{Problem, Quiet, SolveOptions};
 
 fn problem_with(edit: impl Fn(&mut serde_json::Value)) -> Problem {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-max-te.json");
@@ -74,4 +74,39 @@ fn a_vertex_optimum_is_optimal_with_its_kkt_test() {
     assert!(vars.iter().all(|v| !v["at_bound"].is_null()), "every variable at a bound: {vars:?}");
     // Maximising η, the bounds that bind have multipliers of the right sign (≥ 0).
     assert!(vars.iter().all(|v| v["multiplier"].as_f64().unwrap() >= 0.0), "{vars:?}");
+}
+
+/// An infeasible report leads with what cannot be met, by how much, and the best value the
+/// broken limit reaches under the others (issue 24, item 3).
+#[test]
+fn an_infeasible_report_says_what_is_reachable() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-buildable.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v["design"]["weight_kn"] = 25.0.into();
+    v["constraints"]["drawbar_pull_kn"] = serde_json::json!({"min": 20.0});
+    let p = Problem::from_value(&v).unwrap();
+    let sol = trackopt::solve(&p, &SolveOptions::default(), &Quiet).unwrap();
+    assert_eq!(sol.status(), trackopt::Status::Infeasible);
+    assert!(sol.infeasibility().is_some_and(|e| e.exit_code() == 3));
+    let r = &sol.reachable()[0];
+    assert_eq!(r.name, trackopt::model::Metric::DrawbarPullKn);
+    let best = r.best.expect("the other limits can be kept");
+    // No design does better than the best reachable value, and the least-violation design is
+    // no better than it either.
+    assert!(best < 20.0 && !r.met_alone && r.value <= best + 1e-6, "{r:?}");
+    // The same number from an optimisation of drawbar pull under the other limits.
+    let mut alone = v.clone();
+    alone["constraints"].as_object_mut().unwrap().remove("drawbar_pull_kn");
+    alone["objective"] = serde_json::json!({"maximize": "drawbar_pull_kn", "slip": 0.1});
+    let direct = trackopt::solve(&Problem::from_value(&alone).unwrap(), &SolveOptions::default(), &Quiet).unwrap();
+    assert!((direct.objective() - best).abs() <= 1e-6 * best, "{} vs {best}", direct.objective());
+    let text = trackopt::commands::solve::text(&sol, None);
+    let head: Vec<&str> = text.lines().take(12).collect();
+    assert!(
+        head.iter().any(|l| l.starts_with("- `drawbar_pull_kn` ≥ 20 kN: the least-violation design reaches")),
+        "{head:?}"
+    );
+    assert!(!text.contains("binding limits"), "an infeasible point prices no limit");
+    let json = serde_json::to_value(&sol).unwrap();
+    assert_eq!(json["reachable"][0]["name"], "drawbar_pull_kn");
 }

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use super::{to_json, Format};
-use crate::api::{sensitivity_metrics, Solution};
+use crate::api::{sensitivity_metrics, Reach, Solution};
 use crate::error::{Error, Result};
 use crate::io::write_set;
 use crate::model::{Design, Metric};
@@ -124,13 +124,13 @@ fn limit(x: Option<f64>) -> String {
 /// Table 6 layout with the optimum beside the given design, then the details.
 pub fn text(solution: &Solution, wall: Option<std::time::Duration>) -> String {
     let (spec, sol, g, sens) = (solution.spec(), solution.optimum(), solution.given(), solution.local_sensitivity());
-    let mut out = headline(spec, sol, g);
+    let mut out = headline(spec, sol, g, solution.reachable());
     out.push_str("## Design (laid out like the paper's Table 6)\n\n");
     out.push_str(
         "`given` is the problem file's own `design` (for the bundled problems, the paper's Table 6), \
          evaluated with the same model, terrain and slip; ✗ marks a limit it breaks.\n\n",
     );
-    out.push_str(&design_tables(&[("optimum", &sol.design), (GIVEN, &g.design)]));
+    out.push_str(&design_tables(&[(chosen(sol), &sol.design), (GIVEN, &g.design)]));
     out.push_str(&performance_text(sol, g));
     out.push_str(&constraints_text(spec, sol));
     if let Some(r) = &sol.reliability {
@@ -141,6 +141,16 @@ pub fn text(solution: &Solution, wall: Option<std::time::Duration>) -> String {
     out.push_str(&local_text(spec, sens));
     out.push_str(&solver_text(sol, !spec.variables.is_empty(), wall));
     out
+}
+
+/// The column header of the reported design: the optimum, or for an infeasible problem the
+/// least-violation design.
+fn chosen(sol: &Optimum) -> &'static str {
+    if sol.status == Status::Infeasible {
+        "least violation"
+    } else {
+        "optimum"
+    }
 }
 
 /// The column header of the given design.
@@ -180,6 +190,15 @@ fn signed(x: f64, figures: usize) -> String {
     }
 }
 
+/// A limit as the problem gives it, with its unit.
+fn limit_with_unit(v: f64, unit: &str) -> String {
+    if unit == "-" {
+        num(v)
+    } else {
+        format!("{} {unit}", num(v))
+    }
+}
+
 /// A metric value with its unit.
 fn with_unit(v: f64, unit: &str) -> String {
     if unit == "-" {
@@ -211,7 +230,7 @@ fn objective_line(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
 }
 
 /// The first screen of the report.
-fn headline(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
+fn headline(spec: &OptSpec, sol: &Optimum, g: &Given, reachable: &[Reach]) -> String {
     let mut out = format!("# trackopt solve: {}\n\n", spec.problem.name);
     // The reason is on the first screen when the status is not `optimal`; for `optimal` the
     // multistart evidence is on the integer-choice line.
@@ -220,12 +239,17 @@ fn headline(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
         Status::Feasible => format!("**Status: feasible** ({}).\n\n", sol.status_reason),
         Status::Infeasible => format!("**Status: INFEASIBLE** ({}).\n\n", sol.status_reason),
     });
-    for (n, v) in &sol.conflicts {
-        out.push_str(&format!("- conflicting limit `{n}`: violated by {}\n", sig(*v, 4)));
+    if sol.status == Status::Infeasible {
+        out.push_str(&cannot_be_met(sol, reachable));
+        // The duals at a point that breaks limits price nothing: no binding-limit list.
+        let line = objective_line(spec, sol, g).replacen("**", "", 2);
+        out.push_str(&format!("- at the least-violation design, {}", line.trim_start_matches("- ")));
+        out.push_str(&format!("- integer choice: {}\n", integer_choice(sol)));
+    } else {
+        out.push_str(&objective_line(spec, sol, g));
+        out.push_str(&format!("- integer choice: {}\n", integer_choice(sol)));
+        out.push_str(&binding_text(spec, sol));
     }
-    out.push_str(&objective_line(spec, sol, g));
-    out.push_str(&format!("- integer choice: {}\n", integer_choice(sol)));
-    out.push_str(&binding_text(spec, sol));
     match &g.performance {
         Ok(gp) => {
             if g.broken.is_empty() {
@@ -246,7 +270,8 @@ fn headline(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
         }
         Err(e) => out.push_str(&format!("- the given design cannot be evaluated: {e}\n")),
     }
-    warnings_text(&mut out, "the optimum", &warnings(spec, &sol.performance));
+    let whose = if sol.status == Status::Infeasible { "the least-violation design" } else { "the optimum" };
+    warnings_text(&mut out, whose, &warnings(spec, &sol.performance));
     out.push('\n');
     out
 }
@@ -262,12 +287,48 @@ fn warnings_text(out: &mut String, whose: &str, w: &[Warning]) {
     }
 }
 
+/// What an infeasible problem cannot meet: each limit the least-violation design breaks, by how
+/// much, and the best value any design reaches under the other limits; then the other conflicts
+/// (no lift-off, the chance constraint) with their violations.
+fn cannot_be_met(sol: &Optimum, reachable: &[Reach]) -> String {
+    let mut out = String::from("What cannot be met:\n\n");
+    for r in reachable {
+        let m = r.name.info();
+        let (limit, short) = match (r.lower, r.upper) {
+            (Some(lo), _) if r.value < lo => (format!("≥ {}", limit_with_unit(lo, m.unit)), lo - r.value),
+            (_, Some(hi)) => (format!("≤ {}", limit_with_unit(hi, m.unit)), r.value - hi),
+            _ => ("within its limits".to_string(), 0.0),
+        };
+        let best = match r.best {
+            Some(b) if r.met_alone => format!(
+                "the best any design reaches under the other limits is {}: it can be met alone, not together with them",
+                with_unit(b, m.unit)
+            ),
+            Some(b) => format!("the best any design reaches under the other limits is {}", with_unit(b, m.unit)),
+            None => "no design keeps the other limits either".to_string(),
+        };
+        out.push_str(&format!(
+            "- `{}` {limit}: the least-violation design reaches {} (short by {}); {best}\n",
+            r.name,
+            with_unit(r.value, m.unit),
+            with_unit(short, m.unit),
+        ));
+    }
+    let named: Vec<&str> = reachable.iter().map(|r| r.name.name()).collect();
+    for (n, v) in sol.conflicts.iter().filter(|(n, _)| !named.iter().any(|m| n.starts_with(&format!("{m} (")))) {
+        out.push_str(&format!("- conflicting limit `{n}`: violated by {}\n", sig(*v, 4)));
+    }
+    out.push('\n');
+    out
+}
+
 /// "4 road wheels, 12 sprocket teeth (12 of 48 branches searched)".
 fn integer_choice(sol: &Optimum) -> String {
     let teeth = sol.design.sprocket_teeth.map_or(String::new(), |z| format!(", {z} sprocket teeth"));
     let s = &sol.stats;
+    let reached = if sol.status == Status::Infeasible { "its least-violation point" } else { "the optimum" };
     format!(
-        "{} road wheels{teeth} ({} of {} branches searched; {} of {} SQP starts in it reached the optimum)",
+        "{} road wheels{teeth} ({} of {} branches searched; {} of {} SQP starts in it reached {reached})",
         sol.design.road_wheels,
         s.branches_searched,
         sol.branches.len(),
@@ -327,11 +388,14 @@ fn upper_binds(c: &ConstraintReport) -> bool {
 
 /// The performance tables, optimum beside the given design.
 fn performance_text(sol: &Optimum, g: &Given) -> String {
-    let mut out = String::from("## Performance at the optimum\n\n");
+    let mut out = format!(
+        "## Performance at the {}\n\n",
+        if sol.status == Status::Infeasible { "least-violation design" } else { "optimum" }
+    );
     match &g.performance {
         Ok(gp) => {
             let broken: Vec<&str> = g.broken.iter().map(|b| b.name.name()).collect();
-            out.push_str(&performance_tables(&[("optimum", &sol.performance), (GIVEN, gp)], &|name, col| {
+            out.push_str(&performance_tables(&[(chosen(sol), &sol.performance), (GIVEN, gp)], &|name, col| {
                 if col == 1 && broken.contains(&name) {
                     " ✗".into()
                 } else {
@@ -340,7 +404,7 @@ fn performance_text(sol: &Optimum, g: &Given) -> String {
             }));
         }
         Err(e) => {
-            out.push_str(&performance_tables(&[("optimum", &sol.performance)], &|_, _| String::new()));
+            out.push_str(&performance_tables(&[(chosen(sol), &sol.performance)], &|_, _| String::new()));
             out.push_str(&format!("The given design cannot be evaluated: {e}\n\n"));
         }
     }
