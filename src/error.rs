@@ -9,6 +9,7 @@ use crate::model::ModelError;
 
 /// Everything that can go wrong between reading a problem file and writing a report.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A file could not be read.
     #[error("cannot read {}: {source}", path.display())]

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 /// Output format of a command.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum Format {
     /// A readable report (Markdown tables).
     #[default]

@@ -11,6 +11,7 @@ use super::error::{check_range, ModelError, Range};
 /// The shear stress–displacement law used for thrust (docs/MODEL.md §3, step 11).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum ShearLaw {
     /// Janosi–Hanamoto: τ = τ_max (1 − e^(−j/K)).
     #[default]

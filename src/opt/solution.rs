@@ -9,6 +9,7 @@ use super::sqp::SqpStatus;
 /// What became of an integer branch.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum BranchStatus {
     /// Skipped by a proof: no design of the branch can keep the limits (see `reason`).
     Pruned,
@@ -132,6 +133,7 @@ pub struct SolverStats {
 /// 0 for `optimal` and `feasible`, 3 for `infeasible`.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Status {
     /// All three hold: the design keeps every limit, the SQP met its KKT tolerance there, and at
     /// least two independent SQP starts in the winning integer branch reached the same optimum

@@ -38,6 +38,7 @@ pub use tradeoff::{tradeoff, TradeoffMarker};
 /// The figure kinds of `trackopt plot`. Their names are part of the interface.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Kind {
     /// η, drawbar pull, motion resistance and their coefficients against slip (Figs. 12–15).
     Slip,

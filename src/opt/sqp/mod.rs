@@ -213,6 +213,7 @@ impl Default for SqpConfig {
 
 /// How [`minimize`] ended.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum SqpStatus {
     /// KKT residual below `kkt_tolerance` at a feasible point (see
     /// [`SqpResult::kkt_noise_floor`] for the one exception).
