@@ -71,7 +71,7 @@ pub struct Objective {
     pub slip: SlipPoint,
 }
 
-/// The most model evaluations a solve may plan ([`OptSpec::work`]): 5·10⁷, at most about 100 s
+/// The most model evaluations a solve may plan ([`Formulation::work`]): 5·10⁷, at most about 100 s
 /// at the 0.5 million evaluations per second measured for a large solve on the shared two-core
 /// machine (the default settings plan about 7.8·10⁵ for sepang-max-te: 48 branches × 16 170; a
 /// solve spends about 4·10⁴, since most branches are pruned or bounded and the SQP converges in a

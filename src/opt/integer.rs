@@ -1,6 +1,6 @@
 //! The integer layer over (road wheels, sprocket teeth): branches a proof rules out are pruned
-//! ([`prune`]); with teeth enumerated the rest are searched best-first, bounded by continuous-teeth
-//! relaxations ([`bounded_search`]).
+//! (`prune`); with teeth enumerated the rest are searched best-first, bounded by continuous-teeth
+//! relaxations (`bounded_search`).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 

@@ -1,5 +1,5 @@
 //! The search inside one integer branch: a seeded particle swarm and Sobol starts, Nelder–Mead,
-//! then SQP polish from several distinct starts ([`search`]), with the evidence that two of them
+//! then SQP polish from several distinct starts (`search`), with the evidence that two of them
 //! agree ([`BranchOutcome`]).
 
 use super::nlp::*;

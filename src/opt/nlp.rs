@@ -1,5 +1,5 @@
 //! The optimisation problem as the searches see it: [`Evaluator`] maps a point of the unit box to a
-//! design, evaluates it once and gives the objective and one scaled [`Row`] per limit (the chance
+//! design, evaluates it once and gives the objective and one scaled `Row` per limit (the chance
 //! row of a `reliability` section included), as the SQP's [`NlpProblem`] and as the swarm's penalty cost.
 
 use super::spec::OptSpec;

@@ -1,5 +1,5 @@
 //! Shadow prices: the SQP's multipliers of the active limits and bounds at the optimum, each
-//! checked by re-solving with the limit moved ([`constraint_reports`], [`variable_reports`]).
+//! checked by re-solving with the limit moved (`constraint_reports`, `variable_reports`).
 
 use super::multistart::*;
 use super::nlp::*;

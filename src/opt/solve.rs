@@ -33,8 +33,8 @@ pub use super::solution::*;
 ///
 /// Integer branches: those a proof rules out are pruned first ([`BranchStatus::Pruned`]). When
 /// the teeth are enumerated and `solver.exhaustive` is false, the rest are searched best-first
-/// with continuous-teeth relaxations as bounds ([`bounded_search`]); otherwise every branch is
-/// searched. The winning branch gets up to [`CONFIRM_STARTS`] more SQP starts when fewer than
+/// with continuous-teeth relaxations as bounds (`integer::bounded_search`); otherwise every branch is
+/// searched. The winning branch gets up to `CONFIRM_STARTS` more SQP starts when fewer than
 /// two of its starts agree on its optimum.
 ///
 /// When no branch can be evaluated (each is pruned by a limit or refused by the model everywhere),
