@@ -28,6 +28,7 @@ use crate::error::{Error, Result};
 use crate::model::{evaluate as evaluate_model, Design, Metric, Performance, Terrain};
 use crate::opt::given::{given, Broken, Given};
 use crate::opt::optimise as solve_spec;
+use crate::opt::round::{round, GridPoint, Rounded};
 use crate::opt::solve::{BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
 use crate::opt::spec::{Objective, OptSpec, Sense};
 use crate::opt::warnings::{warnings, Warning};
@@ -109,6 +110,7 @@ pub struct Solution {
     given: Given,
     local: Vec<LocalRow>,
     reachable: Vec<Reach>,
+    rounded: Option<Rounded>,
     wall: Duration,
 }
 
@@ -194,6 +196,11 @@ impl Solution {
     pub fn reachable(&self) -> &[Reach] {
         &self.reachable
     }
+    /// The optimum rounded to the parts grid of the variables' `step` (or `solver.round`), when
+    /// any variable has one.
+    pub fn rounded(&self) -> Option<&Rounded> {
+        self.rounded.as_ref()
+    }
     /// The wall time of the search (not in the JSON, which is deterministic).
     pub fn wall_time(&self) -> Duration {
         self.wall
@@ -230,7 +237,8 @@ pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) ->
     let given = given(&spec);
     let local = local_at_optimum(&spec, &optimum);
     let reachable = if optimum.status == Status::Infeasible { reachable(&spec, &optimum) } else { Vec::new() };
-    Ok(Solution { spec, optimum, given, local, reachable, wall })
+    let rounded = if optimum.status == Status::Infeasible { None } else { round(&spec, &optimum) };
+    Ok(Solution { spec, optimum, given, local, reachable, rounded, wall })
 }
 
 #[derive(Serialize)]
@@ -266,6 +274,19 @@ struct Conflict<'a> {
 }
 
 #[derive(Serialize)]
+struct RoundedOut<'a> {
+    /// Valid problem input, like `design`.
+    design: DesignSpec,
+    performance: &'a Performance,
+    objective: f64,
+    /// The objective given up by rounding (≥ 0 when it costs), in the objective's unit.
+    cost: f64,
+    grid_point: GridPoint,
+    broken_limits: &'a [Broken],
+    evaluated: usize,
+}
+
+#[derive(Serialize)]
 struct SolveOut<'a> {
     name: &'a str,
     status: Status,
@@ -281,6 +302,9 @@ struct SolveOut<'a> {
     /// For an infeasible problem: the best value each broken limit can reach.
     #[serde(skip_serializing_if = "<[Reach]>::is_empty")]
     reachable: &'a [Reach],
+    /// The optimum rounded to the parts grid (variables with a `step`, or `solver.round`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rounded: Option<RoundedOut<'a>>,
     /// Design warnings of the optimum: what an engineer wants to know even when the problem does
     /// not constrain it (more than one empty wheel slot, peak pressure over a mean-pressure
     /// limit, the CG within 10 % of lift-off).
@@ -318,6 +342,15 @@ impl Serialize for Solution {
             variables: &sol.variables,
             conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n, violation: *v }).collect(),
             reachable: &self.reachable,
+            rounded: self.rounded.as_ref().map(|r| RoundedOut {
+                design: DesignSpec::from(&r.design),
+                performance: &r.performance,
+                objective: r.objective,
+                cost: r.cost,
+                grid_point: r.grid_point,
+                broken_limits: &r.broken,
+                evaluated: r.evaluated,
+            }),
             warnings: warnings(spec, &sol.performance),
             integer_branches: &sol.branches,
             given_design: GivenOut {

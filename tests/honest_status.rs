@@ -110,3 +110,54 @@ fn an_infeasible_report_says_what_is_reachable() {
     let json = serde_json::to_value(&sol).unwrap();
     assert_eq!(json["reachable"][0]["name"], "drawbar_pull_kn");
 }
+
+/// A design you can order (issue 24, item 5): with a grid step the optimum is also reported
+/// rounded to it, re-evaluated and re-checked; a limit the nearest grid point breaks sends the
+/// rounding to the best neighbouring grid point.
+#[test]
+fn the_optimum_rounds_to_a_parts_grid_that_keeps_every_limit() {
+    for cg_step in [None, Some(0.005)] {
+        let p = problem_with(|v| {
+            v["solver"]["round"] = 0.01.into();
+            if let Some(s) = cg_step {
+                v["variables"]["cg_offset_m"]["step"] = s.into();
+            }
+        });
+        let sol = trackopt::solve(&p, &SolveOptions::default(), &Quiet).unwrap();
+        let r = sol.rounded().expect("a rounded design");
+        for v in &sol.spec().variables {
+            let x = (v.field.get)(&r.design);
+            let step = v.step.unwrap();
+            assert!(((x / step).round() * step - x).abs() < 1e-12, "{} = {x} is off its grid {step}", v.field.name);
+            assert!(x >= v.lower && x <= v.upper, "{} = {x}", v.field.name);
+        }
+        // Re-evaluated: the same numbers as evaluating the rounded design directly.
+        let e = trackopt::evaluate(&p.clone().with_design_of(&r.design), &Default::default()).unwrap();
+        assert_eq!(e.performance, r.performance);
+        assert!(r.broken.is_empty(), "{:?}", r.broken);
+        assert!(e.performance.max_sinkage_m <= 0.1 + 1e-9 && e.performance.ground_pressure_kpa <= 17.0 + 1e-9);
+        assert!(r.cost >= 0.0 && r.cost < 0.01, "{}", r.cost);
+        let json = serde_json::to_value(&sol).unwrap();
+        let expected = if cg_step.is_some() { "best_neighbour" } else { "nearest" };
+        assert_eq!(json["rounded"]["grid_point"], expected, "{}", json["rounded"]);
+    }
+    // Without a step nothing is rounded, and today's JSON has no `rounded`.
+    let sol = trackopt::solve(&problem_with(|_| {}), &SolveOptions::default(), &Quiet).unwrap();
+    assert!(sol.rounded().is_none() && serde_json::to_value(&sol).unwrap().get("rounded").is_none());
+}
+
+#[test]
+fn a_bad_step_is_refused_naming_its_field() {
+    let cases: [(&str, fn(&mut serde_json::Value)); 4] = [
+        ("variables.road_wheels.step", |v| v["variables"]["road_wheels"]["step"] = 1.into()),
+        ("variables.track_width_m.step", |v| v["variables"]["track_width_m"]["step"] = (-0.01).into()),
+        ("variables.track_width_m.step", |v| v["variables"]["track_width_m"]["step"] = 0.5.into()),
+        ("constraints.max_sinkage_m.step", |v| v["constraints"]["max_sinkage_m"]["step"] = 0.01.into()),
+    ];
+    for (field, edit) in cases {
+        let p = problem_with(edit);
+        let e = trackopt::solve(&p, &SolveOptions::default(), &Quiet).unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{e}");
+        assert!(e.to_string().contains(field), "{field}: {e}");
+    }
+}

@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::io::write_set;
 use crate::model::{Design, Metric};
 use crate::opt::given::Given;
+use crate::opt::round::{GridPoint, Rounded};
 use crate::opt::solve::{BranchReport, BranchStatus, ConstraintReport, Optimum, Status, VariableReport};
 use crate::opt::spec::OptSpec;
 use crate::opt::warnings::{warnings, Warning};
@@ -124,13 +125,18 @@ fn limit(x: Option<f64>) -> String {
 /// Table 6 layout with the optimum beside the given design, then the details.
 pub fn text(solution: &Solution, wall: Option<std::time::Duration>) -> String {
     let (spec, sol, g, sens) = (solution.spec(), solution.optimum(), solution.given(), solution.local_sensitivity());
-    let mut out = headline(spec, sol, g, solution.reachable());
+    let mut out = headline(spec, sol, g, solution.reachable(), solution.rounded());
     out.push_str("## Design (laid out like the paper's Table 6)\n\n");
     out.push_str(
         "`given` is the problem file's own `design` (for the bundled problems, the paper's Table 6), \
          evaluated with the same model, terrain and slip; ✗ marks a limit it breaks.\n\n",
     );
-    out.push_str(&design_tables(&[(chosen(sol), &sol.design), (GIVEN, &g.design)]));
+    match solution.rounded() {
+        Some(r) => {
+            out.push_str(&design_tables(&[(chosen(sol), &sol.design), ("rounded", &r.design), (GIVEN, &g.design)]))
+        }
+        None => out.push_str(&design_tables(&[(chosen(sol), &sol.design), (GIVEN, &g.design)])),
+    }
     out.push_str(&performance_text(sol, g));
     out.push_str(&constraints_text(spec, sol));
     if let Some(r) = &sol.reliability {
@@ -230,7 +236,7 @@ fn objective_line(spec: &OptSpec, sol: &Optimum, g: &Given) -> String {
 }
 
 /// The first screen of the report.
-fn headline(spec: &OptSpec, sol: &Optimum, g: &Given, reachable: &[Reach]) -> String {
+fn headline(spec: &OptSpec, sol: &Optimum, g: &Given, reachable: &[Reach], rounded: Option<&Rounded>) -> String {
     let mut out = format!("# trackopt solve: {}\n\n", spec.problem.name);
     // The reason is on the first screen when the status is not `optimal`; for `optimal` the
     // multistart evidence is on the integer-choice line.
@@ -248,6 +254,9 @@ fn headline(spec: &OptSpec, sol: &Optimum, g: &Given, reachable: &[Reach]) -> St
     } else {
         out.push_str(&objective_line(spec, sol, g));
         out.push_str(&format!("- integer choice: {}\n", integer_choice(sol)));
+        if let Some(r) = rounded {
+            out.push_str(&rounded_line(spec, r));
+        }
         out.push_str(&binding_text(spec, sol));
     }
     match &g.performance {
@@ -285,6 +294,34 @@ fn warnings_text(out: &mut String, whose: &str, w: &[Warning]) {
             out.push_str(&format!("  - {}\n", w.message));
         }
     }
+}
+
+/// The rounded design in one line: its objective, what rounding cost, and which grid point it is.
+fn rounded_line(spec: &OptSpec, r: &Rounded) -> String {
+    let m = spec.objective.metric;
+    let steps: Vec<String> =
+        spec.variables.iter().filter_map(|v| v.step.map(|s| format!("`{}` {}", v.field.name, num(s)))).collect();
+    let which = match r.grid_point {
+        GridPoint::Nearest => "the nearest grid point keeps every limit".to_string(),
+        GridPoint::BestNeighbour => {
+            format!(
+                "the nearest grid point breaks a limit; this is the best of {} neighbouring points",
+                r.evaluated - 1
+            )
+        }
+        _ => {
+            let names: Vec<String> = r.broken.iter().map(|b| format!("`{}`", b.name)).collect();
+            format!("no neighbouring grid point keeps every limit: the nearest breaks {}", names.join(", "))
+        }
+    };
+    format!(
+        "- rounded to the parts grid (steps, m: {}): {} {} ({} against the continuous optimum); {which}\n",
+        steps.join(", "),
+        symbol(m.name),
+        with_unit(r.objective, m.unit),
+        // cost = sign × (rounded − continuous) with sign = ±1, so the change is sign × cost.
+        objective_change(spec, spec.objective.sense.to_minimise() * r.cost),
+    )
 }
 
 /// What an infeasible problem cannot meet: each limit the least-violation design breaks, by how

@@ -12,6 +12,8 @@ pub struct Variable {
     pub field: &'static DesignField,
     pub lower: f64,
     pub upper: f64,
+    /// The grid of orderable parts (its own `step`, else `solver.round`), in the field's unit.
+    pub step: Option<f64>,
 }
 
 /// An inclusive range of whole numbers.

@@ -14,6 +14,7 @@ pub mod multistart;
 pub mod nlp;
 pub mod pricing;
 pub mod reliability;
+pub mod round;
 pub mod solution;
 pub mod solve;
 pub mod spec;

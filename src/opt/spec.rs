@@ -70,6 +70,13 @@ pub(crate) fn check_bound(
 }
 
 fn int_bound(file: &Path, path: &str, b: &BoundSpec, range: (u32, u32)) -> Result<IntRange> {
+    if let Some(s) = b.step {
+        return Err(bound_err(
+            file,
+            format!("{path}.step"),
+            format!("{path}.step = {s}: an integer variable takes whole values already; remove `step`"),
+        ));
+    }
     let (lo, hi) = check_bound(file, path, b, true)?;
     let (lo, hi) = (lo.unwrap_or_default(), hi.unwrap_or_default());
     for (k, v) in [("min", lo), ("max", hi)] {
@@ -97,7 +104,24 @@ struct Variables {
 
 /// The design variables of `variables` (a range of equal ends fixes the field in the base
 /// design), the integer ranges of road wheels and sprocket teeth, and the base design.
-fn design_variables(file: &Path, vars: &BTreeMap<String, BoundSpec>, design: Design) -> Result<Variables> {
+/// A grid step, checked: finite, positive and no wider than the range it divides.
+fn check_step(file: &Path, path: &str, step: f64, width: f64) -> Result<f64> {
+    if !(step.is_finite() && step > 0.0 && step <= width) {
+        return Err(bound_err(
+            file,
+            path.into(),
+            format!("{path} = {step} is outside the allowed range (0, {width}] (the width of the range it divides)"),
+        ));
+    }
+    Ok(step)
+}
+
+fn design_variables(
+    file: &Path,
+    vars: &BTreeMap<String, BoundSpec>,
+    design: Design,
+    round: Option<f64>,
+) -> Result<Variables> {
     let mut base = design;
     let mut variables = Vec::new();
     let mut road_wheels = IntRange { lower: base.road_wheels, upper: base.road_wheels };
@@ -139,7 +163,12 @@ fn design_variables(file: &Path, vars: &BTreeMap<String, BoundSpec>, design: Des
                 if lo == hi {
                     (field.set)(&mut base, lo);
                 } else {
-                    variables.push(Variable { field, lower: lo, upper: hi });
+                    let step = match (b.step, round) {
+                        (Some(s), _) => Some(check_step(file, &format!("{path}.step"), s, hi - lo)?),
+                        (None, Some(r)) => Some(check_step(file, "solver.round", r, hi - lo)?),
+                        (None, None) => None,
+                    };
+                    variables.push(Variable { field, lower: lo, upper: hi, step });
                 }
             }
         }
@@ -169,6 +198,13 @@ fn constraints(file: &Path, cons: &BTreeMap<String, BoundSpec>, base: &Design) -
         if m.id == Metric::SteerabilityMargin && base.tread_m.is_none() {
             return Err(Error::input(file, &path, "needs design.tread_m (the track centre distance)"));
         }
+        if let Some(s) = b.step {
+            return Err(Error::input(
+                file,
+                format!("{path}.step"),
+                format!("{path}.step = {s}: `step` is for continuous variables, not for limits; remove it"),
+            ));
+        }
         let (lower, upper) = check_bound(file, &path, b, false)?;
         constraints.push(Constraint { metric: m, lower, upper });
     }
@@ -186,8 +222,9 @@ impl OptSpec {
             Error::input(&file, "objective", "missing: `solve` needs {\"maximize\": METRIC} or {\"minimize\": METRIC}")
         })?;
 
+        let round = raw.solver.as_ref().and_then(|s| s.round);
         let Variables { variables, base, road_wheels, sprocket_teeth } =
-            design_variables(&file, &vars, problem.design)?;
+            design_variables(&file, &vars, problem.design, round)?;
         let constraints = constraints(&file, &cons, &base)?;
 
         let (name, sense) = match (&obj.maximize, &obj.minimize) {

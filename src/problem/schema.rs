@@ -164,6 +164,11 @@ pub struct BoundSpec {
     pub min: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max: Option<f64>,
+    /// Continuous variables only: the grid of parts you can order, in the variable's unit
+    /// (metres: `0.01` for whole centimetres). `solve` then also reports the optimum rounded to
+    /// multiples of it (re-evaluated and re-checked; see `solver.round`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<f64>,
 }
 
 /// The objective of an optimisation: exactly one of `maximize` and `minimize`.
@@ -212,6 +217,12 @@ pub struct SolverSpec {
     /// local multistart, cannot beat the incumbent are skipped, a heuristic the report labels).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub exhaustive: Option<bool>,
+    /// The grid step, in metres, of every continuous variable without a `step` of its own
+    /// (default none: only variables with a `step` are rounded, and without any the optimum is
+    /// reported as found). The rounded design is re-evaluated and re-checked; when it breaks a
+    /// limit, the best grid point among its neighbours that keeps every limit is reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub round: Option<f64>,
 }
 
 /// The schema of `constraints`: an object whose keys are metric names (the model's list, new
