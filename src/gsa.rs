@@ -71,7 +71,8 @@
 //! for each constraint `lower ≤ metric ≤ upper` (bounds inclusive, either
 //! optional), the probability p that it holds, with standard error
 //! `sqrt(p(1 − p)/n)`, plus the probability that all hold at once. A failed
-//! evaluation (or a NaN metric) counts as a violation.
+//! evaluation (or a NaN metric) counts as a violation; each probability is also given among
+//! the evaluations that did not fail.
 //!
 //! # References
 //! * Saltelli, A., Annoni, P., Azzini, I., Campolongo, F., Ratto, M.,
@@ -329,8 +330,13 @@ impl Probability {
 /// Result of [`reliability`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReliabilityResult {
-    /// Probability that each constraint holds, in the order given.
+    /// Probability that each constraint holds, in the order given (a failed evaluation counts as
+    /// a violation).
     pub constraints: Vec<Probability>,
+    /// Probability that each constraint holds among the evaluations that did not fail (`None`
+    /// when every evaluation failed): what a constraint that does not depend on the inputs reads
+    /// as 1.
+    pub constraints_accepted: Option<Vec<Probability>>,
     /// Probability that all constraints hold at once.
     pub all: Probability,
     pub evaluations: usize,
@@ -879,8 +885,11 @@ where
             }
         }
     }
+    let accepted = n - failed;
     Ok(ReliabilityResult {
         constraints: counts.iter().map(|&c| Probability::from_count(c, n)).collect(),
+        constraints_accepted: (accepted > 0)
+            .then(|| counts.iter().map(|&c| Probability::from_count(c, accepted)).collect()),
         all: Probability::from_count(all_count, n),
         evaluations: n,
         failed,

@@ -30,7 +30,8 @@ enum Command {
     Eval {
         #[command(flatten)]
         problem: ProblemArg,
-        /// Slip, fraction in (0, 1); overrides `operating.slip` (and a result's slip).
+        /// Slip, fraction in (0, 1); overrides `operating.slip` (and the slip a --design
+        /// result.json brings).
         #[arg(long)]
         slip: Option<f64>,
         #[command(flatten)]
@@ -81,15 +82,16 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
     },
-    /// Draw a figure: slip, design, idler, validation, tornado, tradeoff (SVG, or PNG with a
-    /// `.png` --out name).
+    /// Draw a figure: slip, design, idler, validation, tornado, tradeoff, reliability (SVG, or
+    /// PNG with a `.png` --out name).
     Plot {
         /// The figure to draw.
         #[arg(value_enum)]
         kind: KindArg,
         #[command(flatten)]
         problem: ProblemArg,
-        /// Output file: `.svg` for SVG, `.png` for PNG (default: KIND.svg in the current folder).
+        /// Output file: `.svg` (or no extension) for SVG, `.png` for PNG; any other extension is
+        /// refused (default: KIND.svg in the current folder).
         #[arg(long)]
         out: Option<PathBuf>,
         /// `slip`: overlay these CG offsets, m, comma-separated.
@@ -174,9 +176,19 @@ enum Command {
         #[command(flatten)]
         quiet: QuietFlag,
     },
+    /// Every metric a problem can constrain or optimise: unit, equation and description.
+    Metrics {
+        /// Show only this metric (an unknown name gets the nearest one suggested).
+        name: Option<String>,
+        #[command(flatten)]
+        format: FormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
+    },
     /// Print the JSON Schema of problem files.
     Schema,
-    /// Write a starting problem file (the bundled sepang-max-te problem, with notes on each bound).
+    /// Write a starting problem file (the bundled sepang-buildable problem: the paper's
+    /// formulation plus a filled track and a peak-pressure limit, with notes on both).
     Init {
         /// Where to write it (default: standard output). An existing file is not overwritten.
         #[arg(long)]
@@ -260,7 +272,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Eval { problem, slip, design, model, format, wide } => ok(wide.shape(
             commands::eval::run(
                 with_design(&problem, &design, model, slip)?,
-                &commands::eval::EvalOptions { slip: None, format: format.get() },
+                &commands::eval::EvalOptions { format: format.get() },
             )?,
             format.get(),
         )),
@@ -304,6 +316,9 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 wide.shape(text, format.get()),
                 plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)),
             )
+        }
+        Command::Metrics { name, format, wide } => {
+            ok(wide.shape(commands::metrics::run(name.as_deref(), format.get())?, format.get()))
         }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),

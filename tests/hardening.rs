@@ -134,6 +134,38 @@ fn an_infeasible_problem_exits_3_with_a_short_diagnosis() {
     assert!(e.contains("closest: n = 4"), "{e}");
 }
 
+// Issue 24 item 12: the refusal names the setting that makes the solve too large.
+#[test]
+fn too_much_work_names_the_knob_that_is_too_large() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (serde_json::json!({"solver": {"sqp_iterations": 10000}}), "solver.sqp_iterations"),
+        (serde_json::json!({"solver": {"particles": 10000, "swarm_iterations": 200}}), "solver.particles"),
+        (serde_json::json!({"solver": {"particles": 100, "swarm_iterations": 100000}}), "solver.swarm_iterations"),
+        (
+            serde_json::json!({"variables": {"road_wheels": {"min": 4, "max": 50}, "sprocket_teeth": {"min": 9, "max": 200}}}),
+            "variables.sprocket_teeth",
+        ),
+    ];
+    for (k, (patch, knob)) in cases.into_iter().enumerate() {
+        let mut v = json("problems/sepang-max-te.json");
+        for (section, fields) in patch.as_object().unwrap() {
+            for (key, value) in fields.as_object().unwrap() {
+                if v[section].is_null() {
+                    v[section] = serde_json::json!({});
+                }
+                v[section][key] = value.clone();
+            }
+        }
+        let p = write(dir.path(), &format!("big{k}.json"), &v.to_string());
+        let o = run_in(dir.path(), &["solve", &p, "--quiet"]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{knob}: {e}");
+        assert!(e.contains(&format!(".json: {knob}: the solve would take")), "{knob}: {e}");
+        assert!(e.contains(&format!("{knob} is the largest share of it")), "{knob}: {e}");
+    }
+}
+
 // 7. Work is bounded: refused with the limit, at once.
 #[test]
 fn unbounded_work_is_refused_with_the_limit() {

@@ -339,6 +339,19 @@ fn design_figure_is_the_model() {
     // The paper's text points: 81.8 and 90 mm at 17.65 and 19.62 kN.
     let paper = s.panel("(b)").unwrap().series.iter().find(|x| x.name.starts_with("paper")).unwrap();
     assert_eq!(paper.points, vec![(0.3, 81.8), (0.3, 90.0)]);
+    // Issue 24 item 9: Table 6's CG is 0.20 m aft, so the design is also drawn at its own e: the
+    // point is the design itself (140.5 mm of sinkage, against 90.4 mm at e = 0).
+    assert!(s.title.contains("and at e = 0.2 m"), "{}", s.title);
+    let own = evaluate(&Design::table6(), &design_terrain(), &Operating { slip: 0.1 }, Variant::Default).unwrap();
+    let point = s.panel("(b)").unwrap().series.iter().find(|x| x.name.starts_with("the design itself")).unwrap();
+    assert_eq!(point.points.len(), 1);
+    close(point.points[0].0, 0.30, 1e-12);
+    close(point.points[0].1, 1000.0 * own.max_sinkage_m, 1e-9);
+    assert!(own.max_sinkage_m > 0.14, "{}", own.max_sinkage_m);
+    let curve = s.panel("(e)").unwrap().series.iter().find(|x| x.name.contains("own CG offset e = 0.2 m")).unwrap();
+    assert!(curve.points.iter().any(|p| (p.0 - 2.0).abs() < 1e-9 && (p.1 - 1000.0 * own.max_sinkage_m).abs() < 1e-9));
+    assert!(s.panel("(a)").unwrap().series.iter().all(|x| !x.name.contains("own CG offset")), "σ does not depend on e");
+    assert!(s.legend.iter().any(|l| l.starts_with("the design itself")), "{:?}", s.legend);
 }
 
 #[test]

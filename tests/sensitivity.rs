@@ -92,6 +92,21 @@ fn the_optimum_is_more_reliable_than_table6_but_not_robust() {
     let (opt, t6) = (sink["chosen_p"].as_f64().unwrap(), sink["given_p"].as_f64().unwrap());
     assert!(opt > t6 + 0.3, "optimum {opt} vs Table 6 {t6}");
     assert!(opt < 0.95, "the optimum uses the sinkage limit fully at the design terrain: {opt}");
+    // Issue 24 item 8: a limit that does not depend on the terrain holds on every draw the model
+    // accepts (not on 1 − the refused share), and the refused share is reported on its own.
+    let text = String::from_utf8_lossy(&run(&["sensitivity", &max_te(), "--samples", "1024", "--wide"], "2").stdout)
+        .into_owned();
+    let fluct = v["reliability"].as_array().unwrap().iter().find(|r| r["constraint"] == "speed_fluctuation").unwrap();
+    assert_eq!(fluct["terrain_independent"], true);
+    assert_eq!(fluct["chosen_p_accepted"].as_f64(), Some(1.0));
+    assert_eq!(fluct["given_p_accepted"].as_f64(), Some(1.0));
+    let refused = 1.0 - v["accepted_chosen"].as_f64().unwrap();
+    assert!(refused > 0.0, "some draws bury a wheel: {refused}");
+    assert!((fluct["chosen_p"].as_f64().unwrap() - (1.0 - refused)).abs() < 1e-12);
+    let row = text.lines().find(|l| l.starts_with("| `speed_fluctuation`")).expect("a row");
+    assert!(row.contains("(does not depend on the terrain)") && row.contains("1.0000 ± 0.0000"), "{row}");
+    let refused_row = text.lines().find(|l| l.contains("share of draws the model refuses")).expect("its own row");
+    assert!(refused_row.contains(&format!("{refused:.4}")), "{refused_row}");
     // Friction angle and peat stiffness drive η (total Sobol indices).
     let mut sob: Vec<(String, f64)> = v["sobol"]
         .as_array()

@@ -169,7 +169,7 @@ impl ProblemArg {
 #[derive(Clone, Debug, clap::Args)]
 pub struct DesignFlag {
     /// Use this design instead of the problem's `design`: a solve's result.json, a problem file,
-    /// or a bare design object. A result.json also brings its objective's slip (unless --slip).
+    /// or a bare design object (a result.json also brings its objective's slip).
     #[arg(long, value_name = "FILE")]
     pub design: Option<PathBuf>,
 }

@@ -5,13 +5,16 @@ use serde::Serialize;
 use super::{to_json, Format};
 use crate::error::{Error, Result};
 use crate::model::{evaluate, Design, Performance, Terrain};
+use crate::opt::given::{check_limits, LimitCheck};
+use crate::opt::spec::problem_limits;
+use crate::opt::warnings::{design_warnings, Warning};
 use crate::problem::Problem;
 use crate::report::{design_tables, performance_tables, terrain_table};
+use crate::table::{num, sig, Table};
 
-/// Options of `eval` that override the problem file.
+/// Options of `eval` (the slip override is applied to the problem first: [`apply`]).
 #[derive(Clone, Debug, Default)]
 pub struct EvalOptions {
-    pub slip: Option<f64>,
     pub format: Format,
 }
 
@@ -23,6 +26,10 @@ pub struct EvalOutput<'a> {
     pub design: &'a Design,
     pub terrain: &'a Terrain,
     pub performance: Performance,
+    /// The problem's `constraints` judged at this design and slip (empty without them).
+    pub limits: Vec<LimitCheck>,
+    /// Design warnings, as `solve` gives them for the given design.
+    pub warnings: Vec<Warning>,
 }
 
 /// Applies the slip override to a problem (the model variant is overridden on the problem itself).
@@ -35,10 +42,12 @@ pub fn apply(problem: &mut Problem, slip: Option<f64>) -> Result<()> {
 }
 
 /// Runs `eval`.
-pub fn run(mut problem: Problem, opts: &EvalOptions) -> Result<String> {
-    apply(&mut problem, opts.slip)?;
+pub fn run(problem: Problem, opts: &EvalOptions) -> Result<String> {
+    let constraints = problem_limits(&problem)?;
     let p = evaluate(&problem.design, &problem.terrain, &problem.operating, problem.variant)
         .map_err(|e| Error::model(&problem.file, e))?;
+    let limits = check_limits(&constraints, &p);
+    let warnings = design_warnings(&constraints, &p);
     Ok(match opts.format {
         Format::Json => to_json(&EvalOutput {
             name: &problem.name,
@@ -46,13 +55,65 @@ pub fn run(mut problem: Problem, opts: &EvalOptions) -> Result<String> {
             design: &problem.design,
             terrain: &problem.terrain,
             performance: p,
+            limits,
+            warnings,
         }),
         Format::Csv => return Err(Error::Argument("eval has no CSV output; use --format text or json".into())),
-        Format::Text => text(&problem, &p),
+        Format::Text => text(&problem, &p, &limits, &warnings),
     })
 }
 
-fn text(problem: &Problem, p: &Performance) -> String {
+/// The headline lines on the problem's limits: which are broken (or that all hold), and the
+/// design warnings. Empty when the problem has no limits and the design no warning.
+pub fn limits_headline(limits: &[LimitCheck], warnings: &[Warning]) -> String {
+    let mut out = String::new();
+    let broken: Vec<&LimitCheck> = limits.iter().filter(|c| !c.holds).collect();
+    if !limits.is_empty() {
+        if broken.is_empty() {
+            out.push_str(&format!("- the design keeps every limit of the problem ({})\n", limits.len()));
+        } else {
+            out.push_str(&format!(
+                "- **the design breaks {} of the problem's {} limits**:\n",
+                broken.len(),
+                limits.len()
+            ));
+            for c in &broken {
+                let unit = if c.unit == "-" { String::new() } else { format!(" {}", c.unit) };
+                let bound = match (c.lower, c.upper) {
+                    (Some(lo), _) if c.value < lo => format!("below its min {}", num(lo)),
+                    (_, Some(hi)) => format!("above its max {}", num(hi)),
+                    _ => "outside its limits".into(),
+                };
+                out.push_str(&format!("  - `{}` = {}{unit}, {bound}\n", c.name, sig(c.value, 4)));
+            }
+        }
+    }
+    if !warnings.is_empty() {
+        out.push_str("- warnings for the design:\n");
+        for w in warnings {
+            out.push_str(&format!("  - {}\n", w.message));
+        }
+    }
+    out
+}
+
+/// The table of the problem's limits at the design: value, limits, margin and ✓/✗.
+pub fn limits_table(limits: &[LimitCheck]) -> String {
+    let mut t = Table::new(&["limit", "value", "min", "max", "margin", "holds"]);
+    for c in limits {
+        t.row([
+            format!("`{}`", c.name),
+            sig(c.value, 6),
+            c.lower.map_or("–".into(), num),
+            c.upper.map_or("–".into(), num),
+            sig(c.margin, 3),
+            if c.holds { "✓".into() } else { "✗".into() },
+        ]);
+    }
+    t.render()
+}
+
+fn text(problem: &Problem, p: &Performance, limits: &[LimitCheck], warnings: &[Warning]) -> String {
     let mut out = format!(
         "## trackopt eval: {}\n\nModel `{}`, slip {:.2} %, terrain {}.\n\n",
         problem.name,
@@ -60,10 +121,58 @@ fn text(problem: &Problem, p: &Performance) -> String {
         100.0 * problem.operating.slip,
         problem.preset.as_ref().map_or("as given".to_string(), |p| format!("from preset `{}`", p.name)),
     );
+    let headline = limits_headline(limits, warnings);
+    if !headline.is_empty() {
+        out.push_str(&headline);
+        out.push('\n');
+    }
     out.push_str(&design_tables(&[("value", &problem.design)]));
     out.push_str("### Terrain\n\n");
     out.push_str(&terrain_table(&problem.terrain));
     out.push('\n');
-    out.push_str(&performance_tables(&[("value", p)], &|_, _| String::new()));
+    let broken: Vec<&str> = limits.iter().filter(|c| !c.holds).map(|c| c.name).collect();
+    out.push_str(&performance_tables(&[("value", p)], &|name, _| {
+        if broken.contains(&name) {
+            " ✗".into()
+        } else {
+            String::new()
+        }
+    }));
+    if !limits.is_empty() {
+        out.push_str("### Limits of the problem\n\nThe problem's `constraints` at this design and slip; margin: the distance to the nearer limit (negative when broken).\n\n");
+        out.push_str(&limits_table(limits));
+        out.push('\n');
+    }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(name: &str) -> Problem {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap()
+    }
+
+    #[test]
+    fn eval_checks_the_problems_limits() {
+        // Table 6 against sepang-max-te's limits: only the 100 mm sinkage limit is broken.
+        let text = run(problem("sepang-max-te"), &EvalOptions { format: Format::Text }).unwrap();
+        assert!(text.contains("- **the design breaks 1 of the problem's 5 limits**:\n  - `max_sinkage_m` = 0.1405 m, above its max 0.1\n"), "{text}");
+        assert!(text.contains("peak ground pressure 26.16 kPa is above the 17 kPa limit"), "{text}");
+        assert!(text.contains("### Limits of the problem"), "{text}");
+        let row = text.lines().find(|l| l.starts_with("| `max_sinkage_m`") && l.contains('✗')).expect("a ✗ row");
+        assert!(row.contains("-0.0405"), "{row}");
+        let json: serde_json::Value =
+            serde_json::from_str(&run(problem("sepang-max-te"), &EvalOptions { format: Format::Json }).unwrap())
+                .unwrap();
+        let limits = json["limits"].as_array().unwrap();
+        assert_eq!(limits.len(), 5);
+        assert_eq!(limits.iter().filter(|l| l["holds"] == false).count(), 1);
+        assert_eq!(json["warnings"][0]["name"], "peak_ground_pressure_kpa");
+        // A problem without limits: no limits section.
+        let text = run(problem("sepang-table6"), &EvalOptions { format: Format::Text }).unwrap();
+        assert!(!text.contains("Limits of the problem") && !text.contains("breaks"), "{text}");
+    }
 }

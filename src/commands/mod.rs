@@ -4,6 +4,7 @@
 pub mod bundled;
 pub mod calibrate;
 pub mod eval;
+pub mod metrics;
 pub mod plot;
 pub mod presets;
 pub mod reproduce;

@@ -5,8 +5,10 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::problem::ProblemFile;
 
-/// The bundled starting problem: every bound with a note on where it comes from.
-pub const INIT_PROBLEM: &str = include_str!("../../problems/sepang-max-te.json");
+/// The bundled starting problem: `sepang-buildable`, the formulation an engineer would build to
+/// (the paper's `sepang-max-te` plus a filled track and the peak-pressure limit), with notes on
+/// its two added limits.
+pub const INIT_PROBLEM: &str = include_str!("../../problems/sepang-buildable.json");
 
 /// The JSON Schema of a problem file.
 pub fn schema() -> String {

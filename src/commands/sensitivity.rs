@@ -94,12 +94,30 @@ pub fn csvs(s: &Sensitivity) -> Vec<(&'static str, String)> {
     for r in &s.morris {
         morris.row([r.metric.to_string(), r.parameter.to_string(), f(r.mu), f(r.mu_star), f(r.sigma)]);
     }
-    let mut rel = Csv::new(&["constraint", "lower", "upper", "chosen_p", "chosen_se", "given_p", "given_se"]);
+    // chosen_p/given_p: the limit holds and the model accepts the draw; *_accepted: the limit
+    // holds among the accepted draws.
+    let mut rel = Csv::new(&[
+        "constraint",
+        "lower",
+        "upper",
+        "chosen_p_accepted",
+        "chosen_se_accepted",
+        "given_p_accepted",
+        "given_se_accepted",
+        "chosen_p",
+        "chosen_se",
+        "given_p",
+        "given_se",
+    ]);
     for r in &s.reliability {
         rel.row([
             r.constraint.clone(),
             o(r.lower),
             o(r.upper),
+            o(r.chosen_p_accepted),
+            o(r.chosen_se_accepted),
+            o(r.given_p_accepted),
+            o(r.given_se_accepted),
             f(r.chosen_p),
             f(r.chosen_se),
             o(r.given_p),
@@ -107,10 +125,15 @@ pub fn csvs(s: &Sensitivity) -> Vec<(&'static str, String)> {
         ]);
     }
     if let Some((p, se)) = s.reliability_all_chosen {
+        let e = String::new;
         rel.row([
             "all".to_string(),
-            String::new(),
-            String::new(),
+            e(),
+            e(),
+            e(),
+            e(),
+            e(),
+            e(),
             f(p),
             f(se),
             o(s.reliability_all_given.map(|g| g.0)),
@@ -138,31 +161,39 @@ pub fn csvs(s: &Sensitivity) -> Vec<(&'static str, String)> {
 /// The reliability section of the text report (the problem has limits).
 fn reliability_text(s: &Sensitivity, out: &mut String, all: (f64, f64), accepted: f64) {
     out.push_str(&format!(
-        "## Reliability on uncertain peat\n\nProbability that each limit holds when the terrain is drawn from the distributions below \
-         ({} Monte Carlo samples, seed {}), ± its standard error; beside it the problem file's own design (for the bundled \
-         problems, the paper's Table 6).\n\n",
+        "## Reliability on uncertain peat\n\nThe terrain is drawn from the distributions below ({} Monte Carlo samples, seed {}); \
+         beside the chosen design, the problem file's own (for the bundled problems, the paper's Table 6). Some draws bury \
+         the idler or sprocket, and the model refuses them: their share is its own row. Each limit's row is the probability \
+         that it holds among the draws the model accepts, ± its standard error; the last row, every limit at once, counts \
+         a refused draw as a failure.\n\n",
         s.reliability_samples, s.seed
     ));
     let mut t = Table::new(&["limit", "min", "max", "chosen design", "given design"]);
     let pm = |p: f64, se: f64| format!("{:.4} ± {:.4}", p, se);
+    let pm_opt = |p: Option<f64>, se: Option<f64>| p.zip(se).map_or("–".into(), |(p, se)| pm(p, se));
     for r in &s.reliability {
+        let label = if r.terrain_independent {
+            format!("`{}` (does not depend on the terrain)", r.constraint)
+        } else {
+            format!("`{}`", r.constraint)
+        };
         t.row([
-            format!("`{}`", r.constraint),
+            label,
             r.lower.map_or("–".into(), num),
             r.upper.map_or("–".into(), num),
-            pm(r.chosen_p, r.chosen_se),
-            r.given_p.zip(r.given_se).map_or("–".into(), |(p, se)| pm(p, se)),
+            pm_opt(r.chosen_p_accepted, r.chosen_se_accepted),
+            pm_opt(r.given_p_accepted, r.given_se_accepted),
         ]);
     }
     t.row([
-        "model accepts the terrain (no buried idler or sprocket)".to_string(),
+        "share of draws the model refuses (buried idler or sprocket)".to_string(),
         String::new(),
         String::new(),
-        format!("{accepted:.4}"),
-        s.accepted_given.map_or("–".into(), |p| format!("{p:.4}")),
+        format!("{:.4}", 1.0 - accepted),
+        s.accepted_given.map_or("–".into(), |p| format!("{:.4}", 1.0 - p)),
     ]);
     t.row([
-        "**all at once**".to_string(),
+        "**every limit at once, refused draws counted as failures**".to_string(),
         String::new(),
         String::new(),
         pm(all.0, all.1),

@@ -15,7 +15,7 @@ use crate::opt::solve::{
     solve, BranchReport, BranchStatus, ConstraintReport, Solution, SolverStats, Status, VariableReport,
 };
 use crate::opt::spec::{OptSpec, Sense};
-use crate::opt::warnings::{warnings, Warning};
+use crate::opt::warnings::{integers_at_bound, warnings, IntegerAtBound, Warning};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
 use crate::report::{design_tables, performance_tables};
@@ -79,6 +79,8 @@ struct SolveOut<'a> {
     performance: &'a Performance,
     constraints: &'a [ConstraintReport],
     variables: &'a [VariableReport],
+    /// Integer variables (road wheels, sprocket teeth) at a bound of their range.
+    integers_at_bound: Vec<IntegerAtBound>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     conflicts: Vec<Conflict>,
     /// Design warnings of the optimum: what an engineer wants to know even when the problem does
@@ -221,6 +223,7 @@ pub fn json(spec: &OptSpec, sol: &Solution, g: &Given, sens: &[LocalRow]) -> Str
         performance: &sol.performance,
         constraints: &sol.constraints,
         variables: &sol.variables,
+        integers_at_bound: integers_at_bound(spec, &sol.design),
         conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n.clone(), violation: *v }).collect(),
         warnings: warnings(spec, &sol.performance),
         integer_branches: &sol.branches,
@@ -407,7 +410,8 @@ fn binding_text(spec: &OptSpec, sol: &Solution) -> String {
     let mut out = String::new();
     let priced: Vec<&ConstraintReport> = sol.constraints.iter().filter(|c| c.active).collect();
     let bounds: Vec<&VariableReport> = sol.variables.iter().filter(|v| v.at_bound.is_some()).collect();
-    if priced.is_empty() && bounds.is_empty() {
+    let integers = integers_at_bound(spec, &sol.design);
+    if priced.is_empty() && bounds.is_empty() && integers.is_empty() {
         return "- no limit or bound binds\n".into();
     }
     out.push_str("- binding limits (what relaxing each buys, from the duals):\n");
@@ -441,6 +445,12 @@ fn binding_text(spec: &OptSpec, sol: &Solution) -> String {
             if upper { "raising" } else { "lowering" },
             symbol(spec.objective.metric.name),
             objective_change(spec, dir * step * v.multiplier),
+        ));
+    }
+    for i in integers {
+        out.push_str(&format!(
+            "  - `{}` at its {} bound {} (an integer: no dual; the integer branches table shows its neighbours)\n",
+            i.name, i.bound, i.value
         ));
     }
     out

@@ -3,10 +3,9 @@
 
 use super::{to_json, Format};
 use crate::error::Result;
-use crate::problem::Problem;
 use crate::report::{scores_header, scores_row};
 use crate::table::{num, sig, Csv, Table};
-use crate::validate::{validation, Scores, Validation};
+use crate::validate::{Scores, Validation};
 
 /// The statistics table: one row per (quantity, predictor).
 pub fn scores_table(v: &Validation) -> String {
@@ -21,11 +20,6 @@ pub fn scores_table(v: &Validation) -> String {
     }
     add("tractive efficiency, points", "trackopt", &v.tractive_efficiency_trackopt);
     t.render()
-}
-
-/// Runs `validate`.
-pub fn run(problem: Problem, format: Format) -> Result<String> {
-    render(&validation(&problem)?, format)
 }
 
 /// Prints a computed validation in `format`.

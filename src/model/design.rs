@@ -4,8 +4,11 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{check_range, ModelError, Range};
 
-/// A design at the model's boundary units. `sprocket_pitch_diameter_m` is always resolved: when
-/// the sprocket is given by its teeth, it is T_p / sin(π/z) (see [`sprocket_diameter_from_teeth`]).
+/// A design at the model's boundary units. When the sprocket is given by its teeth,
+/// `sprocket_pitch_diameter_m` may be stale (a design whose `track_pitch_m` or teeth were changed
+/// after it was set, as the optimiser does). A reader that needs the diameter resolves it first
+/// with [`Design::with_sprocket_resolved`], which makes it T_p / sin(π/z) (see
+/// [`sprocket_diameter_from_teeth`]), as [`Design::check`] and the model's evaluation do.
 ///
 /// Its serde form has every field. What a problem file may leave out has a serde default here (μ_l,
 /// the supporting rollers), and this is the only place these defaults live. A problem file gives

@@ -175,6 +175,36 @@ pub fn metric_names() -> Vec<&'static str> {
     METRICS.iter().map(|m| m.name).collect()
 }
 
+/// Largest edit distance (Levenshtein) at which an unknown metric name gets a suggestion.
+pub const SUGGEST_MAX_EDITS: usize = 2;
+
+/// The metric a mistyped `name` most likely means: the nearest metric name by edit distance
+/// (Levenshtein, the first in table order on ties), when at most [`SUGGEST_MAX_EDITS`] edits away.
+///
+/// ```
+/// assert_eq!(trackopt::model::suggest_metric("drawbar_pul_kn"), Some("drawbar_pull_kn"));
+/// assert_eq!(trackopt::model::suggest_metric("efficiency"), None);
+/// ```
+pub fn suggest_metric(name: &str) -> Option<&'static str> {
+    METRICS
+        .iter()
+        .map(|m| (strsim::levenshtein(name, m.name), m.name))
+        .filter(|(d, _)| *d <= SUGGEST_MAX_EDITS)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, n)| n)
+}
+
+/// The message for an unknown metric name: "did you mean `X`?" first when a metric is within
+/// [`SUGGEST_MAX_EDITS`] edits, then every valid name. (Error messages shorten a long echoed
+/// name: `crate::error::tidy`.)
+pub fn unknown_metric_message(name: &str) -> String {
+    let hint = suggest_metric(name).map_or(String::new(), |m| format!(" did you mean `{m}`?"));
+    format!(
+        "unknown metric `{name}`;{hint} valid names (`trackopt metrics` describes each): {}",
+        metric_names().join(", ")
+    )
+}
+
 /// Evaluates one design on one terrain at one slip (docs/MODEL.md §3, step 1–21).
 ///
 /// Every input is checked first ([`Design::check`], [`Terrain::check`], [`Operating::check`]).
@@ -418,6 +448,21 @@ mod tests {
         assert_eq!((metric("footprint_m2").unwrap().get)(&p), 1.2);
         assert!(metric("nonsense").is_none());
         assert!(metric_names().contains(&"steerability_margin"));
+    }
+
+    #[test]
+    fn suggestions_within_two_edits() {
+        assert_eq!(suggest_metric("drawbar_pull_kn"), Some("drawbar_pull_kn"));
+        assert_eq!(suggest_metric("drawbar_pul_kn"), Some("drawbar_pull_kn"));
+        assert_eq!(suggest_metric("drawbarpull_kn"), Some("drawbar_pull_kn"));
+        assert_eq!(suggest_metric("max_sinkage_mm"), Some("max_sinkage_m"));
+        // Three edits away: no guess.
+        assert_eq!(suggest_metric("drawbr_pl_kn"), None);
+        assert_eq!(suggest_metric("nonsense"), None);
+        let m = unknown_metric_message("drawbar_pul_kn");
+        let hint = m.find("did you mean `drawbar_pull_kn`?").expect("suggestion");
+        assert!(hint < m.find("valid names").unwrap(), "the suggestion comes before the list: {m}");
+        assert!(!unknown_metric_message("zzz").contains("did you mean"));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::spec::OptSpec;
+use super::spec::{Constraint, OptSpec};
 use crate::model::{Design, Performance};
 
 /// A limit of the problem that the given (paper's) design breaks.
@@ -45,4 +45,61 @@ pub fn given(spec: &OptSpec) -> Given {
         Err(_) => Vec::new(),
     };
     Given { design: pr.design, performance, broken }
+}
+
+/// One limit of a problem judged at one design: the metric's value, its limits, the margin (the
+/// distance to the nearer limit, negative when broken) and whether it holds within the
+/// feasibility tolerance (`crate::tol`, as `solve` judges it).
+#[derive(Clone, Debug, Serialize)]
+pub struct LimitCheck {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub value: f64,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    pub margin: f64,
+    pub holds: bool,
+}
+
+/// Each of `constraints` judged at the performance `p`, in the problem's order.
+pub fn check_limits(constraints: &[Constraint], p: &Performance) -> Vec<LimitCheck> {
+    constraints
+        .iter()
+        .map(|c| {
+            let value = (c.metric.get)(p);
+            let margin = [c.lower.map(|l| value - l), c.upper.map(|u| u - value)]
+                .into_iter()
+                .flatten()
+                .fold(f64::INFINITY, f64::min);
+            LimitCheck {
+                name: c.metric.name,
+                unit: c.metric.unit,
+                value,
+                lower: c.lower,
+                upper: c.upper,
+                margin,
+                holds: crate::tol::within_limits(value, c.lower, c.upper),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table6_breaks_only_its_sinkage_limit() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let p = crate::problem::Problem::from_file(&root.join("problems/sepang-max-te.json")).unwrap();
+        let limits = super::super::spec::problem_limits(&p).unwrap();
+        let perf = crate::model::evaluate(&p.design, &p.terrain, &p.operating, p.variant).unwrap();
+        let checks = check_limits(&limits, &perf);
+        assert_eq!(checks.len(), limits.len());
+        let broken: Vec<&str> = checks.iter().filter(|c| !c.holds).map(|c| c.name).collect();
+        assert_eq!(broken, ["max_sinkage_m"]);
+        let z = checks.iter().find(|c| c.name == "max_sinkage_m").unwrap();
+        // 0.1 − 0.1405 m (the README's "the given design breaks" line).
+        assert!((z.margin - (0.1 - perf.max_sinkage_m)).abs() < 1e-15 && z.margin < -0.04, "{z:?}");
+    }
 }

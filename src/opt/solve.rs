@@ -186,7 +186,7 @@ impl<'a> Evaluator<'a> {
         self.rows.iter().map(|r| r.value(p)).fold(self.chance_row(x), f64::max).max(0.0)
     }
 
-    /// The chance-constraint row at x (scaled, ≤ 0 holds; [`crate::reliability`]), or −∞ without one.
+    /// The chance-constraint row at x (scaled, ≤ 0 holds; [`crate::opt::reliability`]), or −∞ without one.
     fn chance_row(&self, x: &[f64]) -> f64 {
         self.spec.chance.as_ref().map_or(f64::NEG_INFINITY, |c| c.value(&self.design(x)))
     }

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::model::design::{DesignField, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE};
-use crate::model::{metric, metric_names, Design, MetricInfo};
+use crate::model::{metric, Design, MetricInfo};
 use crate::problem::{BoundSpec, Problem};
 
 /// A continuous design variable.
@@ -106,7 +106,7 @@ pub struct OptSpec {
     pub constraints: Vec<Constraint>,
     pub objective: Objective,
     pub settings: Settings,
-    /// The chance constraint of a `reliability` section ([`crate::reliability`]).
+    /// The chance constraint of a `reliability` section ([`crate::opt::reliability`]).
     pub chance: Option<crate::opt::reliability::Chance>,
 }
 
@@ -234,9 +234,7 @@ fn constraints(file: &Path, cons: &BTreeMap<String, BoundSpec>, base: &Design) -
     let mut constraints = Vec::new();
     for (name, b) in cons {
         let path = format!("constraints.{name}");
-        let m = metric(name).ok_or_else(|| {
-            Error::input(file, &path, format!("unknown metric `{name}`; valid names: {}", metric_names().join(", ")))
-        })?;
+        let m = metric(name).ok_or_else(|| Error::input(file, &path, crate::model::unknown_metric_message(name)))?;
         if name == "steerability_margin" && base.tread_m.is_none() {
             return Err(Error::input(file, &path, "needs design.tread_m (the track centre distance)"));
         }
@@ -244,6 +242,16 @@ fn constraints(file: &Path, cons: &BTreeMap<String, BoundSpec>, base: &Design) -
         constraints.push(Constraint { metric: m, lower, upper });
     }
     Ok(constraints)
+}
+
+/// The limits of a problem file's `constraints` (none without that section), checked as `solve`
+/// checks them, for the commands that judge one design against them (`eval`, `sweep`) whether or
+/// not the problem has an objective. Every error names its field.
+pub fn problem_limits(problem: &Problem) -> Result<Vec<Constraint>> {
+    match &problem.raw.constraints {
+        None => Ok(Vec::new()),
+        Some(cons) => constraints(&problem.file, cons, &problem.design),
+    }
 }
 
 impl OptSpec {
@@ -267,9 +275,7 @@ impl OptSpec {
             _ => return Err(Error::input(&file, "objective", "give exactly one of `maximize` and `minimize`")),
         };
         let key = if sense == Sense::Maximize { "objective.maximize" } else { "objective.minimize" };
-        let m = metric(name).ok_or_else(|| {
-            Error::input(&file, key, format!("unknown metric `{name}`; valid names: {}", metric_names().join(", ")))
-        })?;
+        let m = metric(name).ok_or_else(|| Error::input(&file, key, crate::model::unknown_metric_message(name)))?;
         if name == "steerability_margin" && base.tread_m.is_none() {
             return Err(Error::input(&file, key, "needs design.tread_m (the track centre distance)"));
         }
@@ -355,14 +361,15 @@ impl OptSpec {
         let work = spec.work();
         if work > MAX_SOLVER_WORK {
             let s = &spec.settings;
+            let knob = spec.largest_work_knob();
             return Err(Error::input(
                 &file,
-                "solver.particles",
+                knob,
                 format!(
                     "the solve would take about {work:.3e} model evaluations ({} integer branches × (solver.particles {} × \
                      solver.swarm_iterations {} + solver.simplex_iterations {} + (64 + 8 × {} variables + 3 × solver.sqp_iterations {}) \
-                     × {} evaluations per SQP iteration)), more than the limit of {MAX_SOLVER_WORK:.0e}; lower solver.particles or \
-                     solver.swarm_iterations, or fix integer variables",
+                     × {} evaluations per SQP iteration)), more than the limit of {MAX_SOLVER_WORK:.0e}; {knob} is the largest \
+                     share of it: lower it",
                     spec.branches().len(),
                     s.particles,
                     s.swarm_iterations,
@@ -394,6 +401,41 @@ impl OptSpec {
         let per_branch =
             s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + iterations * per_iteration;
         self.branches().len() as f64 * per_branch
+    }
+
+    /// The setting that most inflates [`OptSpec::work`] against the defaults, for the message
+    /// that refuses too large a solve: the number of integer branches (`variables.road_wheels`,
+    /// or `variables.sprocket_teeth` when it has the wider range) when the defaults alone would
+    /// exceed [`MAX_SOLVER_WORK`], else the solver knob whose setting adds the most evaluations
+    /// above the default settings (for the swarm's term, particles × iterations, the factor that
+    /// is further above its default).
+    pub fn largest_work_knob(&self) -> &'static str {
+        let d = Settings::default();
+        let at_defaults = OptSpec { settings: Settings { seed: self.settings.seed, ..d }, ..self.clone() };
+        if at_defaults.work() > MAX_SOLVER_WORK {
+            let teeth = self.sprocket_teeth.map_or(1, |r| r.upper - r.lower + 1);
+            let wheels = self.road_wheels.upper - self.road_wheels.lower + 1;
+            return if teeth > wheels { "variables.sprocket_teeth" } else { "variables.road_wheels" };
+        }
+        let s = &self.settings;
+        let v = self.variables.len() as f64;
+        let per_iteration = self.per_sqp_iteration() as f64;
+        let sqp = |iters: usize| (64.0 + 8.0 * v + 3.0 * iters as f64) * per_iteration;
+        let swarm = |p: usize, i: u64| p as f64 * i as f64;
+        // Each term's evaluations beyond its value at the defaults.
+        let candidates = [
+            (
+                if s.particles as f64 / d.particles as f64 >= s.swarm_iterations as f64 / d.swarm_iterations as f64 {
+                    "solver.particles"
+                } else {
+                    "solver.swarm_iterations"
+                },
+                swarm(s.particles, s.swarm_iterations) - swarm(d.particles, d.swarm_iterations),
+            ),
+            ("solver.simplex_iterations", s.simplex_iterations as f64 - d.simplex_iterations as f64),
+            ("solver.sqp_iterations", sqp(s.sqp_iterations) - sqp(d.sqp_iterations)),
+        ];
+        candidates.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map_or("solver.particles", |c| c.0)
     }
 
     /// Model evaluations of one SQP iteration (at most): gradient 2v, Hessian v(v + 3)/2, trial

@@ -9,6 +9,11 @@
 //! (Table 6 on `sepang-undrained-design`) is drawn as the paper draws it: at the paper's four
 //! weights, with the paper's 17 kPa bearing capacity and 100 mm mat thickness, and the numbers of
 //! the paper's text as markers; those markers are drawn for no other design.
+//!
+//! A design whose CG is not at the mid-point (an optimum usually moves it) is also drawn at its
+//! own CG offset: its weight's sinkage and R_tm/W against B and L at its own e (black), and the
+//! design itself as a black circle, so that the figure shows what the design does, not only the
+//! paper's uniform-pressure view.
 
 use std::path::Path;
 
@@ -104,6 +109,17 @@ struct Sweep<'a> {
     refused: usize,
     pressure_limit: Option<Limit>,
     sinkage_limit: Option<Limit>,
+    /// At the design's own CG offset (when it is not 0): performance of its own weight against B
+    /// and L, and the design itself (`None` where the model refuses it).
+    own: Option<Own>,
+}
+
+/// The design's own CG offset e, m, and its weight's curves at that offset.
+struct Own {
+    e: f64,
+    by_width: Vec<Option<Performance>>,
+    by_length: Vec<Option<Performance>>,
+    design: Option<Performance>,
 }
 
 /// Draws the design figure for `weights` (kN; empty: the problem's weight, or the paper's four
@@ -114,10 +130,19 @@ pub fn plot(problem: &Problem, weights: &[f64], path: &Path) -> Result<PlotSumma
     let legend = sweep.legend(&cells);
     let fig = Figure {
         kind: Kind::Design,
-        title: format!(
-            "Track size: pressure, sinkage and motion resistance, CG at mid-point (e = 0), {}",
-            problem.name
-        ),
+        title: match &sweep.own {
+            None => {
+                format!(
+                    "Track size: pressure, sinkage and motion resistance, CG at mid-point (e = 0), {}",
+                    problem.name
+                )
+            }
+            Some(own) => format!(
+                "Track size: pressure, sinkage and motion resistance, CG at mid-point (e = 0) and at e = {} m, {}",
+                num(own.e),
+                problem.name
+            ),
+        },
         cols: 3,
         cell: (470, 340),
         cells,
@@ -177,6 +202,19 @@ impl<'a> Sweep<'a> {
             weights.iter().map(|&w| widths.iter().map(|&b| eval(w, b, l0)).collect()).collect();
         let by_length: Vec<Vec<Option<Performance>>> =
             weights.iter().map(|&w| lengths.iter().map(|&l| eval(w, b0, l)).collect()).collect();
+        let e = problem.design.cg_offset_m;
+        let own = (e != 0.0).then(|| {
+            let at_e = |b: f64, l: f64| {
+                let d = Design { track_width_m: b, contact_length_m: l, ..problem.design };
+                evaluate(&d, &problem.terrain, &op, problem.variant).ok()
+            };
+            Own {
+                e,
+                by_width: widths.iter().map(|&b| at_e(b, l0)).collect(),
+                by_length: lengths.iter().map(|&l| at_e(b0, l)).collect(),
+                design: at_e(b0, l0),
+            }
+        });
         Ok(Sweep {
             problem,
             weights,
@@ -192,6 +230,7 @@ impl<'a> Sweep<'a> {
             refused,
             pressure_limit,
             sinkage_limit,
+            own,
         })
     }
 
@@ -269,8 +308,33 @@ impl<'a> Sweep<'a> {
                 Axis::fixed(lo, hi, tick_step(lo, hi))
             });
         }
+        // The design at its own CG offset (σ = W/(2BL) does not depend on e: pressure panels
+        // have no such curve).
+        if let (Some(own), true) = (&self.own, q > 0) {
+            let rows = if row == 0 { &own.by_width } else { &own.by_length };
+            let pts = xs.iter().zip(rows).map(|(&x, r)| (x, r.as_ref().map_or(f64::NAN, get))).collect();
+            p.series.push(Series::line(self.own_label(), LIMIT_COLOUR, pts).no_legend());
+            if let Some(d) = &own.design {
+                p.series.push(
+                    Series::points(self.own_point_label(), LIMIT_COLOUR, Marker::Circle, vec![(x_ref, get(d))])
+                        .size(5)
+                        .no_legend(),
+                );
+            }
+        }
         p.series.push(Series::vref("the problem's B and L", x_ref).no_legend());
         p
+    }
+
+    /// The name of the curve at the design's own CG offset.
+    fn own_label(&self) -> String {
+        let e = self.own.as_ref().map_or(0.0, |o| o.e);
+        format!("W = {} kN at the design's own CG offset e = {} m", num(self.problem.design.weight_kn), num(e))
+    }
+
+    /// The name of the design's own point.
+    fn own_point_label(&self) -> String {
+        "the design itself (its own B, L and e)".to_string()
     }
 
     /// The legend: weights, limits, the paper's numbers if `cells` show them, the problem's B and L.
@@ -315,6 +379,10 @@ impl<'a> Sweep<'a> {
                 )
                 .entry(),
             );
+        }
+        if self.own.is_some() {
+            legend.push(Series::line(self.own_label(), LIMIT_COLOUR, vec![]).entry());
+            legend.push(Series::points(self.own_point_label(), LIMIT_COLOUR, Marker::Circle, vec![]).entry());
         }
         legend.push(
             Series::vref(format!("the problem's B = {} m and L = {} m", num(self.b0), num(self.l0)), 0.0).entry(),
@@ -362,6 +430,18 @@ impl<'a> Sweep<'a> {
                 list(&self.by_length)
             ),
         ];
+        if let Some(own) = &self.own {
+            let at = |f: fn(&Performance) -> f64| {
+                own.design.as_ref().map_or("refused by the model".into(), |d| fix(f(d), 1))
+            };
+            notes.push(format!(
+                "The design's own CG offset is e = {} m, not 0: the black curves and circle are at that offset \
+                 (largest sinkage {} mm, R_tm/W {} % at the design itself); the mean pressure does not depend on e.",
+                num(own.e),
+                at(|p| 1000.0 * p.max_sinkage_m),
+                at(|p| 100.0 * p.motion_resistance_coeff),
+            ));
+        }
         if self.refused > 0 {
             notes.push(format!(
                 "{refused} designs the model refuses (a buried idler or sprocket) are left out.",

@@ -231,10 +231,6 @@ impl Series {
         Series { name: name.into(), colour: LIMIT_COLOUR, shape: Shape::VLimit(x), legend: true }
     }
 
-    pub fn href(name: impl Into<String>, y: f64) -> Series {
-        Series { name: name.into(), colour: REFERENCE_COLOUR, shape: Shape::HRef(y), legend: true }
-    }
-
     pub fn vref(name: impl Into<String>, x: f64) -> Series {
         Series { name: name.into(), colour: REFERENCE_COLOUR, shape: Shape::VRef(x), legend: true }
     }

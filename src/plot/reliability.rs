@@ -1,5 +1,5 @@
 //! The `reliability` kind: the price of reliability, the optimal objective against the target of
-//! a chance constraint ([`crate::reliability`]) from 0.5 to 0.99, each point a verified
+//! a chance constraint ([`crate::opt::reliability`]) from 0.5 to 0.99, each point a verified
 //! chance-constrained `solve`, with the deterministic optimum and the given design's reliability
 //! marked.
 

@@ -170,10 +170,10 @@ pub struct BoundSpec {
 #[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectiveSpec {
-    /// A metric name to maximise (e.g. `tractive_efficiency`).
+    /// A metric name to maximise (e.g. `tractive_efficiency`; `trackopt metrics` lists them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub maximize: Option<String>,
-    /// A metric name to minimise (e.g. `footprint_m2`, `engine_power_kw`).
+    /// A metric name to minimise (e.g. `footprint_m2`, `engine_power_kw`; `trackopt metrics` lists them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub minimize: Option<String>,
     /// The working slip at which the objective and every constraint are evaluated (default: `operating.slip`, itself 0.10 by default).
@@ -247,7 +247,8 @@ pub struct ProblemFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[serde(deserialize_with = "unique::opt_map")]
     pub variables: Option<BTreeMap<String, BoundSpec>>,
-    /// Optimisation: limits on named metrics.
+    /// Limits on named metrics (`trackopt metrics` lists them with unit, equation and description):
+    /// `solve` keeps them; `eval`, `sweep` and `sensitivity` check the design against them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(schema_with = "metric_bounds_schema")]
     #[serde(deserialize_with = "unique::opt_map")]

@@ -84,11 +84,20 @@ pub struct MorrisRow {
     pub sigma: f64,
 }
 
+/// One limit's reliability. `*_p_accepted`: the probability that it holds among the terrain
+/// draws the model accepts (no buried idler or sprocket), what the report shows per limit;
+/// `*_p`: that it holds and the model accepts the draw (a refused draw counts as a failure).
 #[derive(Clone, Debug, Serialize)]
 pub struct ReliabilityRow {
     pub constraint: String,
     pub lower: Option<f64>,
     pub upper: Option<f64>,
+    /// The metric does not vary with the terrain (it depends on the design only).
+    pub terrain_independent: bool,
+    pub chosen_p_accepted: Option<f64>,
+    pub chosen_se_accepted: Option<f64>,
+    pub given_p_accepted: Option<f64>,
+    pub given_se_accepted: Option<f64>,
     pub chosen_p: f64,
     pub chosen_se: f64,
     pub given_p: Option<f64>,
@@ -179,7 +188,11 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
 
     let global = global_analyses(&target, &inputs, &limits, problem.design, settings, progress)?;
     let (sobol_rows, morris_rows) = index_rows(&metrics, &global);
-    let reliability = reliability_rows(&metrics, &limits, &global);
+    let independent = terrain_independent(&target, problem, &metrics, &global.sobol.variance);
+    let mut reliability = reliability_rows(&metrics, &limits, &global);
+    for r in &mut reliability {
+        r.terrain_independent = independent.contains(&r.constraint.as_str());
+    }
     let rel_samples = settings.reliability_samples;
     let (rel, given_rel) = (&global.chosen, &global.given);
     Ok(Sensitivity {
@@ -207,7 +220,7 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
         reliability_all_given: given_rel.as_ref().map(|g| (g.all.p, g.all.se)),
         accepted_chosen: rel.as_ref().map(|r| 1.0 - r.failed as f64 / rel_samples as f64),
         accepted_given: given_rel.as_ref().map(|g| 1.0 - g.failed as f64 / rel_samples as f64),
-        terrain_independent: terrain_independent(&target, problem, &metrics, &global.sobol.variance),
+        terrain_independent: independent,
         model_evaluations: global.evaluations + chosen.solve_evaluations,
     })
 }
@@ -291,17 +304,8 @@ fn metrics_and_limits(problem: &Problem, spec: Option<&OptSpec>) -> Result<(Vec<
         None => {
             for (name, b) in problem.raw.constraints.iter().flatten() {
                 let path = format!("constraints.{name}");
-                let m = metric(name).ok_or_else(|| {
-                    Error::input(
-                        file,
-                        &path,
-                        format!(
-                            "unknown metric `{}`; valid names: {}",
-                            crate::error::excerpt(name),
-                            crate::model::metric_names().join(", ")
-                        ),
-                    )
-                })?;
+                let m = metric(name)
+                    .ok_or_else(|| Error::input(file, &path, crate::model::unknown_metric_message(name)))?;
                 metrics.push(m);
                 limits.push(crate::opt::spec::check_bound(file, &path, b, false)?);
             }
@@ -456,6 +460,11 @@ fn reliability_rows(metrics: &[&'static MetricInfo], limits: &[Bounds], global: 
             constraint: metrics[k].name.to_string(),
             lower: limits[k].0,
             upper: limits[k].1,
+            terrain_independent: false,
+            chosen_p_accepted: rel.as_ref().and_then(|r| r.constraints_accepted.as_ref()).map(|c| c[j].p),
+            chosen_se_accepted: rel.as_ref().and_then(|r| r.constraints_accepted.as_ref()).map(|c| c[j].se),
+            given_p_accepted: given_rel.as_ref().and_then(|r| r.constraints_accepted.as_ref()).map(|c| c[j].p),
+            given_se_accepted: given_rel.as_ref().and_then(|r| r.constraints_accepted.as_ref()).map(|c| c[j].se),
             chosen_p: rel.as_ref().map_or(f64::NAN, |r| r.constraints[j].p),
             chosen_se: rel.as_ref().map_or(f64::NAN, |r| r.constraints[j].se),
             given_p: given_rel.as_ref().map(|g| g.constraints[j].p),

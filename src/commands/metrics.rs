@@ -1,0 +1,79 @@
+//! `trackopt metrics`: every metric a problem can constrain or optimise, with its unit, equation
+//! and description (the table of [`crate::model::METRICS`]).
+
+use serde::Serialize;
+
+use super::{to_json, Format};
+use crate::error::{Error, Result};
+use crate::model::{metric, unknown_metric_message, MetricInfo, METRICS};
+use crate::table::Table;
+
+#[derive(Serialize)]
+struct MetricOut {
+    name: &'static str,
+    unit: &'static str,
+    equation: &'static str,
+    description: &'static str,
+}
+
+impl From<&MetricInfo> for MetricOut {
+    fn from(m: &MetricInfo) -> MetricOut {
+        MetricOut { name: m.name, unit: m.unit, equation: m.equation, description: m.description }
+    }
+}
+
+/// Runs `metrics`: every metric, or only `name` (an unknown name is an argument error that
+/// suggests the nearest metric, then lists them all).
+pub fn run(name: Option<&str>, format: Format) -> Result<String> {
+    let chosen: Vec<&MetricInfo> = match name {
+        None => METRICS.iter().collect(),
+        Some(n) => vec![metric(n).ok_or_else(|| Error::Argument(unknown_metric_message(n)))?],
+    };
+    Ok(match format {
+        Format::Json => to_json(&chosen.iter().map(|m| MetricOut::from(*m)).collect::<Vec<_>>()),
+        Format::Csv => return Err(Error::Argument("metrics has no CSV output; use --format text or json".into())),
+        Format::Text => {
+            let mut out = String::from(
+                "## Metrics\n\nEvery quantity a problem's `constraints` and `objective` can name (docs/MODEL.md §4); \
+                 `-` is a fraction or ratio.\n\n",
+            );
+            let mut t = Table::new(&["metric", "unit", "equation", "description"]);
+            for m in &chosen {
+                t.row([format!("`{}`", m.name), m.unit.to_string(), m.equation.to_string(), m.description.to_string()]);
+            }
+            out.push_str(&t.render());
+            out
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lists_every_metric_in_text_and_json() {
+        let text = run(None, Format::Text).unwrap();
+        let json: serde_json::Value = serde_json::from_str(&run(None, Format::Json).unwrap()).unwrap();
+        let rows = json.as_array().unwrap();
+        assert_eq!(rows.len(), METRICS.len());
+        for (m, r) in METRICS.iter().zip(rows) {
+            assert!(text.contains(&format!("`{}`", m.name)), "{}", m.name);
+            assert_eq!(r["name"], m.name);
+            assert_eq!(r["unit"], m.unit);
+            assert_eq!(r["equation"], m.equation);
+            assert_eq!(r["description"], m.description);
+        }
+        let one = run(Some("drawbar_pull_kn"), Format::Json).unwrap();
+        assert_eq!(serde_json::from_str::<serde_json::Value>(&one).unwrap()[0]["unit"], "kN");
+    }
+
+    #[test]
+    fn an_unknown_name_gets_a_suggestion_before_the_list() {
+        let e = run(Some("drawbar_pul_kn"), Format::Text).unwrap_err().message();
+        assert!(e.contains("did you mean `drawbar_pull_kn`?"), "{e}");
+        assert!(e.find("did you mean").unwrap() < e.find("valid names").unwrap(), "{e}");
+        assert_eq!(e.matches("`thrust_kn`").count(), 0, "names are listed bare: {e}");
+        assert!(e.contains("thrust_kn"), "{e}");
+    }
+}
