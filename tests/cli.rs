@@ -218,3 +218,33 @@ fn unknown_command_and_flag_exit_2() {
     assert_eq!(run(&["frobnicate"]).status.code(), Some(2));
     assert_eq!(run(&["eval", "x.json", "--colour"]).status.code(), Some(2));
 }
+
+#[test]
+fn metrics_lists_every_metric_and_suggests_a_near_name() {
+    let o = run(&["metrics", "--format", "json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v.as_array().unwrap().len(), trackopt::model::METRICS.len());
+    let text = String::from_utf8(run(&["metrics"]).stdout).unwrap();
+    assert!(text.contains("| `drawbar_pull_kn`") && text.contains("Eq. 32: DP = F_tt − R_tm"), "{text}");
+    let o = run(&["metrics", "drawbar_pul_kn"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(o.stdout.is_empty());
+    let hint = err.find("did you mean `drawbar_pull_kn`?").expect("a suggestion");
+    assert!(hint < err.find("valid names").unwrap(), "{err}");
+}
+
+#[test]
+fn eval_marks_the_limits_a_design_breaks() {
+    let o = run(&["eval", repo("problems/sepang-max-te.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(out.contains("the design breaks 1 of the problem's 5 limits"), "{out}");
+    // The performance table marks the broken metric, the limits table gives its margin.
+    assert!(out.lines().any(|l| l.starts_with("| largest sinkage") && l.contains("0.1405 ✗")), "{out}");
+    assert!(
+        out.lines().any(|l| l.starts_with("| `max_sinkage_m`") && l.contains("-0.0405") && l.contains('✗')),
+        "{out}"
+    );
+}

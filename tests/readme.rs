@@ -129,11 +129,17 @@ fn help_texts_are_true() {
         .take_while(|l| !l.trim_start().starts_with("figures "))
         .collect();
     let plot_help = stdout(&["plot", "--help"]);
-    let kinds = plot_help.split("[possible values: ").nth(1).expect("the kinds").split(']').next().unwrap();
-    for kind in kinds.split(", ") {
+    // `plot --help` lists the kinds as "- NAME: description" under KIND.
+    let kinds: Vec<&str> = plot_help
+        .lines()
+        .take_while(|l| !l.trim_start().starts_with("<PROBLEM>"))
+        .filter_map(|l| l.trim_start().strip_prefix("- "))
+        .filter_map(|l| l.split(':').next())
+        .collect();
+    assert!(kinds.len() == 7 && kinds.contains(&"reliability"), "{kinds:?}");
+    for kind in kinds {
         assert!(plot.contains(kind), "`trackopt --help` leaves the plot kind `{kind}` out: {plot}");
     }
-    assert!(kinds.contains("reliability"), "{kinds}");
     for cmd in ["sweep", "plot", "sensitivity"] {
         let h = stdout(&[cmd, "--help"]);
         assert!(!h.contains("--slip"), "`{cmd}` has no --slip, its help should not name it: {h}");

@@ -220,6 +220,7 @@ fn every_argument_has_help() {
         "reproduce",
         "calibrate",
         "presets",
+        "metrics",
         "completions",
     ] {
         let help = ok(&run_in(dir.path(), &[cmd, "--help"]));

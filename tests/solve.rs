@@ -348,11 +348,11 @@ fn bad_optimisation_sections_are_refused_with_the_field() {
     );
     assert_refused(
         &t.replace("\"ground_pressure_kpa\": {", "\"ground_presure_kpa\": {"),
-        &["constraints.ground_presure_kpa", "unknown metric", "ground_pressure_kpa"],
+        &["constraints.ground_presure_kpa", "unknown metric", "did you mean `ground_pressure_kpa`? valid names"],
     );
     assert_refused(
         &t.replace("\"maximize\": \"tractive_efficiency\"", "\"maximize\": \"happiness\""),
-        &["objective.maximize", "unknown metric `happiness`"],
+        &["objective.maximize", "unknown metric `happiness`; valid names"],
     );
     assert_refused(
         &t.replace("\"min\": 0.3,\n      \"max\": 0.6", "\"min\": 0.3,\n      \"max\": 6.0"),
