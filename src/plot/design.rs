@@ -11,8 +11,8 @@
 //! the paper's text as markers; those markers are drawn for no other design.
 //!
 //! A design whose CG is not at the mid-point (an optimum usually moves it) is also drawn at its
-//! own CG offset: its weight's sinkage and R_tm/W against B and L at its own e (black), and the
-//! design itself as a black circle, so that the figure shows what the design does, not only the
+//! own CG offset: its weight's sinkage and R_tm/W against B and L at its own e (in the next series
+//! colour, when one is left after the weights), and the design itself as a black circle, so that the figure shows what the design does, not only the
 //! paper's uniform-pressure view.
 
 use std::path::Path;
@@ -313,7 +313,9 @@ impl<'a> Sweep<'a> {
         if let (Some(own), true) = (&self.own, q > 0) {
             let rows = if row == 0 { &own.by_width } else { &own.by_length };
             let pts = xs.iter().zip(rows).map(|(&x, r)| (x, r.as_ref().map_or(f64::NAN, get))).collect();
-            p.series.push(Series::line(self.own_label(), LIMIT_COLOUR, pts).no_legend());
+            if let Some(&colour) = self.own_colour() {
+                p.series.push(Series::line(self.own_label(), colour, pts).no_legend());
+            }
             if let Some(d) = &own.design {
                 p.series.push(
                     Series::points(self.own_point_label(), LIMIT_COLOUR, Marker::Circle, vec![(x_ref, get(d))])
@@ -324,6 +326,12 @@ impl<'a> Sweep<'a> {
         }
         p.series.push(Series::vref("the problem's B and L", x_ref).no_legend());
         p
+    }
+
+    /// The colour of the curve at the design's own CG offset: the first series colour the weights
+    /// leave (none when `--weights` uses all of them: then only the design's point is drawn).
+    fn own_colour(&self) -> Option<&'static plotters::style::RGBColor> {
+        SERIES_COLOURS.get(self.weights.len())
     }
 
     /// The name of the curve at the design's own CG offset.
@@ -381,7 +389,9 @@ impl<'a> Sweep<'a> {
             );
         }
         if self.own.is_some() {
-            legend.push(Series::line(self.own_label(), LIMIT_COLOUR, vec![]).entry());
+            if let Some(&colour) = self.own_colour() {
+                legend.push(Series::line(self.own_label(), colour, vec![]).entry());
+            }
             legend.push(Series::points(self.own_point_label(), LIMIT_COLOUR, Marker::Circle, vec![]).entry());
         }
         legend.push(
@@ -434,9 +444,18 @@ impl<'a> Sweep<'a> {
             let at = |f: fn(&Performance) -> f64| {
                 own.design.as_ref().map_or("refused by the model".into(), |d| fix(f(d), 1))
             };
+            let refused = own.by_width.iter().chain(&own.by_length).filter(|r| r.is_none()).count();
+            let gaps = if refused > 0 {
+                format!(
+                    " At that offset the model refuses {refused} of the curves' designs (a buried idler or sprocket): \
+                     the curves stop there."
+                )
+            } else {
+                String::new()
+            };
             notes.push(format!(
-                "The design's own CG offset is e = {} m, not 0: the black curves and circle are at that offset \
-                 (largest sinkage {} mm, R_tm/W {} % at the design itself); the mean pressure does not depend on e.",
+                "The design's own CG offset is e = {} m, not 0: the curves so labelled and the black circle are at that offset \
+                 (largest sinkage {} mm, R_tm/W {} % at the design itself); the mean pressure does not depend on e.{gaps}",
                 num(own.e),
                 at(|p| 1000.0 * p.max_sinkage_m),
                 at(|p| 100.0 * p.motion_resistance_coeff),
