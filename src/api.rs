@@ -26,12 +26,12 @@ use serde::{Serialize, Serializer};
 use crate::calibrate::{calibrate_with_progress, Calibration};
 use crate::error::{Error, Result};
 use crate::model::{evaluate as evaluate_model, Design, Metric, Performance, Terrain};
-use crate::opt::given::{given, Broken, Given};
+use crate::opt::given::{check_limits, given, Broken, Given, LimitCheck};
 use crate::opt::optimise as solve_spec;
 use crate::opt::round::{round, GridPoint, Rounded};
 use crate::opt::solve::{BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
-use crate::opt::spec::{Objective, OptSpec, Sense};
-use crate::opt::warnings::{warnings, Warning};
+use crate::opt::spec::{problem_limits, Objective, OptSpec, Sense};
+use crate::opt::warnings::{design_warnings, integers_at_bound, warnings, IntegerAtBound, Warning};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
 use crate::sensitivity::{analyse_with_progress, local_at_optimum, DesignChoice, LocalRow, Sensitivity, Settings};
@@ -57,6 +57,10 @@ pub struct Evaluation {
     pub design: Design,
     pub terrain: Terrain,
     pub performance: Performance,
+    /// The problem's `constraints` judged at this design and slip (empty without them).
+    pub limits: Vec<LimitCheck>,
+    /// Design warnings, as `solve` gives them for the given design.
+    pub warnings: Vec<Warning>,
 }
 
 /// The problem with a slip override applied and checked (`--slip`).
@@ -72,9 +76,12 @@ pub fn with_slip(mut problem: Problem, slip: Option<f64>) -> Result<Problem> {
 /// intermediate quantity of the model (docs/MODEL.md §3).
 pub fn evaluate(problem: &Problem, opts: &EvalOptions) -> Result<Evaluation> {
     let problem = with_slip(problem.clone(), opts.slip)?;
+    let constraints = problem_limits(&problem)?;
     let performance = evaluate_model(&problem.design, &problem.terrain, &problem.operating, problem.variant)
         .map_err(|e| Error::model(&problem.file, e))?;
     Ok(Evaluation {
+        limits: check_limits(&constraints, &performance),
+        warnings: design_warnings(&constraints, &performance),
         name: problem.name,
         model: problem.variant.name(),
         design: problem.design,
@@ -297,6 +304,8 @@ struct SolveOut<'a> {
     performance: &'a Performance,
     constraints: &'a [ConstraintReport],
     variables: &'a [VariableReport],
+    /// Integer variables (road wheels, sprocket teeth) at a bound of their range.
+    integers_at_bound: Vec<IntegerAtBound>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     conflicts: Vec<Conflict<'a>>,
     /// For an infeasible problem: the best value each broken limit can reach.
@@ -340,6 +349,7 @@ impl Serialize for Solution {
             performance: &sol.performance,
             constraints: &sol.constraints,
             variables: &sol.variables,
+            integers_at_bound: integers_at_bound(spec, &sol.design),
             conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n, violation: *v }).collect(),
             reachable: &self.reachable,
             rounded: self.rounded.as_ref().map(|r| RoundedOut {
@@ -423,6 +433,18 @@ pub struct Peak {
     pub refined_tractive_efficiency: f64,
 }
 
+/// One limit of the problem over a sweep: the slips of the grid where it is broken.
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepLimit {
+    pub name: Metric,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    /// Smallest and largest value over the grid.
+    pub min_value: f64,
+    pub max_value: f64,
+    pub broken_at: Vec<f64>,
+}
+
 /// Slip curves of the problem's design: the JSON of `trackopt sweep --format json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Sweep {
@@ -432,6 +454,8 @@ pub struct Sweep {
     pub peak: Peak,
     /// One evaluation per grid slip.
     pub rows: Vec<Performance>,
+    /// The problem's `constraints` over the sweep (empty without them).
+    pub limits: Vec<SweepLimit>,
     /// The index of the row with the largest η.
     #[serde(skip)]
     pub peak_row: usize,
@@ -455,7 +479,24 @@ pub fn sweep(problem: &Problem, opts: &SweepOptions) -> Result<Sweep> {
         refined_slip,
         refined_tractive_efficiency: refined.tractive_efficiency,
     };
-    Ok(Sweep { name: problem.name.clone(), model: problem.variant.name(), peak, rows, peak_row: k })
+    let constraints = problem_limits(problem)?;
+    let checks: Vec<Vec<LimitCheck>> = rows.iter().map(|p| check_limits(&constraints, p)).collect();
+    let limits = constraints
+        .iter()
+        .enumerate()
+        .map(|(j, c)| {
+            let values = checks.iter().map(|r| r[j].value);
+            SweepLimit {
+                name: c.metric.id,
+                lower: c.lower,
+                upper: c.upper,
+                min_value: values.clone().fold(f64::INFINITY, f64::min),
+                max_value: values.fold(f64::NEG_INFINITY, f64::max),
+                broken_at: rows.iter().zip(&checks).filter(|(_, r)| !r[j].holds).map(|(p, _)| p.slip).collect(),
+            }
+        })
+        .collect();
+    Ok(Sweep { name: problem.name.clone(), model: problem.variant.name(), peak, rows, limits, peak_row: k })
 }
 
 /// Options of [`calibrate`] (everything is in the problem's `calibrate` section today).

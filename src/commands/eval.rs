@@ -3,8 +3,11 @@
 use super::{to_json, Format};
 use crate::api::{evaluate, Evaluation};
 use crate::error::{Error, Result};
+use crate::opt::given::LimitCheck;
+use crate::opt::warnings::Warning;
 use crate::problem::Problem;
 use crate::report::{design_tables, performance_tables, terrain_table};
+use crate::table::{num, sig, Table};
 
 /// Options of `eval`.
 #[derive(Clone, Debug, Default)]
@@ -14,7 +17,7 @@ pub struct EvalOptions {
     pub format: Format,
 }
 
-/// Runs `eval`.
+/// Runs `eval`: the design at its slip, judged against the problem's limits.
 pub fn run(problem: &Problem, opts: &EvalOptions) -> Result<String> {
     if opts.format == Format::Csv {
         return Err(Error::Argument("eval has no CSV output; use --format text or json".into()));
@@ -26,8 +29,58 @@ pub fn run(problem: &Problem, opts: &EvalOptions) -> Result<String> {
     })
 }
 
+/// The headline lines on the problem's limits: which are broken (or that all hold), and the
+/// design warnings. Empty when the problem has no limits and the design no warning.
+pub fn limits_headline(limits: &[LimitCheck], warnings: &[Warning]) -> String {
+    let mut out = String::new();
+    let broken: Vec<&LimitCheck> = limits.iter().filter(|c| !c.holds).collect();
+    if !limits.is_empty() {
+        if broken.is_empty() {
+            out.push_str(&format!("- the design keeps every limit of the problem ({})\n", limits.len()));
+        } else {
+            out.push_str(&format!(
+                "- **the design breaks {} of the problem's {} limits**:\n",
+                broken.len(),
+                limits.len()
+            ));
+            for c in &broken {
+                let unit = if c.unit == "-" { String::new() } else { format!(" {}", c.unit) };
+                let bound = match (c.lower, c.upper) {
+                    (Some(lo), _) if c.value < lo => format!("below its min {}", num(lo)),
+                    (_, Some(hi)) => format!("above its max {}", num(hi)),
+                    _ => "outside its limits".into(),
+                };
+                out.push_str(&format!("  - `{}` = {}{unit}, {bound}\n", c.name, sig(c.value, 4)));
+            }
+        }
+    }
+    if !warnings.is_empty() {
+        out.push_str("- warnings for the design:\n");
+        for w in warnings {
+            out.push_str(&format!("  - {}\n", w.message));
+        }
+    }
+    out
+}
+
+/// The table of the problem's limits at the design: value, limits, margin and ✓/✗.
+pub fn limits_table(limits: &[LimitCheck]) -> String {
+    let mut t = Table::new(&["limit", "value", "min", "max", "margin", "holds"]);
+    for c in limits {
+        t.row([
+            format!("`{}`", c.name),
+            sig(c.value, 6),
+            c.lower.map_or("–".into(), num),
+            c.upper.map_or("–".into(), num),
+            sig(c.margin, 3),
+            if c.holds { "✓".into() } else { "✗".into() },
+        ]);
+    }
+    t.render()
+}
+
 fn text(problem: &Problem, e: &Evaluation) -> String {
-    let p = &e.performance;
+    let (p, limits, warnings) = (&e.performance, &e.limits, &e.warnings);
     let mut out = format!(
         "## trackopt eval: {}\n\nModel `{}`, slip {:.2} %, terrain {}.\n\n",
         e.name,
@@ -35,10 +88,58 @@ fn text(problem: &Problem, e: &Evaluation) -> String {
         100.0 * p.slip,
         problem.preset.as_ref().map_or("as given".to_string(), |p| format!("from preset `{}`", p.name)),
     );
+    let headline = limits_headline(limits, warnings);
+    if !headline.is_empty() {
+        out.push_str(&headline);
+        out.push('\n');
+    }
     out.push_str(&design_tables(&[("value", &e.design)]));
     out.push_str("### Terrain\n\n");
     out.push_str(&terrain_table(&e.terrain));
     out.push('\n');
-    out.push_str(&performance_tables(&[("value", p)], &|_, _| String::new()));
+    let broken: Vec<&str> = limits.iter().filter(|c| !c.holds).map(|c| c.name).collect();
+    out.push_str(&performance_tables(&[("value", p)], &|name, _| {
+        if broken.contains(&name) {
+            " ✗".into()
+        } else {
+            String::new()
+        }
+    }));
+    if !limits.is_empty() {
+        out.push_str("### Limits of the problem\n\nThe problem's `constraints` at this design and slip; margin: the distance to the nearer limit (negative when broken).\n\n");
+        out.push_str(&limits_table(limits));
+        out.push('\n');
+    }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(name: &str) -> Problem {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap()
+    }
+
+    #[test]
+    fn eval_checks_the_problems_limits() {
+        // Table 6 against sepang-max-te's limits: only the 100 mm sinkage limit is broken.
+        let opts = |format| EvalOptions { eval: Default::default(), format };
+        let text = run(&problem("sepang-max-te"), &opts(Format::Text)).unwrap();
+        assert!(text.contains("- **the design breaks 1 of the problem's 5 limits**:\n  - `max_sinkage_m` = 0.1405 m, above its max 0.1\n"), "{text}");
+        assert!(text.contains("peak ground pressure 26.16 kPa is above the 17 kPa limit"), "{text}");
+        assert!(text.contains("### Limits of the problem"), "{text}");
+        let row = text.lines().find(|l| l.starts_with("| `max_sinkage_m`") && l.contains('✗')).expect("a ✗ row");
+        assert!(row.contains("-0.0405"), "{row}");
+        let json: serde_json::Value =
+            serde_json::from_str(&run(&problem("sepang-max-te"), &opts(Format::Json)).unwrap()).unwrap();
+        let limits = json["limits"].as_array().unwrap();
+        assert_eq!(limits.len(), 5);
+        assert_eq!(limits.iter().filter(|l| l["holds"] == false).count(), 1);
+        assert_eq!(json["warnings"][0]["name"], "peak_ground_pressure_kpa");
+        // A problem without limits: no limits section.
+        let text = run(&problem("sepang-table6"), &opts(Format::Text)).unwrap();
+        assert!(!text.contains("Limits of the problem") && !text.contains("breaks"), "{text}");
+    }
 }

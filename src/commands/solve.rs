@@ -11,7 +11,7 @@ use crate::opt::given::Given;
 use crate::opt::round::{GridPoint, Rounded};
 use crate::opt::solve::{BranchReport, BranchStatus, ConstraintReport, Optimum, Status, VariableReport};
 use crate::opt::spec::OptSpec;
-use crate::opt::warnings::{warnings, Warning};
+use crate::opt::warnings::{integers_at_bound, warnings, Warning};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
 use crate::report::{design_tables, performance_tables};
@@ -379,7 +379,8 @@ fn binding_text(spec: &OptSpec, sol: &Optimum) -> String {
     let mut out = String::new();
     let priced: Vec<&ConstraintReport> = sol.constraints.iter().filter(|c| c.active).collect();
     let bounds: Vec<&VariableReport> = sol.variables.iter().filter(|v| v.at_bound.is_some()).collect();
-    if priced.is_empty() && bounds.is_empty() {
+    let integers = integers_at_bound(spec, &sol.design);
+    if priced.is_empty() && bounds.is_empty() && integers.is_empty() {
         return "- no limit or bound binds\n".into();
     }
     out.push_str("- binding limits (what relaxing each buys, from the duals):\n");
@@ -413,6 +414,12 @@ fn binding_text(spec: &OptSpec, sol: &Optimum) -> String {
             if upper { "raising" } else { "lowering" },
             symbol(spec.objective.metric.name),
             objective_change(spec, dir * step * v.multiplier),
+        ));
+    }
+    for i in integers {
+        out.push_str(&format!(
+            "  - `{}` at its {} bound {} (an integer: no dual; the integer branches table shows its neighbours)\n",
+            i.name, i.bound, i.value
         ));
     }
     out

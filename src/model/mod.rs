@@ -220,21 +220,9 @@ impl std::fmt::Display for Metric {
 /// A name that is no metric: its message says so, suggests the closest name (edit distance at
 /// most 2) and lists the valid ones.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{}", unknown_name_message("metric", name, &metric_names()))]
+#[error("{}", unknown_metric_message(name))]
 pub struct UnknownMetric {
     pub name: String,
-}
-
-/// "unknown KIND `NAME`; did you mean `X`? valid names: a, b, …": the suggestion when one valid
-/// name is within an edit distance of 2 (the closest, first in list order on a tie).
-pub fn unknown_name_message(kind: &str, name: &str, valid: &[&str]) -> String {
-    let close = valid
-        .iter()
-        .map(|v| (strsim::levenshtein(name, v), *v))
-        .filter(|(d, _)| *d <= 2)
-        .min_by_key(|(d, _)| *d)
-        .map_or(String::new(), |(_, v)| format!(" did you mean `{v}`?"));
-    format!("unknown {kind} `{name}`;{close} valid names: {}", valid.join(", "))
 }
 
 impl std::str::FromStr for Metric {
@@ -242,6 +230,36 @@ impl std::str::FromStr for Metric {
     fn from_str(name: &str) -> Result<Metric, UnknownMetric> {
         metric(name).map(|m| m.id).ok_or_else(|| UnknownMetric { name: name.to_string() })
     }
+}
+
+/// Largest edit distance (Levenshtein) at which an unknown metric name gets a suggestion.
+pub const SUGGEST_MAX_EDITS: usize = 2;
+
+/// The metric a mistyped `name` most likely means: the nearest metric name by edit distance
+/// (Levenshtein, the first in table order on ties), when at most [`SUGGEST_MAX_EDITS`] edits away.
+///
+/// ```
+/// assert_eq!(trackopt::model::suggest_metric("drawbar_pul_kn"), Some("drawbar_pull_kn"));
+/// assert_eq!(trackopt::model::suggest_metric("efficiency"), None);
+/// ```
+pub fn suggest_metric(name: &str) -> Option<&'static str> {
+    METRICS
+        .iter()
+        .map(|m| (strsim::levenshtein(name, m.name), m.name))
+        .filter(|(d, _)| *d <= SUGGEST_MAX_EDITS)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, n)| n)
+}
+
+/// The message for an unknown metric name: "did you mean `X`?" first when a metric is within
+/// [`SUGGEST_MAX_EDITS`] edits, then every valid name. (Error messages shorten a long echoed
+/// name: `crate::error::tidy`.)
+pub fn unknown_metric_message(name: &str) -> String {
+    let hint = suggest_metric(name).map_or(String::new(), |m| format!(" did you mean `{m}`?"));
+    format!(
+        "unknown metric `{name}`;{hint} valid names (`trackopt metrics` describes each): {}",
+        metric_names().join(", ")
+    )
 }
 
 /// Evaluates one design on one terrain at one slip (docs/MODEL.md §3, step 1–21).
@@ -509,14 +527,11 @@ mod tests {
     #[test]
     fn an_unknown_metric_suggests_the_closest_name() {
         let e = "drawbar_pul_kn".parse::<Metric>().unwrap_err().to_string();
-        assert!(
-            e.starts_with("unknown metric `drawbar_pul_kn`; did you mean `drawbar_pull_kn`? valid names: slip, "),
-            "{e}"
-        );
-        // Beyond an edit distance of 2: no suggestion, today's text.
+        assert!(e.starts_with("unknown metric `drawbar_pul_kn`; did you mean `drawbar_pull_kn`? valid names"), "{e}");
+        // Beyond an edit distance of 2: no suggestion.
         let e = "efficiency".parse::<Metric>().unwrap_err().to_string();
-        assert!(e.starts_with("unknown metric `efficiency`; valid names: slip, ground_pressure_kpa, "), "{e}");
-        assert!(e.ends_with(&format!("{}", metric_names().last().unwrap())), "{e}");
+        assert!(e.starts_with("unknown metric `efficiency`; valid names"), "{e}");
+        assert!(e.ends_with(metric_names().last().unwrap()), "{e}");
     }
 
     #[test]
@@ -527,6 +542,21 @@ mod tests {
         assert_eq!((metric("footprint_m2").unwrap().get)(&p), 1.2);
         assert!(metric("nonsense").is_none());
         assert!(metric_names().contains(&"steerability_margin"));
+    }
+
+    #[test]
+    fn suggestions_within_two_edits() {
+        assert_eq!(suggest_metric("drawbar_pull_kn"), Some("drawbar_pull_kn"));
+        assert_eq!(suggest_metric("drawbar_pul_kn"), Some("drawbar_pull_kn"));
+        assert_eq!(suggest_metric("drawbarpull_kn"), Some("drawbar_pull_kn"));
+        assert_eq!(suggest_metric("max_sinkage_mm"), Some("max_sinkage_m"));
+        // Three edits away: no guess.
+        assert_eq!(suggest_metric("drawbr_pl_kn"), None);
+        assert_eq!(suggest_metric("nonsense"), None);
+        let m = unknown_metric_message("drawbar_pul_kn");
+        let hint = m.find("did you mean `drawbar_pull_kn`?").expect("suggestion");
+        assert!(hint < m.find("valid names").unwrap(), "the suggestion comes before the list: {m}");
+        assert!(!unknown_metric_message("zzz").contains("did you mean"));
     }
 
     #[test]

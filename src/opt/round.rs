@@ -58,10 +58,10 @@ fn around(x: f64, step: f64, lower: f64, upper: f64) -> [f64; 2] {
             v
         }
     };
+    // A point within rounding error of a grid value is on it (0.39999999999999636 is 0.4).
     let k = x / step;
-    // Multiples of the step printed as the user wrote them (0.39999999999999636 → 0.4).
-    let tidy = |v: f64| (v / step).round() * step;
-    let (down, up) = (tidy(k.floor() * step), tidy(k.ceil() * step));
+    let k = if (k - k.round()).abs() < 1e-9 { k.round() } else { k };
+    let (down, up) = (k.floor() * step, k.ceil() * step);
     [inside(down), inside(up)]
 }
 

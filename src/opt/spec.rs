@@ -211,6 +211,16 @@ fn constraints(file: &Path, cons: &BTreeMap<String, BoundSpec>, base: &Design) -
     Ok(constraints)
 }
 
+/// The limits of a problem file's `constraints` (none without that section), checked as `solve`
+/// checks them, for the commands that judge one design against them (`eval`, `sweep`) whether or
+/// not the problem has an objective. Every error names its field.
+pub fn problem_limits(problem: &Problem) -> Result<Vec<Constraint>> {
+    match &problem.raw.constraints {
+        None => Ok(Vec::new()),
+        Some(cons) => constraints(&problem.file, cons, &problem.design),
+    }
+}
+
 impl OptSpec {
     /// Builds the optimisation problem of a checked problem file. Every error names its field.
     pub fn from_problem(problem: Problem) -> Result<OptSpec> {
@@ -319,14 +329,15 @@ impl OptSpec {
         let work = spec.work();
         if work > MAX_SOLVER_WORK {
             let s = &spec.settings;
+            let knob = spec.largest_work_knob();
             return Err(Error::input(
                 &file,
-                "solver.particles",
+                knob,
                 format!(
                     "the solve would take about {work:.3e} model evaluations ({} integer branches × (solver.particles {} × \
                      solver.swarm_iterations {} + solver.simplex_iterations {} + (64 + 8 × {} variables + 3 × solver.sqp_iterations {}) \
-                     × {} evaluations per SQP iteration)), more than the limit of {MAX_SOLVER_WORK:.0e}; lower solver.particles or \
-                     solver.swarm_iterations, or fix integer variables",
+                     × {} evaluations per SQP iteration)), more than the limit of {MAX_SOLVER_WORK:.0e}; {knob} is the largest \
+                     share of it: lower it",
                     spec.branches().len(),
                     s.particles,
                     s.swarm_iterations,
@@ -360,6 +371,41 @@ impl Formulation {
         let per_branch =
             s.particles as f64 * s.swarm_iterations as f64 + s.simplex_iterations as f64 + iterations * per_iteration;
         self.branches().len() as f64 * per_branch
+    }
+
+    /// The setting that most inflates [`Formulation::work`] against the defaults, for the message
+    /// that refuses too large a solve: the number of integer branches (`variables.road_wheels`,
+    /// or `variables.sprocket_teeth` when it has the wider range) when the defaults alone would
+    /// exceed [`MAX_SOLVER_WORK`], else the solver knob whose setting adds the most evaluations
+    /// above the default settings (for the swarm's term, particles × iterations, the factor that
+    /// is further above its default).
+    pub fn largest_work_knob(&self) -> &'static str {
+        let d = Settings::default();
+        let at_defaults = Formulation { settings: Settings { seed: self.settings.seed, ..d }, ..self.clone() };
+        if at_defaults.work() > MAX_SOLVER_WORK {
+            let teeth = self.sprocket_teeth.map_or(1, |r| r.upper - r.lower + 1);
+            let wheels = self.road_wheels.upper - self.road_wheels.lower + 1;
+            return if teeth > wheels { "variables.sprocket_teeth" } else { "variables.road_wheels" };
+        }
+        let s = &self.settings;
+        let v = self.variables.len() as f64;
+        let per_iteration = self.per_sqp_iteration() as f64;
+        let sqp = |iters: usize| (64.0 + 8.0 * v + 3.0 * iters as f64) * per_iteration;
+        let swarm = |p: usize, i: u64| p as f64 * i as f64;
+        // Each term's evaluations beyond its value at the defaults.
+        let candidates = [
+            (
+                if s.particles as f64 / d.particles as f64 >= s.swarm_iterations as f64 / d.swarm_iterations as f64 {
+                    "solver.particles"
+                } else {
+                    "solver.swarm_iterations"
+                },
+                swarm(s.particles, s.swarm_iterations) - swarm(d.particles, d.swarm_iterations),
+            ),
+            ("solver.simplex_iterations", s.simplex_iterations as f64 - d.simplex_iterations as f64),
+            ("solver.sqp_iterations", sqp(s.sqp_iterations) - sqp(d.sqp_iterations)),
+        ];
+        candidates.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map_or("solver.particles", |c| c.0)
     }
 
     /// Model evaluations of one SQP iteration (at most): gradient 2v, Hessian v(v + 3)/2, trial
