@@ -15,4 +15,9 @@ for p in kubota-rc20p-calibrate kubota-rc20p-calibrate-wide; do
   "$bin" calibrate "problems/$p.json" --out "results/$p" > /dev/null
 done
 "$bin" figures --out results/figures > /dev/null
+# The go/no-go map of sepang-buildable's optimum against the paper's design (run from the
+# repository root: the figure and report name the files as given here).
+"$bin" map problems/sepang-buildable.json --design results/sepang-buildable/result.json \
+  --design problems/sepang-table6.json --units data/sepang-units.csv --wide \
+  --out results/sepang-buildable/map.svg > results/sepang-buildable/map.md 2> /dev/null
 echo "results/ regenerated"

@@ -20,6 +20,7 @@
 //! - [`uncertainty`]: the terrain distributions of `sensitivity` and of chance constraints.
 //! - [`opt`]: the optimisation problem, the SQP and the solve pipeline, the footprint front, and
 //!   chance-constrained design ([`opt::reliability`]).
+//! - [`map`]: go/no-go mobility maps over terrain and P(GO) per terrain unit of a plantation.
 //! - [`sensitivity`]: local, one-at-a-time and global sensitivity around a chosen design.
 //! - [`validate`]: the model against field measurements (the paper's Tables 2–5).
 //! - [`report`]: the text tables shared by the reports (Table 6 layout, performance, scores).
@@ -46,6 +47,8 @@ pub mod gsa;
 pub mod uncertainty;
 
 pub mod opt;
+
+pub mod map;
 
 pub mod sensitivity;
 pub mod validate;

@@ -174,6 +174,51 @@ enum Command {
         #[command(flatten)]
         quiet: QuietFlag,
     },
+    /// Where the design can go: a go/no-go map over two terrain axes and the probability of GO
+    /// on each terrain unit of a plantation.
+    ///
+    /// GO: every terrain-dependent limit of the problem holds (those of the `reliability`
+    /// section; without one, `max_sinkage_m` <= 0.1 m), the drawbar pull at the design's slip is
+    /// positive, and the model does not refuse the design (a buried idler or sprocket is NO-GO).
+    Map {
+        #[command(flatten)]
+        problem: ProblemArg,
+        /// A design to map instead of the problem's own: a solve's result.json, a problem file or a
+        /// bare design object. Give it twice to compare two designs (e.g. the optimum and the
+        /// paper's).
+        #[arg(long, value_name = "FILE")]
+        design: Vec<PathBuf>,
+        /// The x axis: FIELD (a terrain field or weight_kn) or FIELD=MIN:MAX:N; default
+        /// mat_stiffness_kn_m3 over the problem's terrain distribution mean ± 3 SD, 41 values.
+        #[arg(long, value_name = "FIELD[=MIN:MAX:N]", allow_hyphen_values = true)]
+        x: Option<String>,
+        /// The y axis, as --x; default peat_stiffness_kn_m3.
+        #[arg(long, value_name = "FIELD[=MIN:MAX:N]", allow_hyphen_values = true)]
+        y: Option<String>,
+        /// Terrain units (CSV): a `unit` column, optional `area_ha`, any terrain field as the
+        /// unit's mean and `FIELD_sd` columns.
+        #[arg(long, value_name = "FILE.csv")]
+        units: Option<PathBuf>,
+        /// Draws per unit (default 4096).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Seed of the draws (default 1).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// The P(GO) a unit needs to count as GO in the summary (default 0.95).
+        #[arg(long)]
+        confidence: Option<f64>,
+        #[command(flatten)]
+        format: TableFormatFlag,
+        #[command(flatten)]
+        wide: WideFlag,
+        /// Draw the figure: `.svg`, or `.png` for a PNG.
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// Also draw the figure as DIR/map.svg.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+    },
     /// Print the JSON Schema of problem files.
     Schema,
     /// Write a starting problem file (the bundled sepang-max-te problem, with notes on each bound).
@@ -304,6 +349,23 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 wide.shape(text, format.get()),
                 plots.map(|dir| commands::sensitivity::plots(&p, &s, &dir)),
             )
+        }
+        Command::Map { problem, design, x, y, units, samples, seed, confidence, format, wide, out, plots } => {
+            let opts = commands::map::MapOptions {
+                designs: design,
+                x,
+                y,
+                units,
+                samples,
+                seed,
+                confidence,
+                format: format.get(),
+                out,
+                plots,
+            };
+            let p = problem.read()?;
+            let (text, data) = commands::map::run(&p, &opts)?;
+            Outcome::with_figures(wide.shape(text, format.get()), commands::map::figures(&data, &opts))
         }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),

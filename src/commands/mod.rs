@@ -4,6 +4,7 @@
 pub mod bundled;
 pub mod calibrate;
 pub mod eval;
+pub mod map;
 pub mod plot;
 pub mod presets;
 pub mod reproduce;

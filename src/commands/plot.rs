@@ -70,6 +70,7 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
         Kind::Calibration => {
             Err(Error::Argument("the calibration figure is drawn by `trackopt calibrate --out DIR`".into()))
         }
+        Kind::Map => Err(Error::Argument("the map figure is drawn by `trackopt map --out FILE`".into())),
         // The price of reliability: chance-constrained solves at each target, then drawn.
         Kind::Reliability => {
             let curve = crate::opt::reliability::curve(problem)?;

@@ -178,6 +178,9 @@ pub enum Shape {
         half: f64,
         bars: Vec<(f64, f64)>,
     },
+    /// Filled rectangles, each ((x0, y0), (x1, y1)) in axis units with its own colour (a shaded
+    /// map; drawn under the series that follow it).
+    Tiles(Vec<((f64, f64), (f64, f64), RGBColor)>),
 }
 
 /// One series of a panel.
@@ -243,6 +246,11 @@ impl Series {
         Series { name: name.into(), colour, shape: Shape::Bars { base, half, bars }, legend: true }
     }
 
+    /// Filled rectangles with their own colours, out of the legend.
+    pub fn tiles(name: impl Into<String>, tiles: Vec<((f64, f64), (f64, f64), RGBColor)>) -> Series {
+        Series { name: name.into(), colour: REFERENCE_COLOUR, shape: Shape::Tiles(tiles), legend: false }
+    }
+
     /// Leaves the series out of the legend (another series or a legend cell names it).
     pub fn no_legend(mut self) -> Series {
         self.legend = false;
@@ -256,7 +264,7 @@ impl Series {
             Shape::Points { marker, .. } => (Sample::None, Some(*marker)),
             Shape::HLimit(_) | Shape::VLimit(_) => (Sample::Dashed, None),
             Shape::HRef(_) | Shape::VRef(_) => (Sample::Dotted, None),
-            Shape::Bars { .. } => (Sample::Block, None),
+            Shape::Bars { .. } | Shape::Tiles(_) => (Sample::Block, None),
         };
         LegendEntry { label: self.name.clone(), colour: self.colour, sample, marker }
     }
@@ -273,6 +281,9 @@ impl Series {
                 xs.push(*base);
                 let ys = bars.iter().flat_map(|b| [b.1 - half, b.1 + half]).collect();
                 (xs, ys)
+            }
+            Shape::Tiles(t) => {
+                (t.iter().flat_map(|r| [r.0 .0, r.1 .0]).collect(), t.iter().flat_map(|r| [r.0 .1, r.1 .1]).collect())
             }
         }
     }
@@ -476,6 +487,8 @@ impl Ranged for Ticked {
 pub enum Side {
     Left,
     Right,
+    /// Centred on the point.
+    Centre,
 }
 
 /// Text in data coordinates, drawn in the plot (used for bar-end labels only): `Side::Left`
@@ -754,6 +767,12 @@ fn summary_of(s: &Series, x: &Axis, y: &Axis) -> SeriesSummary {
         Shape::HRef(v) => (SeriesStyle::Reference, None, vec![(x.lo, *v), (x.hi, *v)], vec![]),
         Shape::VRef(v) => (SeriesStyle::Reference, None, vec![(*v, y.lo), (*v, y.hi)], vec![]),
         Shape::Bars { bars, .. } => (SeriesStyle::Bars, None, bars.clone(), vec![]),
+        Shape::Tiles(t) => (
+            SeriesStyle::Tiles,
+            None,
+            t.iter().map(|r| (0.5 * (r.0 .0 + r.1 .0), 0.5 * (r.0 .1 + r.1 .1))).collect(),
+            vec![],
+        ),
     };
     SeriesSummary {
         name: s.name.clone(),
@@ -852,10 +871,19 @@ fn draw_panel(area: &Area<'_>, p: &Panel, legend_h: u32) -> DrawResult<PanelSumm
                     plot.draw(&Rectangle::new([(a, c + half), (b, c - half)], s.colour.filled())).map_err(err)?;
                 }
             }
+            Shape::Tiles(t) => {
+                for &(a, b, c) in t {
+                    plot.draw(&Rectangle::new([a, b], c.filled())).map_err(err)?;
+                }
+            }
         }
     }
     for a in &p.annotations {
-        let h = if a.side == Side::Left { HPos::Right } else { HPos::Left };
+        let h = match a.side {
+            Side::Left => HPos::Right,
+            Side::Right => HPos::Left,
+            Side::Centre => HPos::Center,
+        };
         let style = font(TICK_PX).pos(Pos::new(h, VPos::Center));
         plot.draw(&Text::new(a.text.clone(), (a.x, a.y), style)).map_err(err)?;
     }

@@ -9,6 +9,7 @@
 //! | `tornado` | [`mod@tornado`] | one-at-a-time sensitivity (docs/MODEL.md §5) |
 //! | `tradeoff` | [`mod@tradeoff`] | best η at each footprint 2BL |
 //! | `reliability` | [`mod@reliability`] | optimal objective against the reliability target (chance constraint) |
+//! | (`trackopt map`) | [`mod@map`] | go/no-go map over two terrain axes, P(GO) per terrain unit |
 //!
 //! Every plot function draws into memory, then writes the SVG atomically
 //! ([`crate::io::write_atomic`]: a temporary file, then a rename), and returns a [`PlotSummary`]:
@@ -20,6 +21,7 @@
 pub mod design;
 pub mod figure;
 pub mod idler;
+pub mod map;
 pub mod png;
 pub mod reliability;
 pub mod slip;
@@ -56,6 +58,9 @@ pub enum Kind {
     Calibration,
     /// The optimal objective against the reliability target 0.5–0.99 of a chance constraint.
     Reliability,
+    /// `trackopt map`'s figure: the go/no-go map and P(GO) per terrain unit (not a kind of
+    /// `trackopt plot`).
+    Map,
 }
 
 impl Kind {
@@ -72,6 +77,7 @@ impl Kind {
             Kind::Tradeoff => "tradeoff",
             Kind::Calibration => "calibration",
             Kind::Reliability => "reliability",
+            Kind::Map => "map",
         }
     }
 }
@@ -91,6 +97,8 @@ pub enum SeriesStyle {
     Reference,
     /// Horizontal bars (`<rect>`), one per point: from the panel's baseline to `x`, centred at `y`.
     Bars,
+    /// Filled rectangles (a shaded map); `points` are their centres.
+    Tiles,
 }
 
 /// One drawn series, in the units of its panel's axes.

@@ -1,0 +1,944 @@
+//! Go/no-go mobility maps: where a design can go, over a grid of terrains and as the probability
+//! of going on each terrain unit of a plantation (docs/MODEL.md §5, "Go/no-go maps").
+//!
+//! # What "go" means
+//!
+//! A terrain is GO for a design when, at the design's slip (a `result.json`'s objective slip, else
+//! the problem's `operating.slip`, as `eval` uses):
+//!
+//! 1. every terrain-dependent limit of the problem holds (within the solver's feasibility
+//!    tolerance): the constrained metrics that move with the terrain, found by the same
+//!    perturbation test as the `reliability` section ([`crate::opt::reliability::terrain_dependence`]);
+//!    a problem without such a limit (or without an objective to build the optimisation problem
+//!    from) uses `max_sinkage_m` ≤ 0.1 m, the paper's limit;
+//! 2. the drawbar pull is positive (`drawbar_pull_kn` > 0);
+//! 3. the model does not refuse the design there: a buried idler or sprocket (`buried_idler`,
+//!    `buried_sprocket`), a trim steeper than the track allows (`trim_too_steep`) or a thrust that
+//!    lifts the track (`thrust_lifts_track`) is NO-GO, named so.
+//!
+//! Limits that do not depend on the terrain (geometry, mean pressure, wheel fit) are the design's
+//! own and are not judged here. Each NO-GO terrain names every rule it breaks.
+//!
+//! # Terrain units
+//!
+//! Each unit has a mean terrain (its CSV values over the problem's terrain) and standard
+//! deviations (its `FIELD_sd` columns over the problem's terrain distributions,
+//! [`crate::uncertainty::distributions`]); its six parameters are independent truncated normals
+//! with the distributions' physical bounds, as in `sensitivity`. The uniforms behind the draws are
+//! common to every unit and design (one seeded set of `samples` × 6, [`common_uniforms`]): unit A
+//! and unit B, design 1 and design 2 are compared on the same random numbers. P(GO) is the share
+//! of draws that are GO, with standard error √(p(1 − p)/N).
+
+use std::path::Path;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::{excerpt, Error, Result};
+use crate::model::terrain::TERRAIN_RANGES;
+use crate::model::{
+    evaluate_unchecked, metric, Design, MetricInfo, ModelError, Range, Terrain, Variant, TERRAIN_FIELDS,
+};
+use crate::opt::spec::OptSpec;
+use crate::problem::Problem;
+use crate::stats::{PreparedTruncatedNormal, TruncatedNormal};
+use crate::tol::within_limits;
+use crate::uncertainty::{TerrainDist, PHYSICAL};
+
+/// Cells along an axis by default.
+pub const DEFAULT_CELLS: usize = 41;
+/// The largest map, in cells (x × y).
+pub const MAX_CELLS: usize = 1_000_000;
+/// Draws per terrain unit by default.
+pub const DEFAULT_SAMPLES: usize = 4096;
+/// The most draws per unit.
+pub const MAX_SAMPLES: usize = 1 << 20;
+/// The most terrain units in a file.
+pub const MAX_UNITS: usize = 100_000;
+/// Seed of the draws by default.
+pub const DEFAULT_SEED: u64 = 1;
+/// The P(GO) a unit needs to count as reliably GO, by default.
+pub const DEFAULT_CONFIDENCE: f64 = 0.95;
+/// The limit of a problem without a terrain-dependent one: the paper's 100 mm sinkage.
+pub const DEFAULT_MAX_SINKAGE_M: f64 = 0.1;
+/// Random stream of the common uniforms (the other analyses use streams 0–11).
+const STREAM: u64 = 22;
+
+// ---------------------------------------------------------------------------
+// Axes
+
+/// What an axis of the map varies: a terrain field or the vehicle's weight.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapField {
+    /// Index into [`TERRAIN_FIELDS`].
+    Terrain(usize),
+    Weight,
+}
+
+impl MapField {
+    /// The field of a name: one of [`TERRAIN_FIELDS`] or `weight_kn`.
+    pub fn parse(name: &str) -> Option<MapField> {
+        if name == "weight_kn" {
+            return Some(MapField::Weight);
+        }
+        Terrain::field_index(name).map(MapField::Terrain)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            MapField::Terrain(k) => TERRAIN_FIELDS[k],
+            MapField::Weight => "weight_kn",
+        }
+    }
+
+    /// The model's accepted range of the field.
+    pub fn range(self) -> Range {
+        match self {
+            MapField::Terrain(k) => TERRAIN_RANGES[k],
+            MapField::Weight => Design::field("weight_kn").expect("a design field").range,
+        }
+    }
+
+    fn set(self, d: &mut Design, t: &mut Terrain, v: f64) {
+        match self {
+            MapField::Terrain(k) => *t.value_mut(k) = v,
+            MapField::Weight => d.weight_kn = v,
+        }
+    }
+
+    /// The field's value in a design and terrain.
+    pub fn get(self, d: &Design, t: &Terrain) -> f64 {
+        match self {
+            MapField::Terrain(k) => t.values()[k],
+            MapField::Weight => d.weight_kn,
+        }
+    }
+}
+
+/// Every name an axis accepts.
+pub fn field_names() -> Vec<&'static str> {
+    let mut v: Vec<&'static str> = TERRAIN_FIELDS.to_vec();
+    v.push("weight_kn");
+    v
+}
+
+/// One axis of the map: its field and its values (evenly spaced, ends included).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Axis {
+    #[serde(serialize_with = "ser_field")]
+    pub field: MapField,
+    pub values: Vec<f64>,
+}
+
+fn ser_field<S: serde::Serializer>(f: &MapField, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(f.name())
+}
+
+/// An axis as the command line gives it: `FIELD` (the default range) or `FIELD=MIN:MAX:N`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisSpec {
+    pub field: MapField,
+    pub range: Option<(f64, f64, usize)>,
+}
+
+/// Parses `FIELD` or `FIELD=MIN:MAX:N` of flag `flag` (`--x`, `--y`); errors name the flag.
+pub fn parse_axis(flag: &str, text: &str) -> Result<AxisSpec> {
+    let (name, range) = match text.split_once('=') {
+        None => (text.trim(), None),
+        Some((n, r)) => (n.trim(), Some(r)),
+    };
+    let field = MapField::parse(name).ok_or_else(|| {
+        Error::Argument(format!("{flag}: unknown field `{}`; valid: {}", excerpt(name), field_names().join(", ")))
+    })?;
+    let Some(r) = range else { return Ok(AxisSpec { field, range: None }) };
+    let parts: Vec<&str> = r.split(':').collect();
+    if parts.len() != 3 {
+        return Err(Error::Argument(format!("{flag}: expected FIELD=MIN:MAX:N, got `{}`", excerpt(text))));
+    }
+    let num =
+        |s: &str, what: &str| -> Result<f64> {
+            s.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                Error::Argument(format!("{flag}: {what} `{}` of {name} is not a finite number", excerpt(s)))
+            })
+        };
+    let (lo, hi) = (num(parts[0], "MIN")?, num(parts[1], "MAX")?);
+    let n: usize = parts[2].trim().parse().map_err(|_| {
+        Error::Argument(format!("{flag}: N `{}` of {name} is not a whole number of cells", excerpt(parts[2])))
+    })?;
+    Ok(AxisSpec { field, range: Some((lo, hi, n)) })
+}
+
+/// The finite ends of a range, an open end moved to the physical truncation of the field (the
+/// values `sensitivity` draws between).
+fn closed_ends(field: MapField) -> (f64, f64) {
+    let r = field.range();
+    match field {
+        MapField::Terrain(k) => {
+            (if r.lo_open { PHYSICAL[k].0 } else { r.lo }, if r.hi_open { PHYSICAL[k].1 } else { r.hi })
+        }
+        MapField::Weight => (r.lo, r.hi),
+    }
+}
+
+/// The axis of a spec: its own range (checked: MIN < MAX, N ≥ 2, both ends in the field's
+/// accepted range), or by default the problem's terrain distribution mean ± 3 SD clipped to the
+/// accepted range (for `weight_kn`: 0.5 to 1.5 times the design's weight), [`DEFAULT_CELLS`] cells.
+pub fn axis(flag: &str, spec: &AxisSpec, dists: &[TerrainDist], design: &Design) -> Result<Axis> {
+    let f = spec.field;
+    let (lo, hi, n) = match spec.range {
+        Some((lo, hi, n)) => {
+            if lo >= hi {
+                return Err(Error::Argument(format!("{flag}: MIN = {lo} must be below MAX = {hi} ({})", f.name())));
+            }
+            if n < 2 {
+                return Err(Error::Argument(format!("{flag}: N = {n} must be at least 2 ({})", f.name())));
+            }
+            if n > MAX_CELLS {
+                return Err(Error::Argument(format!("{flag}: N = {n} is above the largest map of {MAX_CELLS} cells")));
+            }
+            for (what, v) in [("MIN", lo), ("MAX", hi)] {
+                if !f.range().contains(v) {
+                    return Err(Error::Argument(format!(
+                        "{flag}: {what} {} = {v} is outside the allowed range {}",
+                        f.name(),
+                        f.range()
+                    )));
+                }
+            }
+            (lo, hi, n)
+        }
+        None => {
+            let (a, b) = closed_ends(f);
+            let (lo, hi) = match f {
+                MapField::Terrain(k) => {
+                    let d = &dists[k];
+                    ((d.mean - 3.0 * d.sd).max(a), (d.mean + 3.0 * d.sd).min(b))
+                }
+                MapField::Weight => ((0.5 * design.weight_kn).max(a), (1.5 * design.weight_kn).min(b)),
+            };
+            if !(lo < hi) {
+                return Err(Error::Argument(format!(
+                    "{flag}: {} has no spread in the problem's terrain distribution (SD 0); give {}=MIN:MAX:N",
+                    f.name(),
+                    f.name()
+                )));
+            }
+            (lo, hi, DEFAULT_CELLS)
+        }
+    };
+    let values = (0..n).map(|k| if k + 1 == n { hi } else { lo + (hi - lo) * k as f64 / (n - 1) as f64 }).collect();
+    Ok(Axis { field: f, values })
+}
+
+/// Checks that a map of these axes has at most [`MAX_CELLS`] cells and two distinct fields.
+pub fn check_grid(x: &Axis, y: &Axis) -> Result<()> {
+    if x.field == y.field {
+        return Err(Error::Argument(format!("--x and --y are both `{}`; give two different fields", x.field.name())));
+    }
+    let cells = x.values.len().saturating_mul(y.values.len());
+    if cells > MAX_CELLS {
+        return Err(Error::Argument(format!(
+            "--x × --y: {} × {} = {cells} cells is above the largest map of {MAX_CELLS} cells",
+            x.values.len(),
+            y.values.len()
+        )));
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------
+// The rule
+
+/// One terrain-dependent limit of the GO rule.
+#[derive(Clone, Copy, Debug)]
+pub struct Limit {
+    pub metric: &'static MetricInfo,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+}
+
+/// What GO means for a problem (module documentation): its limits, and the names of every rule a
+/// terrain can break, in the order of the bits of a verdict.
+#[derive(Clone, Debug)]
+pub struct GoRule {
+    pub limits: Vec<Limit>,
+    /// True when the problem has no terrain-dependent limit and `max_sinkage_m` ≤ 0.1 m is used.
+    pub default_limit: bool,
+    /// Every rule's name: the limits' metrics, then [`REFUSALS`] and `drawbar_pull_kn` (once).
+    pub names: Vec<&'static str>,
+    /// Bit of each limit in `names`.
+    limit_bits: Vec<u32>,
+    dp_bit: u32,
+}
+
+/// The model's refusals that make a terrain NO-GO, by name.
+pub const REFUSALS: [&str; 5] = ["buried_idler", "buried_sprocket", "trim_too_steep", "thrust_lifts_track", "refused"];
+
+impl GoRule {
+    /// A rule of these limits (the drawbar-pull rule and the refusals added).
+    pub fn new(limits: Vec<Limit>, default_limit: bool) -> GoRule {
+        let mut names: Vec<&'static str> = Vec::new();
+        let bit = |names: &mut Vec<&'static str>, n: &'static str| -> u32 {
+            match names.iter().position(|m| *m == n) {
+                Some(i) => i as u32,
+                None => {
+                    names.push(n);
+                    (names.len() - 1) as u32
+                }
+            }
+        };
+        let limit_bits = limits.iter().map(|l| bit(&mut names, l.metric.name)).collect();
+        let dp_bit = bit(&mut names, "drawbar_pull_kn");
+        for r in REFUSALS {
+            bit(&mut names, r);
+        }
+        GoRule { limits, default_limit, names, limit_bits, dp_bit }
+    }
+
+    /// The rule of a problem (module documentation).
+    pub fn of(problem: &Problem) -> Result<GoRule> {
+        let has_limits = problem.raw.constraints.as_ref().is_some_and(|c| !c.is_empty());
+        if problem.raw.objective.is_some() && has_limits {
+            let spec = OptSpec::from_problem(problem.clone())?;
+            let dep = crate::opt::reliability::terrain_dependence(&spec);
+            let limits: Vec<Limit> = spec
+                .constraints
+                .iter()
+                .zip(dep)
+                .filter(|(_, d)| *d)
+                .map(|(c, _)| Limit { metric: c.metric, lower: c.lower, upper: c.upper })
+                .collect();
+            if !limits.is_empty() {
+                return Ok(GoRule::new(limits, false));
+            }
+        }
+        let m = metric("max_sinkage_m").expect("a metric");
+        Ok(GoRule::new(vec![Limit { metric: m, lower: None, upper: Some(DEFAULT_MAX_SINKAGE_M) }], true))
+    }
+
+    /// The names of the rules in a verdict's bits.
+    pub fn broken(&self, bits: u32) -> Vec<&'static str> {
+        self.names.iter().enumerate().filter(|(k, _)| bits & (1 << k) != 0).map(|(_, n)| *n).collect()
+    }
+
+    fn refusal_bit(&self, e: &ModelError) -> u32 {
+        let name = match e {
+            ModelError::Buried { wheel, .. } | ModelError::SunkPastAxle { wheel, .. } => {
+                if *wheel == "idler" {
+                    "buried_idler"
+                } else {
+                    "buried_sprocket"
+                }
+            }
+            ModelError::TrimTooSteep { .. } => "trim_too_steep",
+            ModelError::ThrustLiftsTrack { .. } => "thrust_lifts_track",
+            _ => "refused",
+        };
+        self.names.iter().position(|n| *n == name).unwrap_or(self.names.len() - 1) as u32
+    }
+
+    /// The verdict on one terrain for a checked design: the bits of the rules it breaks (0: GO),
+    /// and the model's performance when it evaluates.
+    pub fn verdict(
+        &self,
+        d: &Design,
+        t: &Terrain,
+        slip: f64,
+        variant: Variant,
+    ) -> (u32, Option<crate::model::Performance>) {
+        if let Err(e) = t.check() {
+            return (1 << self.refusal_bit(&e), None);
+        }
+        match evaluate_unchecked(d, t, slip, variant) {
+            Err(e) => (1 << self.refusal_bit(&e), None),
+            Ok(p) => {
+                let mut bits = 0u32;
+                for (l, &b) in self.limits.iter().zip(&self.limit_bits) {
+                    let v = (l.metric.get)(&p);
+                    if v.is_nan() || !within_limits(v, l.lower, l.upper) {
+                        bits |= 1 << b;
+                    }
+                }
+                if !(p.drawbar_pull_kn > 0.0) {
+                    bits |= 1 << self.dp_bit;
+                }
+                (bits, Some(p))
+            }
+        }
+    }
+
+    /// A description of the rule, for reports: "max_sinkage_m ≤ 0.1, drawbar_pull_kn > 0, no burial".
+    pub fn describe(&self) -> String {
+        let mut parts: Vec<String> = self
+            .limits
+            .iter()
+            .map(|l| match (l.lower, l.upper) {
+                (Some(a), Some(b)) => format!("{a} ≤ `{}` ≤ {b}", l.metric.name),
+                (Some(a), None) => format!("`{}` ≥ {a}", l.metric.name),
+                (None, Some(b)) => format!("`{}` ≤ {b}", l.metric.name),
+                (None, None) => format!("`{}`", l.metric.name),
+            })
+            .collect();
+        parts.push("`drawbar_pull_kn` > 0".into());
+        parts.push("the model does not refuse the design (no buried idler or sprocket)".into());
+        parts.join(", ")
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The map
+
+/// A design on the map: what it is called, the design and its slip.
+#[derive(Clone, Debug, Serialize)]
+pub struct MapDesign {
+    pub label: String,
+    pub slip: f64,
+    pub design: Design,
+}
+
+/// The four metrics a cell reports.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CellMetrics {
+    pub max_sinkage_m: f64,
+    pub drawbar_pull_kn: f64,
+    pub tractive_efficiency: f64,
+    pub ground_pressure_kpa: f64,
+}
+
+impl CellMetrics {
+    fn of(p: &crate::model::Performance) -> CellMetrics {
+        CellMetrics {
+            max_sinkage_m: p.max_sinkage_m,
+            drawbar_pull_kn: p.drawbar_pull_kn,
+            tractive_efficiency: p.tractive_efficiency,
+            ground_pressure_kpa: p.ground_pressure_kpa,
+        }
+    }
+}
+
+/// One cell of the map.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MapCell {
+    pub x: f64,
+    pub y: f64,
+    pub go: bool,
+    /// The rules the terrain breaks (empty when GO).
+    pub broken: Vec<&'static str>,
+    /// `None` when the model refuses the design there.
+    pub metrics: Option<CellMetrics>,
+}
+
+/// The map of one design: cells in rows of constant y (x fastest), from the lowest y up.
+pub fn map(rule: &GoRule, md: &MapDesign, terrain: &Terrain, variant: Variant, x: &Axis, y: &Axis) -> Vec<MapCell> {
+    let nx = x.values.len();
+    (0..nx * y.values.len())
+        .into_par_iter()
+        .map(|k| {
+            let (xv, yv) = (x.values[k % nx], y.values[k / nx]);
+            let (mut d, mut t) = (md.design, *terrain);
+            x.field.set(&mut d, &mut t, xv);
+            y.field.set(&mut d, &mut t, yv);
+            let (bits, p) = match d.check() {
+                // Only a weight axis changes the design; its values are in the accepted range, so
+                // this is a refusal such as a lift-off, named as one.
+                Err(e) => (1 << rule.refusal_bit(&e), None),
+                Ok(()) => rule.verdict(&d, &t, md.slip, variant),
+            };
+            MapCell { x: xv, y: yv, go: bits == 0, broken: rule.broken(bits), metrics: p.as_ref().map(CellMetrics::of) }
+        })
+        .collect()
+}
+
+/// How far GO reaches along an axis: the lowest and highest value of its field with a GO cell.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Reach {
+    pub field: &'static str,
+    pub lowest_go: Option<f64>,
+    pub highest_go: Option<f64>,
+}
+
+/// The reach of GO along each axis of a map.
+pub fn reach(cells: &[MapCell], x: &Axis, y: &Axis) -> [Reach; 2] {
+    let of = |f: &dyn Fn(&MapCell) -> f64, field: MapField| {
+        let go: Vec<f64> = cells.iter().filter(|c| c.go).map(f).collect();
+        Reach {
+            field: field.name(),
+            lowest_go: go.iter().copied().reduce(f64::min),
+            highest_go: go.iter().copied().reduce(f64::max),
+        }
+    };
+    [of(&|c| c.x, x.field), of(&|c| c.y, y.field)]
+}
+
+// ---------------------------------------------------------------------------
+// Terrain units
+
+/// One row of a units file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitSpec {
+    pub unit: String,
+    pub area_ha: Option<f64>,
+    /// The unit's mean of each terrain field, where the file gives it.
+    pub mean: [Option<f64>; 6],
+    /// Its standard deviation, where the file gives it.
+    pub sd: [Option<f64>; 6],
+    /// The file line of the row.
+    pub line: usize,
+}
+
+/// Reads a units file ([`parse_units`]).
+pub fn read_units(path: &Path) -> Result<Vec<UnitSpec>> {
+    parse_units(&crate::io::read_text(path)?, path)
+}
+
+/// Parses a units CSV: a header with a `unit` column, an optional `area_ha`, any of the six
+/// terrain fields and their `FIELD_sd` columns (and `note`/`notes`/`comment` text, ignored); `#`
+/// lines are comments. An empty cell takes the problem's value. Errors name the row (the file
+/// line) and the column.
+pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
+    let err = |row: Option<usize>, column: Option<&str>, message: String| Error::Data {
+        file: file.to_path_buf(),
+        row,
+        column: column.map(excerpt),
+        message,
+    };
+    let mut kept = Vec::new();
+    let mut body = String::with_capacity(text.len());
+    for (i, l) in text.lines().enumerate() {
+        if !l.trim_start().starts_with('#') {
+            kept.push(i + 1);
+            body.push_str(l);
+            body.push('\n');
+        }
+    }
+    let file_line = |csv_line: u64| kept.get(csv_line as usize - 1).copied().unwrap_or(csv_line as usize);
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(body.as_bytes());
+    let header: Vec<String> = rdr
+        .headers()
+        .map_err(|e| err(None, None, format!("cannot read the header: {e}")))?
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    if !header.iter().any(|h| h == "unit") {
+        return Err(err(
+            None,
+            Some("unit"),
+            format!("missing column `unit` (the name of each terrain unit); columns are: {}", header.join(", ")),
+        ));
+    }
+    #[derive(Clone, Copy)]
+    enum Col {
+        Unit,
+        Area,
+        Mean(usize),
+        Sd(usize),
+        Text,
+    }
+    let mut cols = Vec::with_capacity(header.len());
+    for h in &header {
+        let c = match h.as_str() {
+            "unit" => Col::Unit,
+            "area_ha" => Col::Area,
+            "note" | "notes" | "comment" => Col::Text,
+            other => match (Terrain::field_index(other), other.strip_suffix("_sd").and_then(Terrain::field_index)) {
+                (Some(k), _) => Col::Mean(k),
+                (None, Some(k)) => Col::Sd(k),
+                _ => {
+                    let mut valid = vec!["unit".to_string(), "area_ha".into()];
+                    valid.extend(TERRAIN_FIELDS.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]));
+                    return Err(err(
+                        Some(kept.first().copied().unwrap_or(1)),
+                        Some(other),
+                        format!("unknown column `{}`; valid columns: {}", excerpt(other), valid.join(", ")),
+                    ));
+                }
+            },
+        };
+        cols.push(c);
+    }
+    for (k, h) in header.iter().enumerate() {
+        if header[..k].contains(h) {
+            return Err(err(
+                Some(kept.first().copied().unwrap_or(1)),
+                Some(h),
+                format!("column `{}` given twice", excerpt(h)),
+            ));
+        }
+    }
+    let has_area = header.iter().any(|h| h == "area_ha");
+    let mut units: Vec<UnitSpec> = Vec::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| err(e.position().map(|p| file_line(p.line())), None, e.to_string()))?;
+        let line = rec.position().map_or(0, |p| file_line(p.line()));
+        if units.len() >= MAX_UNITS {
+            return Err(err(Some(line), None, format!("more than {MAX_UNITS} terrain units")));
+        }
+        let mut u = UnitSpec { unit: String::new(), area_ha: None, mean: [None; 6], sd: [None; 6], line };
+        for (k, c) in cols.iter().enumerate() {
+            let cell = rec.get(k).unwrap_or("");
+            let name = header[k].as_str();
+            let number =
+                || -> Result<Option<f64>> {
+                    if cell.is_empty() {
+                        return Ok(None);
+                    }
+                    cell.parse::<f64>().ok().filter(|v| v.is_finite()).map(Some).ok_or_else(|| {
+                        err(Some(line), Some(name), format!("`{}` is not a finite number", excerpt(cell)))
+                    })
+                };
+            match *c {
+                Col::Unit => u.unit = cell.to_string(),
+                Col::Text => {}
+                Col::Area => {
+                    let v = number()?.ok_or_else(|| {
+                        err(
+                            Some(line),
+                            Some(name),
+                            "empty cell: give every unit an area (or leave the column out)".into(),
+                        )
+                    })?;
+                    if v <= 0.0 {
+                        return Err(err(Some(line), Some(name), format!("area_ha = {v} must be above 0")));
+                    }
+                    u.area_ha = Some(v);
+                }
+                Col::Mean(j) => {
+                    if let Some(v) = number()? {
+                        let r = TERRAIN_RANGES[j];
+                        if !r.contains(v) {
+                            return Err(err(
+                                Some(line),
+                                Some(name),
+                                format!("{name} = {v} is outside the allowed range {r}"),
+                            ));
+                        }
+                        u.mean[j] = Some(v);
+                    }
+                }
+                Col::Sd(j) => {
+                    if let Some(v) = number()? {
+                        if v < 0.0 {
+                            return Err(err(Some(line), Some(name), format!("{name} = {v} must not be negative")));
+                        }
+                        u.sd[j] = Some(v);
+                    }
+                }
+            }
+        }
+        if u.unit.is_empty() {
+            return Err(err(Some(line), Some("unit"), "empty cell: every unit needs a name".into()));
+        }
+        if let Some(first) = units.iter().find(|o| o.unit == u.unit) {
+            return Err(err(
+                Some(line),
+                Some("unit"),
+                format!("unit `{}` is also on row {}", excerpt(&u.unit), first.line),
+            ));
+        }
+        debug_assert!(has_area == u.area_ha.is_some());
+        units.push(u);
+    }
+    if units.is_empty() {
+        return Err(err(None, None, "no terrain units (a header and at least one row)".into()));
+    }
+    Ok(units)
+}
+
+/// A unit's terrain: its mean and its six distributions.
+#[derive(Clone, Debug)]
+pub struct UnitTerrain {
+    pub unit: String,
+    pub area_ha: Option<f64>,
+    pub mean: Terrain,
+    pub dists: [TruncatedNormal; 6],
+}
+
+/// The units' terrains: each field's mean from the file or the problem's terrain, its SD from the
+/// file or the problem's terrain distribution, truncated to the distribution's bounds.
+pub fn unit_terrains(
+    units: &[UnitSpec],
+    terrain: &Terrain,
+    dists: &[TerrainDist],
+    file: &Path,
+) -> Result<Vec<UnitTerrain>> {
+    units
+        .iter()
+        .map(|u| {
+            let mut mean = *terrain;
+            let mut tn = Vec::with_capacity(6);
+            for k in 0..6 {
+                let m = u.mean[k].unwrap_or(terrain.values()[k]);
+                *mean.value_mut(k) = m;
+                let sd = u.sd[k].unwrap_or(dists[k].sd);
+                let column =
+                    if u.sd[k].is_some() { format!("{}_sd", TERRAIN_FIELDS[k]) } else { TERRAIN_FIELDS[k].into() };
+                let t = TruncatedNormal::new(m, sd, dists[k].lower, dists[k].upper).map_err(|e| Error::Data {
+                    file: file.to_path_buf(),
+                    row: Some(u.line),
+                    column: Some(column),
+                    message: e,
+                })?;
+                tn.push(t);
+            }
+            Ok(UnitTerrain {
+                unit: u.unit.clone(),
+                area_ha: u.area_ha,
+                mean,
+                dists: tn.try_into().expect("six fields"),
+            })
+        })
+        .collect()
+}
+
+/// The common uniforms: `samples` × 6 values in (0, 1), seeded ([`crate::gsa::draw`] of six
+/// uniform inputs, so the same seed gives the same numbers on any thread count).
+pub fn common_uniforms(samples: usize, seed: u64) -> Result<Vec<[f64; 6]>> {
+    if !(1..=MAX_SAMPLES).contains(&samples) {
+        return Err(Error::Argument(format!("--samples {samples} is outside the allowed range [1, {MAX_SAMPLES}]")));
+    }
+    let inputs: Vec<crate::gsa::Input> =
+        TERRAIN_FIELDS.iter().map(|f| crate::gsa::Input::uniform(*f, 0.0, 1.0)).collect();
+    let draws = crate::gsa::draw(&inputs, samples, seed, STREAM).map_err(|e| Error::Runtime(e.to_string()))?;
+    Ok(draws.into_iter().map(|x| [x[0], x[1], x[2], x[3], x[4], x[5]]).collect())
+}
+
+/// What a unit gives for one design.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UnitResult {
+    pub unit: String,
+    pub area_ha: Option<f64>,
+    pub go_at_mean: bool,
+    /// The rules broken at the unit's mean terrain.
+    pub broken_at_mean: Vec<&'static str>,
+    pub p_go: f64,
+    pub p_go_se: f64,
+    /// The rule broken on most draws (`None`: never broken).
+    pub most_broken: Option<&'static str>,
+    /// The share of draws that break `most_broken`.
+    pub most_broken_share: f64,
+}
+
+/// P(GO) of one unit for a checked design, over the common uniforms `u`.
+pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTerrain, u: &[[f64; 6]]) -> UnitResult {
+    let prepared: [PreparedTruncatedNormal; 6] = std::array::from_fn(|k| ut.dists[k].prepare());
+    // Fields without spread stay at their mean: no quantile to compute.
+    let varying: Vec<usize> = (0..6).filter(|&k| ut.dists[k].sd > 0.0).collect();
+    let mut fixed = ut.mean;
+    for k in 0..6 {
+        if ut.dists[k].sd == 0.0 {
+            *fixed.value_mut(k) = prepared[k].inverse_cdf(0.5);
+        }
+    }
+    let nbits = rule.names.len();
+    let (go, counts) = u
+        .par_chunks(256)
+        .map(|chunk| {
+            let mut go = 0usize;
+            let mut counts = vec![0usize; nbits];
+            for x in chunk {
+                let mut t = fixed;
+                for &k in &varying {
+                    *t.value_mut(k) = prepared[k].inverse_cdf(x[k]);
+                }
+                let (bits, _) = rule.verdict(&md.design, &t, md.slip, variant);
+                if bits == 0 {
+                    go += 1;
+                } else {
+                    for (j, c) in counts.iter_mut().enumerate() {
+                        *c += ((bits >> j) & 1) as usize;
+                    }
+                }
+            }
+            (go, counts)
+        })
+        .reduce(
+            || (0, vec![0; nbits]),
+            |(a, mut ca), (b, cb)| {
+                for (x, y) in ca.iter_mut().zip(cb) {
+                    *x += y;
+                }
+                (a + b, ca)
+            },
+        );
+    let n = u.len() as f64;
+    let p = go as f64 / n;
+    let (best, most) =
+        counts.iter().enumerate().fold((0usize, 0usize), |acc, (j, &c)| if c > acc.1 { (j, c) } else { acc });
+    let (bits, _) = rule.verdict(&md.design, &ut.mean, md.slip, variant);
+    UnitResult {
+        unit: ut.unit.clone(),
+        area_ha: ut.area_ha,
+        go_at_mean: bits == 0,
+        broken_at_mean: rule.broken(bits),
+        p_go: p,
+        p_go_se: (p * (1.0 - p) / n).sqrt(),
+        most_broken: (most > 0).then(|| rule.names[best]),
+        most_broken_share: most as f64 / n,
+    }
+}
+
+/// [`unit_result`] for every unit, in file order.
+pub fn units(rule: &GoRule, md: &MapDesign, variant: Variant, uts: &[UnitTerrain], u: &[[f64; 6]]) -> Vec<UnitResult> {
+    uts.par_iter().map(|ut| unit_result(rule, md, variant, ut, u)).collect()
+}
+
+// ---------------------------------------------------------------------------
+// Summary
+
+/// The summary of one design's map and units.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Share of the map's cells that are GO.
+    pub go_share: f64,
+    /// Area-weighted share of the units with P(GO) ≥ `confidence` (units weigh equally without
+    /// `area_ha`); `None` without units.
+    pub area_go_share: Option<f64>,
+    pub confidence: f64,
+    /// Area-weighted mean P(GO); `None` without units.
+    pub area_mean_p_go: Option<f64>,
+    /// How far GO reaches along each axis.
+    pub reach: [Reach; 2],
+}
+
+/// The summary of a map and its units.
+pub fn summary(cells: &[MapCell], units: &[UnitResult], confidence: f64, x: &Axis, y: &Axis) -> Summary {
+    let go = cells.iter().filter(|c| c.go).count();
+    let (area_go_share, area_mean_p_go) = if units.is_empty() {
+        (None, None)
+    } else {
+        let w = |u: &UnitResult| u.area_ha.unwrap_or(1.0);
+        let total: f64 = units.iter().map(w).sum();
+        let ok: f64 = units.iter().filter(|u| u.p_go >= confidence).map(w).sum();
+        let mean: f64 = units.iter().map(|u| w(u) * u.p_go).sum();
+        (Some(ok / total), Some(mean / total))
+    };
+    Summary {
+        go_share: if cells.is_empty() { 0.0 } else { go as f64 / cells.len() as f64 },
+        area_go_share,
+        confidence,
+        area_mean_p_go,
+        reach: reach(cells, x, y),
+    }
+}
+
+/// Checks `--confidence`: a probability in (0, 1].
+pub fn check_confidence(c: f64) -> Result<f64> {
+    if c.is_finite() && c > 0.0 && c <= 1.0 {
+        Ok(c)
+    } else {
+        Err(Error::Argument(format!("--confidence {c} is outside the allowed range (0, 1]")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::preset;
+
+    fn rule() -> GoRule {
+        GoRule::new(vec![Limit { metric: metric("max_sinkage_m").unwrap(), lower: None, upper: Some(0.1) }], true)
+    }
+
+    #[test]
+    fn axes_parse_and_refuse() {
+        let a = parse_axis("--x", "mat_stiffness_kn_m3=0:60:4").unwrap();
+        assert_eq!(a, AxisSpec { field: MapField::Terrain(4), range: Some((0.0, 60.0, 4)) });
+        let t = preset("sepang-undrained-design").unwrap();
+        let dists = crate::uncertainty::default_distributions(&t.terrain, Some(&t));
+        let ax = axis("--x", &a, &dists, &Design::table6()).unwrap();
+        assert_eq!(ax.values, vec![0.0, 20.0, 40.0, 60.0]);
+        // Default: mean ± 3 SD, clipped at the accepted range's 0 (27.07 − 3 × 13.47 < 0).
+        let d = axis("--x", &parse_axis("--x", "mat_stiffness_kn_m3").unwrap(), &dists, &Design::table6()).unwrap();
+        assert_eq!(d.values.len(), DEFAULT_CELLS);
+        assert_eq!(d.values[0], 0.0);
+        assert!((d.values[40] - (27.07 + 3.0 * 13.47)).abs() < 1e-12);
+        for (text, needle) in [
+            ("nope=0:1:3", "unknown field `nope`"),
+            ("cohesion_kpa=2:1:3", "MIN = 2 must be below MAX = 1"),
+            ("cohesion_kpa=0:1:1", "N = 1 must be at least 2"),
+            ("cohesion_kpa=0:300:3", "MAX cohesion_kpa = 300 is outside the allowed range [0, 200]"),
+            ("cohesion_kpa=0:1", "expected FIELD=MIN:MAX:N"),
+            ("cohesion_kpa=a:1:3", "MIN `a`"),
+        ] {
+            let e = parse_axis("--y", text).and_then(|s| axis("--y", &s, &dists, &Design::table6())).unwrap_err();
+            assert!(e.to_string().starts_with("--y: ") && e.to_string().contains(needle), "{text}: {e}");
+            assert_eq!(e.exit_code(), 2);
+        }
+        let big = Axis { field: MapField::Terrain(0), values: vec![0.0; 1001] };
+        let other = Axis { field: MapField::Terrain(1), values: vec![0.0; 1000] };
+        assert!(check_grid(&big, &other).unwrap_err().to_string().contains("1001000 cells"));
+        assert!(check_grid(&other, &other).is_err());
+    }
+
+    #[test]
+    fn verdict_by_hand_on_table6() {
+        // Table 6 on the design terrain: sinkage 0.1405 m (README) breaks the 0.1 m limit, the
+        // drawbar pull is positive.
+        let t = preset("sepang-undrained-design").unwrap().terrain;
+        let r = rule();
+        let (bits, p) = r.verdict(&Design::table6(), &t, 0.1, Variant::Default);
+        let p = p.unwrap();
+        assert!((p.max_sinkage_m - 0.1405).abs() < 5e-5, "{}", p.max_sinkage_m);
+        assert_eq!(r.broken(bits), vec!["max_sinkage_m"]);
+        // Drained means: stiffer peat, the sinkage holds.
+        let d = preset("sepang-drained").unwrap().terrain;
+        let (bits, _) = r.verdict(&Design::table6(), &d, 0.1, Variant::Default);
+        assert_eq!(bits, 0);
+        // Soft enough to bury the idler: named as such.
+        let mut soft = t;
+        soft.mat_stiffness_kn_m3 = 0.0;
+        soft.peat_stiffness_kn_m3 = 20.0;
+        let (bits, p) = r.verdict(&Design::table6(), &soft, 0.1, Variant::Default);
+        assert!(p.is_none());
+        assert!(r.broken(bits)[0].starts_with("buried_"), "{:?}", r.broken(bits));
+    }
+
+    #[test]
+    fn units_file_errors_name_row_and_column() {
+        let f = Path::new("u.csv");
+        let ok =
+            parse_units("# c\nunit,area_ha,mat_stiffness_kn_m3,mat_stiffness_kn_m3_sd\nA,2,30,\nB,3,,4\n", f).unwrap();
+        assert_eq!(ok.len(), 2);
+        assert_eq!((ok[0].line, ok[0].mean[4], ok[1].sd[4], ok[1].area_ha), (3, Some(30.0), Some(4.0), Some(3.0)));
+        for (text, needle) in [
+            ("name,area_ha\nA,1\n", "column unit: missing column `unit`"),
+            ("unit,area_ha\nA,0\n", "row 2, column area_ha: area_ha = 0 must be above 0"),
+            ("unit,area_ha\nA,\n", "row 2, column area_ha: empty cell"),
+            (
+                "unit,cohesion_kpa_sd\nA,-1\n",
+                "row 2, column cohesion_kpa_sd: cohesion_kpa_sd = -1 must not be negative",
+            ),
+            ("unit,cohesion_kpa\nA,x\n", "row 2, column cohesion_kpa: `x` is not a finite number"),
+            ("unit,cohesion_kpa\nA,1\nA,2\n", "row 3, column unit: unit `A` is also on row 2"),
+            ("unit,wetness\nA,1\n", "column wetness: unknown column"),
+            ("unit,friction_angle_deg\nA,60\n", "outside the allowed range [0, 60)"),
+            ("unit\n", "no terrain units"),
+        ] {
+            let e = parse_units(text, f).unwrap_err();
+            assert!(e.to_string().contains(needle), "{text:?}: {e}");
+            assert_eq!(e.exit_code(), 2);
+        }
+    }
+
+    #[test]
+    fn common_uniforms_are_seeded_and_open() {
+        let a = common_uniforms(100, 7).unwrap();
+        assert_eq!(a, common_uniforms(100, 7).unwrap());
+        assert_ne!(a, common_uniforms(100, 8).unwrap());
+        assert!(a.iter().flatten().all(|u| *u > 0.0 && *u < 1.0));
+        assert!(common_uniforms(0, 1).is_err());
+    }
+
+    #[test]
+    fn a_unit_without_spread_is_its_mean() {
+        let t = preset("sepang-drained").unwrap().terrain;
+        let dists = crate::uncertainty::default_distributions(&t, None);
+        let spec = UnitSpec { unit: "A".into(), area_ha: None, mean: [None; 6], sd: [Some(0.0); 6], line: 2 };
+        let uts = unit_terrains(&[spec], &t, &dists, Path::new("u.csv")).unwrap();
+        let md = MapDesign { label: "t6".into(), slip: 0.1, design: Design::table6() };
+        let u = common_uniforms(64, 1).unwrap();
+        let r = unit_result(&rule(), &md, Variant::Default, &uts[0], &u);
+        assert!(r.go_at_mean);
+        assert_eq!((r.p_go, r.p_go_se, r.most_broken), (1.0, 0.0, None));
+    }
+}
