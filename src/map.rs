@@ -27,7 +27,9 @@
 //! with the distributions' physical bounds, as in `sensitivity`. The uniforms behind the draws are
 //! common to every unit and design (one seeded set of `samples` × 6, [`common_uniforms`]): unit A
 //! and unit B, design 1 and design 2 are compared on the same random numbers. P(GO) is the share
-//! of draws that are GO, with standard error √(p(1 − p)/N).
+//! of draws that are GO, with standard error √(p(1 − p)/N). The truncated normals are inverted
+//! with Wichura's AS 241 quantile ([`crate::stats::normal_inv_cdf_as241`]), equal to the
+//! `sensitivity` sampler's within about 1e-15 relative and several times faster.
 
 use std::path::Path;
 
@@ -738,7 +740,7 @@ pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTer
             for x in chunk {
                 let mut t = fixed;
                 for &k in &varying {
-                    *t.value_mut(k) = prepared[k].inverse_cdf(x[k]);
+                    *t.value_mut(k) = prepared[k].inverse_cdf_fast(x[k]);
                 }
                 let (bits, _) = rule.verdict(&md.design, &t, md.slip, variant);
                 if bits == 0 {

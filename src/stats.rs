@@ -412,6 +412,105 @@ fn lower_quantile(q: f64) -> f64 {
     x - u / (1.0 + 0.5 * x * u)
 }
 
+/// Standard normal quantile Φ⁻¹(p) by Wichura's algorithm AS 241 (PPND16): rational
+/// approximations in three ranges, relative error about 1e-16, no refinement against Φ.
+/// Returns −∞ for p = 0, +∞ for p = 1 and NaN outside [0, 1].
+///
+/// Reference: M. J. Wichura, "Algorithm AS 241: The percentage points of the normal
+/// distribution", *Applied Statistics* 37(3), 477–484 (1988); the coefficients are the paper's.
+pub fn normal_inv_cdf_as241(p: f64) -> f64 {
+    const A: [f64; 8] = [
+        3.387_132_872_796_366_608,
+        1.331_416_678_917_843_774_5e2,
+        1.971_590_950_306_551_442_7e3,
+        1.373_169_376_550_946_112_5e4,
+        4.592_195_393_154_987_145_7e4,
+        6.726_577_092_700_870_085_3e4,
+        3.343_057_558_358_812_810_5e4,
+        2.509_080_928_730_122_672_7e3,
+    ];
+    const B: [f64; 8] = [
+        1.0,
+        4.231_333_070_160_091_125_2e1,
+        6.871_870_074_920_579_083e2,
+        5.394_196_021_424_751_107_7e3,
+        2.121_379_430_158_659_586_7e4,
+        3.930_789_580_009_271_061e4,
+        2.872_908_573_572_194_267_4e4,
+        5.226_495_278_852_854_561e3,
+    ];
+    const C: [f64; 8] = [
+        1.423_437_110_749_683_577_34,
+        4.630_337_846_156_545_295_9,
+        5.769_497_221_460_691_405_5,
+        3.647_848_324_763_204_605_04,
+        1.270_458_252_452_368_382_58,
+        2.417_807_251_774_506_117_7e-1,
+        2.272_384_498_926_918_458_33e-2,
+        7.745_450_142_783_414_076_4e-4,
+    ];
+    const D: [f64; 8] = [
+        1.0,
+        2.053_191_626_637_758_821_87,
+        1.676_384_830_183_803_849_4,
+        6.897_673_349_851_000_045_5e-1,
+        1.481_039_764_274_800_745_9e-1,
+        1.519_866_656_361_645_719_66e-2,
+        5.475_938_084_995_344_946e-4,
+        1.050_750_071_644_416_843_24e-9,
+    ];
+    const E: [f64; 8] = [
+        6.657_904_643_501_103_777_2,
+        5.463_784_911_164_114_369_9,
+        1.784_826_539_917_291_335_8,
+        2.965_605_718_285_048_912_3e-1,
+        2.653_218_952_657_612_309_3e-2,
+        1.242_660_947_388_078_438_6e-3,
+        2.711_555_568_743_487_578_15e-5,
+        2.010_334_399_292_288_132_65e-7,
+    ];
+    const F: [f64; 8] = [
+        1.0,
+        5.998_322_065_558_879_376_9e-1,
+        1.369_298_809_227_358_053_1e-1,
+        1.487_536_129_085_061_485_25e-2,
+        7.868_691_311_456_132_591e-4,
+        1.846_318_317_510_054_681_8e-5,
+        1.421_511_758_316_445_888_7e-7,
+        2.044_263_103_389_939_785_64e-15,
+    ];
+    fn horner(c: &[f64; 8], x: f64) -> f64 {
+        c.iter().rev().fold(0.0, |acc, &k| acc * x + k)
+    }
+    if p.is_nan() || !(0.0..=1.0).contains(&p) {
+        return f64::NAN;
+    }
+    if p == 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    if p == 1.0 {
+        return f64::INFINITY;
+    }
+    let q = p - 0.5;
+    if q.abs() <= 0.425 {
+        let r = 0.180625 - q * q;
+        return q * horner(&A, r) / horner(&B, r);
+    }
+    let r = (-(if q < 0.0 { p } else { 1.0 - p }).ln()).sqrt();
+    let v = if r <= 5.0 {
+        let r = r - 1.6;
+        horner(&C, r) / horner(&D, r)
+    } else {
+        let r = r - 5.0;
+        horner(&E, r) / horner(&F, r)
+    };
+    if q < 0.0 {
+        -v
+    } else {
+        v
+    }
+}
+
 /// Normal distribution N(mean, sd²) truncated to `[lower, upper]` (either
 /// bound may be infinite).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -499,6 +598,18 @@ pub struct PreparedTruncatedNormal {
 impl PreparedTruncatedNormal {
     /// [`TruncatedNormal::inverse_cdf`].
     pub fn inverse_cdf(&self, u: f64) -> f64 {
+        self.inverse_with(u, normal_inv_cdf)
+    }
+
+    /// [`PreparedTruncatedNormal::inverse_cdf`] with Wichura's AS 241 quantile
+    /// ([`normal_inv_cdf_as241`]) in place of [`normal_inv_cdf`]: the same distribution, the
+    /// same inversion, equal to it within about 1e-15 relative, several times faster (no
+    /// refinement against Φ). For the many draws of `trackopt map`.
+    pub fn inverse_cdf_fast(&self, u: f64) -> f64 {
+        self.inverse_with(u, normal_inv_cdf_as241)
+    }
+
+    fn inverse_with(&self, u: f64, normal_inv_cdf: fn(f64) -> f64) -> f64 {
         if u.is_nan() {
             return f64::NAN;
         }
@@ -733,6 +844,30 @@ mod tests {
         assert!((s.t - 3.24).abs() < 5e-3, "{s:?}");
         assert!((s.rmse - 2.91).abs() < 5e-3, "{s:?}");
         assert!((s.p_two_sided - 0.0045).abs() < 5e-5, "{s:?}");
+    }
+
+    #[test]
+    fn as241_quantile_agrees_with_the_refined_one() {
+        // Hand values: Φ⁻¹(0.975) = 1.959963984540054, Φ⁻¹(0.5) = 0, Φ⁻¹(1e-10) = −6.361340902404056.
+        assert!((normal_inv_cdf_as241(0.975) - 1.959_963_984_540_054).abs() < 1e-15);
+        assert_eq!(normal_inv_cdf_as241(0.5), 0.0);
+        assert!((normal_inv_cdf_as241(1e-10) + 6.361_340_902_404_056).abs() < 1e-13);
+        assert_eq!(normal_inv_cdf_as241(0.0), f64::NEG_INFINITY);
+        assert_eq!(normal_inv_cdf_as241(1.0), f64::INFINITY);
+        assert!(normal_inv_cdf_as241(1.5).is_nan() && normal_inv_cdf_as241(f64::NAN).is_nan());
+        // All three ranges (|q| ≤ 0.425, r ≤ 5, r > 5) against the refined Acklam quantile.
+        for k in 1..2000 {
+            let p = k as f64 / 2000.0;
+            for v in [p, p * 1e-6, p * 1e-30, 1.0 - p * 1e-6] {
+                let (a, b) = (normal_inv_cdf_as241(v), normal_inv_cdf(v));
+                assert!((a - b).abs() <= 1e-13 * b.abs().max(1.0), "{v}: {a} {b}");
+            }
+        }
+        let t = TruncatedNormal::new(27.07, 13.47, 1e-6, 1e5).unwrap().prepare();
+        for k in 1..100 {
+            let u = k as f64 / 100.0;
+            assert!((t.inverse_cdf_fast(u) - t.inverse_cdf(u)).abs() < 1e-12 * 27.07);
+        }
     }
 
     #[test]

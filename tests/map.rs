@@ -300,3 +300,46 @@ fn the_committed_map_is_current() {
     let committed = std::fs::read(root.join("results/sepang-buildable/map.svg")).unwrap();
     assert!(fresh == committed, "results/sepang-buildable/map.svg {hint}");
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+
+    /// On any terrain of the accepted box, the map's verdict is the rule written out by hand:
+    /// GO exactly when the sinkage keeps 0.1 m, the drawbar pull is positive and the model
+    /// evaluates; a NO-GO names the sinkage when the sinkage breaks, the drawbar pull when it is
+    /// not positive, and a burial when the model refuses for a buried wheel.
+    #[test]
+    fn the_verdict_is_the_rule(
+        m_m in 0.0f64..150.0,
+        k_p in 10.0f64..800.0,
+        c in 0.0f64..10.0,
+        phi in 0.0f64..45.0,
+        gamma in 0.0f64..5.0,
+        k in 0.005f64..0.2,
+        w in 5.0f64..40.0,
+    ) {
+        let problem = Problem::from_file(&repo("problems/sepang-table6.json")).unwrap();
+        let rule = trackopt::map::GoRule::of(&problem).unwrap();
+        let mut t = problem.terrain;
+        for (k_, v) in [gamma, c, phi, k, m_m, k_p].into_iter().enumerate() {
+            *t.value_mut(k_) = v;
+        }
+        let mut d = Design::table6();
+        d.weight_kn = w;
+        let (bits, perf) = rule.verdict(&d, &t, 0.1, Variant::Default);
+        let broken = rule.broken(bits);
+        let by_hand = evaluate(&d, &t, &Operating { slip: 0.1 }, Variant::Default);
+        proptest::prop_assert_eq!(bits == 0, go_by_hand(&d, &t, 0.1));
+        match by_hand {
+            Ok(p) => {
+                proptest::prop_assert_eq!(perf, Some(p));
+                proptest::prop_assert_eq!(broken.contains(&"max_sinkage_m"), p.max_sinkage_m > 0.1 + 1e-8);
+                proptest::prop_assert_eq!(broken.contains(&"drawbar_pull_kn"), p.drawbar_pull_kn <= 0.0);
+            }
+            Err(trackopt::model::ModelError::Buried { wheel, .. }) => {
+                proptest::prop_assert_eq!(broken, vec![if wheel == "idler" { "buried_idler" } else { "buried_sprocket" }]);
+            }
+            Err(_) => proptest::prop_assert!(perf.is_none() && broken.len() == 1),
+        }
+    }
+}

@@ -388,6 +388,11 @@ pub fn text(d: &MapData) -> String {
         out.push_str(&format!("- GO on {} of the map ({go} of {} cells)\n", pct(s.go_share, 1), l.cells.len()));
         for r in &s.reach {
             match (r.lowest_go, r.highest_go) {
+                (Some(a), Some(b)) if r.field == "weight_kn" => out.push_str(&format!(
+                    "- along `weight_kn`: GO from {} to {} (the heaviest still GO)\n",
+                    sig(a, 4),
+                    sig(b, 4)
+                )),
                 (Some(a), Some(b)) => out.push_str(&format!(
                     "- along `{}`: GO from {} (the lowest value still GO) to {}\n",
                     r.field,

@@ -49,7 +49,7 @@ const SHADES: [RGBColor; 7] = [
     RGBColor(0x00, 0x5a, 0x32),
 ];
 /// Cells the model refuses (no drawbar pull).
-const REFUSED: RGBColor = RGBColor(0xb0, 0xb0, 0xb0);
+const REFUSED: RGBColor = RGBColor(0xc8, 0xc8, 0xc8);
 /// Negative drawbar pull.
 const NEGATIVE: RGBColor = RGBColor(0xf4, 0xa5, 0x82);
 
@@ -230,11 +230,10 @@ pub fn draw(f: &MapFigure<'_>, path: &Path) -> Result<PlotSummary> {
         for i in 0..=nx {
             let colour = (i < nx).then(|| {
                 let c = &first.cells[j * nx + i];
-                let base = c.metrics.map_or(REFUSED, |m| class(m.drawbar_pull_kn));
-                if c.go {
-                    base
-                } else {
-                    wash(base)
+                match c.metrics {
+                    None => REFUSED,
+                    Some(m) if c.go => class(m.drawbar_pull_kn),
+                    Some(m) => wash(class(m.drawbar_pull_kn)),
                 }
             });
             match (run, colour) {
@@ -265,14 +264,11 @@ pub fn draw(f: &MapFigure<'_>, path: &Path) -> Result<PlotSummary> {
     // Terrain markers: the problem's terrain and Table 1's means, where the axes are terrain fields.
     let d0 = first.design.design;
     let mut off_map = Vec::new();
-    let marks: [(&String, Terrain, Marker); 3] = [
-        (&format!("the problem's terrain ({})", f.terrain_name), *f.terrain, Marker::Diamond),
-        (
-            &"Table 1 undrained mean".to_string(),
-            preset("sepang-undrained").expect("preset").terrain,
-            Marker::OpenCircle,
-        ),
-        (&"Table 1 drained mean".to_string(), preset("sepang-drained").expect("preset").terrain, Marker::Square),
+    // The problem's terrain last, on top (it may coincide with a Table 1 mean along both axes).
+    let marks: [(String, Terrain, Marker); 3] = [
+        ("Table 1 undrained mean".into(), preset("sepang-undrained").expect("preset").terrain, Marker::OpenCircle),
+        ("Table 1 drained mean".into(), preset("sepang-drained").expect("preset").terrain, Marker::Square),
+        (format!("the problem's terrain ({})", f.terrain_name), *f.terrain, Marker::Diamond),
     ];
     for (name, t, m) in marks {
         let pt = (x.field.get(&d0, &t), y.field.get(&d0, &t));
@@ -291,7 +287,16 @@ pub fn draw(f: &MapFigure<'_>, path: &Path) -> Result<PlotSummary> {
         }
         let c = &first.cells[k];
         let text = c.broken.iter().map(|b| rule_label(f.rule, b)).collect::<Vec<_>>().join(" + ");
-        p.annotations.push(Annotation { x: c.x, y: c.y, text, side: Side::Centre });
+        // Text near a side of the map runs inward.
+        let i = k % nx;
+        let side = if 3 * i < nx {
+            Side::Right
+        } else if 3 * i >= 2 * nx {
+            Side::Left
+        } else {
+            Side::Centre
+        };
+        p.annotations.push(Annotation { x: c.x, y: c.y, text, side });
     }
     p.legend = true;
     let mut legend_rows: Vec<LegendEntry> = Vec::new();
