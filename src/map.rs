@@ -218,7 +218,7 @@ pub fn axis(flag: &str, spec: &AxisSpec, dists: &[TerrainDist], design: &Design)
                 }
                 MapField::Weight => ((0.5 * design.weight_kn).max(a), (1.5 * design.weight_kn).min(b)),
             };
-            if !(lo < hi) {
+            if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
                 return Err(Error::Argument(format!(
                     "{flag}: {} has no spread in the problem's terrain distribution (SD 0); give {}=MIN:MAX:N",
                     f.name(),
@@ -361,7 +361,7 @@ impl GoRule {
                         bits |= 1 << b;
                     }
                 }
-                if !(p.drawbar_pull_kn > 0.0) {
+                if p.drawbar_pull_kn.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                     bits |= 1 << self.dp_bit;
                 }
                 (bits, Some(p))
@@ -726,9 +726,9 @@ pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTer
     // Fields without spread stay at their mean: no quantile to compute.
     let varying: Vec<usize> = (0..6).filter(|&k| ut.dists[k].sd > 0.0).collect();
     let mut fixed = ut.mean;
-    for k in 0..6 {
-        if ut.dists[k].sd == 0.0 {
-            *fixed.value_mut(k) = prepared[k].inverse_cdf(0.5);
+    for (k, (d, q)) in ut.dists.iter().zip(&prepared).enumerate() {
+        if d.sd == 0.0 {
+            *fixed.value_mut(k) = q.inverse_cdf(0.5);
         }
     }
     let nbits = rule.names.len();

@@ -417,7 +417,9 @@ fn lower_quantile(q: f64) -> f64 {
 /// Returns −∞ for p = 0, +∞ for p = 1 and NaN outside [0, 1].
 ///
 /// Reference: M. J. Wichura, "Algorithm AS 241: The percentage points of the normal
-/// distribution", *Applied Statistics* 37(3), 477–484 (1988); the coefficients are the paper's.
+/// distribution", *Applied Statistics* 37(3), 477–484 (1988); the coefficients are the paper's,
+/// digit for digit (more digits than an f64 holds, kept so they can be checked against it).
+#[allow(clippy::excessive_precision)]
 pub fn normal_inv_cdf_as241(p: f64) -> f64 {
     const A: [f64; 8] = [
         3.387_132_872_796_366_608,

@@ -206,7 +206,7 @@ fn check_figure(s: &PlotSummary) {
                         .collect();
                     assert!(dashes.len() >= 3, "{} / {} / {}: {} dashes", s.kind, p.title, ser.name, dashes.len());
                 }
-                SeriesStyle::Points => {}
+                SeriesStyle::Points | SeriesStyle::Tiles => {}
             }
             if let Some(m) = ser.marker {
                 let n = if ser.style == SeriesStyle::Points { pts.len() } else { ser.marker_points.len() };

@@ -148,6 +148,9 @@ impl Marker {
     }
 }
 
+/// A filled rectangle: two opposite corners in axis units and its colour.
+pub type Tile = ((f64, f64), (f64, f64), RGBColor);
+
 /// What a series draws.
 #[derive(Clone, Debug)]
 pub enum Shape {
@@ -180,7 +183,7 @@ pub enum Shape {
     },
     /// Filled rectangles, each ((x0, y0), (x1, y1)) in axis units with its own colour (a shaded
     /// map; drawn under the series that follow it).
-    Tiles(Vec<((f64, f64), (f64, f64), RGBColor)>),
+    Tiles(Vec<Tile>),
 }
 
 /// One series of a panel.
@@ -247,7 +250,7 @@ impl Series {
     }
 
     /// Filled rectangles with their own colours, out of the legend.
-    pub fn tiles(name: impl Into<String>, tiles: Vec<((f64, f64), (f64, f64), RGBColor)>) -> Series {
+    pub fn tiles(name: impl Into<String>, tiles: Vec<Tile>) -> Series {
         Series { name: name.into(), colour: REFERENCE_COLOUR, shape: Shape::Tiles(tiles), legend: false }
     }
 

@@ -118,6 +118,9 @@ fn exact_axis(lo: f64, hi: f64) -> FigAxis {
     FigAxis { lo, hi, ticks, decimals: nice.decimals, categories: None }
 }
 
+/// A line segment between two points in axis units.
+type Segment = ((f64, f64), (f64, f64));
+
 /// The GO/NO-GO boundary of a map: marching squares on the GO indicator at the cell values
 /// (level ½, so each segment runs through the midpoints between a GO and a NO-GO cell), segments
 /// separated by NaN points.
@@ -135,7 +138,7 @@ pub fn boundary(cells: &[MapCell], x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
             let top = mid((i, j + 1), (i + 1, j + 1));
             let left = mid((i, j), (i, j + 1));
             let code = usize::from(c[0]) | usize::from(c[1]) << 1 | usize::from(c[2]) << 2 | usize::from(c[3]) << 3;
-            let segs: &[((f64, f64), (f64, f64))] = match code {
+            let segs: &[Segment] = match code {
                 0 | 15 => &[],
                 1 | 14 => &[(left, bottom)],
                 2 | 13 => &[(bottom, right)],
