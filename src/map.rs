@@ -29,7 +29,7 @@
 //! and unit B, design 1 and design 2 are compared on the same random numbers. P(GO) is the share
 //! of draws that are GO, with standard error √(p(1 − p)/N). The truncated normals are inverted
 //! with Wichura's AS 241 quantile ([`crate::stats::normal_inv_cdf_as241`]), equal to the
-//! `sensitivity` sampler's within about 1e-15 relative and several times faster.
+//! `sensitivity` sampler's within about 1e-13 relative and faster (no evaluation of Φ).
 
 use std::path::Path;
 

@@ -605,8 +605,8 @@ impl PreparedTruncatedNormal {
 
     /// [`PreparedTruncatedNormal::inverse_cdf`] with Wichura's AS 241 quantile
     /// ([`normal_inv_cdf_as241`]) in place of [`normal_inv_cdf`]: the same distribution, the
-    /// same inversion, equal to it within about 1e-15 relative, several times faster (no
-    /// refinement against Φ). For the many draws of `trackopt map`.
+    /// same inversion, equal to it within about 1e-13 relative, and faster (no evaluation of Φ).
+    /// For the many draws of `trackopt map`.
     pub fn inverse_cdf_fast(&self, u: f64) -> f64 {
         self.inverse_with(u, normal_inv_cdf_as241)
     }

@@ -209,15 +209,10 @@ fn regions(cells: &[MapCell], nx: usize, ny: usize) -> Vec<(usize, usize)> {
     out
 }
 
-/// Draws the figure to `path` (SVG).
-pub fn draw(f: &MapFigure<'_>, path: &Path) -> Result<PlotSummary> {
-    let (x, y) = (f.x, f.y);
+/// The map's tiles: each cell shaded by its drawbar-pull class (`bounds`), paler when NO-GO,
+/// grey when the model refuses; runs of one colour in a row merged into one rectangle.
+fn shading(cells: &[MapCell], x: &Axis, y: &Axis, bounds: &[f64]) -> Vec<super::figure::Tile> {
     let (nx, ny) = (x.values.len(), y.values.len());
-    let first = &f.layers[0];
-    // Shading classes: nice steps over the positive drawbar pull of the first design.
-    let dp: Vec<f64> =
-        first.cells.iter().filter_map(|c| c.metrics.map(|m| m.drawbar_pull_kn)).filter(|v| *v > 0.0).collect();
-    let bounds = dp_classes(&dp);
     let class = |v: f64| -> RGBColor {
         if v <= 0.0 || bounds.len() < 2 {
             return NEGATIVE;
@@ -232,7 +227,7 @@ pub fn draw(f: &MapFigure<'_>, path: &Path) -> Result<PlotSummary> {
         let mut run: Option<(usize, RGBColor)> = None;
         for i in 0..=nx {
             let colour = (i < nx).then(|| {
-                let c = &first.cells[j * nx + i];
+                let c = &cells[j * nx + i];
                 match c.metrics {
                     None => REFUSED,
                     Some(m) if c.go => class(m.drawbar_pull_kn),
@@ -250,6 +245,19 @@ pub fn draw(f: &MapFigure<'_>, path: &Path) -> Result<PlotSummary> {
             }
         }
     }
+    tiles
+}
+
+/// Draws the figure to `path` (SVG).
+pub fn draw(f: &MapFigure<'_>, path: &Path) -> Result<PlotSummary> {
+    let (x, y) = (f.x, f.y);
+    let (nx, ny) = (x.values.len(), y.values.len());
+    let first = &f.layers[0];
+    // Shading classes: nice steps over the positive drawbar pull of the first design.
+    let dp: Vec<f64> =
+        first.cells.iter().filter_map(|c| c.metrics.map(|m| m.drawbar_pull_kn)).filter(|v| *v > 0.0).collect();
+    let bounds = dp_classes(&dp);
+    let tiles = shading(first.cells, x, y, &bounds);
     let xl = axis_label(x.field);
     let yl = axis_label(y.field);
     let mut p = Panel::new(format!("Where it can go: GO/NO-GO over {} × {}", x.field.name(), y.field.name()), xl, yl);
