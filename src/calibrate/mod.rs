@@ -22,6 +22,7 @@
 pub mod fit;
 pub mod plot;
 pub mod report;
+pub mod select;
 pub mod spec;
 
 use rayon::prelude::*;
@@ -51,7 +52,7 @@ pub const SAME_OPTIMUM: f64 = 1e-6;
 #[derive(Clone, Debug, Serialize)]
 pub struct FittedParameter {
     pub name: &'static str,
-    /// `terrain` or `design`.
+    /// `terrain`, `design` or `model`.
     pub kind: &'static str,
     pub start: f64,
     pub value: f64,
@@ -154,6 +155,10 @@ pub struct Verdict {
     /// When it does not beat the reference: what in the model's structure stands in the way,
     /// each item computed from this calibration.
     pub evidence: Vec<String>,
+    /// When it beats the reference or fits a model variant: what the data do not support, each
+    /// item computed from this calibration.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub caveats: Vec<String>,
 }
 
 /// The run of the fit.
@@ -211,7 +216,32 @@ pub struct Calibration {
     /// The starting terrain and design (the problem file's).
     pub start_terrain: Terrain,
     pub start_design: Design,
+    /// The fitted model variant (the problem's, with any fitted model parameter written in).
     pub variant: Variant,
+    /// The selection-aware cross-validation (`calibrate.select`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub selection: Option<select::Selection>,
+    /// c_t against the held μ_t (when c_t is fitted and μ_t is not).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held_correlation: Option<select::HeldCorrelation>,
+    /// Per quantity: the slip of the row with the largest share of the leave-one-out squared
+    /// error, and that share (only with a model variant).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub dominant_rows: Vec<(&'static str, f64, f64)>,
+}
+
+impl Calibration {
+    /// The problem's own model variant: the fitted one with each fitted model parameter back at
+    /// its start.
+    pub fn start_variant(&self) -> Variant {
+        let mut v = self.variant;
+        for p in self.parameters.iter().filter(|p| p.kind == "model") {
+            if let Some(k) = Variant::parameter_index(p.name) {
+                *v.parameter_mut(k) = p.start;
+            }
+        }
+        v
+    }
 }
 
 /// Evaluates parameter vectors (in their own units) over the data's slips.
@@ -223,21 +253,22 @@ pub struct Evaluator<'a> {
 }
 
 impl Evaluator<'_> {
-    /// The design and terrain with `x` written in.
-    pub fn apply(&self, x: &[f64]) -> (Design, Terrain) {
-        let (mut d, mut t) = (self.design, self.terrain);
-        for (p, &v) in self.parameters.iter().zip(x) {
-            p.apply(v, &mut d, &mut t);
+    /// The design, terrain and model variant with `x` written in.
+    pub fn apply(&self, x: &[f64]) -> (Design, Terrain, Variant) {
+        let (mut d, mut t, mut v) = (self.design, self.terrain, self.variant);
+        for (p, &x) in self.parameters.iter().zip(x) {
+            p.apply(x, &mut d, &mut t, &mut v);
         }
-        (d, t)
+        (d, t, v)
     }
 
     /// The model at each slip, or None when it refuses the inputs.
     pub fn performance(&self, x: &[f64], slips: &[f64]) -> Option<Vec<Performance>> {
-        let (d, t) = self.apply(x);
+        let (d, t, v) = self.apply(x);
         d.check().ok()?;
         t.check().ok()?;
-        slips.iter().map(|&s| evaluate_unchecked(&d, &t, s, self.variant).ok()).collect()
+        v.check().ok()?;
+        slips.iter().map(|&s| evaluate_unchecked(&d, &t, s, v).ok()).collect()
     }
 
     fn to_x(&self, u: &[f64]) -> Vec<f64> {
@@ -302,7 +333,7 @@ pub fn start_points(parameters: &[Parameter], starts: usize) -> Vec<Vec<f64>> {
 fn multi_start(ev: &Evaluator, setup: &Setup, weights: &[f64; 3]) -> Option<(Vec<fit::LmResult>, usize)> {
     let all: Vec<usize> = (0..setup.observations.len()).collect();
     let f = |u: &[f64]| residuals(ev, setup, weights, &all, u);
-    let starts = start_points(&setup.parameters, setup.starts);
+    let starts = start_points(ev.parameters, setup.starts);
     let runs: Vec<fit::LmResult> = starts.par_iter().map(|u0| fit::minimize(&f, u0, &LmConfig::default())).collect();
     let best = runs
         .iter()
@@ -816,7 +847,7 @@ fn calibrate_setup(
     let fitted =
         ev.performance(&x, &slips).ok_or_else(|| Error::Runtime("the fitted model cannot be evaluated".into()))?;
     let start_perf = crate::sweep::sweep(&problem.design, &problem.terrain, problem.variant, &slips).ok();
-    let (design, terrain) = ev.apply(&x);
+    let (design, terrain, variant) = ev.apply(&x);
 
     let quantities = quantity_fits(setup, &slips, &fitted, &folds, start_perf.as_deref());
     let points = data_points(setup, design.transmission_efficiency, &fitted, &folds, start_perf.as_deref());
@@ -869,8 +900,19 @@ fn calibrate_setup(
         design,
         start_terrain: problem.terrain,
         start_design: problem.design,
-        variant: problem.variant,
+        variant,
+        selection: None,
+        held_correlation: None,
+        dominant_rows: Vec::new(),
     };
+    if !problem.variant.is_reading_only() {
+        cal.held_correlation = select::held_correlation(&ev, setup, &best.u);
+        let loo: Vec<Performance> = folds.iter().map(|f| f.2).collect();
+        cal.dominant_rows = select::dominant_rows(setup, &loo);
+    }
+    let references: Vec<(&'static str, f64)> =
+        cal.quantities.iter().filter_map(|q| q.reference.as_ref().map(|r| (q.name, r.rmse))).collect();
+    cal.selection = select::selection(problem, setup, &references)?;
     cal.tradeoff = tradeoff(&ev, setup, &cal.quantities);
     if cal.tradeoff.is_some() {
         progress.step();
@@ -967,7 +1009,9 @@ fn verdict(c: &Calibration, reference: Option<&str>) -> Option<Verdict> {
     }
     let on_bounds: Vec<String> =
         c.parameters.iter().filter(|p| p.on_bound.is_some()).map(|p| p.name.to_string()).collect();
-    let beats = quantities.iter().all(|q| q.3) && on_bounds.is_empty();
+    // Better under cross-validation in every quantity; parameters on a bound do not change that,
+    // but they are the first caveat.
+    let beats = quantities.iter().all(|q| q.3);
     let reference = reference.unwrap_or("the reference prediction").to_string();
     let unit = |name: &str| c.quantities.iter().find(|q| q.name == name).map_or("", |q| q.unit);
     let parts: Vec<String> = quantities
@@ -987,7 +1031,13 @@ fn verdict(c: &Calibration, reference: Option<&str>) -> Option<Verdict> {
         if beats { "beats" } else { "does not beat" },
         parts.join("; ")
     );
-    if !on_bounds.is_empty() {
+    if !on_bounds.is_empty() && beats {
+        statement.push_str(&format!(
+            " Parameters on a bound of the fit box: {} (the fit wants values outside it: those values are the box's \
+             edge, not estimates).",
+            on_bounds.join(", ")
+        ));
+    } else if !on_bounds.is_empty() {
         statement.push_str(&format!(
             " Parameters on a bound of the fit box: {} (the fit wants values outside it; a calibration whose box is \
              the plausible range must keep every parameter inside it).",
@@ -1013,7 +1063,113 @@ fn verdict(c: &Calibration, reference: Option<&str>) -> Option<Verdict> {
         });
     }
     let evidence = if beats { Vec::new() } else { evidence(c) };
-    Some(Verdict { reference, quantities, on_bounds, beats, statement, evidence })
+    let caveats = if beats || !c.variant.is_reading_only() { caveats(c, &reference) } else { Vec::new() };
+    Some(Verdict { reference, quantities, on_bounds, beats, statement, evidence, caveats })
+}
+
+/// What a calibration that beats the reference, or fits a model variant, does not establish:
+/// each item computed from this calibration.
+fn caveats(c: &Calibration, reference: &str) -> Vec<String> {
+    use crate::table::{num, sig};
+    let mut out = Vec::new();
+    for p in c.parameters.iter().filter(|p| p.on_bound.is_some()) {
+        let (b, v) = if p.on_bound == Some("min") { ("bottom", p.min) } else { ("top", p.max) };
+        out.push(format!(
+            "`{}` sits on the {b} of the fit box ({}): the data want a value beyond the box, so its fitted value is the \
+             box's edge and its standard error means nothing.",
+            p.name,
+            num(v)
+        ));
+    }
+    if let Some(corr) = &c.correlation {
+        for (i, row) in corr.iter().enumerate() {
+            for (k, &r) in row.iter().enumerate().skip(i + 1) {
+                if r.abs() > CORRELATION_WARNING {
+                    out.push(format!(
+                        "`{}` and `{}` cannot be told apart by these data (correlation of the estimates {r:.4}).",
+                        c.parameters[i].name, c.parameters[k].name
+                    ));
+                }
+            }
+        }
+    }
+    if let Some(h) = &c.held_correlation {
+        out.push(format!(
+            "`{}` against `{}` (held at {}): had both been fitted, their estimates would correlate at {:.4} (from JᵀWJ \
+             over {}), so {}.",
+            h.fitted,
+            h.held,
+            num(h.held_value),
+            h.correlation,
+            h.over.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", "),
+            if h.correlation.abs() > CORRELATION_WARNING {
+                "these data cannot tell a running-gear loss from a transmission loss: the fitted value is the loss the \
+                 data see with μ_t as assumed"
+            } else {
+                "these data tell them apart only partly"
+            }
+        ));
+    }
+    for q in &c.quantities {
+        out.push(format!(
+            "Runs test of the {} residuals (fitted − measured, slip ascending, `{}`): {} runs where {:.1} are expected \
+             by chance (p = {}){}.",
+            q.name,
+            q.runs.signs,
+            q.runs.runs,
+            q.runs.expected_runs,
+            sig(q.runs.p_two_sided, 2),
+            if q.runs.p_two_sided < 0.05 {
+                ": the residuals follow a pattern in slip, the fitted shape differs from the data's"
+            } else {
+                ": no pattern in slip at the 5 % level"
+            }
+        ));
+    }
+    for &(name, slip, share) in &c.dominant_rows {
+        if share >= 0.25 {
+            out.push(format!(
+                "The row at slip {} carries {:.0} % of the leave-one-out squared error of {name}: that score rests \
+                 largely on one row.",
+                num(slip),
+                100.0 * share
+            ));
+        }
+    }
+    if let Some(s) = &c.selection {
+        let parts: Vec<String> = s
+            .loo_rmse
+            .iter()
+            .map(|(name, r)| {
+                let unit = c.quantities.iter().find(|q| q.name == *name).map_or("", |q| q.unit);
+                format!("{name} {} {unit}", sig(*r, 3))
+            })
+            .collect();
+        out.push(format!(
+            "Selection-aware check (the variant chosen by AICc on the training rows of each fold, among {} \
+             candidates): leave-one-out RMSE {}, which {} {reference}; the full data choose `{}`, the folds chose {}.",
+            s.candidates.len(),
+            parts.join(", "),
+            match s.beats_reference {
+                Some(true) => "beats",
+                Some(false) => "does not beat",
+                None => "has no reference to beat in",
+            },
+            s.chosen_on_all_rows,
+            s.candidates
+                .iter()
+                .filter(|k| k.chosen_in_folds > 0)
+                .map(|k| format!("`{}` in {} of {}", k.model, k.chosen_in_folds, s.chosen_per_fold.len()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    out.push(format!(
+        "The evidence is {} rows of one vehicle (one design, `{}`): a variant that fits them is supported for this \
+         vehicle on this peat, not shown to transfer to another design.",
+        c.rows, c.data
+    ));
+    out
 }
 
 /// Structural reasons a calibration cannot match the data, each from this calibration's numbers.

@@ -34,7 +34,7 @@ fn curves(c: &Calibration) -> (Vec<f64>, Option<Vec<Performance>>, Option<Vec<Pe
     let grid: Vec<f64> = (0..=n).map(|k| lo + (top - lo) * k as f64 / n as f64).collect();
     let ev = Evaluator { design: c.design, terrain: c.terrain, variant: c.variant, parameters: &[] };
     let fitted = ev.performance(&[], &grid);
-    let start = sweep(&c.start_design, &c.start_terrain, c.variant, &grid).ok();
+    let start = sweep(&c.start_design, &c.start_terrain, c.start_variant(), &grid).ok();
     (grid, fitted, start)
 }
 

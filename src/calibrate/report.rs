@@ -18,6 +18,7 @@ pub fn render(c: &Calibration) -> String {
     [
         intro(c),
         verdict(c),
+        selection(c),
         parameters(c),
         correlation(c),
         fit_quality(c),
@@ -74,6 +75,13 @@ fn verdict(c: &Calibration) -> String {
                 "What in the model's structure stands in the way (each point computed from this calibration):\n\n",
             );
             for e in &v.evidence {
+                out.push_str(&format!("- {e}\n"));
+            }
+            out.push('\n');
+        }
+        if !v.caveats.is_empty() {
+            out.push_str("What the data do not support (each point computed from this calibration):\n\n");
+            for e in &v.caveats {
                 out.push_str(&format!("- {e}\n"));
             }
             out.push('\n');
@@ -326,5 +334,48 @@ fn terrain(c: &Calibration) -> String {
             design.join(", ")
         ));
     }
+    if !c.variant.is_reading_only() {
+        out.push_str(&format!(
+            "\nFitted model variant (not part of the terrain; put it into the problem's `model`): `{}`.\n",
+            serde_json::to_string(&c.variant).unwrap_or_default()
+        ));
+    }
+    out
+}
+
+/// The selection-aware cross-validation, when the problem asks for it.
+fn selection(c: &Calibration) -> String {
+    let Some(s) = &c.selection else { return String::new() };
+    let mut out = String::from("### Selection-aware cross-validation
+
+");
+    out.push_str(
+        "Each candidate variant is fitted to all rows (the same multi-start) and refitted without each row from that \
+         optimum; in each fold the candidate with the smallest AICc = n ln(SSR/n) + 2k + 2k(k + 1)/(n − k − 1) on \
+         the fold's training residuals (k = parameters + 1) predicts the left-out row.\n\n",
+    );
+    for (i, k) in s.candidates.iter().enumerate() {
+        out.push_str(&format!("{}. `{}`\n", i + 1, k.model));
+    }
+    out.push('\n');
+    let names: Vec<&str> = s.loo_rmse.iter().map(|x| x.0).collect();
+    let mut header = vec!["candidate".to_string(), "parameters".into(), "AICc, all rows".into()];
+    header.extend(names.iter().map(|n| format!("LOO RMSE {n}")));
+    header.push("chosen in folds".into());
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut t = Table::new(&header);
+    let get = |v: &[(&str, f64)], n: &str| v.iter().find(|x| x.0 == n).map_or(f64::NAN, |x| x.1);
+    for (i, k) in s.candidates.iter().enumerate() {
+        let mut row = vec![(i + 1).to_string(), k.parameters.to_string(), sig(k.aicc, 5)];
+        row.extend(names.iter().map(|n| sig(get(&k.loo_rmse, n), 3)));
+        row.push(k.chosen_in_folds.to_string());
+        t.row(row);
+    }
+    let mut row = vec!["AICc per fold".to_string(), "–".into(), "–".into()];
+    row.extend(names.iter().map(|n| format!("**{}**", sig(get(&s.loo_rmse, n), 3))));
+    row.push(s.chosen_per_fold.len().to_string());
+    t.row(row);
+    out.push_str(&t.render());
+    out.push_str(&format!("\nAICc on all rows prefers `{}`.\n\n", s.chosen_on_all_rows));
     out
 }

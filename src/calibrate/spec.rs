@@ -10,7 +10,7 @@ use crate::data::DataTable;
 use crate::error::{Error, Result};
 use crate::model::design::DesignField;
 use crate::model::terrain::TERRAIN_RANGES;
-use crate::model::{Design, Performance, Range, Terrain, TERRAIN_FIELDS};
+use crate::model::{Design, Performance, Range, Terrain, Variant, TERRAIN_FIELDS, VARIANT_PARAMETERS};
 pub use crate::problem::schema::{CalibrateSpec, ColumnSpec, FitBounds, TradeoffSpec};
 use crate::problem::Problem;
 
@@ -101,6 +101,9 @@ pub enum Target {
     /// Index into [`TERRAIN_FIELDS`].
     Terrain(usize),
     Design(&'static DesignField),
+    /// Index into [`VARIANT_PARAMETERS`]: a parameter of the model variant (`model.…`), fittable
+    /// when the problem's variant uses it.
+    Model(usize),
 }
 
 /// One fitted parameter with its box.
@@ -119,20 +122,22 @@ impl Parameter {
         match self.target {
             Target::Terrain(_) => "terrain",
             Target::Design(_) => "design",
+            Target::Model(_) => "model",
         }
     }
-    /// Writes `value` into the design or the terrain.
-    pub fn apply(&self, value: f64, design: &mut Design, terrain: &mut Terrain) {
+    /// Writes `value` into the design, the terrain or the model variant.
+    pub fn apply(&self, value: f64, design: &mut Design, terrain: &mut Terrain, variant: &mut Variant) {
         match self.target {
             Target::Terrain(k) => *terrain.value_mut(k) = value,
             Target::Design(f) => (f.set)(design, value),
+            Target::Model(k) => *variant.parameter_mut(k) = value,
         }
     }
 }
 
 /// All names that can be fitted, for error messages.
 pub fn fittable_names() -> Vec<&'static str> {
-    TERRAIN_FIELDS.iter().copied().chain(FITTABLE_DESIGN_FIELDS).collect()
+    TERRAIN_FIELDS.iter().copied().chain(FITTABLE_DESIGN_FIELDS).chain(VARIANT_PARAMETERS.map(|p| p.0)).collect()
 }
 
 /// The measurements, one entry per CSV row.
@@ -281,6 +286,16 @@ fn parameters(problem: &Problem, spec: &CalibrateSpec) -> Result<Vec<Parameter>>
             (TERRAIN_FIELDS[k], Target::Terrain(k), TERRAIN_RANGES[k], terrain[k])
         } else if let Some(f) = FITTABLE_DESIGN_FIELDS.iter().find(|f| *f == name).and_then(|f| Design::field(f)) {
             (f.name, Target::Design(f), f.range, (f.get)(&problem.design))
+        } else if let Some(k) = Variant::parameter_index(name) {
+            let (pname, _, range, switch) = VARIANT_PARAMETERS[k];
+            if !problem.variant.uses(k) {
+                return Err(input(
+                    problem,
+                    field,
+                    format!("`{pname}` is a parameter of the model variant with {switch}; the problem's `model` is `{}`, which does not use it", problem.variant.name()),
+                ));
+            }
+            (pname, Target::Model(k), range, problem.variant.parameter(k))
         } else {
             return Err(input(
                 problem,
@@ -309,7 +324,7 @@ fn parameters(problem: &Problem, spec: &CalibrateSpec) -> Result<Vec<Parameter>>
         }
         out.push(Parameter { name: static_name, target, min: b.min, max: b.max, start });
     }
-    // Report order: terrain fields as in TERRAIN_FIELDS, then the design fields.
+    // Report order: terrain fields as in TERRAIN_FIELDS, then the design fields, then the model's.
     let order = fittable_names();
     out.sort_by_key(|p| order.iter().position(|n| *n == p.name));
     Ok(out)

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use trackopt::commands::Format;
-use trackopt::model::Variant;
+use trackopt::model::Reading;
 use trackopt::plot::Kind;
 use trackopt::problem::{read_design_file, DesignFile, Problem};
 use trackopt::progress::{Progress, Quiet};
@@ -94,11 +94,11 @@ pub enum ModelArg {
     Literal,
 }
 
-impl From<ModelArg> for Variant {
-    fn from(m: ModelArg) -> Variant {
+impl From<ModelArg> for Reading {
+    fn from(m: ModelArg) -> Reading {
         match m {
-            ModelArg::Default => Variant::Default,
-            ModelArg::Literal => Variant::Literal,
+            ModelArg::Default => Reading::Default,
+            ModelArg::Literal => Reading::Literal,
         }
     }
 }
@@ -106,16 +106,16 @@ impl From<ModelArg> for Variant {
 /// `--model`: the one way to override a problem's model variant.
 #[derive(Clone, Copy, Debug, clap::Args)]
 pub struct ModelFlag {
-    /// Model variant; overrides `model`.
+    /// Reading of the paper; overrides the reading of `model` (its opt-in switches stay).
     #[arg(long, value_enum)]
     pub model: Option<ModelArg>,
 }
 
 impl ModelFlag {
-    /// Applies the override to a problem.
+    /// Applies the override to a problem: the reading changes, the opt-in switches stay.
     pub fn apply(self, mut problem: Problem) -> Problem {
         if let Some(m) = self.model {
-            problem.variant = m.into();
+            problem.variant.reading = m.into();
         }
         problem
     }

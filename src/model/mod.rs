@@ -24,33 +24,14 @@ pub mod sinkage;
 pub mod slip;
 pub mod terrain;
 pub mod thrust;
+pub mod variant;
 
 pub use design::{sprocket_diameter_from_teeth, Design};
 pub use error::{ModelError, Range};
 pub use terrain::{preset, presets, Preset, ShearLaw, Terrain, TERRAIN_FIELDS};
+pub use variant::{Bulldozing, InternalResistance, Reading, SlipResistance, Variant, VARIANT_PARAMETERS};
 
 use serde::{Deserialize, Serialize};
-
-/// Which reading of the paper to evaluate.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename_all = "kebab-case")]
-pub enum Variant {
-    /// docs/MODEL.md's fixed reading.
-    #[default]
-    Default,
-    /// The paper as printed: Wong's peak shear law whatever the terrain says, and
-    /// i_mp = (i_fi + i_rs)/2 (Eq. 15). Everything else as `default`.
-    Literal,
-}
-
-impl Variant {
-    pub fn name(self) -> &'static str {
-        match self {
-            Variant::Default => "default",
-            Variant::Literal => "literal",
-        }
-    }
-}
 
 /// The operating point.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -94,16 +75,23 @@ macro_rules! performance {
             /// Steerability margin 2(μ − f_r)/μ_l − L/T (≥ 0 steers); only when the tread is given.
             #[serde(skip_serializing_if = "Option::is_none")]
             pub steerability_margin: Option<f64>,
+            /// Slip resistance R_s = f_s·i·W, kN, included in `resistance_kn`; only with the
+            /// `slip_resistance = linear` variant (docs/MODEL.md §3, "Opt-in model variants").
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub slip_resistance_kn: Option<f64>,
         }
 
         /// The metrics a problem file can constrain or optimise, one per numeric field of
-        /// [`Performance`], plus `steerability_margin`.
+        /// [`Performance`], plus `steerability_margin` and `slip_resistance_kn`.
         pub const METRICS: &[MetricInfo] = &[
             $( MetricInfo { name: stringify!($field), unit: $unit, equation: $eq, description: $doc,
                             get: |p: &Performance| p.$field }, )*
             MetricInfo { name: "steerability_margin", unit: "-", equation: "Wong: 2(μ − f_r)/μ_l − L/T",
                          description: "steerability margin of skid steering (needs design.tread_m)",
                          get: |p: &Performance| p.steerability_margin.unwrap_or(f64::NAN) },
+            MetricInfo { name: "slip_resistance_kn", unit: "kN", equation: "R_s = f_s·i·W (variant)",
+                         description: "slip resistance, included in resistance_kn (0 unless slip_resistance = linear)",
+                         get: |p: &Performance| p.slip_resistance_kn.unwrap_or(0.0) },
         ];
     };
 }
@@ -201,6 +189,7 @@ pub fn evaluate(
     design.check()?;
     terrain.check()?;
     operating.check()?;
+    variant.check()?;
     evaluate_unchecked(design, terrain, operating.slip, variant)
 }
 
@@ -261,13 +250,13 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     // Step 10: segment slips (Eq. 8–11).
     let i_fi = slip::arc_slip_bounded(i, th_fi, th_ti, cos_fi, cos_ti);
     let i_rs = slip::arc_slip_bounded(i, th_rs, th_ti, cos_rs, cos_ti);
-    let i_mp = match variant {
-        Variant::Default => i,
-        Variant::Literal => slip::literal_main_slip(i_fi, i_rs),
+    let i_mp = match variant.reading {
+        Reading::Default => i,
+        Reading::Literal => slip::literal_main_slip(i_fi, i_rs),
     };
-    let law = match variant {
-        Variant::Default => t.shear_law,
-        Variant::Literal => ShearLaw::WongPeak,
+    let law = match variant.reading {
+        Reading::Default => t.shear_law,
+        Reading::Literal => ShearLaw::WongPeak,
     };
 
     // Steps 11–12: thrust (Eq. 12–20).
@@ -281,20 +270,39 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     let f_rs = thrust::segment_thrust_kn(perim, l_rsb, p_rs, c, tan_phi, i_rs, k, law);
     let f_tt = f_fi + f_mp + f_rs;
 
-    // Step 13: compaction (Eq. 21–23), whole-track D_h.
+    // Step 13: compaction (Eq. 21–23), whole-track D_h. With the slip-sinkage variant the
+    // sinkage of the resistance terms is z·(1 + k_s·i); geometry and thrust keep Eq. 1–4's.
+    let z_res = [z_fi, z_mp, z_rs].map(|z| match variant.slip_resistance {
+        SlipResistance::SlipSinkage => resistance::slip_sinkage_m(z, variant.slip_sinkage_coeff, i),
+        SlipResistance::None | SlipResistance::Linear => z,
+    });
     let l_mp = (l - l_fib - l_rsb).max(0.0);
-    let works = [z_fi, z_mp, z_rs].map(|z| resistance::compaction_work_kn_m(z, m_m, k_p, d_h));
+    let works = z_res.map(|z| resistance::compaction_work_kn_m(z, m_m, k_p, d_h));
     let r_c = resistance::compaction_kn(b, l, [l_fib, l_mp, l_rsb], works);
 
-    // Step 14: bulldozing (Eq. 24–26).
+    // Step 14: bulldozing (Eq. 24–26); the front-only variant keeps the idler's alone.
     let n_phi = resistance::n_phi(phi);
-    let [rb_fi, rb_mp, rb_rs] =
-        [z_fi, z_mp, z_rs].map(|z| resistance::bulldozing_kn(b, z, t.bulk_density_kn_m3, c, n_phi));
+    let [rb_fi, rb_mp, rb_rs] = z_res.map(|z| resistance::bulldozing_kn(b, z, t.bulk_density_kn_m3, c, n_phi));
+    let [rb_mp, rb_rs] = match variant.bulldozing {
+        Bulldozing::All => [rb_mp, rb_rs],
+        Bulldozing::Front => [0.0, 0.0],
+    };
     let r_bull = rb_fi + rb_mp + rb_rs;
 
-    // Steps 15–16: internal and total resistance (Eq. 27–28), drawbar pull.
-    let r_in = resistance::internal_kn(w, d.speed_kmh);
-    let r_tm = r_c + r_bull + r_in;
+    // Steps 15–16: internal and total resistance (Eq. 27–28), drawbar pull; the variants'
+    // running-gear loss c_t·F_tt and slip resistance f_s·i·W.
+    let r_in = match variant.internal_resistance {
+        InternalResistance::Eq27 => resistance::internal_kn(w, d.speed_kmh),
+        InternalResistance::Thrust => resistance::thrust_internal_kn(variant.running_gear_loss_fraction, f_tt),
+    };
+    let r_s = match variant.slip_resistance {
+        SlipResistance::Linear => Some(resistance::slip_resistance_kn(variant.slip_resistance_coeff, i, w)),
+        SlipResistance::None | SlipResistance::SlipSinkage => None,
+    };
+    let r_tm = match r_s {
+        Some(r_s) => r_c + r_bull + r_in + r_s,
+        None => r_c + r_bull + r_in,
+    };
     let dp = f_tt - r_tm;
 
     // Step 17: powers and efficiency (Eq. 30–33).
@@ -403,6 +411,7 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
         steerability_margin: d
             .tread_m
             .map(|tread| power::steerability_margin(mu, f_r, d.lateral_resistance_coeff, l, tread)),
+        slip_resistance_kn: r_s,
     })
 }
 

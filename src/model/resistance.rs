@@ -50,6 +50,26 @@ pub fn internal_kn(weight_kn: f64, speed_kmh: f64) -> f64 {
     mass_kg * (222.0 + 3.0 * speed_kmh) / 1.0e6
 }
 
+/// Running-gear loss proportional to the thrust, R_in = c_t·F_tt, kN: the opt-in
+/// `internal_resistance = thrust` variant, in place of Eq. 27 (docs/MODEL.md §3, "Opt-in model
+/// variants"). c_t is the running-gear loss fraction.
+pub fn thrust_internal_kn(running_gear_loss_fraction: f64, thrust_kn: f64) -> f64 {
+    running_gear_loss_fraction * thrust_kn
+}
+
+/// Slip resistance R_s = f_s·i·W, kN: the opt-in `slip_resistance = linear` variant, an external
+/// resistance added to Eq. 28's R_tm. f_s is the slip-resistance coefficient.
+pub fn slip_resistance_kn(slip_resistance_coeff: f64, slip: f64, weight_kn: f64) -> f64 {
+    slip_resistance_coeff * slip * weight_kn
+}
+
+/// Slip sinkage z·(1 + k_s·i), m: the opt-in `slip_resistance = slip-sinkage` variant, the
+/// sinkage used in compaction (Eq. 21–23) and bulldozing (Eq. 24–26) only. k_s is the slip-sinkage
+/// coefficient.
+pub fn slip_sinkage_m(sinkage_m: f64, slip_sinkage_coeff: f64, slip: f64) -> f64 {
+    sinkage_m * (1.0 + slip_sinkage_coeff * slip)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,5 +105,16 @@ mod tests {
     fn internal_resistance_of_table6() {
         // 2000 kg · 252 N/t = 504 N.
         assert!((internal_kn(19.62, 10.0) - 0.504).abs() < 1e-12);
+    }
+
+    #[test]
+    fn variant_terms_by_hand() {
+        // c_t·F_tt: 0.18 · 8.086 = 1.45548 kN.
+        assert!((thrust_internal_kn(0.18, 8.086) - 1.455_48).abs() < 1e-12);
+        // f_s·i·W: 0.05 · 0.10 · 25.95 = 0.12975 kN.
+        assert!((slip_resistance_kn(0.05, 0.10, 25.95) - 0.129_75).abs() < 1e-12);
+        // z(1 + k_s·i): 0.09035 · (1 + 2 · 0.25) = 0.135525 m.
+        assert!((slip_sinkage_m(0.09035, 2.0, 0.25) - 0.135_525).abs() < 1e-12);
+        assert_eq!(slip_sinkage_m(0.09035, 0.0, 0.5), 0.09035);
     }
 }

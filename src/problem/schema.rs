@@ -234,7 +234,8 @@ pub struct ProblemFile {
     /// Free text: where the numbers come from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub notes: Option<Notes>,
-    /// `default` (docs/MODEL.md's reading) or `literal` (the paper as printed).
+    /// `default` (docs/MODEL.md's reading) or `literal` (the paper as printed), or an object with
+    /// the reading and the opt-in switches (docs/MODEL.md §3, "Opt-in model variants").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<Variant>,
     pub terrain: TerrainSpec,
@@ -463,6 +464,13 @@ pub struct CalibrateSpec {
     /// Refit with other weights of one quantity to map the trade-off between the quantities.
     #[serde(default)]
     pub tradeoff: Option<TradeoffSpec>,
+    /// Candidate model variants for the selection-aware cross-validation: in each leave-one-out
+    /// fold the candidate with the smallest AICc on the training rows predicts the left-out row.
+    /// Each candidate fits the terrain and design parameters of `fit` and its own model
+    /// parameters (in `fit`'s box when given, else their whole range); its parameter values are
+    /// the starts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub select: Option<Vec<Variant>>,
 }
 
 /// A sweep over the weight of one quantity: each weight gets its own multi-start fit, scored
