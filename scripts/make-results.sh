@@ -11,8 +11,15 @@ for p in sepang-max-te sepang-min-footprint sepang-buildable sepang-robust; do
   "$bin" solve "problems/$p.json" --quiet --out "results/$p" > /dev/null
   "$bin" sensitivity "problems/$p.json" --quiet --out "results/$p" > /dev/null
 done
-for p in kubota-rc20p-calibrate kubota-rc20p-calibrate-wide; do
+for p in kubota-rc20p-calibrate kubota-rc20p-calibrate-wide kubota-rc20p-calibrate-field; do
   "$bin" calibrate "problems/$p.json" --out "results/$p" > /dev/null
 done
+# The model the Kubota field data support (docs/MODEL.md §7): its optimum, and each optimum
+# evaluated under the other model.
+"$bin" solve problems/sepang-buildable-field.json --quiet --out results/sepang-buildable-field > /dev/null
+"$bin" eval problems/sepang-buildable-field.json --design results/sepang-buildable/result.json \
+  > results/sepang-buildable-field/paper-optimum-under-field-model.md
+"$bin" eval problems/sepang-buildable.json --design results/sepang-buildable-field/result.json \
+  > results/sepang-buildable-field/field-optimum-under-paper-reading.md
 "$bin" figures --out results/figures > /dev/null
 echo "results/ regenerated"

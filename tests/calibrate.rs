@@ -186,6 +186,15 @@ fn bad_data_files_name_row_and_column() {
 }
 
 #[test]
+fn a_model_parameter_needs_its_switch() {
+    assert_bad(
+        one_fit("running_gear_loss_fraction", 0.0, 0.3),
+        GOOD_CSV,
+        &["calibrate.fit.running_gear_loss_fraction", "internal_resistance = \"thrust\"", "`default`"],
+    );
+}
+
+#[test]
 fn too_few_rows_and_bad_fit_sections_are_refused() {
     let three = serde_json::json!({"data": "data.csv", "fit": {
         "shear_modulus_m": {"min": 0.01, "max": 0.2}, "friction_angle_deg": {"min": 5, "max": 40},
@@ -226,11 +235,67 @@ fn too_few_rows_and_bad_fit_sections_are_refused() {
 fn shipped(name: &str) -> &'static Calibration {
     static MAIN: OnceLock<Calibration> = OnceLock::new();
     static WIDE: OnceLock<Calibration> = OnceLock::new();
-    let cell = if name == "kubota-rc20p-calibrate" { &MAIN } else { &WIDE };
+    static FIELD: OnceLock<Calibration> = OnceLock::new();
+    let cell = match name {
+        "kubota-rc20p-calibrate" => &MAIN,
+        "kubota-rc20p-calibrate-field" => &FIELD,
+        _ => &WIDE,
+    };
     cell.get_or_init(|| calibrate(&Problem::from_file(&repo(&format!("problems/{name}.json"))).unwrap()).unwrap())
 }
 
-const SHIPPED: [&str; 2] = ["kubota-rc20p-calibrate", "kubota-rc20p-calibrate-wide"];
+const SHIPPED: [&str; 3] = ["kubota-rc20p-calibrate", "kubota-rc20p-calibrate-wide", "kubota-rc20p-calibrate-field"];
+
+/// The field variant (docs/MODEL.md §7) beats the paper's own prediction under leave-one-out
+/// cross-validation, and so does choosing the variant by AICc inside each fold; its verdict
+/// names every caveat.
+#[test]
+fn the_field_variant_beats_the_paper_under_cross_validation() {
+    let c = shipped("kubota-rc20p-calibrate-field");
+    let loo = |name: &str| c.quantities.iter().find(|q| q.name == name).unwrap().loo.rmse;
+    let (dp, te) = (loo("drawbar_pull_kn"), loo("tractive_efficiency"));
+    eprintln!("field variant LOO RMSE: {dp:.4} kN, {te:.4} points");
+    // Measured: 0.480 kN and 2.70 points, against the paper's 0.920 and 2.91.
+    assert!((dp - 0.480).abs() < 0.005 && (te - 2.70).abs() < 0.01, "{dp} {te}");
+    let v = c.verdict.as_ref().unwrap();
+    assert!(v.beats, "{}", v.statement);
+    for (name, ours, paper, better) in &v.quantities {
+        assert!(better && ours < paper, "{name}: {ours} vs {paper}");
+    }
+    assert_eq!(v.on_bounds, ["mat_stiffness_kn_m3", "peat_stiffness_kn_m3"]);
+    let caveats = v.caveats.join("\n");
+    for needle in [
+        "sits on the top of the fit box",
+        "`running_gear_loss_fraction` against `transmission_efficiency`",
+        "Runs test of the drawbar_pull_kn",
+        "Runs test of the tractive_efficiency",
+        "Selection-aware check",
+        "19 rows of one vehicle",
+    ] {
+        assert!(caveats.contains(needle), "no caveat `{needle}` in:\n{caveats}");
+    }
+    let h = c.held_correlation.as_ref().unwrap();
+    assert!(h.correlation.abs() > 0.95, "c_t and μ_t: {}", h.correlation);
+    let s = c.selection.as_ref().unwrap();
+    assert_eq!(s.candidates.len(), 6);
+    assert_eq!(s.beats_reference, Some(true));
+    let the_model_as_it_is = &s.candidates[0];
+    assert_eq!(the_model_as_it_is.model, "default");
+    // The candidate `default` is the shipped kubota-rc20p-calibrate fit: the same LOO figures.
+    let main = shipped("kubota-rc20p-calibrate");
+    for (name, r) in &the_model_as_it_is.loo_rmse {
+        let q = main.quantities.iter().find(|q| q.name == *name).unwrap();
+        assert!((r - q.loo.rmse).abs() < 1e-9, "{name}: {r} vs {}", q.loo.rmse);
+    }
+}
+
+/// `sepang-buildable-field` uses the variant this calibration fitted, to the last digit.
+#[test]
+fn the_design_problem_uses_the_fitted_variant() {
+    let c = shipped("kubota-rc20p-calibrate-field");
+    let p = Problem::from_file(&repo("problems/sepang-buildable-field.json")).unwrap();
+    assert_eq!(p.variant, c.variant, "copy the fitted `variant` of results/kubota-rc20p-calibrate-field/result.json");
+}
 
 #[test]
 fn committed_results_are_current() {

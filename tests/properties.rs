@@ -2,7 +2,10 @@
 
 use proptest::prelude::*;
 use trackopt::model::design::{DESIGN_FIELDS, TREAD_RANGE};
-use trackopt::model::{evaluate, Design, ModelError, Operating, Performance, ShearLaw, Terrain, Variant, METRICS};
+use trackopt::model::{
+    evaluate, Bulldozing, Design, InternalResistance, ModelError, Operating, Performance, Reading, ShearLaw,
+    SlipResistance, Terrain, Variant, METRICS,
+};
 
 fn design() -> impl Strategy<Value = Design> {
     (
@@ -45,8 +48,29 @@ fn terrain() -> impl Strategy<Value = Terrain> {
     )
 }
 
+/// Every reading and every opt-in switch (docs/MODEL.md §3), each parameter over its whole range.
 fn variant() -> impl Strategy<Value = Variant> {
-    prop_oneof![Just(Variant::Default), Just(Variant::Literal)]
+    (
+        prop_oneof![Just(Reading::Default), Just(Reading::Literal)],
+        prop_oneof![Just(InternalResistance::Eq27), Just(InternalResistance::Thrust)],
+        prop_oneof![Just(Bulldozing::All), Just(Bulldozing::Front)],
+        prop_oneof![Just(SlipResistance::None), Just(SlipResistance::Linear), Just(SlipResistance::SlipSinkage)],
+        (0.0..=0.3f64, 0.0..=0.3f64, 0.0..=3.0f64),
+    )
+        .prop_map(|(reading, internal_resistance, bulldozing, slip_resistance, (c_t, f_s, k_s))| {
+            let mut v = Variant { internal_resistance, bulldozing, slip_resistance, ..Variant::reading(reading) };
+            // A parameter whose switch is off stays 0, as a problem file leaves it.
+            if v.uses(0) {
+                v.running_gear_loss_fraction = c_t;
+            }
+            if v.uses(1) {
+                v.slip_resistance_coeff = f_s;
+            }
+            if v.uses(2) {
+                v.slip_sinkage_coeff = k_s;
+            }
+            v
+        })
 }
 
 /// Evaluates, treating a refusal of the model's geometry or statics (a buried wheel, a trim
@@ -98,6 +122,8 @@ fn physical(p: &Performance, d: &Design, slip: f64) -> Result<(), String> {
         ("compaction_kn", p.compaction_kn),
         ("bulldozing_kn", p.bulldozing_kn),
         ("resistance_kn", p.resistance_kn),
+        ("internal_kn", p.internal_kn),
+        ("slip_resistance_kn", p.slip_resistance_kn.unwrap_or(0.0)),
         ("mean_maximum_pressure_kpa", p.mean_maximum_pressure_kpa),
         ("track_length_m", p.track_length_m),
     ];
@@ -105,6 +131,11 @@ fn physical(p: &Performance, d: &Design, slip: f64) -> Result<(), String> {
         if v < 0.0 {
             return Err(format!("{name} = {v} < 0"));
         }
+    }
+    // R_tm is the sum of its parts under every variant (Eq. 28 plus the slip resistance).
+    let parts = p.compaction_kn + p.bulldozing_kn + p.internal_kn + p.slip_resistance_kn.unwrap_or(0.0);
+    if (p.resistance_kn - parts).abs() > 1e-12 * (1.0 + parts) {
+        return Err(format!("resistance_kn = {} but its parts sum to {parts}", p.resistance_kn));
     }
     if p.drawbar_pull_kn > 0.0 {
         let eta = p.tractive_efficiency;

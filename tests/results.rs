@@ -14,7 +14,8 @@ fn without_wall_time(s: &str) -> String {
 #[test]
 fn committed_solve_results_are_current() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for name in ["sepang-max-te", "sepang-min-footprint", "sepang-buildable", "sepang-robust"] {
+    for name in ["sepang-max-te", "sepang-min-footprint", "sepang-buildable", "sepang-robust", "sepang-buildable-field"]
+    {
         let p = Problem::from_file(&root.join(format!("problems/{name}.json"))).unwrap();
         let spec = OptSpec::from_problem(p).unwrap();
         let sol = trackopt::opt::solve::solve(&spec, &|| {}).unwrap();
@@ -50,5 +51,31 @@ fn committed_sensitivity_results_are_current() {
         for (f, csv) in csvs(&s) {
             assert!(read(f) == csv, "{name}/{f} {hint}");
         }
+    }
+}
+
+/// Each `sepang-buildable` optimum evaluated under the other model (scripts/make-results.sh).
+#[test]
+fn committed_cross_evaluations_are_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (problem, result, file) in [
+        ("sepang-buildable-field", "sepang-buildable", "paper-optimum-under-field-model.md"),
+        ("sepang-buildable", "sepang-buildable-field", "field-optimum-under-paper-reading.md"),
+    ] {
+        let cwd = tempfile::tempdir().unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_trackopt"))
+            .current_dir(cwd.path())
+            .arg("eval")
+            .arg(root.join(format!("problems/{problem}.json")))
+            .arg("--design")
+            .arg(root.join(format!("results/{result}/result.json")))
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let committed = std::fs::read(root.join("results/sepang-buildable-field").join(file)).unwrap();
+        assert!(
+            out.stdout == committed,
+            "results/sepang-buildable-field/{file} stale: regenerate with scripts/make-results.sh"
+        );
     }
 }

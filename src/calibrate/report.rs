@@ -346,9 +346,11 @@ fn terrain(c: &Calibration) -> String {
 /// The selection-aware cross-validation, when the problem asks for it.
 fn selection(c: &Calibration) -> String {
     let Some(s) = &c.selection else { return String::new() };
-    let mut out = String::from("### Selection-aware cross-validation
+    let mut out = String::from(
+        "### Selection-aware cross-validation
 
-");
+",
+    );
     out.push_str(
         "Each candidate variant is fitted to all rows (the same multi-start) and refitted without each row from that \
          optimum; in each fold the candidate with the smallest AICc = n ln(SSR/n) + 2k + 2k(k + 1)/(n − k − 1) on \

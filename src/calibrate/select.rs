@@ -100,9 +100,8 @@ pub fn selection(
         let fold_aicc: Vec<f64> = folds.iter().map(|f| aicc(f.0.ssr, f.0.residuals.len(), p)).collect();
         fitted.push((v, p, aicc(full.ssr, full.residuals.len(), p), rmse_by_quantity(setup, &loo), loo, fold_aicc));
     }
-    let argmin = |score: &dyn Fn(usize) -> f64| {
-        (0..fitted.len()).fold(0, |b, c| if score(c) < score(b) { c } else { b })
-    };
+    let argmin =
+        |score: &dyn Fn(usize) -> f64| (0..fitted.len()).fold(0, |b, c| if score(c) < score(b) { c } else { b });
     let chosen: Vec<usize> = (0..n).map(|k| argmin(&|c| fitted[c].5[k])).collect();
     let on_all = argmin(&|c| fitted[c].2);
     let picked: Vec<Performance> = (0..n).map(|k| fitted[chosen[k]].4[k]).collect();
@@ -143,9 +142,8 @@ pub fn held_correlation(ev: &Evaluator, setup: &Setup, u_best: &[f64]) -> Option
     let field = Design::field("transmission_efficiency")?;
     let mu_t = (field.get)(&ev.design);
     // The free parameters (inside their box) and μ_t over its accepted range.
-    let inside: Vec<usize> = (0..u_best.len())
-        .filter(|&i| u_best[i] > BOUND_TOLERANCE && u_best[i] < 1.0 - BOUND_TOLERANCE)
-        .collect();
+    let inside: Vec<usize> =
+        (0..u_best.len()).filter(|&i| u_best[i] > BOUND_TOLERANCE && u_best[i] < 1.0 - BOUND_TOLERANCE).collect();
     if !inside.contains(&c_t) {
         return None;
     }

@@ -444,4 +444,98 @@ mod tests {
             assert!(evaluate(&Design::table6(), &t, &Operating { slip: s }, Variant::Default).is_err());
         }
     }
+
+    /// Table 6 on `sepang-undrained-design` at 10 % slip with one switch on. The hand values take
+    /// the default reading's printed intermediate numbers (F_tt = 8.085510, R_c = 0.445384,
+    /// R_bull = 0.387965 of which 0.049648 at the idler, R_in = 0.504 kN) and apply the switch by
+    /// calculator.
+    fn table6_with(v: Variant) -> Performance {
+        let t = preset("sepang-undrained-design").unwrap().terrain;
+        evaluate(&Design::table6(), &t, &Operating { slip: 0.1 }, v).unwrap()
+    }
+
+    #[test]
+    fn running_gear_loss_replaces_eq27() {
+        let v = Variant {
+            internal_resistance: InternalResistance::Thrust,
+            running_gear_loss_fraction: 0.2,
+            ..Variant::Default
+        };
+        let p = table6_with(v);
+        // R_in = 0.2·8.085510 = 1.617102; R_tm = 0.445384 + 0.387965 + 1.617102 = 2.450451;
+        // DP = 5.635059; η = 0.9·5.635059/8.085510 = 0.627240.
+        assert!((p.thrust_kn - 8.085_510).abs() < 1e-6, "the thrust does not change");
+        assert!((p.internal_kn - 1.617_102).abs() < 1e-6);
+        assert!((p.resistance_kn - 2.450_451).abs() < 1e-6);
+        assert!((p.drawbar_pull_kn - 5.635_059).abs() < 1e-6);
+        assert!((p.tractive_efficiency - 0.627_240).abs() < 1e-6);
+        assert_eq!(p.slip_resistance_kn, None);
+    }
+
+    #[test]
+    fn front_only_bulldozing_keeps_the_idler_term() {
+        let p = table6_with(Variant { bulldozing: Bulldozing::Front, ..Variant::Default });
+        // R_bull = 0.049648 (the idler's); R_tm = 0.445384 + 0.049648 + 0.504 = 0.999032; DP = 7.086479.
+        assert!((p.bulldozing_kn - 0.049_648).abs() < 1e-6);
+        assert_eq!((p.bulldozing_main_kn, p.bulldozing_rear_kn), (0.0, 0.0));
+        assert!((p.resistance_kn - 0.999_032).abs() < 1e-6);
+        assert!((p.drawbar_pull_kn - 7.086_479).abs() < 1e-6);
+    }
+
+    #[test]
+    fn linear_slip_resistance_adds_fs_i_w() {
+        let v = Variant { slip_resistance: SlipResistance::Linear, slip_resistance_coeff: 0.1, ..Variant::Default };
+        let p = table6_with(v);
+        // R_s = 0.1·0.1·19.62 = 0.1962; R_tm = 1.337349 + 0.1962 = 1.533549; DP = 6.551961.
+        assert!((p.slip_resistance_kn.unwrap() - 0.1962).abs() < 1e-12);
+        assert!((p.resistance_kn - 1.533_549).abs() < 1e-6);
+        assert!((p.drawbar_pull_kn - 6.551_961).abs() < 1e-6);
+        assert_eq!((metric("slip_resistance_kn").unwrap().get)(&p), p.slip_resistance_kn.unwrap());
+        assert_eq!((metric("slip_resistance_kn").unwrap().get)(&table6_with(Variant::Default)), 0.0);
+    }
+
+    #[test]
+    fn slip_sinkage_enters_compaction_and_bulldozing_only() {
+        let v = Variant { slip_resistance: SlipResistance::SlipSinkage, slip_sinkage_coeff: 1.0, ..Variant::Default };
+        let p = table6_with(v);
+        let d = table6_with(Variant::Default);
+        // Each segment's z times 1.1 in C(z) = k_p z²/2 + 4m_m z³/(3D_h) (Eq. 23, the printed arc
+        // lengths) and in R_b(z) = 2B(γ_d z² N_φ + c z √N_φ): R_c = 0.541034, R_bull = 0.433444;
+        // R_tm = 1.478478; DP = 6.607033.
+        assert!((p.compaction_kn - 0.541_034).abs() < 1e-6);
+        assert!((p.bulldozing_kn - 0.433_444).abs() < 1e-6);
+        assert!((p.resistance_kn - 1.478_478).abs() < 1e-6);
+        assert!((p.drawbar_pull_kn - 6.607_033).abs() < 1e-6);
+        // Geometry, sinkage metrics and thrust keep Eq. 1–20's static sinkage.
+        assert_eq!(
+            (p.max_sinkage_m, p.entry_angle_deg, p.thrust_kn),
+            (d.max_sinkage_m, d.entry_angle_deg, d.thrust_kn)
+        );
+    }
+
+    #[test]
+    fn every_switch_off_is_the_reading_to_the_bit() {
+        for reading in [Reading::Default, Reading::Literal] {
+            let zeroed = Variant {
+                internal_resistance: InternalResistance::Eq27,
+                running_gear_loss_fraction: 0.0,
+                ..Variant::reading(reading)
+            };
+            assert_eq!(table6_with(zeroed), table6_with(Variant::reading(reading)));
+        }
+        // f_s = 0 and k_s = 0 give the reading's numbers except the reported zero slip resistance.
+        let lin0 = table6_with(Variant { slip_resistance: SlipResistance::Linear, ..Variant::Default });
+        assert_eq!(lin0.slip_resistance_kn, Some(0.0));
+        assert_eq!(Performance { slip_resistance_kn: None, ..lin0 }, table6_with(Variant::Default));
+        let ks0 = table6_with(Variant { slip_resistance: SlipResistance::SlipSinkage, ..Variant::Default });
+        assert_eq!(ks0, table6_with(Variant::Default));
+    }
+
+    #[test]
+    fn a_variant_parameter_out_of_range_is_a_typed_error() {
+        let t = preset("sepang-undrained-design").unwrap().terrain;
+        let v = Variant { slip_resistance: SlipResistance::Linear, slip_resistance_coeff: 0.5, ..Variant::Default };
+        let e = evaluate(&Design::table6(), &t, &Operating { slip: 0.1 }, v).unwrap_err();
+        assert_eq!(e.to_string(), "model.slip_resistance_coeff = 0.5 is outside the allowed range [0, 0.3]");
+    }
 }

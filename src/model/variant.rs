@@ -264,7 +264,9 @@ impl VariantObject {
                     return Err(format!("`{name}` ({symbol}, range {range}) is required with {switch}"));
                 }
                 (false, Some(_)) => {
-                    return Err(format!("`{name}` ({symbol}) is used only with {switch}; remove it or set that switch"));
+                    return Err(format!(
+                        "`{name}` ({symbol}) is used only with {switch}; remove it or set that switch"
+                    ));
                 }
                 (false, None) => {}
             }
@@ -397,7 +399,8 @@ mod tests {
             for internal_resistance in [InternalResistance::Eq27, InternalResistance::Thrust] {
                 for bulldozing in [Bulldozing::All, Bulldozing::Front] {
                     for slip_resistance in [SlipResistance::None, SlipResistance::Linear, SlipResistance::SlipSinkage] {
-                        let v = Variant { internal_resistance, bulldozing, slip_resistance, ..Variant::reading(reading) };
+                        let v =
+                            Variant { internal_resistance, bulldozing, slip_resistance, ..Variant::reading(reading) };
                         names.insert(v.name());
                     }
                 }
