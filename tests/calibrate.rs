@@ -260,7 +260,7 @@ fn the_field_variant_beats_the_paper_under_cross_validation() {
     let v = c.verdict.as_ref().unwrap();
     assert!(v.beats, "{}", v.statement);
     for (name, ours, paper, better) in &v.quantities {
-        assert!(better && ours < paper, "{name}: {ours} vs {paper}");
+        assert!(*better && ours < paper, "{name}: {ours} vs {paper}");
     }
     assert_eq!(v.on_bounds, ["mat_stiffness_kn_m3", "peat_stiffness_kn_m3"]);
     let caveats = v.caveats.join("\n");
