@@ -165,6 +165,25 @@ fn full_model_path_agrees_with_brute_force() {
 }
 
 #[test]
+fn the_field_variant_works_in_chance_constraints() {
+    // The same full-model limit under the model variant of the Kubota field data (docs/MODEL.md
+    // §3, "Opt-in model variants"): its slip resistance and running-gear loss move the drawbar
+    // pull, and the chance-constrained optimum still agrees with brute force.
+    let mut v = problem(
+        json!({"weight_kn": {"min": 5, "max": 30}}),
+        json!({"drawbar_pull_coeff": {"min": 0.25}}),
+        json!({"maximize": "ground_pressure_kpa", "slip": 0.1}),
+        json!({"target": 0.9, "samples": 4000, "verify_samples": 40000}),
+    );
+    let field: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("problems/sepang-buildable-field.json")).unwrap()).unwrap();
+    v["model"] = field["model"].clone();
+    assert!(!parse(&v).variant.is_reading_only());
+    // The optimum is near 17.2 kN (17.96 kN under the paper's reading).
+    check_against_brute_force(&v, "weight_kn", 12.0, 24.0);
+}
+
+#[test]
 fn bundled_robust_optima_meet_their_targets() {
     let mut checked = 0;
     for entry in std::fs::read_dir(repo("problems")).unwrap() {
