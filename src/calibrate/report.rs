@@ -336,8 +336,9 @@ fn terrain(c: &Calibration) -> String {
     }
     if !c.variant.is_reading_only() {
         out.push_str(&format!(
-            "\nFitted model variant (not part of the terrain; put it into the problem's `model`): `{}`.\n",
-            serde_json::to_string(&c.variant).unwrap_or_default()
+            "\nFitted model variant (not part of the terrain; put it into the problem's `model`; result.json's \
+             `variant` is the object): {}.\n",
+            c.variant.describe()
         ));
     }
     out

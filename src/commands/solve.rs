@@ -353,7 +353,7 @@ fn headline(spec: &OptSpec, sol: &Solution, g: &Given) -> String {
     // A model variant other than a plain reading is named (docs/MODEL.md §3, "Opt-in model variants").
     let v = spec.problem.variant;
     if !v.is_reading_only() {
-        out.push_str(&format!("- model variant `{}`: `{}`\n", v.name(), serde_json::to_string(&v).unwrap_or_default()));
+        out.push_str(&format!("- model variant `{}`: {}\n", v.name(), v.describe()));
     }
     out.push_str(&format!("- integer choice: {}\n", integer_choice(sol)));
     out.push_str(&binding_text(spec, sol));

@@ -212,6 +212,36 @@ impl Variant {
     }
 }
 
+impl Variant {
+    /// The switches and the used parameters in words, e.g. `reading default, internal_resistance
+    /// thrust (running_gear_loss_fraction = 0.0943), bulldozing front, slip_resistance none`
+    /// (full precision), for reports.
+    pub fn describe(&self) -> String {
+        let param = |k: usize| {
+            if self.uses(k) {
+                format!(" ({} = {})", VARIANT_PARAMETERS[k].0, self.parameter(k))
+            } else {
+                String::new()
+            }
+        };
+        format!(
+            "reading {}, internal_resistance {}{}, bulldozing {}, slip_resistance {}{}{}",
+            self.reading.name(),
+            word(&self.internal_resistance),
+            param(0),
+            word(&self.bulldozing),
+            word(&self.slip_resistance),
+            param(1),
+            param(2)
+        )
+    }
+}
+
+/// The serde name of a switch setting, for [`Variant::describe`].
+fn word<T: Serialize>(v: &T) -> String {
+    serde_json::to_value(v).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+}
+
 impl Serialize for Variant {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         if self.is_reading_only() {
@@ -365,6 +395,11 @@ mod tests {
         assert_eq!(v.slip_resistance, SlipResistance::Linear);
         assert_eq!((v.running_gear_loss_fraction, v.slip_resistance_coeff, v.slip_sinkage_coeff), (0.2, 0.05, 0.0));
         assert_eq!(v.name(), "default+internal_resistance=thrust+bulldozing=front+slip_resistance=linear");
+        assert_eq!(
+            v.describe(),
+            "reading default, internal_resistance thrust (running_gear_loss_fraction = 0.2), bulldozing front, \
+             slip_resistance linear (slip_resistance_coeff = 0.05)"
+        );
         let back = serde_json::to_string(&v).unwrap();
         assert_eq!(parse(&back).unwrap(), v);
         let k = parse(r#"{"reading": "literal", "slip_resistance": "slip-sinkage", "slip_sinkage_coeff": 3}"#).unwrap();
