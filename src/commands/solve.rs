@@ -250,9 +250,11 @@ fn headline(spec: &OptSpec, sol: &Optimum, g: &Given, reachable: &[Reach], round
         // The duals at a point that breaks limits price nothing: no binding-limit list.
         let line = objective_line(spec, sol, g).replacen("**", "", 2);
         out.push_str(&format!("- at the least-violation design, {}", line.trim_start_matches("- ")));
+        out.push_str(&variant_line(spec));
         out.push_str(&format!("- integer choice: {}\n", integer_choice(sol)));
     } else {
         out.push_str(&objective_line(spec, sol, g));
+        out.push_str(&variant_line(spec));
         out.push_str(&format!("- integer choice: {}\n", integer_choice(sol)));
         if let Some(r) = rounded {
             out.push_str(&rounded_line(spec, r));
@@ -293,6 +295,16 @@ fn warnings_text(out: &mut String, whose: &str, w: &[Warning]) {
         for w in w {
             out.push_str(&format!("  - {}\n", w.message));
         }
+    }
+}
+
+/// A model variant other than a plain reading, named (docs/MODEL.md §3, "Opt-in model variants").
+fn variant_line(spec: &OptSpec) -> String {
+    let v = spec.problem.variant;
+    if v.is_reading_only() {
+        String::new()
+    } else {
+        format!("- model variant `{}`: {}\n", v.name(), v.describe())
     }
 }
 

@@ -24,33 +24,14 @@ pub mod sinkage;
 pub mod slip;
 pub mod terrain;
 pub mod thrust;
+pub mod variant;
 
 pub use design::{sprocket_diameter_from_teeth, Design};
 pub use error::{ModelError, Range};
 pub use terrain::{preset, presets, Preset, ShearLaw, Terrain, TERRAIN_FIELDS};
+pub use variant::{Bulldozing, InternalResistance, Reading, SlipResistance, Variant, VARIANT_PARAMETERS};
 
 use serde::{Deserialize, Serialize};
-
-/// Which reading of the paper to evaluate.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename_all = "kebab-case")]
-pub enum Variant {
-    /// docs/MODEL.md's fixed reading.
-    #[default]
-    Default,
-    /// The paper as printed: Wong's peak shear law whatever the terrain says, and
-    /// i_mp = (i_fi + i_rs)/2 (Eq. 15). Everything else as `default`.
-    Literal,
-}
-
-impl Variant {
-    pub fn name(self) -> &'static str {
-        match self {
-            Variant::Default => "default",
-            Variant::Literal => "literal",
-        }
-    }
-}
 
 /// The operating point.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -96,6 +77,10 @@ macro_rules! performance {
             /// Steerability margin 2(μ − f_r)/μ_l − L/T (≥ 0 steers); only when the tread is given.
             #[serde(skip_serializing_if = "Option::is_none")]
             pub steerability_margin: Option<f64>,
+            /// Slip resistance R_s = f_s·i·W, kN, included in `resistance_kn`; only with the
+            /// `slip_resistance = linear` variant (docs/MODEL.md §3, "Opt-in model variants").
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub slip_resistance_kn: Option<f64>,
         }
 
         /// A metric by its typed name: one per numeric field of [`Performance`], plus
@@ -107,9 +92,12 @@ macro_rules! performance {
             $( #[doc = $doc] $variant, )*
             /// steerability margin of skid steering (needs design.tread_m)
             SteerabilityMargin,
+            /// slip resistance, included in resistance_kn (0 unless slip_resistance = linear)
+            SlipResistanceKn,
         }
 
-        /// The metrics a problem file can constrain or optimise, in [`Metric`]'s order.
+        /// The metrics a problem file can constrain or optimise, in [`Metric`]'s order: one per
+        /// numeric field of [`Performance`], plus `steerability_margin` and `slip_resistance_kn`.
         pub const METRICS: &[MetricInfo] = &[
             $( MetricInfo { id: Metric::$variant, name: stringify!($field), unit: $unit, equation: $eq,
                             description: $doc, get: |p: &Performance| p.$field }, )*
@@ -117,6 +105,9 @@ macro_rules! performance {
                          equation: "Wong: 2(μ − f_r)/μ_l − L/T",
                          description: "steerability margin of skid steering (needs design.tread_m)",
                          get: |p: &Performance| p.steerability_margin.unwrap_or(f64::NAN) },
+            MetricInfo { id: Metric::SlipResistanceKn, name: "slip_resistance_kn", unit: "kN", equation: "R_s = f_s·i·W (variant)",
+                         description: "slip resistance, included in resistance_kn (0 unless slip_resistance = linear)",
+                         get: |p: &Performance| p.slip_resistance_kn.unwrap_or(0.0) },
         ];
     };
 }
@@ -288,6 +279,7 @@ pub fn evaluate(
     design.check()?;
     terrain.check()?;
     operating.check()?;
+    variant.check()?;
     evaluate_unchecked(design, terrain, operating.slip, variant)
 }
 
@@ -348,13 +340,13 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     // Step 10: segment slips (Eq. 8–11).
     let i_fi = slip::arc_slip_bounded(i, th_fi, th_ti, cos_fi, cos_ti);
     let i_rs = slip::arc_slip_bounded(i, th_rs, th_ti, cos_rs, cos_ti);
-    let i_mp = match variant {
-        Variant::Default => i,
-        Variant::Literal => slip::literal_main_slip(i_fi, i_rs),
+    let i_mp = match variant.reading {
+        Reading::Default => i,
+        Reading::Literal => slip::literal_main_slip(i_fi, i_rs),
     };
-    let law = match variant {
-        Variant::Default => t.shear_law,
-        Variant::Literal => ShearLaw::WongPeak,
+    let law = match variant.reading {
+        Reading::Default => t.shear_law,
+        Reading::Literal => ShearLaw::WongPeak,
     };
 
     // Steps 11–12: thrust (Eq. 12–20).
@@ -368,20 +360,39 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
     let f_rs = thrust::segment_thrust_kn(perim, l_rsb, p_rs, c, tan_phi, i_rs, k, law);
     let f_tt = f_fi + f_mp + f_rs;
 
-    // Step 13: compaction (Eq. 21–23), whole-track D_h.
+    // Step 13: compaction (Eq. 21–23), whole-track D_h. With the slip-sinkage variant the
+    // sinkage of the resistance terms is z·(1 + k_s·i); geometry and thrust keep Eq. 1–4's.
+    let z_res = [z_fi, z_mp, z_rs].map(|z| match variant.slip_resistance {
+        SlipResistance::SlipSinkage => resistance::slip_sinkage_m(z, variant.slip_sinkage_coeff, i),
+        SlipResistance::None | SlipResistance::Linear => z,
+    });
     let l_mp = (l - l_fib - l_rsb).max(0.0);
-    let works = [z_fi, z_mp, z_rs].map(|z| resistance::compaction_work_kn_m(z, m_m, k_p, d_h));
+    let works = z_res.map(|z| resistance::compaction_work_kn_m(z, m_m, k_p, d_h));
     let r_c = resistance::compaction_kn(b, l, [l_fib, l_mp, l_rsb], works);
 
-    // Step 14: bulldozing (Eq. 24–26).
+    // Step 14: bulldozing (Eq. 24–26); the front-only variant keeps the idler's alone.
     let n_phi = resistance::n_phi(phi);
-    let [rb_fi, rb_mp, rb_rs] =
-        [z_fi, z_mp, z_rs].map(|z| resistance::bulldozing_kn(b, z, t.bulk_density_kn_m3, c, n_phi));
+    let [rb_fi, rb_mp, rb_rs] = z_res.map(|z| resistance::bulldozing_kn(b, z, t.bulk_density_kn_m3, c, n_phi));
+    let [rb_mp, rb_rs] = match variant.bulldozing {
+        Bulldozing::All => [rb_mp, rb_rs],
+        Bulldozing::Front => [0.0, 0.0],
+    };
     let r_bull = rb_fi + rb_mp + rb_rs;
 
-    // Steps 15–16: internal and total resistance (Eq. 27–28), drawbar pull.
-    let r_in = resistance::internal_kn(w, d.speed_kmh);
-    let r_tm = r_c + r_bull + r_in;
+    // Steps 15–16: internal and total resistance (Eq. 27–28), drawbar pull; the variants'
+    // running-gear loss c_t·F_tt and slip resistance f_s·i·W.
+    let r_in = match variant.internal_resistance {
+        InternalResistance::Eq27 => resistance::internal_kn(w, d.speed_kmh),
+        InternalResistance::Thrust => resistance::thrust_internal_kn(variant.running_gear_loss_fraction, f_tt),
+    };
+    let r_s = match variant.slip_resistance {
+        SlipResistance::Linear => Some(resistance::slip_resistance_kn(variant.slip_resistance_coeff, i, w)),
+        SlipResistance::None | SlipResistance::SlipSinkage => None,
+    };
+    let r_tm = match r_s {
+        Some(r_s) => r_c + r_bull + r_in + r_s,
+        None => r_c + r_bull + r_in,
+    };
     let dp = f_tt - r_tm;
 
     // Step 17: powers and efficiency (Eq. 30–33).
@@ -490,6 +501,7 @@ pub fn evaluate_unchecked(d: &Design, t: &Terrain, i: f64, variant: Variant) -> 
         steerability_margin: d
             .tread_m
             .map(|tread| power::steerability_margin(mu, f_r, d.lateral_resistance_coeff, l, tread)),
+        slip_resistance_kn: r_s,
     })
 }
 
@@ -573,5 +585,99 @@ mod tests {
         for s in [0.0, 1.0, -0.1, f64::NAN] {
             assert!(evaluate(&Design::table6(), &t, &Operating { slip: s }, Variant::Default).is_err());
         }
+    }
+
+    /// Table 6 on `sepang-undrained-design` at 10 % slip with one switch on. The hand values take
+    /// the default reading's printed intermediate numbers (F_tt = 8.085510, R_c = 0.445384,
+    /// R_bull = 0.387965 of which 0.049648 at the idler, R_in = 0.504 kN) and apply the switch by
+    /// calculator.
+    fn table6_with(v: Variant) -> Performance {
+        let t = preset("sepang-undrained-design").unwrap().terrain;
+        evaluate(&Design::table6(), &t, &Operating { slip: 0.1 }, v).unwrap()
+    }
+
+    #[test]
+    fn running_gear_loss_replaces_eq27() {
+        let v = Variant {
+            internal_resistance: InternalResistance::Thrust,
+            running_gear_loss_fraction: 0.2,
+            ..Variant::Default
+        };
+        let p = table6_with(v);
+        // R_in = 0.2·8.085510 = 1.617102; R_tm = 0.445384 + 0.387965 + 1.617102 = 2.450451;
+        // DP = 5.635059; η = 0.9·5.635059/8.085510 = 0.627240.
+        assert!((p.thrust_kn - 8.085_510).abs() < 1e-6, "the thrust does not change");
+        assert!((p.internal_kn - 1.617_102).abs() < 1e-6);
+        assert!((p.resistance_kn - 2.450_451).abs() < 1e-6);
+        assert!((p.drawbar_pull_kn - 5.635_059).abs() < 1e-6);
+        assert!((p.tractive_efficiency - 0.627_240).abs() < 1e-6);
+        assert_eq!(p.slip_resistance_kn, None);
+    }
+
+    #[test]
+    fn front_only_bulldozing_keeps_the_idler_term() {
+        let p = table6_with(Variant { bulldozing: Bulldozing::Front, ..Variant::Default });
+        // R_bull = 0.049648 (the idler's); R_tm = 0.445384 + 0.049648 + 0.504 = 0.999032; DP = 7.086479.
+        assert!((p.bulldozing_kn - 0.049_648).abs() < 1e-6);
+        assert_eq!((p.bulldozing_main_kn, p.bulldozing_rear_kn), (0.0, 0.0));
+        assert!((p.resistance_kn - 0.999_032).abs() < 1e-6);
+        assert!((p.drawbar_pull_kn - 7.086_479).abs() < 1e-6);
+    }
+
+    #[test]
+    fn linear_slip_resistance_adds_fs_i_w() {
+        let v = Variant { slip_resistance: SlipResistance::Linear, slip_resistance_coeff: 0.1, ..Variant::Default };
+        let p = table6_with(v);
+        // R_s = 0.1·0.1·19.62 = 0.1962; R_tm = 1.337349 + 0.1962 = 1.533549; DP = 6.551961.
+        assert!((p.slip_resistance_kn.unwrap() - 0.1962).abs() < 1e-12);
+        assert!((p.resistance_kn - 1.533_549).abs() < 1e-6);
+        assert!((p.drawbar_pull_kn - 6.551_961).abs() < 1e-6);
+        assert_eq!((metric("slip_resistance_kn").unwrap().get)(&p), p.slip_resistance_kn.unwrap());
+        assert_eq!((metric("slip_resistance_kn").unwrap().get)(&table6_with(Variant::Default)), 0.0);
+    }
+
+    #[test]
+    fn slip_sinkage_enters_compaction_and_bulldozing_only() {
+        let v = Variant { slip_resistance: SlipResistance::SlipSinkage, slip_sinkage_coeff: 1.0, ..Variant::Default };
+        let p = table6_with(v);
+        let d = table6_with(Variant::Default);
+        // Each segment's z times 1.1 in C(z) = k_p z²/2 + 4m_m z³/(3D_h) (Eq. 23, the printed arc
+        // lengths) and in R_b(z) = 2B(γ_d z² N_φ + c z √N_φ): R_c = 0.541034, R_bull = 0.433444;
+        // R_tm = 1.478478; DP = 6.607033.
+        assert!((p.compaction_kn - 0.541_034).abs() < 1e-6);
+        assert!((p.bulldozing_kn - 0.433_444).abs() < 1e-6);
+        assert!((p.resistance_kn - 1.478_478).abs() < 1e-6);
+        assert!((p.drawbar_pull_kn - 6.607_033).abs() < 1e-6);
+        // Geometry, sinkage metrics and thrust keep Eq. 1–20's static sinkage.
+        assert_eq!(
+            (p.max_sinkage_m, p.entry_angle_deg, p.thrust_kn),
+            (d.max_sinkage_m, d.entry_angle_deg, d.thrust_kn)
+        );
+    }
+
+    #[test]
+    fn every_switch_off_is_the_reading_to_the_bit() {
+        for reading in [Reading::Default, Reading::Literal] {
+            let zeroed = Variant {
+                internal_resistance: InternalResistance::Eq27,
+                running_gear_loss_fraction: 0.0,
+                ..Variant::reading(reading)
+            };
+            assert_eq!(table6_with(zeroed), table6_with(Variant::reading(reading)));
+        }
+        // f_s = 0 and k_s = 0 give the reading's numbers except the reported zero slip resistance.
+        let lin0 = table6_with(Variant { slip_resistance: SlipResistance::Linear, ..Variant::Default });
+        assert_eq!(lin0.slip_resistance_kn, Some(0.0));
+        assert_eq!(Performance { slip_resistance_kn: None, ..lin0 }, table6_with(Variant::Default));
+        let ks0 = table6_with(Variant { slip_resistance: SlipResistance::SlipSinkage, ..Variant::Default });
+        assert_eq!(ks0, table6_with(Variant::Default));
+    }
+
+    #[test]
+    fn a_variant_parameter_out_of_range_is_a_typed_error() {
+        let t = preset("sepang-undrained-design").unwrap().terrain;
+        let v = Variant { slip_resistance: SlipResistance::Linear, slip_resistance_coeff: 0.5, ..Variant::Default };
+        let e = evaluate(&Design::table6(), &t, &Operating { slip: 0.1 }, v).unwrap_err();
+        assert_eq!(e.to_string(), "model.slip_resistance_coeff = 0.5 is outside the allowed range [0, 0.3]");
     }
 }
