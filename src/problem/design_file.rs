@@ -44,6 +44,12 @@ struct ObjectiveSlip {
 pub fn read_design_file(path: &Path) -> Result<DesignFile> {
     let text = read_text(path)?;
     let value: serde_json::Value = parse_json(&text, path)?;
+    design_from_value(&value, path)
+}
+
+/// [`read_design_file`] on JSON already parsed (the Python package's `design=` argument):
+/// `path` names it in errors.
+pub fn design_from_value(value: &serde_json::Value, path: &Path) -> Result<DesignFile> {
     let Some(obj) = value.as_object() else {
         return Err(Error::input(path, "design", "expected a JSON object: a result.json, a problem file or a design"));
     };

@@ -18,7 +18,7 @@ use crate::io::{parse_json, read_text};
 use crate::model::design::Design;
 use crate::model::terrain::{preset, preset_names, Preset, Terrain};
 use crate::model::{Operating, Variant};
-pub use design_file::{read_design_file, DesignFile};
+pub use design_file::{design_from_value, read_design_file, DesignFile};
 pub use resolve::SpecError;
 pub use schema::*;
 

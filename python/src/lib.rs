@@ -1,0 +1,682 @@
+//! The native half of the Python package `trackopt` (`trackopt._native`): a thin layer over the
+//! trackopt library. Every function returns what the matching command prints with
+//! `--format json`, parsed by Python's `json` module, so the keys and the numbers are the command
+//! line's; errors the command line exits 2 for raise `trackopt.ProblemError` (a `ValueError`) with
+//! the command line's message.
+//!
+//! `evaluate_many` is the one function with its own loop: many designs through
+//! `trackopt::model::evaluate`, in parallel (rayon) with the GIL released, into NumPy arrays.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyString};
+use rayon::prelude::*;
+
+use trackopt::commands::{self, Format};
+use trackopt::error::tidy;
+use trackopt::model::design::{
+    DesignField, DESIGN_FIELDS, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE, SUPPORT_ROLLERS_RANGE,
+};
+use trackopt::model::{evaluate, Design, Operating, Terrain, Variant, METRICS};
+use trackopt::opt::spec::{OptSpec, Sense, SlipPoint};
+use trackopt::problem::{design_from_value, read_design_file, DesignFile, Problem};
+use trackopt::progress::{Progress, Quiet};
+use trackopt::Error;
+
+create_exception!(
+    trackopt,
+    ProblemError,
+    PyValueError,
+    "A problem, design or argument that trackopt refuses (the command line's exit code 2).\n\n\
+     The message is the command line's, naming the file, the field, the value and the allowed \
+     range. Attributes: `field` (the dotted path of the field, or None) and `exit_code` (2)."
+);
+
+/// The name a problem given as a dict goes by in messages; relative paths inside it resolve
+/// against the current folder (as for a problem read from standard input).
+const DICT_NAME: &str = "<dict>";
+/// The name a design given as a dict goes by in messages.
+const DESIGN_DICT_NAME: &str = "<design>";
+
+/// A library error as a Python exception: bad input (exit code 2) as [`ProblemError`], anything
+/// else as `RuntimeError`; the message is the one the binary prints after `error: `.
+fn to_py(e: &Error) -> PyErr {
+    let message = e.message();
+    if e.exit_code() != 2 {
+        return PyRuntimeError::new_err(message);
+    }
+    let field = match e {
+        Error::Input { field, .. } if !field.is_empty() => Some(field.clone()),
+        Error::Json { path, .. } if !path.is_empty() && path != "." => Some(path.clone()),
+        _ => None,
+    };
+    let err = ProblemError::new_err(message);
+    Python::attach(|py| {
+        let value = err.value(py);
+        // Setting attributes on a fresh exception object cannot fail short of memory exhaustion.
+        let _ = value.setattr("field", field);
+        let _ = value.setattr("exit_code", 2);
+    });
+    err
+}
+
+fn problem_error(message: String) -> PyErr {
+    to_py(&Error::Argument(message))
+}
+
+/// Parses JSON text into Python objects with the `json` module (the command line's JSON, read as
+/// any Python user would read it).
+fn loads<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// A Python mapping as JSON text (`json.dumps`, indented so that a message's line and column
+/// point somewhere readable).
+fn dumps(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    let py = obj.py();
+    let dict = py.import("builtins")?.getattr("dict")?.call1((obj,))?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("indent", 2)?;
+    py.import("json")?.getattr("dumps")?.call((dict,), Some(&kwargs))?.extract()
+}
+
+fn is_mapping(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+    let py = obj.py();
+    let mapping = py.import("collections.abc")?.getattr("Mapping")?;
+    obj.is_instance(&mapping)
+}
+
+/// A checked problem: a problem file (a path) or the same JSON as a dict, parsed and checked
+/// once. A bad problem raises `trackopt.ProblemError` with the command line's message.
+///
+/// ```python
+/// p = trackopt.Problem("problems/sepang-buildable.json")
+/// p = trackopt.Problem({"terrain": "sepang-undrained-design", "design": {...}})
+/// ```
+///
+/// A dict is named `<dict>` in messages, and relative paths inside it (`terrain.file`,
+/// `validation.data`, `calibrate.data`) resolve against the current folder.
+#[pyclass(name = "Problem", module = "trackopt", frozen)]
+struct PyProblem {
+    inner: Problem,
+    /// The file it was read from; `None` for a dict.
+    path: Option<PathBuf>,
+}
+
+#[pymethods]
+impl PyProblem {
+    #[new]
+    #[pyo3(signature = (path_or_dict))]
+    fn new(path_or_dict: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if is_mapping(path_or_dict)? {
+            let text = dumps(path_or_dict)?;
+            let inner = Problem::from_json(&text, Path::new(DICT_NAME)).map_err(|e| to_py(&e))?;
+            return Ok(PyProblem { inner, path: None });
+        }
+        let Ok(path) = path_or_dict.extract::<PathBuf>() else {
+            return Err(PyTypeError::new_err(format!(
+                "trackopt.Problem takes a path (str or os.PathLike) or a dict, not {}",
+                path_or_dict.get_type().name()?
+            )));
+        };
+        let inner = Problem::from_file(&path).map_err(|e| to_py(&e))?;
+        Ok(PyProblem { inner, path: Some(path) })
+    }
+
+    /// The problem's name (its `name`, else the file's stem).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// The file the problem was read from, or None for a dict.
+    #[getter]
+    fn path(&self) -> Option<String> {
+        self.path.as_ref().map(|p| p.display().to_string())
+    }
+
+    /// The problem file as a dict (its JSON as read, without defaults filled in).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let text = serde_json::to_string(&self.inner.raw).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        loads(py, &text)
+    }
+
+    /// The optimisation problem as the adapters read it: `variables` (name, min, max, integer),
+    /// `fixed` (variables with min = max, and their value), `constraints` (metric, min, max, unit),
+    /// `objective` (metric, sense, unit, slip or peak_over_slip), `reliability` (whether a
+    /// chance constraint is set). Raises ProblemError when the problem is not an optimisation
+    /// problem (as `trackopt solve` would).
+    fn optimisation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let spec = OptSpec::from_problem(self.inner.clone()).map_err(|e| to_py(&e))?;
+        let out = PyDict::new(py);
+        let vars = PyList::empty(py);
+        let fixed = PyDict::new(py);
+        let raw_vars = self.inner.raw.variables.clone().unwrap_or_default();
+        for v in &spec.variables {
+            let d = PyDict::new(py);
+            d.set_item("name", v.field.name)?;
+            d.set_item("min", v.lower)?;
+            d.set_item("max", v.upper)?;
+            d.set_item("integer", false)?;
+            vars.append(d)?;
+        }
+        for name in raw_vars.keys() {
+            if let Some(f) = Design::field(name) {
+                if !spec.variables.iter().any(|v| v.field.name == f.name) {
+                    fixed.set_item(f.name, (f.get)(&spec.base))?;
+                }
+            }
+        }
+        let mut ints = vec![("road_wheels", spec.road_wheels)];
+        if let Some(t) = spec.sprocket_teeth {
+            ints.push(("sprocket_teeth", t));
+        }
+        for (name, r) in ints {
+            if r.lower < r.upper {
+                let d = PyDict::new(py);
+                d.set_item("name", name)?;
+                d.set_item("min", r.lower)?;
+                d.set_item("max", r.upper)?;
+                d.set_item("integer", true)?;
+                vars.append(d)?;
+            } else {
+                fixed.set_item(name, r.lower)?;
+            }
+        }
+        out.set_item("variables", vars)?;
+        out.set_item("fixed", fixed)?;
+        let cons = PyList::empty(py);
+        for c in &spec.constraints {
+            let d = PyDict::new(py);
+            d.set_item("metric", c.metric.name)?;
+            d.set_item("min", c.lower)?;
+            d.set_item("max", c.upper)?;
+            d.set_item("unit", c.metric.unit)?;
+            cons.append(d)?;
+        }
+        out.set_item("constraints", cons)?;
+        let obj = PyDict::new(py);
+        obj.set_item("metric", spec.objective.metric.name)?;
+        obj.set_item("unit", spec.objective.metric.unit)?;
+        obj.set_item("sense", if spec.objective.sense == Sense::Maximize { "maximize" } else { "minimize" })?;
+        match spec.objective.slip {
+            SlipPoint::Fixed(s) => {
+                obj.set_item("slip", s)?;
+                obj.set_item("peak_over_slip", py.None())?;
+            }
+            SlipPoint::PeakOver(lo, hi) => {
+                obj.set_item("slip", py.None())?;
+                obj.set_item("peak_over_slip", (lo, hi))?;
+            }
+        }
+        out.set_item("objective", obj)?;
+        out.set_item("reliability", spec.chance.is_some())?;
+        Ok(out.into_any())
+    }
+
+    fn __repr__(&self) -> String {
+        match &self.path {
+            Some(p) => format!("trackopt.Problem({:?}: {})", self.inner.name, p.display()),
+            None => format!("trackopt.Problem({:?}: from a dict)", self.inner.name),
+        }
+    }
+}
+
+/// Progress of a long run on standard error (`progress=True`): one line, rewritten in place.
+#[derive(Default)]
+struct StderrProgress {
+    label: Mutex<String>,
+    total: AtomicU64,
+    done: AtomicU64,
+}
+
+impl StderrProgress {
+    fn show(&self) {
+        let label = self.label.lock().map(|l| l.clone()).unwrap_or_default();
+        let done = self.done.load(Ordering::Relaxed);
+        match self.total.load(Ordering::Relaxed) {
+            0 => eprint!("\r{label}: {done}"),
+            total => eprint!("\r{label}: {done}/{total}"),
+        }
+    }
+}
+
+impl Progress for StderrProgress {
+    fn begin(&self, label: &str, total: Option<u64>) {
+        if let Ok(mut l) = self.label.lock() {
+            *l = label.to_string();
+        }
+        self.total.store(total.unwrap_or(0), Ordering::Relaxed);
+        self.done.store(0, Ordering::Relaxed);
+        self.show();
+    }
+    fn set(&self, done: u64) {
+        self.done.store(done, Ordering::Relaxed);
+        self.show();
+    }
+    fn step(&self) {
+        self.done.fetch_add(1, Ordering::Relaxed);
+        self.show();
+    }
+    fn finish(&self) {
+        eprintln!();
+    }
+}
+
+fn progress_of(on: bool) -> Box<dyn Progress + Send> {
+    if on {
+        Box::new(StderrProgress::default())
+    } else {
+        Box::new(Quiet)
+    }
+}
+
+/// A `design=` argument: None, a path (a solve's result.json, a problem file or a bare design, as
+/// `--design FILE`), or the same JSON as a dict.
+fn design_arg(design: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignFile>> {
+    let Some(d) = design else { return Ok(None) };
+    if d.is_none() {
+        return Ok(None);
+    }
+    if is_mapping(d)? {
+        let text = dumps(d)?;
+        let name = Path::new(DESIGN_DICT_NAME);
+        let value: serde_json::Value = trackopt::io::parse_json(&text, name).map_err(|e: Error| to_py(&e))?;
+        return design_from_value(&value, name).map(Some).map_err(|e| to_py(&e));
+    }
+    let Ok(path) = d.extract::<PathBuf>() else {
+        return Err(PyTypeError::new_err(format!(
+            "design= takes None, a path (str or os.PathLike) or a dict, not {}",
+            d.get_type().name()?
+        )));
+    };
+    read_design_file(&path).map(Some).map_err(|e| to_py(&e))
+}
+
+/// The problem with a design argument and a slip applied, as `eval --design FILE --slip S` does:
+/// a result's slip unless `slip` is given.
+fn with_design(problem: &PyProblem, design: Option<&Bound<'_, PyAny>>, slip: Option<f64>) -> PyResult<Problem> {
+    let mut p = problem.inner.clone();
+    let mut slip = slip;
+    if let Some(d) = design_arg(design)? {
+        slip = slip.or(d.slip);
+        p = p.with_design(&d);
+    }
+    commands::eval::apply(&mut p, slip).map_err(|e| to_py(&e))?;
+    Ok(p)
+}
+
+/// One design at one slip: the dict `trackopt eval --format json` prints (`name`, `model`,
+/// `design`, `terrain`, `performance`).
+///
+/// `design`: None (the problem's design), a path (a solve's result.json, a problem file or a bare
+/// design object, as `eval --design FILE`), or the same JSON as a dict (so the dict `solve`
+/// returns works). `slip`: a fraction in (0, 1) in place of the problem's (and of a result's)
+/// slip. A design the model refuses raises ProblemError.
+#[pyfunction(name = "evaluate")]
+#[pyo3(signature = (problem, design=None, slip=None))]
+fn evaluate_one<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    design: Option<&Bound<'py, PyAny>>,
+    slip: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let p = with_design(problem, design, slip)?;
+    let out = commands::eval::run(p, &commands::eval::EvalOptions { slip: None, format: Format::Json })
+        .map_err(|e| to_py(&e))?;
+    loads(py, &out)
+}
+
+/// The solve: the dict `trackopt solve --format json` prints. `seed` overrides `solver.seed`;
+/// `progress=True` counts the integer branches on standard error. An infeasible problem returns
+/// its dict (status `infeasible`, the least-violation design) and raises nothing. The GIL is
+/// released while it runs.
+#[pyfunction]
+#[pyo3(signature = (problem, seed=None, progress=false))]
+fn solve<'py>(py: Python<'py>, problem: &PyProblem, seed: Option<u64>, progress: bool) -> PyResult<Bound<'py, PyAny>> {
+    let mut p = problem.inner.clone();
+    if let Some(seed) = seed {
+        p.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
+    }
+    let bar = progress_of(progress);
+    let run = py.detach(move || {
+        commands::solve::run(p, &commands::solve::SolveOptions { format: Format::Json, out: None }, bar.as_ref())
+            .map(|r| r.output)
+    });
+    loads(py, &run.map_err(|e| to_py(&e))?)
+}
+
+/// Sensitivity around the chosen design: the dict `trackopt sensitivity --format json` prints.
+/// `design`: None (the optimum of an optimisation problem, else the problem's design) or a path
+/// (a solve's result.json, as `--design FILE`). `samples` (a power of two) and `seed` override the
+/// problem's `sensitivity` section. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (problem, design=None, samples=None, seed=None, progress=false))]
+fn sensitivity<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    design: Option<PathBuf>,
+    samples: Option<usize>,
+    seed: Option<u64>,
+    progress: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    if let Some(d) = &design {
+        read_design_file(d).map_err(|e| to_py(&e))?;
+    }
+    let p = problem.inner.clone();
+    let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format: Format::Json, out: None };
+    let bar = progress_of(progress);
+    let run = py.detach(move || commands::sensitivity::run(&p, &opts, bar.as_ref()).map(|(text, _)| text));
+    loads(py, &run.map_err(|e| to_py(&e))?)
+}
+
+/// Slip curves: the dict `trackopt sweep --format json` prints (`name`, `model`, `peak`, `rows`),
+/// from slip `start` to `stop` by `step` (the command's `--from`, `--to`, `--step`). `design` as
+/// for `evaluate`.
+#[pyfunction]
+#[pyo3(signature = (problem, design=None, start=0.01, stop=0.50, step=0.01))]
+fn sweep<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    design: Option<&Bound<'py, PyAny>>,
+    start: f64,
+    stop: f64,
+    step: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let p = with_design(problem, design, None)?;
+    let opts = commands::sweep::SweepOptions { from: start, to: stop, step, format: Format::Json };
+    loads(py, &commands::sweep::run(p, &opts).map_err(|e| to_py(&e))?)
+}
+
+/// Calibration to field data: the dict `trackopt calibrate --format json` prints. Nothing is
+/// written. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (problem, progress=false))]
+fn calibrate<'py>(py: Python<'py>, problem: &PyProblem, progress: bool) -> PyResult<Bound<'py, PyAny>> {
+    let p = problem.inner.clone();
+    let bar = progress_of(progress);
+    let run = py.detach(move || commands::calibrate::run(p, Format::Json, None, bar.as_ref()));
+    loads(py, &run.map_err(|e| to_py(&e))?)
+}
+
+/// The model against the problem's field data: the dict `trackopt validate --format json` prints.
+#[pyfunction]
+fn validate<'py>(py: Python<'py>, problem: &PyProblem) -> PyResult<Bound<'py, PyAny>> {
+    let out = commands::validate::run(problem.inner.clone(), Format::Json).map_err(|e| to_py(&e))?;
+    loads(py, &out)
+}
+
+/// The terrain presets (the paper's Table 1): the list `trackopt presets --format json` prints.
+#[pyfunction]
+fn presets(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    loads(py, &commands::presets::run(Format::Json).map_err(|e| to_py(&e))?)
+}
+
+/// The JSON Schema of problem files, as `trackopt schema` prints it.
+#[pyfunction]
+fn schema(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    loads(py, &commands::schema::schema())
+}
+
+/// The metrics, in the order of the model's output: a list of dicts with `name`, `unit`,
+/// `equation` and `description`. Every one is a key of `evaluate(...)["performance"]` (except
+/// `steerability_margin` without `design.tread_m`) and of `evaluate_many`'s result.
+#[pyfunction]
+fn metrics(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for m in METRICS {
+        let d = PyDict::new(py);
+        d.set_item("name", m.name)?;
+        d.set_item("unit", m.unit)?;
+        d.set_item("equation", m.equation)?;
+        d.set_item("description", m.description)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// One design field `evaluate_many` takes as a column.
+#[derive(Clone, Copy)]
+enum Column {
+    /// A continuous field of [`DESIGN_FIELDS`]; the sprocket diameter also drops the teeth.
+    Float(&'static DesignField),
+    /// A whole-number field, with its accepted range (for the message of a non-integral value).
+    Int(&'static str, (u32, u32), fn(&mut Design, u32)),
+    /// `support_roller_diameter_m` (checked only when there are rollers).
+    SupportRollerDiameter,
+    /// `tread_m`; NaN means "not given".
+    Tread,
+}
+
+/// The fields `evaluate_many` accepts, as (name, integer).
+fn column_names() -> Vec<(&'static str, bool)> {
+    let mut v: Vec<(&'static str, bool)> = DESIGN_FIELDS.iter().map(|f| (f.name, false)).collect();
+    v.extend([
+        ("road_wheels", true),
+        ("sprocket_teeth", true),
+        ("support_rollers", true),
+        ("support_roller_diameter_m", false),
+        ("tread_m", false),
+    ]);
+    v
+}
+
+fn column(name: &str) -> Option<Column> {
+    if let Some(f) = Design::field(name) {
+        return Some(Column::Float(f));
+    }
+    Some(match name {
+        "road_wheels" => Column::Int("road_wheels", ROAD_WHEELS_RANGE, |d, v| d.road_wheels = v),
+        "sprocket_teeth" => Column::Int("sprocket_teeth", SPROCKET_TEETH_RANGE, |d, v| d.sprocket_teeth = Some(v)),
+        "support_rollers" => Column::Int("support_rollers", SUPPORT_ROLLERS_RANGE, |d, v| d.support_rollers = v),
+        "support_roller_diameter_m" => Column::SupportRollerDiameter,
+        "tread_m" => Column::Tread,
+        _ => return None,
+    })
+}
+
+/// Applies one column's value to a design; a whole-number field given a value that is not one is
+/// refused with a message in the model's words. (Messages are [`tidy`]: as the command line prints them.)
+fn apply_column(d: &mut Design, c: Column, v: f64) -> Result<(), String> {
+    match c {
+        Column::Float(f) => {
+            (f.set)(d, v);
+            if f.name == "sprocket_pitch_diameter_m" {
+                d.sprocket_teeth = None;
+            }
+        }
+        Column::Int(name, (lo, hi), set) => {
+            if !(v.is_finite() && v.fract() == 0.0 && v >= 0.0 && v <= f64::from(u32::MAX)) {
+                return Err(tidy(&format!(
+                    "design.{name} = {v} is not a whole number in the allowed range [{lo}, {hi}]"
+                )));
+            }
+            set(d, v as u32);
+        }
+        Column::SupportRollerDiameter => d.support_roller_diameter_m = v,
+        Column::Tread => d.tread_m = if v.is_nan() { None } else { Some(v) },
+    }
+    Ok(())
+}
+
+/// Rows per parallel task of `evaluate_many`.
+const BLOCK: usize = 1024;
+
+/// The columns of `evaluate_many`: one per metric, the ok flags and the reasons.
+type Many = (Vec<Vec<f64>>, Vec<bool>, Vec<Option<String>>);
+
+/// Evaluates `n` designs, each the base design with row `i` of every column applied, at
+/// `slips[i]` (or `slip`). Parallel over blocks of rows; each block writes its own slices.
+fn evaluate_rows(
+    base: &Design,
+    terrain: &Terrain,
+    variant: Variant,
+    columns: &[(Column, &[f64])],
+    slip: f64,
+    slips: Option<&[f64]>,
+    n: usize,
+) -> Many {
+    let mut out: Vec<Vec<f64>> = METRICS.iter().map(|_| vec![0.0; n]).collect();
+    let mut ok = vec![false; n];
+    let mut reasons: Vec<Option<String>> = vec![None; n];
+    let blocks = n.div_ceil(BLOCK);
+    let mut by_block: Vec<Vec<&mut [f64]>> = (0..blocks).map(|_| Vec::with_capacity(METRICS.len())).collect();
+    for col in &mut out {
+        for (b, chunk) in col.chunks_mut(BLOCK).enumerate() {
+            by_block[b].push(chunk);
+        }
+    }
+    by_block.into_par_iter().zip(ok.par_chunks_mut(BLOCK)).zip(reasons.par_chunks_mut(BLOCK)).enumerate().for_each(
+        |(b, ((mut cols, ok), reasons))| {
+            for j in 0..ok.len() {
+                let i = b * BLOCK + j;
+                let mut d = *base;
+                let applied = columns.iter().try_for_each(|&(c, values)| apply_column(&mut d, c, values[i]));
+                let slip = slips.map_or(slip, |s| s[i]);
+                let result = applied.and_then(|()| {
+                    evaluate(&d, terrain, &Operating { slip }, variant).map_err(|e| tidy(&e.to_string()))
+                });
+                match result {
+                    Ok(p) => {
+                        for (col, m) in cols.iter_mut().zip(METRICS) {
+                            col[j] = (m.get)(&p);
+                        }
+                        ok[j] = true;
+                    }
+                    Err(reason) => {
+                        for col in &mut cols {
+                            col[j] = f64::NAN;
+                        }
+                        reasons[j] = Some(reason);
+                    }
+                }
+            }
+        },
+    );
+    (out, ok, reasons)
+}
+
+/// The native `evaluate_many` (the package's `trackopt.evaluate_many` converts the mapping):
+/// `names` and `columns` are the design fields and their float64 arrays, all of length `n`;
+/// `slips` a float64 array of length `n`, or None for `slip` (None: the problem's slip).
+#[pyfunction]
+#[pyo3(signature = (problem, names, columns, n, slip=None, slips=None))]
+fn evaluate_many_columns<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+    n: usize,
+    slip: Option<f64>,
+    slips: Option<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = &problem.inner;
+    if names.len() != columns.len() {
+        return Err(PyValueError::new_err("names and columns differ in length"));
+    }
+    let mut cols: Vec<(Column, &[f64])> = Vec::with_capacity(names.len());
+    for (name, array) in names.iter().zip(&columns) {
+        let Some(c) = column(name) else {
+            let valid: Vec<&str> = column_names().iter().map(|(n, _)| *n).collect();
+            return Err(problem_error(format!(
+                "designs: unknown design field `{name}`; valid fields: {}",
+                valid.join(", ")
+            )));
+        };
+        let values = array.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        if values.len() != n {
+            return Err(problem_error(format!(
+                "designs.{name} has {} values, the other fields {n}: every field needs one value per design",
+                values.len()
+            )));
+        }
+        cols.push((c, values));
+    }
+    let given = |n: &str| names.iter().any(|x| x == n);
+    if given("sprocket_teeth") && given("sprocket_pitch_diameter_m") {
+        return Err(problem_error(
+            "designs: give `sprocket_teeth` or `sprocket_pitch_diameter_m`, not both".to_string(),
+        ));
+    }
+    let slip = slip.unwrap_or(p.operating.slip);
+    if slips.is_none() {
+        Operating { slip }.check().map_err(|e| problem_error(format!("slip: {e}")))?;
+    }
+    let slips_slice = match &slips {
+        Some(s) => {
+            let s = s.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+            if s.len() != n {
+                return Err(problem_error(format!(
+                    "slip has {} values and the designs {n}: give one slip, or one per design",
+                    s.len()
+                )));
+            }
+            Some(s)
+        }
+        None => None,
+    };
+    let (base, terrain, variant) = (p.design, p.terrain, p.variant);
+    let (out, ok, reasons) = py.detach(|| evaluate_rows(&base, &terrain, variant, &cols, slip, slips_slice, n));
+    let dict = PyDict::new(py);
+    for (m, col) in METRICS.iter().zip(out) {
+        dict.set_item(m.name, PyArray1::from_vec(py, col))?;
+    }
+    dict.set_item("ok", PyArray1::from_vec(py, ok))?;
+    let empty = PyString::intern(py, "").into_any().unbind();
+    let reasons: Vec<Py<PyAny>> = reasons
+        .into_iter()
+        .map(|r| match r {
+            None => empty.clone_ref(py),
+            Some(s) => PyString::new(py, &s).into_any().unbind(),
+        })
+        .collect();
+    dict.set_item("reason", PyArray1::from_vec(py, reasons))?;
+    Ok(dict)
+}
+
+/// The design fields `evaluate_many` takes: a list of dicts with `name`, `integer`, and for the
+/// continuous fields of the model's domain `min` and `max`.
+#[pyfunction]
+fn design_fields(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for (name, integer) in column_names() {
+        let d = PyDict::new(py);
+        d.set_item("name", name)?;
+        d.set_item("integer", integer)?;
+        let range = match column(name) {
+            Some(Column::Float(f)) => Some((f.range.lo, f.range.hi)),
+            Some(Column::Int(_, (lo, hi), _)) => Some((f64::from(lo), f64::from(hi))),
+            _ => None,
+        };
+        d.set_item("min", range.map(|r| r.0))?;
+        d.set_item("max", range.map(|r| r.1))?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// trackopt's native module; `import trackopt` is the package to use.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ProblemError", m.py().get_type::<ProblemError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<PyProblem>()?;
+    m.add_function(wrap_pyfunction!(evaluate_one, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_many_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(solve, m)?)?;
+    m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(schema, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(design_fields, m)?)?;
+    Ok(())
+}

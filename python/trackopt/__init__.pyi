@@ -1,0 +1,44 @@
+"""Type stubs of the package trackopt (docstrings: `help(trackopt.evaluate)` and friends)."""
+
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from ._native import (
+    Problem as Problem,
+    ProblemError as ProblemError,
+    design_fields as design_fields,
+    metrics as metrics,
+    presets as presets,
+    schema as schema,
+)
+
+__version__: str
+__all__: List[str]
+
+ProblemLike = Union[Problem, str, "os.PathLike[str]", Mapping[str, Any]]
+DesignArg = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
+
+def evaluate(problem: ProblemLike, design: DesignArg = None, slip: Optional[float] = None) -> Dict[str, Any]: ...
+def solve(problem: ProblemLike, seed: Optional[int] = None, progress: bool = False) -> Dict[str, Any]: ...
+def evaluate_many(
+    problem: ProblemLike,
+    designs: Mapping[str, Union[Sequence[float], npt.ArrayLike]],
+    slip: Union[None, float, npt.ArrayLike] = None,
+) -> Dict[str, np.ndarray]: ...
+def sensitivity(
+    problem: ProblemLike,
+    design: Union[None, str, "os.PathLike[str]"] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    progress: bool = False,
+) -> Dict[str, Any]: ...
+def sweep(
+    problem: ProblemLike, design: DesignArg = None, start: float = 0.01, stop: float = 0.50, step: float = 0.01
+) -> Dict[str, Any]: ...
+def calibrate(problem: ProblemLike, progress: bool = False) -> Dict[str, Any]: ...
+def validate(problem: ProblemLike) -> Dict[str, Any]: ...
+def _problem(problem: ProblemLike) -> Problem: ...
+def _refuse(message: str, field: Optional[str]) -> ProblemError: ...

@@ -1,0 +1,55 @@
+"""Type stubs of trackopt's native module (use the package `trackopt`)."""
+
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class ProblemError(ValueError):
+    """A problem, design or argument that trackopt refuses (the command line's exit code 2)."""
+
+    field: Optional[str]
+    exit_code: int
+
+class Problem:
+    """A checked problem: a problem file (a path) or the same JSON as a dict."""
+
+    def __init__(self, path_or_dict: Union[str, "os.PathLike[str]", Mapping[str, Any]]) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def path(self) -> Optional[str]: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def optimisation(self) -> Dict[str, Any]: ...
+
+DesignArg = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
+
+def evaluate(problem: Problem, design: DesignArg = None, slip: Optional[float] = None) -> Dict[str, Any]: ...
+def evaluate_many_columns(
+    problem: Problem,
+    names: Sequence[str],
+    columns: Sequence[npt.NDArray[np.float64]],
+    n: int,
+    slip: Optional[float] = None,
+    slips: Optional[npt.NDArray[np.float64]] = None,
+) -> Dict[str, np.ndarray]: ...
+def solve(problem: Problem, seed: Optional[int] = None, progress: bool = False) -> Dict[str, Any]: ...
+def sensitivity(
+    problem: Problem,
+    design: Union[None, str, "os.PathLike[str]"] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    progress: bool = False,
+) -> Dict[str, Any]: ...
+def sweep(
+    problem: Problem, design: DesignArg = None, start: float = 0.01, stop: float = 0.50, step: float = 0.01
+) -> Dict[str, Any]: ...
+def calibrate(problem: Problem, progress: bool = False) -> Dict[str, Any]: ...
+def validate(problem: Problem) -> Dict[str, Any]: ...
+def presets() -> List[Dict[str, Any]]: ...
+def schema() -> Dict[str, Any]: ...
+def metrics() -> List[Dict[str, str]]: ...
+def design_fields() -> List[Dict[str, Any]]: ...
