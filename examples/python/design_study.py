@@ -1,7 +1,7 @@
 """A design study of sepang-buildable with the Python package (`pip install .` first).
 
-Maps the tractive efficiency eta over track width x contact length with evaluate_many (every other
-field at the problem's design), marks where the problem's limits hold, solves the problem, and
+Solves the problem, maps the tractive efficiency eta over track width x contact length with
+evaluate_many (every other variable at the optimum), marks where the problem's limits hold, and
 draws the map with the optimum when matplotlib is installed:
 
     python examples/python/design_study.py [--out design_study.png]
@@ -26,31 +26,34 @@ def main() -> None:
 
     p = trackopt.Problem(PROBLEM)
     spec = p.optimisation()
-    bounds = {v["name"]: (v["min"], v["max"]) for v in spec["variables"]}
-    widths = np.linspace(*bounds["track_width_m"], 81)
-    lengths = np.linspace(*bounds["contact_length_m"], 91)
-    B, L = np.meshgrid(widths, lengths)
-    r = trackopt.evaluate_many(p, {"track_width_m": B.ravel(), "contact_length_m": L.ravel()},
-                               slip=spec["objective"]["slip"])
-    eta = r["tractive_efficiency"].reshape(B.shape)
-    keeps = r["ok"].copy()
-    for c in spec["constraints"]:
-        v = r[c["metric"]]
-        if c["min"] is not None:
-            keeps &= v >= c["min"]
-        if c["max"] is not None:
-            keeps &= v <= c["max"]
-    keeps = keeps.reshape(B.shape)
-    print(f"{p.name}: {B.size} designs (B x L), {int((~r['ok']).sum())} refused by the model, "
-          f"{int(keeps.sum())} keep every limit with the rest of the design as given")
-    if keeps.any():
-        k = np.unravel_index(np.where(keeps, eta, -np.inf).argmax(), eta.shape)
-        print(f"best on the grid within the limits: eta {eta[k]:.4f} at B = {B[k]:.3f} m, L = {L[k]:.3f} m")
-
     s = trackopt.solve(p)
     d = s["design"]
     print(f"solve: {s['status']}, eta {s['objective']['value']:.4f} at B = {d['track_width_m']:.3f} m, "
           f"L = {d['contact_length_m']:.3f} m, {d['road_wheels']} road wheels, {d.get('sprocket_teeth')} teeth")
+
+    # The map: B x L over their bounds, every other variable at the optimum.
+    bounds = {v["name"]: (v["min"], v["max"]) for v in spec["variables"]}
+    widths = np.linspace(*bounds["track_width_m"], 81)
+    lengths = np.linspace(*bounds["contact_length_m"], 91)
+    B, L = np.meshgrid(widths, lengths)
+    designs = {k: np.full(B.size, float(d[k])) for k in bounds if k not in ("track_width_m", "contact_length_m")}
+    designs.update(track_width_m=B.ravel(), contact_length_m=L.ravel())
+    r = trackopt.evaluate_many(p, designs, slip=s["objective"]["slip"])
+    eta = r["tractive_efficiency"].reshape(B.shape)
+    # A limit holds as the solver judges it: within 1e-7 of its scale (|limit|, or 0.01 for 0).
+    keeps = r["ok"].copy()
+    for c in spec["constraints"]:
+        v = r[c["metric"]]
+        if c["min"] is not None:
+            keeps &= v >= c["min"] - 1e-7 * (abs(c["min"]) or 1e-2)
+        if c["max"] is not None:
+            keeps &= v <= c["max"] + 1e-7 * (abs(c["max"]) or 1e-2)
+    keeps = keeps.reshape(B.shape)
+    print(f"map: {B.size} designs (B x L, the rest at the optimum), {int((~r['ok']).sum())} refused by the model, "
+          f"{int(keeps.sum())} keep every limit")
+    if keeps.any():
+        k = np.unravel_index(np.where(keeps, eta, -np.inf).argmax(), eta.shape)
+        print(f"best on the grid within the limits: eta {eta[k]:.4f} at B = {B[k]:.3f} m, L = {L[k]:.3f} m")
 
     try:
         import matplotlib
@@ -63,11 +66,17 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(7, 5))
     cs = ax.contourf(B, L, eta, levels=20, cmap="viridis")
     fig.colorbar(cs, ax=ax, label="tractive efficiency η")
-    ax.contour(B, L, keeps.astype(float), levels=[0.5], colors="white", linewidths=1.5)
-    ax.plot(d["track_width_m"], d["contact_length_m"], "r*", markersize=14, label="optimum (all variables free)")
+    if keeps.any() and not keeps.all():
+        ax.contour(B, L, keeps.astype(float), levels=[0.5], colors="white", linewidths=1.5)
+    sinkage = r["max_sinkage_m"].reshape(B.shape)
+    limit = next((c["max"] for c in spec["constraints"] if c["metric"] == "max_sinkage_m"), None)
+    if limit is not None:
+        cl = ax.contour(B, L, sinkage, levels=[limit], colors="red", linestyles="dashed")
+        ax.clabel(cl, fmt={limit: f"max sinkage {limit} m"})
+    ax.plot(d["track_width_m"], d["contact_length_m"], "r*", markersize=16, clip_on=False, zorder=5, label="optimum")
     ax.set_xlabel("track width B, m")
     ax.set_ylabel("contact length L, m")
-    ax.set_title(f"{p.name}: η at slip {spec['objective']['slip']} (white: edge of the limits)")
+    ax.set_title(f"{p.name}: η at slip {spec['objective']['slip']}, other variables at the optimum")
     ax.legend(loc="lower right")
     fig.savefig(args.out, dpi=120, bbox_inches="tight")
     print(f"wrote {args.out}")

@@ -628,12 +628,14 @@ fn evaluate_many_columns<'py>(
         dict.set_item(m.name, PyArray1::from_vec(py, col))?;
     }
     dict.set_item("ok", PyArray1::from_vec(py, ok))?;
+    // One Python str per distinct message (designs refused for the same reason share it).
     let empty = PyString::intern(py, "").into_any().unbind();
+    let mut seen: std::collections::HashMap<String, Py<PyAny>> = std::collections::HashMap::new();
     let reasons: Vec<Py<PyAny>> = reasons
         .into_iter()
         .map(|r| match r {
             None => empty.clone_ref(py),
-            Some(s) => PyString::new(py, &s).into_any().unbind(),
+            Some(s) => seen.entry(s).or_insert_with_key(|s| PyString::new(py, s).into_any().unbind()).clone_ref(py),
         })
         .collect();
     dict.set_item("reason", PyArray1::from_vec(py, reasons))?;
