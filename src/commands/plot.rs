@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use super::sweep::SweepOptions;
 use crate::error::{Error, Result};
 use crate::io::write_atomic_bytes;
+use crate::model::Metric;
 use crate::opt::front::{footprint_front, footprint_limits};
 use crate::opt::given::given;
-use crate::opt::solve::Solution;
+use crate::opt::solve::Optimum;
 use crate::opt::spec::OptSpec;
 use crate::plot::png::{svg_to_png, ImageFormat};
 use crate::plot::{self, slip::Overlay, Kind, PlotSummary};
@@ -58,7 +59,7 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
         // sensitivity analysis's table and the solver's front; a plain problem at its own design.
         Kind::Tornado | Kind::Tradeoff if problem.raw.objective.is_some() => {
             let spec = OptSpec::from_problem(problem.clone())?;
-            let sol = crate::opt::solve::solve(&spec, &|| {})?;
+            let sol = crate::opt::optimise(&spec, &|| {})?;
             if kind == Kind::Tornado {
                 tornado_of_solution(&spec, &sol, path)
             } else {
@@ -81,7 +82,7 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions, path: &Path) -> R
 
 /// The trade-off figure of a solved optimisation problem: the footprint front is solved here
 /// ([`crate::opt::front`]), then drawn.
-pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Result<PlotSummary> {
+pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Optimum, path: &Path) -> Result<PlotSummary> {
     plot::tradeoff::check_front_objective(spec)?;
     let limits = footprint_limits(spec, plot::tradeoff::MAX_GROUND_PRESSURE_KPA);
     let front = footprint_front(spec, &limits);
@@ -90,7 +91,7 @@ pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Resu
 
 /// Tornado of the objective at the optimum of a solved optimisation problem: the one-at-a-time
 /// table of [`crate::sensitivity`] (free design variables and terrain, integers held) at ±10 %.
-pub fn tornado_of_solution(spec: &OptSpec, sol: &Solution, path: &Path) -> Result<PlotSummary> {
+pub fn tornado_of_solution(spec: &OptSpec, sol: &Optimum, path: &Path) -> Result<PlotSummary> {
     let at = if sol.status == crate::opt::solve::Status::Infeasible {
         "at the least-violation design"
     } else {
@@ -109,12 +110,12 @@ pub fn tornado_from_rows(
     at: &str,
     path: &Path,
 ) -> Result<PlotSummary> {
-    let scale = if metric.name == "tractive_efficiency" { 100.0 } else { 1.0 };
+    let scale = if metric.id == Metric::TractiveEfficiency { 100.0 } else { 1.0 };
     let unit = if scale == 100.0 { "%" } else { metric.unit };
     plot::tornado::tornado(
         &format!(
             "One at a time ±10 %: {} {at} of {name}",
-            if metric.name == "tractive_efficiency" { "η" } else { metric.name }
+            if metric.id == Metric::TractiveEfficiency { "η" } else { metric.name }
         ),
         &format!("{}, {unit}", metric.description),
         scale * baseline,
@@ -124,11 +125,12 @@ pub fn tornado_from_rows(
 }
 
 /// `solve --plots DIR`: the trade-off front and the tornado at the optimum.
-pub fn solve_plots(spec: &OptSpec, sol: &Solution, dir: &Path) -> Result<String> {
+pub fn solve_plots(solution: &crate::api::Solution, dir: &Path) -> Result<String> {
+    let (spec, sol) = (solution.spec(), solution.optimum());
     create_dir(dir)?;
     let mut out = String::new();
     let o = &spec.objective;
-    if o.metric.name == "tractive_efficiency" && o.sense == crate::opt::spec::Sense::Maximize {
+    if o.metric.id == Metric::TractiveEfficiency && o.sense == crate::opt::spec::Sense::Maximize {
         out.push_str(&tradeoff_of_solution(spec, sol, &dir.join("tradeoff.svg"))?.describe());
     }
     out.push_str(&tornado_of_solution(spec, sol, &dir.join("tornado.svg"))?.describe());
@@ -170,7 +172,7 @@ fn create_dir(dir: &Path) -> Result<()> {
 
 /// `sweep --plots DIR`: the slip figure over the sweep's grid, as `DIR/slip.svg`.
 pub fn sweep_plots(problem: Problem, opts: &SweepOptions, dir: &Path) -> Result<String> {
-    let slips = slip_grid(opts.from, opts.to, opts.step).map_err(Error::Argument)?;
+    let slips = slip_grid(opts.grid.from, opts.grid.to, opts.grid.step).map_err(Error::Argument)?;
     create_dir(dir)?;
     Ok(plot::slip::plot(&problem, &Overlay::Problem, &slips, &dir.join("slip.svg"))?.describe())
 }

@@ -2,7 +2,7 @@
 //! defaults, range checks, the terrain distributions with the problem's overrides, then local and
 //! one-at-a-time tables, Sobol, Morris and reliability under terrain uncertainty.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::Serialize;
@@ -10,8 +10,9 @@ use serde::Serialize;
 use super::{local, one_at_a_time, parameters, LocalRow, OatRow, Param, Target, TerrainDist};
 use crate::error::{Error, Result};
 use crate::gsa::{self, MorrisConfig, ReliabilityConfig, SobolConfig};
-use crate::model::{metric, Design, MetricInfo, TERRAIN_FIELDS};
-use crate::opt::solve::{solve, ConstraintReport};
+use crate::model::{Design, Metric, MetricInfo, TERRAIN_FIELDS};
+use crate::opt::optimise;
+use crate::opt::solve::ConstraintReport;
 use crate::opt::spec::OptSpec;
 use crate::problem::Problem;
 use crate::progress::{Progress, Quiet};
@@ -31,8 +32,23 @@ pub struct Settings {
     pub reliability_samples: usize,
     /// Bootstrap resamples for the Sobol intervals.
     pub bootstrap: usize,
-    /// A `solve` result (`result.json`) whose `design` is analysed instead of solving again.
-    pub design_file: Option<PathBuf>,
+    /// The design analysed instead of solving again (`--design FILE`), named in the report.
+    pub design: Option<DesignChoice>,
+}
+
+/// A design chosen by the caller, with where it came from (the report names it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignChoice {
+    pub design: Design,
+    /// `--design`'s file, or what else gave it.
+    pub source: String,
+}
+
+impl DesignChoice {
+    /// The design of `--design FILE`, named by its file.
+    pub fn from_file(d: &crate::problem::DesignFile) -> DesignChoice {
+        DesignChoice { design: d.design, source: d.file.display().to_string() }
+    }
 }
 
 impl Default for Settings {
@@ -43,7 +59,7 @@ impl Default for Settings {
             morris_trajectories: 50,
             reliability_samples: 20_000,
             bootstrap: 200,
-            design_file: None,
+            design: None,
         }
     }
 }
@@ -60,7 +76,7 @@ impl Settings {
             morris_trajectories: s.morris_trajectories.unwrap_or(d.morris_trajectories),
             reliability_samples: s.reliability_samples.unwrap_or(d.reliability_samples),
             bootstrap: s.bootstrap.unwrap_or(d.bootstrap),
-            design_file: None,
+            design: None,
         }
     }
 }
@@ -260,10 +276,10 @@ struct Chosen {
 fn chosen_design(problem: &Problem, settings: &Settings, spec: Option<&OptSpec>) -> Result<Chosen> {
     let mut shadow_prices = Vec::new();
     let mut solve_evals = 0;
-    let (design, source) = match (&settings.design_file, spec) {
-        (Some(p), _) => (crate::problem::read_design_file(p)?.design, p.display().to_string()),
+    let (design, source) = match (&settings.design, spec) {
+        (Some(c), _) => (c.design, c.source.clone()),
         (None, Some(s)) => {
-            let sol = solve(s, &|| {})?;
+            let sol = optimise(s, &|| {})?;
             solve_evals = sol.stats.evaluations;
             shadow_prices = sol.constraints.iter().filter(|c| c.active).cloned().collect();
             (sol.design, "optimum".to_string())
@@ -276,8 +292,7 @@ fn chosen_design(problem: &Problem, settings: &Settings, spec: Option<&OptSpec>)
 /// The metrics analysed (the objective first, then the limited ones and the extras) and their limits.
 fn metrics_and_limits(problem: &Problem, spec: Option<&OptSpec>) -> Result<(Vec<&'static MetricInfo>, Vec<Bounds>)> {
     let file = &problem.file;
-    let objective: &'static MetricInfo =
-        spec.map_or(metric("tractive_efficiency").expect("exists"), |s| s.objective.metric);
+    let objective: &'static MetricInfo = spec.map_or(Metric::TractiveEfficiency.info(), |s| s.objective.metric);
     let mut metrics: Vec<&'static MetricInfo> = vec![objective];
     let mut limits: Vec<Bounds> = vec![(None, None)];
     match spec {
@@ -291,31 +306,21 @@ fn metrics_and_limits(problem: &Problem, spec: Option<&OptSpec>) -> Result<(Vec<
         None => {
             for (name, b) in problem.raw.constraints.iter().flatten() {
                 let path = format!("constraints.{name}");
-                let m = metric(name).ok_or_else(|| {
-                    Error::input(
-                        file,
-                        &path,
-                        format!(
-                            "unknown metric `{}`; valid names: {}",
-                            crate::error::excerpt(name),
-                            crate::model::metric_names().join(", ")
-                        ),
-                    )
-                })?;
+                let m = name.parse::<Metric>().map_err(|e| Error::input(file, &path, e.to_string()))?.info();
                 metrics.push(m);
                 limits.push(crate::opt::spec::check_bound(file, &path, b, false)?);
             }
         }
     }
     // The given design's drawbar pull at the operating slip, beside its efficiency.
-    let extras: &[&str] = if spec.is_none() {
-        &["tractive_efficiency", "drawbar_pull_kn", "max_sinkage_m"]
+    let extras: &[Metric] = if spec.is_none() {
+        &[Metric::TractiveEfficiency, Metric::DrawbarPullKn, Metric::MaxSinkageM]
     } else {
-        &["tractive_efficiency", "max_sinkage_m"]
+        &[Metric::TractiveEfficiency, Metric::MaxSinkageM]
     };
     for &extra in extras {
-        if !metrics.iter().any(|m| m.name == extra) {
-            metrics.push(metric(extra).expect("exists"));
+        if !metrics.iter().any(|m| m.id == extra) {
+            metrics.push(extra.info());
             limits.push((None, None));
         }
     }
