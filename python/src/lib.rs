@@ -1,8 +1,10 @@
 //! The native half of the Python package `trackopt` (`trackopt._native`): a thin layer over the
-//! trackopt library. Every function returns what the matching command prints with
-//! `--format json`, parsed by Python's `json` module, so the keys and the numbers are the command
-//! line's; errors the command line exits 2 for raise `trackopt.ProblemError` (a `ValueError`) with
-//! the command line's message.
+//! library's front door (`trackopt::{evaluate, solve, sensitivity, sweep, calibrate}`,
+//! `trackopt::validate::validation`). Each result is serialised with serde (its JSON is what the
+//! matching command prints with `--format json`) and parsed by Python's `json` module, so the keys
+//! and the numbers are the command line's; errors the command line exits 2 for raise
+//! `trackopt.ProblemError` (a `ValueError`) with the command line's message. Only `presets` and
+//! `schema` print through `trackopt::commands`, which the front door has no function for.
 //!
 //! `evaluate_many` is the one function with its own loop: many designs through
 //! `trackopt::model::evaluate`, in parallel (rayon) with the GIL released, into NumPy arrays.
@@ -18,6 +20,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 use rayon::prelude::*;
 
+use serde::Serialize;
 use trackopt::commands::{self, Format};
 use trackopt::error::tidy;
 use trackopt::model::design::{
@@ -28,6 +31,7 @@ use trackopt::opt::spec::{OptSpec, Sense, SlipPoint};
 use trackopt::problem::{design_from_value, read_design_file, DesignFile, Problem};
 use trackopt::progress::{Progress, Quiet};
 use trackopt::Error;
+use trackopt::{CalibrateOptions, DesignChoice, EvalOptions, SensitivityOptions, SolveOptions, SweepOptions};
 
 create_exception!(
     trackopt,
@@ -38,9 +42,6 @@ create_exception!(
      range. Attributes: `field` (the dotted path of the field, or None) and `exit_code` (2)."
 );
 
-/// The name a problem given as a dict goes by in messages; relative paths inside it resolve
-/// against the current folder (as for a problem read from standard input).
-const DICT_NAME: &str = "<dict>";
 /// The name a design given as a dict goes by in messages.
 const DESIGN_DICT_NAME: &str = "<design>";
 
@@ -76,6 +77,18 @@ fn loads<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.call_method1("loads", (text,))
 }
 
+/// A library result as Python objects: its serde JSON (the command's `--format json`), parsed.
+fn to_python<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    loads(py, &text)
+}
+
+/// A Python mapping as a JSON value (through `json.dumps`); `name` names it in a message.
+fn to_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<serde_json::Value> {
+    let text = dumps(obj)?;
+    trackopt::io::parse_json(&text, Path::new(name)).map_err(|e: Error| to_py(&e))
+}
+
 /// A Python mapping as JSON text (`json.dumps`, indented so that a message's line and column
 /// point somewhere readable).
 fn dumps(obj: &Bound<'_, PyAny>) -> PyResult<String> {
@@ -100,7 +113,7 @@ fn is_mapping(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
 /// p = trackopt.Problem({"terrain": "sepang-undrained-design", "design": {...}})
 /// ```
 ///
-/// A dict is named `<dict>` in messages, and relative paths inside it (`terrain.file`,
+/// A dict is named `<value>` in messages, and relative paths inside it (`terrain.file`,
 /// `validation.data`, `calibrate.data`) resolve against the current folder.
 #[pyclass(name = "Problem", module = "trackopt", frozen)]
 struct PyProblem {
@@ -115,8 +128,8 @@ impl PyProblem {
     #[pyo3(signature = (path_or_dict))]
     fn new(path_or_dict: &Bound<'_, PyAny>) -> PyResult<Self> {
         if is_mapping(path_or_dict)? {
-            let text = dumps(path_or_dict)?;
-            let inner = Problem::from_json(&text, Path::new(DICT_NAME)).map_err(|e| to_py(&e))?;
+            let value = to_value(path_or_dict, trackopt::problem::VALUE_NAME)?;
+            let inner = Problem::from_value(&value).map_err(|e| to_py(&e))?;
             return Ok(PyProblem { inner, path: None });
         }
         let Ok(path) = path_or_dict.extract::<PathBuf>() else {
@@ -125,7 +138,7 @@ impl PyProblem {
                 path_or_dict.get_type().name()?
             )));
         };
-        let inner = Problem::from_file(&path).map_err(|e| to_py(&e))?;
+        let inner = Problem::from_path(&path).map_err(|e| to_py(&e))?;
         Ok(PyProblem { inner, path: Some(path) })
     }
 
@@ -299,17 +312,17 @@ fn design_arg(design: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignFile>>
     read_design_file(&path).map(Some).map_err(|e| to_py(&e))
 }
 
-/// The problem with a design argument and a slip applied, as `eval --design FILE --slip S` does:
-/// a result's slip unless `slip` is given.
-fn with_design(problem: &PyProblem, design: Option<&Bound<'_, PyAny>>, slip: Option<f64>) -> PyResult<Problem> {
-    let mut p = problem.inner.clone();
-    let mut slip = slip;
-    if let Some(d) = design_arg(design)? {
-        slip = slip.or(d.slip);
-        p = p.with_design(&d);
+/// The problem with a design argument in place of its own design, and the slip to use: `slip`,
+/// else a result's objective slip (as `eval --design FILE --slip S`).
+fn with_design(
+    problem: &PyProblem,
+    design: Option<&Bound<'_, PyAny>>,
+    slip: Option<f64>,
+) -> PyResult<(Problem, Option<f64>)> {
+    match design_arg(design)? {
+        None => Ok((problem.inner.clone(), slip)),
+        Some(d) => Ok((problem.inner.clone().with_design(&d), slip.or(d.slip))),
     }
-    commands::eval::apply(&mut p, slip).map_err(|e| to_py(&e))?;
-    Ok(p)
 }
 
 /// One design at one slip: the dict `trackopt eval --format json` prints (`name`, `model`,
@@ -317,8 +330,8 @@ fn with_design(problem: &PyProblem, design: Option<&Bound<'_, PyAny>>, slip: Opt
 ///
 /// `design`: None (the problem's design), a path (a solve's result.json, a problem file or a bare
 /// design object, as `eval --design FILE`), or the same JSON as a dict (so the dict `solve`
-/// returns works). `slip`: a fraction in (0, 1) in place of the problem's (and of a result's)
-/// slip. A design the model refuses raises ProblemError.
+/// returns works, its objective's slip with it). `slip`: a fraction in (0, 1) in place of the
+/// problem's (and of a result's) slip. A design the model refuses raises ProblemError.
 #[pyfunction(name = "evaluate")]
 #[pyo3(signature = (problem, design=None, slip=None))]
 fn evaluate_one<'py>(
@@ -327,10 +340,9 @@ fn evaluate_one<'py>(
     design: Option<&Bound<'py, PyAny>>,
     slip: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let p = with_design(problem, design, slip)?;
-    let out = commands::eval::run(p, &commands::eval::EvalOptions { slip: None, format: Format::Json })
-        .map_err(|e| to_py(&e))?;
-    loads(py, &out)
+    let (p, slip) = with_design(problem, design, slip)?;
+    let e = trackopt::evaluate(&p, &EvalOptions { slip }).map_err(|e| to_py(&e))?;
+    to_python(py, &e)
 }
 
 /// The solve: the dict `trackopt solve --format json` prints. `seed` overrides `solver.seed`;
@@ -340,40 +352,32 @@ fn evaluate_one<'py>(
 #[pyfunction]
 #[pyo3(signature = (problem, seed=None, progress=false))]
 fn solve<'py>(py: Python<'py>, problem: &PyProblem, seed: Option<u64>, progress: bool) -> PyResult<Bound<'py, PyAny>> {
-    let mut p = problem.inner.clone();
-    if let Some(seed) = seed {
-        p.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
-    }
+    let p = &problem.inner;
     let bar = progress_of(progress);
-    let run = py.detach(move || {
-        commands::solve::run(p, &commands::solve::SolveOptions { format: Format::Json, out: None }, bar.as_ref())
-            .map(|r| r.output)
-    });
-    loads(py, &run.map_err(|e| to_py(&e))?)
+    let run = py.detach(|| trackopt::solve(p, &SolveOptions { seed }, bar.as_ref()));
+    to_python(py, &run.map_err(|e| to_py(&e))?)
 }
 
 /// Sensitivity around the chosen design: the dict `trackopt sensitivity --format json` prints.
-/// `design`: None (the optimum of an optimisation problem, else the problem's design) or a path
-/// (a solve's result.json, as `--design FILE`). `samples` (a power of two) and `seed` override the
-/// problem's `sensitivity` section. The GIL is released while it runs.
+/// `design`: None (the optimum of an optimisation problem, else the problem's design), a path (a
+/// solve's result.json, as `--design FILE`) or the same JSON as a dict. `samples` (a power of two)
+/// and `seed` override the problem's `sensitivity` section. The GIL is released while it runs.
 #[pyfunction]
 #[pyo3(signature = (problem, design=None, samples=None, seed=None, progress=false))]
 fn sensitivity<'py>(
     py: Python<'py>,
     problem: &PyProblem,
-    design: Option<PathBuf>,
+    design: Option<&Bound<'py, PyAny>>,
     samples: Option<usize>,
     seed: Option<u64>,
     progress: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    if let Some(d) = &design {
-        read_design_file(d).map_err(|e| to_py(&e))?;
-    }
-    let p = problem.inner.clone();
-    let opts = commands::sensitivity::SensitivityOptions { design, samples, seed, format: Format::Json, out: None };
+    let chosen = design_arg(design)?.map(|d| DesignChoice::from_file(&d));
+    let p = &problem.inner;
+    let opts = SensitivityOptions { design: chosen, samples, seed };
     let bar = progress_of(progress);
-    let run = py.detach(move || commands::sensitivity::run(&p, &opts, bar.as_ref()).map(|(text, _)| text));
-    loads(py, &run.map_err(|e| to_py(&e))?)
+    let run = py.detach(|| trackopt::sensitivity(p, &opts, bar.as_ref()));
+    to_python(py, &run.map_err(|e| to_py(&e))?)
 }
 
 /// Slip curves: the dict `trackopt sweep --format json` prints (`name`, `model`, `peak`, `rows`),
@@ -389,9 +393,9 @@ fn sweep<'py>(
     stop: f64,
     step: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let p = with_design(problem, design, None)?;
-    let opts = commands::sweep::SweepOptions { from: start, to: stop, step, format: Format::Json };
-    loads(py, &commands::sweep::run(p, &opts).map_err(|e| to_py(&e))?)
+    let (p, _) = with_design(problem, design, None)?;
+    let s = trackopt::sweep(&p, &SweepOptions { from: start, to: stop, step }).map_err(|e| to_py(&e))?;
+    to_python(py, &s)
 }
 
 /// Calibration to field data: the dict `trackopt calibrate --format json` prints. Nothing is
@@ -399,17 +403,17 @@ fn sweep<'py>(
 #[pyfunction]
 #[pyo3(signature = (problem, progress=false))]
 fn calibrate<'py>(py: Python<'py>, problem: &PyProblem, progress: bool) -> PyResult<Bound<'py, PyAny>> {
-    let p = problem.inner.clone();
+    let p = &problem.inner;
     let bar = progress_of(progress);
-    let run = py.detach(move || commands::calibrate::run(p, Format::Json, None, bar.as_ref()));
-    loads(py, &run.map_err(|e| to_py(&e))?)
+    let run = py.detach(|| trackopt::calibrate(p, &CalibrateOptions::default(), bar.as_ref()));
+    to_python(py, &run.map_err(|e| to_py(&e))?)
 }
 
 /// The model against the problem's field data: the dict `trackopt validate --format json` prints.
 #[pyfunction]
 fn validate<'py>(py: Python<'py>, problem: &PyProblem) -> PyResult<Bound<'py, PyAny>> {
-    let out = commands::validate::run(problem.inner.clone(), Format::Json).map_err(|e| to_py(&e))?;
-    loads(py, &out)
+    let v = trackopt::validate::validation(&problem.inner).map_err(|e| to_py(&e))?;
+    to_python(py, &v)
 }
 
 /// The terrain presets (the paper's Table 1): the list `trackopt presets --format json` prints.

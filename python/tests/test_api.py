@@ -88,6 +88,14 @@ def test_sensitivity_is_sensitivity_json():
     assert got == cli_json("sensitivity", path, "--samples", "64", "--seed", "3", "--quiet")
 
 
+def test_sensitivity_of_a_result_is_sensitivity_json(tmp_path):
+    path = REPO / "problems" / "sepang-buildable.json"
+    f = tmp_path / "result.json"
+    f.write_text(json.dumps(trackopt.solve(path)))
+    got = trackopt.sensitivity(path, design=f, samples=64)
+    assert got == cli_json("sensitivity", path, "--design", f, "--samples", "64", "--quiet")
+
+
 def test_presets_and_schema_are_the_commands():
     assert trackopt.presets() == cli_json("presets")
     from conftest import run_cli

@@ -51,7 +51,7 @@ def test_the_field_is_named():
     with pytest.raises(trackopt.ProblemError) as e:
         trackopt.Problem(bad)
     assert e.value.field == "design.weight_kn"
-    assert str(e.value) == "<dict>: design.weight_kn = -1 is outside the allowed range [0.01, 500]"
+    assert str(e.value) == "<value>: design.weight_kn = -1 is outside the allowed range [0.01, 500]"
 
 
 def test_a_refused_design_file_is_the_command_lines(tmp_path):

@@ -45,6 +45,7 @@ __all__ = [
 ]
 
 ProblemLike = Union[Problem, str, "os.PathLike[str]", Mapping[str, Any]]
+DesignArg = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
 
 
 def _refuse(message: str, field: Optional[str]) -> ProblemError:
@@ -159,7 +160,7 @@ def evaluate_many(
 
 def sensitivity(
     problem: ProblemLike,
-    design: Union[None, str, "os.PathLike[str]"] = None,
+    design: DesignArg = None,
     samples: Optional[int] = None,
     seed: Optional[int] = None,
     progress: bool = False,

@@ -30,7 +30,7 @@ def evaluate_many(
 ) -> Dict[str, np.ndarray]: ...
 def sensitivity(
     problem: ProblemLike,
-    design: Union[None, str, "os.PathLike[str]"] = None,
+    design: DesignArg = None,
     samples: Optional[int] = None,
     seed: Optional[int] = None,
     progress: bool = False,

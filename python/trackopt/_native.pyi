@@ -39,7 +39,7 @@ def evaluate_many_columns(
 def solve(problem: Problem, seed: Optional[int] = None, progress: bool = False) -> Dict[str, Any]: ...
 def sensitivity(
     problem: Problem,
-    design: Union[None, str, "os.PathLike[str]"] = None,
+    design: DesignArg = None,
     samples: Optional[int] = None,
     seed: Optional[int] = None,
     progress: bool = False,
