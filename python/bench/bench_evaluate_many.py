@@ -45,15 +45,20 @@ def main() -> None:
     slip = p.optimisation()["objective"]["slip"]
     cols = designs(p, args.designs)
     times = []
+    cpu = []
     for _ in range(args.repeats):
+        c = time.process_time()
         t = time.perf_counter()
         r = trackopt.evaluate_many(p, cols, slip=slip)
         times.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
+        del r  # freed outside the timed call, as a caller's next assignment would
+    r = trackopt.evaluate_many(p, cols, slip=slip)
     refused = int((~r["ok"]).sum())
 
     base = trackopt.evaluate(p)["design"]
     base.pop("sprocket_pitch_diameter_m")
-    n_loop = min(args.loop, args.designs)
+    n_loop = max(min(args.loop, args.designs), 0)
     rows = [
         {**base, **{k: (int(v[i]) if k in ("road_wheels", "sprocket_teeth") else float(v[i])) for k, v in cols.items()}}
         for i in range(n_loop)
@@ -65,7 +70,7 @@ def main() -> None:
             trackopt.evaluate(p, design=d, slip=slip)
         except trackopt.ProblemError:
             loop_refused += 1
-    loop = time.perf_counter() - t
+    loop = max(time.perf_counter() - t, 1e-12)
 
     best, median = min(times), statistics.median(times)
     load = os.getloadavg()
@@ -77,11 +82,14 @@ def main() -> None:
           f"| {args.designs / best:,.0f} |")
     print(f"| `evaluate_many`, median of {args.repeats} | {args.designs:,} | {median:.3f} s "
           f"| {args.designs / median:,.0f} |")
-    print(f"| `evaluate` in a Python loop | {n_loop:,} ({loop_refused:,} refused) | {loop:.2f} s "
-          f"| {n_loop / loop:,.0f} |")
-    print()
-    print(f"evaluate_many is {(n_loop / loop) and (args.designs / median) / (n_loop / loop):,.0f}x the loop "
-          f"(medians per design).")
+    c = statistics.median(cpu)
+    print(f"| `evaluate_many`, CPU time of all threads, median of {args.repeats} | {args.designs:,} | {c:.3f} s "
+          f"| {args.designs / c:,.0f} per CPU-second |")
+    if n_loop:
+        print(f"| `evaluate` in a Python loop | {n_loop:,} ({loop_refused:,} refused) | {loop:.2f} s "
+              f"| {n_loop / loop:,.0f} |")
+        print()
+        print(f"evaluate_many (median) is {(args.designs / median) / (n_loop / loop):,.0f}x the loop per design.")
 
 
 if __name__ == "__main__":

@@ -509,6 +509,35 @@ fn apply_column(d: &mut Design, c: Column, v: f64) -> Result<(), String> {
     Ok(())
 }
 
+/// [`tidy`] of a message, skipping the rewrite when it would change nothing: no backquoted span
+/// and no run of digits and dots longer than 16 characters (the only things `tidy` rewrites). The
+/// same text as `tidy`, without its character-by-character copy for most model messages.
+fn tidied(message: String) -> String {
+    let bytes = message.as_bytes();
+    let mut run = 0usize;
+    let mut needs = false;
+    for &b in bytes {
+        if b == b'`' {
+            needs = true;
+            break;
+        }
+        if b.is_ascii_digit() || (run > 0 && b == b'.') {
+            run += 1;
+            if run > 16 {
+                needs = true;
+                break;
+            }
+        } else {
+            run = 0;
+        }
+    }
+    if needs {
+        tidy(&message)
+    } else {
+        message
+    }
+}
+
 /// Rows per parallel task of `evaluate_many`.
 const BLOCK: usize = 1024;
 
@@ -544,7 +573,7 @@ fn evaluate_rows(
                 let applied = columns.iter().try_for_each(|&(c, values)| apply_column(&mut d, c, values[i]));
                 let slip = slips.map_or(slip, |s| s[i]);
                 let result = applied.and_then(|()| {
-                    evaluate(&d, terrain, &Operating { slip }, variant).map_err(|e| tidy(&e.to_string()))
+                    evaluate(&d, terrain, &Operating { slip }, variant).map_err(|e| tidied(e.to_string()))
                 });
                 match result {
                     Ok(p) => {
