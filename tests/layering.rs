@@ -104,6 +104,119 @@ fn library_modules_form_no_cycle() {
     assert!(graph["model"].is_empty(), "`model` uses {:?}", graph["model"]);
 }
 
+/// The library's layers, bottom first, as `src/lib.rs` lists them: each module uses only modules
+/// listed before it.
+const LAYERS: &[&str] = &[
+    "model",
+    "error",
+    "tol",
+    "fd",
+    "io",
+    "progress",
+    "table",
+    "stats",
+    "problem",
+    "data",
+    "sweep",
+    "gsa",
+    "uncertainty",
+    "opt",
+    "sensitivity",
+    "validate",
+    "report",
+    "plot",
+    "calibrate",
+    "api",
+    "commands",
+];
+
+#[test]
+fn each_module_uses_only_the_layers_listed_before_it() {
+    let lib = library();
+    let listed: BTreeSet<&str> = LAYERS.iter().copied().collect();
+    let modules: BTreeSet<&str> = lib.keys().map(String::as_str).collect();
+    assert_eq!(listed, modules, "LAYERS and src/ disagree: list every top-level module once");
+    let mut upward = Vec::new();
+    for (k, m) in LAYERS.iter().enumerate() {
+        for f in &lib[*m] {
+            for d in crate_deps(&code(f)) {
+                if let Some(j) = LAYERS.iter().position(|l| *l == d) {
+                    if j > k {
+                        upward.push(format!("{} uses `{d}`, listed above `{m}`", f.display()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(upward.is_empty(), "a module uses a layer above it:\n{}", upward.join("\n"));
+    // lib.rs documents the same order.
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
+    let documented: Vec<&str> =
+        doc.lines().filter_map(|l| l.strip_prefix("//! - [`")).filter_map(|l| l.split('`').next()).collect();
+    assert_eq!(documented, LAYERS, "src/lib.rs lists the layers in another order");
+}
+
+/// The source before its `#[cfg(test)]` module (tests may use any module).
+fn code_outside_tests(path: &Path) -> String {
+    let c = code(path);
+    c.find("#[cfg(test)]").map_or(c.clone(), |i| c[..i].to_string())
+}
+
+/// The sibling modules that a module of a folder uses (`super::x`, `crate::FOLDER::x`).
+fn sibling_deps(code: &str, folder: &str, siblings: &BTreeSet<String>) -> BTreeSet<String> {
+    let mut deps = BTreeSet::new();
+    for prefix in ["super::".to_string(), format!("crate::{folder}::")] {
+        let mut rest = code;
+        while let Some(i) = rest.find(&prefix) {
+            rest = &rest[i + prefix.len()..];
+            let groups: Vec<&str> = match rest.strip_prefix('{') {
+                Some(g) => g[..g.find('}').unwrap_or(g.len())].split(',').collect(),
+                None => vec![rest],
+            };
+            for g in groups {
+                if let Some(name) = first_segment(g).filter(|n| siblings.contains(n)) {
+                    deps.insert(name);
+                }
+            }
+        }
+    }
+    deps
+}
+
+#[test]
+fn no_module_circle_inside_a_folder() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    for folder in ["opt", "model", "problem", "calibrate", "plot", "commands", "sensitivity"] {
+        let dir = src.join(folder);
+        let mut files = Vec::new();
+        rust_files(&dir, &mut files);
+        let name = |f: &PathBuf| f.file_stem().unwrap().to_string_lossy().into_owned();
+        let siblings: BTreeSet<String> = files.iter().map(name).filter(|n| n != "mod").collect();
+        let graph: BTreeMap<String, BTreeSet<String>> = files
+            .iter()
+            .filter(|f| name(f) != "mod")
+            .map(|f| {
+                let mut d = sibling_deps(&code_outside_tests(f), folder, &siblings);
+                d.remove(&name(f));
+                (name(f), d)
+            })
+            .collect();
+        let mut done: BTreeSet<String> = BTreeSet::new();
+        while let Some(next) = graph.keys().find(|m| !done.contains(*m) && graph[*m].iter().all(|d| done.contains(d))) {
+            done.insert(next.clone());
+        }
+        let left: Vec<_> = graph.iter().filter(|(m, _)| !done.contains(*m)).collect();
+        assert!(left.is_empty(), "module circle inside src/{folder}: {left:?}");
+    }
+}
+
+#[test]
+fn the_sibling_reader_finds_super_and_crate_paths() {
+    let siblings: BTreeSet<String> = ["a", "b", "c"].iter().map(|s| s.to_string()).collect();
+    let deps = sibling_deps("use super::{a::X, b};\nlet y = crate::opt::c::f();", "opt", &siblings);
+    assert_eq!(deps.into_iter().collect::<Vec<_>>(), ["a", "b", "c"]);
+}
+
 #[test]
 fn no_library_module_imports_commands_clap_or_indicatif() {
     for (m, files) in library() {
