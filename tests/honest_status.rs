@@ -40,7 +40,7 @@ fn an_integer_only_problem_evaluates_every_branch() {
     let mut best = f64::NEG_INFINITY;
     for n in 4..=9u32 {
         for z in 9..=30u32 {
-            let mut design = p.raw.design.clone();
+            let mut design = p.raw.design;
             design.road_wheels = n;
             design.sprocket_teeth = Some(z);
             design.sprocket_pitch_diameter_m = None;
@@ -148,7 +148,8 @@ fn the_optimum_rounds_to_a_parts_grid_that_keeps_every_limit() {
 
 #[test]
 fn a_bad_step_is_refused_naming_its_field() {
-    let cases: [(&str, fn(&mut serde_json::Value)); 4] = [
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(&str, Edit); 4] = [
         ("variables.road_wheels.step", |v| v["variables"]["road_wheels"]["step"] = 1.into()),
         ("variables.track_width_m.step", |v| v["variables"]["track_width_m"]["step"] = (-0.01).into()),
         ("variables.track_width_m.step", |v| v["variables"]["track_width_m"]["step"] = 0.5.into()),

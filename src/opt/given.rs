@@ -34,18 +34,23 @@ pub fn given(spec: &OptSpec) -> Given {
         .map(|(p, _)| p)
         .map_err(|e| e.to_string());
     let broken = match &performance {
-        Ok(p) => spec
-            .constraints
-            .iter()
-            .filter_map(|c| {
-                let v = (c.metric.get)(p);
-                let bad = !crate::tol::within_limits(v, c.lower, c.upper);
-                bad.then_some(Broken { name: c.metric.id, value: v, lower: c.lower, upper: c.upper })
-            })
-            .collect(),
+        Ok(p) => broken_limits(&spec.constraints, p),
         Err(_) => Vec::new(),
     };
     Given { design: pr.design, performance, broken }
+}
+
+/// The limits among `constraints` that the performance `p` breaks (within the feasibility
+/// tolerance, as `solve` judges them).
+pub fn broken_limits(constraints: &[Constraint], p: &Performance) -> Vec<Broken> {
+    constraints
+        .iter()
+        .filter_map(|c| {
+            let v = (c.metric.get)(p);
+            let bad = !crate::tol::within_limits(v, c.lower, c.upper);
+            bad.then_some(Broken { name: c.metric.id, value: v, lower: c.lower, upper: c.upper })
+        })
+        .collect()
 }
 
 /// One limit of a problem judged at one design: the metric's value, its limits, the margin (the

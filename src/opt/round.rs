@@ -7,12 +7,12 @@ use std::sync::atomic::AtomicUsize;
 
 use serde::Serialize;
 
-use super::given::Broken;
+use super::given::{broken_limits, Broken};
 use super::nlp::Evaluator;
 use super::solution::Optimum;
 use super::spec::OptSpec;
 use crate::model::{Design, Performance};
-use crate::tol::{within_limits, FEASIBILITY_TOL};
+use crate::tol::FEASIBILITY_TOL;
 
 /// The most rounded variables whose neighbours are all tried (2^k grid points).
 const MAX_NEIGHBOUR_VARIABLES: usize = 10;
@@ -122,19 +122,7 @@ pub fn round(spec: &OptSpec, optimum: &Optimum) -> Option<Rounded> {
         }
     };
     let objective = ev.objective(&performance);
-    let broken = spec
-        .constraints
-        .iter()
-        .filter_map(|c| {
-            let v = (c.metric.get)(&performance);
-            (!within_limits(v, c.lower, c.upper)).then(|| Broken {
-                name: c.metric.id,
-                value: v,
-                lower: c.lower,
-                upper: c.upper,
-            })
-        })
-        .collect();
+    let broken = broken_limits(&spec.constraints, &performance);
     Some(Rounded {
         design: ev.design(&x),
         performance,
