@@ -516,7 +516,7 @@ mod tests {
         // Beyond an edit distance of 2: no suggestion, today's text.
         let e = "efficiency".parse::<Metric>().unwrap_err().to_string();
         assert!(e.starts_with("unknown metric `efficiency`; valid names: slip, ground_pressure_kpa, "), "{e}");
-        assert!(e.ends_with(&format!("{}", metric_names().last().unwrap())), "{e}");
+        assert!(e.ends_with(&metric_names().last().unwrap().to_string()), "{e}");
     }
 
     #[test]

@@ -85,6 +85,7 @@ pub enum DrawModel {
 }
 
 /// Everything of a chance constraint that does not depend on the level: the draws and the rows.
+#[derive(Clone)]
 pub struct ChanceModel {
     pub settings: Settings,
     pub rows: Vec<ChanceRow>,
@@ -120,6 +121,18 @@ pub struct Chance {
     kept: Option<Arc<Vec<(f64, f64)>>>,
     /// Rank margin of the pruning.
     keep_rank: usize,
+    /// When set, the row is this deterministic stand-in instead of the quantile.
+    pub surrogate: Option<Surrogate>,
+}
+
+/// A deterministic stand-in for the chance row at a design x₀ (docs/MODEL.md §5, "Method"): the
+/// joint violation h on one terrain t̄, the kernel-weighted mean of the draws at the smoothed
+/// quantile of h(x₀), shifted by s = q(x₀) − h(x₀; t̄). At x₀ it has the value of the chance row
+/// and, to first order in the spread of those draws, its gradient.
+#[derive(Clone, Copy, Debug)]
+pub struct Surrogate {
+    pub terrain: Terrain,
+    pub shift: f64,
 }
 
 impl std::fmt::Debug for Chance {
@@ -383,28 +396,49 @@ pub fn chance(spec: &Formulation) -> Result<Option<Chance>> {
         needs_main,
         bandwidth: 1e-3,
     };
-    // Bandwidth: half the spread of the order statistics ±√(N(1 − β)) ranks around the quantile,
-    // at the problem's design (its integers and variables clamped into the box), else the centre.
     let level = settings.saa_level();
-    let allowed = settings.samples as f64 * (1.0 - level) - invalid as f64;
-    let x_given: Vec<f64> =
-        spec.variables.iter().map(|v| (v.field.get)(&spec.problem.design).clamp(v.lower, v.upper)).collect();
-    let n = spec.problem.design.road_wheels.clamp(spec.road_wheels.lower, spec.road_wheels.upper);
-    let z = spec.sprocket_teeth.map(|r| spec.problem.design.sprocket_teeth.unwrap_or(r.lower).clamp(r.lower, r.upper));
-    let d = design_at(spec, &x_given, n, z);
-    if allowed >= 1.0 {
-        let mut h = model.values_all(&d);
-        let w = allowed.sqrt().ceil() as usize;
-        let r = allowed.ceil() as usize;
-        if r > w && r + w <= h.len() {
-            h.sort_by(|a, b| b.total_cmp(a));
-            let spread = 0.5 * (h[r - 1 - w] - h[r - 1 + w]);
-            if spread.is_finite() && spread > 0.0 && h[r - 1 - w] < 0.5 * REFUSED_H {
-                model.bandwidth = spread.max(1e-6);
+    model.set_bandwidth(spec, level);
+    Ok(Some(Chance::new(Arc::new(model), level)))
+}
+
+impl ChanceModel {
+    /// Bandwidth: half the spread of the order statistics ±√(N(1 − β)) ranks around the quantile,
+    /// at the problem's design (its integers and variables clamped into the box), else the centre.
+    fn set_bandwidth(&mut self, spec: &Formulation, level: f64) {
+        self.bandwidth = 1e-3;
+        let allowed = self.settings.samples as f64 * (1.0 - level) - self.invalid as f64;
+        let x_given: Vec<f64> =
+            spec.variables.iter().map(|v| (v.field.get)(&spec.problem.design).clamp(v.lower, v.upper)).collect();
+        let n = spec.problem.design.road_wheels.clamp(spec.road_wheels.lower, spec.road_wheels.upper);
+        let z =
+            spec.sprocket_teeth.map(|r| spec.problem.design.sprocket_teeth.unwrap_or(r.lower).clamp(r.lower, r.upper));
+        let d = design_at(spec, &x_given, n, z);
+        if allowed >= 1.0 {
+            let mut h = self.values_all(&d);
+            let w = allowed.sqrt().ceil() as usize;
+            let r = allowed.ceil() as usize;
+            if r > w && r + w <= h.len() {
+                h.sort_by(|a, b| b.total_cmp(a));
+                let spread = 0.5 * (h[r - 1 - w] - h[r - 1 + w]);
+                if spread.is_finite() && spread > 0.0 && h[r - 1 - w] < 0.5 * REFUSED_H {
+                    self.bandwidth = spread.max(1e-6);
+                }
             }
         }
     }
-    Ok(Some(Chance::new(Arc::new(model), level)))
+}
+
+impl Chance {
+    /// The same draws and rows at another target (its bandwidth and SAA level, as [`chance`] builds
+    /// them for a `reliability` section with that target and the same other settings): the curve
+    /// of [`super::reliability::curve`] draws the terrains once.
+    pub fn at_target(&self, spec: &Formulation, target: f64) -> Chance {
+        let mut m = (*self.model).clone();
+        m.settings.target = target;
+        let level = m.settings.saa_level();
+        m.set_bandwidth(spec, level);
+        Chance::new(Arc::new(m), level)
+    }
 }
 
 /// For each terrain: how many others are weaker (lower or equal) in both m_m and k_p. O(N log N):
@@ -500,6 +534,14 @@ impl ChanceModel {
         }
     }
 
+    /// h of a design on one terrain.
+    fn h_on(&self, d: &Design, t: &Terrain) -> f64 {
+        match self.path {
+            DrawModel::Sinkage => self.sinkage_h(&SinkagePre::new(d), t.mat_stiffness_kn_m3, t.peat_stiffness_kn_m3),
+            DrawModel::FullModel => self.full_h(d, t),
+        }
+    }
+
     fn sinkage_h(&self, pre: &SinkagePre, m_m: f64, k_p: f64) -> f64 {
         let z_fi = sinkage::sinkage_m(pre.p_fi, m_m, k_p, pre.d_h);
         let z_rs = sinkage::sinkage_m(pre.p_rs, m_m, k_p, pre.d_h);
@@ -555,7 +597,55 @@ impl Chance {
                     .collect::<Vec<_>>(),
             )
         });
-        Chance { model, level, kept, keep_rank }
+        Chance { model, level, kept, keep_rank, surrogate: None }
+    }
+
+    /// The chance row itself (no surrogate).
+    pub fn exact(&self) -> Chance {
+        Chance { surrogate: None, ..self.clone() }
+    }
+
+    /// The same chance constraint whose row is the [`Surrogate`] at design `d` (the quantile of
+    /// h(d) over all accepted draws, the kernel-weighted mean terrain of the draws around it).
+    pub fn surrogate_at(&self, d: &Design) -> Chance {
+        let m = &self.model;
+        let mut c = self.exact();
+        let allowed = m.allowed(self.level);
+        if allowed <= 0.0 || m.terrains.is_empty() {
+            return c;
+        }
+        let b = m.bandwidth;
+        let h = m.values_all(d);
+        let mut sorted = h.clone();
+        let q = smoothed_quantile(&mut sorted, allowed, b);
+        let mut acc = [0.0; 6];
+        let mut wsum = 0.0;
+        let mut nearest = (f64::INFINITY, 0);
+        for (i, (t, &hi)) in m.terrains.iter().zip(&h).enumerate() {
+            let w = biweight((hi - q) / b);
+            if w > 0.0 {
+                wsum += w;
+                for (a, v) in acc.iter_mut().zip(t.values()) {
+                    *a += w * v;
+                }
+            }
+            if (hi - q).abs() < nearest.0 {
+                nearest = ((hi - q).abs(), i);
+            }
+        }
+        let mut mean = m.terrains[nearest.1];
+        if wsum > 0.0 {
+            for (k, a) in acc.iter().enumerate() {
+                *mean.value_mut(k) = a / wsum;
+            }
+        }
+        // The mean of draws the model accepts is a terrain it accepts (a box); a refused mean
+        // (the quantile among buried draws) falls back to the nearest draw.
+        let terrain =
+            if mean.check().is_ok() && m.h_on(d, &mean) < 0.5 * REFUSED_H { mean } else { m.terrains[nearest.1] };
+        let shift = q - m.h_on(d, &terrain);
+        c.surrogate = shift.is_finite().then_some(Surrogate { terrain, shift });
+        c
     }
 
     /// The same chance constraint at another level (the same draws).
@@ -581,6 +671,9 @@ impl Chance {
         if allowed <= 0.0 {
             // More draws outside the model's domain than violations allowed.
             return REFUSED_H;
+        }
+        if let Some(s) = &self.surrogate {
+            return m.h_on(d, &s.terrain) + s.shift;
         }
         let b = m.bandwidth;
         if let Some(kept) = &self.kept {
@@ -608,7 +701,7 @@ impl Chance {
     /// around the quantile, and the draw nearest the quantile.
     pub fn binding(&self, d: &Design) -> Binding {
         let m = &self.model;
-        let q = self.value(d);
+        let q = self.exact().value(d);
         let b = m.bandwidth;
         let pre = SinkagePre::new(d);
         let per_row = |t: &Terrain| -> (f64, Option<usize>) {
@@ -803,6 +896,12 @@ pub struct Outcome {
     /// The level the SAA enforced at the end, and the solves it took.
     pub saa_level: f64,
     pub solves: usize,
+    /// Runs of the solve pipeline in all: the deterministic optimum and every solve of every level.
+    pub pipeline_runs: usize,
+    /// How each level was solved.
+    pub solve_method: super::reliability::Method,
+    /// The chance row (the smoothed quantile of the scaled joint violation) at the returned design.
+    pub chance_row_at_optimum: f64,
     pub method: DrawModel,
     /// Draws evaluated per chance-constraint evaluation (after the exact pruning).
     pub draws_evaluated: usize,

@@ -40,7 +40,7 @@ pub fn given(spec: &OptSpec) -> Given {
             .filter_map(|c| {
                 let v = (c.metric.get)(p);
                 let bad = !crate::tol::within_limits(v, c.lower, c.upper);
-                bad.then(|| Broken { name: c.metric.id, value: v, lower: c.lower, upper: c.upper })
+                bad.then_some(Broken { name: c.metric.id, value: v, lower: c.lower, upper: c.upper })
             })
             .collect(),
         Err(_) => Vec::new(),

@@ -33,8 +33,20 @@
 //! kernel-smoothed exceedance count, Σ_i E((h_i − q)/b) = N(1 − β), with E the integrated biweight
 //! kernel (C², compact support). The bandwidth b is one standard error of the quantile in rank
 //! (the spread of the order statistics ±√(N(1 − β)) ranks around the quantile, at the problem's
-//! design): a smoothing bias far below the sampling error. The chance constraint is one more
-//! constraint row of `solve`'s pipeline (swarm, simplex, SQP, integer branches, status rules).
+//! design): a smoothing bias far below the sampling error.
+//!
+//! # Solved by deterministic solves on a surrogate
+//!
+//! The pipeline (swarm, simplex, SQP, integer branches, status rules) does not evaluate q at every
+//! model evaluation ([`Method::Quantile`], the method before issue 23, kept as the reference).
+//! Instead ([`Method::Surrogate`], sequential optimisation and reliability assessment after Du &
+//! Chen 2004): at the current design x₀, the chance row is replaced by its [`Surrogate`], the joint
+//! violation on one terrain t̄ (the kernel-weighted mean of the draws at the quantile) shifted by
+//! q(x₀) − h(x₀; t̄): q's value at x₀ and its gradient up to terms of second order in the spread
+//! of those draws. The pipeline solves the problem with that deterministic row; the surrogate is rebuilt
+//! at the new design, and so on, until q and the surrogate the design was solved with agree there
+//! within [`SURROGATE_AGREEMENT`] (at most [`MAX_SURROGATE_SOLVES`] solves per level). The first
+//! surrogate is built at the deterministic optimum (or at a given start, [`Start`]).
 //!
 //! # Structure used
 //!
@@ -74,34 +86,107 @@ pub use crate::problem::{
 /// Re-solves after a verification that falls short of the target.
 pub const MAX_ROUNDS: usize = 3;
 
-/// Solves a spec with a chance constraint: the deterministic optimum, then the SAA solve, verified,
-/// re-solved at a raised level while the verification falls short (module docs).
+/// Most deterministic solves of the surrogate loop at one level ([`Method::Surrogate`]).
+pub const MAX_SURROGATE_SOLVES: usize = 8;
+
+/// The surrogate loop stops when the chance row and the surrogate it was solved with agree at the
+/// solve's design within this (scaled violation; a hundredth of the feasibility tolerance).
+pub const SURROGATE_AGREEMENT: f64 = 1e-9;
+
+/// How the chance-constrained problem is solved at one SAA level.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Deterministic solves with the chance row replaced by its [`Surrogate`] at the last design,
+    /// until the two agree there (sequential optimisation and reliability assessment).
+    Surrogate,
+    /// One solve with the kernel-smoothed quantile row itself at every model evaluation (the
+    /// method before issue 23; kept as the reference the tests compare with).
+    Quantile,
+}
+
+/// The work of a chance-constrained solve beyond its last pipeline run.
+#[derive(Clone, Copy, Debug, Default)]
+struct Work {
+    evaluations: usize,
+    qp_solves: usize,
+}
+
+impl Work {
+    fn add(&mut self, o: &Optimum) {
+        self.evaluations += o.stats.evaluations;
+        self.qp_solves += o.stats.qp_solves;
+    }
+}
+
+/// Solves a spec with a chance constraint: the deterministic optimum, then the surrogate solves,
+/// verified, re-solved at a raised level while the verification falls short (module docs).
 pub fn solve(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimum> {
     let chance = spec.chance.clone().ok_or_else(|| Error::Runtime("no reliability section".into()))?;
     let det = crate::opt::solve::solve_once(&spec.with_chance(None), progress)?;
     let verifier = chance.verifier()?;
-    solve_with(spec, progress, &det, &verifier)
+    solve_with(spec, progress, &det, &verifier, &Start { design: None, method: Method::Surrogate })
+}
+
+/// Where a chance-constrained solve starts and how it solves each level.
+#[derive(Clone, Copy, Debug)]
+pub struct Start {
+    /// The design whose surrogate the first solve uses (`None`: the deterministic optimum's).
+    pub design: Option<crate::model::Design>,
+    pub method: Method,
 }
 
 /// [`solve`] given the deterministic optimum (the spec without its chance constraint) and the
 /// verification draws, for callers that solve one problem at several targets.
-pub fn solve_with(spec: &OptSpec, progress: &(dyn Fn() + Sync), det: &Optimum, verifier: &Verifier) -> Result<Optimum> {
+pub fn solve_with(
+    spec: &OptSpec,
+    progress: &(dyn Fn() + Sync),
+    det: &Optimum,
+    verifier: &Verifier,
+    start: &Start,
+) -> Result<Optimum> {
     let chance = spec.chance.clone().ok_or_else(|| Error::Runtime("no reliability section".into()))?;
     let set = chance.model.settings;
     let det_ok = det.status != Status::Infeasible;
     let det_p = det_ok.then(|| verifier.probability(spec, &det.design).p);
     let mut level = chance.level;
     let mut solves = 0;
+    let mut rounds = 0;
+    let mut work = Work::default();
+    work.add(det);
+    let mut from = start.design.unwrap_or(det.design);
     let (sol, p, ch) = loop {
         let ch = chance.at_level(level);
-        let s = spec.with_chance(Some(ch.clone()));
-        let sol = crate::opt::solve::solve_once(&s, progress)?;
+        let sol = match start.method {
+            Method::Quantile => {
+                rounds += 1;
+                crate::opt::solve::solve_once(&spec.with_chance(Some(ch.clone())), progress)?
+            }
+            Method::Surrogate => {
+                let mut sur = ch.surrogate_at(&from);
+                let mut here = 0;
+                loop {
+                    let sol = crate::opt::solve::solve_once(&spec.with_chance(Some(sur.clone())), progress)?;
+                    rounds += 1;
+                    here += 1;
+                    let exact = ch.value(&sol.design);
+                    let agree = (exact - sur.value(&sol.design)).abs() <= SURROGATE_AGREEMENT;
+                    if agree || here >= MAX_SURROGATE_SOLVES {
+                        break sol;
+                    }
+                    work.add(&sol);
+                    sur = ch.surrogate_at(&sol.design);
+                }
+            }
+        };
         solves += 1;
+        from = sol.design;
         let p = verifier.probability(spec, &sol.design);
         let next = (level + (set.target - p.p) + 2.0 * p.se).min(set.max_level());
         if sol.status == Status::Infeasible || p.p >= set.target || solves > MAX_ROUNDS || next <= level {
             break (sol, p, ch);
         }
+        work.add(&sol);
         level = next;
     };
     let mut sol = sol;
@@ -127,6 +212,9 @@ pub fn solve_with(spec: &OptSpec, progress: &(dyn Fn() + Sync), det: &Optimum, v
         seed: set.seed,
         saa_level: level,
         solves,
+        pipeline_runs: rounds + 1,
+        solve_method: start.method,
+        chance_row_at_optimum: ch.value(&sol.design),
         method: ch.model.path,
         draws_evaluated: ch.draws_evaluated(),
         bandwidth: ch.model.bandwidth,
@@ -134,7 +222,8 @@ pub fn solve_with(spec: &OptSpec, progress: &(dyn Fn() + Sync), det: &Optimum, v
         terrain_independent: ch.model.independent.clone(),
         binding,
     });
-    sol.stats.evaluations += det.stats.evaluations;
+    sol.stats.evaluations += work.evaluations;
+    sol.stats.qp_solves += work.qp_solves;
     Ok(sol)
 }
 
@@ -189,6 +278,13 @@ pub fn at_target(problem: &Problem, target: f64) -> Result<OptSpec> {
 
 /// Solves the problem at each target of [`TARGETS`] that its sample sizes allow.
 pub fn curve(problem: &Problem) -> Result<Curve> {
+    curve_with_progress(problem, &crate::progress::Quiet)
+}
+
+/// [`curve`], reporting each target solved to `progress` (one step per target). The terrain draws,
+/// the deterministic optimum and the verification draws are made once for every target, and each
+/// target's surrogate solves start from its neighbour's optimum.
+pub fn curve_with_progress(problem: &Problem, progress: &dyn crate::progress::Progress) -> Result<Curve> {
     if problem.raw.objective.is_none() || problem.raw.variables.as_ref().is_none_or(|v| v.is_empty()) {
         return Err(Error::input(
             &problem.file,
@@ -206,11 +302,18 @@ pub fn curve(problem: &Problem) -> Result<Curve> {
     // One deterministic solve and one set of verification draws serve every target (they do not
     // depend on it).
     let first = at_target(problem, 0.5)?;
+    let base = first.chance.clone().expect("a reliability section");
+    let targets: Vec<f64> = TARGETS.iter().copied().filter(|&t| fits(t)).collect();
+    progress.begin("reliability targets", Some(targets.len() as u64));
     let det = crate::opt::solve::solve_once(&first.with_chance(None), &|| {})?;
-    let verifier = first.chance.as_ref().expect("a reliability section").verifier()?;
-    for &t in TARGETS.iter().filter(|&&t| fits(t)) {
-        let spec = at_target(problem, t)?;
-        let sol = solve_with(&spec, &|| {}, &det, &verifier)?;
+    let verifier = base.verifier()?;
+    let mut from = None;
+    for &t in &targets {
+        // The same draws at each target (what `at_target(problem, t)` would draw again).
+        let spec = first.with_chance(Some(base.at_target(&first, t)));
+        // Each target starts from its neighbour's optimum.
+        let sol = solve_with(&spec, &|| {}, &det, &verifier, &Start { design: from, method: Method::Surrogate })?;
+        from = Some(sol.design);
         let r = sol.reliability.as_ref().ok_or_else(|| Error::Runtime("no reliability outcome".into()))?;
         if deterministic.is_none() {
             deterministic = r.deterministic_objective.zip(r.deterministic_achieved).map(|(f, p)| (p, f));
@@ -239,7 +342,9 @@ pub fn curve(problem: &Problem) -> Result<Curve> {
         }
         let ok = sol.status != Status::Infeasible && r.meets_target;
         points.push(CurvePoint { target: t, objective: ok.then_some(sol.objective), achieved: r.achieved });
+        progress.step();
     }
+    progress.finish();
     Ok(Curve { points, deterministic, given, problem_target: problem.raw.reliability.as_ref().map(|r| r.target) })
 }
 
@@ -321,15 +426,28 @@ pub fn text(spec: &OptSpec, o: &Outcome) -> String {
     out.push_str(&format!(
         "- Method: sample-average approximation on {} common terrain draws (seed {}), a kernel-smoothed quantile \
          (bandwidth {} in scaled violation) as one smooth constraint row, enforced at the level {:.4} (the target plus \
-         two standard errors of the sample estimate{}); {} solve{} with the chance constraint. Draws evaluated by {}, {} \
-         per evaluation{}.\n",
+         two standard errors of the sample estimate{}); {}. Draws evaluated by {}, {} per evaluation{}.\n",
         o.samples,
         o.seed,
         sig(o.bandwidth, 3),
         o.saa_level,
         if o.solves > 1 { ", raised after a verification that fell short" } else { "" },
-        o.solves,
-        if o.solves == 1 { "" } else { "s" },
+        match o.solve_method {
+            Method::Surrogate => format!(
+                "{} deterministic solve{} with that row replaced by its surrogate (the joint violation on the \
+                 kernel-weighted mean of the draws at the quantile, shifted to the quantile), rebuilt at each new design \
+                 until the two agreed there, after the solve without the chance constraint ({} level{})",
+                o.pipeline_runs - 1,
+                if o.pipeline_runs == 2 { "" } else { "s" },
+                o.solves,
+                if o.solves == 1 { "" } else { "s" }
+            ),
+            Method::Quantile => format!(
+                "{} solve{} with the chance constraint",
+                o.solves,
+                if o.solves == 1 { "" } else { "s" }
+            ),
+        },
         match o.method {
             DrawModel::Sinkage => "the sinkage steps of the model alone (they depend on the terrain only through m_m and k_p)",
             DrawModel::FullModel => "the full model",
