@@ -125,6 +125,18 @@ pub struct Chance {
     pub surrogate: Option<Surrogate>,
 }
 
+/// How the chance-constrained problem is solved at one SAA level.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Deterministic solves with the chance row replaced by its [`Surrogate`] at the last design,
+    /// until the two agree there (sequential optimisation and reliability assessment).
+    Surrogate,
+    /// One solve with the kernel-smoothed quantile row itself at every model evaluation (the
+    /// method before issue 23; kept as the reference the tests compare with).
+    Quantile,
+}
+
 /// A deterministic stand-in for the chance row at a design x₀ (docs/MODEL.md §5, "Method"): the
 /// joint violation h on one terrain t̄, the kernel-weighted mean of the draws at the smoothed
 /// quantile of h(x₀), shifted by s = q(x₀) − h(x₀; t̄). At x₀ it has the value of the chance row
@@ -899,7 +911,7 @@ pub struct Outcome {
     /// Runs of the solve pipeline in all: the deterministic optimum and every solve of every level.
     pub pipeline_runs: usize,
     /// How each level was solved.
-    pub solve_method: super::reliability::Method,
+    pub solve_method: Method,
     /// The chance row (the smoothed quantile of the scaled joint violation) at the returned design.
     pub chance_row_at_optimum: f64,
     pub method: DrawModel,

@@ -93,18 +93,6 @@ pub const MAX_SURROGATE_SOLVES: usize = 8;
 /// solve's design within this (scaled violation; a hundredth of the feasibility tolerance).
 pub const SURROGATE_AGREEMENT: f64 = 1e-9;
 
-/// How the chance-constrained problem is solved at one SAA level.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Method {
-    /// Deterministic solves with the chance row replaced by its [`Surrogate`] at the last design,
-    /// until the two agree there (sequential optimisation and reliability assessment).
-    Surrogate,
-    /// One solve with the kernel-smoothed quantile row itself at every model evaluation (the
-    /// method before issue 23; kept as the reference the tests compare with).
-    Quantile,
-}
-
 /// The work of a chance-constrained solve beyond its last pipeline run.
 #[derive(Clone, Copy, Debug, Default)]
 struct Work {
