@@ -25,6 +25,45 @@ fn cell_excerpt(cell: &str) -> String {
     }
 }
 
+/// CSV text with its `#` comment lines removed here (not by the csv reader), so that every row
+/// keeps the line number it has in the file: the reader of every data file with row numbers in
+/// its errors.
+pub(crate) struct CommentFreeCsv {
+    /// `kept[i]`: the file line of the i-th kept line.
+    kept: Vec<usize>,
+    body: String,
+}
+
+impl CommentFreeCsv {
+    pub(crate) fn new(text: &str) -> CommentFreeCsv {
+        let mut kept = Vec::new();
+        let mut body = String::with_capacity(text.len());
+        for (i, l) in text.lines().enumerate() {
+            if !l.trim_start().starts_with('#') {
+                kept.push(i + 1);
+                body.push_str(l);
+                body.push('\n');
+            }
+        }
+        CommentFreeCsv { kept, body }
+    }
+
+    /// A reader over the kept lines, cells trimmed.
+    pub(crate) fn reader(&self) -> csv::Reader<&[u8]> {
+        csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(self.body.as_bytes())
+    }
+
+    /// The file line of a line the reader counts.
+    pub(crate) fn file_line(&self, csv_line: u64) -> usize {
+        self.kept.get(csv_line as usize - 1).copied().unwrap_or(csv_line as usize)
+    }
+
+    /// The file line of the header.
+    pub(crate) fn header_line(&self) -> usize {
+        self.kept.first().copied().unwrap_or(1)
+    }
+}
+
 /// Columns that hold text and are kept out of the numeric table.
 const TEXT_COLUMNS: &[&str] = &["note", "notes", "comment"];
 
@@ -43,19 +82,9 @@ impl DataTable {
             column,
             message,
         };
-        // Comment lines are removed here (not by the csv reader) so that every row keeps the line
-        // number it has in the file: `kept[i]` is the file line of the i-th kept line.
-        let mut kept = Vec::new();
-        let mut body = String::with_capacity(text.len());
-        for (i, l) in text.lines().enumerate() {
-            if !l.trim_start().starts_with('#') {
-                kept.push(i + 1);
-                body.push_str(l);
-                body.push('\n');
-            }
-        }
-        let file_line = |csv_line: u64| kept.get(csv_line as usize - 1).copied().unwrap_or(csv_line as usize);
-        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(body.as_bytes());
+        let csv = CommentFreeCsv::new(text);
+        let file_line = |csv_line: u64| csv.file_line(csv_line);
+        let mut rdr = csv.reader();
         let header: Vec<String> = rdr
             .headers()
             .map_err(|e| err(None, None, format!("cannot read the header: {e}")))?

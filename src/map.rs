@@ -504,17 +504,9 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
         column: column.map(excerpt),
         message,
     };
-    let mut kept = Vec::new();
-    let mut body = String::with_capacity(text.len());
-    for (i, l) in text.lines().enumerate() {
-        if !l.trim_start().starts_with('#') {
-            kept.push(i + 1);
-            body.push_str(l);
-            body.push('\n');
-        }
-    }
-    let file_line = |csv_line: u64| kept.get(csv_line as usize - 1).copied().unwrap_or(csv_line as usize);
-    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(body.as_bytes());
+    let csv = crate::data::CommentFreeCsv::new(text);
+    let file_line = |csv_line: u64| csv.file_line(csv_line);
+    let mut rdr = csv.reader();
     let header: Vec<String> = rdr
         .headers()
         .map_err(|e| err(None, None, format!("cannot read the header: {e}")))?
@@ -549,7 +541,7 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
                     let mut valid = vec!["unit".to_string(), "area_ha".into()];
                     valid.extend(TERRAIN_FIELDS.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]));
                     return Err(err(
-                        Some(kept.first().copied().unwrap_or(1)),
+                        Some(csv.header_line()),
                         Some(other),
                         format!("unknown column `{}`; valid columns: {}", excerpt(other), valid.join(", ")),
                     ));
@@ -560,11 +552,7 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
     }
     for (k, h) in header.iter().enumerate() {
         if header[..k].contains(h) {
-            return Err(err(
-                Some(kept.first().copied().unwrap_or(1)),
-                Some(h),
-                format!("column `{}` given twice", excerpt(h)),
-            ));
+            return Err(err(Some(csv.header_line()), Some(h), format!("column `{}` given twice", excerpt(h))));
         }
     }
     let has_area = header.iter().any(|h| h == "area_ha");

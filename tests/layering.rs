@@ -121,6 +121,7 @@ const LAYERS: &[&str] = &[
     "gsa",
     "uncertainty",
     "opt",
+    "map",
     "sensitivity",
     "validate",
     "report",
