@@ -99,7 +99,7 @@ pub struct SolveOptions {
 
 impl SolveOptions {
     /// The problem with these overrides written into its `solver` section, so that what is
-    /// written back out (`problem.json`, the HTML report) carries them.
+    /// written back out (`problem.json`) carries them.
     pub fn apply(&self, mut problem: Problem) -> Problem {
         if let Some(seed) = self.seed {
             problem.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);

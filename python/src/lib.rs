@@ -429,8 +429,10 @@ fn schema(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 }
 
 /// The metrics, in the order of the model's output: a list of dicts with `name`, `unit`,
-/// `equation` and `description`. Every one is a key of `evaluate(...)["performance"]` (except
-/// `steerability_margin` without `design.tread_m`) and of `evaluate_many`'s result.
+/// `equation` and `description`. Every one is a key of `evaluate_many`'s result, and of
+/// `evaluate(...)["performance"]` except the optional ones when not computed
+/// (`steerability_margin` without `design.tread_m`, `slip_resistance_kn` without the `linear`
+/// slip-resistance variant).
 #[pyfunction]
 fn metrics(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     let out = PyList::empty(py);

@@ -108,7 +108,10 @@ def test_presets_and_schema_are_the_commands():
 def test_metrics_are_the_performance_keys():
     names = [m["name"] for m in trackopt.metrics()]
     perf = trackopt.evaluate(REPO / "problems" / "sepang-table6.json")["performance"]
-    assert [n for n in names if n != "steerability_margin"] == list(perf)
+    # The optional metrics appear only when computed: steerability_margin with a tread, and
+    # slip_resistance_kn with the `slip_resistance = linear` variant.
+    optional = {"steerability_margin", "slip_resistance_kn"}
+    assert [n for n in names if n not in optional] == list(perf)
     assert all(m["unit"] and m["equation"] and m["description"] for m in trackopt.metrics())
 
 

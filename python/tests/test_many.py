@@ -51,9 +51,13 @@ def test_a_thousand_random_designs_bit_for_bit():
         design.pop("sprocket_pitch_diameter_m")  # given by its teeth here
         if r["ok"][i]:
             perf = trackopt.evaluate(p, design=design, slip=float(slips[i]))["performance"]
+            # An optional metric that evaluate leaves out is, in evaluate_many, what the metric
+            # table gives for it: NaN for steerability_margin without a tread, 0 for
+            # slip_resistance_kn without the `linear` variant.
+            absent = {"steerability_margin": float("nan"), "slip_resistance_kn": 0.0}
             for m in names:
-                # Bit for bit: the same f64 (NaN only for steerability_margin without a tread).
-                assert same(float(r[m][i]), perf.get(m, float("nan"))), (i, m)
+                # Bit for bit: the same f64.
+                assert same(float(r[m][i]), perf[m] if m in perf else absent[m]), (i, m)
             assert r["reason"][i] == ""
         else:
             refused += 1

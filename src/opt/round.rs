@@ -61,7 +61,11 @@ fn around(x: f64, step: f64, lower: f64, upper: f64) -> [f64; 2] {
     // A point within rounding error of a grid value is on it (0.39999999999999636 is 0.4).
     let k = x / step;
     let k = if (k - k.round()).abs() < 1e-9 { k.round() } else { k };
-    let (down, up) = (k.floor() * step, k.ceil() * step);
+    // Grid values as the user would write them: k / 100 for a step of 0.01 (k × 0.01 can end in
+    // …0000000004).
+    let per_unit = 1.0 / step;
+    let value = |k: f64| if (per_unit - per_unit.round()).abs() < 1e-9 { k / per_unit.round() } else { k * step };
+    let (down, up) = (value(k.floor()), value(k.ceil()));
     [inside(down), inside(up)]
 }
 
