@@ -48,9 +48,13 @@ impl CommentFreeCsv {
         CommentFreeCsv { kept, body }
     }
 
-    /// A reader over the kept lines, cells trimmed.
-    pub(crate) fn reader(&self) -> csv::Reader<&[u8]> {
-        csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(self.body.as_bytes())
+    /// A reader over the kept lines, cells trimmed, and the header it read (the error says why it
+    /// could not be read).
+    pub(crate) fn reader(&self) -> std::result::Result<(csv::Reader<&[u8]>, Vec<String>), String> {
+        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(self.body.as_bytes());
+        let header =
+            rdr.headers().map_err(|e| format!("cannot read the header: {e}"))?.iter().map(str::to_owned).collect();
+        Ok((rdr, header))
     }
 
     /// The file line of a line the reader counts.
@@ -84,13 +88,7 @@ impl DataTable {
         };
         let csv = CommentFreeCsv::new(text);
         let file_line = |csv_line: u64| csv.file_line(csv_line);
-        let mut rdr = csv.reader();
-        let header: Vec<String> = rdr
-            .headers()
-            .map_err(|e| err(None, None, format!("cannot read the header: {e}")))?
-            .iter()
-            .map(str::to_owned)
-            .collect();
+        let (mut rdr, header) = csv.reader().map_err(|m| err(None, None, m))?;
         if header.iter().all(|h| h.is_empty()) {
             return Err(err(None, None, "no header row".into()));
         }

@@ -506,13 +506,7 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
     };
     let csv = crate::data::CommentFreeCsv::new(text);
     let file_line = |csv_line: u64| csv.file_line(csv_line);
-    let mut rdr = csv.reader();
-    let header: Vec<String> = rdr
-        .headers()
-        .map_err(|e| err(None, None, format!("cannot read the header: {e}")))?
-        .iter()
-        .map(str::to_owned)
-        .collect();
+    let (mut rdr, header) = csv.reader().map_err(|m| err(None, None, m))?;
     if !header.iter().any(|h| h == "unit") {
         return Err(err(
             None,
