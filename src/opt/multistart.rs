@@ -13,6 +13,7 @@ use argmin::solver::particleswarm::ParticleSwarm;
 use nalgebra::DVector;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
+use rayon::prelude::*;
 
 /// The starts of a search: besides the simplex point of the swarm's best particle, distinct
 /// swarm particles and points of a scrambled Sobol set, each moved by a short simplex run; the
@@ -35,11 +36,12 @@ impl Starts {
     /// A relaxation: it only bounds, and a bound that skips a range is looked at again before it
     /// does ([`recheck_relaxation`](super::integer::recheck_relaxation): from the incumbent's point
     /// and the other relaxations' optima), so its own search is a light one: a swarm of a quarter
-    /// of the work, the simplex point and 2 Sobol points, 2 probes, one polished start. (Issue 23:
-    /// the relaxations were two thirds of `sepang-max-te`'s work; the robustness check, 440 seeded
-    /// solves against the oracle, is unchanged by the lighter search.)
+    /// of the work, the simplex point alone, one probe, one polished start. (Issue 23: the
+    /// relaxations were two thirds of `sepang-max-te`'s work, and after a first lightening still
+    /// 46 % of its model evaluations; the robustness check, 440 seeded solves against the oracle,
+    /// and the same check over seeds 41–160 are unchanged by the lighter search.)
     pub(super) const RELAXATION: Starts =
-        Starts { particles: 0, sobol: 2, probes: 2, probe_iterations: 8, polish: 1, swarm_divisor: 2 };
+        Starts { particles: 0, sobol: 0, probes: 1, probe_iterations: 8, polish: 1, swarm_divisor: 2 };
 }
 
 /// Points of the Sobol set tried for starts (refused points are skipped).
@@ -117,7 +119,12 @@ impl Search {
 
     /// One SQP start from x0 (in model units).
     pub(super) fn polish(&mut self, ev: &Evaluator<'_>, spec: &OptSpec, x0: &[f64]) {
-        let r = sqp::minimize(ev, x0, &ev.lower, &ev.upper, &sqp_config(spec));
+        self.record(ev, sqp::minimize(ev, x0, &ev.lower, &ev.upper, &sqp_config(spec)));
+    }
+
+    /// Records the end of one SQP start: its cost, its end point among the runs, and the point
+    /// itself if it beats the best.
+    pub(super) fn record(&mut self, ev: &Evaluator<'_>, r: sqp::SqpResult) {
         self.qp_solves += r.qp_solves;
         if r.status == SqpStatus::NotEvaluable || !r.f.is_finite() {
             return;
@@ -238,11 +245,13 @@ pub(super) fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Star
         }
     }
     s.next_sobol = index;
+    // The runs are independent and deterministic: side by side, in the order of the seeds, so
+    // that a core left idle by the other nodes of a wave takes a share.
+    let it = spec.settings.simplex_iterations / 4;
     let mut moved: Vec<(f64, Vec<f64>)> = seeds
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(i, u)| {
-            let it = spec.settings.simplex_iterations / 4;
             let u = if i == 0 { u.clone() } else { simplex_restarted(ev, u, it, 1) };
             (ev.penalty(&u), u)
         })
@@ -339,13 +348,18 @@ pub(super) fn flipped_starts(ev: &Evaluator<'_>, x: &[f64]) -> Vec<Vec<f64>> {
     out
 }
 
-/// SQP starts from the [`flipped_starts`] of the search's best point.
+/// SQP starts from the [`flipped_starts`] of the search's best point. The starts do not depend
+/// on each other's ends, so they run side by side and are recorded in their order.
 pub(super) fn polish_flipped(ev: &Evaluator<'_>, spec: &OptSpec, s: &mut Search) {
     if s.violation > FEASIBILITY_TOL {
         return;
     }
-    for y in flipped_starts(ev, &s.x.clone()) {
-        s.polish(ev, spec, &y);
+    let runs: Vec<sqp::SqpResult> = flipped_starts(ev, &s.x)
+        .par_iter()
+        .map(|y| sqp::minimize(ev, y, &ev.lower, &ev.upper, &sqp_config(spec)))
+        .collect();
+    for r in runs {
+        s.record(ev, r);
     }
 }
 
