@@ -41,12 +41,16 @@ pub fn run(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) -> R
         return Err(Error::Argument("solve has no CSV output on stdout; use --out DIR for design.csv".into()));
     }
     let sol = crate::api::solve(problem, &opts.solve, progress)?;
-    let json = to_json(&sol);
-    if let Some(dir) = &opts.out {
-        write_outputs(dir, &sol, &json)?;
+    // The JSON document only when it is written or printed.
+    let json = (opts.out.is_some() || opts.format == Format::Json).then(|| to_json(&sol));
+    if let (Some(dir), Some(json)) = (&opts.out, &json) {
+        write_outputs(dir, &sol, json)?;
     }
     let infeasible = sol.infeasibility();
-    let output = if opts.format == Format::Json { json } else { text(&sol, &opts.text) };
+    let output = match json {
+        Some(json) if opts.format == Format::Json => json,
+        _ => text(&sol, &opts.text),
+    };
     Ok(SolveRun { output, infeasible, solution: sol })
 }
 
