@@ -786,4 +786,4 @@ where
 }
 
 mod reliability;
-pub use reliability::{draw, reliability, Sampler};
+pub use reliability::{draw, reliability, Sampler, RELIABILITY_STREAM};

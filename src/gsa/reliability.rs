@@ -32,10 +32,11 @@ impl Sampler {
     }
 }
 
-/// `n` independent draws of the inputs, row-major (`n × inputs.len()`): draw s comes from its own
-/// seeded stream `(seed, stream, s)`, so the draws do not depend on the thread count. With
-/// `stream = 4` they are the draws of [`reliability`] with the same seed.
-pub fn draw(inputs: &[Input], n: usize, seed: u64, stream: u64) -> Result<Vec<Vec<f64>>, GsaError> {
+/// The stream of [`reliability`]'s draws: [`draw`] with it gives the same draws for the same seed.
+pub const RELIABILITY_STREAM: u64 = 4;
+
+/// The checks of a Monte Carlo sample of `n` draws of the inputs, and the inputs' samplers.
+fn samplers_for(inputs: &[Input], n: usize) -> Result<Vec<Sampler>, GsaError> {
     if n == 0 {
         return Err(GsaError::ZeroSamples);
     }
@@ -43,14 +44,21 @@ pub fn draw(inputs: &[Input], n: usize, seed: u64, stream: u64) -> Result<Vec<Ve
         return Err(GsaError::TooManySamples { samples: n, max: MAX_RELIABILITY_SAMPLES });
     }
     check_inputs(inputs)?;
-    let samplers: Vec<Sampler> = inputs.iter().map(|inp| inp.dist.sampler()).collect();
-    Ok((0..n)
-        .into_par_iter()
-        .map(|s| {
-            let mut rng = rng_for(seed, stream, s as u64);
-            samplers.iter().map(|d| d.quantile(rng.sample(rand::distr::Open01))).collect()
-        })
-        .collect())
+    Ok(inputs.iter().map(|inp| inp.dist.sampler()).collect())
+}
+
+/// Draw s of the inputs, from its own seeded stream `(seed, stream, s)`.
+fn draw_one(samplers: &[Sampler], seed: u64, stream: u64, s: usize) -> Vec<f64> {
+    let mut rng = rng_for(seed, stream, s as u64);
+    samplers.iter().map(|d| d.quantile(rng.sample(rand::distr::Open01))).collect()
+}
+
+/// `n` independent draws of the inputs, row-major (`n × inputs.len()`): draw s comes from its own
+/// seeded stream `(seed, stream, s)`, so the draws do not depend on the thread count. With
+/// [`RELIABILITY_STREAM`] they are the draws of [`reliability`] with the same seed.
+pub fn draw(inputs: &[Input], n: usize, seed: u64, stream: u64) -> Result<Vec<Vec<f64>>, GsaError> {
+    let samplers = samplers_for(inputs, n)?;
+    Ok((0..n).into_par_iter().map(|s| draw_one(&samplers, seed, stream, s)).collect())
 }
 
 /// Monte Carlo probability that each constraint `lower ≤ metric_j ≤ upper`
@@ -70,13 +78,7 @@ where
     F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
 {
     let n = cfg.samples;
-    if n == 0 {
-        return Err(GsaError::ZeroSamples);
-    }
-    if n > MAX_RELIABILITY_SAMPLES {
-        return Err(GsaError::TooManySamples { samples: n, max: MAX_RELIABILITY_SAMPLES });
-    }
-    check_inputs(inputs)?;
+    let samplers = samplers_for(inputs, n)?;
     if limits.is_empty() {
         return Err(GsaError::NoOutputs);
     }
@@ -86,14 +88,12 @@ where
         }
     }
     let m = limits.len();
-    let samplers: Vec<Sampler> = inputs.iter().map(|inp| inp.dist.sampler()).collect();
     let done = AtomicUsize::new(0);
     // Each sample → bitset of satisfied constraints (None = failed).
     let results: Vec<Result<Option<Vec<bool>>, GsaError>> = (0..n)
         .into_par_iter()
         .map(|s| {
-            let mut rng = rng_for(cfg.seed, 4, s as u64);
-            let x: Vec<f64> = samplers.iter().map(|d| d.quantile(rng.sample(rand::distr::Open01))).collect();
+            let x = draw_one(&samplers, cfg.seed, RELIABILITY_STREAM, s);
             let y = match model(&x) {
                 None => None,
                 Some(y) if y.len() != m => {

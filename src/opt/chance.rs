@@ -764,7 +764,7 @@ impl Chance {
     /// per solve (the draws [`gsa::reliability`] makes with that seed).
     pub fn verifier(&self) -> Result<Verifier> {
         let m = &self.model;
-        let draws = gsa::draw(&m.inputs, m.settings.verify_samples, m.settings.verify_seed(), 4)
+        let draws = gsa::draw(&m.inputs, m.settings.verify_samples, m.settings.verify_seed(), gsa::RELIABILITY_STREAM)
             .map_err(|e| Error::Runtime(format!("reliability verification: {e}")))?;
         Ok(Verifier::new(draws))
     }
