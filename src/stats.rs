@@ -513,6 +513,37 @@ pub fn normal_inv_cdf_as241(p: f64) -> f64 {
     }
 }
 
+/// A two-sided score interval for a binomial proportion: Wilson (1927), "Probable inference, the
+/// law of succession, and statistical inference", JASA 22: 209–212.
+///
+/// `successes` of `n` trials at confidence `level` (e.g. 0.95): the interval
+/// (p̂ + z²/2n ± z·√(p̂(1 − p̂)/n + z²/4n²)) / (1 + z²/n), z = Φ⁻¹((1 + level)/2). Unlike the normal
+/// (Wald) interval it never has zero width at p̂ = 0 or 1: 0 of 100 gives [0, 0.0370] at 95 %.
+/// `n = 0` gives the uninformative [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Interval {
+    pub low: f64,
+    pub high: f64,
+}
+
+/// The Wilson score interval of `successes` of `n` at two-sided confidence `level` in (0, 1).
+pub fn wilson_interval(successes: u64, n: u64, level: f64) -> Interval {
+    debug_assert!(successes <= n && level > 0.0 && level < 1.0);
+    if n == 0 {
+        return Interval { low: 0.0, high: 1.0 };
+    }
+    let z = normal_inv_cdf(0.5 + 0.5 * level);
+    let (nf, p) = (n as f64, successes as f64 / n as f64);
+    let z2 = z * z;
+    let centre = p + z2 / (2.0 * nf);
+    let half = z * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt();
+    let denom = 1.0 + z2 / nf;
+    // At p̂ = 0 (1) the low (high) end is exactly 0 (1); clamp the rounding of the other cases.
+    let low = if successes == 0 { 0.0 } else { ((centre - half) / denom).max(0.0) };
+    let high = if successes == n { 1.0 } else { ((centre + half) / denom).min(1.0) };
+    Interval { low, high }
+}
+
 /// Normal distribution N(mean, sd²) truncated to `[lower, upper]` (either
 /// bound may be infinite).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -658,6 +689,21 @@ fn exp_tail(a: f64, b: f64, u: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wilson_interval_by_hand() {
+        // 0 of 100 at 95 %: high = z²/(n + z²) with z = 1.959964: 3.8415/103.8415 = 0.036994.
+        let i = wilson_interval(0, 100, 0.95);
+        assert_eq!(i.low, 0.0);
+        assert!((i.high - 0.036_994).abs() < 1e-6, "{i:?}");
+        let j = wilson_interval(100, 100, 0.95);
+        assert_eq!(j.high, 1.0);
+        assert!((j.low - (1.0 - 0.036_994)).abs() < 1e-6, "{j:?}");
+        // 50 of 100: (0.5 + 0.019208 ± 1.959964·√(0.0025 + 0.00009604)) / 1.038415 = [0.40383, 0.59617].
+        let k = wilson_interval(50, 100, 0.95);
+        assert!((k.low - 0.403_83).abs() < 1e-5 && (k.high - 0.596_17).abs() < 1e-5, "{k:?}");
+        assert_eq!(wilson_interval(0, 0, 0.95), Interval { low: 0.0, high: 1.0 });
+    }
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
