@@ -28,7 +28,7 @@ done
   --design problems/sepang-table6.json --units data/sepang-units.csv --wide \
   --out results/sepang-buildable/map.svg > results/sepang-buildable/map.md 2> /dev/null
 # A screenshot of each kind of HTML report, in headless Chromium (Debian's `chromium`), for
-# readers of the repository; tests/html.rs checks the pages themselves.
+# readers of the repository; tests/it/html.rs checks the pages themselves.
 chromium=${TRACKOPT_CHROMIUM:-chromium}
 command -v "$chromium" >/dev/null || { echo "make-results.sh: no chromium for the screenshots (apt-get install chromium)" >&2; exit 1; }
 profile=$(mktemp -d)

@@ -7,7 +7,7 @@
 //!
 //! The modules, in dependency order (each uses only modules above it; the `trackopt` binary,
 //! `src/main.rs` with its argument types in `src/cli`, sits on top and is the only user of clap
-//! and indicatif, which come with the default feature `cli`; `tests/layering.rs` checks this):
+//! and indicatif, which come with the default feature `cli`; `tests/it/layering.rs` checks this):
 //!
 //! - [`model`]: the paper's model as `docs/MODEL.md` reads it, pure functions over typed inputs.
 //! - [`error`]: the typed error of every input, model and runtime failure, and its exit code.

@@ -271,7 +271,7 @@ pub fn unknown_metric_message(name: &str) -> String {
 /// ([`ModelError::TrimTooSteep`]), or a thrust that lifts the track ([`ModelError::ThrustLiftsTrack`]).
 /// For an accepted input every output is finite, every segment slip is in [0, 1], sinkages, arc
 /// lengths and the normal reaction are ≥ 0, and η is in [0, 1] whenever the drawbar pull is
-/// positive (`docs/MODEL.md`, "Edges of the domain"; `tests/properties.rs`).
+/// positive (`docs/MODEL.md`, "Edges of the domain"; `tests/it/properties.rs`).
 ///
 /// ```
 /// use trackopt::model::{evaluate, preset, Design, Operating, Variant};

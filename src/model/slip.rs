@@ -21,7 +21,7 @@ pub fn arc_slip(slip: f64, angle_rad: f64, trim_rad: f64) -> f64 {
 /// e = −0.3333 on Table 6 (issue 12). Eq. 9 is kept where it lies in [lo, hi] (Table 6 and the
 /// bundled optima: docs/MODEL.md §3 is unchanged) and clamped to that range elsewhere, which
 /// happens well before lift-off on the arc at the lighter end (docs/MODEL.md §4, measured by
-/// `tests/eq9_bound.rs`), so a vanishing
+/// `tests/it/eq9_bound.rs`), so a vanishing
 /// arc takes the local slip of its one point, which tends to i as θ_ti → 0. That arc has no length,
 /// so it carries no thrust whatever its slip. With θ < 90° (the model refuses a wheel sunk past
 /// its axle), hi < 1 and every arc slip is in [i, 1).

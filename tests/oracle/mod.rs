@@ -2,7 +2,7 @@
 //! (only the model and its scaled constraint rows, `Evaluator`): every integer branch whose
 //! speed fluctuation 1 − cos(π/z) can keep its limits is enumerated; in each, an exhaustive grid
 //! of 4 levels per continuous variable, and COBYLA (the `cobyla` crate, a translation of
-//! NLopt's) from the best distinct feasible grid points. Used by tests/solve.rs and by
+//! NLopt's) from the best distinct feasible grid points. Used by tests/it/solve.rs and by
 //! examples/robustness.rs (scripts/robustness.sh).
 
 #![allow(dead_code)]

@@ -10,7 +10,7 @@ use trackopt::opt::solve::Status;
 use trackopt::opt::spec::OptSpec;
 use trackopt::problem::Problem;
 
-mod oracle;
+use crate::oracle;
 
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)

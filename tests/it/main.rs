@@ -1,0 +1,34 @@
+//! trackopt's integration tests, in one test binary (issue 35): each file of `tests/it/` is a
+//! module, so `cargo test --release` links one executable instead of one per file. Run a single
+//! topic with `cargo test --release --test it solve::` (the module path filters the tests).
+//!
+//! Every test spawns the `trackopt` binary (`CARGO_BIN_EXE_trackopt`) or calls the library, reads
+//! the repository through `CARGO_MANIFEST_DIR` and writes only under a temporary folder.
+
+/// The independent optimum (grid + COBYLA) of tests/problems, shared with examples/robustness.rs.
+#[path = "../oracle/mod.rs"]
+mod oracle;
+
+mod calibrate;
+mod cli;
+mod edges;
+mod eq9_bound;
+mod gsa;
+mod hardening;
+mod honest_status;
+mod html;
+mod layering;
+mod map;
+mod paper_numbers;
+mod plots;
+mod properties;
+mod readme;
+mod reliability;
+mod reproduction;
+mod results;
+mod roundtrip;
+mod sensitivity;
+mod solve;
+mod sqp;
+mod surrogate;
+mod widths;
