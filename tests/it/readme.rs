@@ -186,5 +186,36 @@ fn the_declared_licences_ship() {
     let apache = read("LICENSE-APACHE");
     assert!(mit.starts_with("Copyright (c) ") && mit.contains("Permission is hereby granted, free of charge"));
     assert!(apache.starts_with("Copyright ") && apache.contains("Apache License\n                        Version 2.0"));
-    assert!(read("README.md").contains("cargo install --path ."));
+    assert!(read("README.md").contains("cargo install --profile dist --path ."));
+}
+
+/// The README's test command is `scripts/test`, the script CI runs, and the shipped builds (the
+/// `cargo install` line, the wheel) keep the whole-program optimisation that release builds dropped
+/// for the tests' sake (issue 35).
+#[test]
+fn the_readme_test_command_is_the_one_ci_runs() {
+    let readme = read("README.md");
+    let at = readme.find("Run the tests").expect("a test section");
+    let block = &readme[at..][readme[at..].find("```sh\n").expect("a command block") + 6..];
+    assert_eq!(block.lines().next(), Some("scripts/test"), "the first command after \"Run the tests\"");
+    let script = read("scripts/test");
+    assert!(script.starts_with("#!/usr/bin/env bash\n"));
+    for step in
+        ["cargo test --release", "python3 -m venv", "-m pytest -p no:cacheprovider -q python/tests", "\"${pip[@]}\" ."]
+    {
+        assert!(script.contains(step), "scripts/test runs {step}");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(repo("scripts/test")).unwrap().permissions().mode();
+        assert!(mode & 0o111 != 0, "scripts/test is executable");
+    }
+    let ci = read(".ci/run");
+    assert!(ci.lines().any(|l| l == "scripts/test"), ".ci/run calls scripts/test");
+    let cargo = read("Cargo.toml");
+    let dist = &cargo[cargo.find("[profile.dist]").expect("a dist profile")..];
+    let dist = &dist[..dist[1..].find("\n[").map_or(dist.len(), |i| i + 1)];
+    assert!(dist.contains("lto = \"fat\"") && dist.contains("codegen-units = 1"), "{dist}");
+    assert!(read("pyproject.toml").contains("profile = \"dist\""), "the wheel is built with profile dist");
 }
