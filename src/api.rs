@@ -9,7 +9,8 @@
 //!
 //! let problem = Problem::from_path("problems/sepang-max-te.json")?;
 //! let solution = trackopt::solve(&problem, &SolveOptions::default(), &Quiet)?;
-//! assert_eq!(solution.status(), trackopt::Status::Optimal);
+//! // 10 of its 48 integer branches are skipped by the heuristic relaxation bound: not a proof.
+//! assert_eq!(solution.status(), trackopt::Status::HeuristicOptimal);
 //! assert!(solution.objective() > 0.79); // η at 10 % slip, against 0.7511 for Table 6
 //! let json = serde_json::to_value(&solution).unwrap(); // = `trackopt solve --format json`
 //! assert_eq!(json["design"]["road_wheels"], 4);
@@ -95,6 +96,8 @@ pub fn evaluate(problem: &Problem, opts: &EvalOptions) -> Result<Evaluation> {
 pub struct SolveOptions {
     /// The seed of the search; `None`: `solver.seed` (or its default).
     pub seed: Option<u64>,
+    /// The time limit in seconds; `None`: `solver.time_limit_s` (or none).
+    pub time_limit_s: Option<f64>,
 }
 
 impl SolveOptions {
@@ -103,6 +106,9 @@ impl SolveOptions {
     pub fn apply(&self, mut problem: Problem) -> Problem {
         if let Some(seed) = self.seed {
             problem.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
+        }
+        if let Some(t) = self.time_limit_s {
+            problem.raw.solver.get_or_insert_with(Default::default).time_limit_s = Some(t);
         }
         problem
     }
@@ -161,13 +167,23 @@ fn reachable(spec: &OptSpec, optimum: &Optimum) -> Vec<Reach> {
 }
 
 impl Solution {
-    /// `optimal`, `feasible` or `infeasible` (see [`Status`]); [`Solution::status_reason`] says why.
+    /// `optimal`, `heuristic_optimal`, `feasible`, `time_limit` or `infeasible` (see [`Status`]);
+    /// [`Solution::reason`] says why, [`Solution::status_reason`] in a sentence, and
+    /// [`Solution::certificate`] holds the evidence.
     pub fn status(&self) -> Status {
         self.optimum.status
     }
-    /// Why the status is what it is.
+    /// Why the status is what it is, as a stable word.
+    pub fn reason(&self) -> crate::opt::solve::StatusReason {
+        self.optimum.reason
+    }
+    /// Why the status is what it is, in a sentence.
     pub fn status_reason(&self) -> &str {
         &self.optimum.status_reason
+    }
+    /// The evidence behind the status: KKT, agreeing starts, how each branch was decided.
+    pub fn certificate(&self) -> &crate::opt::solve::Certificate {
+        &self.optimum.certificate
     }
     /// The objective's value at the optimum.
     pub fn objective(&self) -> f64 {
@@ -233,17 +249,35 @@ impl Solution {
 /// chance constraint for a `reliability` section), reporting each decided integer branch to
 /// `progress`. An infeasible problem is a solution with status `infeasible` (the least-violation
 /// design); when no design can be evaluated at all, the error is [`Error::Infeasible`].
+///
+/// The run stops when `progress` asks ([`crate::control`]): [`Error::Interrupted`]; at the time
+/// limit (`opts.time_limit_s`, `solver.time_limit_s`) it returns the best design found so far
+/// with [`Status::TimeLimit`].
 pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) -> Result<Solution> {
-    let spec = OptSpec::from_problem(opts.apply(problem.clone()))?;
-    let started = Instant::now();
-    let optimum = crate::opt::optimise_reporting(&spec, progress);
-    let optimum = optimum?;
-    let wall = started.elapsed();
-    let given = given(&spec);
-    let local = local_at_optimum(&spec, &optimum);
-    let reachable = if optimum.status == Status::Infeasible { reachable(&spec, &optimum) } else { Vec::new() };
-    let rounded = if optimum.status == Status::Infeasible { None } else { round(&spec, &optimum) };
-    Ok(Solution { spec, optimum, given, local, reachable, rounded, wall })
+    let mut spec = OptSpec::from_problem(opts.apply(problem.clone()))?;
+    let limit = spec.settings.time_limit_s.map(Duration::from_secs_f64);
+    crate::control::watched(progress, limit, |stop| {
+        spec.stop = stop.clone();
+        let started = Instant::now();
+        let optimum = crate::opt::optimise_reporting(&spec, progress)?;
+        let wall = started.elapsed();
+        let given = given(&spec);
+        let local = local_at_optimum(&spec, &optimum);
+        // The limits' best values are each a solve of their own: not after the time limit.
+        let reachable = if optimum.status == Status::Infeasible && !stop.stopped() {
+            reachable(&spec, &optimum)
+        } else {
+            Vec::new()
+        };
+        let mut rounded = if optimum.status == Status::Infeasible { None } else { round(&spec, &optimum) };
+        if let Some(r) = rounded.as_mut().filter(|_| !stop.stopped()) {
+            r.reliability = crate::opt::round::verify_rounded(&spec, r)?;
+        }
+        if stop.reason() == Some(crate::control::StopReason::Interrupted) {
+            stop.check("the solve")?;
+        }
+        Ok(Solution { spec, optimum, given, local, reachable, rounded, wall })
+    })
 }
 
 #[derive(Serialize)]
@@ -289,13 +323,19 @@ struct RoundedOut<'a> {
     grid_point: GridPoint,
     broken_limits: &'a [Broken],
     evaluated: usize,
+    /// Under a chance constraint: the rounded design's verified probability.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reliability: Option<crate::opt::round::RoundedReliability>,
 }
 
 #[derive(Serialize)]
 struct SolveOut<'a> {
     name: &'a str,
     status: Status,
-    status_reason: &'a str,
+    /// Why, as a stable word; `status_detail` says it in a sentence.
+    status_reason: crate::opt::solve::StatusReason,
+    status_detail: &'a str,
+    certificate: &'a crate::opt::solve::Certificate,
     objective: ObjectiveOut,
     /// Valid problem input as it is (one sprocket field): `--design result.json` reads it back.
     design: DesignSpec,
@@ -336,7 +376,9 @@ impl Serialize for Solution {
         SolveOut {
             name: &spec.problem.name,
             status: sol.status,
-            status_reason: &sol.status_reason,
+            status_reason: sol.reason,
+            status_detail: &sol.status_reason,
+            certificate: &sol.certificate,
             objective: ObjectiveOut {
                 name: spec.objective.metric.name,
                 sense: spec.objective.sense.word(),
@@ -358,6 +400,7 @@ impl Serialize for Solution {
                 grid_point: r.grid_point,
                 broken_limits: &r.broken,
                 evaluated: r.evaluated,
+                reliability: r.reliability,
             }),
             warnings: warnings(spec, &sol.performance),
             integer_branches: &sol.branches,

@@ -1,7 +1,8 @@
 //! The tool's errors and what each means for the exit code.
 //!
 //! Exit codes: 0 success, 1 runtime failure (I/O while writing, a solver breakdown), 2 bad input
-//! (a problem file, a data file or an argument that the tool refuses), 3 an infeasible problem.
+//! (a problem file, a data file or an argument that the tool refuses), 3 an infeasible problem,
+//! 124 a time limit reached by a command with no partial result, 130 interrupted (Ctrl-C).
 
 use std::path::PathBuf;
 
@@ -40,6 +41,15 @@ pub enum Error {
     /// A failure that is not the input's fault.
     #[error("{0}")]
     Runtime(String),
+    /// The run was stopped by its caller (Ctrl-C) while doing what the message names; nothing was
+    /// written. Exit code 130 (128 + SIGINT).
+    #[error("interrupted: stopped {0}; nothing was written")]
+    Interrupted(String),
+    /// The time limit was reached by a run that has no partial result to give (every command but
+    /// `solve`, which returns its best design with status `time_limit`); nothing was written.
+    /// Exit code 124 (as `timeout(1)`).
+    #[error("time limit reached: stopped {0}; nothing was written")]
+    TimeLimit(String),
 }
 
 impl Error {
@@ -48,6 +58,8 @@ impl Error {
         match self {
             Error::Write { .. } | Error::Runtime(_) => 1,
             Error::Infeasible(_) => 3,
+            Error::Interrupted(_) => 130,
+            Error::TimeLimit(_) => 124,
             _ => 2,
         }
     }

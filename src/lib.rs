@@ -36,6 +36,7 @@
 
 pub mod model;
 
+pub mod control;
 pub mod error;
 pub mod fd;
 pub mod io;

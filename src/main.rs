@@ -7,7 +7,10 @@ use std::process::ExitCode;
 mod cli;
 
 use clap::{CommandFactory, Parser, Subcommand};
-use cli::{DesignFlag, FormatFlag, FullFlag, KindArg, ModelFlag, ProblemArg, QuietFlag, TableFormatFlag, WideFlag};
+use cli::{
+    DesignFlag, FormatFlag, FullFlag, KindArg, ModelFlag, ProblemArg, QuietFlag, TableFormatFlag, TimeLimitFlag,
+    WideFlag,
+};
 use trackopt::commands;
 use trackopt::problem::Problem;
 use trackopt::Error;
@@ -109,6 +112,10 @@ enum Command {
         design: DesignFlag,
         #[command(flatten)]
         model: ModelFlag,
+        /// `reliability`: the wall-time limit in seconds (the figure is not drawn when it is
+        /// reached: exit 124).
+        #[command(flatten)]
+        time_limit: TimeLimitFlag,
     },
     /// Draw the committed figure set (results/figures) from the bundled problems.
     Figures {
@@ -122,13 +129,22 @@ enum Command {
     },
     /// The constrained optimum (argmin + clarabel), reported like the paper's Table 6.
     ///
-    /// Status (exit code 0 unless infeasible):
-    ///   optimal    - feasible, the SQP met its KKT tolerance, and at least two independent SQP
-    ///                starts in the winning integer branch reached the same optimum (1e-7 relative);
-    ///   feasible   - keeps every limit, but some of that evidence is missing (the report says
-    ///                which: the SQP stopped early, or only one start reached the optimum);
-    ///   infeasible - no design found keeps every limit; the least-violation design and the
-    ///                conflicting limits are reported (exit code 3).
+    /// Status (exit code 0 unless infeasible; `status_reason` in the JSON says why, as a word):
+    ///   optimal           - feasible, the SQP met its KKT tolerance, at least two independent SQP
+    ///                       starts in the winning integer branch reached the same optimum (1e-7
+    ///                       relative), and every other branch was searched or pruned by a proof;
+    ///   heuristic_optimal - as optimal, but some integer branches were skipped by the heuristic
+    ///                       relaxation bound (not a proof; `solver.exhaustive: true` searches them);
+    ///   feasible          - keeps every limit, but some of that evidence is missing (the report
+    ///                       says which: the SQP stopped early, or only one start reached the optimum);
+    ///   time_limit        - `--time-limit` / `solver.time_limit_s` was reached: the best design found
+    ///                       so far, and the branches not searched (a warning on stderr, exit 0);
+    ///   infeasible        - no design found keeps every limit (or, under a chance constraint, the
+    ///                       verified probability's lower confidence bound is below the target); the
+    ///                       least-violation design and the conflicting limits are reported (exit 3).
+    ///
+    /// Ctrl-C stops the solve at its next check and writes nothing (exit 130); a second Ctrl-C
+    /// exits at once.
     ///
     /// Integer branches a proof rules out are pruned; with sprocket teeth enumerated, the rest are
     /// searched best-first and a branch is skipped when a continuous-teeth relaxation (a
@@ -158,6 +174,8 @@ enum Command {
         plots: Option<PathBuf>,
         #[command(flatten)]
         quiet: QuietFlag,
+        #[command(flatten)]
+        time_limit: TimeLimitFlag,
     },
     /// Sensitivity and terrain uncertainty around the chosen design: local, one-at-a-time, shadow
     /// prices, Sobol, Morris, reliability.
@@ -184,6 +202,8 @@ enum Command {
         plots: Option<PathBuf>,
         #[command(flatten)]
         quiet: QuietFlag,
+        #[command(flatten)]
+        time_limit: TimeLimitFlag,
     },
     /// Every metric a problem can constrain or optimise: unit, equation and description.
     Metrics {
@@ -238,6 +258,8 @@ enum Command {
         /// Also draw the figure as DIR/map.svg.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
+        #[command(flatten)]
+        time_limit: TimeLimitFlag,
     },
     /// Print the JSON Schema of problem files.
     Schema,
@@ -279,6 +301,8 @@ enum Command {
         png: bool,
         #[command(flatten)]
         quiet: QuietFlag,
+        #[command(flatten)]
+        time_limit: TimeLimitFlag,
     },
     /// The terrain presets with their values and standard deviations.
     Presets {
@@ -350,17 +374,26 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             let out = commands::sweep::run(&p, &opts)?;
             Outcome::with_figures(out, plots.map(|dir| commands::plot::sweep_plots(p, &opts, &dir)))
         }
-        Command::Solve { problem, seed, format, wide, full, out, plots, quiet } => {
+        Command::Solve { problem, seed, format, wide, full, out, plots, quiet, time_limit } => {
             let r = commands::solve::run(
-                &problem.read()?,
+                &time_limit.apply(problem.read()?)?,
                 &commands::solve::SolveOptions {
-                    solve: trackopt::SolveOptions { seed },
+                    solve: trackopt::SolveOptions { seed, ..Default::default() },
                     format: format.get(),
                     text: wide.text(full.text()),
                     out,
                 },
                 quiet.progress().as_ref(),
             )?;
+            if r.solution.status() == trackopt::Status::TimeLimit {
+                let c = r.solution.certificate();
+                eprintln!(
+                    "warning: time limit reached: status time_limit, the best design found so far ({}; {} of {} integer branches not searched)",
+                    if c.feasible { "it keeps every limit" } else { "it breaks a limit" },
+                    c.branches_not_searched,
+                    c.branches
+                );
+            }
             let figures = plots.map(|dir| commands::plot::solve_plots(&r.solution, &dir));
             let mut o = Outcome::with_figures(wide.shape(r.output, format.get()), figures);
             // Infeasible: the report is printed, then the diagnosis, and the exit code is its (3).
@@ -369,8 +402,8 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             }
             o
         }
-        Command::Sensitivity { problem, design, samples, seed, format, wide, out, plots, quiet } => {
-            let p = problem.read()?;
+        Command::Sensitivity { problem, design, samples, seed, format, wide, out, plots, quiet, time_limit } => {
+            let p = time_limit.apply(problem.read()?)?;
             // Read before any work, so that a bad design file is refused first.
             let chosen = design.read()?.map(|d| trackopt::DesignChoice::from_file(&d));
             let opts = commands::sensitivity::SensitivityOptions {
@@ -385,7 +418,21 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Metrics { name, format, wide } => {
             ok(wide.shape(commands::metrics::run(name.as_deref(), format.get())?, format.get()))
         }
-        Command::Map { problem, design, x, y, units, samples, seed, confidence, format, wide, out, plots } => {
+        Command::Map {
+            problem,
+            design,
+            x,
+            y,
+            units,
+            samples,
+            seed,
+            confidence,
+            format,
+            wide,
+            out,
+            plots,
+            time_limit,
+        } => {
             let opts = commands::map::MapOptions {
                 designs: design,
                 x,
@@ -398,8 +445,8 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 out,
                 plots,
             };
-            let p = problem.read()?;
-            let (text, data) = commands::map::run(&p, &opts)?;
+            let p = time_limit.apply(problem.read()?)?;
+            let (text, data) = commands::map::run_controlled(&p, &opts, QuietFlag { quiet: true }.progress().as_ref())?;
             Outcome::with_figures(wide.shape(text, format.get()), commands::map::figures(&data, &opts))
         }
         Command::Schema => ok(commands::schema::schema()),
@@ -413,11 +460,14 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             let (out, figures) = commands::validate::run(&model.apply(problem.read()?), &opts)?;
             Outcome::with_figures(wide.shape(out, format.get()), figures)
         }
-        Command::Plot { kind, problem, out, cg_offsets, weights, design, model } => ok(commands::plot::run(
-            with_design(&problem, &design, model, None)?,
-            kind.into(),
-            &commands::plot::PlotOptions { out, cg_offsets, weights },
-        )?),
+        Command::Plot { kind, problem, out, cg_offsets, weights, design, model, time_limit } => {
+            ok(commands::plot::run_controlled(
+                time_limit.apply(with_design(&problem, &design, model, None)?)?,
+                kind.into(),
+                &commands::plot::PlotOptions { out, cg_offsets, weights },
+                QuietFlag { quiet: true }.progress().as_ref(),
+            )?)
+        }
         Command::Figures { root, out } => ok(commands::plot::figures_command(root.as_deref(), out.as_deref())?),
         Command::Reproduce { root, html, wide } => {
             let root = commands::bundled::Root::resolve(root.as_deref())?;
@@ -428,9 +478,9 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             ok(commands::reproduce::run(root.path(), &opts)?)
         }
         Command::Presets { format, wide } => ok(wide.shape(commands::presets::run(format.get())?, format.get())),
-        Command::Calibrate { problem, format, wide, out, png, quiet } => {
+        Command::Calibrate { problem, format, wide, out, png, quiet, time_limit } => {
             let opts = commands::calibrate::CalibrateRunOptions { format: format.get(), out, png };
-            let r = commands::calibrate::run(&problem.read()?, &opts, quiet.progress().as_ref())?;
+            let r = commands::calibrate::run(&time_limit.apply(problem.read()?)?, &opts, quiet.progress().as_ref())?;
             Outcome { out: wide.shape(r.output, format.get()), note: r.note, late: None }
         }
         Command::Completions { shell } => {
@@ -443,6 +493,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    cli::install_ctrlc();
     match run(cli) {
         Ok(o) => {
             // A closed pipe (`| head`) ends the output quietly.

@@ -694,6 +694,9 @@ pub struct UnitResult {
     pub broken_at_mean: Vec<&'static str>,
     pub p_go: f64,
     pub p_go_se: f64,
+    /// The 95 % Wilson score interval of `p_go` (honest at P(GO) = 0 or 1, where the SE is 0).
+    pub p_go_low: f64,
+    pub p_go_high: f64,
     /// The rule broken on most draws (`None`: never broken).
     pub most_broken: Option<&'static str>,
     /// The share of draws that break `most_broken`.
@@ -747,6 +750,7 @@ pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTer
     let (best, most) =
         counts.iter().enumerate().fold((0usize, 0usize), |acc, (j, &c)| if c > acc.1 { (j, c) } else { acc });
     let (bits, _) = rule.verdict(&md.design, &ut.mean, md.slip, variant);
+    let wilson = crate::stats::wilson_interval(go as u64, u.len() as u64, 0.95);
     UnitResult {
         unit: ut.unit.clone(),
         area_ha: ut.area_ha,
@@ -754,6 +758,8 @@ pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTer
         broken_at_mean: rule.broken(bits),
         p_go: p,
         p_go_se: (p * (1.0 - p) / n).sqrt(),
+        p_go_low: wilson.low,
+        p_go_high: wilson.high,
         most_broken: (most > 0).then(|| rule.names[best]),
         most_broken_share: most as f64 / n,
     }

@@ -1,8 +1,17 @@
 //! Progress of long runs, reported through a small trait that the caller implements (the binary
-//! draws a bar on a terminal; the library draws nothing).
+//! draws a bar on a terminal; the library draws nothing), and the caller's way to stop a run
+//! ([`Progress::should_stop`]; the trait is also [`crate::control::Control`]).
 
-/// Receives the progress of a long run. Every method has an empty default.
+use crate::control::StopReason;
+
+/// Receives the progress of a long run, and says whether to stop it. Every method has an empty
+/// default.
 pub trait Progress: Sync {
+    /// Whether the run should stop, and why. Asked every [`crate::control::POLL`] from another
+    /// thread while a run is going ([`crate::control::watched`]); `None` (the default): go on.
+    fn should_stop(&self) -> Option<StopReason> {
+        None
+    }
     /// A run of `total` steps (`None`: unknown) called `label` begins.
     fn begin(&self, _label: &str, _total: Option<u64>) {}
     /// `done` steps are done.

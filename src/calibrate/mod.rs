@@ -336,10 +336,20 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
 
 /// [`calibrate`], reporting its stages to `progress`: the multi-start fit, the leave-one-out
 /// refits, and the weight trade-off when the problem asks for one.
+///
+/// It stops when `progress` asks ([`Error::Interrupted`](crate::Error::Interrupted)) or at
+/// `solver.time_limit_s` ([`Error::TimeLimit`](crate::Error::TimeLimit)): every fit's residuals are
+/// refused from then on.
 pub fn calibrate_with_progress(problem: &Problem, progress: &dyn crate::progress::Progress) -> Result<Calibration> {
-    let setup = spec::setup(problem)?;
+    let mut setup = spec::setup(problem)?;
+    let limit = crate::control::problem_time_limit(problem)?;
     progress.begin("calibrate: fit, leave-one-out, trade-off", Some(2 + u64::from(setup.tradeoff.is_some())));
-    let cal = calibrate_setup(problem, &setup, progress);
+    let cal = crate::control::watched(progress, limit, |stop| {
+        setup.stop = stop.clone();
+        let cal = calibrate_setup(problem, &setup, progress);
+        // What a stopped run computed is not an answer, whatever it says.
+        stop.check("the calibration").and(cal)
+    });
     progress.finish();
     cal
 }

@@ -19,6 +19,10 @@ pub(super) fn residuals(
     rows: &[usize],
     u: &[f64],
 ) -> Option<Vec<f64>> {
+    // A stopped run ends every fit at once (its result is thrown away).
+    if setup.stop.stopped() {
+        return None;
+    }
     let model = ev.model(&ev.to_x(u))?;
     let row = |&k: &usize| -> Option<([f64; 3], usize)> {
         let o = &setup.observations[k];

@@ -184,6 +184,8 @@ pub struct Setup {
     pub starts: usize,
     /// The swept quantity and its weights.
     pub tradeoff: Option<(Quantity, Vec<f64>)>,
+    /// The run's stop request ([`crate::control`]): a stopped run's residuals are not evaluated.
+    pub stop: crate::control::Stop,
 }
 
 fn input(problem: &Problem, field: impl Into<String>, message: impl Into<String>) -> Error {
@@ -286,7 +288,18 @@ pub fn setup(problem: &Problem) -> Result<Setup> {
             Some((q, t.weights.clone()))
         }
     };
-    Ok(Setup { spec, data_path, parameters, weights, observations, measured, unused_columns, starts, tradeoff })
+    Ok(Setup {
+        spec,
+        data_path,
+        parameters,
+        weights,
+        observations,
+        measured,
+        unused_columns,
+        starts,
+        tradeoff,
+        stop: crate::control::Stop::default(),
+    })
 }
 
 fn parameters(problem: &Problem, spec: &CalibrateSpec) -> Result<Vec<Parameter>> {

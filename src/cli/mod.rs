@@ -5,10 +5,13 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use trackopt::commands::Format;
 use trackopt::model::Reading;
 use trackopt::plot::Kind;
 use trackopt::problem::{read_design_file, DesignFile, Problem};
+
+use trackopt::control::StopReason;
 use trackopt::progress::{Progress, Quiet};
 use trackopt::Error;
 
@@ -203,13 +206,71 @@ pub struct QuietFlag {
 }
 
 impl QuietFlag {
-    /// The progress report: a bar on a terminal, else nothing.
+    /// The progress report: a bar on a terminal, else nothing; either stops the run after a
+    /// Ctrl-C ([`Interruptible`]).
     pub fn progress(self) -> Box<dyn Progress> {
         if !self.quiet && std::io::stderr().is_terminal() {
-            Box::new(Bar::default())
+            Box::new(Interruptible(Box::new(Bar::default())))
         } else {
-            Box::new(Quiet)
+            Box::new(Interruptible(Box::new(Quiet)))
         }
+    }
+}
+
+/// Set by the first Ctrl-C (SIGINT): the run stops at its next check.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Installs the Ctrl-C handler: the first SIGINT asks the run to stop ([`INTERRUPTED`]; it ends
+/// with exit code 130 and writes nothing), a second one exits at once with 130.
+pub fn install_ctrlc() {
+    // Without a handler (one already installed) Ctrl-C keeps its default: the process ends.
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupt: stopping at the next check (Ctrl-C again to exit at once)");
+    });
+}
+
+/// A progress report that also stops the run once Ctrl-C was pressed.
+pub struct Interruptible(pub Box<dyn Progress>);
+
+impl Progress for Interruptible {
+    fn should_stop(&self) -> Option<StopReason> {
+        INTERRUPTED.load(Ordering::Relaxed).then_some(StopReason::Interrupted)
+    }
+    fn begin(&self, label: &str, total: Option<u64>) {
+        self.0.begin(label, total);
+    }
+    fn set(&self, done: u64) {
+        self.0.set(done);
+    }
+    fn step(&self) {
+        self.0.step();
+    }
+    fn finish(&self) {
+        self.0.finish();
+    }
+}
+
+/// `--time-limit SECONDS`: the wall-time limit of the run (overrides `solver.time_limit_s`).
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct TimeLimitFlag {
+    /// Wall-time limit in seconds (overrides `solver.time_limit_s`). `solve` returns the best
+    /// design found so far with status `time_limit` (exit 0, a warning on stderr); the other
+    /// commands stop with no output (exit 124).
+    #[arg(long, value_name = "SECONDS")]
+    pub time_limit: Option<f64>,
+}
+
+impl TimeLimitFlag {
+    /// The problem with the limit written into its `solver` section.
+    pub fn apply(self, mut problem: Problem) -> Result<Problem, Error> {
+        if let Some(t) = self.time_limit {
+            trackopt::control::time_limit(t, "--time-limit").map_err(Error::Argument)?;
+            problem.raw.solver.get_or_insert_with(Default::default).time_limit_s = Some(t);
+        }
+        Ok(problem)
     }
 }
 

@@ -120,6 +120,10 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
 
 /// Computes the map (every input checked first).
 pub fn compute(problem: &Problem, opts: &MapOptions) -> Result<MapData> {
+    compute_stopping(problem, opts, &crate::control::Stop::default())
+}
+
+fn compute_stopping(problem: &Problem, opts: &MapOptions, stop: &crate::control::Stop) -> Result<MapData> {
     let inp = inputs(problem, opts)?;
     let rule = GoRule::of(problem)?;
     let u = if inp.units.is_empty() { Vec::new() } else { map::common_uniforms(inp.samples, inp.seed)? };
@@ -127,12 +131,15 @@ pub fn compute(problem: &Problem, opts: &MapOptions) -> Result<MapData> {
         .designs
         .into_iter()
         .map(|md| {
+            stop.check("the map")?;
             let cells = map::map(&rule, &md, &problem.terrain, problem.variant, &inp.x, &inp.y);
+            stop.check("the map's grid")?;
             let units = map::units(&rule, &md, problem.variant, &inp.units, &u);
+            stop.check("the map's terrain units")?;
             let summary = map::summary(&cells, &units, inp.confidence, &inp.x, &inp.y);
-            Layer { design: md, cells, units, summary }
+            Ok(Layer { design: md, cells, units, summary })
         })
-        .collect();
+        .collect::<Result<_>>()?;
     Ok(MapData {
         name: problem.name.clone(),
         model: problem.variant.name(),
@@ -150,7 +157,18 @@ pub fn compute(problem: &Problem, opts: &MapOptions) -> Result<MapData> {
 
 /// Runs `map`: the output in the chosen format, and the data (for the figure).
 pub fn run(problem: &Problem, opts: &MapOptions) -> Result<(String, MapData)> {
-    let data = compute(problem, opts)?;
+    run_controlled(problem, opts, &crate::progress::Quiet)
+}
+
+/// [`run`], stopped when `control` asks or at `solver.time_limit_s` ([`crate::control`]): between
+/// the map's stages (each design's cells, its units).
+pub fn run_controlled(
+    problem: &Problem,
+    opts: &MapOptions,
+    control: &dyn crate::control::Control,
+) -> Result<(String, MapData)> {
+    let limit = crate::control::problem_time_limit(problem)?;
+    let data = crate::control::watched(control, limit, |stop| compute_stopping(problem, opts, stop))?;
     let out = match opts.format {
         Format::Text => text(&data),
         Format::Json => json(&data),
@@ -319,7 +337,17 @@ pub fn csv(d: &MapData) -> String {
         }
         c.finish()
     } else {
-        let mut c = Csv::new(&["design", "unit", "area_ha", "go_at_mean", "p_go", "p_go_se", "most_broken"]);
+        let mut c = Csv::new(&[
+            "design",
+            "unit",
+            "area_ha",
+            "go_at_mean",
+            "p_go",
+            "p_go_se",
+            "p_go_low",
+            "p_go_high",
+            "most_broken",
+        ]);
         for l in &d.layers {
             for u in &l.units {
                 c.row([
@@ -329,6 +357,8 @@ pub fn csv(d: &MapData) -> String {
                     u.go_at_mean.to_string(),
                     u.p_go.to_string(),
                     u.p_go_se.to_string(),
+                    u.p_go_low.to_string(),
+                    u.p_go_high.to_string(),
                     u.most_broken.unwrap_or("").to_string(),
                 ]);
             }
@@ -391,15 +421,21 @@ pub fn text(d: &MapData) -> String {
         }
         out.push('\n');
         if !l.units.is_empty() {
-            let mut t =
-                Table::new(&["unit", "area, ha", "GO at mean", "P(GO)", "SE", "broken most often (share of draws)"]);
+            let mut t = Table::new(&[
+                "unit",
+                "area, ha",
+                "GO at mean",
+                "P(GO)",
+                "95 % interval",
+                "broken most often (share of draws)",
+            ]);
             for u in &l.units {
                 t.row([
                     u.unit.clone(),
                     u.area_ha.map_or("-".into(), num),
                     if u.go_at_mean { "GO".to_string() } else { format!("NO-GO ({})", u.broken_at_mean.join(", ")) },
                     format!("{:.4}", u.p_go),
-                    format!("{:.4}", u.p_go_se),
+                    format!("[{:.4}, {:.4}]", u.p_go_low, u.p_go_high),
                     u.most_broken.map_or("-".into(), |m| format!("`{m}` ({})", pct(u.most_broken_share, 1))),
                 ]);
             }

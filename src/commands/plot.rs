@@ -31,6 +31,17 @@ pub const SLIP_GRID: (f64, f64, f64) = (0.01, 0.50, 0.01);
 
 /// Draws one figure of `problem`.
 pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions) -> Result<Drawing> {
+    plot_controlled(problem, kind, opts, &crate::progress::Quiet)
+}
+
+/// [`plot`], the `reliability` kind (a solve per target) stopped when `control` asks or at
+/// `solver.time_limit_s` ([`crate::control`]).
+pub fn plot_controlled(
+    problem: &Problem,
+    kind: Kind,
+    opts: &PlotOptions,
+    control: &dyn crate::control::Control,
+) -> Result<Drawing> {
     if opts.cg_offsets.is_some() && kind != Kind::Slip {
         return Err(Error::Argument(format!("--cg-offsets applies to `slip` only, not `{}`", kind.name())));
     }
@@ -69,7 +80,7 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions) -> Result<Drawing
         Kind::Tradeoff => plot::tradeoff::plot(problem),
         // The price of reliability: chance-constrained solves at each target, then drawn.
         Kind::Reliability => {
-            let curve = crate::opt::reliability::curve(problem)?;
+            let curve = crate::opt::reliability::curve_with_progress(problem, control)?;
             let spec = crate::opt::reliability::at_target(problem, curve.problem_target.unwrap_or(0.95))?;
             plot::reliability::draw(&spec, &curve)
         }
@@ -186,10 +197,20 @@ pub fn solve_plots(solution: &crate::api::Solution, dir: &Path) -> Result<String
 /// Runs `plot`: draws the figure and says where it went. An `--out` name ending in `.png` gets
 /// a PNG (the SVG rasterised, [`crate::plot::png`]); `.svg` or no extension an SVG.
 pub fn run(problem: Problem, kind: Kind, opts: &PlotOptions) -> Result<String> {
+    run_controlled(problem, kind, opts, &crate::progress::Quiet)
+}
+
+/// [`run`] under `control` ([`plot_controlled`]).
+pub fn run_controlled(
+    problem: Problem,
+    kind: Kind,
+    opts: &PlotOptions,
+    control: &dyn crate::control::Control,
+) -> Result<String> {
     let path = opts.out.clone().unwrap_or_else(|| PathBuf::from(format!("{}.svg", kind.name())));
     // A name that asks for neither SVG nor PNG is refused before any work.
     ImageFormat::of(&path)?;
-    Ok(plot(&problem, kind, opts)?.write(&path)?.describe())
+    Ok(plot_controlled(&problem, kind, opts, control)?.write(&path)?.describe())
 }
 
 fn create_dir(dir: &Path) -> Result<()> {

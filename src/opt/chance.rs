@@ -810,6 +810,10 @@ pub struct Outcome {
     /// Verified probability that every limit holds jointly, and its standard error.
     pub achieved: f64,
     pub achieved_se: f64,
+    /// Two-sided confidence level of `achieved_interval` (`reliability.confidence`).
+    pub confidence: f64,
+    /// The Wilson score interval of `achieved` at `confidence`.
+    pub achieved_interval: crate::stats::Interval,
     pub verify_samples: usize,
     pub verify_seed: u64,
     /// The optimum without the chance constraint (the terrain-dependent limits at the problem's
@@ -818,7 +822,7 @@ pub struct Outcome {
     pub cost: Option<f64>,
     /// The verified probability of that deterministic optimum.
     pub deterministic_achieved: Option<f64>,
-    /// Verified probability not more than 3 standard errors below the target.
+    /// The lower bound of `achieved_interval` is at least the target.
     pub meets_target: bool,
     pub samples: usize,
     pub seed: u64,

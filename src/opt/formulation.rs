@@ -93,6 +93,8 @@ pub struct Settings {
     pub verify_shadow_prices: bool,
     /// Search every integer branch a proof does not rule out (no heuristic relaxation bound).
     pub exhaustive: bool,
+    /// Wall-time limit of a solve, in seconds (`solver.time_limit_s`).
+    pub time_limit_s: Option<f64>,
 }
 
 impl Default for Settings {
@@ -106,6 +108,7 @@ impl Default for Settings {
             kkt_tolerance: 1e-8,
             verify_shadow_prices: true,
             exhaustive: false,
+            time_limit_s: None,
         }
     }
 }
@@ -125,6 +128,9 @@ pub struct Formulation {
     pub constraints: Vec<Constraint>,
     pub objective: Objective,
     pub settings: Settings,
+    /// The stop request of the run the spec is solved in ([`crate::control`]): checked by every
+    /// search loop. A fresh spec's is never set.
+    pub stop: crate::control::Stop,
 }
 
 /// One scaled limit row g ≤ 0 on a metric: (v − limit)/scale for an upper limit, (limit − v)/scale

@@ -13,6 +13,9 @@ use crate::model::{sprocket_diameter_from_teeth, Design, Metric};
 use crate::tol::{within_limits, FEASIBILITY_TOL};
 use rayon::prelude::*;
 
+/// The reason of a branch the run stopped before searching.
+pub(super) const NOT_SEARCHED: &str = "not searched: the run stopped first (time limit)";
+
 /// Nodes of the integer search solved in parallel per wave (best-first).
 pub(super) const WAVE: usize = 4;
 
@@ -146,6 +149,32 @@ pub(super) fn recheck_relaxation(
     (best, Work { evaluations: counter.load(Ordering::Relaxed), qp_solves: q })
 }
 
+/// A branch not searched, evaluated once at a relaxation's optimum `x` (continuous teeth last)
+/// with its teeth rounded to the nearest of `teeth`: `None` when the model refuses that point.
+pub(super) fn rounded_relaxation(spec: &OptSpec, n: u32, teeth: &[u32], x: &[f64]) -> Option<BranchOutcome> {
+    let (&zeta, xs) = x.split_last()?;
+    let z = *teeth.iter().min_by(|a, b| (f64::from(**a) - zeta).abs().total_cmp(&(f64::from(**b) - zeta).abs()))?;
+    let counter = AtomicUsize::new(0);
+    let ev = Evaluator::new(spec, n, Some(z), &counter);
+    if xs.len() != ev.dim() {
+        return None;
+    }
+    let p = ev.performance(xs)?;
+    let violation = ev.violation(xs, &p);
+    let feasible = violation <= FEASIBILITY_TOL;
+    let mut o = BranchOutcome::skipped(
+        n,
+        Some(z),
+        if feasible { BranchStatus::Feasible } else { BranchStatus::Infeasible },
+        format!("not searched (the run stopped first): the continuous-teeth relaxation's optimum with ζ = {zeta:.3} rounded to z = {z}, evaluated once"),
+    );
+    o.x = xs.to_vec();
+    o.objective = Some(ev.objective(&p));
+    o.violation = violation;
+    o.evaluations = counter.load(Ordering::Relaxed);
+    Some(o)
+}
+
 /// A relaxation (road wheels, lowest and highest teeth) of the integer search.
 pub(super) type RelaxKey = (u32, u32, u32);
 
@@ -234,6 +263,23 @@ pub(super) fn bounded_search(
             open = keep;
         }
         if open.is_empty() {
+            break;
+        }
+        // A stopped run searches no more nodes: their branches are left not searched, but a
+        // relaxation's optimum, its teeth rounded into the node's range, is evaluated once: a
+        // design found, when the stop came before any branch was searched.
+        if spec.stop.stopped() {
+            for nd in open.drain(..) {
+                let quick = nd.at.as_ref().and_then(|x| rounded_relaxation(spec, nd.n, &nd.teeth, x));
+                for &z in &nd.teeth {
+                    let o = match &quick {
+                        Some(o) if o.sprocket_teeth == Some(z) => o.clone(),
+                        _ => BranchOutcome::skipped(nd.n, Some(z), BranchStatus::NotSearched, NOT_SEARCHED.into()),
+                    };
+                    outcomes[index(nd.n, z)] = Some(o);
+                    progress();
+                }
+            }
             break;
         }
         open.sort_by(|a, b| a.bound.total_cmp(&b.bound).then(a.n.cmp(&b.n)).then(a.teeth[0].cmp(&b.teeth[0])));
@@ -388,7 +434,11 @@ pub(super) fn decide_branches(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> (
         let done: Vec<(usize, BranchOutcome)> = open
             .par_iter()
             .map(|&(i, n, z)| {
-                let o = solve_branch(spec, n, z);
+                let o = if spec.stop.stopped() {
+                    BranchOutcome::skipped(n, z, BranchStatus::NotSearched, NOT_SEARCHED.into())
+                } else {
+                    solve_branch(spec, n, z)
+                };
                 progress();
                 (i, o)
             })

@@ -167,6 +167,9 @@ pub(super) fn simplex_restarted(ev: &Evaluator<'_>, u: &[f64], iterations: u64, 
 }
 
 pub(super) fn simplex_step(ev: &Evaluator<'_>, u: &[f64], iterations: u64, step: f64) -> Vec<f64> {
+    if ev.spec.stop.stopped() {
+        return u.to_vec();
+    }
     let start = DVector::from_vec(u.to_vec());
     let mut vertices = vec![start.clone()];
     for i in 0..u.len() {

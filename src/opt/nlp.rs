@@ -195,6 +195,9 @@ impl NlpProblem for Evaluator<'_> {
     fn num_constraints(&self) -> usize {
         self.rows.len() + usize::from(self.spec.chance.is_some())
     }
+    fn stop_requested(&self) -> bool {
+        self.spec.stop.stopped()
+    }
     fn eval(&self, x: &[f64], g: &mut [f64]) -> Option<f64> {
         let p = self.performance(x)?;
         for (gi, r) in g.iter_mut().zip(&self.rows) {
@@ -213,6 +216,12 @@ impl CostFunction for PenaltyCost<'_, '_> {
     type Param = DVector<f64>;
     type Output = f64;
     fn cost(&self, u: &DVector<f64>) -> Result<f64, argmin::core::Error> {
+        // A stopped run evaluates no more points: each is refused (argmin's solvers unwrap a
+        // cost error, so the swarm and the simplex run out their few remaining iterations on
+        // this constant, and the search keeps what it had).
+        if self.0.spec.stop.stopped() {
+            return Ok(REFUSED_COST);
+        }
         Ok(self.0.penalty(u.as_slice()))
     }
 }

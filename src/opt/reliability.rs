@@ -67,8 +67,10 @@
 //! own estimate above the target, so that the sampling error of the N draws does not leave the
 //! design below the target; if the verified probability still falls short, the level is raised by
 //! the shortfall plus two verification standard errors and the problem is solved again (at most
-//! three times). A design whose verified probability is more than 3 standard errors below the
-//! target is never reported as meeting it: the solve's status is then `infeasible` (exit 3).
+//! three times). The target is met when the lower bound of the verified probability's Wilson
+//! score interval, at `reliability.confidence` (default 95 %), is at least the target; a design
+//! whose lower bound falls below it is never reported as meeting it: the solve's status is then
+//! `infeasible` with reason `chance_unverified` (exit 3).
 
 use crate::error::{Error, Result};
 use crate::opt::solve::{Optimum, Status};
@@ -120,6 +122,9 @@ pub fn solve_runs(spec: &OptSpec, progress: &(dyn Fn() + Sync), run: &dyn Fn(&st
     let chance = spec.chance.clone().ok_or_else(|| Error::Runtime("no reliability section".into()))?;
     run("integer branches (deterministic solve)");
     let det = crate::opt::solve::solve_once(&spec.with_chance(None), progress)?;
+    if spec.stop.stopped() {
+        return stopped_unverified(spec, det);
+    }
     let verifier = chance.verifier()?;
     solve_with_runs(spec, progress, run, &det, &verifier, &Start { design: None, method: Method::Surrogate })
 }
@@ -191,26 +196,47 @@ pub fn solve_with_runs(
         };
         solves += 1;
         from = sol.design;
+        if spec.stop.stopped() {
+            return stopped_unverified(spec, sol);
+        }
         let p = verifier.probability(spec, &sol.design);
-        let next = (level + (set.target - p.p) + 2.0 * p.se).min(set.max_level());
-        if sol.status == Status::Infeasible || p.p >= set.target || solves > MAX_ROUNDS || next <= level {
+        let low = verified_interval(p, set.verify_samples, set.confidence).low;
+        let next = (level + (set.target - low) + 2.0 * p.se).min(set.max_level());
+        if sol.status == Status::Infeasible || low >= set.target || solves > MAX_ROUNDS || next <= level {
             break (sol, p, ch);
         }
         work.add(&sol);
         level = next;
     };
     let mut sol = sol;
-    let meets = sol.status != Status::Infeasible && p.p >= set.target - 3.0 * p.se;
+    let interval = verified_interval(p, set.verify_samples, set.confidence);
+    let meets = sol.status != Status::Infeasible && interval.low >= set.target;
     let det_obj = det_ok.then_some(det.objective);
     let binding = ch.binding(&sol.design);
     if !meets && sol.status != Status::Infeasible {
         sol.status = Status::Infeasible;
-        sol.conflicts.push((format!("reliability (target {})", set.target), set.target - p.p));
+        sol.reason = crate::opt::solve::StatusReason::ChanceUnverified;
+        sol.status_reason = format!(
+            "the design keeps every deterministic limit, but the verified probability {:.5} has the {} % Wilson lower bound {:.5}, below the target {}",
+            p.p,
+            100.0 * set.confidence,
+            interval.low,
+            set.target
+        );
+        sol.conflicts.push((format!("reliability (target {})", set.target), set.target - interval.low));
     }
+    sol.certificate.chance = Some(crate::opt::solve::ChanceCertificate {
+        target: set.target,
+        confidence: set.confidence,
+        lower_bound: interval.low,
+        meets_target: meets,
+    });
     sol.reliability = Some(Outcome {
         target: set.target,
         achieved: p.p,
         achieved_se: p.se,
+        confidence: set.confidence,
+        achieved_interval: interval,
         verify_samples: set.verify_samples,
         verify_seed: set.verify_seed(),
         deterministic_objective: det_obj,
@@ -234,6 +260,30 @@ pub fn solve_with_runs(
     });
     sol.stats.evaluations += work.evaluations;
     sol.stats.qp_solves += work.qp_solves;
+    Ok(sol)
+}
+
+/// The Wilson interval at `confidence` of a probability verified on `n` draws.
+pub fn verified_interval(p: crate::gsa::Probability, n: usize, confidence: f64) -> crate::stats::Interval {
+    // p is held / n exactly, so the count is recovered without rounding error.
+    let held = (p.p * n as f64).round() as u64;
+    crate::stats::wilson_interval(held.min(n as u64), n as u64, confidence)
+}
+
+/// A chance-constrained solve stopped before its design was verified: the last pipeline run's
+/// design with status `time_limit` (an interruption is an error).
+fn stopped_unverified(spec: &OptSpec, mut sol: Optimum) -> Result<Optimum> {
+    spec.stop.check("the chance-constrained solve").or_else(|e| match e {
+        Error::TimeLimit(_) => Ok(()),
+        other => Err(other),
+    })?;
+    if sol.status != Status::TimeLimit {
+        sol.status = Status::TimeLimit;
+        sol.reason = crate::opt::solve::StatusReason::TimeLimit;
+        sol.status_reason = "the time limit was reached".into();
+        sol.certificate.stopped = spec.stop.reason();
+    }
+    sol.status_reason.push_str("; the chance constraint was not verified (no fresh Monte Carlo)");
     Ok(sol)
 }
 
@@ -279,8 +329,13 @@ pub struct Curve {
 /// the defaults).
 pub fn at_target(problem: &Problem, target: f64) -> Result<OptSpec> {
     let mut raw = problem.raw.clone();
-    let mut r =
-        raw.reliability.clone().unwrap_or(ReliabilitySpec { target, samples: None, seed: None, verify_samples: None });
+    let mut r = raw.reliability.clone().unwrap_or(ReliabilitySpec {
+        target,
+        samples: None,
+        seed: None,
+        verify_samples: None,
+        confidence: None,
+    });
     r.target = target;
     raw.reliability = Some(r);
     OptSpec::from_problem(Problem::from_raw(raw, &problem.file)?)
@@ -293,8 +348,18 @@ pub fn curve(problem: &Problem) -> Result<Curve> {
 
 /// [`curve`], reporting each target solved to `progress` (one step per target). The terrain draws,
 /// the deterministic optimum and the verification draws are made once for every target, and each
-/// target's surrogate solves start from its neighbour's optimum.
+/// target's surrogate solves start from its neighbour's optimum. The curve stops, with
+/// [`Error::Interrupted`] or [`Error::TimeLimit`] (`solver.time_limit_s`), when `progress` asks.
 pub fn curve_with_progress(problem: &Problem, progress: &dyn crate::progress::Progress) -> Result<Curve> {
+    let limit = crate::control::problem_time_limit(problem)?;
+    crate::control::watched(progress, limit, |stop| curve_stopping(problem, progress, stop))
+}
+
+fn curve_stopping(
+    problem: &Problem,
+    progress: &dyn crate::progress::Progress,
+    stop: &crate::control::Stop,
+) -> Result<Curve> {
     if problem.raw.objective.is_none() || problem.raw.variables.as_ref().is_none_or(|v| v.is_empty()) {
         return Err(Error::input(
             &problem.file,
@@ -311,11 +376,13 @@ pub fn curve_with_progress(problem: &Problem, progress: &dyn crate::progress::Pr
     let mut given = None;
     // One deterministic solve and one set of verification draws serve every target (they do not
     // depend on it).
-    let first = at_target(problem, 0.5)?;
+    let mut first = at_target(problem, 0.5)?;
+    first.stop = stop.clone();
     let base = first.chance.clone().expect("a reliability section");
     let targets: Vec<f64> = TARGETS.iter().copied().filter(|&t| fits(t)).collect();
     progress.begin("reliability targets", Some(targets.len() as u64));
     let det = crate::opt::solve::solve_once(&first.with_chance(None), &|| {})?;
+    stop.check("the reliability curve's deterministic solve")?;
     let verifier = base.verifier()?;
     let mut from = None;
     for &t in &targets {
@@ -323,6 +390,7 @@ pub fn curve_with_progress(problem: &Problem, progress: &dyn crate::progress::Pr
         let spec = first.with_chance(Some(base.at_target(&first, t)));
         // Each target starts from its neighbour's optimum.
         let sol = solve_with(&spec, &|| {}, &det, &verifier, &Start { design: from, method: Method::Surrogate })?;
+        stop.check(&format!("the reliability curve at target {t}"))?;
         from = Some(sol.design);
         let r = sol.reliability.as_ref().ok_or_else(|| Error::Runtime("no reliability outcome".into()))?;
         if deterministic.is_none() {
@@ -350,7 +418,7 @@ pub fn curve_with_progress(problem: &Problem, progress: &dyn crate::progress::Pr
                     GivenPoint { achieved: dependent, objective: (spec.objective.metric.get)(&p), broken }
                 });
         }
-        let ok = sol.status != Status::Infeasible && r.meets_target;
+        let ok = !matches!(sol.status, Status::Infeasible | Status::TimeLimit) && r.meets_target;
         points.push(CurvePoint { target: t, objective: ok.then_some(sol.objective), achieved: r.achieved });
         progress.step();
     }

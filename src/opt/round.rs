@@ -44,6 +44,36 @@ pub struct Rounded {
     pub broken: Vec<Broken>,
     /// Grid points evaluated.
     pub evaluated: usize,
+    /// Under a chance constraint: the rounded design's own verified probability (the same
+    /// fresh Monte Carlo as the unrounded optimum's).
+    pub reliability: Option<RoundedReliability>,
+}
+
+/// The chance constraint verified at the rounded design.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct RoundedReliability {
+    pub achieved: f64,
+    pub achieved_se: f64,
+    pub confidence: f64,
+    pub achieved_interval: crate::stats::Interval,
+    /// The interval's lower bound is at least the target.
+    pub meets_target: bool,
+}
+
+/// Verifies the rounded design of a chance-constrained spec by the fresh Monte Carlo of its
+/// `reliability` section (`None` without one).
+pub fn verify_rounded(spec: &OptSpec, rounded: &Rounded) -> crate::error::Result<Option<RoundedReliability>> {
+    let Some(chance) = &spec.chance else { return Ok(None) };
+    let set = chance.model.settings;
+    let p = chance.verifier()?.probability(spec, &rounded.design);
+    let interval = super::reliability::verified_interval(p, set.verify_samples, set.confidence);
+    Ok(Some(RoundedReliability {
+        achieved: p.p,
+        achieved_se: p.se,
+        confidence: set.confidence,
+        achieved_interval: interval,
+        meets_target: interval.low >= set.target,
+    }))
 }
 
 /// The two grid values around x (the same one twice on the grid), kept inside [lower, upper]:
@@ -135,6 +165,7 @@ pub fn round(spec: &OptSpec, optimum: &Optimum) -> Option<Rounded> {
         cost: sign * (objective - optimum.objective),
         broken,
         evaluated,
+        reliability: None,
     })
 }
 

@@ -21,6 +21,8 @@ pub enum BranchStatus {
     Infeasible,
     /// A feasible optimum.
     Feasible,
+    /// Not searched: the run stopped first (the time limit, see `reason`).
+    NotSearched,
 }
 
 /// A constraint at the optimum.
@@ -129,29 +131,118 @@ pub struct SolverStats {
     pub starts_at_optimum: usize,
 }
 
-/// Overall status of a solve (`status` in the JSON report; `status_reason` says why). Exit code
-/// 0 for `optimal` and `feasible`, 3 for `infeasible`.
+/// Overall status of a solve (`status` in the JSON report; `status_reason` says why, and
+/// `certificate` holds the evidence). Exit code 0 for every status but `infeasible` (3).
 #[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Status {
-    /// All three hold: the design keeps every limit, the SQP met its KKT tolerance there, and at
-    /// least two independent SQP starts in the winning integer branch reached the same optimum
-    /// (within 1e-7 relative). With no continuous variables: every integer branch evaluated.
+    /// Every integer branch was searched or ruled out by a proof, and at the winning branch all
+    /// three hold: the design keeps every limit, the SQP met its KKT tolerance there, and at
+    /// least two independent SQP starts reached the same optimum (within 1e-7 relative). With no
+    /// continuous variables: every integer branch evaluated. Under a chance constraint, also: the
+    /// lower confidence bound of the verified probability is at least the target.
     Optimal,
+    /// As `optimal` in every branch searched, but some branches were skipped by the heuristic
+    /// relaxation bound (the continuous-teeth relaxation, solved by local multistart, found
+    /// nothing better): not a proof. `solver.exhaustive: true` searches them.
+    HeuristicOptimal,
     /// The design keeps every limit, but the evidence for `optimal` is incomplete: the SQP
     /// stopped before its KKT tolerance, or fewer than two starts agree (see `status_reason`).
     Feasible,
+    /// The time limit was reached: the best design found so far (feasible unless
+    /// `certificate.feasible` says otherwise), and the branches not searched.
+    TimeLimit,
     /// No design the search found keeps every limit; the least-violation design is reported.
     Infeasible,
+}
+
+impl Status {
+    /// The status as its JSON word.
+    pub fn word(self) -> &'static str {
+        match self {
+            Status::Optimal => "optimal",
+            Status::HeuristicOptimal => "heuristic_optimal",
+            Status::Feasible => "feasible",
+            Status::TimeLimit => "time_limit",
+            Status::Infeasible => "infeasible",
+        }
+    }
+}
+
+/// Why the status is what it is: `status_reason` in the JSON, a stable word (`status_detail` is
+/// the sentence).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum StatusReason {
+    /// `optimal`: KKT met at the winner, two starts agree, every branch searched or pruned by a proof.
+    KktAndMultistart,
+    /// `optimal` without continuous variables: every integer branch evaluated.
+    Enumeration,
+    /// `heuristic_optimal`: the evidence of `kkt_and_multistart`, but branches bounded heuristically.
+    HeuristicBounding,
+    /// `feasible`: the SQP stopped before its KKT tolerance at the winner.
+    KktNotMet,
+    /// `feasible`: the simplex point beat every SQP end point, so no KKT test holds there.
+    SimplexPoint,
+    /// `feasible`: fewer than two SQP starts in the winning branch agree on its optimum.
+    StartsDisagree,
+    /// `time_limit`: the run stopped at its time limit.
+    TimeLimit,
+    /// `infeasible`: no point found keeps every limit.
+    NoFeasiblePoint,
+    /// `infeasible`: the design keeps the deterministic limits, but the lower confidence bound of
+    /// its verified probability is below the chance constraint's target.
+    ChanceUnverified,
+}
+
+/// The evidence behind a status: `certificate` in the JSON.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Certificate {
+    /// The reported design keeps every limit (the chance constraint aside: see `chance`).
+    pub feasible: bool,
+    /// The SQP met its KKT tolerance at the reported point (always true without continuous
+    /// variables, where there is nothing to test), with the residual and the tolerance.
+    pub kkt_met: bool,
+    pub kkt_residual: Option<f64>,
+    pub kkt_tolerance: f64,
+    /// SQP starts in the winning branch, and how many reached its optimum (within 1e-7 relative).
+    pub starts: usize,
+    pub starts_agreeing: usize,
+    /// Integer branches in all, and how each was decided.
+    pub branches: usize,
+    pub branches_solved: usize,
+    pub branches_pruned_by_proof: usize,
+    pub branches_bounded_heuristically: usize,
+    pub branches_not_searched: usize,
+    /// Why the run stopped early, if it did (`time_limit`).
+    pub stopped: Option<crate::control::StopReason>,
+    /// The chance constraint's verification, under a `reliability` section.
+    pub chance: Option<ChanceCertificate>,
+}
+
+/// The chance constraint's part of a [`Certificate`].
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct ChanceCertificate {
+    pub target: f64,
+    /// Confidence level of the Wilson interval (`reliability.confidence`).
+    pub confidence: f64,
+    /// The lower bound of the verified probability's interval, and whether it is ≥ target.
+    pub lower_bound: f64,
+    pub meets_target: bool,
 }
 
 /// The outcome of `solve`.
 #[derive(Clone, Debug)]
 pub struct Optimum {
     pub status: Status,
-    /// Why the status is what it is (the evidence, or what is missing).
+    /// Why the status is what it is, as a stable word, and as a sentence (the evidence, or what
+    /// is missing).
+    pub reason: StatusReason,
     pub status_reason: String,
+    /// The evidence behind the status.
+    pub certificate: Certificate,
     pub design: Design,
     pub performance: Performance,
     pub slip: f64,

@@ -40,18 +40,34 @@ pub use super::solution::*;
 /// When no branch can be evaluated (each is pruned by a limit or refused by the model everywhere),
 /// the problem is infeasible: [`Error::Infeasible`] with [`no_branch_diagnosis`]; other failures
 /// are [`Error::Runtime`].
+///
+/// A stop request ([`OptSpec::stop`](super::formulation::Formulation::stop)): at the time limit
+/// the best design found so far is returned with [`Status::TimeLimit`] and the branches not
+/// searched as [`BranchStatus::NotSearched`] (no confirming starts, no re-solved shadow prices);
+/// an interruption is [`Error::Interrupted`].
 pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimum, Error> {
     let sign = spec.objective.sense.to_minimise();
     let (mut outcomes, integer) = decide_branches(spec, progress);
-    let searched =
-        outcomes.iter().filter(|o| !matches!(o.status, BranchStatus::Pruned | BranchStatus::Bounded)).count();
+    let searched = outcomes
+        .iter()
+        .filter(|o| !matches!(o.status, BranchStatus::Pruned | BranchStatus::Bounded | BranchStatus::NotSearched))
+        .count();
     let mut work = integer.work;
     work += outcomes.iter().map(|o| Work { evaluations: o.evaluations, qp_solves: o.qp_solves }).sum();
-    if !spec.variables.is_empty() {
+    let stopped = |what: &str| spec.stop.check(what);
+    if spec.stop.reason() == Some(crate::control::StopReason::Interrupted) {
+        stopped("the solve's integer search")?;
+    }
+    if !spec.variables.is_empty() && !spec.stop.stopped() {
         work += cross_seed(spec, sign, &mut outcomes);
     }
-    let pick = pick_branch(sign, &outcomes)?;
-    if !spec.variables.is_empty() {
+    let pick = match pick_branch(sign, &outcomes) {
+        Err(_) if spec.stop.stopped() => {
+            return Err(stopped("the solve before any integer branch was evaluated").expect_err("stopped"))
+        }
+        other => other?,
+    };
+    if !spec.variables.is_empty() && !spec.stop.stopped() {
         work += confirm_winner(spec, &mut outcomes[pick]);
         work += certify_simplex_point(spec, &mut outcomes[pick]);
     }
@@ -63,18 +79,25 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimu
         ev.performance_of(&design).ok_or_else(|| Error::Runtime("the chosen design cannot be evaluated".into()))?;
     let feasible = best.status == BranchStatus::Feasible;
     let sqp = best.sqp.as_ref().filter(|_| best.polished);
-    let (status, status_reason) = status_of(spec, best, sqp);
-    // The SQP's multipliers price the limits only at a feasible SQP end point.
-    let priced = sqp.filter(|_| feasible);
+    let certificate = certificate_of(spec, best, sqp, &outcomes);
+    let (status, reason, status_reason) = status_of(spec, best, sqp, &certificate);
+    // The SQP's multipliers price the limits only at a feasible SQP end point (and not after a
+    // stop: the re-solves that check them would be cut short).
+    let priced = sqp.filter(|_| feasible && !spec.stop.stopped());
     let (constraints, priced_work) = constraint_reports(spec, &ev, &best.x, &performance, priced);
     work += priced_work;
     work.evaluations += counter.load(Ordering::Relaxed);
     let variables = variable_reports(spec, &ev, &best.x, priced);
     let conflicts = if feasible { Vec::new() } else { conflicts_at(spec, &ev, &best.x, &performance) };
     let branches = branch_reports(&outcomes);
+    if spec.stop.reason() == Some(crate::control::StopReason::Interrupted) {
+        stopped("the solve")?;
+    }
     Ok(Optimum {
         status,
+        reason,
         status_reason,
+        certificate,
         objective: ev.objective(&performance),
         design,
         performance,
@@ -221,48 +244,116 @@ pub(super) fn certify_simplex_point(spec: &OptSpec, o: &mut BranchOutcome) -> Wo
     Work { evaluations, qp_solves }
 }
 
-/// The [`Status`] of the winning branch and why (`sqp`: its end point, if that was chosen).
-pub(super) fn status_of(spec: &OptSpec, best: &BranchOutcome, sqp: Option<&sqp::SqpResult>) -> (Status, String) {
-    let feasible = best.status == BranchStatus::Feasible;
-    // Optimal needs the SQP's KKT check at the chosen point; with no continuous variable the
-    // enumeration alone is exact.
-    let converged =
-        if spec.variables.is_empty() { true } else { sqp.is_some_and(|r| r.status == SqpStatus::Converged) };
+/// The evidence at the winning branch `best` (`sqp`: its end point, if that was chosen) and over
+/// every branch.
+pub(super) fn certificate_of(
+    spec: &OptSpec,
+    best: &BranchOutcome,
+    sqp: Option<&sqp::SqpResult>,
+    outcomes: &[BranchOutcome],
+) -> Certificate {
+    let count = |s: BranchStatus| outcomes.iter().filter(|o| o.status == s).count();
+    let (pruned, bounded, not_searched) =
+        (count(BranchStatus::Pruned), count(BranchStatus::Bounded), count(BranchStatus::NotSearched));
+    Certificate {
+        feasible: best.status == BranchStatus::Feasible,
+        // With no continuous variable there is nothing for a KKT test to check.
+        kkt_met: spec.variables.is_empty() || sqp.is_some_and(|r| r.status == SqpStatus::Converged),
+        kkt_residual: sqp.map(|r| r.kkt_residual),
+        kkt_tolerance: spec.settings.kkt_tolerance,
+        starts: best.starts,
+        starts_agreeing: best.starts_agreeing,
+        branches: outcomes.len(),
+        branches_solved: outcomes.len() - pruned - bounded - not_searched,
+        branches_pruned_by_proof: pruned,
+        branches_bounded_heuristically: bounded,
+        branches_not_searched: not_searched,
+        stopped: spec.stop.reason(),
+        chance: None,
+    }
+}
+
+/// The [`Status`] of the winning branch, its reason and the sentence that says it.
+pub(super) fn status_of(
+    spec: &OptSpec,
+    best: &BranchOutcome,
+    sqp: Option<&sqp::SqpResult>,
+    c: &Certificate,
+) -> (Status, StatusReason, String) {
     // Optimal also needs two independent starts agreeing on the winning branch's optimum.
     let agreed = spec.variables.is_empty() || best.starts_agreeing >= 2;
-    let status = if !feasible {
-        Status::Infeasible
-    } else if converged && agreed {
-        Status::Optimal
-    } else {
-        Status::Feasible
-    };
-    let status_reason = match status {
-        Status::Infeasible => "no design the search found keeps every limit; the least-violation design is reported".into(),
-        Status::Optimal if spec.variables.is_empty() => "every integer branch evaluated (no continuous variables)".into(),
-        Status::Optimal => format!(
-            "feasible, the SQP met its KKT tolerance, and {} of {} SQP starts in the winning branch agree on the optimum (within {AGREEMENT_TOL:e} relative)",
-            best.starts_agreeing, best.starts
-        ),
-        Status::Feasible => {
-            let mut why = Vec::new();
-            match sqp {
-                None => why.push("the simplex point beat every SQP end point, so no KKT test holds there".to_string()),
-                Some(r) if r.status != SqpStatus::Converged => {
-                    why.push(format!("the SQP stopped before its KKT tolerance ({:?})", r.status))
-                }
-                Some(_) => {}
-            }
-            if !agreed {
-                why.push(format!(
-                    "only {} of {} SQP starts in the winning branch reached its optimum (within {AGREEMENT_TOL:e} relative); a second agreeing start is required",
-                    best.starts_agreeing, best.starts
-                ));
-            }
-            why.join("; ")
+    let evidence = format!(
+        "the SQP met its KKT tolerance, and {} of {} SQP starts in the winning branch agree on the optimum (within {AGREEMENT_TOL:e} relative)",
+        best.starts_agreeing, best.starts
+    );
+    if c.stopped.is_some() {
+        let limit = spec.settings.time_limit_s.map_or(String::new(), |t| format!(" of {t} s"));
+        let design = if c.feasible {
+            "the best design found so far keeps every limit"
+        } else {
+            "no design found so far keeps every limit (the least-violation design is reported)"
+        };
+        let detail = format!(
+            "the time limit{limit} was reached: {design}; {} of {} integer branches searched (some cut short), {} not searched, {} pruned by a proof, {} bounded heuristically",
+            c.branches_solved, c.branches, c.branches_not_searched, c.branches_pruned_by_proof, c.branches_bounded_heuristically
+        );
+        return (Status::TimeLimit, StatusReason::TimeLimit, detail);
+    }
+    if !c.feasible {
+        return (
+            Status::Infeasible,
+            StatusReason::NoFeasiblePoint,
+            "no design the search found keeps every limit; the least-violation design is reported".into(),
+        );
+    }
+    if c.kkt_met && agreed {
+        if spec.variables.is_empty() {
+            return (
+                Status::Optimal,
+                StatusReason::Enumeration,
+                "every integer branch evaluated (no continuous variables)".into(),
+            );
         }
-    };
-    (status, status_reason)
+        if c.branches_bounded_heuristically > 0 {
+            return (
+                Status::HeuristicOptimal,
+                StatusReason::HeuristicBounding,
+                format!(
+                    "feasible and {evidence}; but {} of {} integer branches were skipped by the heuristic relaxation bound (local multistart, not a proof; solver.exhaustive: true searches them)",
+                    c.branches_bounded_heuristically, c.branches
+                ),
+            );
+        }
+        return (
+            Status::Optimal,
+            StatusReason::KktAndMultistart,
+            format!(
+                "feasible, {evidence}, and every other integer branch was searched ({}) or pruned by a proof ({})",
+                c.branches_solved.saturating_sub(1),
+                c.branches_pruned_by_proof
+            ),
+        );
+    }
+    let mut why = Vec::new();
+    let mut reason = StatusReason::StartsDisagree;
+    match sqp {
+        None => {
+            reason = StatusReason::SimplexPoint;
+            why.push("the simplex point beat every SQP end point, so no KKT test holds there".to_string())
+        }
+        Some(r) if r.status != SqpStatus::Converged => {
+            reason = StatusReason::KktNotMet;
+            why.push(format!("the SQP stopped before its KKT tolerance ({:?})", r.status))
+        }
+        Some(_) => {}
+    }
+    if !agreed {
+        why.push(format!(
+            "only {} of {} SQP starts in the winning branch reached its optimum (within {AGREEMENT_TOL:e} relative); a second agreeing start is required",
+            best.starts_agreeing, best.starts
+        ));
+    }
+    (Status::Feasible, reason, why.join("; "))
 }
 
 /// The violated limits at the least-violation design x, each with by how much it is missed.

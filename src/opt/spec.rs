@@ -295,7 +295,12 @@ impl OptSpec {
             kkt_tolerance: sv.kkt_tolerance.unwrap_or(d.kkt_tolerance),
             verify_shadow_prices: true,
             exhaustive: sv.exhaustive.unwrap_or(d.exhaustive),
+            time_limit_s: sv.time_limit_s,
         };
+        if let Some(t) = settings.time_limit_s {
+            crate::control::time_limit(t, "solver.time_limit_s")
+                .map_err(|m| Error::input(&file, "solver.time_limit_s", m))?;
+        }
         let limits: [(&str, f64, f64, f64); 5] = [
             ("solver.particles", settings.particles as f64, 2.0, 10_000.0),
             ("solver.swarm_iterations", settings.swarm_iterations as f64, 0.0, 100_000.0),
@@ -322,6 +327,7 @@ impl OptSpec {
             constraints,
             objective: Objective { metric: m, sense, slip },
             settings,
+            stop: crate::control::Stop::default(),
         };
         let chance = super::chance::chance(&formulation)?;
         let spec = OptSpec { formulation, chance };

@@ -226,7 +226,12 @@ pub struct ReliabilitySettings {
     pub samples: usize,
     pub seed: u64,
     pub verify_samples: usize,
+    /// Confidence level of the verified probability's Wilson interval (`reliability.confidence`).
+    pub confidence: f64,
 }
+
+/// The default `reliability.confidence`.
+pub const DEFAULT_RELIABILITY_CONFIDENCE: f64 = 0.95;
 
 impl ReliabilitySettings {
     /// Seed of the verification draws.
@@ -280,11 +285,20 @@ pub fn reliability_settings(raw: &ProblemFile, file: &Path) -> Result<Option<Rel
             ));
         }
     }
+    let confidence = r.confidence.unwrap_or(DEFAULT_RELIABILITY_CONFIDENCE);
+    if !(confidence.is_finite() && confidence > 0.0 && confidence < 1.0) {
+        return Err(Error::input(
+            file,
+            "reliability.confidence",
+            format!("reliability.confidence = {confidence} is outside the allowed range (0, 1)"),
+        ));
+    }
     Ok(Some(ReliabilitySettings {
         target: t,
         samples,
         seed: r.seed.unwrap_or(DEFAULT_RELIABILITY_SEED),
         verify_samples,
+        confidence,
     }))
 }
 

@@ -217,6 +217,12 @@ pub struct SolverSpec {
     /// local multistart, cannot beat the incumbent are skipped, a heuristic the report labels).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub exhaustive: Option<bool>,
+    /// Wall-time limit of the solve, in seconds (default none). When it is reached the solve
+    /// returns the best design found so far with status `time_limit`, its margins, and the
+    /// integer branches it did not search (`--time-limit` overrides it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub time_limit_s: Option<f64>,
     /// The grid step, in metres, of every continuous variable without a `step` of its own
     /// (default none: only variables with a `step` are rounded, and without any the optimum is
     /// reported as found). The rounded design is re-evaluated and re-checked; when it breaks a
@@ -307,6 +313,11 @@ pub struct ReliabilitySpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("default" = 200000))]
     pub verify_samples: Option<usize>,
+    /// Two-sided confidence level of the Wilson interval of the verified probability (default
+    /// 0.95): the target is met when the interval's lower bound is at least the target.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 0.95, "exclusiveMinimum" = 0, "exclusiveMaximum" = 1))]
+    pub confidence: Option<f64>,
 }
 
 /// Notes: one string or a list of lines.

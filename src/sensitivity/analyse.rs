@@ -171,8 +171,13 @@ pub fn analyse(problem: &Problem, settings: &Settings) -> Result<Sensitivity> {
 
 /// [`analyse`], reporting the number of model runs so far to `progress`.
 pub fn analyse_with_progress(problem: &Problem, settings: &Settings, progress: &dyn Progress) -> Result<Sensitivity> {
+    let limit = crate::control::problem_time_limit(problem)?;
     progress.begin("sensitivity", None);
-    let result = run(problem, settings, &|n| progress.set(n as u64));
+    let result = crate::control::watched(progress, limit, |stop| {
+        let r = run(problem, settings, &|n| progress.set(n as u64), stop);
+        // What a stopped run computed is not an answer (its model runs were refused).
+        stop.check("the sensitivity analysis").and(r)
+    });
     progress.finish();
     result
 }
@@ -181,7 +186,12 @@ pub fn analyse_with_progress(problem: &Problem, settings: &Settings, progress: &
 type Bounds = (Option<f64>, Option<f64>);
 
 /// The analysis: checks, distributions, the chosen design, local tables, then the global analyses.
-fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)) -> Result<Sensitivity> {
+fn run(
+    problem: &Problem,
+    settings: &Settings,
+    progress: &(dyn Fn(usize) + Sync),
+    stop: &crate::control::Stop,
+) -> Result<Sensitivity> {
     let file = problem.file.clone();
     check_sizes(settings, &file)?;
 
@@ -191,8 +201,12 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
 
     // The chosen design, its slip, its metrics.
     let has_objective = problem.raw.objective.is_some();
-    let spec = if has_objective { Some(OptSpec::from_problem(problem.clone())?) } else { None };
+    let mut spec = if has_objective { Some(OptSpec::from_problem(problem.clone())?) } else { None };
+    if let Some(s) = spec.as_mut() {
+        s.stop = stop.clone();
+    }
     let chosen = chosen_design(problem, settings, spec.as_ref())?;
+    stop.check("the sensitivity analysis's solve")?;
     let design = chosen.design;
     let slip = spec.as_ref().map_or(SlipPoint::Fixed(problem.operating.slip), |s| s.objective.slip);
     let (metrics, limits) = metrics_and_limits(problem, spec.as_ref())?;
@@ -202,7 +216,7 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
     let tolerant: Vec<Bounds> = limits.iter().map(|&l| crate::tol::with_tolerance(l)).collect();
     let oat = one_at_a_time(&target, &params, &tolerant);
 
-    let global = global_analyses(&target, &inputs, &limits, problem.design, settings, progress)?;
+    let global = global_analyses(&target, &inputs, &limits, problem.design, settings, progress, stop)?;
     let (sobol_rows, morris_rows) = index_rows(&metrics, &global);
     let independent = terrain_independent(&target, problem, &metrics, &global.sobol.variance);
     let mut reliability = reliability_rows(&metrics, &limits, &global);
@@ -374,7 +388,14 @@ fn global_analyses(
     given: Design,
     settings: &Settings,
     progress: &(dyn Fn(usize) + Sync),
+    stop: &crate::control::Stop,
 ) -> Result<Global> {
+    // After a stop every model run is refused at once, and the analysis's error (too many
+    // failures) is the stop's.
+    let gsa_err = |e| match stop.reason() {
+        Some(r) => crate::control::stopped_error(r, "the sensitivity analysis"),
+        None => gsa_err(e),
+    };
     let Settings {
         samples, seed, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, ..
     } = *settings;
@@ -383,6 +404,9 @@ fn global_analyses(
     let model_at = |d: Design| {
         let evals = &evals;
         move |x: &[f64]| {
+            if stop.stopped() {
+                return None;
+            }
             evals.fetch_add(1, Ordering::Relaxed);
             target.eval(&d, &target.terrain.with_values(x))
         }

@@ -165,16 +165,41 @@ fn objective_line(spec: &OptSpec, sol: &Optimum, g: &Given, strong: bool) -> Str
     format!("{here}{against}: {} `{}` at slip {}", spec.objective.sense.word(), m.name, num(sol.slip))
 }
 
+/// The status in one line: the status, its reason word, and what it rests on or lacks.
+pub fn status_line(sol: &Optimum) -> String {
+    let reason = serde_json::to_value(sol.reason).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default();
+    let c = &sol.certificate;
+    let chance = c.chance.map_or(String::new(), |ch| {
+        format!(
+            "; chance constraint: {} % lower confidence bound {:.4} {} target {}",
+            100.0 * ch.confidence,
+            ch.lower_bound,
+            if ch.meets_target { "≥" } else { "<" },
+            ch.target
+        )
+    });
+    match sol.status {
+        Status::Optimal if sol.reason == crate::opt::solve::StatusReason::Enumeration => {
+            format!("**Status: optimal** (`{reason}`: every integer branch evaluated){chance}.")
+        }
+        Status::Optimal => format!(
+            "**Status: optimal** (`{reason}`: KKT met, {} of {} starts agree; all {} integer branches searched ({}) or pruned by a proof ({})){chance}.",
+            c.starts_agreeing, c.starts, c.branches, c.branches_solved, c.branches_pruned_by_proof
+        ),
+        Status::HeuristicOptimal => format!(
+            "**Status: heuristic optimal** (`{reason}`: KKT met, {} of {} starts agree, but {} of {} integer branches were skipped by a heuristic relaxation bound, not a proof; `solver.exhaustive: true` searches them){chance}.",
+            c.starts_agreeing, c.starts, c.branches_bounded_heuristically, c.branches
+        ),
+        Status::Feasible => format!("**Status: feasible** (`{reason}`: {}){chance}.", sol.status_reason),
+        Status::TimeLimit => format!("**Status: TIME LIMIT** (`{reason}`: {}).", sol.status_reason),
+        _ => format!("**Status: INFEASIBLE** (`{reason}`: {}){chance}.", sol.status_reason),
+    }
+}
+
 /// The status line, what cannot be met (infeasible), and the headline list.
 fn headline(d: &mut Doc, solution: &Solution) {
     let (spec, sol, g) = (solution.spec(), solution.optimum(), solution.given());
-    // The reason is on the first screen when the status is not `optimal`; for `optimal` the
-    // multistart evidence is in the integer-choice paragraph.
-    d.paragraph(match sol.status {
-        Status::Optimal => "**Status: optimal.**".to_string(),
-        Status::Feasible => format!("**Status: feasible** ({}).", sol.status_reason),
-        Status::Infeasible => format!("**Status: INFEASIBLE** ({}).", sol.status_reason),
-    });
+    d.paragraph(status_line(sol));
     let mut items = Vec::new();
     if sol.status == Status::Infeasible {
         d.paragraph("What cannot be met:");
@@ -186,12 +211,14 @@ fn headline(d: &mut Doc, solution: &Solution) {
     }
     if let Some(r) = &sol.reliability {
         items.push(Item::new(format!(
-            "**verified reliability {:.2} % ± {:.2} %** of the peat (target {:.1} %, fresh Monte Carlo of {} draws): {}",
+            "**verified reliability {:.2} %** of the peat ({} % Wilson interval [{:.2} %, {:.2} %]; target {:.1} %, fresh Monte Carlo of {} draws): {}",
             100.0 * r.achieved,
-            100.0 * r.achieved_se,
+            100.0 * r.confidence,
+            100.0 * r.achieved_interval.low,
+            100.0 * r.achieved_interval.high,
             100.0 * r.target,
             r.verify_samples,
-            if r.meets_target { "meets the target" } else { "**does not meet the target**" }
+            if r.meets_target { "the lower bound meets the target" } else { "**the lower bound does not meet the target**" }
         )));
     }
     let v = spec.problem.variant;
@@ -256,8 +283,22 @@ fn rounded_line(spec: &OptSpec, r: &Rounded) -> String {
             format!("no neighbouring grid point keeps every limit: the nearest breaks {}", names.join(", "))
         }
     };
+    let verified = r.reliability.map_or(String::new(), |v| {
+        format!(
+            "; its own fresh Monte Carlo: reliability {:.2} % ({} % Wilson interval [{:.2} %, {:.2} %]), {}",
+            100.0 * v.achieved,
+            100.0 * v.confidence,
+            100.0 * v.achieved_interval.low,
+            100.0 * v.achieved_interval.high,
+            if v.meets_target {
+                "the lower bound meets the target"
+            } else {
+                "**the lower bound does not meet the target**"
+            }
+        )
+    });
     format!(
-        "rounded to the parts grid (steps, m: {}): {} {} ({} against the continuous optimum); {which}",
+        "rounded to the parts grid (steps, m: {}): {} {} ({} against the continuous optimum); {which}{verified}",
         steps.join(", "),
         symbol(m),
         with_unit(r.objective, m.unit),

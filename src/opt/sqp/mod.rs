@@ -167,6 +167,12 @@ pub trait NlpProblem {
     ///
     /// A non-finite objective or constraint value is treated like `None`.
     fn eval(&self, x: &[f64], g: &mut [f64]) -> Option<f64>;
+    /// Whether the run this problem belongs to asks to stop ([`crate::control`]): checked before
+    /// every iteration, ending it with [`SqpStatus::Stopped`] at the last accepted point. Default:
+    /// never.
+    fn stop_requested(&self) -> bool {
+        false
+    }
 }
 
 /// Tuning knobs of [`minimize`].
@@ -470,6 +476,10 @@ pub fn minimize_until<P: NlpProblem + ?Sized>(
     let status;
 
     loop {
+        if problem.stop_requested() {
+            status = SqpStatus::Stopped;
+            break;
+        }
         if iterations >= config.max_iterations {
             status = SqpStatus::MaxIterations;
             break;
