@@ -69,6 +69,13 @@ impl StopReason {
 #[derive(Clone, Debug, Default)]
 pub struct Stop(Arc<AtomicU8>);
 
+/// Two handles are equal when they are the same request.
+impl PartialEq for Stop {
+    fn eq(&self, other: &Stop) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
 impl Stop {
     /// A fresh request.
     pub fn new() -> Stop {

@@ -210,6 +210,9 @@ pub enum GsaError {
     /// rows remained).
     #[error("too many failed model evaluations: {failed} of {evaluations}")]
     TooManyFailures { failed: usize, evaluations: usize },
+    /// The run was stopped ([`SobolConfig::stop`]).
+    #[error("stopped")]
+    Stopped,
 }
 
 /// Point generator for the Saltelli design.
@@ -233,11 +236,21 @@ pub struct SobolConfig {
     pub confidence: f64,
     pub seed: u64,
     pub sampling: Sampling,
+    /// The run's stop request ([`crate::control`]): once set, the bootstrap resamples no more and
+    /// [`sobol`] ends with [`GsaError::Stopped`].
+    pub stop: crate::control::Stop,
 }
 
 impl Default for SobolConfig {
     fn default() -> Self {
-        Self { samples: 1024, bootstrap: 200, confidence: 0.95, seed: 0, sampling: Sampling::Sobol }
+        Self {
+            samples: 1024,
+            bootstrap: 200,
+            confidence: 0.95,
+            seed: 0,
+            sampling: Sampling::Sobol,
+            stop: crate::control::Stop::default(),
+        }
     }
 }
 
@@ -569,6 +582,10 @@ fn sobol_indices(rows: &[Row], n_outputs: usize, k: usize, cfg: &SobolConfig) ->
     let boot: Vec<Vec<(Vec<f64>, Vec<f64>)>> = (0..cfg.bootstrap)
         .into_par_iter()
         .map(|b| {
+            if cfg.stop.stopped() {
+                // Thrown away: `sobol` returns `Stopped`.
+                return vec![(vec![f64::NAN; k], vec![f64::NAN; k]); n_outputs];
+            }
             let mut rng = rng_for(cfg.seed, 2, b as u64);
             let idx: Vec<usize> = (0..m).map(|_| rng.random_range(0..m)).collect();
             (0..n_outputs)
@@ -655,7 +672,13 @@ where
         return Err(GsaError::TooManyFailures { failed, evaluations });
     }
 
+    if cfg.stop.stopped() {
+        return Err(GsaError::Stopped);
+    }
     let (indices, variance) = sobol_indices(&rows, n_outputs, k, cfg);
+    if cfg.stop.stopped() {
+        return Err(GsaError::Stopped);
+    }
     Ok(SobolResult { indices, variance, evaluations, failed, rows_used: rows.len(), sampling })
 }
 

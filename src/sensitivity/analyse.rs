@@ -416,7 +416,7 @@ fn global_analyses(
         inputs,
         nm,
         model_at(design),
-        &SobolConfig { samples, bootstrap, confidence: 0.95, seed, sampling: gsa::Sampling::Sobol },
+        &SobolConfig { samples, bootstrap, confidence: 0.95, seed, sampling: gsa::Sampling::Sobol, stop: stop.clone() },
         progress,
     )
     .map_err(gsa_err)?;
