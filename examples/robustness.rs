@@ -9,7 +9,6 @@ use std::path::Path;
 use std::time::Instant;
 
 use trackopt::opt::optimise as solve;
-use trackopt::opt::solve::Status;
 use trackopt::opt::spec::OptSpec;
 use trackopt::problem::Problem;
 
@@ -41,9 +40,10 @@ fn main() {
          variables, COBYLA from the best distinct grid points (tests/oracle). A solve is at the optimum when it is \
          short of the oracle by at most 1e-6 relative (a negative gap: the solve beats the oracle). Times are wall \
          times of single solves (shadow-price re-solves included), one after another on the 2-core machine (other work may share it), \
-         so they are noisy. The last column: the exhaustive search (`solver.exhaustive: true`, seed {first_seed}) against the \
-         bounded one.\n\n\
-         | problem | objective | oracle optimum (n, z) | at the optimum | status `optimal` | worst gap | median time | max time | exhaustive = bounded |\n\
+         so they are noisy. The statuses: how many seeds earned each (`heuristic_optimal` when branches were skipped by the \
+         heuristic relaxation bound, `optimal` only when every branch was searched or pruned by a proof). The last column: the \
+         exhaustive search (`solver.exhaustive: true`, seed {first_seed}) against the bounded one, with the status it earns.\n\n\
+         | problem | objective | oracle optimum (n, z) | at the optimum | statuses (bounded search) | worst gap | median time | max time | exhaustive = bounded (its status) |\n\
          |---|---|---:|---:|---:|---:|---:|---:|---|\n",
     );
     let mut all = true;
@@ -51,7 +51,7 @@ fn main() {
         let name = file.file_stem().expect("stem").to_string_lossy().into_owned();
         let reference = oracle::reference(&spec_of(&file, 1, true)).expect("oracle optimum");
         let mut at = 0;
-        let mut optimal = 0;
+        let mut statuses: Vec<(&'static str, usize)> = Vec::new();
         let mut worst = f64::NEG_INFINITY;
         let mut times = Vec::new();
         let mut qps = Vec::new();
@@ -67,8 +67,9 @@ fn main() {
             if gap <= AT_OPTIMUM {
                 at += 1;
             }
-            if s.status == Status::Optimal {
-                optimal += 1;
+            match statuses.iter_mut().find(|(w, _)| *w == s.status.word()) {
+                Some((_, c)) => *c += 1,
+                None => statuses.push((s.status.word(), 1)),
             }
             if seed == first_seed {
                 first = Some(s.objective);
@@ -81,17 +82,19 @@ fn main() {
         times.sort_by(f64::total_cmp);
         let spec = spec_of(&file, 1, false);
         md.push_str(&format!(
-            "| `{name}` | {} `{}` | {:.7} ({}, {}) | {at}/{SEEDS} | {optimal}/{SEEDS} | {:.1e} | {:.0} ms | {:.0} ms | {} ({:.7}) |\n",
+            "| `{name}` | {} `{}` | {:.7} ({}, {}) | {at}/{SEEDS} | {} | {:.1e} | {:.0} ms | {:.0} ms | {} ({:.7}, `{}`) |\n",
             if spec.objective.sense == trackopt::opt::spec::Sense::Maximize { "max" } else { "min" },
             spec.objective.metric.name,
             reference.objective,
             reference.road_wheels,
             reference.sprocket_teeth.map_or("–".into(), |z| z.to_string()),
+            statuses.iter().map(|(w, c)| format!("`{w}` {c}/{SEEDS}")).collect::<Vec<_>>().join(", "),
             worst,
             times[times.len() / 2],
             times[times.len() - 1],
             if same { "yes" } else { "NO" },
             e.objective,
+            e.status.word(),
         ));
         qps.sort_unstable();
         eprintln!(
