@@ -28,7 +28,8 @@ fn an_integer_only_problem_evaluates_every_branch() {
         v["design"]["cg_offset_m"] = 0.0.into();
     });
     let s = solve(&p);
-    assert_eq!(s["status"], "optimal", "{}", s["status_reason"]);
+    assert_eq!(s["status"], "optimal", "{}", s["status_detail"]);
+    assert_eq!(s["status_reason"], "enumeration");
     assert_eq!(s["solver"]["branches_bounded"], 0);
     assert_eq!(s["solver"]["relaxations"], 0);
     // Every branch a proof does not rule out (road wheels that cannot fit) is evaluated.
@@ -65,7 +66,11 @@ fn an_integer_only_problem_evaluates_every_branch() {
 fn a_vertex_optimum_is_optimal_with_its_kkt_test() {
     let p = problem_with(|v| v["variables"]["cg_offset_m"]["max"] = 0.0.into());
     let s = solve(&p);
-    assert_eq!(s["status"], "optimal", "{}", s["status_reason"]);
+    // The KKT and multistart evidence of `optimal`; branches bounded heuristically make it
+    // `heuristic_optimal`.
+    let bounded = s["certificate"]["branches_bounded_heuristically"].as_u64().unwrap();
+    assert_eq!(s["status"], if bounded > 0 { "heuristic_optimal" } else { "optimal" }, "{}", s["status_detail"]);
+    assert_eq!(s["certificate"]["kkt_met"], true);
     assert_eq!(s["solver"]["sqp_status"], "converged");
     assert_eq!(s["solver"]["sqp_polished"], true);
     let kkt = s["solver"]["kkt_residual"].as_f64().expect("a KKT residual, not null");

@@ -294,7 +294,8 @@ fn the_rendered_solve_report_shows_the_headline_and_table_6() {
     let body = text(dom.select(&sel("main")).next().expect("a main element"));
     let eta = result["objective"]["value"].as_f64().unwrap();
     assert!(body.contains(&format!("η {eta:.4}")), "the headline η {eta:.4}");
-    assert!(body.contains("Status: optimal."));
+    // sepang-buildable skips 10 branches on the heuristic relaxation bound: not a proof.
+    assert!(body.contains("Status: heuristic optimal"), "the status line");
     // The Table 6 rows: the optimum beside the given design, read back from the DOM.
     let given: serde_json::Value = serde_json::from_str(&read(&repo("problems/sepang-buildable.json"))).unwrap();
     let rows: Vec<Vec<String>> = dom

@@ -120,7 +120,9 @@ fn pipeline_reaches_the_independent_optimum_for_seeds_1_to_20() {
     for seed in 1..=20 {
         let spec = spec_with_seed("problems/sepang-max-te.json", seed);
         let s = solve(&spec, &|| {}).unwrap();
-        assert_eq!(s.status, Status::Optimal, "seed {seed}");
+        // 10 of the 48 branches are skipped by the heuristic relaxation bound: not a proof.
+        assert_eq!(s.status, Status::HeuristicOptimal, "seed {seed}");
+        assert!(s.certificate.branches_bounded_heuristically > 0, "seed {seed}");
         assert!(
             s.objective >= eta_ref - 1e-6,
             "seed {seed}: pipeline {} < reference {eta_ref} (n = {n_ref}, z = {z_ref})",
@@ -161,8 +163,14 @@ fn problem_set_seeds_1_to_5_reach_the_independent_optimum() {
             // The oracle is a coarse grid + COBYLA: the pipeline may not beat it by much.
             assert!(gap >= -1e-4, "{name} seed {seed}: {} beats the oracle's {r:?} by {:e}", s.objective, -gap);
             assert_ne!(s.status, Status::Infeasible, "{name} seed {seed}");
-            if s.status == Status::Optimal {
+            if matches!(s.status, Status::Optimal | Status::HeuristicOptimal) {
                 assert!(s.stats.starts_at_optimum >= 2, "{name} seed {seed}: optimal without two agreeing starts");
+                // `optimal` only with no branch bounded heuristically.
+                assert_eq!(
+                    s.status == Status::Optimal,
+                    s.certificate.branches_bounded_heuristically == 0,
+                    "{name} seed {seed}"
+                );
             } else {
                 assert!(!s.status_reason.is_empty(), "{name} seed {seed}");
             }
@@ -213,7 +221,8 @@ fn seed_flag_overrides_the_file() {
     let v = run(&["--seed", "7"]);
     assert_eq!(v["solver"]["seed"], 7);
     assert_eq!(run(&[])["solver"]["seed"], 1);
-    assert!(v["status_reason"].as_str().unwrap().contains("SQP starts"));
+    assert_eq!(v["status_reason"], "heuristic_bounding");
+    assert!(v["status_detail"].as_str().unwrap().contains("SQP starts"));
     assert!(v["solver"]["starts_at_optimum"].as_u64().unwrap() >= 2);
 }
 

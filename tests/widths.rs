@@ -153,7 +153,8 @@ fn the_first_screen_of_solve_carries_the_headline() {
         assert_eq!(o.status.code(), Some(0));
         let head: Vec<String> = stdout(&o).lines().take(25).map(str::to_owned).collect();
         let head = head.join("\n");
-        assert!(head.contains("**Status: optimal"), "{name}: {head}");
+        // sepang-max-te bounds branches heuristically (`heuristic optimal`); min-footprint does not.
+        assert!(head.contains("**Status: optimal") || head.contains("**Status: heuristic optimal"), "{name}: {head}");
         assert!(head.contains("(given design "), "{name}: objective against the given design: {head}");
         assert!(head.contains("binding limits") && head.contains(" changes "), "{name}: binding limits: {head}");
         assert!(stdout(&o).contains("\n## Integer choice\n\n"), "{name}: the integer choice");

@@ -10,7 +10,7 @@
 //! `trackopt::model::evaluate`, in parallel (rayon) with the GIL released, into NumPy arrays.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -29,7 +29,8 @@ use trackopt::model::design::{
 use trackopt::model::{evaluate, Design, Operating, Terrain, Variant, METRICS};
 use trackopt::opt::spec::{OptSpec, Sense, SlipPoint};
 use trackopt::problem::{design_from_value, read_design_file, DesignFile, Problem};
-use trackopt::progress::{Progress, Quiet};
+use trackopt::control::StopReason;
+use trackopt::progress::Progress;
 use trackopt::Error;
 use trackopt::{CalibrateOptions, DesignChoice, EvalOptions, SensitivityOptions, SolveOptions, SweepOptions};
 
@@ -241,53 +242,121 @@ impl PyProblem {
     }
 }
 
-/// Progress of a long run on standard error (`progress=True`): one line, rewritten in place.
+/// The control of a run started from Python: the progress (shown by the calling thread on
+/// Python's `sys.stderr` with `progress=True`) and the stop flag the calling thread sets when
+/// `Python::check_signals` raises (Ctrl-C: `KeyboardInterrupt`).
 #[derive(Default)]
-struct StderrProgress {
+struct PyControl {
     label: Mutex<String>,
     total: AtomicU64,
     done: AtomicU64,
+    /// Changed since the calling thread last showed it.
+    changed: AtomicBool,
+    stop: AtomicBool,
 }
 
-impl StderrProgress {
-    fn show(&self) {
-        let label = self.label.lock().map(|l| l.clone()).unwrap_or_default();
-        let done = self.done.load(Ordering::Relaxed);
-        match self.total.load(Ordering::Relaxed) {
-            0 => eprint!("\r{label}: {done}"),
-            total => eprint!("\r{label}: {done}/{total}"),
-        }
+impl Progress for PyControl {
+    fn should_stop(&self) -> Option<StopReason> {
+        self.stop.load(Ordering::Relaxed).then_some(StopReason::Interrupted)
     }
-}
-
-impl Progress for StderrProgress {
     fn begin(&self, label: &str, total: Option<u64>) {
         if let Ok(mut l) = self.label.lock() {
             *l = label.to_string();
         }
         self.total.store(total.unwrap_or(0), Ordering::Relaxed);
         self.done.store(0, Ordering::Relaxed);
-        self.show();
+        self.changed.store(true, Ordering::Release);
     }
     fn set(&self, done: u64) {
         self.done.store(done, Ordering::Relaxed);
-        self.show();
+        self.changed.store(true, Ordering::Release);
     }
     fn step(&self) {
         self.done.fetch_add(1, Ordering::Relaxed);
-        self.show();
-    }
-    fn finish(&self) {
-        eprintln!();
+        self.changed.store(true, Ordering::Release);
     }
 }
 
-fn progress_of(on: bool) -> Box<dyn Progress + Send> {
-    if on {
-        Box::new(StderrProgress::default())
-    } else {
-        Box::new(Quiet)
+impl PyControl {
+    /// The progress line, if it changed since the last call.
+    fn line(&self) -> Option<String> {
+        if !self.changed.swap(false, Ordering::AcqRel) {
+            return None;
+        }
+        let label = self.label.lock().map(|l| l.clone()).unwrap_or_default();
+        let done = self.done.load(Ordering::Relaxed);
+        Some(match self.total.load(Ordering::Relaxed) {
+            0 => format!("\r{label}: {done}"),
+            total => format!("\r{label}: {done}/{total}"),
+        })
     }
+}
+
+/// How often the calling thread checks for signals and shows the progress.
+const SIGNAL_CHECK: std::time::Duration = std::time::Duration::from_millis(50);
+
+/// Writes `text` to Python's `sys.stderr` (so that a redirected or captured stderr gets it).
+fn to_stderr(py: Python<'_>, text: &str) -> PyResult<()> {
+    let err = py.import("sys")?.getattr("stderr")?;
+    err.call_method1("write", (text,))?;
+    err.call_method0("flush")?;
+    Ok(())
+}
+
+/// Runs `work` on a worker thread with the GIL released; the calling thread checks for signals
+/// every 50 ms (`Python::check_signals`: Ctrl-C raises `KeyboardInterrupt` here, after the
+/// worker, told to stop, has ended: within milliseconds) and, with `progress`, shows the progress
+/// on `sys.stderr`.
+fn run_controlled<T: Send>(
+    py: Python<'_>,
+    progress: bool,
+    work: impl FnOnce(&dyn Progress) -> T + Send,
+) -> PyResult<T> {
+    let control = PyControl::default();
+    let done = (Mutex::new(false), std::sync::Condvar::new());
+    let out = std::thread::scope(|s| {
+        let (control, done) = (&control, &done);
+        let worker = s.spawn(move || {
+            let r = work(control);
+            if let Ok(mut d) = done.0.lock() {
+                *d = true;
+            }
+            done.1.notify_all();
+            r
+        });
+        let wait = || {
+            let Ok(d) = done.0.lock() else { return true };
+            done.1.wait_timeout_while(d, SIGNAL_CHECK, |d| !*d).map_or(true, |(d, _)| *d)
+        };
+        let mut failed: Option<PyErr> = None;
+        loop {
+            let finished = py.detach(wait);
+            if progress {
+                if let Some(line) = control.line() {
+                    let _ = to_stderr(py, &line);
+                }
+            }
+            if finished {
+                break;
+            }
+            if failed.is_none() {
+                if let Err(e) = py.check_signals() {
+                    control.stop.store(true, Ordering::Relaxed);
+                    failed = Some(e);
+                }
+            }
+        }
+        let r = py.detach(|| worker.join());
+        match (failed, r) {
+            (Some(e), _) => Err(e),
+            (None, Ok(r)) => Ok(r),
+            (None, Err(_)) => Err(PyRuntimeError::new_err("trackopt: the worker thread panicked")),
+        }
+    })?;
+    if progress {
+        to_stderr(py, "\n")?;
+    }
+    Ok(out)
 }
 
 /// A `design=` argument: None, a path (a solve's result.json, a problem file or a bare design, as
@@ -345,16 +414,24 @@ fn evaluate_one<'py>(
     to_python(py, &e)
 }
 
-/// The solve: the dict `trackopt solve --format json` prints. `seed` overrides `solver.seed`;
-/// `progress=True` counts the integer branches on standard error. An infeasible problem returns
-/// its dict (status `infeasible`, the least-violation design) and raises nothing. The GIL is
-/// released while it runs.
+/// The solve: the dict `trackopt solve --format json` prints. `seed` overrides `solver.seed`,
+/// `time_limit_s` overrides `solver.time_limit_s` (at the limit: the best design found so far,
+/// status `time_limit`); `progress=True` counts the integer branches on `sys.stderr`. An
+/// infeasible problem returns its dict (status `infeasible`, the least-violation design) and
+/// raises nothing. The GIL is released while it runs; Ctrl-C raises `KeyboardInterrupt` within
+/// a fraction of a second.
 #[pyfunction]
-#[pyo3(signature = (problem, seed=None, progress=false))]
-fn solve<'py>(py: Python<'py>, problem: &PyProblem, seed: Option<u64>, progress: bool) -> PyResult<Bound<'py, PyAny>> {
+#[pyo3(signature = (problem, seed=None, progress=false, time_limit_s=None))]
+fn solve<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    seed: Option<u64>,
+    progress: bool,
+    time_limit_s: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
     let p = &problem.inner;
-    let bar = progress_of(progress);
-    let run = py.detach(|| trackopt::solve(p, &SolveOptions { seed }, bar.as_ref()));
+    let opts = SolveOptions { seed, time_limit_s };
+    let run = run_controlled(py, progress, |c| trackopt::solve(p, &opts, c))?;
     to_python(py, &run.map_err(|e| to_py(&e))?)
 }
 
@@ -375,8 +452,7 @@ fn sensitivity<'py>(
     let chosen = design_arg(design)?.map(|d| DesignChoice::from_file(&d));
     let p = &problem.inner;
     let opts = SensitivityOptions { design: chosen, samples, seed };
-    let bar = progress_of(progress);
-    let run = py.detach(|| trackopt::sensitivity(p, &opts, bar.as_ref()));
+    let run = run_controlled(py, progress, |c| trackopt::sensitivity(p, &opts, c))?;
     to_python(py, &run.map_err(|e| to_py(&e))?)
 }
 
@@ -404,8 +480,7 @@ fn sweep<'py>(
 #[pyo3(signature = (problem, progress=false))]
 fn calibrate<'py>(py: Python<'py>, problem: &PyProblem, progress: bool) -> PyResult<Bound<'py, PyAny>> {
     let p = &problem.inner;
-    let bar = progress_of(progress);
-    let run = py.detach(|| trackopt::calibrate(p, &CalibrateOptions::default(), bar.as_ref()));
+    let run = run_controlled(py, progress, |c| trackopt::calibrate(p, &CalibrateOptions::default(), c))?;
     to_python(py, &run.map_err(|e| to_py(&e))?)
 }
 

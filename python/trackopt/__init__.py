@@ -80,19 +80,24 @@ def evaluate(problem: ProblemLike, design: Any = None, slip: Optional[float] = N
     return _native.evaluate(_problem(problem), design, slip)
 
 
-def solve(problem: ProblemLike, seed: Optional[int] = None, progress: bool = False) -> dict:
+def solve(
+    problem: ProblemLike, seed: Optional[int] = None, progress: bool = False, time_limit_s: Optional[float] = None
+) -> dict:
     """The constrained optimum: the dict ``trackopt solve --format json`` prints.
 
     ``result["objective"]["value"]`` is the optimal objective, ``result["design"]`` the optimum (valid
-    input to :func:`evaluate`'s ``design``), ``result["status"]`` one of ``optimal``, ``feasible``
-    and ``infeasible``. An infeasible problem returns its dict (the least-violation design) and
-    raises nothing. ``seed`` overrides ``solver.seed``; ``progress=True`` counts the integer branches
-    on standard error. The GIL is released while it runs.
+    input to :func:`evaluate`'s ``design``), ``result["status"]`` one of ``optimal``,
+    ``heuristic_optimal``, ``feasible``, ``time_limit`` and ``infeasible`` (``status_reason`` says
+    why, ``certificate`` holds the evidence). An infeasible problem returns its dict (the
+    least-violation design) and raises nothing. ``seed`` overrides ``solver.seed``,
+    ``time_limit_s`` overrides ``solver.time_limit_s``; ``progress=True`` counts the integer
+    branches on ``sys.stderr``. The GIL is released while it runs; Ctrl-C raises
+    ``KeyboardInterrupt`` within a fraction of a second.
 
     Raises:
         ProblemError: the problem is not a valid optimisation problem.
     """
-    return _native.solve(_problem(problem), seed, progress)
+    return _native.solve(_problem(problem), seed, progress, time_limit_s)
 
 
 def evaluate_many(

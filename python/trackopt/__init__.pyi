@@ -22,7 +22,9 @@ ProblemLike = Union[Problem, str, "os.PathLike[str]", Mapping[str, Any]]
 DesignArg = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
 
 def evaluate(problem: ProblemLike, design: DesignArg = None, slip: Optional[float] = None) -> Dict[str, Any]: ...
-def solve(problem: ProblemLike, seed: Optional[int] = None, progress: bool = False) -> Dict[str, Any]: ...
+def solve(
+    problem: ProblemLike, seed: Optional[int] = None, progress: bool = False, time_limit_s: Optional[float] = None
+) -> Dict[str, Any]: ...
 def evaluate_many(
     problem: ProblemLike,
     designs: Mapping[str, Union[Sequence[float], npt.ArrayLike]],

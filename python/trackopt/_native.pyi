@@ -36,7 +36,9 @@ def evaluate_many_columns(
     slip: Optional[float] = None,
     slips: Optional[npt.NDArray[np.float64]] = None,
 ) -> Dict[str, np.ndarray]: ...
-def solve(problem: Problem, seed: Optional[int] = None, progress: bool = False) -> Dict[str, Any]: ...
+def solve(
+    problem: Problem, seed: Optional[int] = None, progress: bool = False, time_limit_s: Optional[float] = None
+) -> Dict[str, Any]: ...
 def sensitivity(
     problem: Problem,
     design: DesignArg = None,

@@ -118,6 +118,10 @@ pub struct ReliabilityRow {
     pub chosen_se: f64,
     pub given_p: Option<f64>,
     pub given_se: Option<f64>,
+    /// The 95 % Wilson score intervals of `chosen_p` and `given_p` over the reliability draws
+    /// (honest at a probability of 0 or 1, where the SE is 0).
+    pub chosen_interval: Option<crate::stats::Interval>,
+    pub given_interval: Option<crate::stats::Interval>,
 }
 
 /// The whole analysis.
@@ -219,7 +223,7 @@ fn run(
     let global = global_analyses(&target, &inputs, &limits, problem.design, settings, progress, stop)?;
     let (sobol_rows, morris_rows) = index_rows(&metrics, &global);
     let independent = terrain_independent(&target, problem, &metrics, &global.sobol.variance);
-    let mut reliability = reliability_rows(&metrics, &limits, &global);
+    let mut reliability = reliability_rows(&metrics, &limits, &global, settings.reliability_samples);
     for r in &mut reliability {
         r.terrain_independent = independent.contains(&r.constraint.as_str());
     }
@@ -484,8 +488,18 @@ fn index_rows(metrics: &[&'static MetricInfo], global: &Global) -> (Vec<SobolRow
 }
 
 /// One reliability row per limited metric, at the chosen and the given design.
-fn reliability_rows(metrics: &[&'static MetricInfo], limits: &[Bounds], global: &Global) -> Vec<ReliabilityRow> {
+fn reliability_rows(
+    metrics: &[&'static MetricInfo],
+    limits: &[Bounds],
+    global: &Global,
+    draws: usize,
+) -> Vec<ReliabilityRow> {
     let (rel, given_rel) = (&global.chosen, &global.given);
+    // p is a count of the draws over their number: the count is recovered exactly.
+    let wilson = |p: f64| {
+        let n = draws as u64;
+        crate::stats::wilson_interval(((p * draws as f64).round() as u64).min(n), n, 0.95)
+    };
     global
         .constrained
         .iter()
@@ -503,6 +517,8 @@ fn reliability_rows(metrics: &[&'static MetricInfo], limits: &[Bounds], global: 
             chosen_se: rel.as_ref().map_or(f64::NAN, |r| r.constraints[j].se),
             given_p: given_rel.as_ref().map(|g| g.constraints[j].p),
             given_se: given_rel.as_ref().map(|g| g.constraints[j].se),
+            chosen_interval: rel.as_ref().map(|r| wilson(r.constraints[j].p)),
+            given_interval: given_rel.as_ref().map(|g| wilson(g.constraints[j].p)),
         })
         .collect()
 }
