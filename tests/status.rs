@@ -203,7 +203,7 @@ fn bad_time_limits_are_refused_naming_the_field() {
         solver(v).insert("time_limit_s".into(), serde_json::json!(-1.0));
     });
     let e = Problem::from_path(&path).and_then(|p| trackopt::solve(&p, &SolveOptions::default(), &trackopt::Quiet));
-    let e = e.err().expect("refused");
+    let e = e.expect_err("refused");
     assert!(e.to_string().contains("solver.time_limit_s = -1"), "{e}");
     assert_eq!(e.exit_code(), 2);
 }
@@ -219,10 +219,10 @@ impl Control for Now {
 #[test]
 fn a_rust_caller_stops_a_run_through_the_control_trait() {
     let p = Problem::from_path("problems/sepang-max-te.json").unwrap();
-    let e = trackopt::solve(&p, &SolveOptions::default(), &Now).err().expect("interrupted");
+    let e = trackopt::solve(&p, &SolveOptions::default(), &Now).expect_err("interrupted");
     assert!(matches!(e, trackopt::Error::Interrupted(_)), "{e}");
     assert_eq!(e.exit_code(), 130);
-    let e = trackopt::sensitivity(&p, &Default::default(), &Now).err().expect("interrupted");
+    let e = trackopt::sensitivity(&p, &Default::default(), &Now).expect_err("interrupted");
     assert!(matches!(e, trackopt::Error::Interrupted(_)), "{e}");
 }
 

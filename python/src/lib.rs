@@ -22,6 +22,7 @@ use rayon::prelude::*;
 
 use serde::Serialize;
 use trackopt::commands::{self, Format};
+use trackopt::control::StopReason;
 use trackopt::error::tidy;
 use trackopt::model::design::{
     DesignField, DESIGN_FIELDS, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE, SUPPORT_ROLLERS_RANGE,
@@ -29,7 +30,6 @@ use trackopt::model::design::{
 use trackopt::model::{evaluate, Design, Operating, Terrain, Variant, METRICS};
 use trackopt::opt::spec::{OptSpec, Sense, SlipPoint};
 use trackopt::problem::{design_from_value, read_design_file, DesignFile, Problem};
-use trackopt::control::StopReason;
 use trackopt::progress::Progress;
 use trackopt::Error;
 use trackopt::{CalibrateOptions, DesignChoice, EvalOptions, SensitivityOptions, SolveOptions, SweepOptions};

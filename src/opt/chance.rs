@@ -901,7 +901,13 @@ mod tests {
     fn robust_max_te(target: f64) -> OptSpec {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-max-te.json");
         let mut raw: ProblemFile = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        raw.reliability = Some(ReliabilitySpec { target, samples: Some(5000), seed: Some(3), verify_samples: None });
+        raw.reliability = Some(ReliabilitySpec {
+            target,
+            samples: Some(5000),
+            seed: Some(3),
+            verify_samples: None,
+            confidence: None,
+        });
         OptSpec::from_problem(crate::problem::Problem::from_raw(raw, &path).unwrap()).unwrap()
     }
 
