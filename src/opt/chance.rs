@@ -810,6 +810,10 @@ pub struct Outcome {
     /// Verified probability that every limit holds jointly, and its standard error.
     pub achieved: f64,
     pub achieved_se: f64,
+    /// Two-sided confidence level of `achieved_interval` (`reliability.confidence`).
+    pub confidence: f64,
+    /// The Wilson score interval of `achieved` at `confidence`.
+    pub achieved_interval: crate::stats::Interval,
     pub verify_samples: usize,
     pub verify_seed: u64,
     /// The optimum without the chance constraint (the terrain-dependent limits at the problem's
@@ -818,7 +822,7 @@ pub struct Outcome {
     pub cost: Option<f64>,
     /// The verified probability of that deterministic optimum.
     pub deterministic_achieved: Option<f64>,
-    /// Verified probability not more than 3 standard errors below the target.
+    /// The lower bound of `achieved_interval` is at least the target.
     pub meets_target: bool,
     pub samples: usize,
     pub seed: u64,
@@ -897,7 +901,13 @@ mod tests {
     fn robust_max_te(target: f64) -> OptSpec {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/sepang-max-te.json");
         let mut raw: ProblemFile = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        raw.reliability = Some(ReliabilitySpec { target, samples: Some(5000), seed: Some(3), verify_samples: None });
+        raw.reliability = Some(ReliabilitySpec {
+            target,
+            samples: Some(5000),
+            seed: Some(3),
+            verify_samples: None,
+            confidence: None,
+        });
         OptSpec::from_problem(crate::problem::Problem::from_raw(raw, &path).unwrap()).unwrap()
     }
 

@@ -118,6 +118,10 @@ pub struct ReliabilityRow {
     pub chosen_se: f64,
     pub given_p: Option<f64>,
     pub given_se: Option<f64>,
+    /// The 95 % Wilson score intervals of `chosen_p` and `given_p` over the reliability draws
+    /// (honest at a probability of 0 or 1, where the SE is 0).
+    pub chosen_interval: Option<crate::stats::Interval>,
+    pub given_interval: Option<crate::stats::Interval>,
 }
 
 /// The whole analysis.
@@ -171,8 +175,13 @@ pub fn analyse(problem: &Problem, settings: &Settings) -> Result<Sensitivity> {
 
 /// [`analyse`], reporting the number of model runs so far to `progress`.
 pub fn analyse_with_progress(problem: &Problem, settings: &Settings, progress: &dyn Progress) -> Result<Sensitivity> {
+    let limit = crate::control::problem_time_limit(problem)?;
     progress.begin("sensitivity", None);
-    let result = run(problem, settings, &|n| progress.set(n as u64));
+    let result = crate::control::watched(progress, limit, |stop| {
+        let r = run(problem, settings, &|n| progress.set(n as u64), stop);
+        // What a stopped run computed is not an answer (its model runs were refused).
+        stop.check("the sensitivity analysis").and(r)
+    });
     progress.finish();
     result
 }
@@ -181,7 +190,12 @@ pub fn analyse_with_progress(problem: &Problem, settings: &Settings, progress: &
 type Bounds = (Option<f64>, Option<f64>);
 
 /// The analysis: checks, distributions, the chosen design, local tables, then the global analyses.
-fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)) -> Result<Sensitivity> {
+fn run(
+    problem: &Problem,
+    settings: &Settings,
+    progress: &(dyn Fn(usize) + Sync),
+    stop: &crate::control::Stop,
+) -> Result<Sensitivity> {
     let file = problem.file.clone();
     check_sizes(settings, &file)?;
 
@@ -191,8 +205,12 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
 
     // The chosen design, its slip, its metrics.
     let has_objective = problem.raw.objective.is_some();
-    let spec = if has_objective { Some(OptSpec::from_problem(problem.clone())?) } else { None };
+    let mut spec = if has_objective { Some(OptSpec::from_problem(problem.clone())?) } else { None };
+    if let Some(s) = spec.as_mut() {
+        s.stop = stop.clone();
+    }
     let chosen = chosen_design(problem, settings, spec.as_ref())?;
+    stop.check("the sensitivity analysis's solve")?;
     let design = chosen.design;
     let slip = spec.as_ref().map_or(SlipPoint::Fixed(problem.operating.slip), |s| s.objective.slip);
     let (metrics, limits) = metrics_and_limits(problem, spec.as_ref())?;
@@ -202,10 +220,10 @@ fn run(problem: &Problem, settings: &Settings, progress: &(dyn Fn(usize) + Sync)
     let tolerant: Vec<Bounds> = limits.iter().map(|&l| crate::tol::with_tolerance(l)).collect();
     let oat = one_at_a_time(&target, &params, &tolerant);
 
-    let global = global_analyses(&target, &inputs, &limits, problem.design, settings, progress)?;
+    let global = global_analyses(&target, &inputs, &limits, problem.design, settings, progress, stop)?;
     let (sobol_rows, morris_rows) = index_rows(&metrics, &global);
     let independent = terrain_independent(&target, problem, &metrics, &global.sobol.variance);
-    let mut reliability = reliability_rows(&metrics, &limits, &global);
+    let mut reliability = reliability_rows(&metrics, &limits, &global, settings.reliability_samples);
     for r in &mut reliability {
         r.terrain_independent = independent.contains(&r.constraint.as_str());
     }
@@ -374,7 +392,14 @@ fn global_analyses(
     given: Design,
     settings: &Settings,
     progress: &(dyn Fn(usize) + Sync),
+    stop: &crate::control::Stop,
 ) -> Result<Global> {
+    // After a stop every model run is refused at once, and the analysis's error (too many
+    // failures) is the stop's.
+    let gsa_err = |e| match stop.reason() {
+        Some(r) => crate::control::stopped_error(r, "the sensitivity analysis"),
+        None => gsa_err(e),
+    };
     let Settings {
         samples, seed, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, ..
     } = *settings;
@@ -383,6 +408,9 @@ fn global_analyses(
     let model_at = |d: Design| {
         let evals = &evals;
         move |x: &[f64]| {
+            if stop.stopped() {
+                return None;
+            }
             evals.fetch_add(1, Ordering::Relaxed);
             target.eval(&d, &target.terrain.with_values(x))
         }
@@ -392,7 +420,7 @@ fn global_analyses(
         inputs,
         nm,
         model_at(design),
-        &SobolConfig { samples, bootstrap, confidence: 0.95, seed, sampling: gsa::Sampling::Sobol },
+        &SobolConfig { samples, bootstrap, confidence: 0.95, seed, sampling: gsa::Sampling::Sobol, stop: stop.clone() },
         progress,
     )
     .map_err(gsa_err)?;
@@ -460,8 +488,18 @@ fn index_rows(metrics: &[&'static MetricInfo], global: &Global) -> (Vec<SobolRow
 }
 
 /// One reliability row per limited metric, at the chosen and the given design.
-fn reliability_rows(metrics: &[&'static MetricInfo], limits: &[Bounds], global: &Global) -> Vec<ReliabilityRow> {
+fn reliability_rows(
+    metrics: &[&'static MetricInfo],
+    limits: &[Bounds],
+    global: &Global,
+    draws: usize,
+) -> Vec<ReliabilityRow> {
     let (rel, given_rel) = (&global.chosen, &global.given);
+    // p is a count of the draws over their number: the count is recovered exactly.
+    let wilson = |p: f64| {
+        let n = draws as u64;
+        crate::stats::wilson_interval(((p * draws as f64).round() as u64).min(n), n, 0.95)
+    };
     global
         .constrained
         .iter()
@@ -479,6 +517,8 @@ fn reliability_rows(metrics: &[&'static MetricInfo], limits: &[Bounds], global: 
             chosen_se: rel.as_ref().map_or(f64::NAN, |r| r.constraints[j].se),
             given_p: given_rel.as_ref().map(|g| g.constraints[j].p),
             given_se: given_rel.as_ref().map(|g| g.constraints[j].se),
+            chosen_interval: rel.as_ref().map(|r| wilson(r.constraints[j].p)),
+            given_interval: given_rel.as_ref().map(|g| wilson(g.constraints[j].p)),
         })
         .collect()
 }
