@@ -30,5 +30,6 @@ mod roundtrip;
 mod sensitivity;
 mod solve;
 mod sqp;
+mod status;
 mod surrogate;
 mod widths;
