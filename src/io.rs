@@ -118,13 +118,69 @@ pub fn relative_from(dir: &Path, target: &Path) -> PathBuf {
     out
 }
 
+/// What a writer puts at its target path: one file, or a folder of files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TargetKind {
+    /// A single file (`map --out`, `plot --out`, `reproduce --html`).
+    File,
+    /// A folder holding a set of files (`solve --out`, `calibrate --out`, `plot figures --out`).
+    Folder,
+}
+
+/// The one check every writer makes before it writes: `path` either does not exist, or is what
+/// the writer expects, a regular file ([`TargetKind::File`]) or a real folder
+/// ([`TargetKind::Folder`]). A symlink (even to a regular file), a device (`/dev/null`), a FIFO,
+/// a socket, or the wrong kind is refused as bad input (exit 2) naming the path, before anything
+/// is written: a rename over it would replace the link or the device with a regular file.
+pub fn check_target(path: &Path, expect: TargetKind) -> Result<()> {
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(source) => return Err(Error::Write { path: path.to_path_buf(), source }),
+    };
+    let ft = meta.file_type();
+    let found = if ft.is_symlink() {
+        "a symbolic link"
+    } else if ft.is_dir() {
+        "a folder"
+    } else if ft.is_file() {
+        "a regular file"
+    } else {
+        "a device, FIFO or socket"
+    };
+    let ok = match expect {
+        TargetKind::File => ft.is_file(),
+        TargetKind::Folder => ft.is_dir(),
+    };
+    if ok {
+        return Ok(());
+    }
+    let wanted = match expect {
+        TargetKind::File => "a new or regular file",
+        TargetKind::Folder => "a new or existing folder",
+    };
+    Err(Error::Argument(format!(
+        "{}: it is {found}, in the way; trackopt writes only {wanted} there (nothing written)",
+        path.display()
+    )))
+}
+
+/// Creates the folder `dir` (and its parents) for figures to be written into, after
+/// [`check_target`]: an existing `dir` must be a real folder, not a link or a device.
+pub fn create_folder(dir: &Path) -> Result<()> {
+    check_target(dir, TargetKind::Folder)?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })
+}
+
 /// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename.
+/// A target that exists and is not a regular file is refused first ([`check_target`]).
 pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
     write_atomic_bytes(path, text.as_bytes())
 }
 
 /// [`write_atomic`] for bytes (a PNG).
 pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
+    check_target(path, TargetKind::File)?;
     let werr = |source| Error::Write { path: path.to_path_buf(), source };
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -133,6 +189,8 @@ pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
+        // Checked again just before the rename: a link or device put there meanwhile is refused.
+        check_target(path, TargetKind::File).map_err(|e| std::io::Error::other(e.to_string()))?;
         std::fs::rename(&tmp, path)
     })();
     if let Err(e) = result {
@@ -148,8 +206,8 @@ pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
 /// temporary folder, the new ones renamed in, and the old ones deleted. When any step fails the
 /// old files are put back and both temporary folders removed, so a failed run leaves the old set
 /// untouched and no temporary file. Other files in `dir` (another command's set) are kept. An
-/// existing entry of one of the names that is not a regular file is refused before anything is
-/// written.
+/// existing entry of one of the names that is not a regular file, or a `dir` that is not a real
+/// folder (a symlink, a device), is refused before anything is written ([`check_target`]).
 pub fn write_set<C: AsRef<[u8]>>(dir: &Path, files: &[(&str, C)]) -> Result<()> {
     let names: Vec<&str> = files.iter().map(|(n, _)| *n).collect();
     write_set_with(dir, &names, |folder| {
@@ -173,15 +231,12 @@ pub fn write_set_with(dir: &Path, names: &[&str], fill: impl FnOnce(&Path) -> Re
         let path = path.to_path_buf();
         move |source| Error::Write { path, source }
     };
-    let in_the_way = |path: &Path| Error::Write {
-        path: path.to_path_buf(),
-        source: std::io::Error::new(std::io::ErrorKind::AlreadyExists, "in the way: not a regular file"),
-    };
     let stamp = format!(
         "{}-{}",
         std::process::id(),
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos())
     );
+    check_target(dir, TargetKind::Folder)?;
     match std::fs::symlink_metadata(dir) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             // A new set: stage beside the target, then one rename creates it whole.
@@ -197,16 +252,15 @@ pub fn write_set_with(dir: &Path, names: &[&str], fill: impl FnOnce(&Path) -> Re
             r
         }
         Err(e) => Err(werr(dir)(e)),
-        Ok(m) if !m.is_dir() => Err(in_the_way(dir)),
+        // Changed since the check above.
+        Ok(m) if !m.is_dir() => Err(werr(dir)(std::io::Error::other("no longer a folder"))),
         Ok(_) => {
             let mut old: Vec<&str> = Vec::new();
             for &name in names {
                 let p = dir.join(name);
-                match std::fs::symlink_metadata(&p) {
-                    Ok(m) if m.is_file() => old.push(name),
-                    Ok(_) => return Err(in_the_way(&p)),
-                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                    Err(e) => return Err(werr(&p)(e)),
+                check_target(&p, TargetKind::File)?;
+                if p.exists() {
+                    old.push(name);
                 }
             }
             let stage = dir.join(format!(".trackopt-new-{stamp}"));

@@ -326,7 +326,31 @@ fn with_design(
     trackopt::api::with_slip(p, slip)
 }
 
+/// Every `--out`/`--plots` folder and `--out`/`--html` file checked before any work
+/// ([`trackopt::io::check_target`]): a link, a device or the wrong kind in the way is refused
+/// (exit 2) at once, not after a long solve.
+fn check_targets(cli: &Cli) -> Result<(), Error> {
+    use trackopt::io::{check_target, TargetKind::*};
+    let (folders, files): (Vec<&Option<PathBuf>>, Vec<&Option<PathBuf>>) = match &cli.command {
+        Command::Solve { out, plots, .. } | Command::Sensitivity { out, plots, .. } => (vec![out, plots], vec![]),
+        Command::Sweep { plots, .. } | Command::Validate { plots, .. } => (vec![plots], vec![]),
+        Command::Map { out, plots, .. } => (vec![plots], vec![out]),
+        Command::Calibrate { out, .. } | Command::Figures { out, .. } => (vec![out], vec![]),
+        Command::Reproduce { html, .. } => (vec![], vec![html]),
+        Command::Plot { out, .. } => (vec![], vec![out]),
+        _ => (vec![], vec![]),
+    };
+    for dir in folders.into_iter().flatten() {
+        check_target(dir, Folder)?;
+    }
+    for file in files.into_iter().flatten() {
+        check_target(file, File)?;
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<Outcome, Error> {
+    check_targets(&cli)?;
     let ok = |out: String| Outcome { out, note: String::new(), late: None };
     Ok(match cli.command {
         Command::Eval { problem, slip, design, model, format, wide } => ok(wide.shape(

@@ -276,7 +276,7 @@ fn out_sets_are_atomic() {
     std::fs::create_dir(out.join("design.csv")).unwrap();
     std::fs::write(out.join("design.csv").join("keep"), "x").unwrap();
     let o = run_in(dir.path(), &["solve", max_te.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("in the way"), "{}", stderr(&o));
     for f in ["report.md", "result.json"] {
         assert_eq!(std::fs::read_to_string(out.join(f)).unwrap(), format!("old {f}"));

@@ -112,8 +112,13 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
         None => Vec::new(),
         Some(path) => map::unit_terrains(&map::read_units(path)?, &problem.terrain, &dists, path)?,
     };
+    // Every target checked before the work: a link or a device in the way is refused now.
+    if let Some(dir) = &opts.plots {
+        crate::io::check_target(dir, crate::io::TargetKind::Folder)?;
+    }
     for out in [&opts.out, &opts.plots.as_ref().map(|d| d.join("map.svg"))].into_iter().flatten() {
         ImageFormat::of(out)?;
+        crate::io::check_target(out, crate::io::TargetKind::File)?;
     }
     Ok(Inputs { designs, x, y, units, samples, seed: opts.seed.unwrap_or(map::DEFAULT_SEED), confidence })
 }
@@ -168,7 +173,7 @@ pub fn figures(data: &MapData, opts: &MapOptions) -> Option<Result<String>> {
     Some((|| {
         let mut note = String::new();
         if let Some(dir) = &opts.plots {
-            std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.clone(), source })?;
+            crate::io::create_folder(dir)?;
         }
         for t in targets {
             note.push_str(&draw(data, &t)?);

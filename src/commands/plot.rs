@@ -193,7 +193,7 @@ pub fn run(problem: Problem, kind: Kind, opts: &PlotOptions) -> Result<String> {
 }
 
 fn create_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_path_buf(), source })
+    crate::io::create_folder(dir)
 }
 
 /// `sweep --plots DIR`: the slip figure over the sweep's grid, as `DIR/slip.svg`.
