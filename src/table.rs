@@ -130,8 +130,23 @@ pub fn pct(x: f64, decimals: usize) -> String {
 }
 
 /// CSV text, written by `csv::Writer`: comma-separated, `\n`-terminated, a cell quoted only when it
-/// needs it (a comma, a quote or a line break in it).
+/// needs it (a comma, a quote or a line break in it). Every cell goes through [`csv_cell`], so
+/// that no cell a spreadsheet opens can run as a formula.
 pub struct Csv(csv::Writer<Vec<u8>>);
+
+/// A CSV cell made safe to open in a spreadsheet (OWASP "CSV injection"): a cell that begins with
+/// `=`, `+`, `-`, `@`, a tab or a carriage return is prefixed with a single quote, so that it
+/// reads as text, never as a formula; a number (`-0.5`, `+3`, `-1e-7`, `-inf`) is kept as it is
+/// and stays a number, and so is a lone `-` (the "none" of a unit column: nothing follows the
+/// sign). Any other cell is unchanged.
+pub fn csv_cell(cell: &str) -> std::borrow::Cow<'_, str> {
+    let risky = cell.starts_with(['=', '+', '-', '@', '\t', '\r']) && cell != "-";
+    if risky && cell.parse::<f64>().is_err() {
+        std::borrow::Cow::Owned(format!("'{cell}"))
+    } else {
+        std::borrow::Cow::Borrowed(cell)
+    }
+}
 
 impl Csv {
     /// A CSV with this header row.
@@ -145,9 +160,10 @@ impl Csv {
     pub fn row<I, S>(&mut self, cells: I)
     where
         I: IntoIterator<Item = S>,
-        S: AsRef<[u8]>,
+        S: AsRef<str>,
     {
-        self.0.write_record(cells).expect("a CSV row of the header's length, written to memory");
+        let safe: Vec<String> = cells.into_iter().map(|c| csv_cell(c.as_ref()).into_owned()).collect();
+        self.0.write_record(&safe).expect("a CSV row of the header's length, written to memory");
     }
 
     /// The text.
@@ -280,6 +296,27 @@ mod tests {
         c.row(["a, b", ""]);
         c.row(["say \"hi\"", "-1e-7"]);
         assert_eq!(c.finish(), "name,value\nplain,0.1\n\"a, b\",\n\"say \"\"hi\"\"\",-1e-7\n");
+    }
+
+    #[test]
+    fn csv_cells_cannot_run_as_formulas() {
+        let mut c = Csv::new(&["=name", "value"]);
+        c.row(["=HYPERLINK(\"x\")", "-0.5"]);
+        c.row(["+cmd", "+3"]);
+        c.row(["-2+3", "-1e-7"]);
+        c.row(["@SUM(A1)", "-inf"]);
+        c.row(["\tx", "NaN"]);
+        c.row(["\rx", "0.1"]);
+        c.row(["a=b", "-"]);
+        assert_eq!(
+            c.finish(),
+            "'=name,value\n\"'=HYPERLINK(\"\"x\"\")\",-0.5\n'+cmd,+3\n'-2+3,-1e-7\n'@SUM(A1),-inf\n'\tx,NaN\n\"'\rx\",0.1\na=b,-\n"
+        );
+        // A numeric cell stays numeric (table::looks_numeric agrees), a text one becomes text.
+        assert_eq!(csv_cell("-0.5"), "-0.5");
+        assert!(looks_numeric(&csv_cell("-12.25")));
+        assert_eq!(csv_cell("-x"), "'-x");
+        assert_eq!(csv_cell("plain"), "plain");
     }
 
     #[test]
