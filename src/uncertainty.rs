@@ -60,13 +60,21 @@ pub fn distributions(problem: &Problem) -> Result<Vec<TerrainDist>> {
         d.lower = o.min.unwrap_or(d.lower);
         d.upper = o.max.unwrap_or(d.upper);
         let phys = PHYSICAL[k];
-        if !(d.sd >= 0.0 && d.sd.is_finite() && d.lower < d.upper && d.lower >= phys.0 && d.upper <= phys.1) {
+        // An SD wider than the physical range says nothing more: it only flattens the distribution.
+        let width = phys.1 - phys.0;
+        if !(d.sd >= 0.0 && d.sd <= width && d.lower < d.upper && d.lower >= phys.0 && d.upper <= phys.1) {
             return Err(Error::input(
                 file,
                 &path,
                 format!(
-                    "needs sd ≥ 0 and {} ≤ min < max ≤ {} (physical values); got sd {}, [{}, {}]",
-                    phys.0, phys.1, d.sd, d.lower, d.upper
+                    "needs 0 ≤ sd ≤ {} (the width of the physical range) and {} ≤ min < max ≤ {} (physical \
+                     values); got sd {}, [{}, {}]",
+                    crate::table::num(width),
+                    phys.0,
+                    phys.1,
+                    d.sd,
+                    d.lower,
+                    d.upper
                 ),
             ));
         }

@@ -70,8 +70,84 @@ struct Inputs {
     confidence: f64,
 }
 
+/// A design's label: its file's path, any control character in it escaped (it is printed in the
+/// figure and on the terminal).
 fn label_of(path: &Path) -> String {
-    path.display().to_string()
+    crate::error::printable(&path.display().to_string()).into_owned()
+}
+
+/// The largest `area_ha` of a terrain unit: 10⁸ ha (1,000,000 km²), far beyond any estate; it
+/// keeps every sum and share of areas finite.
+pub const MAX_AREA_HA: f64 = 1e8;
+
+/// The most model evaluations one `map` makes: designs × (cells + units × samples). Issue 35's
+/// campaign timed 1,000 units × 1,048,576 samples (1.05·10⁹ evaluations) at 18 minutes, about
+/// 1 µs an evaluation: the limit is a run of a few minutes.
+pub const MAX_MAP_WORK: f64 = 2e8;
+
+/// Checks what the units reader leaves open: a unit name with a control character (it reaches
+/// the figure, an SVG, and the terminal), an `area_ha` above [`MAX_AREA_HA`], and an SD wider
+/// than its field's physical range ([`crate::uncertainty::PHYSICAL`]: a larger one says nothing
+/// more and only flattens the distribution). Errors name the file, row and column.
+pub fn check_units(units: &[map::UnitSpec], file: &Path) -> Result<()> {
+    let err = |row: usize, column: String, message: String| Error::Data {
+        file: file.to_path_buf(),
+        row: Some(row),
+        column: Some(column),
+        message,
+    };
+    for u in units {
+        if let Some(c) = crate::error::control_char(&u.unit) {
+            return Err(err(
+                u.line,
+                "unit".into(),
+                format!(
+                    "unit `{}` contains the control character U+{:04X}; names are printed in figures and on the \
+                     terminal: remove it",
+                    crate::error::excerpt(&u.unit),
+                    c as u32
+                ),
+            ));
+        }
+        if let Some(a) = u.area_ha.filter(|&a| a > MAX_AREA_HA) {
+            return Err(err(
+                u.line,
+                "area_ha".into(),
+                format!("area_ha = {a} is above the largest unit area of {MAX_AREA_HA:e} ha (1,000,000 km²)"),
+            ));
+        }
+        for f in TerrainField::ALL {
+            let k = f.index();
+            let (lo, hi) = crate::uncertainty::PHYSICAL[k];
+            let width = hi - lo;
+            if let Some(sd) = u.sd[k].filter(|&sd| sd > width) {
+                return Err(err(
+                    u.line,
+                    format!("{f}_sd"),
+                    format!(
+                        "{f}_sd = {sd} is above {}, the width of {f}'s physical range [{lo}, {hi}]",
+                        crate::table::num(width)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a map whose work, designs × (cells + units × samples) model evaluations, is above
+/// [`MAX_MAP_WORK`], naming each factor and the limit (as the solver's budget does).
+pub fn check_work(designs: usize, cells: usize, units: usize, samples: usize) -> Result<()> {
+    let work = designs as f64 * (cells as f64 + units as f64 * samples as f64);
+    if work <= MAX_MAP_WORK {
+        return Ok(());
+    }
+    let knob =
+        if units > 0 && (units * samples) > cells { "--samples (or fewer --units rows)" } else { "--x or --y N" };
+    Err(Error::Argument(format!(
+        "the map would take about {work:.3e} model evaluations ({designs} designs × ({cells} cells + {units} units × \
+         --samples {samples})), more than the limit of {MAX_MAP_WORK:.0e}; lower {knob}"
+    )))
 }
 
 fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
@@ -110,8 +186,13 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
     let confidence = map::check_confidence(opts.confidence.unwrap_or(map::DEFAULT_CONFIDENCE))?;
     let units = match &opts.units {
         None => Vec::new(),
-        Some(path) => map::unit_terrains(&map::read_units(path)?, &problem.terrain, &dists, path)?,
+        Some(path) => {
+            let specs = map::read_units(path)?;
+            check_units(&specs, path)?;
+            map::unit_terrains(&specs, &problem.terrain, &dists, path)?
+        }
     };
+    check_work(designs.len(), x.values.len() * y.values.len(), units.len(), samples)?;
     // Every target checked before the work: a link or a device in the way is refused now.
     if let Some(dir) = &opts.plots {
         crate::io::check_target(dir, crate::io::TargetKind::Folder)?;
