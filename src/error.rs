@@ -78,16 +78,36 @@ pub const EXCERPT_CHARS: usize = 60;
 
 /// `s` itself when it has at most [`EXCERPT_CHARS`] characters, else its first
 /// [`EXCERPT_CHARS`] characters and "…": for names and cells a user wrote, echoed in messages.
+///
+/// Control characters in it are written as escapes ([`printable`]): an echoed name never carries
+/// an ESC sequence to the terminal.
 pub fn excerpt(s: &str) -> String {
     match s.char_indices().nth(EXCERPT_CHARS) {
-        None => s.to_owned(),
-        Some((i, _)) => format!("{}…", &s[..i]),
+        None => printable(s).into_owned(),
+        Some((i, _)) => format!("{}…", printable(&s[..i])),
     }
+}
+
+/// The first control character in `s` (C0 such as NUL, BEL, ESC, and DEL and C1), if any.
+pub fn control_char(s: &str) -> Option<char> {
+    s.chars().find(|c| c.is_control())
+}
+
+/// `s` with every control character written as its escape (`\u{1b}` for ESC), so that no text
+/// from an input (a file name, a label) carries one into a terminal, an SVG or a report.
+pub fn printable(s: &str) -> std::borrow::Cow<'_, str> {
+    if control_char(s).is_none() {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    std::borrow::Cow::Owned(
+        s.chars().map(|c| if c.is_control() { c.escape_unicode().to_string() } else { c.to_string() }).collect(),
+    )
 }
 
 /// A message with every plain decimal longer than 16 characters (Rust prints `1e308` as 309
 /// digits) rewritten in the shortest exponent form that reads back to the same f64 (`1e308`,
-/// `1e-300`), and every `backquoted` span shortened by [`excerpt`].
+/// `1e-300`), every `backquoted` span shortened by [`excerpt`], and every control character but a
+/// line break and a tab written as its escape ([`printable`]).
 pub fn tidy(msg: &str) -> String {
     let mut out = String::with_capacity(msg.len().min(4096));
     let mut rest = msg;
@@ -111,7 +131,11 @@ pub fn tidy(msg: &str) -> String {
             rest = &rest[len..];
             continue;
         }
-        out.push(c);
+        if c.is_control() && c != '\n' && c != '\t' {
+            out.extend(c.escape_unicode());
+        } else {
+            out.push(c);
+        }
         rest = &rest[c.len_utf8()..];
     }
     out
@@ -141,6 +165,10 @@ mod tests {
         let t = tidy(&format!("unknown metric `{key}`; valid names: `a`, `b`"));
         assert_eq!(t, format!("unknown metric `{}…`; valid names: `a`, `b`", "k".repeat(EXCERPT_CHARS)));
         assert_eq!(excerpt("short"), "short");
+        assert_eq!(excerpt("a\u{1b}[31mb\u{7}"), "a\\u{1b}[31mb\\u{7}");
+        assert_eq!(tidy("x\u{1b}y\nz\u{0}"), "x\\u{1b}y\nz\\u{0}");
+        assert_eq!(printable("plain"), "plain");
+        assert_eq!(control_char("a\u{9b}b"), Some('\u{9b}'));
         assert_eq!(excerpt(&"é".repeat(61)).chars().count(), EXCERPT_CHARS + 1);
     }
 

@@ -104,11 +104,16 @@ impl Problem {
     /// (`<script type="application/json" id="trackopt-problem">`); errors then count lines and
     /// columns in the HTML file.
     pub fn from_json(text: &str, file: &Path) -> Result<Problem> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let json = match text.trim_start().starts_with('<') {
             true => embedded_json(text, file)?,
             false => std::borrow::Cow::Borrowed(text),
         };
         let raw: ProblemFile = parse_json(&json, file)?;
+        // Shape-valid, so this second parse cannot fail; it walks every string of the file.
+        if let Ok(value) = serde_json::from_str::<serde_json::Value>(&json) {
+            refuse_control_chars(&value, "", file)?;
+        }
         Problem::from_raw(raw, file)
     }
 
@@ -122,10 +127,10 @@ impl Problem {
         reliability_settings(&raw, file)?;
         Ok(Problem {
             file: file.to_path_buf(),
-            name: raw
-                .name
-                .clone()
-                .unwrap_or_else(|| file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
+            // A name from the file name: any control character in it escaped (crate::error::printable).
+            name: raw.name.clone().unwrap_or_else(|| {
+                file.file_stem().map(|s| crate::error::printable(&s.to_string_lossy()).into_owned()).unwrap_or_default()
+            }),
             notes: raw.notes.as_ref().map(Notes::text).unwrap_or_default(),
             variant: raw.model.unwrap_or_default(),
             terrain,
@@ -142,18 +147,87 @@ impl Problem {
     }
 }
 
+/// Refuses a control character (NUL, BEL, ESC, DEL, C1) in any string of a problem file, naming
+/// the field: the strings reach reports, figures (an SVG with one is not well-formed) and the
+/// terminal. `notes` may hold line breaks and tabs.
+fn refuse_control_chars(value: &serde_json::Value, path: &str, file: &Path) -> Result<()> {
+    use serde_json::Value;
+    let join = |key: &str| if path.is_empty() { key.to_owned() } else { format!("{path}.{key}") };
+    match value {
+        Value::String(s) => {
+            let text = path == "notes" || path.starts_with("notes[");
+            if let Some(c) = s.chars().find(|&c| c.is_control() && !(text && (c == '\n' || c == '\t'))) {
+                return Err(Error::input(
+                    file,
+                    path,
+                    format!(
+                        "contains the control character U+{:04X}; text is printed in reports, figures and on the \
+                         terminal: remove it",
+                        c as u32
+                    ),
+                ));
+            }
+        }
+        Value::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                refuse_control_chars(v, &format!("{path}[{i}]"), file)?;
+            }
+        }
+        Value::Object(m) => {
+            for (k, v) in m {
+                let key = join(k);
+                if crate::error::control_char(k).is_some() {
+                    return Err(Error::input(file, &key, "a key with a control character"));
+                }
+                refuse_control_chars(v, &key, file)?;
+            }
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
 /// The JSON of the problem an HTML report embeds, with the text before it blanked (newlines
-/// kept), so that line and column of a JSON error count in the HTML file.
+/// kept), so that line and column of a JSON error count in the HTML file. The report must hold
+/// exactly one embedded problem outside HTML comments (`<!-- … -->`): a block inside a comment is
+/// not one, and two or more are refused, never one picked.
 fn embedded_json<'a>(html: &'a str, file: &Path) -> Result<std::borrow::Cow<'a, str>> {
     const OPEN: &str = r#"<script type="application/json" id="trackopt-problem">"#;
-    let start = html.find(OPEN).map(|k| k + OPEN.len()).ok_or_else(|| {
-        Error::Argument(format!(
-            "{}: an HTML file without an embedded trackopt problem (a `{OPEN}` element); give a problem file, or a \
-             report.html written by `trackopt solve --out`",
-            file.display()
-        ))
-    })?;
-    let end = html[start..].find("</script>").map(|k| start + k).ok_or_else(|| {
+    // The HTML with every comment blanked byte for byte (newlines kept): positions still count.
+    let mut live = String::with_capacity(html.len());
+    let mut rest = html;
+    while let Some(k) = rest.find("<!--") {
+        live.push_str(&rest[..k]);
+        let end = rest[k + 4..].find("-->").map_or(rest.len(), |e| k + 4 + e + 3);
+        for c in rest[k..end].chars() {
+            match c {
+                '\n' => live.push('\n'),
+                _ => live.extend(std::iter::repeat_n(' ', c.len_utf8())),
+            }
+        }
+        rest = &rest[end..];
+    }
+    live.push_str(rest);
+    let found: Vec<usize> = live.match_indices(OPEN).map(|(k, _)| k).collect();
+    let start = match found.as_slice() {
+        [] => {
+            return Err(Error::Argument(format!(
+                "{}: an HTML file without an embedded trackopt problem (a `{OPEN}` element outside comments); give a \
+                 problem file, or a report.html written by `trackopt solve --out`",
+                file.display()
+            )))
+        }
+        [k] => k + OPEN.len(),
+        many => {
+            return Err(Error::Argument(format!(
+                "{}: {} embedded trackopt problems (`{OPEN}` elements outside comments); a report.html written by \
+                 `trackopt solve --out` holds exactly one",
+                file.display(),
+                many.len()
+            )))
+        }
+    };
+    let end = live[start..].find("</script>").map(|k| start + k).ok_or_else(|| {
         Error::Argument(format!("{}: the embedded trackopt problem has no closing `</script>`", file.display()))
     })?;
     let blank: String = html[..start].chars().map(|c| if c == '\n' { '\n' } else { ' ' }).collect();
