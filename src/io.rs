@@ -66,7 +66,8 @@ fn strip_position(msg: &str) -> String {
 pub const MAX_INPUT_BYTES: u64 = 64 * 1024 * 1024;
 
 /// Reads a regular file of at most [`MAX_INPUT_BYTES`] to a string, as an input error (exit 2)
-/// when it cannot be read, is not a regular file, or is larger.
+/// when it cannot be read, is not a regular file, or is larger. A leading UTF-8 byte order mark
+/// is dropped.
 pub fn read_text(path: &Path) -> Result<String> {
     let rerr = |source| Error::Read { path: path.to_path_buf(), source };
     let refuse = |what: String| rerr(std::io::Error::new(std::io::ErrorKind::InvalidInput, what));
@@ -86,7 +87,12 @@ pub fn read_text(path: &Path) -> Result<String> {
     if bytes.len() as u64 > MAX_INPUT_BYTES {
         return Err(refuse(format!("more than the limit of {MAX_INPUT_BYTES} bytes (64 MiB)")));
     }
-    String::from_utf8(bytes).map_err(|_| refuse("it is not UTF-8 text".into()))
+    let mut text = String::from_utf8(bytes).map_err(|_| refuse("it is not UTF-8 text".into()))?;
+    // A UTF-8 byte order mark (editors on Windows write one) is not part of the text.
+    if text.starts_with('\u{feff}') {
+        text.drain(..'\u{feff}'.len_utf8());
+    }
+    Ok(text)
 }
 
 /// The path that names `target` from inside the folder `dir` (both relative to the current
