@@ -15,14 +15,14 @@ use std::sync::Mutex;
 
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 use rayon::prelude::*;
 
 use serde::Serialize;
 use trackopt::commands::{self, Format};
-use trackopt::error::tidy;
+use trackopt::error::{excerpt, tidy};
 use trackopt::model::design::{
     DesignField, DESIGN_FIELDS, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE, SUPPORT_ROLLERS_RANGE,
 };
@@ -71,6 +71,23 @@ fn problem_error(message: String) -> PyErr {
     to_py(&Error::Argument(message))
 }
 
+/// [`to_py`] of an error about `field` (an argument or a dotted field path), whose
+/// `ProblemError.field` is `field`.
+fn to_py_at(e: &Error, field: &str) -> PyErr {
+    let err = to_py(e);
+    Python::attach(|py| {
+        if err.is_instance_of::<ProblemError>(py) {
+            let _ = err.value(py).setattr("field", field);
+        }
+    });
+    err
+}
+
+/// A ProblemError about `field`.
+fn problem_error_at(field: &str, message: String) -> PyErr {
+    to_py_at(&Error::Argument(message), field)
+}
+
 /// Parses JSON text into Python objects with the `json` module (the command line's JSON, read as
 /// any Python user would read it).
 fn loads<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -85,18 +102,79 @@ fn to_python<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'p
 
 /// A Python mapping as a JSON value (through `json.dumps`); `name` names it in a message.
 fn to_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<serde_json::Value> {
-    let text = dumps(obj)?;
+    let text = dumps(obj, name)?;
     trackopt::io::parse_json(&text, Path::new(name)).map_err(|e: Error| to_py(&e))
 }
 
 /// A Python mapping as JSON text (`json.dumps`, indented so that a message's line and column
 /// point somewhere readable).
-fn dumps(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+///
+/// NumPy scalars and arrays (`np.int64(3)`, `np.float32(0.5)`, `np.array([..])`) are written as
+/// the Python numbers and lists their `tolist()` gives; a NaN or infinite number anywhere is
+/// refused first, as `ProblemError` naming its field (JSON has no NaN).
+fn dumps(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
     let py = obj.py();
     let dict = py.import("builtins")?.getattr("dict")?.call1((obj,))?;
+    refuse_non_finite(&dict, name, "", 0)?;
     let kwargs = PyDict::new(py);
     kwargs.set_item("indent", 2)?;
+    kwargs.set_item("allow_nan", false)?;
+    let default = pyo3::types::PyCFunction::new_closure(py, None, None, |args, _kwargs| -> PyResult<Py<PyAny>> {
+        let o = args.get_item(0)?;
+        if o.hasattr("tolist")? && o.hasattr("dtype")? {
+            return Ok(o.call_method0("tolist")?.unbind());
+        }
+        Err(PyTypeError::new_err(format!(
+            "an object of type {} cannot be part of a problem (numbers, strings, lists and dicts can)",
+            o.get_type().name()?
+        )))
+    })?;
+    kwargs.set_item("default", default)?;
     py.import("json")?.getattr("dumps")?.call((dict,), Some(&kwargs))?.extract()
+}
+
+/// The deepest nesting [`refuse_non_finite`] walks (deeper is left to `json.dumps`, which refuses
+/// a NaN as well, without the field).
+const MAX_WALK_DEPTH: usize = 64;
+
+/// Raises `ProblemError` naming the field (`design.weight_kn`) of the first NaN or infinite
+/// number in a problem given as Python objects (a float, a NumPy float, inside dicts and lists).
+fn refuse_non_finite(obj: &Bound<'_, PyAny>, name: &str, path: &str, depth: usize) -> PyResult<()> {
+    if depth > MAX_WALK_DEPTH || obj.is_instance_of::<PyString>() {
+        return Ok(());
+    }
+    let join = |key: &str| if path.is_empty() { key.to_owned() } else { format!("{path}.{key}") };
+    if let Ok(d) = obj.cast::<PyDict>() {
+        for (k, v) in d.iter() {
+            refuse_non_finite(&v, name, &join(&k.str()?.to_string()), depth + 1)?;
+        }
+        return Ok(());
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<pyo3::types::PyTuple>() {
+        for (i, v) in obj.try_iter()?.enumerate() {
+            refuse_non_finite(&v?, name, &format!("{path}[{i}]"), depth + 1)?;
+        }
+        return Ok(());
+    }
+    if obj.hasattr("dtype")? && obj.hasattr("tolist")? {
+        // A NumPy scalar or array: as the Python numbers and lists json.dumps is given.
+        return refuse_non_finite(&obj.call_method0("tolist")?, name, path, depth + 1);
+    }
+    if obj.is_instance_of::<pyo3::types::PyFloat>() {
+        let v: f64 = obj.extract()?;
+        if !v.is_finite() {
+            let e = Error::Input {
+                file: PathBuf::from(name),
+                field: path.to_owned(),
+                message: format!(
+                    "{} = {v} is not a finite number; give a number (JSON has no NaN or infinity)",
+                    excerpt(path)
+                ),
+            };
+            return Err(to_py(&e));
+        }
+    }
+    Ok(())
 }
 
 fn is_mapping(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
@@ -298,7 +376,7 @@ fn design_arg(design: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignFile>>
         return Ok(None);
     }
     if is_mapping(d)? {
-        let text = dumps(d)?;
+        let text = dumps(d, DESIGN_DICT_NAME)?;
         let name = Path::new(DESIGN_DICT_NAME);
         let value: serde_json::Value = trackopt::io::parse_json(&text, name).map_err(|e: Error| to_py(&e))?;
         return design_from_value(&value, name).map(Some).map_err(|e| to_py(&e));
@@ -345,13 +423,48 @@ fn evaluate_one<'py>(
     to_python(py, &e)
 }
 
+/// A whole-number argument (`seed=`, `samples=`): None, or a Python int (or anything with
+/// `__index__`, such as `numpy.int64`) in [0, `max`]. Out of range raises `ProblemError` (a
+/// `ValueError`) naming the argument and the range, not `OverflowError`.
+fn whole_arg(name: &str, value: Option<&Bound<'_, PyAny>>, max: u64) -> PyResult<Option<u64>> {
+    let Some(v) = value.filter(|v| !v.is_none()) else { return Ok(None) };
+    let not_whole = || {
+        PyTypeError::new_err(format!(
+            "{name}= takes a whole number (at least 0) or None, not {}",
+            v.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+        ))
+    };
+    if v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(not_whole());
+    }
+    let index = v.call_method0("__index__").map_err(|_| not_whole())?;
+    let out_of_range = || {
+        // Long numbers are shortened by the message's tidying (exponent form); Python refuses to
+        // print one of more than 4300 digits.
+        let shown = index.str().map_or_else(|_| "a number too large to print".to_string(), |s| s.to_string());
+        // Written so that the message's tidying (long numbers in exponent form) cannot round it.
+        let top = if max == u64::MAX { "2^64 - 1".to_string() } else { max.to_string() };
+        to_py_at(&Error::Argument(format!("{name} = {shown} is outside the allowed range [0, {top}]")), name)
+    };
+    match index.extract::<i128>() {
+        Ok(i) if (0..=i128::from(max)).contains(&i) => Ok(Some(i as u64)),
+        _ => Err(out_of_range()),
+    }
+}
+
 /// The solve: the dict `trackopt solve --format json` prints. `seed` overrides `solver.seed`;
 /// `progress=True` counts the integer branches on standard error. An infeasible problem returns
 /// its dict (status `infeasible`, the least-violation design) and raises nothing. The GIL is
 /// released while it runs.
 #[pyfunction]
 #[pyo3(signature = (problem, seed=None, progress=false))]
-fn solve<'py>(py: Python<'py>, problem: &PyProblem, seed: Option<u64>, progress: bool) -> PyResult<Bound<'py, PyAny>> {
+fn solve<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    seed: Option<&Bound<'py, PyAny>>,
+    progress: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let seed = whole_arg("seed", seed, u64::MAX)?;
     let p = &problem.inner;
     let bar = progress_of(progress);
     let run = py.detach(|| trackopt::solve(p, &SolveOptions { seed }, bar.as_ref()));
@@ -368,10 +481,12 @@ fn sensitivity<'py>(
     py: Python<'py>,
     problem: &PyProblem,
     design: Option<&Bound<'py, PyAny>>,
-    samples: Option<usize>,
-    seed: Option<u64>,
+    samples: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
     progress: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let seed = whole_arg("seed", seed, u64::MAX)?;
+    let samples = whole_arg("samples", samples, usize::MAX as u64)?.map(|s| s as usize);
     let chosen = design_arg(design)?.map(|d| DesignChoice::from_file(&d));
     let p = &problem.inner;
     let opts = SensitivityOptions { design: chosen, samples, seed };
@@ -543,6 +658,27 @@ fn tidied(message: String) -> String {
 /// Rows per parallel task of `evaluate_many`.
 const BLOCK: usize = 1024;
 
+/// The most designs one `evaluate_many` call takes: 2,000,000 rows. Its results take some 460
+/// bytes a row (10 million rows were measured at 4.6 GB), so the cap keeps one call under about
+/// 1 GB; more designs are evaluated in chunks of at most this many.
+const MAX_MANY_ROWS: usize = 2_000_000;
+
+/// `n` copies of `v` in a vector allocated fallibly: an allocation that fails is an error
+/// (raised as `MemoryError`), never an abort of the interpreter.
+fn filled<T: Clone>(n: usize, v: T) -> Result<Vec<T>, std::collections::TryReserveError> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(n)?;
+    out.resize(n, v);
+    Ok(out)
+}
+
+/// The `MemoryError` of results that cannot be allocated.
+fn no_memory(n: usize) -> PyErr {
+    PyMemoryError::new_err(format!(
+        "evaluate_many: cannot allocate the results of {n} designs; evaluate them in smaller chunks"
+    ))
+}
+
 /// The columns of `evaluate_many`: one per metric, the ok flags and the reasons.
 type Many = (Vec<Vec<f64>>, Vec<bool>, Vec<Option<String>>);
 
@@ -556,10 +692,10 @@ fn evaluate_rows(
     slip: f64,
     slips: Option<&[f64]>,
     n: usize,
-) -> Many {
-    let mut out: Vec<Vec<f64>> = METRICS.iter().map(|_| vec![0.0; n]).collect();
-    let mut ok = vec![false; n];
-    let mut reasons: Vec<Option<String>> = vec![None; n];
+) -> Result<Many, std::collections::TryReserveError> {
+    let mut out: Vec<Vec<f64>> = METRICS.iter().map(|_| filled(n, 0.0)).collect::<Result<_, _>>()?;
+    let mut ok = filled(n, false)?;
+    let mut reasons: Vec<Option<String>> = filled(n, None)?;
     let blocks = n.div_ceil(BLOCK);
     let mut by_block: Vec<Vec<&mut [f64]>> = (0..blocks).map(|_| Vec::with_capacity(METRICS.len())).collect();
     for col in &mut out {
@@ -594,7 +730,7 @@ fn evaluate_rows(
             }
         },
     );
-    (out, ok, reasons)
+    Ok((out, ok, reasons))
 }
 
 /// The native `evaluate_many` (the package's `trackopt.evaluate_many` converts the mapping):
@@ -612,6 +748,15 @@ fn evaluate_many_columns<'py>(
     slips: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = &problem.inner;
+    if n > MAX_MANY_ROWS {
+        return Err(problem_error_at(
+            "designs",
+            format!(
+                "designs: {n} designs is more than the {MAX_MANY_ROWS} one evaluate_many call takes; \
+             evaluate them in chunks of at most {MAX_MANY_ROWS}"
+            ),
+        ));
+    }
     if names.len() != columns.len() {
         return Err(PyValueError::new_err("names and columns differ in length"));
     }
@@ -619,17 +764,20 @@ fn evaluate_many_columns<'py>(
     for (name, array) in names.iter().zip(&columns) {
         let Some(c) = column(name) else {
             let valid: Vec<&str> = column_names().iter().map(|(n, _)| *n).collect();
-            return Err(problem_error(format!(
-                "designs: unknown design field `{name}`; valid fields: {}",
-                valid.join(", ")
-            )));
+            return Err(problem_error_at(
+                &format!("designs.{name}"),
+                format!("designs: unknown design field `{name}`; valid fields: {}", valid.join(", ")),
+            ));
         };
         let values = array.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
         if values.len() != n {
-            return Err(problem_error(format!(
-                "designs.{name} has {} values, the other fields {n}: every field needs one value per design",
-                values.len()
-            )));
+            return Err(problem_error_at(
+                &format!("designs.{name}"),
+                format!(
+                    "designs.{name} has {} values, the other fields {n}: every field needs one value per design",
+                    values.len()
+                ),
+            ));
         }
         cols.push((c, values));
     }
@@ -641,23 +789,24 @@ fn evaluate_many_columns<'py>(
     }
     let slip = slip.unwrap_or(p.operating.slip);
     if slips.is_none() {
-        Operating { slip }.check().map_err(|e| problem_error(format!("slip: {e}")))?;
+        Operating { slip }.check().map_err(|e| problem_error_at("slip", format!("slip: {e}")))?;
     }
     let slips_slice = match &slips {
         Some(s) => {
             let s = s.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
             if s.len() != n {
-                return Err(problem_error(format!(
-                    "slip has {} values and the designs {n}: give one slip, or one per design",
-                    s.len()
-                )));
+                return Err(problem_error_at(
+                    "slip",
+                    format!("slip has {} values and the designs {n}: give one slip, or one per design", s.len()),
+                ));
             }
             Some(s)
         }
         None => None,
     };
     let (base, terrain, variant) = (p.design, p.terrain, p.variant);
-    let (out, ok, reasons) = py.detach(|| evaluate_rows(&base, &terrain, variant, &cols, slip, slips_slice, n));
+    let (out, ok, reasons) =
+        py.detach(|| evaluate_rows(&base, &terrain, variant, &cols, slip, slips_slice, n)).map_err(|_| no_memory(n))?;
     let dict = PyDict::new(py);
     for (m, col) in METRICS.iter().zip(out) {
         dict.set_item(m.name, PyArray1::from_vec(py, col))?;
@@ -666,13 +815,13 @@ fn evaluate_many_columns<'py>(
     // One Python str per distinct message (designs refused for the same reason share it).
     let empty = PyString::intern(py, "").into_any().unbind();
     let mut seen: std::collections::HashMap<String, Py<PyAny>> = std::collections::HashMap::new();
-    let reasons: Vec<Py<PyAny>> = reasons
-        .into_iter()
-        .map(|r| match r {
-            None => empty.clone_ref(py),
-            Some(s) => seen.entry(s).or_insert_with_key(|s| PyString::new(py, s).into_any().unbind()).clone_ref(py),
-        })
-        .collect();
+    let mut objects: Vec<Py<PyAny>> = Vec::new();
+    objects.try_reserve_exact(n).map_err(|_| no_memory(n))?;
+    objects.extend(reasons.into_iter().map(|r| match r {
+        None => empty.clone_ref(py),
+        Some(s) => seen.entry(s).or_insert_with_key(|s| PyString::new(py, s).into_any().unbind()).clone_ref(py),
+    }));
+    let reasons = objects;
     dict.set_item("reason", PyArray1::from_vec(py, reasons))?;
     Ok(dict)
 }

@@ -111,8 +111,8 @@ def evaluate_many(
             by its teeth; ``sprocket_teeth`` gives it by its teeth (D = T_p / sin(pi/z)); the two
             cannot both be given. ``road_wheels``, ``sprocket_teeth`` and ``support_rollers`` take
             whole numbers; ``tread_m`` may be NaN for "not given".
-        slip: None (the problem's ``operating.slip``), one slip for every design, or an array of
-            one slip per design.
+        slip: None (the problem's ``operating.slip``), one slip for every design, or a 1-D array
+            of one slip per design (a 2-D array is refused, never flattened).
 
     Returns:
         A dict from every metric name (:func:`metrics`) to a float64 array; ``ok``, a bool array,
@@ -124,8 +124,10 @@ def evaluate_many(
     The designs are evaluated in parallel (rayon) with the GIL released.
 
     Raises:
-        ProblemError: an unknown field, arrays of different lengths, both sprocket fields, or a
-            single slip outside (0, 1).
+        ProblemError: an unknown field, arrays of different lengths or of more than one
+            dimension, both sprocket fields, a single slip outside (0, 1), or more than 2,000,000
+            designs in one call (evaluate them in chunks).
+        MemoryError: the results cannot be allocated.
     """
     p = _problem(problem)
     items = designs.items() if hasattr(designs, "items") else dict(designs).items()
@@ -147,8 +149,14 @@ def evaluate_many(
         s = np.asarray(slip, dtype=np.float64)
         if s.ndim == 0:
             one_slip = float(s)
+        elif s.ndim == 1:
+            slips = np.ascontiguousarray(s)
         else:
-            slips = np.ascontiguousarray(s.ravel())
+            raise _refuse(
+                f"slip: expected one slip or a 1-D array of one slip per design, got {s.ndim} dimensions "
+                f"(shape {s.shape})",
+                "slip",
+            )
     if lengths:
         n = lengths.pop()
     elif slips is not None:
