@@ -102,7 +102,7 @@ pub fn compact(v: f64) -> String {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ModelError {
     /// A number outside its accepted range (or not finite).
-    #[error("{section}.{field} = {} is outside the allowed range {range}", compact(*.value))]
+    #[error("{section}.{field} = {} is outside the allowed range {range}{}", compact(*.value), crate::error::metres_hint(field, *value))]
     OutOfRange { section: &'static str, field: &'static str, value: f64, range: Range },
     /// A whole number outside its accepted range.
     #[error("{section}.{field} = {value} is outside the allowed range [{lo}, {hi}]")]

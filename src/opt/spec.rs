@@ -104,16 +104,41 @@ struct Variables {
 
 /// The design variables of `variables` (a range of equal ends fixes the field in the base
 /// design), the integer ranges of road wheels and sprocket teeth, and the base design.
-/// A grid step, checked: finite, positive and no wider than the range it divides.
+/// The finest grid step of a variable (`step`) or of `solver.round`: 10⁻⁶ (a micrometre). A
+/// finer one orders nothing and loses the rounded design to floating-point noise.
+pub const MIN_STEP: f64 = 1e-6;
+
+/// The coarsest `solver.round`: 0.1 m (it applies to every continuous variable without a `step`).
+pub const MAX_ROUND_M: f64 = 0.1;
+
+/// A variable's own grid step, checked: in [[`MIN_STEP`], the width of the range it divides].
 fn check_step(file: &Path, path: &str, step: f64, width: f64) -> Result<f64> {
-    if !(step.is_finite() && step > 0.0 && step <= width) {
+    if !(step.is_finite() && (MIN_STEP..=width).contains(&step)) {
         return Err(bound_err(
             file,
             path.into(),
-            format!("{path} = {step} is outside the allowed range (0, {width}] (the width of the range it divides)"),
+            format!(
+                "{path} = {step} is outside the allowed range [{MIN_STEP:e}, {}] (the width of the range it divides)",
+                crate::table::num(width)
+            ),
         ));
     }
     Ok(step)
+}
+
+/// `solver.round`, checked once: in [[`MIN_STEP`], [`MAX_ROUND_M`]] metres.
+fn check_round(file: &Path, round: Option<f64>) -> Result<Option<f64>> {
+    match round {
+        Some(r) if !(r.is_finite() && (MIN_STEP..=MAX_ROUND_M).contains(&r)) => Err(Error::input(
+            file,
+            "solver.round",
+            format!(
+                "solver.round = {r} is outside the allowed range [{MIN_STEP:e}, {MAX_ROUND_M}] m{}",
+                if r >= 1.0 { crate::error::METRES_HINT } else { "" }
+            ),
+        )),
+        r => Ok(r),
+    }
 }
 
 fn design_variables(
@@ -153,7 +178,11 @@ fn design_variables(
                         return Err(Error::input(
                             file,
                             format!("{path}.{k}"),
-                            format!("{path}.{k} = {v} is outside the allowed range {}", field.range),
+                            format!(
+                                "{path}.{k} = {v} is outside the allowed range {}{}",
+                                field.range,
+                                crate::error::metres_hint(name, v)
+                            ),
                         ));
                     }
                 }
@@ -165,7 +194,21 @@ fn design_variables(
                 } else {
                     let step = match (b.step, round) {
                         (Some(s), _) => Some(check_step(file, &format!("{path}.step"), s, hi - lo)?),
-                        (None, Some(r)) => Some(check_step(file, "solver.round", r, hi - lo)?),
+                        (None, Some(r)) if r > hi - lo => {
+                            return Err(Error::input(
+                                file,
+                                format!("{path}.step"),
+                                format!(
+                                    "solver.round = {r} is wider than {path}'s range [{}, {}] ({} wide); give {path} \
+                                     its own `step` in [{MIN_STEP:e}, {}]",
+                                    crate::table::num(lo),
+                                    crate::table::num(hi),
+                                    crate::table::num(hi - lo),
+                                    crate::table::num(hi - lo)
+                                ),
+                            ))
+                        }
+                        (None, Some(r)) => Some(r),
                         (None, None) => None,
                     };
                     variables.push(Variable { field, lower: lo, upper: hi, step });
@@ -206,9 +249,48 @@ fn constraints(file: &Path, cons: &BTreeMap<String, BoundSpec>, base: &Design) -
             ));
         }
         let (lower, upper) = check_bound(file, &path, b, false)?;
+        for (k, v) in [("min", lower), ("max", upper)] {
+            if let Some(v) = v {
+                check_plausible(file, &format!("{path}.{k}"), m, v)?;
+            }
+        }
         constraints.push(Constraint { metric: m, lower, upper });
     }
     Ok(constraints)
+}
+
+/// The largest limit that is plausible for a metric in metres, from the model's own input
+/// ranges: a sinkage up to the largest idler or sprocket (`idler_diameter_m` ≤ 5 m: deeper, the
+/// track is buried under its own wheels), any other length up to the longest input length
+/// (`contact_length_m` ≤ 10 m). A limit beyond it (in either sign) would limit nothing; it is
+/// almost always millimetres given for metres.
+pub fn plausible_limit_m(metric: Metric) -> f64 {
+    let hi = |name: &str| Design::field(name).map_or(f64::INFINITY, |f| f.range.hi);
+    if metric.info().name.contains("sinkage") {
+        hi("idler_diameter_m")
+    } else {
+        hi("contact_length_m")
+    }
+}
+
+/// Refuses a limit on a metric in metres beyond [`plausible_limit_m`], with the millimetres hint.
+fn check_plausible(file: &Path, path: &str, m: &crate::model::MetricInfo, v: f64) -> Result<()> {
+    if m.unit != "m" {
+        return Ok(());
+    }
+    let most = plausible_limit_m(m.id);
+    if v.abs() > most {
+        return Err(Error::input(
+            file,
+            path,
+            format!(
+                "{path} = {v} m is implausible for {} (at most {most} m, from the model's input ranges){}",
+                m.name,
+                crate::error::METRES_HINT
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The limits of a problem file's `constraints` (none without that section), checked as `solve`
@@ -232,7 +314,7 @@ impl OptSpec {
             Error::input(&file, "objective", "missing: `solve` needs {\"maximize\": METRIC} or {\"minimize\": METRIC}")
         })?;
 
-        let round = raw.solver.as_ref().and_then(|s| s.round);
+        let round = check_round(&file, raw.solver.as_ref().and_then(|s| s.round))?;
         let Variables { variables, base, road_wheels, sprocket_teeth } =
             design_variables(&file, &vars, problem.design, round)?;
         let constraints = constraints(&file, &cons, &base)?;
