@@ -118,6 +118,7 @@ pub struct Solution {
     local: Vec<LocalRow>,
     reachable: Vec<Reach>,
     rounded: Option<Rounded>,
+    build: Option<crate::opt::build::Build>,
     wall: Duration,
 }
 
@@ -208,6 +209,12 @@ impl Solution {
     pub fn rounded(&self) -> Option<&Rounded> {
         self.rounded.as_ref()
     }
+    /// What to build: the design (rounded when the problem sets a parts grid) in orderable units,
+    /// with its verified reliability on the problem's terrain distribution; `None` when the
+    /// problem is infeasible.
+    pub fn build(&self) -> Option<&crate::opt::build::Build> {
+        self.build.as_ref()
+    }
     /// The wall time of the search (not in the JSON, which is deterministic).
     pub fn wall_time(&self) -> Duration {
         self.wall
@@ -229,6 +236,42 @@ impl Solution {
     }
 }
 
+/// The relative precision of [`heaviest_carried`]'s bisection over the weight: 0.5 %.
+pub const CARRY_TOLERANCE: f64 = 0.005;
+
+/// The heaviest weight a design carries: for a problem in which no design in the variables' box
+/// can be evaluated (every integer branch buried, lifted off or ruled out), the largest
+/// `weight_kn` between the model's lowest and the problem's own at which the solve finds a
+/// design that keeps every limit (the chance constraint of a `reliability` section left out),
+/// found by bisection to [`CARRY_TOLERANCE`] over solves of the problem at a fixed weight.
+/// `None` when the weight is itself a variable, or when not even the lightest weight has such a
+/// design (the limits then conflict at any weight).
+pub fn heaviest_carried(problem: &Problem) -> Result<Option<f64>> {
+    let spec = OptSpec::from_problem(problem.clone())?.with_chance(None);
+    if spec.variables.iter().any(|v| v.field.name == "weight_kn") {
+        return Ok(None);
+    }
+    let carries = |w: f64| {
+        let mut s = spec.clone();
+        s.base.weight_kn = w;
+        solve_spec(&s, &|| {}).is_ok_and(|o| o.status != Status::Infeasible)
+    };
+    let floor = Design::field("weight_kn").map_or(0.01, |f| f.range.lo);
+    let (mut lo, mut hi) = (floor, spec.base.weight_kn);
+    if !(hi > lo) || !carries(lo) {
+        return Ok(None);
+    }
+    while hi - lo > CARRY_TOLERANCE * lo {
+        let mid = 0.5 * (lo + hi);
+        if carries(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(Some(lo))
+}
+
 /// Solves the problem's optimisation (`objective`, `variables`, `constraints`, `solver`, and a
 /// chance constraint for a `reliability` section), reporting each decided integer branch to
 /// `progress`. An infeasible problem is a solution with status `infeasible` (the least-violation
@@ -243,7 +286,11 @@ pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) ->
     let local = local_at_optimum(&spec, &optimum);
     let reachable = if optimum.status == Status::Infeasible { reachable(&spec, &optimum) } else { Vec::new() };
     let rounded = if optimum.status == Status::Infeasible { None } else { round(&spec, &optimum) };
-    Ok(Solution { spec, optimum, given, local, reachable, rounded, wall })
+    let build = match optimum.status {
+        Status::Infeasible => None,
+        _ => Some(crate::opt::build::build(&spec, &optimum, rounded.as_ref())?),
+    };
+    Ok(Solution { spec, optimum, given, local, reachable, rounded, build, wall })
 }
 
 #[derive(Serialize)]
@@ -322,6 +369,10 @@ struct SolveOut<'a> {
     solver: &'a SolverStats,
     #[serde(skip_serializing_if = "Option::is_none")]
     reliability: Option<&'a crate::opt::chance::Outcome>,
+    /// What to build (the rounded design when there is one) in millimetres and whole parts, and
+    /// its verified reliability on the terrain distribution.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    build: Option<&'a crate::opt::build::Build>,
 }
 
 /// The metrics of the local sensitivity: the objective first, then each constrained metric.
@@ -372,6 +423,7 @@ impl Serialize for Solution {
             sensitivity: SensitivityOut { metrics: sensitivity_metrics(spec), local: &self.local },
             solver: &sol.stats,
             reliability: sol.reliability.as_ref(),
+            build: self.build.as_ref(),
         }
         .serialize(serializer)
     }

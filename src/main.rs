@@ -385,7 +385,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 },
                 quiet.progress().as_ref(),
             )?;
-            let figures = plots.map(|dir| commands::plot::solve_plots(&r.solution, &dir));
+            let figures = plots.and_then(|dir| r.solution.as_ref().map(|s| commands::plot::solve_plots(s, &dir)));
             let mut o = Outcome::with_figures(wide.shape(r.output, format.get()), figures);
             // Infeasible: the report is printed, then the diagnosis, and the exit code is its (3).
             if let Some(e) = r.infeasible {

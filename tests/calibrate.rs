@@ -393,11 +393,11 @@ fn failures_leave_no_files_behind() {
     let o = run(&["calibrate", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!out.exists(), "no folder for a refused problem");
-    // The output folder is a file: a write error (exit 1), and no temporary files around it.
+    // The output folder is a file: refused as bad input (exit 2), and no temporary files around it.
     std::fs::write(&out, "x").unwrap();
     let problem = repo("problems/kubota-rc20p-calibrate.json");
     let o = run(&["calibrate", problem.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     let o = run(&["calibrate", problem.to_str().unwrap(), "--format", "csv"]);
     assert_eq!(o.status.code(), Some(2));

@@ -261,3 +261,184 @@ fn areas_and_sds_are_bounded() {
         &["sensitivity.distributions.cohesion_kpa: needs 0 ≤ sd ≤ 200 (the width of the physical range)"],
     );
 }
+
+// 7. solver.round: one range, [1e-6, 0.1] m, named; a variable narrower than it is named.
+#[test]
+fn solver_round_has_one_range_and_names_the_variable() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = json("problems/sepang-max-te.json");
+    for (round, needle) in [
+        (5e-324, "solver.round: solver.round = 5e-324 is outside the allowed range [1e-6, 0.1] m"),
+        (0.5, "solver.round: solver.round = 0.5 is outside the allowed range [1e-6, 0.1] m"),
+        (
+            5.0,
+            "solver.round: solver.round = 5 is outside the allowed range [1e-6, 0.1] m; did you mean millimetres? the \
+             field is in metres",
+        ),
+        (-1.0, "solver.round: solver.round = -1 is outside the allowed range [1e-6, 0.1] m"),
+    ] {
+        let mut v = base.clone();
+        v["solver"]["round"] = serde_json::json!(round);
+        let p = write(dir.path(), "p.json", &v.to_string());
+        let o = run_in(dir.path(), &["solve", &p, "--quiet"]);
+        assert_refused(&o, &[needle]);
+    }
+    // A variable whose range is narrower than the round: that variable named.
+    let mut v = base.clone();
+    v["solver"]["round"] = serde_json::json!(0.05);
+    v["variables"]["grouser_height_m"] = serde_json::json!({"min": 0.02, "max": 0.06});
+    let p = write(dir.path(), "p.json", &v.to_string());
+    assert_refused(
+        &run_in(dir.path(), &["solve", &p, "--quiet"]),
+        &["solver.round = 0.05 is wider than variables.grouser_height_m's range [0.02, 0.06] (0.04 wide)"],
+    );
+    // A variable's own step below a micrometre: refused with its range.
+    let mut v = base.clone();
+    v["variables"]["track_width_m"]["step"] = serde_json::json!(1e-9);
+    let p = write(dir.path(), "p.json", &v.to_string());
+    assert_refused(
+        &run_in(dir.path(), &["solve", &p, "--quiet"]),
+        &["variables.track_width_m.step = 0.000000001 is outside the allowed range [1e-6,"],
+    );
+}
+
+// Guard rails: a limit or a bound in millimetres for a field in metres.
+#[test]
+fn millimetres_for_metres_get_the_hint() {
+    let dir = tempfile::tempdir().unwrap();
+    let hint = "did you mean millimetres? the field is in metres";
+    let mut v = json("problems/sepang-max-te.json");
+    v["constraints"]["max_sinkage_m"] = serde_json::json!({"max": 100});
+    let p = write(dir.path(), "p.json", &v.to_string());
+    assert_refused(
+        &run_in(dir.path(), &["solve", &p, "--quiet"]),
+        &["constraints.max_sinkage_m.max = 100 m is implausible for max_sinkage_m (at most 5 m", hint],
+    );
+    // eval judges the same limits: the same refusal.
+    assert_refused(&run_in(dir.path(), &["eval", &p]), &["constraints.max_sinkage_m.max = 100 m", hint]);
+    let mut v = json("problems/sepang-max-te.json");
+    v["constraints"]["road_wheel_fit_m"] = serde_json::json!({"min": -50});
+    let p = write(dir.path(), "p.json", &v.to_string());
+    assert_refused(&run_in(dir.path(), &["solve", &p, "--quiet"]), &["at most 10 m", hint]);
+    // A variable bound and a design value over 10 in a field in metres.
+    let mut v = json("problems/sepang-max-te.json");
+    v["variables"]["track_width_m"] = serde_json::json!({"min": 0.2, "max": 300});
+    let p = write(dir.path(), "p.json", &v.to_string());
+    assert_refused(
+        &run_in(dir.path(), &["solve", &p, "--quiet"]),
+        &["variables.track_width_m.max = 300 is outside the allowed range [0.01, 3]", hint],
+    );
+    let mut v = json("problems/sepang-table6.json");
+    v["design"]["track_width_m"] = serde_json::json!(300);
+    let p = write(dir.path(), "p.json", &v.to_string());
+    assert_refused(
+        &run_in(dir.path(), &["eval", &p]),
+        &["design.track_width_m = 300 is outside the allowed range", hint],
+    );
+    // Not for a value that is only out of range (4 m), nor for a field not in metres.
+    v["design"]["track_width_m"] = serde_json::json!(4);
+    let p = write(dir.path(), "p.json", &v.to_string());
+    let o = run_in(dir.path(), &["eval", &p]);
+    assert_refused(&o, &["design.track_width_m = 4 is outside the allowed range"]);
+    assert!(!stderr(&o).contains(hint));
+    v["design"]["track_width_m"] = serde_json::json!(0.3);
+    v["design"]["weight_kn"] = serde_json::json!(5000);
+    let p = write(dir.path(), "p.json", &v.to_string());
+    let o = run_in(dir.path(), &["eval", &p]);
+    assert_refused(&o, &["design.weight_kn = 5000"]);
+    assert!(!stderr(&o).contains(hint));
+}
+
+// A problem no design can carry (the 200 kN carrier): on standard output, exit 3, the heaviest
+// weight a design in the box carries, found by solves of that question.
+#[test]
+fn a_load_no_design_carries_reports_the_heaviest_one_that_is_carried() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v = json("problems/sepang-max-te.json");
+    v["design"]["weight_kn"] = serde_json::json!(200);
+    let p = write(dir.path(), "heavy.json", &v.to_string());
+    let o = run_in(dir.path(), &["solve", &p, "--quiet"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let text = stdout(&o).replace("\n  ", " ");
+    assert!(text.contains("**Status: INFEASIBLE**"), "{text}");
+    assert!(text.contains("`weight_kn` = 200 kN: the heaviest weight a design in the box carries"), "{text}");
+    assert!(stderr(&o).contains("infeasible: none of the 48 integer branches"), "{}", stderr(&o));
+    let o = run_in(dir.path(), &["solve", &p, "--quiet", "--format", "json"]);
+    assert_eq!(o.status.code(), Some(3));
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(j["status"], "infeasible");
+    let w = j["heaviest_weight_kn"].as_f64().unwrap();
+    assert!(text.contains(&format!("is {} kN", trackopt::table::sig(w, 3))), "{text}");
+    // The answer is right: at that weight the problem solves, 1 % heavier it does not.
+    for (weight, code) in [(w, 0), (w * 1.01, 3)] {
+        v["design"]["weight_kn"] = serde_json::json!(weight);
+        let q = write(dir.path(), "q.json", &v.to_string());
+        let o = run_in(dir.path(), &["solve", &q, "--quiet"]);
+        assert_eq!(o.status.code(), Some(code), "{weight}: {}", stderr(&o));
+    }
+}
+
+// The "build this" line: on top of every solve report, from the rounded design, in mm and whole
+// parts, with its verified reliability and the pointer to the robust problem; design.csv holds the
+// rounded values and the JSON a `build` object in full precision.
+#[test]
+fn every_solve_report_opens_with_what_to_build() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_in(
+        dir.path(),
+        &["solve", &repo_s("problems/sepang-buildable.json"), "--quiet", "--out", out.to_str().unwrap()],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o).replace('\n', " ");
+    let first = text.split("# trackopt solve: sepang-buildable  ").nth(1).unwrap();
+    assert!(first.starts_with("**Build this** (rounded to the parts grid): track "), "{first}");
+    assert!(first.contains("`problems/sepang-robust.json` is this problem with a `reliability` section"), "{first}");
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    let build = &result["build"];
+    assert_eq!(build["rounded"], true);
+    let rounded = &result["rounded"]["design"];
+    for l in build["lengths_mm"].as_array().unwrap() {
+        let (field, mm) = (l["field"].as_str().unwrap(), l["mm"].as_f64().unwrap());
+        if let Some(m) = rounded[field].as_f64() {
+            assert!((mm - 1000.0 * m).abs() < 1e-9, "{field}");
+        }
+    }
+    // The 5 mm grid of every stepped length, in the line, the JSON and design.csv.
+    let csv = std::fs::read_to_string(out.join("design.csv")).unwrap();
+    for v in [
+        "track_width_m",
+        "contact_length_m",
+        "grouser_height_m",
+        "idler_diameter_m",
+        "track_pitch_m",
+        "road_wheel_diameter_m",
+    ] {
+        let m = rounded[v].as_f64().unwrap();
+        assert!((m * 200.0 - (m * 200.0).round()).abs() < 1e-9, "{v} = {m}");
+        let cell = csv.lines().find(|l| l.starts_with(&format!("{v},"))).unwrap().split(',').nth(1).unwrap();
+        assert_eq!(cell.parse::<f64>().unwrap(), m, "{v}");
+        assert!(cell.len() <= 6, "{v}: {cell} is not a rounded value");
+        assert!(first.contains(&format!("{} mm", (m * 1000.0).round())), "{v}: {first}");
+    }
+    // The reliability: a share with its Wilson interval around it, below 95 % here.
+    let r = &build["reliability"];
+    let (p, lo, hi) = (r["share"].as_f64().unwrap(), r["low"].as_f64().unwrap(), r["high"].as_f64().unwrap());
+    assert!(lo < p && p < hi && hi < 0.95, "{r}");
+    let i = trackopt::stats::wilson_interval((p * 10_000.0).round() as u64, 10_000, 0.95);
+    assert!((i.low - lo).abs() < 1e-12 && (i.high - hi).abs() < 1e-12);
+    assert!(first.contains(&format!("**{:.1} % of the peat**", 100.0 * p)), "{first}");
+    // The same line heads the Markdown and the HTML report.
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("**Build this** (rounded to the parts grid)"));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("Build this</strong> (rounded to the parts grid)"), "the HTML report's build line");
+    // Without a step: the continuous optimum, said so.
+    let o = run_in(dir.path(), &["solve", &repo_s("problems/sepang-max-te.json"), "--quiet"]);
+    assert!(
+        stdout(&o).replace('\n', " ").contains("**Build this** (the continuous optimum: no `step`"),
+        "{}",
+        stdout(&o)
+    );
+}

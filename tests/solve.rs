@@ -406,7 +406,7 @@ fn out_writes_the_report_set_atomically() {
     );
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("### Vehicle parameters") && report.contains("## Integer branches"));
-    // A file where the folder should be: a write error, exit 1, nothing half-written.
+    // A file where the folder should be: refused as bad input (exit 2) before the solve, the file kept.
     let blocker = dir.path().join("file");
     std::fs::write(&blocker, "x").unwrap();
     let o = bin()
@@ -414,7 +414,8 @@ fn out_writes_the_report_set_atomically() {
         .arg(&blocker)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&blocker).unwrap(), "x");
 }
 
 #[test]

@@ -5,6 +5,7 @@
 //! the footprint front ([`front`]), the given design judged against the limits ([`given`]),
 //! the design warnings of a design ([`warnings`]) and chance-constrained design ([`reliability`]).
 
+pub mod build;
 pub mod chance;
 pub mod formulation;
 pub mod front;

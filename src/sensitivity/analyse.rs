@@ -47,7 +47,7 @@ pub struct DesignChoice {
 impl DesignChoice {
     /// The design of `--design FILE`, named by its file.
     pub fn from_file(d: &crate::problem::DesignFile) -> DesignChoice {
-        DesignChoice { design: d.design, source: d.file.display().to_string() }
+        DesignChoice { design: d.design, source: crate::error::printable(&d.file.display().to_string()).into_owned() }
     }
 }
 

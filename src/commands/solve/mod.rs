@@ -28,11 +28,13 @@ pub struct SolveOptions {
 }
 
 /// What `solve` produced: the printed output, [`Error::Infeasible`] when no design keeps every
-/// limit (the output then reports the least-violation design), and the solution (for figures).
+/// limit (the output then reports the least-violation design, or when no design in the box can
+/// be evaluated at all, the heaviest weight one carries), and the solution (for figures; `None`
+/// when no design could be evaluated).
 pub struct SolveRun {
     pub output: String,
     pub infeasible: Option<Error>,
-    pub solution: Solution,
+    pub solution: Option<Solution>,
 }
 
 /// Runs `solve`, reporting each integer branch searched to `progress`.
@@ -40,7 +42,10 @@ pub fn run(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) -> R
     if opts.format == Format::Csv {
         return Err(Error::Argument("solve has no CSV output on stdout; use --out DIR for design.csv".into()));
     }
-    let sol = crate::api::solve(problem, &opts.solve, progress)?;
+    let sol = match crate::api::solve(problem, &opts.solve, progress) {
+        Err(Error::Infeasible(diagnosis)) => return no_design(problem, &opts.solve, opts.format, diagnosis),
+        r => r?,
+    };
     // The JSON document only when it is written or printed.
     let json = (opts.out.is_some() || opts.format == Format::Json).then(|| to_json(&sol));
     if let (Some(dir), Some(json)) = (&opts.out, &json) {
@@ -51,7 +56,62 @@ pub fn run(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) -> R
         Some(json) if opts.format == Format::Json => json,
         _ => text(&sol, &opts.text),
     };
-    Ok(SolveRun { output, infeasible, solution: sol })
+    Ok(SolveRun { output, infeasible, solution: Some(sol) })
+}
+
+/// The report of a problem in which no design in the variables' box can be evaluated (every
+/// integer branch buried, lifted off or ruled out by a proof): the solver's diagnosis and the
+/// heaviest weight a design in the box carries while keeping every limit
+/// ([`crate::api::heaviest_carried`]), on standard output; the exit code is 3.
+fn no_design(
+    problem: &Problem,
+    opts: &crate::api::SolveOptions,
+    format: Format,
+    diagnosis: String,
+) -> Result<SolveRun> {
+    let heaviest = crate::api::heaviest_carried(&opts.apply(problem.clone()))?;
+    let weight = problem.design.weight_kn;
+    let carried = match heaviest {
+        Some(w) => format!(
+            "the heaviest weight a design in the box carries while keeping every limit is {} kN (a solve at each \
+             weight, bisected to {} %); at {} kN no design carries the load",
+            crate::table::sig(w, 3),
+            100.0 * crate::api::CARRY_TOLERANCE,
+            crate::table::num(weight)
+        ),
+        None if problem.raw.variables.as_ref().is_some_and(|v| v.contains_key("weight_kn")) => {
+            "`weight_kn` is a variable: no weight in its range has a design that keeps every limit".to_string()
+        }
+        None => format!(
+            "not even the lightest weight ({} kN) has a design in the box that keeps every limit: the limits and \
+             the box conflict at any weight",
+            Design::field("weight_kn").map_or(0.01, |f| f.range.lo)
+        ),
+    };
+    let output = match format {
+        Format::Json => to_json(&serde_json::json!({
+            "name": problem.name,
+            "status": "infeasible",
+            "status_reason": diagnosis,
+            "weight_kn": weight,
+            "heaviest_weight_kn": heaviest,
+        })),
+        _ => {
+            let mut d = Doc::new(format!("trackopt solve: {}", problem.name));
+            d.paragraph(
+                "**Status: INFEASIBLE** (no design in the variables' box can be evaluated or keeps the limits).",
+            );
+            d.paragraph("What cannot be met:");
+            d.list(vec![crate::report::Item::new(format!(
+                "`weight_kn` = {} kN: {carried}",
+                crate::table::num(weight)
+            ))]);
+            d.paragraph("The solver's diagnosis:");
+            d.code(&diagnosis);
+            d.text(&TextOptions::every_section())
+        }
+    };
+    Ok(SolveRun { output, infeasible: Some(Error::Infeasible(diagnosis)), solution: None })
 }
 
 /// The text report of a solution (its wall time included).
@@ -88,7 +148,8 @@ pub fn outputs(dir: &Path, sol: &Solution, json: &str) -> Result<Vec<(&'static s
         ("report.md", doc.markdown()),
         ("report.html", html),
         ("result.json", json.to_string()),
-        ("design.csv", design_csv(sol.design())),
+        // What to build: the rounded design when the problem sets a parts grid.
+        ("design.csv", design_csv(sol.build().map_or(sol.design(), |b| &b.design))),
         ("problem.json", problem),
     ];
     files.extend(figures.into_iter().map(|(file, d)| (file, d.svg)));

@@ -5,6 +5,7 @@
 
 use crate::api::{sensitivity_metrics, Reach, Solution};
 use crate::model::{Bound, Metric, MetricInfo};
+use crate::opt::build::{mm_text, Build, BuildReliability, BUILD_TARGET};
 use crate::opt::given::Given;
 use crate::opt::round::{GridPoint, Rounded};
 use crate::opt::solve::{BranchReport, BranchStatus, ConstraintReport, Optimum, Status, VariableReport};
@@ -12,7 +13,7 @@ use crate::opt::spec::OptSpec;
 use crate::opt::warnings::{integers_at_bound, warnings, Warning};
 use crate::report::{design_tables, performance_tables, Cell, Column, Doc, Figure, Item, Table};
 use crate::sensitivity::LocalRow;
-use crate::table::{limits_text, num, sig};
+use crate::table::{limits_text, num, pct, sig};
 
 /// The column header of the given design.
 const GIVEN: &str = "given";
@@ -22,6 +23,9 @@ const GIVEN: &str = "given";
 pub fn doc(solution: &Solution, wall: Option<std::time::Duration>, figures: Vec<Figure>) -> Doc {
     let (spec, sol, g) = (solution.spec(), solution.optimum(), solution.given());
     let mut d = Doc::new(format!("trackopt solve: {}", spec.problem.name));
+    if let Some(b) = solution.build() {
+        d.paragraph(build_line(spec, b));
+    }
     headline(&mut d, solution);
     d.section("Design (laid out like the paper's Table 6)");
     d.paragraph(
@@ -165,6 +169,121 @@ fn objective_line(spec: &OptSpec, sol: &Optimum, g: &Given, strong: bool) -> Str
     format!("{here}{against}: {} `{}` at slip {}", spec.objective.sense.word(), m.name, num(sol.slip))
 }
 
+/// The "build this" line: the design to build in millimetres and whole parts, and its verified
+/// reliability on the terrain distribution, with a pointer to a chance-constrained problem when
+/// it is below [`BUILD_TARGET`].
+pub fn build_line(spec: &OptSpec, b: &Build) -> String {
+    let mm = |field: &str| b.lengths_mm.iter().find(|l| l.field == field).map_or(String::new(), |l| mm_text(l.mm));
+    let teeth = b
+        .sprocket_teeth
+        .map_or(String::new(), |z| format!(", {z}-tooth sprocket (pitch Ø {} mm)", mm("sprocket_pitch_diameter_m")));
+    let sprocket = if b.sprocket_teeth.is_some() {
+        teeth
+    } else {
+        format!(", sprocket pitch Ø {} mm", mm("sprocket_pitch_diameter_m"))
+    };
+    let rollers = match b.support_rollers {
+        0 => String::new(),
+        n => format!(", {n} support rollers Ø {} mm", mm("support_roller_diameter_m")),
+    };
+    let source = if b.rounded {
+        "rounded to the parts grid"
+    } else {
+        "the continuous optimum: no `step` or `solver.round` rounds it"
+    };
+    let mut line = format!(
+        "**Build this** ({source}): track {} mm wide, {} mm contact length, {} mm grousers at {} mm pitch, idler Ø {} mm{sprocket}, \
+         {} road wheels Ø {} mm (gap {} mm){rollers}; CG offset {} mm, height {} mm.",
+        mm("track_width_m"),
+        mm("contact_length_m"),
+        mm("grouser_height_m"),
+        mm("track_pitch_m"),
+        mm("idler_diameter_m"),
+        b.road_wheels,
+        mm("road_wheel_diameter_m"),
+        mm("road_wheel_gap_m"),
+        mm("cg_offset_m"),
+        mm("cg_height_m"),
+    );
+    if let Some(r) = &b.reliability {
+        line.push_str(&format!(
+            " It keeps every limit on **{} of the peat** (95 % interval {} – {}, {} fresh terrain draws of the problem's \
+             distribution)",
+            pct(r.share, 1),
+            pct(r.low, 1),
+            pct(r.high, 1),
+            thousands(r.samples)
+        ));
+        if r.share < BUILD_TARGET {
+            line.push_str(&format!(": {}; {}.", weak_limits(r), pointer(spec)));
+        } else {
+            line.push('.');
+        }
+    }
+    line
+}
+
+/// The limits kept on less than [`BUILD_TARGET`] of the draws: "`max_sinkage_m` ≤ 0.1 m on only
+/// 90.8 %".
+fn weak_limits(r: &BuildReliability) -> String {
+    let weak: Vec<String> = r
+        .limits
+        .iter()
+        .filter(|l| l.share < BUILD_TARGET)
+        .map(|l| format!("`{}` {} on only {}", l.metric, limit_with_unit_text(l), pct(l.share, 1)))
+        .collect();
+    if weak.is_empty() {
+        "no single limit is kept on less than 95 %, but not all of them at once".to_string()
+    } else {
+        weak.join(", ")
+    }
+}
+
+/// Where a design that keeps the limits on the peat comes from.
+fn pointer(spec: &OptSpec) -> String {
+    if spec.chance.is_some() {
+        "raise the `reliability` section's target".to_string()
+    } else if spec.problem.name == "sepang-buildable" {
+        "`problems/sepang-robust.json` is this problem with a `reliability` section: a design that keeps every \
+         limit on 95 % of the peat"
+            .to_string()
+    } else {
+        "add a `reliability` section (as `problems/sepang-robust.json` does) for a design that keeps every limit \
+         on a target share"
+            .to_string()
+    }
+}
+
+/// The headline item on the continuous optimum's reliability, when the design to build is the
+/// rounded one and the optimum keeps the limits on less than [`BUILD_TARGET`] of the peat.
+fn optimum_reliability_item(spec: &OptSpec, b: &Build) -> Option<Item> {
+    let r = b.optimum_reliability.as_ref().filter(|r| r.share < BUILD_TARGET)?;
+    Some(Item::new(format!(
+        "the continuous optimum keeps every limit on only {} of the peat (measured on {} fresh draws): {}; {}",
+        pct(r.share, 1),
+        thousands(r.samples),
+        weak_limits(r),
+        pointer(spec)
+    )))
+}
+
+/// A count with a comma between groups of three digits: 10,000.
+fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn limit_with_unit_text(l: &crate::opt::build::LimitShare) -> String {
+    crate::table::limits_text(l.lower, l.upper, l.unit)
+}
+
 /// The status line, what cannot be met (infeasible), and the headline list.
 fn headline(d: &mut Doc, solution: &Solution) {
     let (spec, sol, g) = (solution.spec(), solution.optimum(), solution.given());
@@ -200,6 +319,9 @@ fn headline(d: &mut Doc, solution: &Solution) {
     }
     if let Some(r) = solution.rounded() {
         items.push(Item::new(rounded_line(spec, r)));
+    }
+    if let Some(item) = solution.build().and_then(|b| optimum_reliability_item(spec, b)) {
+        items.push(item);
     }
     if sol.status != Status::Infeasible {
         items.push(binding(spec, sol));
