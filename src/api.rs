@@ -258,7 +258,7 @@ pub fn heaviest_carried(problem: &Problem) -> Result<Option<f64>> {
     };
     let floor = Design::field("weight_kn").map_or(0.01, |f| f.range.lo);
     let (mut lo, mut hi) = (floor, spec.base.weight_kn);
-    if !(hi > lo) || !carries(lo) {
+    if hi <= lo || !carries(lo) {
         return Ok(None);
     }
     while hi - lo > CARRY_TOLERANCE * lo {

@@ -20,7 +20,7 @@ pub const BUILD_TARGET: f64 = 0.95;
 
 /// The build line's stream of draws: its seed is `solver.seed` plus this, apart from the
 /// chance constraint's (`reliability.seed` and `+ 1`) and the sensitivity's.
-pub const BUILD_SEED_OFFSET: u64 = 0x6275_696c_64; // "build"
+pub const BUILD_SEED_OFFSET: u64 = 0x62_7569_6c64; // "build" in ASCII
 
 /// One length of the design in millimetres.
 #[derive(Clone, Debug, Serialize)]
