@@ -350,7 +350,31 @@ fn with_design(
     trackopt::api::with_slip(p, slip)
 }
 
+/// Every `--out`/`--plots` folder and `--out`/`--html` file checked before any work
+/// ([`trackopt::io::check_target`]): a link, a device or the wrong kind in the way is refused
+/// (exit 2) at once, not after a long solve.
+fn check_targets(cli: &Cli) -> Result<(), Error> {
+    use trackopt::io::{check_target, TargetKind::*};
+    let (folders, files): (Vec<&Option<PathBuf>>, Vec<&Option<PathBuf>>) = match &cli.command {
+        Command::Solve { out, plots, .. } | Command::Sensitivity { out, plots, .. } => (vec![out, plots], vec![]),
+        Command::Sweep { plots, .. } | Command::Validate { plots, .. } => (vec![plots], vec![]),
+        Command::Map { out, plots, .. } => (vec![plots], vec![out]),
+        Command::Calibrate { out, .. } | Command::Figures { out, .. } => (vec![out], vec![]),
+        Command::Reproduce { html, .. } => (vec![], vec![html]),
+        Command::Plot { out, .. } => (vec![], vec![out]),
+        _ => (vec![], vec![]),
+    };
+    for dir in folders.into_iter().flatten() {
+        check_target(dir, Folder)?;
+    }
+    for file in files.into_iter().flatten() {
+        check_target(file, File)?;
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<Outcome, Error> {
+    check_targets(&cli)?;
     let ok = |out: String| Outcome { out, note: String::new(), late: None };
     Ok(match cli.command {
         Command::Eval { problem, slip, design, model, format, wide } => ok(wide.shape(
@@ -385,8 +409,8 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 },
                 quiet.progress().as_ref(),
             )?;
-            if r.solution.status() == trackopt::Status::TimeLimit {
-                let c = r.solution.certificate();
+            if let Some(s) = r.solution.as_ref().filter(|s| s.status() == trackopt::Status::TimeLimit) {
+                let c = s.certificate();
                 eprintln!(
                     "warning: time limit reached: status time_limit, the best design found so far ({}; {} of {} integer branches not searched)",
                     if c.feasible { "it keeps every limit" } else { "it breaks a limit" },
@@ -394,7 +418,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                     c.branches
                 );
             }
-            let figures = plots.map(|dir| commands::plot::solve_plots(&r.solution, &dir));
+            let figures = plots.and_then(|dir| r.solution.as_ref().map(|s| commands::plot::solve_plots(s, &dir)));
             let mut o = Outcome::with_figures(wide.shape(r.output, format.get()), figures);
             // Infeasible: the report is printed, then the diagnosis, and the exit code is its (3).
             if let Some(e) = r.infeasible {

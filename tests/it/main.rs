@@ -15,6 +15,7 @@ mod edges;
 mod eq9_bound;
 mod gsa;
 mod hardening;
+mod hardening4;
 mod honest_status;
 mod html;
 mod layering;
