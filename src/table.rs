@@ -126,7 +126,12 @@ pub fn fix(x: f64, decimals: usize) -> String {
 
 /// A fraction as a percentage with `decimals` decimals, e.g. "75.11 %".
 pub fn pct(x: f64, decimals: usize) -> String {
-    format!("{:.decimals$} %", 100.0 * x)
+    let s = format!("{:.decimals$} %", 100.0 * x);
+    // A value that rounds to zero is "0.0 %", never "-0.0 %".
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| matches!(c, '0' | '.' | ' ' | '%')) => rest.to_string(),
+        _ => s,
+    }
 }
 
 /// CSV text, written by `csv::Writer`: comma-separated, `\n`-terminated, a cell quoted only when it
@@ -264,6 +269,14 @@ fn wrap(line: &str, max: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_percentage_that_rounds_to_zero_has_no_sign() {
+        assert_eq!(pct(-1e-9, 1), "0.0 %");
+        assert_eq!(pct(-0.0, 2), "0.00 %");
+        assert_eq!(pct(-0.004, 1), "-0.4 %");
+        assert_eq!(pct(0.5, 0), "50 %");
+    }
 
     #[test]
     fn limits_as_text() {
