@@ -352,8 +352,21 @@ pub struct WriteOptions {
     pub items: Vec<(String, String)>,
 }
 
+/// XML text in 7-bit ASCII (a TIFF ASCII tag): markup characters and every non-ASCII character
+/// as character references.
 fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            c if c.is_ascii() && !c.is_ascii_control() => out.push(c),
+            c => out.push_str(&format!("&#{};", u32::from(c))),
+        }
+    }
+    out
 }
 
 /// The file [`write_f32`] writes, in memory.
@@ -385,7 +398,9 @@ pub fn encode_f32(grid: &Grid, values: &[f32], opts: &WriteOptions) -> std::resu
         dir.write_tag(Tag::GeoDoubleParamsTag, &d[..]).map_err(e)?;
     }
     if let Some(a) = &keys.ascii {
-        dir.write_tag(Tag::GeoAsciiParamsTag, a.trim_end_matches('\0')).map_err(e)?;
+        // A TIFF ASCII tag is 7-bit: any other character (never in an EPSG citation) as `?`.
+        let a: String = a.trim_end_matches('\0').chars().map(|c| if c.is_ascii() && c != '\0' { c } else { '?' }).collect();
+        dir.write_tag(Tag::GeoAsciiParamsTag, a.as_str()).map_err(e)?;
     }
     let nodata = if opts.nodata.is_nan() { "nan".to_string() } else { opts.nodata.to_string() };
     dir.write_tag(Tag::GdalNodata, nodata.as_str()).map_err(e)?;
@@ -453,7 +468,7 @@ mod tests {
         let g = grid(7, 5);
         let v: Vec<f32> = (0..35).map(|i| if i == 3 { f32::NAN } else { i as f32 / 35.0 }).collect();
         let path = dir.path().join("p.tif");
-        let opts = WriteOptions { nodata: -9999.0, band_name: "p_go".into(), items: vec![("A&B".into(), "<x>".into())] };
+        let opts = WriteOptions { nodata: -9999.0, band_name: "p_go".into(), items: vec![("A&B".into(), "<x> ≤ 1".into())] };
         write_f32(&path, &g, &v, &opts).unwrap();
         let r = read(&path, None).unwrap();
         assert_eq!(r.grid, g);

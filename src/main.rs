@@ -232,12 +232,26 @@ enum Command {
         format: TableFormatFlag,
         #[command(flatten)]
         wide: WideFlag,
-        /// Draw the figure: `.svg`, or `.png` for a PNG.
+        /// Draw the figure: `.svg`, or `.png` for a PNG; with --raster, the P(GO) raster: a
+        /// Float32 GeoTIFF (`.tif`) on the rasters' grid and CRS, nodata -9999 where any input is
+        /// nodata.
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
         /// Also draw the figure as DIR/map.svg.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
+        /// A terrain raster (GeoTIFF): FIELD=FILE.tif sets a terrain field's mean cell by cell,
+        /// FIELD_sd=FILE.tif its SD; a field without one takes the problem's value and
+        /// distribution. Repeat for several fields; all must share one grid (size, transform,
+        /// CRS). Needs --out FILE.tif; P(GO) of each cell from --samples draws that depend on
+        /// --seed and the cell's index alone.
+        #[arg(long, value_name = "FIELD=FILE.tif")]
+        raster: Vec<String>,
+        /// The band of every --raster file, from 1 (default: its only band).
+        #[arg(long, value_name = "N")]
+        band: Option<u32>,
+        #[command(flatten)]
+        quiet: QuietFlag,
     },
     /// Print the JSON Schema of problem files.
     Schema,
@@ -326,6 +340,52 @@ fn with_design(
     trackopt::api::with_slip(p, slip)
 }
 
+/// The options of `map --raster`, the flags it cannot take refused.
+#[allow(clippy::too_many_arguments)]
+fn map_raster_options(
+    design: Vec<PathBuf>,
+    x: Option<String>,
+    y: Option<String>,
+    units: Option<PathBuf>,
+    plots: Option<PathBuf>,
+    rasters: Vec<String>,
+    band: Option<u32>,
+    out: Option<PathBuf>,
+    samples: Option<usize>,
+    seed: Option<u64>,
+    confidence: Option<f64>,
+) -> Result<commands::map_raster::RasterOptions, Error> {
+    let refuse = |flag: &str| Err(Error::Argument(format!("{flag} cannot be given with --raster")));
+    if rasters.is_empty() {
+        return Err(Error::Argument("--out FILE.tif and --band need --raster FIELD=FILE.tif".into()));
+    }
+    if x.is_some() || y.is_some() {
+        return refuse("--x/--y");
+    }
+    if units.is_some() {
+        return refuse("--units");
+    }
+    if plots.is_some() {
+        return refuse("--plots");
+    }
+    if design.len() > 1 {
+        return Err(Error::Argument("--raster maps one design: give --design at most once".into()));
+    }
+    let Some(out) = out else {
+        return Err(Error::Argument("--raster needs --out FILE.tif, the P(GO) GeoTIFF".into()));
+    };
+    Ok(commands::map_raster::RasterOptions {
+        design: design.into_iter().next(),
+        rasters,
+        band,
+        out,
+        samples,
+        seed,
+        confidence,
+        format: Default::default(),
+    })
+}
+
 fn run(cli: Cli) -> Result<Outcome, Error> {
     let ok = |out: String| Outcome { out, note: String::new(), late: None };
     Ok(match cli.command {
@@ -385,7 +445,30 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Metrics { name, format, wide } => {
             ok(wide.shape(commands::metrics::run(name.as_deref(), format.get())?, format.get()))
         }
-        Command::Map { problem, design, x, y, units, samples, seed, confidence, format, wide, out, plots } => {
+        Command::Map {
+            problem,
+            design,
+            x,
+            y,
+            units,
+            samples,
+            seed,
+            confidence,
+            format,
+            wide,
+            out,
+            plots,
+            raster,
+            band,
+            quiet,
+        } => {
+            if !raster.is_empty() || band.is_some() || out.as_deref().is_some_and(commands::map_raster::is_tiff) {
+                let p = problem.read()?;
+                let opts = map_raster_options(design, x, y, units, plots, raster, band, out, samples, seed, confidence)?;
+                let opts = commands::map_raster::RasterOptions { format: format.get(), ..opts };
+                let text = commands::map_raster::run(&p, &opts, quiet.progress().as_ref())?;
+                return Ok(ok(wide.shape(text, format.get())));
+            }
             let opts = commands::map::MapOptions {
                 designs: design,
                 x,

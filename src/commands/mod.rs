@@ -5,6 +5,7 @@ pub mod bundled;
 pub mod calibrate;
 pub mod eval;
 pub mod map;
+pub mod map_raster;
 pub mod metrics;
 pub mod plot;
 pub mod presets;
