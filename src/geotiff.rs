@@ -144,11 +144,7 @@ impl Grid {
             return Some(format!("its transform ({}) is not ({})", show(b), show(a)));
         }
         if !self.geokeys.same_crs(&other.geokeys) {
-            return Some(format!(
-                "its CRS ({}) is not {}",
-                other.geokeys.describe(),
-                self.geokeys.describe()
-            ));
+            return Some(format!("its CRS ({}) is not {}", other.geokeys.describe(), self.geokeys.describe()));
         }
         None
     }
@@ -227,15 +223,32 @@ pub fn read(path: &Path, band: Option<u32>) -> Result<Raster> {
     };
     let georef = georef(&mut dec, path)?;
     let geokeys = GeoKeys {
-        directory: dec.find_tag(Tag::GeoKeyDirectoryTag).ok().flatten().map_or(Ok(Vec::new()), |v| v.into_u16_vec())
+        directory: dec
+            .find_tag(Tag::GeoKeyDirectoryTag)
+            .ok()
+            .flatten()
+            .map_or(Ok(Vec::new()), |v| v.into_u16_vec())
             .map_err(|e| tiff_err(path, e))?,
-        doubles: dec.find_tag(Tag::GeoDoubleParamsTag).ok().flatten().map(|v| v.into_f64_vec()).transpose()
+        doubles: dec
+            .find_tag(Tag::GeoDoubleParamsTag)
+            .ok()
+            .flatten()
+            .map(|v| v.into_f64_vec())
+            .transpose()
             .map_err(|e| tiff_err(path, e))?,
-        ascii: dec.find_tag(Tag::GeoAsciiParamsTag).ok().flatten().map(|v| v.into_string()).transpose()
+        ascii: dec
+            .find_tag(Tag::GeoAsciiParamsTag)
+            .ok()
+            .flatten()
+            .map(|v| v.into_string())
+            .transpose()
             .map_err(|e| tiff_err(path, e))?,
     };
     if !geokeys.directory.is_empty() && (geokeys.directory.len() < 4 || geokeys.directory.len() % 4 != 0) {
-        return Err(bad(path, format!("a GeoKeyDirectory of {} values is not a list of keys", geokeys.directory.len())));
+        return Err(bad(
+            path,
+            format!("a GeoKeyDirectory of {} values is not a list of keys", geokeys.directory.len()),
+        ));
     }
     let nodata = match dec.find_tag(Tag::GdalNodata).ok().flatten() {
         None => None,
@@ -264,8 +277,10 @@ pub fn read(path: &Path, band: Option<u32>) -> Result<Raster> {
                 return Err(bad(path, format!("{} values decoded, fewer than the raster's {n} cells", v.len())));
             }
             let is_nodata = $is_nodata;
-            let values: Vec<f64> =
-                (0..n).map(|i| v[offset + i * stride]).map(|x| if is_nodata(x) { f64::NAN } else { x as f64 }).collect();
+            let values: Vec<f64> = (0..n)
+                .map(|i| v[offset + i * stride])
+                .map(|x| if is_nodata(x) { f64::NAN } else { x as f64 })
+                .collect();
             (values, $name)
         }};
     }
@@ -302,7 +317,11 @@ fn parse_nodata(t: &str) -> Option<f64> {
 
 fn georef<R: std::io::Read + std::io::Seek>(dec: &mut Decoder<R>, path: &Path) -> Result<Georef> {
     let f64s = |dec: &mut Decoder<R>, tag| -> Result<Option<Vec<f64>>> {
-        dec.find_tag(tag).map_err(|e| tiff_err(path, e))?.map(|v| v.into_f64_vec()).transpose().map_err(|e| tiff_err(path, e))
+        dec.find_tag(tag)
+            .map_err(|e| tiff_err(path, e))?
+            .map(|v| v.into_f64_vec())
+            .transpose()
+            .map_err(|e| tiff_err(path, e))
     };
     let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
     if let Some(m) = f64s(dec, Tag::ModelTransformationTag)? {
@@ -377,8 +396,7 @@ pub fn encode_f32(grid: &Grid, values: &[f32], opts: &WriteOptions) -> std::resu
     let data: Vec<f32> = values.iter().map(|v| if v.is_nan() { opts.nodata } else { *v }).collect();
     let mut buf = Cursor::new(Vec::new());
     let e = |e: tiff::TiffError| e.to_string();
-    let mut enc =
-        TiffEncoder::new(&mut buf).map_err(e)?.with_compression(Compression::Deflate(DeflateLevel::Balanced));
+    let mut enc = TiffEncoder::new(&mut buf).map_err(e)?.with_compression(Compression::Deflate(DeflateLevel::Balanced));
     let mut img = enc.new_image::<colortype::Gray32Float>(grid.width, grid.height).map_err(e)?;
     // About 64 KiB of values a strip.
     img.rows_per_strip((16_384 / grid.width.max(1)).max(1)).map_err(e)?;
@@ -399,7 +417,8 @@ pub fn encode_f32(grid: &Grid, values: &[f32], opts: &WriteOptions) -> std::resu
     }
     if let Some(a) = &keys.ascii {
         // A TIFF ASCII tag is 7-bit: any other character (never in an EPSG citation) as `?`.
-        let a: String = a.trim_end_matches('\0').chars().map(|c| if c.is_ascii() && c != '\0' { c } else { '?' }).collect();
+        let a: String =
+            a.trim_end_matches('\0').chars().map(|c| if c.is_ascii() && c != '\0' { c } else { '?' }).collect();
         dir.write_tag(Tag::GeoAsciiParamsTag, a.as_str()).map_err(e)?;
     }
     let nodata = if opts.nodata.is_nan() { "nan".to_string() } else { opts.nodata.to_string() };
@@ -438,10 +457,8 @@ pub fn check_target(path: &Path) -> Result<()> {
 /// atomically (module documentation).
 pub fn write_f32(path: &Path, grid: &Grid, values: &[f32], opts: &WriteOptions) -> Result<()> {
     check_target(path)?;
-    let bytes = encode_f32(grid, values, opts).map_err(|m| Error::Write {
-        path: PathBuf::from(path),
-        source: std::io::Error::other(m),
-    })?;
+    let bytes = encode_f32(grid, values, opts)
+        .map_err(|m| Error::Write { path: PathBuf::from(path), source: std::io::Error::other(m) })?;
     crate::io::write_atomic_bytes(path, &bytes)
 }
 
@@ -453,7 +470,10 @@ mod tests {
         Grid {
             width: w,
             height: h,
-            georef: Georef::ScaleTiepoint { scale: [30.0, 30.0, 0.0], tiepoint: [0.0, 0.0, 0.0, 700_000.0, 300_000.0, 0.0] },
+            georef: Georef::ScaleTiepoint {
+                scale: [30.0, 30.0, 0.0],
+                tiepoint: [0.0, 0.0, 0.0, 700_000.0, 300_000.0, 0.0],
+            },
             geokeys: GeoKeys {
                 directory: vec![1, 1, 0, 3, 1024, 0, 1, 1, 1025, 0, 1, 1, 3072, 0, 1, 32647],
                 doubles: None,
@@ -468,7 +488,8 @@ mod tests {
         let g = grid(7, 5);
         let v: Vec<f32> = (0..35).map(|i| if i == 3 { f32::NAN } else { i as f32 / 35.0 }).collect();
         let path = dir.path().join("p.tif");
-        let opts = WriteOptions { nodata: -9999.0, band_name: "p_go".into(), items: vec![("A&B".into(), "<x> ≤ 1".into())] };
+        let opts =
+            WriteOptions { nodata: -9999.0, band_name: "p_go".into(), items: vec![("A&B".into(), "<x> ≤ 1".into())] };
         write_f32(&path, &g, &v, &opts).unwrap();
         let r = read(&path, None).unwrap();
         assert_eq!(r.grid, g);

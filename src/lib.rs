@@ -54,9 +54,9 @@ pub mod uncertainty;
 
 pub mod opt;
 
-pub mod map;
 /// Per-cell P(GO) of terrain rasters (`map --raster`) and their GeoTIFF files.
 pub mod geotiff;
+pub mod map;
 pub mod raster;
 
 pub mod sensitivity;

@@ -464,7 +464,8 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         } => {
             if !raster.is_empty() || band.is_some() || out.as_deref().is_some_and(commands::map_raster::is_tiff) {
                 let p = problem.read()?;
-                let opts = map_raster_options(design, x, y, units, plots, raster, band, out, samples, seed, confidence)?;
+                let opts =
+                    map_raster_options(design, x, y, units, plots, raster, band, out, samples, seed, confidence)?;
                 let opts = commands::map_raster::RasterOptions { format: format.get(), ..opts };
                 let text = commands::map_raster::run(&p, &opts, quiet.progress().as_ref())?;
                 return Ok(ok(wide.shape(text, format.get())));

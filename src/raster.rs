@@ -133,16 +133,8 @@ impl SinkageTest {
         let sigma = sinkage::mean_pressure_kpa(w, b, l);
         let d_h = sinkage::hydraulic_diameter_m(b, l);
         let (p_fi, p_rs) = sinkage::end_pressures_kpa(sigma, d.cg_offset_m, l);
-        let upper =
-            rule.limits.iter().filter(|l| l.metric.name == "max_sinkage_m").filter_map(|l| l.upper).collect();
-        SinkageTest {
-            d_h,
-            p_fi,
-            p_rs,
-            r_fi: d.idler_diameter_m / 2.0,
-            r_rs: d.sprocket_pitch_diameter_m / 2.0,
-            upper,
-        }
+        let upper = rule.limits.iter().filter(|l| l.metric.name == "max_sinkage_m").filter_map(|l| l.upper).collect();
+        SinkageTest { d_h, p_fi, p_rs, r_fi: d.idler_diameter_m / 2.0, r_rs: d.sprocket_pitch_diameter_m / 2.0, upper }
     }
 
     /// True when a terrain of these stiffnesses is NO-GO whatever its other fields.
@@ -332,10 +324,8 @@ mod tests {
 
     #[test]
     fn the_fast_path_gives_the_full_verdicts() {
-        let rule = GoRule::new(
-            vec![Limit { metric: metric("max_sinkage_m").unwrap(), lower: None, upper: Some(0.1) }],
-            true,
-        );
+        let rule =
+            GoRule::new(vec![Limit { metric: metric("max_sinkage_m").unwrap(), lower: None, upper: Some(0.1) }], true);
         let p = preset("sepang-undrained-design").unwrap();
         let dists = crate::uncertainty::default_distributions(&p.terrain, Some(&p));
         let design = Design::table6();
@@ -380,10 +370,8 @@ mod tests {
 
     #[test]
     fn nodata_refusals_and_cancel() {
-        let rule = GoRule::new(
-            vec![Limit { metric: metric("max_sinkage_m").unwrap(), lower: None, upper: Some(0.1) }],
-            true,
-        );
+        let rule =
+            GoRule::new(vec![Limit { metric: metric("max_sinkage_m").unwrap(), lower: None, upper: Some(0.1) }], true);
         let p = preset("sepang-drained").unwrap();
         let dists = crate::uncertainty::default_distributions(&p.terrain, None);
         let design = Design::table6();

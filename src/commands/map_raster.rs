@@ -66,7 +66,8 @@ pub fn parse_raster(text: &str) -> Result<RasterSpec> {
         (Some(f), _) => (f, false),
         (None, Some(f)) => (f, true),
         _ => {
-            let valid: Vec<String> = TerrainField::ALL.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]).collect();
+            let valid: Vec<String> =
+                TerrainField::ALL.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]).collect();
             return Err(Error::Argument(format!(
                 "--raster: unknown field `{}`; valid: {}",
                 excerpt(name),
@@ -82,7 +83,9 @@ pub fn parse_raster(text: &str) -> Result<RasterSpec> {
 
 /// Whether a path names a GeoTIFF output (`.tif` or `.tiff`, any case).
 pub fn is_tiff(path: &Path) -> bool {
-    path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
 }
 
 /// What `map --raster` computed.
