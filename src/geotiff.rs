@@ -139,7 +139,12 @@ impl Grid {
         }
         let (a, b) = (self.georef.affine(), other.georef.affine());
         let cell = a[0].abs().max(a[1].abs()).max(a[3].abs()).max(a[4].abs());
-        if a.iter().zip(&b).any(|(x, y)| !((x - y).abs() <= 1e-6 * cell)) {
+        if a.iter().zip(&b).any(|(x, y)| {
+            !matches!(
+                (x - y).abs().partial_cmp(&(1e-6 * cell)),
+                Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+            )
+        }) {
             let show = |t: [f64; 6]| t.map(|v| v.to_string()).join(", ");
             return Some(format!("its transform ({}) is not ({})", show(b), show(a)));
         }
@@ -244,7 +249,7 @@ pub fn read(path: &Path, band: Option<u32>) -> Result<Raster> {
             .transpose()
             .map_err(|e| tiff_err(path, e))?,
     };
-    if !geokeys.directory.is_empty() && (geokeys.directory.len() < 4 || geokeys.directory.len() % 4 != 0) {
+    if !geokeys.directory.is_empty() && (geokeys.directory.len() < 4 || !geokeys.directory.len().is_multiple_of(4)) {
         return Err(bad(
             path,
             format!("a GeoKeyDirectory of {} values is not a list of keys", geokeys.directory.len()),
@@ -434,7 +439,6 @@ pub fn encode_f32(grid: &Grid, values: &[f32], opts: &WriteOptions) -> std::resu
     xml.push_str("</GDALMetadata>");
     dir.write_tag(Tag::Unknown(GDAL_METADATA), xml.as_str()).map_err(e)?;
     img.write_data(&data).map_err(e)?;
-    drop(enc);
     Ok(buf.into_inner())
 }
 

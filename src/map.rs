@@ -354,17 +354,28 @@ impl GoRule {
             Ok(p) => {
                 let mut bits = 0u32;
                 for (l, &b) in self.limits.iter().zip(&self.limit_bits) {
-                    let v = (l.metric.get)(&p);
-                    if v.is_nan() || !within_limits(v, l.lower, l.upper) {
+                    if Self::breaks(l, (l.metric.get)(&p)) {
                         bits |= 1 << b;
                     }
                 }
-                if p.drawbar_pull_kn.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                if self.breaks_drawbar_pull(p.drawbar_pull_kn) {
                     bits |= 1 << self.dp_bit;
                 }
                 (bits, Some(p))
             }
         }
+    }
+
+    /// Whether a metric's value breaks a limit of the rule (NaN breaks it), as [`GoRule::verdict`]
+    /// judges it (and [`crate::raster`]'s fast path).
+    pub fn breaks(l: &Limit, v: f64) -> bool {
+        v.is_nan() || !within_limits(v, l.lower, l.upper)
+    }
+
+    /// Whether a drawbar pull breaks the rule's `drawbar_pull_kn` > 0, as [`GoRule::verdict`]
+    /// judges it (and [`crate::raster`]'s fast path).
+    pub fn breaks_drawbar_pull(&self, dp_kn: f64) -> bool {
+        dp_kn.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
     }
 
     /// A description of the rule, for reports: "max_sinkage_m ≤ 0.1, drawbar_pull_kn > 0, no burial".

@@ -31,8 +31,13 @@
 //! order ([`crate::model::evaluation::SlipFree::new`]): a buried idler or sprocket, or
 //! max(z_fi, z_rs) above an upper `max_sinkage_m` limit of the rule (the largest sinkage is at
 //! least this), is NO-GO whatever the other four fields are. Only the other draws draw the four
-//! other fields and run the full [`GoRule::verdict`]. The verdicts are the same, draw for draw
-//! (a test compares them); only the work differs.
+//! other fields. When every limit of the rule is the sinkage or a step 10–17 quantity (drawbar
+//! pull, thrust, resistances, tractive efficiency), the verdict then comes from
+//! [`SlipFree::new`] and [`SlipFree::traction`] alone, judged by the rule's own
+//! [`GoRule::breaks`] and [`GoRule::breaks_drawbar_pull`]: the same refusals in the same order
+//! and the same values as [`GoRule::verdict`], without the torque, powers and coefficients of
+//! the full performance; any other rule runs [`GoRule::verdict`]. The verdicts are the same, draw
+//! for draw (a test compares them); only the work differs.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -40,7 +45,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::map::{GoRule, MAX_SAMPLES};
-use crate::model::{sinkage, Design, Terrain, TerrainField, Variant};
+use crate::model::{sinkage, Design, SlipFree, Terrain, TerrainField, Traction, Variant};
 use crate::progress::Progress;
 use crate::stats::{PreparedTruncatedNormal, TruncatedNormal};
 use crate::tol::within_limits;
@@ -150,6 +155,68 @@ impl SinkageTest {
     }
 }
 
+/// Where the fast path reads a limit's metric: the slip-free part of the model or steps 10–17.
+#[derive(Clone, Copy)]
+enum Source {
+    Sinkage,
+    Traction(fn(&Traction) -> f64),
+}
+
+/// The source of a metric the fast path can judge without the full [`crate::model::Performance`];
+/// `None`: the full verdict is needed. Each is the value [`SlipFree::at`] copies into the
+/// performance of the same name.
+fn source(metric: &str) -> Option<Source> {
+    Some(match metric {
+        "max_sinkage_m" => Source::Sinkage,
+        "drawbar_pull_kn" => Source::Traction(|t| t.drawbar_pull_kn),
+        "tractive_efficiency" => Source::Traction(|t| t.tractive_efficiency),
+        "thrust_kn" => Source::Traction(|t| t.thrust_kn),
+        "resistance_kn" => Source::Traction(|t| t.resistance_kn),
+        "compaction_kn" => Source::Traction(|t| t.compaction_kn),
+        "bulldozing_kn" => Source::Traction(|t| t.bulldozing_total_kn),
+        "internal_kn" => Source::Traction(|t| t.internal_kn),
+        "normal_reaction_kn" => Source::Traction(|t| t.normal_reaction_kn),
+        _ => return None,
+    })
+}
+
+/// The verdict GO or NO-GO of [`GoRule::verdict`] through [`SlipFree::new`] and
+/// [`SlipFree::traction`] alone, for a rule whose limits all have a [`source`]: the same
+/// refusals in the same order ([`SlipFree::at`] refuses nothing after `traction`), the same
+/// values, judged by the rule's own [`GoRule::breaks`] and [`GoRule::breaks_drawbar_pull`].
+struct Lean {
+    sources: Vec<Source>,
+}
+
+impl Lean {
+    fn of(rule: &GoRule) -> Option<Lean> {
+        rule.limits.iter().map(|l| source(l.metric.name)).collect::<Option<Vec<_>>>().map(|sources| Lean { sources })
+    }
+
+    #[inline]
+    fn go(&self, rule: &GoRule, d: &Design, t: &Terrain, slip: f64, variant: Variant) -> bool {
+        if t.check().is_err() {
+            return false;
+        }
+        let Ok(sf) = SlipFree::new(d, t, variant) else { return false };
+        let z = sf.max_sinkage_m();
+        for (l, s) in rule.limits.iter().zip(&self.sources) {
+            if matches!(s, Source::Sinkage) && GoRule::breaks(l, z) {
+                return false;
+            }
+        }
+        let Ok(tr) = sf.traction(slip) else { return false };
+        for (l, s) in rule.limits.iter().zip(&self.sources) {
+            if let Source::Traction(get) = s {
+                if GoRule::breaks(l, get(&tr)) {
+                    return false;
+                }
+            }
+        }
+        !rule.breaks_drawbar_pull(tr.drawbar_pull_kn)
+    }
+}
+
 const M_M: usize = TerrainField::MatStiffnessKnM3.index();
 const K_P: usize = TerrainField::PeatStiffnessKnM3.index();
 const _: () = assert!(M_M == 4 && K_P == 5);
@@ -170,6 +237,7 @@ pub enum Path {
 struct Shared<'a> {
     m: CellModel<'a>,
     test: SinkageTest,
+    lean: Option<Lean>,
     samples: usize,
     seed: u64,
     path: Path,
@@ -215,9 +283,11 @@ impl Shared<'_> {
                     *t.get_mut(TerrainField::ALL[j]) = p.inverse_cdf_fast(cell_uniform(key, k, j));
                 }
             }
-            if rule.verdict(md, &t, slip, variant).0 == 0 {
-                go += 1;
-            }
+            let is_go = match (&self.lean, self.path) {
+                (Some(lean), Path::Fast) => lean.go(rule, md, &t, slip, variant),
+                _ => rule.verdict(md, &t, slip, variant).0 == 0,
+            };
+            go += u64::from(is_go);
         }
         Ok(go as f64 / self.samples as f64)
     }
@@ -268,7 +338,14 @@ pub fn p_go_cells_with(
             }
         }
     }
-    let shared = Shared { m: *model, test: SinkageTest::new(model.rule, model.design), samples, seed, path };
+    let shared = Shared {
+        m: *model,
+        test: SinkageTest::new(model.rule, model.design),
+        lean: Lean::of(model.rule),
+        samples,
+        seed,
+        path,
+    };
     let done = AtomicU64::new(0);
     control.progress.begin("P(GO) of the cells", Some(n as u64));
     let blocks: Vec<Vec<f64>> = indices
@@ -366,6 +443,44 @@ mod tests {
             }
         }
         assert!(decided > 1000, "{decided}");
+        // The lean verdict against the full one on random terrains of every field, for rules of
+        // the sinkage, a step 10–17 quantity and both bounds.
+        let rules = [
+            rule.clone(),
+            GoRule::new(
+                vec![
+                    Limit { metric: metric("tractive_efficiency").unwrap(), lower: Some(0.5), upper: None },
+                    Limit { metric: metric("max_sinkage_m").unwrap(), lower: Some(0.02), upper: Some(0.12) },
+                    Limit { metric: metric("drawbar_pull_kn").unwrap(), lower: Some(2.0), upper: Some(12.0) },
+                ],
+                false,
+            ),
+        ];
+        let (mut go, mut no) = (0, 0);
+        for r in &rules {
+            let lean = Lean::of(r).expect("sources for every limit");
+            for i in 0..20_000u64 {
+                let mut t = p.terrain;
+                for f in TerrainField::ALL {
+                    let (lo, hi) = crate::uncertainty::PHYSICAL[f.index()];
+                    let hi = hi.min([4.0, 6.0, 45.0, 0.2, 80.0, 500.0][f.index()]);
+                    *t.get_mut(f) = lo + (hi - lo) * cell_uniform(17, i, f.index());
+                }
+                let full = r.verdict(&design, &t, 0.1, Variant::default()).0 == 0;
+                assert_eq!(lean.go(r, &design, &t, 0.1, Variant::default()), full, "{t:?}");
+                if full {
+                    go += 1;
+                } else {
+                    no += 1;
+                }
+            }
+        }
+        assert!(go > 2000 && no > 2000, "{go} {no}");
+        let other = GoRule::new(
+            vec![Limit { metric: metric("sprocket_torque_knm").unwrap(), lower: None, upper: Some(5.0) }],
+            false,
+        );
+        assert!(Lean::of(&other).is_none());
     }
 
     #[test]

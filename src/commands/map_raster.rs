@@ -376,7 +376,10 @@ mod tests {
     #[test]
     fn raster_arguments_parse_and_refuse() {
         let s = parse_raster("mat_stiffness_kn_m3_sd=a/b.tif").unwrap();
-        assert_eq!((s.field, s.is_sd, s.path), (TerrainField::MatStiffnessKnM3, true, PathBuf::from("a/b.tif")));
+        assert_eq!(
+            (s.field, s.is_sd, s.path.clone()),
+            (TerrainField::MatStiffnessKnM3, true, PathBuf::from("a/b.tif"))
+        );
         assert_eq!(s.name(), "mat_stiffness_kn_m3_sd");
         for (text, needle) in [
             ("wetness=a.tif", "unknown field `wetness`"),
