@@ -46,13 +46,7 @@ fn bench(c: &mut Criterion) {
 
 /// 1,000 × 1,000 cells, m_m and k_p rasters (smooth fields around Table 1's undrained means,
 /// from very soft to firm), every other field and every SD from the problem; 256 draws a cell.
-fn raster(
-    c: &mut Criterion,
-    p: &Problem,
-    md: &MapDesign,
-    rule: &GoRule,
-    dists: &[trackopt::uncertainty::TerrainDist],
-) {
+fn raster(c: &mut Criterion, p: &Problem, md: &MapDesign, rule: &GoRule, dists: &[trackopt::uncertainty::TerrainDist]) {
     use trackopt::raster::{p_go_cells, CellFields, CellModel, Control};
     let n = 1000usize;
     let (mut mm, mut kp) = (Vec::with_capacity(n * n), Vec::with_capacity(n * n));
@@ -66,14 +60,7 @@ fn raster(
     let mut f = CellFields::default();
     f.mean[TerrainField::MatStiffnessKnM3.index()] = Some(&mm);
     f.mean[TerrainField::PeatStiffnessKnM3.index()] = Some(&kp);
-    let m = CellModel {
-        rule,
-        design: &md.design,
-        slip: md.slip,
-        variant: p.variant,
-        terrain: &p.terrain,
-        dists,
-    };
+    let m = CellModel { rule, design: &md.design, slip: md.slip, variant: p.variant, terrain: &p.terrain, dists };
     let idx: Vec<u64> = (0..(n * n) as u64).collect();
     let control = Control { progress: &trackopt::Quiet, cancel: None };
     let draws = 256;

@@ -195,7 +195,7 @@ enum Command {
         wide: WideFlag,
     },
     /// Where the design can go: a go/no-go map over two terrain axes and the probability of GO
-    /// on each terrain unit of a plantation.
+    /// on each terrain unit of a plantation, or on each cell of terrain rasters (GeoTIFF).
     ///
     /// GO: every terrain-dependent limit of the problem holds (those of the `reliability`
     /// section; without one, `max_sinkage_m` <= 0.1 m), the drawbar pull at the design's slip is
