@@ -677,6 +677,101 @@ fn evaluate_many_columns<'py>(
     Ok(dict)
 }
 
+/// P(GO) of the cells and, with a confidence, its lower bound.
+type PGoArrays<'py> = (Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>>);
+
+/// The native `p_go` (the package's `trackopt.p_go` flattens the arrays): P(GO) of each cell, its
+/// inputs at the same position of `columns` (terrain field names and `FIELD_sd`, float64 arrays of
+/// length `n`), its draws from `(seed, index[i])` alone (`trackopt::raster::p_go_cells`, the values
+/// `trackopt map --raster` writes). With `confidence`, also the lower bound of the Wilson interval
+/// at that level. The GIL is released while it runs; Ctrl-C stops it (KeyboardInterrupt).
+#[pyfunction]
+#[pyo3(signature = (problem, design, names, columns, index, samples, seed, confidence=None))]
+#[allow(clippy::too_many_arguments)]
+fn p_go_columns<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    design: Option<&Bound<'py, PyAny>>,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+    index: PyReadonlyArray1<'py, u64>,
+    samples: usize,
+    seed: u64,
+    confidence: Option<f64>,
+) -> PyResult<PGoArrays<'py>> {
+    use trackopt::model::TerrainField;
+    use trackopt::raster::{p_go_cells, CellFields, CellModel, Control};
+    let (p, slip) = with_design(problem, design, None)?;
+    let slip = slip.unwrap_or(p.operating.slip);
+    let d = p.design.with_sprocket_resolved();
+    d.check().map_err(|e| to_py(&Error::model(&p.file, e)))?;
+    if let Some(c) = confidence {
+        if !(c > 0.0 && c < 1.0) {
+            return Err(problem_error(format!("confidence {c} is outside the allowed range (0, 1)")));
+        }
+    }
+    let rule = trackopt::map::GoRule::of(&p).map_err(|e| to_py(&e))?;
+    let dists = trackopt::uncertainty::distributions(&p).map_err(|e| to_py(&e))?;
+    let index = index.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let mut fields = CellFields::default();
+    if names.len() != columns.len() {
+        return Err(PyValueError::new_err("names and columns differ in length"));
+    }
+    let slices: Vec<&[f64]> = columns
+        .iter()
+        .map(|c| c.as_slice().map_err(|e| PyValueError::new_err(e.to_string())))
+        .collect::<PyResult<_>>()?;
+    for (name, values) in names.iter().zip(slices) {
+        let (field, is_sd) =
+            match (TerrainField::by_name(name), name.strip_suffix("_sd").and_then(TerrainField::by_name)) {
+                (Some(f), _) => (f, false),
+                (None, Some(f)) => (f, true),
+                _ => {
+                    let valid: Vec<String> =
+                        TerrainField::ALL.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]).collect();
+                    return Err(problem_error(format!("fields: unknown field `{name}`; valid: {}", valid.join(", "))));
+                }
+            };
+        let slot = if is_sd { &mut fields.sd[field.index()] } else { &mut fields.mean[field.index()] };
+        if slot.is_some() {
+            return Err(problem_error(format!("fields: `{name}` is given twice")));
+        }
+        *slot = Some(values);
+    }
+    let model = CellModel { rule: &rule, design: &d, slip, variant: p.variant, terrain: &p.terrain, dists: &dists };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let result = std::thread::scope(|scope| -> PyResult<Result<Vec<f64>, Error>> {
+        let job = scope.spawn(|| {
+            p_go_cells(&model, &fields, samples, seed, index, &Control { progress: &Quiet, cancel: Some(&stop) })
+        });
+        while !job.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
+            if let Err(e) = py.check_signals() {
+                stop.store(true, Ordering::Relaxed);
+                let _ = job.join();
+                return Err(e);
+            }
+        }
+        Ok(job.join().unwrap_or_else(|_| Err(Error::Runtime("the computation panicked".into()))))
+    })?;
+    let p_go = result.map_err(|e| to_py(&e))?;
+    let low = confidence.map(|c| {
+        let n = samples as u64;
+        let low: Vec<f64> = p_go
+            .iter()
+            .map(|&q| {
+                if q.is_nan() {
+                    f64::NAN
+                } else {
+                    trackopt::stats::wilson_interval((q * n as f64).round() as u64, n, c).low
+                }
+            })
+            .collect();
+        PyArray1::from_vec(py, low)
+    });
+    Ok((PyArray1::from_vec(py, p_go), low))
+}
+
 /// The design fields `evaluate_many` takes: a list of dicts with `name`, `integer`, and for the
 /// continuous fields of the model's domain `min` and `max`.
 #[pyfunction]
@@ -715,5 +810,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(metrics, m)?)?;
     m.add_function(wrap_pyfunction!(design_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(p_go_columns, m)?)?;
     Ok(())
 }

@@ -110,3 +110,36 @@ def test_a_grid_mismatch_names_the_file(tmp_path: Path) -> None:
     assert p.returncode == 2, p.stderr
     assert str(other) in p.stderr and "EPSG:32648" in p.stderr
     assert not out.exists()
+
+
+def test_p_go_from_numpy_is_the_cli_raster_bit_for_bit(tmp_path: Path) -> None:
+    trackopt = pytest.importorskip("trackopt")
+    a, b, c = inputs(tmp_path)
+    out = tmp_path / "p_go.tif"
+    p = run_cli(
+        "map", PROBLEM, "--design", DESIGN,
+        "--raster", f"mat_stiffness_kn_m3={a}", "--raster", f"peat_stiffness_kn_m3={b}",
+        "--raster", f"mat_stiffness_kn_m3_sd={c}", "--out", out, "--samples", "64", "--seed", "3",
+    )
+    assert p.returncode == 0, p.stderr
+    fields = {}
+    for name, path in [("mat_stiffness_kn_m3", a), ("peat_stiffness_kn_m3", b), ("mat_stiffness_kn_m3_sd", c)]:
+        with rasterio.open(path) as src:
+            fields[name] = src.read(1, masked=True).astype(np.float64).filled(np.nan)
+    whole = trackopt.p_go(PROBLEM, DESIGN, fields, samples=64, seed=3)
+    assert whole.shape == (H, W) and whole.dtype == np.float64
+    with rasterio.open(out) as dst:
+        cli = dst.read(1)
+    nodata = np.isnan(whole)
+    assert (nodata == (cli == -9999.0)).all() and nodata.sum() == 2
+    assert (whole[~nodata].astype(np.float32) == cli[~nodata]).all()
+    # A tile, by its global indices, gives the whole raster's values to the bit.
+    rows, cols = slice(2, 9), slice(5, 14)
+    tile = {k: v[rows, cols] for k, v in fields.items()}
+    r, q = np.mgrid[rows, cols]
+    part, low = trackopt.p_go(PROBLEM, DESIGN, tile, samples=64, seed=3, index=r * W + q, confidence=0.95)
+    assert np.array_equal(part, whole[rows, cols], equal_nan=True)
+    ok = ~np.isnan(part)
+    assert (low[ok] <= part[ok]).all() and (low[ok] >= 0).all()
+    with pytest.raises(trackopt.ProblemError, match="unknown field `wetness`"):
+        trackopt.p_go(PROBLEM, DESIGN, {"wetness": np.zeros(3)})

@@ -36,6 +36,7 @@ __all__ = [
     "evaluate",
     "evaluate_many",
     "metrics",
+    "p_go",
     "presets",
     "schema",
     "sensitivity",
@@ -156,6 +157,77 @@ def evaluate_many(
     else:
         n = 1
     return _native.evaluate_many_columns(p, names, columns, n, one_slip, slips)
+
+
+def p_go(
+    problem: ProblemLike,
+    design: DesignArg,
+    fields: Mapping[str, Any],
+    *,
+    samples: int = 4096,
+    seed: int = 1,
+    index: Any = None,
+    confidence: Optional[float] = None,
+) -> Any:
+    """P(GO) of a design on each cell of terrain arrays: ``trackopt map --raster`` from NumPy.
+
+    Args:
+        problem: a :class:`Problem`, or a path or dict to read one from (its GO rule, terrain and
+            terrain distributions).
+        design: None (the problem's design), a path or a dict, as for :func:`evaluate`.
+        fields: a mapping from terrain field names (``mat_stiffness_kn_m3``…) and ``FIELD_sd`` to
+            arrays of one shape (the cell's mean and SD). A field not given takes the problem's
+            value and distribution SD.
+        samples: draws per cell.
+        seed: the seed of the draws.
+        index: each cell's global index (an integer array of the same shape); default the flat
+            row-major index, ``row * width + column`` for a 2-D array. A cell's draws depend only
+            on ``(seed, index)``: the same cell gives the same value alone, in a tile or in the
+            whole raster, and the value ``trackopt map --raster … --out FILE.tif`` writes (there
+            as float32).
+        confidence: also return the lower bound of the Wilson interval of P(GO) at this level.
+
+    Returns:
+        A float64 array of the fields' shape (NaN where any input is NaN), or with ``confidence``
+        the pair (P(GO), its lower bound).
+
+    The cells are computed in parallel with the GIL released; Ctrl-C stops the run.
+
+    Raises:
+        ProblemError: an unknown field, arrays of different shapes, a value outside its field's
+            range, ``samples`` outside [1, 2^20].
+    """
+    p = _problem(problem)
+    items = fields.items() if hasattr(fields, "items") else dict(fields).items()
+    names = []
+    columns = []
+    shape = None
+    for name, values in items:
+        a = np.asarray(values, dtype=np.float64)
+        if shape is None:
+            shape = a.shape
+        elif a.shape != shape:
+            raise _refuse(f"fields.{name}: shape {a.shape} differs from {shape}", f"fields.{name}")
+        names.append(str(name))
+        columns.append(np.ascontiguousarray(a.ravel()))
+    if shape is None:
+        if index is None:
+            raise _refuse("fields: give at least one terrain array, or index", "fields")
+        shape = np.asarray(index).shape
+    n = int(np.prod(shape, dtype=np.int64))
+    if index is None:
+        idx = np.arange(n, dtype=np.uint64)
+    else:
+        i = np.asarray(index)
+        if i.shape != shape:
+            raise _refuse(f"index: shape {i.shape} differs from the fields' {shape}", "index")
+        if i.size and (not np.issubdtype(i.dtype, np.integer) or i.min() < 0):
+            raise _refuse("index: expected non-negative integers", "index")
+        idx = np.ascontiguousarray(i.astype(np.uint64).ravel())
+    out, low = _native.p_go_columns(p, design, names, columns, idx, int(samples), int(seed), confidence)
+    if confidence is None:
+        return out.reshape(shape)
+    return out.reshape(shape), low.reshape(shape)
 
 
 def sensitivity(

@@ -28,6 +28,16 @@ def evaluate_many(
     designs: Mapping[str, Union[Sequence[float], npt.ArrayLike]],
     slip: Union[None, float, npt.ArrayLike] = None,
 ) -> Dict[str, np.ndarray]: ...
+def p_go(
+    problem: ProblemLike,
+    design: DesignArg,
+    fields: Mapping[str, npt.ArrayLike],
+    *,
+    samples: int = 4096,
+    seed: int = 1,
+    index: Optional[npt.ArrayLike] = None,
+    confidence: Optional[float] = None,
+) -> Any: ...
 def sensitivity(
     problem: ProblemLike,
     design: DesignArg = None,

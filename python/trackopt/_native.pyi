@@ -1,7 +1,7 @@
 """Type stubs of trackopt's native module (use the package `trackopt`)."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -36,6 +36,16 @@ def evaluate_many_columns(
     slip: Optional[float] = None,
     slips: Optional[npt.NDArray[np.float64]] = None,
 ) -> Dict[str, np.ndarray]: ...
+def p_go_columns(
+    problem: Problem,
+    design: DesignArg,
+    names: Sequence[str],
+    columns: Sequence[npt.NDArray[np.float64]],
+    index: npt.NDArray[np.uint64],
+    samples: int,
+    seed: int,
+    confidence: Optional[float] = None,
+) -> Tuple[npt.NDArray[np.float64], Optional[npt.NDArray[np.float64]]]: ...
 def solve(problem: Problem, seed: Optional[int] = None, progress: bool = False) -> Dict[str, Any]: ...
 def sensitivity(
     problem: Problem,
