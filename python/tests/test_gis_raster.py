@@ -143,3 +143,21 @@ def test_p_go_from_numpy_is_the_cli_raster_bit_for_bit(tmp_path: Path) -> None:
     assert (low[ok] <= part[ok]).all() and (low[ok] >= 0).all()
     with pytest.raises(trackopt.ProblemError, match="unknown field `wetness`"):
         trackopt.p_go(PROBLEM, DESIGN, {"wetness": np.zeros(3)})
+
+
+def test_ctrl_c_stops_p_go() -> None:
+    import os
+    import signal
+    import threading
+
+    trackopt = pytest.importorskip("trackopt")
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        # About 10^8 cell-draws: minutes of work, stopped at the next block of 64 cells.
+        with pytest.raises(KeyboardInterrupt):
+            trackopt.p_go(PROBLEM, None, {"mat_stiffness_kn_m3": np.full(400_000, 20.0)}, samples=256)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, old)
