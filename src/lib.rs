@@ -55,7 +55,10 @@ pub mod uncertainty;
 
 pub mod opt;
 
+/// Per-cell P(GO) of terrain rasters (`map --raster`) and their GeoTIFF files.
+pub mod geotiff;
 pub mod map;
+pub mod raster;
 
 pub mod sensitivity;
 pub mod validate;

@@ -23,6 +23,7 @@ mod map;
 mod paper_numbers;
 mod plots;
 mod properties;
+mod raster;
 mod readme;
 mod reliability;
 mod reproduction;
