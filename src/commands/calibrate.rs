@@ -50,6 +50,7 @@ pub fn outputs(problem: &Problem, c: &Calibration, dir: &Path) -> Result<Vec<(&'
         problem: Some(to_json(&super::solve::rebased(problem, dir))),
         result: Some(json.clone()),
         rerun: Some("trackopt calibrate report.html".into()),
+        provenance: super::solve::provenance(problem),
     });
     Ok(vec![
         (OUTPUT_FILES[0], doc.markdown()),

@@ -743,7 +743,11 @@ pub fn doc(root: &Path) -> Result<Doc> {
 pub fn run(root: &Path, opts: &ReproduceOptions) -> Result<String> {
     let doc = doc(root)?;
     if let Some(path) = &opts.html {
-        let html = doc.html(&HtmlOptions { problem: None, result: None, rerun: Some("trackopt reproduce".into()) });
+        let html = doc.html(&HtmlOptions {
+            rerun: Some("trackopt reproduce".into()),
+            provenance: vec!["the repository's bundled problems and data".into()],
+            ..HtmlOptions::default()
+        });
         crate::io::write_atomic(path, &html)?;
     }
     Ok(doc.text(&opts.text))

@@ -404,6 +404,7 @@ pub fn outputs(problem: &Problem, s: &Sensitivity, dir: &Path) -> Result<Vec<(&'
         problem: Some(to_json(&super::solve::rebased(problem, dir))),
         result: Some(json.clone()),
         rerun: Some("trackopt sensitivity sensitivity.html".into()),
+        provenance: [super::solve::provenance(problem), vec![format!("sampling seed {}", s.seed)]].concat(),
     });
     let mut files = vec![("sensitivity.md", text(s)), ("sensitivity.html", html), ("sensitivity.json", json)];
     files.extend(csvs(s));

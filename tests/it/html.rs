@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 
 use scraper::{Html, Selector};
 
-fn repo(p: &str) -> PathBuf {
+pub(crate) fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
@@ -27,13 +27,13 @@ fn run(dir: &Path, args: &[&str]) -> Output {
 }
 
 /// The HTML pages of one run of each command that writes one, made once in a temporary folder.
-struct Pages {
+pub(crate) struct Pages {
     _dir: tempfile::TempDir,
     /// (what, path) of every HTML file written.
-    files: Vec<(&'static str, PathBuf)>,
+    pub(crate) files: Vec<(&'static str, PathBuf)>,
 }
 
-fn pages() -> &'static Pages {
+pub(crate) fn pages() -> &'static Pages {
     static PAGES: OnceLock<Pages> = OnceLock::new();
     PAGES.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
@@ -55,16 +55,16 @@ fn pages() -> &'static Pages {
     })
 }
 
-fn read(p: &Path) -> String {
+pub(crate) fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
-fn sel(s: &str) -> Selector {
+pub(crate) fn sel(s: &str) -> Selector {
     Selector::parse(s).unwrap()
 }
 
 /// The text of an element, whitespace collapsed.
-fn text(e: scraper::ElementRef<'_>) -> String {
+pub(crate) fn text(e: scraper::ElementRef<'_>) -> String {
     e.text().collect::<String>().split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
@@ -177,7 +177,7 @@ fn strings_from_the_problem_file_are_escaped() {
 
 // ---- in a real browser ----
 
-fn chromium() -> PathBuf {
+pub(crate) fn chromium() -> PathBuf {
     if let Some(p) = std::env::var_os("TRACKOPT_CHROMIUM") {
         return PathBuf::from(p);
     }
@@ -201,7 +201,7 @@ struct Rendered {
     console: Vec<String>,
 }
 
-fn browser(profile: &Path, page: &Path, extra: &[String]) -> Output {
+pub(crate) fn browser(profile: &Path, page: &Path, extra: &[String]) -> Output {
     let url = format!("file://{}", page.canonicalize().unwrap().display());
     Command::new(chromium())
         .args([
@@ -234,7 +234,7 @@ fn render(page: &Path) -> Rendered {
 }
 
 /// The screenshot at `width` × `height` as RGBA pixels.
-fn screenshot(page: &Path, width: u32, height: u32) -> resvg::tiny_skia::Pixmap {
+pub(crate) fn screenshot(page: &Path, width: u32, height: u32) -> resvg::tiny_skia::Pixmap {
     let profile = tempfile::tempdir().unwrap();
     let shot = profile.path().join("shot.png");
     let o = browser(
@@ -249,7 +249,7 @@ fn screenshot(page: &Path, width: u32, height: u32) -> resvg::tiny_skia::Pixmap 
 }
 
 /// The share of pixels that are not white, and of those that are the report's red (a broken limit).
-fn ink(p: &resvg::tiny_skia::Pixmap) -> (f64, usize) {
+pub(crate) fn ink(p: &resvg::tiny_skia::Pixmap) -> (f64, usize) {
     let px = p.pixels();
     let inked = px.iter().filter(|c| c.red() < 240 || c.green() < 240 || c.blue() < 240).count();
     let red = px.iter().filter(|c| c.red() > 150 && c.green() < 60 && c.blue() < 80).count();

@@ -24,6 +24,7 @@ mod plots;
 mod properties;
 mod readme;
 mod reliability;
+mod report_layout;
 mod reproduction;
 mod results;
 mod roundtrip;

@@ -83,6 +83,8 @@ pub fn outputs(dir: &Path, sol: &Solution, json: &str) -> Result<Vec<(&'static s
         problem: Some(to_json(&rebased(&sol.spec().problem, dir))),
         result: Some(json.to_string()),
         rerun: Some("trackopt solve report.html".into()),
+        provenance: [provenance(&sol.spec().problem), vec![format!("solver seed {}", sol.optimum().stats.seed)]]
+            .concat(),
     });
     let mut files = vec![
         ("report.md", doc.markdown()),
@@ -106,6 +108,17 @@ pub fn problem_json(problem: &Problem, optimum: &Design, dir: &Path) -> String {
     let mut raw = rebased(problem, dir);
     raw.design = DesignSpec::from(optimum);
     to_json(&raw)
+}
+
+/// The provenance a report's footer prints (after "trackopt VERSION"): the problem file's name (not
+/// its folder, which differs between checkouts) and its problem's `name`, so that the page says
+/// what made it the same way on every run.
+pub fn provenance(problem: &Problem) -> Vec<String> {
+    let file = problem
+        .file
+        .file_name()
+        .map_or_else(|| problem.file.display().to_string(), |f| f.to_string_lossy().into_owned());
+    vec![format!("problem file `{file}` (`{}`)", problem.name)]
 }
 
 /// The problem as its file gives it (after the command line's overrides), with its relative paths
