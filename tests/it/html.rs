@@ -1,6 +1,6 @@
 //! The HTML reports as a user gets them (issue 20): every HTML file the commands write parses as
 //! HTML5 without an error and loads nothing from the network; and in a real browser (headless
-//! Chromium, Debian's `chromium`; `.ci/run` installs it) each page logs no console message, its
+//! Chromium, Debian's `chromium`; `scripts/test` installs it) each page logs no console message, its
 //! DOM holds the headline and the Table 6 values, and its screenshot is not blank.
 //!
 //! The browser is found as `$TRACKOPT_CHROMIUM`, else `chromium` on the PATH. Without one the
@@ -188,7 +188,7 @@ pub(crate) fn chromium() -> PathBuf {
         .find(|p| p.is_file());
     found.unwrap_or_else(|| {
         panic!(
-            "no headless browser: install Debian's `chromium` (apt-get install chromium; .ci/run does) or set \
+            "no headless browser: install Debian's `chromium` (apt-get install chromium; scripts/test does) or set \
              TRACKOPT_CHROMIUM to a Chromium binary"
         )
     })
