@@ -26,6 +26,7 @@ mod properties;
 mod raster;
 mod readme;
 mod reliability;
+mod report_layout;
 mod reproduction;
 mod results;
 mod roundtrip;
