@@ -31,6 +31,13 @@ pub enum Error {
         (None, None) => String::from("-"),
     })]
     Data { file: PathBuf, row: Option<usize>, column: Option<String>, message: String },
+    /// A bad feature of a GeoJSON layer: the file, the feature (1-based index and its unit name
+    /// when known) and the field (a property, `geometry`).
+    #[error("{}: feature {index}{}, field {field}: {message}", file.display(), match name {
+        Some(n) => format!(" (`{n}`)"),
+        None => String::new(),
+    })]
+    Feature { file: PathBuf, index: usize, name: Option<String>, field: String, message: String },
     /// A bad command-line value.
     #[error("{0}")]
     Argument(String),

@@ -54,6 +54,8 @@ pub mod uncertainty;
 
 pub mod opt;
 
+/// Terrain units as GIS layers: GeoJSON and WKT polygons, CRS, area.
+pub mod gis;
 pub mod map;
 
 pub mod sensitivity;

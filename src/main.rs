@@ -7,7 +7,10 @@ use std::process::ExitCode;
 mod cli;
 
 use clap::{CommandFactory, Parser, Subcommand};
-use cli::{DesignFlag, FormatFlag, FullFlag, KindArg, ModelFlag, ProblemArg, QuietFlag, TableFormatFlag, WideFlag};
+use cli::{
+    DesignFlag, FormatFlag, FullFlag, KindArg, MapFormatFlag, ModelFlag, ProblemArg, QuietFlag, TableFormatFlag,
+    WideFlag,
+};
 use trackopt::commands;
 use trackopt::problem::Problem;
 use trackopt::Error;
@@ -199,7 +202,7 @@ enum Command {
     ///
     /// GO: every terrain-dependent limit of the problem holds (those of the `reliability`
     /// section; without one, `max_sinkage_m` <= 0.1 m), the drawbar pull at the design's slip is
-    /// positive, and the model does not refuse the design (a buried idler or sprocket is NO-GO).
+    /// not negative (each within the solver's feasibility tolerance), and the model does not refuse the design (a buried idler or sprocket is NO-GO).
     Map {
         #[command(flatten)]
         problem: ProblemArg,
@@ -215,10 +218,21 @@ enum Command {
         /// The y axis, as --x; default peat_stiffness_kn_m3.
         #[arg(long, value_name = "FIELD[=MIN:MAX:N]", allow_hyphen_values = true)]
         y: Option<String>,
-        /// Terrain units (CSV): a `unit` column, optional `area_ha`, any terrain field as the
-        /// unit's mean and `FIELD_sd` columns.
-        #[arg(long, value_name = "FILE.csv")]
+        /// Terrain units: a GeoJSON FeatureCollection of Polygon/MultiPolygon features
+        /// (`.geojson`/`.json`), or a CSV (a `unit` column; a `WKT` column is read as polygons,
+        /// other columns such as `fid` are passed through). Fields: optional `area_ha` (else the
+        /// polygon's area: geodesic for lon/lat, planar for a CRS in metres), any terrain field
+        /// as the unit's mean and `FIELD_sd`.
+        #[arg(long, value_name = "FILE")]
         units: Option<PathBuf>,
+        /// The GeoJSON property that names a unit (default `unit`; without it, the feature's
+        /// `id`, else its 1-based index).
+        #[arg(long, value_name = "NAME")]
+        unit_field: Option<String>,
+        /// The CRS of a units CSV's `WKT` column, e.g. EPSG:32647 (a CSV names none; without
+        /// it, areas come only from `area_ha`).
+        #[arg(long, value_name = "EPSG:NNNN")]
+        crs: Option<String>,
         /// Draws per unit (default 4096).
         #[arg(long)]
         samples: Option<usize>,
@@ -229,10 +243,13 @@ enum Command {
         #[arg(long)]
         confidence: Option<f64>,
         #[command(flatten)]
-        format: TableFormatFlag,
+        format: MapFormatFlag,
         #[command(flatten)]
         wide: WideFlag,
-        /// Draw the figure: `.svg`, or `.png` for a PNG.
+        /// Write the figure (`.svg`, `.png`), the units GeoJSON with P(GO) added (`.geojson`:
+        /// p_go, p_go_low, p_go_high, go_at_mean, most_broken, most_broken_share, area_ha,
+        /// area_source on every feature; with two or more --design each design's fields get the
+        /// suffix _1, _2, … in --design order) or the map page (`.html`).
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
         /// Also draw the figure as DIR/map.svg.
@@ -385,7 +402,22 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Metrics { name, format, wide } => {
             ok(wide.shape(commands::metrics::run(name.as_deref(), format.get())?, format.get()))
         }
-        Command::Map { problem, design, x, y, units, samples, seed, confidence, format, wide, out, plots } => {
+        Command::Map {
+            problem,
+            design,
+            x,
+            y,
+            units,
+            unit_field,
+            crs,
+            samples,
+            seed,
+            confidence,
+            format,
+            wide,
+            out,
+            plots,
+        } => {
             let opts = commands::map::MapOptions {
                 designs: design,
                 x,
@@ -397,6 +429,9 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 format: format.get(),
                 out,
                 plots,
+                unit_field,
+                crs,
+                geojson_stdout: format.is_geojson(),
             };
             let p = problem.read()?;
             let (text, data) = commands::map::run(&p, &opts)?;

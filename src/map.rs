@@ -11,7 +11,8 @@
 //!    perturbation test as the `reliability` section ([`crate::opt::reliability::terrain_dependence`]);
 //!    a problem without such a limit (or without an objective to build the optimisation problem
 //!    from) uses `max_sinkage_m` ≤ 0.1 m, the paper's limit;
-//! 2. the drawbar pull is positive (`drawbar_pull_kn` > 0);
+//! 2. the drawbar pull is not negative (`drawbar_pull_kn` ≥ 0, within the same feasibility
+//!    tolerance as the limits, [`crate::tol::within_limits`]);
 //! 3. the model does not refuse the design there: a buried idler or sprocket (`buried_idler`,
 //!    `buried_sprocket`), a trim steeper than the track allows (`trim_too_steep`) or a thrust that
 //!    lifts the track (`thrust_lifts_track`) is NO-GO, named so.
@@ -31,6 +32,7 @@
 //! with Wichura's AS 241 quantile ([`crate::stats::normal_inv_cdf_as241`]), equal to the
 //! `sensitivity` sampler's within about 1e-13 relative and faster (no evaluation of Φ).
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use rayon::prelude::*;
@@ -60,6 +62,8 @@ pub const DEFAULT_SEED: u64 = 1;
 pub const DEFAULT_CONFIDENCE: f64 = 0.95;
 /// The limit of a problem without a terrain-dependent one: the paper's 100 mm sinkage.
 pub const DEFAULT_MAX_SINKAGE_M: f64 = 0.1;
+/// The level of P(GO)'s interval.
+pub const P_GO_LEVEL: f64 = 0.95;
 /// Random stream of the common uniforms (the other analyses use streams 0–11).
 const STREAM: u64 = 22;
 
@@ -359,7 +363,9 @@ impl GoRule {
                         bits |= 1 << b;
                     }
                 }
-                if p.drawbar_pull_kn.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                // The same feasibility tolerance as the limits ([`crate::tol`]): a pull of 0 within
+                // it is GO, as the solver judges a zero limit.
+                if p.drawbar_pull_kn.is_nan() || !within_limits(p.drawbar_pull_kn, Some(0.0), None) {
                     bits |= 1 << self.dp_bit;
                 }
                 (bits, Some(p))
@@ -379,7 +385,7 @@ impl GoRule {
                 (None, None) => format!("`{}`", l.metric.name),
             })
             .collect();
-        parts.push("`drawbar_pull_kn` > 0".into());
+        parts.push("`drawbar_pull_kn` ≥ 0".into());
         parts.push("the model does not refuse the design (no buried idler or sprocket)".into());
         parts.join(", ")
     }
@@ -482,8 +488,11 @@ pub struct UnitSpec {
     pub mean: [Option<f64>; 6],
     /// Its standard deviation, where the file gives it.
     pub sd: [Option<f64>; 6],
-    /// The file line of the row.
+    /// The file line of the row (a GeoJSON feature's 1-based index).
     pub line: usize,
+    /// The CSV's other columns (`fid`, `WKT`, anything else), as (column, cell), passed through
+    /// to the CSV output.
+    pub extra: Vec<(String, String)>,
 }
 
 /// Reads a units file ([`parse_units`]).
@@ -519,6 +528,8 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
         Mean(TerrainField),
         Sd(TerrainField),
         Text,
+        /// Passed through to the output.
+        Extra,
     }
     let mut cols = Vec::with_capacity(header.len());
     for h in &header {
@@ -529,33 +540,49 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
             other => match (TerrainField::by_name(other), other.strip_suffix("_sd").and_then(TerrainField::by_name)) {
                 (Some(f), _) => Col::Mean(f),
                 (None, Some(f)) => Col::Sd(f),
-                _ => {
-                    let mut valid = vec!["unit".to_string(), "area_ha".into()];
-                    valid.extend(TerrainField::ALL.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]));
-                    return Err(err(
-                        Some(csv.header_line()),
-                        Some(other),
-                        format!("unknown column `{}`; valid columns: {}", excerpt(other), valid.join(", ")),
-                    ));
-                }
+                // One or two letters from a terrain field: a typo, not a column to pass through.
+                _ => match crate::gis::near_miss(other) {
+                    Some(known) => {
+                        return Err(err(
+                            Some(csv.header_line()),
+                            Some(other),
+                            format!(
+                                "unknown column `{}`: did you mean `{known}`? (other columns are passed through)",
+                                excerpt(other)
+                            ),
+                        ));
+                    }
+                    None => Col::Extra,
+                },
             },
         };
         cols.push(c);
     }
-    for (k, h) in header.iter().enumerate() {
-        if header[..k].contains(h) {
+    let mut seen_cols: HashMap<&str, ()> = HashMap::with_capacity(header.len());
+    for h in &header {
+        if seen_cols.insert(h.as_str(), ()).is_some() {
             return Err(err(Some(csv.header_line()), Some(h), format!("column `{}` given twice", excerpt(h))));
         }
     }
+    let n_extra = cols.iter().filter(|c| matches!(c, Col::Extra)).count();
     let has_area = header.iter().any(|h| h == "area_ha");
     let mut units: Vec<UnitSpec> = Vec::new();
+    // Each name's row: the duplicate check in constant time per row.
+    let mut rows_of: HashMap<String, usize> = HashMap::new();
     for rec in rdr.records() {
         let rec = rec.map_err(|e| err(e.position().map(|p| file_line(p.line())), None, e.to_string()))?;
         let line = rec.position().map_or(0, |p| file_line(p.line()));
         if units.len() >= MAX_UNITS {
             return Err(err(Some(line), None, format!("more than {MAX_UNITS} terrain units")));
         }
-        let mut u = UnitSpec { unit: String::new(), area_ha: None, mean: [None; 6], sd: [None; 6], line };
+        let mut u = UnitSpec {
+            unit: String::new(),
+            area_ha: None,
+            mean: [None; 6],
+            sd: [None; 6],
+            line,
+            extra: Vec::with_capacity(n_extra),
+        };
         for (k, c) in cols.iter().enumerate() {
             let cell = rec.get(k).unwrap_or("");
             let name = header[k].as_str();
@@ -571,6 +598,7 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
             match *c {
                 Col::Unit => u.unit = cell.to_string(),
                 Col::Text => {}
+                Col::Extra => u.extra.push((header[k].clone(), cell.to_string())),
                 Col::Area => {
                     let v = number()?.ok_or_else(|| {
                         err(
@@ -610,12 +638,8 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
         if u.unit.is_empty() {
             return Err(err(Some(line), Some("unit"), "empty cell: every unit needs a name".into()));
         }
-        if let Some(first) = units.iter().find(|o| o.unit == u.unit) {
-            return Err(err(
-                Some(line),
-                Some("unit"),
-                format!("unit `{}` is also on row {}", excerpt(&u.unit), first.line),
-            ));
+        if let Some(first) = rows_of.insert(u.unit.clone(), line) {
+            return Err(err(Some(line), Some("unit"), format!("unit `{}` is also on row {first}", excerpt(&u.unit))));
         }
         debug_assert!(has_area == u.area_ha.is_some());
         units.push(u);
@@ -694,6 +718,9 @@ pub struct UnitResult {
     pub broken_at_mean: Vec<&'static str>,
     pub p_go: f64,
     pub p_go_se: f64,
+    /// The Wilson score interval of P(GO) at 95 % ([`crate::stats::wilson_interval`]).
+    pub p_go_low: f64,
+    pub p_go_high: f64,
     /// The rule broken on most draws (`None`: never broken).
     pub most_broken: Option<&'static str>,
     /// The share of draws that break `most_broken`.
@@ -747,6 +774,7 @@ pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTer
     let (best, most) =
         counts.iter().enumerate().fold((0usize, 0usize), |acc, (j, &c)| if c > acc.1 { (j, c) } else { acc });
     let (bits, _) = rule.verdict(&md.design, &ut.mean, md.slip, variant);
+    let ci = crate::stats::wilson_interval(go as u64, u.len() as u64, P_GO_LEVEL);
     UnitResult {
         unit: ut.unit.clone(),
         area_ha: ut.area_ha,
@@ -754,6 +782,8 @@ pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTer
         broken_at_mean: rule.broken(bits),
         p_go: p,
         p_go_se: (p * (1.0 - p) / n).sqrt(),
+        p_go_low: ci.low,
+        p_go_high: ci.high,
         most_broken: (most > 0).then(|| rule.names[best]),
         most_broken_share: most as f64 / n,
     }
@@ -775,6 +805,9 @@ pub struct Summary {
     /// Area-weighted share of the units with P(GO) ≥ `confidence` (units weigh equally without
     /// `area_ha`); `None` without units.
     pub area_go_share: Option<f64>,
+    /// The same share with each unit's P(GO) at its interval's lower bound (`p_go_low`): the
+    /// area confidently GO.
+    pub area_go_share_low: Option<f64>,
     pub confidence: f64,
     /// Area-weighted mean P(GO); `None` without units.
     pub area_mean_p_go: Option<f64>,
@@ -785,18 +818,20 @@ pub struct Summary {
 /// The summary of a map and its units.
 pub fn summary(cells: &[MapCell], units: &[UnitResult], confidence: f64, x: &Axis, y: &Axis) -> Summary {
     let go = cells.iter().filter(|c| c.go).count();
-    let (area_go_share, area_mean_p_go) = if units.is_empty() {
-        (None, None)
+    let (area_go_share, area_go_share_low, area_mean_p_go) = if units.is_empty() {
+        (None, None, None)
     } else {
         let w = |u: &UnitResult| u.area_ha.unwrap_or(1.0);
         let total: f64 = units.iter().map(w).sum();
         let ok: f64 = units.iter().filter(|u| u.p_go >= confidence).map(w).sum();
+        let low: f64 = units.iter().filter(|u| u.p_go_low >= confidence).map(w).sum();
         let mean: f64 = units.iter().map(|u| w(u) * u.p_go).sum();
-        (Some(ok / total), Some(mean / total))
+        (Some(ok / total), Some(low / total), Some(mean / total))
     };
     Summary {
         go_share: if cells.is_empty() { 0.0 } else { go as f64 / cells.len() as f64 },
         area_go_share,
+        area_go_share_low,
         confidence,
         area_mean_p_go,
         reach: reach(cells, x, y),
@@ -895,7 +930,11 @@ mod tests {
             ),
             ("unit,cohesion_kpa\nA,x\n", "row 2, column cohesion_kpa: `x` is not a finite number"),
             ("unit,cohesion_kpa\nA,1\nA,2\n", "row 3, column unit: unit `A` is also on row 2"),
-            ("unit,wetness\nA,1\n", "column wetness: unknown column"),
+            (
+                "unit,cohesoin_kpa\nA,1\n",
+                "column cohesoin_kpa: unknown column `cohesoin_kpa`: did you mean `cohesion_kpa`?",
+            ),
+            ("unit,fid,fid\n1,2,3\n", "column fid: column `fid` given twice"),
             ("unit,friction_angle_deg\nA,60\n", "outside the allowed range [0, 60)"),
             ("unit\n", "no terrain units"),
         ] {
@@ -918,12 +957,22 @@ mod tests {
     fn a_unit_without_spread_is_its_mean() {
         let t = preset("sepang-drained").unwrap().terrain;
         let dists = crate::uncertainty::default_distributions(&t, None);
-        let spec = UnitSpec { unit: "A".into(), area_ha: None, mean: [None; 6], sd: [Some(0.0); 6], line: 2 };
+        let spec = UnitSpec {
+            unit: "A".into(),
+            area_ha: None,
+            mean: [None; 6],
+            sd: [Some(0.0); 6],
+            line: 2,
+            extra: Vec::new(),
+        };
         let uts = unit_terrains(&[spec], &t, &dists, Path::new("u.csv")).unwrap();
         let md = MapDesign { label: "t6".into(), slip: 0.1, design: Design::table6() };
         let u = common_uniforms(64, 1).unwrap();
         let r = unit_result(&rule(), &md, Variant::Default, &uts[0], &u);
         assert!(r.go_at_mean);
         assert_eq!((r.p_go, r.p_go_se, r.most_broken), (1.0, 0.0, None));
+        // Never a zero-width interval at 1: 64 of 64 GO leaves about 5.7 % below.
+        assert_eq!(r.p_go_high, 1.0);
+        assert!(r.p_go_low < 0.95 && r.p_go_low > 0.9, "{}", r.p_go_low);
     }
 }

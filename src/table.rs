@@ -94,7 +94,15 @@ pub fn sig(x: f64, sig: usize) -> String {
         return format!("{:.*e}", sig.saturating_sub(1), x);
     }
     let decimals = (sig as i32 - 1 - mag).max(0) as usize;
-    format!("{x:.decimals$}")
+    unsigned_zero(format!("{x:.decimals$}"))
+}
+
+/// A formatted number that rounds to zero without its minus sign: "0.0", never "-0.0".
+fn unsigned_zero(s: String) -> String {
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_owned(),
+        _ => s,
+    }
 }
 
 /// A constraint's limits as text, with the unit when it has one (`-`: none): "≥ 2", "≤ 0.1 m",
@@ -121,12 +129,12 @@ pub fn num(x: f64) -> String {
 
 /// Fixed decimals.
 pub fn fix(x: f64, decimals: usize) -> String {
-    format!("{x:.decimals$}")
+    unsigned_zero(format!("{x:.decimals$}"))
 }
 
 /// A fraction as a percentage with `decimals` decimals, e.g. "75.11 %".
 pub fn pct(x: f64, decimals: usize) -> String {
-    format!("{:.decimals$} %", 100.0 * x)
+    format!("{} %", unsigned_zero(format!("{:.decimals$}", 100.0 * x)))
 }
 
 /// CSV text, written by `csv::Writer`: comma-separated, `\n`-terminated, a cell quoted only when it
@@ -264,6 +272,17 @@ fn wrap(line: &str, max: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn no_negative_zero() {
+        assert_eq!(pct(-0.0, 1), "0.0 %");
+        assert_eq!(pct(-1e-6, 1), "0.0 %");
+        assert_eq!(pct(-0.002, 1), "-0.2 %");
+        assert_eq!(fix(-0.0001, 2), "0.00");
+        assert_eq!(fix(-0.5, 1), "-0.5");
+        assert_eq!(sig(-0.0, 3), "0");
+        assert_eq!(num(-0.0), "0");
+    }
 
     #[test]
     fn limits_as_text() {

@@ -149,6 +149,43 @@ impl TableFormatFlag {
     }
 }
 
+/// Output format of `map`: a table format, or the units GeoJSON with P(GO) added.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum MapFormatArg {
+    /// A readable report (Markdown tables).
+    Text,
+    /// JSON.
+    Json,
+    /// Comma-separated values.
+    Csv,
+    /// The --units GeoJSON with P(GO) on every feature (as `--out FILE.geojson`).
+    Geojson,
+}
+
+/// `--format` of `map`.
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct MapFormatFlag {
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = MapFormatArg::Text)]
+    pub format: MapFormatArg,
+}
+
+impl MapFormatFlag {
+    /// The table format. GeoJSON, which [`MapFormatFlag::is_geojson`] tells apart, counts as
+    /// JSON: printed as it is, never fitted to the terminal's width.
+    pub fn get(self) -> Format {
+        match self.format {
+            MapFormatArg::Text => Format::Text,
+            MapFormatArg::Json | MapFormatArg::Geojson => Format::Json,
+            MapFormatArg::Csv => Format::Csv,
+        }
+    }
+
+    pub fn is_geojson(self) -> bool {
+        matches!(self.format, MapFormatArg::Geojson)
+    }
+}
+
 /// The problem argument: a problem file, or `-` for standard input.
 #[derive(Clone, Debug, clap::Args)]
 pub struct ProblemArg {

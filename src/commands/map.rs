@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::{to_json, Format};
 use crate::error::{Error, Result};
+use crate::gis::{self, AreaSource, Crs, GeoLayer};
 use crate::map::{self, Axis, GoRule, MapCell, MapDesign, Summary, UnitResult};
 use crate::model::{Design, TerrainField};
 use crate::plot::png::ImageFormat;
@@ -31,6 +32,134 @@ pub struct MapOptions {
     pub out: Option<PathBuf>,
     /// Also write the figure as DIR/map.svg.
     pub plots: Option<PathBuf>,
+    /// `--unit-field`: the GeoJSON property that names a unit (default `unit`, then the
+    /// feature's `id`, then its index).
+    pub unit_field: Option<String>,
+    /// `--crs EPSG:NNNN`: the CRS of a units CSV's `WKT` column (a CSV names none).
+    pub crs: Option<String>,
+    /// `--format geojson`: print the GeoJSON output (units from a GeoJSON) instead of `format`.
+    pub geojson_stdout: bool,
+}
+
+/// The terrain units as read, with what the outputs need besides the terrains: their polygons,
+/// the CRS, where each area came from, and the GeoJSON file itself.
+#[derive(Clone, Debug)]
+pub struct UnitsLayer {
+    pub path: PathBuf,
+    pub specs: Vec<map::UnitSpec>,
+    /// Each unit's polygons (a CSV row without a `WKT` cell has none).
+    pub shapes: Vec<Option<geo::MultiPolygon<f64>>>,
+    pub area_sources: Vec<AreaSource>,
+    /// The layer's CRS: a GeoJSON's, or `--crs` for a CSV (`None`: a CSV without it).
+    pub crs: Option<Crs>,
+    /// The GeoJSON as read (`None` for a CSV).
+    pub geojson: Option<GeoLayer>,
+}
+
+/// What an output path asks for, by its extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum OutKind {
+    Figure,
+    GeoJson,
+    Page,
+}
+
+fn out_kind(path: &Path) -> OutKind {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("geojson") => OutKind::GeoJson,
+        Some("html") | Some("htm") => OutKind::Page,
+        _ => OutKind::Figure,
+    }
+}
+
+/// Whether a units file is GeoJSON (by its extension: `.geojson`, `.json`).
+fn is_geojson(path: &Path) -> bool {
+    matches!(
+        path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(),
+        Some("geojson" | "json")
+    )
+}
+
+/// Reads a units file: a GeoJSON layer, or a CSV (its `WKT` column, if any, read as polygons).
+pub fn read_units_layer(path: &Path, unit_field: Option<&str>, crs_flag: Option<&str>) -> Result<UnitsLayer> {
+    if is_geojson(path) {
+        if crs_flag.is_some() {
+            return Err(Error::Argument(format!(
+                "--crs is for a units CSV; {} names its own CRS (a `crs` member, or none: lon/lat)",
+                path.display()
+            )));
+        }
+        let g = gis::read_geojson(path, unit_field)?;
+        return Ok(UnitsLayer {
+            path: path.to_path_buf(),
+            specs: g.units.clone(),
+            shapes: g.shapes.iter().cloned().map(Some).collect(),
+            area_sources: g.area_sources.clone(),
+            crs: Some(g.crs.clone()),
+            geojson: Some(g),
+        });
+    }
+    if unit_field.is_some() {
+        return Err(Error::Argument(
+            "--unit-field is for a GeoJSON; a units CSV names units in its `unit` column".into(),
+        ));
+    }
+    let crs = crs_flag.map(Crs::of_flag).transpose()?;
+    let mut specs = map::read_units(path)?;
+    let data_err = |row: usize, message: String| Error::Data {
+        file: path.to_path_buf(),
+        row: Some(row),
+        column: Some("WKT".into()),
+        message,
+    };
+    let has_wkt = specs.first().is_some_and(|u| u.extra.iter().any(|(c, _)| c.eq_ignore_ascii_case("wkt")));
+    if crs.is_some() && !has_wkt {
+        return Err(Error::Argument(format!("--crs names the CRS of a `WKT` column; {} has none", path.display())));
+    }
+    let mut shapes = Vec::with_capacity(specs.len());
+    let mut sources = Vec::with_capacity(specs.len());
+    for u in &mut specs {
+        let cell = u.extra.iter().find(|(c, _)| c.eq_ignore_ascii_case("wkt")).map(|(_, v)| v.trim());
+        let shape = match cell {
+            Some(text) if !text.is_empty() => {
+                let parts = gis::wkt_polygons(text).map_err(|m| data_err(u.line, m))?;
+                Some(gis::check_polygons(&parts, crs.as_ref()).map_err(|m| data_err(u.line, m))?)
+            }
+            _ => None,
+        };
+        let source = match (u.area_ha, &shape, &crs) {
+            (Some(_), _, _) => AreaSource::Given,
+            (None, Some(sh), Some(c)) => match gis::area_ha(sh, c) {
+                Some((a, src)) => {
+                    u.area_ha = Some(a);
+                    src
+                }
+                None => {
+                    return Err(data_err(
+                        u.line,
+                        format!(
+                            "--crs {} is of a unit trackopt cannot tell: give an `area_ha` column, or a CRS in                              metres or lon/lat",
+                            c.label()
+                        ),
+                    ))
+                }
+            },
+            _ => AreaSource::None,
+        };
+        shapes.push(shape);
+        sources.push(source);
+    }
+    // Areas from the geometry are all or nothing: a row without its polygon would weigh 1 ha.
+    if sources.iter().any(|s| matches!(s, AreaSource::GeodesicWgs84 | AreaSource::Planar { .. })) {
+        if let Some(k) = sources.iter().position(|s| *s == AreaSource::None) {
+            return Err(data_err(
+                specs[k].line,
+                "empty cell: the other rows' areas come from their WKT polygons, so every row needs one (or give                  an area_ha column)"
+                    .into(),
+            ));
+        }
+    }
+    Ok(UnitsLayer { path: path.to_path_buf(), specs, shapes, area_sources: sources, crs, geojson: None })
 }
 
 /// One design's results.
@@ -57,6 +186,11 @@ pub struct MapData {
     pub samples: usize,
     pub seed: u64,
     pub confidence: f64,
+    /// The units as read (`None` without `--units`).
+    pub units_layer: Option<UnitsLayer>,
+    /// The terrain fields whose default axis is centred on the problem's terrain override
+    /// rather than the preset's distribution mean.
+    pub axes_on_override: Vec<&'static str>,
 }
 
 /// The checked inputs, before any model run.
@@ -65,6 +199,8 @@ struct Inputs {
     x: Axis,
     y: Axis,
     units: Vec<map::UnitTerrain>,
+    units_layer: Option<UnitsLayer>,
+    axes_on_override: Vec<&'static str>,
     samples: usize,
     seed: u64,
     confidence: f64,
@@ -92,13 +228,35 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
         });
     }
     let dists = crate::uncertainty::distributions(problem)?;
+    // The default axes follow the problem's terrain: a field the problem sets apart from its
+    // preset (and whose distribution mean the file does not give) is centred on that value.
+    let mut axis_dists = dists.clone();
+    let mut axes_on_override = Vec::new();
+    if let Some(preset) = &problem.preset {
+        let given_means: Vec<String> = problem
+            .raw
+            .sensitivity
+            .as_ref()
+            .and_then(|s| s.distributions.as_ref())
+            .map(|d| d.iter().filter(|(_, o)| o.mean.is_some()).map(|(n, _)| n.clone()).collect())
+            .unwrap_or_default();
+        for f in TerrainField::ALL {
+            let v = problem.terrain.get(f);
+            if v != preset.terrain.get(f) && !given_means.iter().any(|n| n == f.name()) {
+                axis_dists[f.index()].mean = v;
+                axes_on_override.push(f.name());
+            }
+        }
+    }
     let spec =
         |flag: &str, given: &Option<String>, default: &str| map::parse_axis(flag, given.as_deref().unwrap_or(default));
     let xs = spec("--x", &opts.x, TerrainField::MatStiffnessKnM3.name())?;
     let ys = spec("--y", &opts.y, TerrainField::PeatStiffnessKnM3.name())?;
     let d0: Design = designs[0].design;
-    let x = map::axis("--x", &xs, &dists, &d0)?;
-    let y = map::axis("--y", &ys, &dists, &d0)?;
+    let x = map::axis("--x", &xs, &axis_dists, &d0)?;
+    let y = map::axis("--y", &ys, &axis_dists, &d0)?;
+    axes_on_override
+        .retain(|n| (xs.range.is_none() && xs.field.name() == *n) || (ys.range.is_none() && ys.field.name() == *n));
     map::check_grid(&x, &y)?;
     let samples = opts.samples.unwrap_or(map::DEFAULT_SAMPLES);
     if !(1..=map::MAX_SAMPLES).contains(&samples) {
@@ -108,14 +266,71 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
         )));
     }
     let confidence = map::check_confidence(opts.confidence.unwrap_or(map::DEFAULT_CONFIDENCE))?;
-    let units = match &opts.units {
-        None => Vec::new(),
-        Some(path) => map::unit_terrains(&map::read_units(path)?, &problem.terrain, &dists, path)?,
+    let units_layer = match &opts.units {
+        None => None,
+        Some(path) => Some(read_units_layer(path, opts.unit_field.as_deref(), opts.crs.as_deref())?),
     };
-    for out in [&opts.out, &opts.plots.as_ref().map(|d| d.join("map.svg"))].into_iter().flatten() {
-        ImageFormat::of(out)?;
+    if units_layer.is_none() && (opts.unit_field.is_some() || opts.crs.is_some()) {
+        return Err(Error::Argument("--unit-field and --crs describe a --units file; give one".into()));
     }
-    Ok(Inputs { designs, x, y, units, samples, seed: opts.seed.unwrap_or(map::DEFAULT_SEED), confidence })
+    let units = match &units_layer {
+        None => Vec::new(),
+        Some(l) => layer_terrains(l, problem, &dists)?,
+    };
+    let wants_geojson = opts.geojson_stdout || opts.out.as_deref().is_some_and(|o| out_kind(o) == OutKind::GeoJson);
+    if wants_geojson && !units_layer.as_ref().is_some_and(|l| l.geojson.is_some()) {
+        return Err(Error::Argument(
+            "a GeoJSON output (--out FILE.geojson, --format geojson) is the --units GeoJSON with P(GO) added: give              --units FILE.geojson"
+                .into(),
+        ));
+    }
+    if opts.out.as_deref().is_some_and(|o| out_kind(o) == OutKind::Page) && units_layer.is_none() {
+        return Err(Error::Argument("the map page (--out FILE.html) draws terrain units: give --units".into()));
+    }
+    for out in [&opts.out, &opts.plots.as_ref().map(|d| d.join("map.svg"))].into_iter().flatten() {
+        if out_kind(out) == OutKind::Figure {
+            ImageFormat::of(out)?;
+        }
+    }
+    Ok(Inputs {
+        designs,
+        x,
+        y,
+        units,
+        units_layer,
+        axes_on_override,
+        samples,
+        seed: opts.seed.unwrap_or(map::DEFAULT_SEED),
+        confidence,
+    })
+}
+
+/// The units' terrains; for a GeoJSON, an error names the feature.
+fn layer_terrains(
+    l: &UnitsLayer,
+    problem: &Problem,
+    dists: &[crate::uncertainty::TerrainDist],
+) -> Result<Vec<map::UnitTerrain>> {
+    if l.geojson.is_none() {
+        return map::unit_terrains(&l.specs, &problem.terrain, dists, &l.path);
+    }
+    l.specs
+        .iter()
+        .map(|u| {
+            map::unit_terrains(std::slice::from_ref(u), &problem.terrain, dists, &l.path)
+                .map(|mut v| v.remove(0))
+                .map_err(|e| match e {
+                    Error::Data { column, message, .. } => Error::Feature {
+                        file: l.path.clone(),
+                        index: u.line,
+                        name: Some(u.unit.clone()),
+                        field: column.unwrap_or_default(),
+                        message,
+                    },
+                    e => e,
+                })
+        })
+        .collect()
 }
 
 /// Computes the map (every input checked first).
@@ -145,12 +360,17 @@ pub fn compute(problem: &Problem, opts: &MapOptions) -> Result<MapData> {
         samples: inp.samples,
         seed: inp.seed,
         confidence: inp.confidence,
+        units_layer: inp.units_layer,
+        axes_on_override: inp.axes_on_override,
     })
 }
 
 /// Runs `map`: the output in the chosen format, and the data (for the figure).
 pub fn run(problem: &Problem, opts: &MapOptions) -> Result<(String, MapData)> {
     let data = compute(problem, opts)?;
+    if opts.geojson_stdout {
+        return Ok((geojson(&data), data));
+    }
     let out = match opts.format {
         Format::Text => text(&data),
         Format::Json => json(&data),
@@ -171,7 +391,23 @@ pub fn figures(data: &MapData, opts: &MapOptions) -> Option<Result<String>> {
             std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.clone(), source })?;
         }
         for t in targets {
-            note.push_str(&draw(data, &t)?);
+            let n = match out_kind(&t) {
+                OutKind::Figure => draw(data, &t)?,
+                OutKind::GeoJson => {
+                    crate::io::write_atomic(&t, &geojson(data))?;
+                    format!(
+                        "wrote {} (GeoJSON, {} features with p_go{})\n",
+                        t.display(),
+                        data.layers[0].units.len(),
+                        if data.layers.len() > 1 { " per design: suffixes _1, _2, …" } else { "" }
+                    )
+                }
+                OutKind::Page => {
+                    crate::io::write_atomic(&t, &crate::report::map_page::page(data))?;
+                    format!("wrote {} (map page, {} units)\n", t.display(), data.layers[0].units.len())
+                }
+            };
+            note.push_str(&n);
         }
         Ok(note)
     })())
@@ -286,6 +522,16 @@ pub fn json(d: &MapData) -> String {
     })
 }
 
+/// The GeoJSON output ([`gis::geojson_output`]): the units' GeoJSON with P(GO) on each feature.
+/// Call only with GeoJSON units ([`compute`] refuses a GeoJSON output without them).
+pub fn geojson(d: &MapData) -> String {
+    let g = d.units_layer.as_ref().and_then(|l| l.geojson.as_ref()).expect("GeoJSON units, checked in compute");
+    let mut layer = g.clone();
+    layer.units = d.units_layer.as_ref().expect("units").specs.clone();
+    let results: Vec<&[UnitResult]> = d.layers.iter().map(|l| l.units.as_slice()).collect();
+    gis::geojson_output(&layer, &results)
+}
+
 /// The CSV output: one row per cell, or per unit when there are units.
 pub fn csv(d: &MapData) -> String {
     if d.layers[0].units.is_empty() {
@@ -319,22 +565,63 @@ pub fn csv(d: &MapData) -> String {
         }
         c.finish()
     } else {
-        let mut c = Csv::new(&["design", "unit", "area_ha", "go_at_mean", "p_go", "p_go_se", "most_broken"]);
+        // The units file's other columns (a CSV's `fid`, `WKT`, …) follow, as read.
+        let specs: &[map::UnitSpec] = d.units_layer.as_ref().map_or(&[], |l| l.specs.as_slice());
+        let extra: Vec<String> = specs.first().map_or(Vec::new(), |s| s.extra.iter().map(|(c, _)| c.clone()).collect());
+        let mut header: Vec<String> = [
+            "design",
+            "unit",
+            "area_ha",
+            "area_source",
+            "go_at_mean",
+            "p_go",
+            "p_go_se",
+            "p_go_low",
+            "p_go_high",
+            "most_broken",
+            "most_broken_share",
+        ]
+        .map(String::from)
+        .to_vec();
+        header.extend(extra.iter().cloned());
+        let mut c = Csv::new(&header);
         for l in &d.layers {
-            for u in &l.units {
-                c.row([
+            for (k, u) in l.units.iter().enumerate() {
+                let mut row = vec![
                     l.design.label.clone(),
                     u.unit.clone(),
                     u.area_ha.map_or(String::new(), |a| a.to_string()),
+                    d.units_layer.as_ref().map_or(String::new(), |ul| ul.area_sources[k].label()),
                     u.go_at_mean.to_string(),
                     u.p_go.to_string(),
                     u.p_go_se.to_string(),
+                    u.p_go_low.to_string(),
+                    u.p_go_high.to_string(),
                     u.most_broken.unwrap_or("").to_string(),
-                ]);
+                    u.most_broken_share.to_string(),
+                ];
+                row.extend(specs.get(k).map_or(Vec::new(), |s| s.extra.iter().map(|(_, v)| v.clone()).collect()));
+                c.row(row);
             }
         }
         c.finish()
     }
+}
+
+/// The line of the text report on the units file: its kind, CRS and where the areas came from.
+fn units_source(ul: &UnitsLayer) -> String {
+    let kind = if ul.geojson.is_some() { "GeoJSON" } else { "CSV" };
+    let with_shapes = ul.shapes.iter().filter(|s| s.is_some()).count();
+    let mut sources: Vec<String> = ul.area_sources.iter().map(AreaSource::label).collect();
+    sources.sort();
+    sources.dedup();
+    format!(
+        "Units: {} ({kind}, {} units, {with_shapes} with polygons{}); areas: {}.\n\n",
+        ul.path.display(),
+        ul.specs.len(),
+        ul.crs.as_ref().map_or(String::new(), |c| format!(", CRS {}", c.label())),
+        sources.join(", ")
+    )
 }
 
 /// The text report.
@@ -361,6 +648,17 @@ pub fn text(d: &MapData) -> String {
         range(x),
         range(y)
     ));
+    if !d.axes_on_override.is_empty() {
+        let names: Vec<String> = d.axes_on_override.iter().map(|n| format!("`{n}`")).collect();
+        out.push_str(&format!(
+            "The default axis of {} is centred on the problem's terrain value, which overrides its preset's \
+             (± 3 SD of the preset's distribution).\n\n",
+            names.join(" and ")
+        ));
+    }
+    if let Some(ul) = &d.units_layer {
+        out.push_str(&units_source(ul));
+    }
     for l in &d.layers {
         let s = &l.summary;
         let go = l.cells.iter().filter(|c| c.go).count();
@@ -391,15 +689,21 @@ pub fn text(d: &MapData) -> String {
         }
         out.push('\n');
         if !l.units.is_empty() {
-            let mut t =
-                Table::new(&["unit", "area, ha", "GO at mean", "P(GO)", "SE", "broken most often (share of draws)"]);
+            let mut t = Table::new(&[
+                "unit",
+                "area, ha",
+                "GO at mean",
+                "P(GO)",
+                "95 % interval",
+                "broken most often (share of draws)",
+            ]);
             for u in &l.units {
                 t.row([
                     u.unit.clone(),
                     u.area_ha.map_or("-".into(), num),
                     if u.go_at_mean { "GO".to_string() } else { format!("NO-GO ({})", u.broken_at_mean.join(", ")) },
                     format!("{:.4}", u.p_go),
-                    format!("{:.4}", u.p_go_se),
+                    format!("{:.4}–{:.4}", u.p_go_low, u.p_go_high),
                     u.most_broken.map_or("-".into(), |m| format!("`{m}` ({})", pct(u.most_broken_share, 1))),
                 ]);
             }
@@ -408,9 +712,12 @@ pub fn text(d: &MapData) -> String {
             let weighted =
                 if l.units.iter().any(|u| u.area_ha.is_some()) { "area-weighted" } else { "units weighted equally" };
             out.push_str(&format!(
-                "- P(GO) ≥ {} on {} of the plantation ({weighted}); mean P(GO) {:.4}\n",
+                "- P(GO) ≥ {} on {} of the plantation ({weighted}); confidently (the 95 % interval's lower bound ≥ \
+                 {}) on {}; mean P(GO) {:.4}\n",
                 d.confidence,
                 pct(s.area_go_share.unwrap_or(0.0), 1),
+                d.confidence,
+                pct(s.area_go_share_low.unwrap_or(0.0), 1),
                 s.area_mean_p_go.unwrap_or(0.0)
             ));
             out.push_str(&format!(

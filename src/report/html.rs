@@ -28,7 +28,7 @@ pub struct HtmlOptions {
     pub rerun: Option<String>,
 }
 
-const STYLE: &str = r#"
+pub(crate) const STYLE: &str = r#"
 :root { --ink: #1a1a1a; --muted: #5a5a5a; --rule: #d0d0d0; --head: #f2f2f2; --bad: #b00020; }
 * { box-sizing: border-box; }
 body { margin: 0; color: var(--ink); background: #fff; font: 16px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; }

@@ -5,6 +5,7 @@
 
 pub mod doc;
 pub mod html;
+pub mod map_page;
 pub mod write;
 
 pub use doc::{Block, Cell, Column, Doc, Figure, Inline, Item, Keep, Table};
