@@ -490,7 +490,7 @@ pub fn design_suffix(k: usize, n: usize) -> String {
     }
 }
 
-/// The GeoJSON output: the file as read, every member, geometry and property kept, and on each
+/// The GeoJSON output (one feature a line): the file as read, every member, geometry and property kept, and on each
 /// feature `area_ha`, `area_source` and, per design, [`RESULT_FIELDS`] (suffixed by
 /// [`design_suffix`]). `results[d][i]` is design d's result on feature i.
 pub fn geojson_output(layer: &GeoLayer, results: &[&[UnitResult]]) -> String {
@@ -518,7 +518,25 @@ pub fn geojson_output(layer: &GeoLayer, results: &[&[UnitResult]]) -> String {
             p.insert(format!("most_broken_share{s}"), r.most_broken_share.into());
         }
     }
-    crate::commands::to_json(&doc)
+    feature_lines(&doc)
+}
+
+/// A FeatureCollection as GDAL writes one: the collection's members, then one feature a line.
+fn feature_lines(doc: &Value) -> String {
+    let obj = doc.as_object().expect("a checked FeatureCollection");
+    let json = |v: &Value| serde_json::to_string(v).expect("JSON values serialise");
+    let mut out = String::from("{\n");
+    for (k, v) in obj.iter().filter(|(k, _)| k.as_str() != "features") {
+        out.push_str(&format!("{}: {},\n", json(&Value::String(k.clone())), json(v)));
+    }
+    out.push_str("\"features\": [\n");
+    let features = obj["features"].as_array().expect("checked features");
+    for (i, f) in features.iter().enumerate() {
+        out.push_str(&json(f));
+        out.push_str(if i + 1 < features.len() { ",\n" } else { "\n" });
+    }
+    out.push_str("]\n}\n");
+    out
 }
 
 #[cfg(test)]

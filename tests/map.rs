@@ -98,10 +98,10 @@ fn json_cells_are_eval_at_the_same_terrain() {
 }
 
 /// GO by an independent reading of the rule: the full checked model, the sinkage limit with the
-/// solver's tolerance, a positive drawbar pull; a refusal is NO-GO.
+/// solver's tolerance, a drawbar pull not below 0 beyond the same tolerance; a refusal is NO-GO.
 fn go_by_hand(d: &Design, t: &trackopt::model::Terrain, slip: f64) -> bool {
     evaluate(d, t, &Operating { slip }, Variant::Default)
-        .is_ok_and(|p| p.max_sinkage_m <= 0.1 + 1e-7 * 0.1 && p.drawbar_pull_kn > 0.0)
+        .is_ok_and(|p| p.max_sinkage_m <= 0.1 + 1e-7 * 0.1 && p.drawbar_pull_kn >= -1e-7 * 1e-2)
 }
 
 #[test]

@@ -138,7 +138,7 @@ pub fn read_units_layer(path: &Path, unit_field: Option<&str>, crs_flag: Option<
                     return Err(data_err(
                         u.line,
                         format!(
-                            "--crs {} is of a unit trackopt cannot tell: give an `area_ha` column, or a CRS in                              metres or lon/lat",
+                            "--crs {} is of a unit trackopt cannot tell: give an `area_ha` column, or a CRS in metres or lon/lat",
                             c.label()
                         ),
                     ))
@@ -154,7 +154,7 @@ pub fn read_units_layer(path: &Path, unit_field: Option<&str>, crs_flag: Option<
         if let Some(k) = sources.iter().position(|s| *s == AreaSource::None) {
             return Err(data_err(
                 specs[k].line,
-                "empty cell: the other rows' areas come from their WKT polygons, so every row needs one (or give                  an area_ha column)"
+                "empty cell: the other rows' areas come from their WKT polygons, so every row needs one (or give an area_ha column)"
                     .into(),
             ));
         }
@@ -280,7 +280,7 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
     let wants_geojson = opts.geojson_stdout || opts.out.as_deref().is_some_and(|o| out_kind(o) == OutKind::GeoJson);
     if wants_geojson && !units_layer.as_ref().is_some_and(|l| l.geojson.is_some()) {
         return Err(Error::Argument(
-            "a GeoJSON output (--out FILE.geojson, --format geojson) is the --units GeoJSON with P(GO) added: give              --units FILE.geojson"
+            "a GeoJSON output (--out FILE.geojson, --format geojson) is the --units GeoJSON with P(GO) added: give --units FILE.geojson"
                 .into(),
         ));
     }
