@@ -189,3 +189,35 @@ fn the_declared_licences_ship() {
     assert!(apache.starts_with("Copyright ") && apache.contains("Apache License\n                        Version 2.0"));
     assert!(read("README.md").contains("cargo install --path ."));
 }
+
+#[test]
+fn where_can_it_go_starts_from_a_geojson_and_prints_what_it_shows() {
+    let readme = read("README.md");
+    let command = block_after(&readme, "### Where can it go?", "sh");
+    assert_eq!(
+        command,
+        "trackopt map problems/sepang-buildable.json --design results/sepang-buildable/result.json \\\n  \
+         --units data/sepang-plantation.geojson --unit-field block --out plantation.geojson"
+    );
+    let shown = block_after(&readme, "It prints, for the optimum of `sepang-buildable`", "text");
+    // The command as the README gives it, from the repository root (the report names the files
+    // as given), its GeoJSON written to a temporary folder.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plantation.geojson");
+    let args: Vec<String> = command
+        .replace("\\\n", " ")
+        .split_whitespace()
+        .skip(1)
+        .map(|a| if a == "plantation.geojson" { out.to_string_lossy().into_owned() } else { a.to_string() })
+        .collect();
+    let o = Command::new(env!("CARGO_BIN_EXE_trackopt")).current_dir(repo(".")).args(&args).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8(o.stdout).unwrap();
+    assert!(shown.starts_with("## results/sepang-buildable/result.json"), "{shown}");
+    assert!(shown.ends_with("the same random numbers for every unit and design"), "{shown}");
+    assert!(printed.contains(shown), "the README's block is not what the command prints:\n{printed}");
+    let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(written["features"].as_array().unwrap().len(), 16);
+    assert!(written["features"][0]["properties"]["p_go"].is_f64());
+    assert!(written["description"].as_str().unwrap().starts_with("ILLUSTRATIVE"));
+}
