@@ -27,6 +27,15 @@ done
 "$bin" map problems/sepang-buildable.json --design results/sepang-buildable/result.json \
   --design problems/sepang-table6.json --units data/sepang-units.csv --wide \
   --out results/sepang-buildable/map.svg > results/sepang-buildable/map.md 2> /dev/null
+# The illustrative estate as a GIS layer (data/sepang-plantation.geojson, invented): P(GO) of each
+# block for the same two designs, as GeoJSON (suffixes _1 optimum, _2 Table 6) and as the map page.
+mkdir -p results/sepang-plantation
+"$bin" map problems/sepang-buildable.json --design results/sepang-buildable/result.json \
+  --design problems/sepang-table6.json --units data/sepang-plantation.geojson --unit-field block --wide \
+  --out results/sepang-plantation/p-go.geojson > results/sepang-plantation/map.md 2> /dev/null
+"$bin" map problems/sepang-buildable.json --design results/sepang-buildable/result.json \
+  --design problems/sepang-table6.json --units data/sepang-plantation.geojson --unit-field block \
+  --out results/sepang-plantation/map.html > /dev/null 2> /dev/null
 # A screenshot of each kind of HTML report, in headless Chromium (Debian's `chromium`), for
 # readers of the repository; tests/html.rs checks the pages themselves.
 chromium=${TRACKOPT_CHROMIUM:-chromium}
@@ -44,4 +53,5 @@ shot results/sepang-robust/report.html solve-reliability.png
 shot results/sepang-buildable/sensitivity.html sensitivity.png
 shot results/kubota-rc20p-calibrate/report.html calibrate.png
 shot results/reproduction.html reproduce.png
+shot results/sepang-plantation/map.html map-page.png
 echo "results/ regenerated"

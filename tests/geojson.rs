@@ -475,3 +475,39 @@ fn the_map_page_renders_escaped_and_fits_a_phone() {
     assert!(o.status.success());
     assert!(ink(&phone) > 0.05, "phone screenshot nearly blank");
 }
+
+#[test]
+fn the_committed_plantation_results_are_current() {
+    // As scripts/make-results.sh makes them, from the repository root.
+    let root = repo(".");
+    let dir = tempfile::tempdir().unwrap();
+    for (out, file) in [("p-go.geojson", "map.md"), ("map.html", "")] {
+        let target = dir.path().join(out);
+        let mut args = vec![
+            "map",
+            "problems/sepang-buildable.json",
+            "--design",
+            "results/sepang-buildable/result.json",
+            "--design",
+            "problems/sepang-table6.json",
+            "--units",
+            "data/sepang-plantation.geojson",
+            "--unit-field",
+            "block",
+        ];
+        if !file.is_empty() {
+            args.push("--wide");
+        }
+        let t = s(&target);
+        args.extend(["--out", t.as_str()]);
+        let o = run(&args, &root);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let hint = "stale: regenerate with scripts/make-results.sh";
+        let committed =
+            |name: &str| std::fs::read_to_string(root.join("results/sepang-plantation").join(name)).unwrap();
+        assert!(std::fs::read_to_string(&target).unwrap() == committed(out), "results/sepang-plantation/{out} {hint}");
+        if !file.is_empty() {
+            assert!(String::from_utf8(o.stdout).unwrap() == committed(file), "results/sepang-plantation/{file} {hint}");
+        }
+    }
+}
