@@ -392,6 +392,25 @@ fn ink(png: &Path) -> f64 {
     px.iter().filter(|c| c.red() < 240 || c.green() < 240 || c.blue() < 240).count() as f64 / px.len() as f64
 }
 
+/// The scroll and client widths of `page` (in folder `dir`) in a 390 px wide frame.
+fn frame_widths(profile: &Path, dir: &Path, page: &str) -> Vec<u32> {
+    let probe = dir.join(format!("probe-{page}"));
+    std::fs::write(
+        &probe,
+        format!(
+            "<!DOCTYPE html><html><head><title>probe</title></head><body style=\"margin:0\">\
+             <iframe id=\"f\" src=\"{page}\" width=\"390\" height=\"900\" style=\"border:0\"></iframe><script>\
+             document.getElementById('f').addEventListener('load',()=>{{const e=document.getElementById('f')\
+             .contentDocument.documentElement;document.title='W'+e.scrollWidth+'/'+e.clientWidth;}});</script></body></html>"
+        ),
+    )
+    .unwrap();
+    let o = browser(profile, &probe, &["--dump-dom".into(), "--allow-file-access-from-files".into()]);
+    let dom = String::from_utf8_lossy(&o.stdout);
+    let at = dom.find("<title>W").expect("the probe ran") + 8;
+    dom[at..dom[at..].find('<').unwrap() + at].split('/').map(|x| x.parse().unwrap()).collect()
+}
+
 #[test]
 fn the_map_page_renders_escaped_and_fits_a_phone() {
     let dir = tempfile::tempdir().unwrap();
@@ -453,22 +472,20 @@ fn the_map_page_renders_escaped_and_fits_a_phone() {
     assert!(ink(&shot) > 0.05, "screenshot nearly blank: {}", ink(&shot));
 
     // At phone width (390 px) nothing scrolls sideways: the page as written, in a 390 px frame of
-    // a probe page that writes the frame's scroll and client widths into its title.
-    let probe = d.join("probe.html");
-    std::fs::write(
-        &probe,
-        "<!DOCTYPE html><html><head><title>probe</title></head><body style=\"margin:0\">\
-         <iframe id=\"f\" src=\"map.html\" width=\"390\" height=\"900\" style=\"border:0\"></iframe><script>\
-         document.getElementById('f').addEventListener('load',()=>{const e=document.getElementById('f')\
-         .contentDocument.documentElement;document.title='W'+e.scrollWidth+'/'+e.clientWidth;});</script></body></html>",
-    )
-    .unwrap();
-    let o = browser(profile.path(), &probe, &["--dump-dom".into(), "--allow-file-access-from-files".into()]);
-    let dom = String::from_utf8_lossy(&o.stdout);
-    let at = dom.find("<title>W").expect("the probe ran") + 8;
-    let widths: Vec<u32> = dom[at..dom[at..].find('<').unwrap() + at].split('/').map(|x| x.parse().unwrap()).collect();
+    // a probe page that writes the frame's scroll and client widths into its title. A page with
+    // an 800 px block is the negative control.
+    std::fs::write(d.join("wide.html"), "<!DOCTYPE html><html><body><div style=\"width:800px\">x</div></body></html>")
+        .unwrap();
+    let (control, widths) = (frame_widths(profile.path(), d, "wide.html"), frame_widths(profile.path(), d, "map.html"));
+    assert!(control[0] > control[1], "the probe sees a sideways scroll: {control:?}");
     assert_eq!(widths[1], 390, "the frame is phone-wide");
     assert!(widths[0] <= widths[1], "the page scrolls sideways at 390 px: {widths:?}");
+    // It prints: Chromium makes a PDF of it.
+    let pdf = profile.path().join("map.pdf");
+    let o =
+        browser(profile.path(), &page, &["--no-pdf-header-footer".into(), format!("--print-to-pdf={}", pdf.display())]);
+    assert!(o.status.success());
+    assert!(std::fs::read(&pdf).unwrap().windows(10).any(|w| w == b"/Type /Pag"), "a printed page");
     let phone = profile.path().join("phone.png");
     let o =
         browser(profile.path(), &page, &[format!("--screenshot={}", phone.display()), "--window-size=390,1200".into()]);

@@ -278,7 +278,7 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
         Some(l) => layer_terrains(l, problem, &dists)?,
     };
     let wants_geojson = opts.geojson_stdout || opts.out.as_deref().is_some_and(|o| out_kind(o) == OutKind::GeoJson);
-    if wants_geojson && !units_layer.as_ref().is_some_and(|l| l.geojson.is_some()) {
+    if wants_geojson && units_layer.as_ref().is_none_or(|l| l.geojson.is_none()) {
         return Err(Error::Argument(
             "a GeoJSON output (--out FILE.geojson, --format geojson) is the --units GeoJSON with P(GO) added: give --units FILE.geojson"
                 .into(),
