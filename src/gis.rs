@@ -26,7 +26,7 @@ use geo::{Area, GeodesicArea, Validation};
 use serde_json::Value;
 
 use crate::error::{excerpt, Error, Result};
-use crate::map::{UnitResult, UnitSpec, MAX_UNITS};
+use crate::map::{near_miss, UnitResult, UnitSpec, MAX_UNITS};
 use crate::model::TerrainField;
 
 /// The default property that names a unit.
@@ -247,15 +247,6 @@ fn wkt_type(w: &wkt::Wkt<f64>) -> &'static str {
         wkt::Wkt::MultiPolygon(_) => "MULTIPOLYGON",
         wkt::Wkt::GeometryCollection(_) => "GEOMETRYCOLLECTION",
     }
-}
-
-/// Whether a column or property name is one letter or two away from a terrain field or its
-/// `_sd` (a typo, refused rather than passed through unread).
-pub fn near_miss(name: &str) -> Option<String> {
-    TerrainField::ALL
-        .iter()
-        .flat_map(|f| [f.to_string(), format!("{f}_sd")])
-        .find(|known| known != name && strsim::levenshtein(known, name) <= 2)
 }
 
 // ---------------------------------------------------------------------------

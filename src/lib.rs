@@ -25,6 +25,8 @@
 //! - [`opt`]: the optimisation problem, the SQP and the solve pipeline, the footprint front, and
 //!   chance-constrained design ([`opt::reliability`]).
 //! - [`map`]: go/no-go mobility maps over terrain and P(GO) per terrain unit of a plantation.
+//! - [`gis`]: terrain units as GIS layers: GeoJSON and WKT polygons, their CRS and area, and the
+//!   GeoJSON written back with P(GO).
 //! - [`mod@sensitivity`]: local, one-at-a-time and global sensitivity around a chosen design.
 //! - [`validate`]: the model against field measurements (the paper's Tables 2–5).
 //! - [`report`]: the text tables shared by the reports (Table 6 layout, performance, scores).
@@ -54,9 +56,9 @@ pub mod uncertainty;
 
 pub mod opt;
 
-/// Terrain units as GIS layers: GeoJSON and WKT polygons, CRS, area.
-pub mod gis;
 pub mod map;
+
+pub mod gis;
 
 pub mod sensitivity;
 pub mod validate;

@@ -541,7 +541,7 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
                 (Some(f), _) => Col::Mean(f),
                 (None, Some(f)) => Col::Sd(f),
                 // One or two letters from a terrain field: a typo, not a column to pass through.
-                _ => match crate::gis::near_miss(other) {
+                _ => match near_miss(other) {
                     Some(known) => {
                         return Err(err(
                             Some(csv.header_line()),
@@ -648,6 +648,15 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
         return Err(err(None, None, "no terrain units (a header and at least one row)".into()));
     }
     Ok(units)
+}
+
+/// Whether a column or property name is one letter or two away from a terrain field or its
+/// `_sd` (a typo, refused rather than passed through unread).
+pub fn near_miss(name: &str) -> Option<String> {
+    TerrainField::ALL
+        .iter()
+        .flat_map(|f| [f.to_string(), format!("{f}_sd")])
+        .find(|known| known != name && strsim::levenshtein(known, name) <= 2)
 }
 
 /// A unit's terrain: its mean and its six distributions.

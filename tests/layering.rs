@@ -122,6 +122,7 @@ const LAYERS: &[&str] = &[
     "uncertainty",
     "opt",
     "map",
+    "gis",
     "sensitivity",
     "validate",
     "report",

@@ -403,7 +403,7 @@ pub fn figures(data: &MapData, opts: &MapOptions) -> Option<Result<String>> {
                     )
                 }
                 OutKind::Page => {
-                    crate::io::write_atomic(&t, &crate::report::map_page::page(data))?;
+                    crate::io::write_atomic(&t, &page(data))?;
                     format!("wrote {} (map page, {} units)\n", t.display(), data.layers[0].units.len())
                 }
             };
@@ -519,6 +519,31 @@ pub fn json(d: &MapData) -> String {
         samples: d.samples,
         seed: d.seed,
         compared: d.layers[1..].iter().map(layer_json).collect(),
+    })
+}
+
+/// The map page ([`crate::report::map_page`]).
+pub fn page(d: &MapData) -> String {
+    use crate::report::map_page::{MapPage, PageLayer, PageUnits};
+    crate::report::map_page::page(&MapPage {
+        name: &d.name,
+        rule: &d.rule,
+        samples: d.samples,
+        seed: d.seed,
+        confidence: d.confidence,
+        layers: d
+            .layers
+            .iter()
+            .map(|l| PageLayer { design: &l.design, units: &l.units, summary: &l.summary })
+            .collect(),
+        units_layer: d.units_layer.as_ref().map(|u| PageUnits {
+            path: &u.path,
+            geojson: u.geojson.is_some(),
+            count: u.specs.len(),
+            shapes: &u.shapes,
+            area_sources: &u.area_sources,
+            crs: u.crs.as_ref(),
+        }),
     })
 }
 

@@ -10,9 +10,10 @@
 use geo::{BoundingRect, InteriorPoint};
 use maud::{html, Markup, PreEscaped, DOCTYPE};
 
-use crate::commands::map::{Layer, MapData, UnitsLayer};
-use crate::gis::Crs;
-use crate::map::UnitResult;
+use std::path::Path;
+
+use crate::gis::{AreaSource, Crs};
+use crate::map::{GoRule, MapDesign, Summary, UnitResult};
 use crate::table::{num, pct};
 
 /// The P(GO) classes of the legend: lower bounds, and their colours (ColorBrewer RdYlBu, safe for
@@ -44,8 +45,41 @@ h1, h2, p { overflow-wrap: anywhere; }
 @media print { .designs { grid-template-columns: 1fr 1fr; } svg.plantation { break-inside: avoid; } svg.plantation path.unit { print-color-adjust: exact; -webkit-print-color-adjust: exact; } }
 "#;
 
+/// What the page shows (`trackopt map`'s results, [`crate::commands::map::page`] builds it).
+#[derive(Clone, Debug)]
+pub struct MapPage<'a> {
+    pub name: &'a str,
+    pub rule: &'a GoRule,
+    pub samples: usize,
+    pub seed: u64,
+    pub confidence: f64,
+    /// One per design, in `--design` order.
+    pub layers: Vec<PageLayer<'a>>,
+    pub units_layer: Option<PageUnits<'a>>,
+}
+
+/// One design's results.
+#[derive(Clone, Copy, Debug)]
+pub struct PageLayer<'a> {
+    pub design: &'a MapDesign,
+    pub units: &'a [UnitResult],
+    pub summary: &'a Summary,
+}
+
+/// The units file: what it is and each unit's polygons (in file order, as the results).
+#[derive(Clone, Copy, Debug)]
+pub struct PageUnits<'a> {
+    pub path: &'a Path,
+    /// A GeoJSON (else a CSV).
+    pub geojson: bool,
+    pub count: usize,
+    pub shapes: &'a [Option<geo::MultiPolygon<f64>>],
+    pub area_sources: &'a [AreaSource],
+    pub crs: Option<&'a Crs>,
+}
+
 /// The page.
-pub fn page(d: &MapData) -> String {
+pub fn page(d: &MapPage<'_>) -> String {
     let version = env!("CARGO_PKG_VERSION");
     let title = format!("trackopt map: {}", d.name);
     let ul = d.units_layer.as_ref();
@@ -86,16 +120,16 @@ pub fn page(d: &MapData) -> String {
     s
 }
 
-fn source_text(ul: &UnitsLayer) -> String {
-    let kind = if ul.geojson.is_some() { "GeoJSON" } else { "CSV" };
+fn source_text(ul: &PageUnits<'_>) -> String {
+    let kind = if ul.geojson { "GeoJSON" } else { "CSV" };
     let mut sources: Vec<String> = ul.area_sources.iter().map(|a| a.label()).collect();
     sources.sort();
     sources.dedup();
     format!(
         "Units: {} ({kind}, {} units{}); areas: {}.",
         ul.path.display(),
-        ul.specs.len(),
-        ul.crs.as_ref().map_or(", no CRS".to_string(), |c| format!(", CRS {}", c.label())),
+        ul.count,
+        ul.crs.map_or(", no CRS".to_string(), |c| format!(", CRS {}", c.label())),
         sources.join(", ")
     )
 }
@@ -130,12 +164,12 @@ fn hover(u: &UnitResult) -> String {
     )
 }
 
-fn design_section(d: &MapData, n: Numbered, l: &Layer) -> Markup {
-    let s = &l.summary;
+fn design_section(d: &MapPage<'_>, n: Numbered, l: &PageLayer<'_>) -> Markup {
+    let s = l.summary;
     html! {
         section {
             h2 { @if d.layers.len() > 1 { "Design " (n.index + 1) ": " } (l.design.label) " (slip " (num(l.design.slip)) ")" }
-            @if let Some(ul) = &d.units_layer { (plantation_svg(ul, &l.units)) }
+            @if let Some(ul) = &d.units_layer { (plantation_svg(ul, l.units)) }
             p {
                 "P(GO) ≥ " (d.confidence) " on " (pct(s.area_go_share.unwrap_or(0.0), 1)) " of the plantation; "
                 "confidently (the interval's lower bound ≥ " (d.confidence) ") on " (pct(s.area_go_share_low.unwrap_or(0.0), 1))
@@ -146,8 +180,8 @@ fn design_section(d: &MapData, n: Numbered, l: &Layer) -> Markup {
 }
 
 /// Metres on the ground per unit of the drawing's y, and the factor on x (cos φ for lon/lat).
-fn ground_scale(ul: &UnitsLayer, lat0_deg: f64) -> (Option<f64>, f64) {
-    match &ul.crs {
+fn ground_scale(ul: &PageUnits<'_>, lat0_deg: f64) -> (Option<f64>, f64) {
+    match ul.crs {
         Some(Crs::Metres { .. }) => (Some(1.0), 1.0),
         Some(Crs::LonLat { .. }) => {
             let phi = lat0_deg.to_radians();
@@ -160,7 +194,7 @@ fn ground_scale(ul: &UnitsLayer, lat0_deg: f64) -> (Option<f64>, f64) {
 }
 
 /// The plantation: each unit's polygons, coloured by its P(GO), north up.
-fn plantation_svg(ul: &UnitsLayer, units: &[UnitResult]) -> Markup {
+fn plantation_svg(ul: &PageUnits<'_>, units: &[UnitResult]) -> Markup {
     let rects: Vec<geo::Rect<f64>> = ul.shapes.iter().flatten().filter_map(|s| s.bounding_rect()).collect();
     if rects.is_empty() {
         return html! { p { "The units file has no polygons to draw (a CSV without a WKT column)." } };
@@ -231,7 +265,7 @@ fn plantation_svg(ul: &UnitsLayer, units: &[UnitResult]) -> Markup {
                     Some((len_px, label)) => {
                         rect x=(margin) y=(format!("{ybar:.1}")) width=(format!("{len_px:.1}")) height="5" fill="#1a1a1a" {}
                         text x=(format!("{:.1}", margin + len_px + 6.0)) y=(format!("{:.1}", ybar + 6.0)) { (label) }
-                        @if ul.crs.as_ref().is_some_and(Crs::is_lon_lat) {
+                        @if ul.crs.is_some_and(Crs::is_lon_lat) {
                             text x=(format!("{:.1}", w - margin)) y=(format!("{:.1}", ybar + 6.0)) text-anchor="end" { "lon/lat, x scaled by cos(latitude)" }
                         }
                     }
@@ -250,9 +284,9 @@ struct Numbered {
     index: usize,
 }
 
-fn units_table(d: &MapData) -> Markup {
+fn units_table(d: &MapPage<'_>) -> Markup {
     let first = &d.layers[0];
-    let sources = d.units_layer.as_ref().map(|l| &l.area_sources);
+    let sources = d.units_layer.as_ref().map(|l| l.area_sources);
     let two = d.layers.len() > 1;
     html! {
         div.table {
@@ -289,8 +323,8 @@ fn units_table(d: &MapData) -> Markup {
     }
 }
 
-fn rules(d: &MapData) -> Markup {
-    let r = &d.rule;
+fn rules(d: &MapPage<'_>) -> Markup {
+    let r = d.rule;
     html! {
         p { "A terrain is GO for a design when, at the design's slip:" }
         ul {
