@@ -528,3 +528,27 @@ fn the_committed_plantation_results_are_current() {
         }
     }
 }
+
+#[test]
+fn a_default_axis_follows_a_terrain_override_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut p: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("problems/sepang-buildable.json")).unwrap()).unwrap();
+    p["terrain"] = json!({"preset": "sepang-undrained-design", "mat_stiffness_kn_m3": 40.0});
+    let f = write(dir.path(), "ov.json", &p);
+    let o = run(&["map", &f, "--format", "json"], dir.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let xs: Vec<f64> = v["x"]["values"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    // 40 ± 3 × 13.47 (the preset's SD), clipped at 0.
+    assert_eq!(xs[0], 0.0);
+    assert!((xs[40] - (40.0 + 3.0 * 13.47)).abs() < 1e-9, "{}", xs[40]);
+    let text = String::from_utf8(run(&["map", &f], dir.path()).stdout).unwrap();
+    assert!(
+        text.contains("The default axis of `mat_stiffness_kn_m3` is centred on the problem's terrain value"),
+        "{text}"
+    );
+    // Without the override, no such sentence.
+    let plain = String::from_utf8(run(&["map", &problem()], dir.path()).stdout).unwrap();
+    assert!(!plain.contains("The default axis of"));
+}
