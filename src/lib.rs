@@ -25,6 +25,8 @@
 //! - [`opt`]: the optimisation problem, the SQP and the solve pipeline, the footprint front, and
 //!   chance-constrained design ([`opt::reliability`]).
 //! - [`map`]: go/no-go mobility maps over terrain and P(GO) per terrain unit of a plantation.
+//! - [`gis`]: terrain units as GIS layers: GeoJSON and WKT polygons, their CRS and area, and the
+//!   GeoJSON written back with P(GO).
 //! - [`mod@sensitivity`]: local, one-at-a-time and global sensitivity around a chosen design.
 //! - [`validate`]: the model against field measurements (the paper's Tables 2–5).
 //! - [`report`]: the text tables shared by the reports (Table 6 layout, performance, scores).
@@ -59,6 +61,8 @@ pub mod opt;
 pub mod geotiff;
 pub mod map;
 pub mod raster;
+
+pub mod gis;
 
 pub mod sensitivity;
 pub mod validate;

@@ -13,6 +13,7 @@ mod calibrate;
 mod cli;
 mod edges;
 mod eq9_bound;
+mod geojson;
 mod gsa;
 mod hardening;
 mod hardening4;
