@@ -57,6 +57,12 @@ def _refuse(message: str, field: Optional[str]) -> ProblemError:
     return e
 
 
+def _c_aligned(a: np.ndarray) -> np.ndarray:
+    """The array, C-contiguous and aligned (a copy only when it is not): arrays unpickled from
+    out-of-band buffers, as Dask ships blocks, can be misaligned, which the native side refuses."""
+    return np.require(a, requirements=["C", "A"])
+
+
 def _problem(problem: ProblemLike) -> Problem:
     """A :class:`Problem` as it is, or one read from a path or a dict."""
     return problem if isinstance(problem, Problem) else Problem(problem)
@@ -133,7 +139,7 @@ def evaluate_many(
     names = []
     columns = []
     for name, values in items:
-        a = np.ascontiguousarray(np.asarray(values, dtype=np.float64))
+        a = _c_aligned(np.asarray(values, dtype=np.float64))
         if a.ndim != 1:
             raise _refuse(f"designs.{name}: expected a 1-D array, got {a.ndim} dimensions", f"designs.{name}")
         names.append(str(name))
@@ -149,7 +155,7 @@ def evaluate_many(
         if s.ndim == 0:
             one_slip = float(s)
         else:
-            slips = np.ascontiguousarray(s.ravel())
+            slips = _c_aligned(s.ravel())
     if lengths:
         n = lengths.pop()
     elif slips is not None:
@@ -209,7 +215,7 @@ def p_go(
         elif a.shape != shape:
             raise _refuse(f"fields.{name}: shape {a.shape} differs from {shape}", f"fields.{name}")
         names.append(str(name))
-        columns.append(np.ascontiguousarray(a.ravel()))
+        columns.append(_c_aligned(a.ravel()))
     if shape is None:
         if index is None:
             raise _refuse("fields: give at least one terrain array, or index", "fields")
@@ -223,7 +229,7 @@ def p_go(
             raise _refuse(f"index: shape {i.shape} differs from the fields' {shape}", "index")
         if i.size and (not np.issubdtype(i.dtype, np.integer) or i.min() < 0):
             raise _refuse("index: expected non-negative integers", "index")
-        idx = np.ascontiguousarray(i.astype(np.uint64).ravel())
+        idx = _c_aligned(i.astype(np.uint64).ravel())
     out, low = _native.p_go_columns(p, design, names, columns, idx, int(samples), int(seed), confidence)
     if confidence is None:
         return out.reshape(shape)

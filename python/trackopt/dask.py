@@ -57,12 +57,9 @@ def _design_value(design: Any) -> Any:
 def payload(problem: Any, design: Any) -> str:
     """The problem and design as one JSON text: what is shipped to the workers.
 
-    The design is checked here, on the client, so a bad one is refused before any task runs.
     """
     p = trackopt._problem(problem)
     d = _design_value(design)
-    # Refused here (ProblemError naming the field) rather than in every block.
-    trackopt.p_go(p, d, {}, samples=1, index=np.zeros(0, dtype=np.uint64))
     return json.dumps({"problem": p.to_dict(), "design": d}, sort_keys=True)
 
 
@@ -130,6 +127,11 @@ def p_go(problem: Any, design: Any, dataset: "xr.Dataset", *, samples: int = 409
                 f"{names[0]}'s {first.dims} {first.shape}"
             )
     text = payload(problem, design)
+    # The design, the field names and the samples are checked here, on the client, on no cells:
+    # a bad one raises the ProblemError naming it before any task runs.
+    built = json.loads(text)
+    trackopt.p_go(trackopt._problem(problem), built["design"], {n: np.zeros(0) for n in names},
+                  samples=samples, seed=seed)
     if first.chunks is None:
         base = da.from_array(np.asarray(first.values, dtype=np.float64), chunks=-1)
         chunks = base.chunks
