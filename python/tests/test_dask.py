@@ -232,11 +232,10 @@ def test_a_killed_worker_changes_nothing(client):
 
 
 def test_the_national_map_example_writes_a_cog(tmp_path):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO / "python"), os.environ.get("PYTHONPATH", "")]))
     p = subprocess.run(
         [sys.executable, str(REPO / "examples" / "national_map.py"), "--demo", str(tmp_path), "--workers", "2",
          "--samples", "32", "--chunks", "32"],
-        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300,
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
     )
     assert p.returncode == 0, p.stderr
     with rasterio.open(tmp_path / "p_go.tif") as src:
