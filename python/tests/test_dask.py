@@ -107,6 +107,17 @@ def test_the_crs_is_kept_and_numpy_backed_data_is_one_block(client):
     same(lazy.compute().values, trackopt.p_go(PROBLEM, DESIGN, f, samples=32))
 
 
+def test_two_datasets_in_one_graph_keep_their_own_values(client):
+    f = fields(6, 7)
+    g = dict(f, mat_stiffness_kn_m3=f["mat_stiffness_kn_m3"] + 6.0)
+    a = trackopt.dask.p_go(PROBLEM, DESIGN, dataset(f, (3, 7)), samples=32)
+    b = trackopt.dask.p_go(PROBLEM, DESIGN, dataset(g, (3, 7)), samples=32)
+    assert a.data.name != b.data.name
+    x, y = client.gather(client.compute([a, b]))
+    same(x.values, trackopt.p_go(PROBLEM, DESIGN, f, samples=32))
+    same(y.values, trackopt.p_go(PROBLEM, DESIGN, g, samples=32))
+
+
 def test_the_problem_is_one_key_and_built_once_per_worker(client):
     f = fields()
     lazy = trackopt.dask.p_go(PROBLEM, DESIGN, dataset(f, (5, 7)), samples=16, seed=9)

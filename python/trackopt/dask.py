@@ -142,7 +142,7 @@ def p_go(problem: Any, design: Any, dataset: "xr.Dataset", *, samples: int = 409
         v = dataset[n].data
         a = v.rechunk(chunks) if isinstance(v, da.Array) else da.from_array(np.asarray(v), chunks=chunks)
         arrays.append(a.astype(np.float64))
-    token = dask.base.tokenize(text, names, samples, seed)
+    token = dask.base.tokenize(text, names, samples, seed, *[a.name for a in arrays])
     shipped = dask.delayed(text, pure=True, name=f"trackopt-payload-{hashlib.sha256(text.encode()).hexdigest()[:16]}")
     out = da.map_blocks(
         _block,
