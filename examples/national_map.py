@@ -44,7 +44,7 @@ def write_map(p, out):
     import rasterio
 
     a = p.astype("float32").fillna(-9999.0).rio.write_nodata(-9999.0)
-    if rasterio.__gdal_version__ >= "3.1":
+    if tuple(int(x) for x in rasterio.__gdal_version__.split(".")[:2]) >= (3, 1):
         a.rio.to_raster(out, driver="COG", compress="DEFLATE", blocksize=512)
         return "COG"
     a.rio.to_raster(out, tiled=True, compress="DEFLATE", blockxsize=512, blockysize=512)
