@@ -310,7 +310,10 @@ fn the_rendered_solve_report_shows_the_headline_and_table_6() {
         ("Sprocket teeth", "sprocket_teeth"),
     ] {
         let row = rows.iter().find(|r| r[0] == label).unwrap_or_else(|| panic!("no row {label}"));
-        let (opt, giv) = (&row[2], &row[3]);
+        // parameter, symbol, optimum, rounded (sepang-buildable rounds its lengths to 5 mm), given, unit.
+        let (opt, rounded, giv) = (&row[2], &row[3], &row[4]);
+        let r = result["rounded"]["design"][field].as_f64().unwrap();
+        assert!((rounded.parse::<f64>().unwrap() - r).abs() <= 5e-4 * r.abs().max(1.0), "{label}: {rounded} vs {r}");
         let want = result["design"][field].as_f64().unwrap();
         let got: f64 = opt.parse().unwrap_or_else(|_| panic!("{label}: {opt}"));
         assert!((got - want).abs() <= 5e-4 * want.abs().max(1.0), "{label}: {got} vs {want}");
