@@ -32,37 +32,10 @@ use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-pub use crate::progress::Progress as Control;
+pub use crate::progress::{Progress as Control, StopReason};
 
 /// How often the watcher asks [`Control::should_stop`] (and looks at the clock).
 pub const POLL: Duration = Duration::from_millis(2);
-
-/// Why a run stopped before its end.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum StopReason {
-    /// The run's time limit (`solver.time_limit_s`, `--time-limit`) was reached.
-    TimeLimit,
-    /// The caller asked it to stop (Ctrl-C, `KeyboardInterrupt`, a Rust caller's flag).
-    Interrupted,
-}
-
-impl StopReason {
-    fn code(self) -> u8 {
-        match self {
-            StopReason::TimeLimit => 1,
-            StopReason::Interrupted => 2,
-        }
-    }
-    fn of(code: u8) -> Option<StopReason> {
-        match code {
-            1 => Some(StopReason::TimeLimit),
-            2 => Some(StopReason::Interrupted),
-            _ => None,
-        }
-    }
-}
 
 /// The stop request the hot loops check: shared by every clone, never set again once set (the
 /// first reason wins). [`Stop::default`] is a fresh request nobody sets.

@@ -107,18 +107,7 @@ pub fn excerpt(s: &str) -> String {
     }
 }
 
-/// The hint on a value in metres that looks like millimetres.
-pub const METRES_HINT: &str = "; did you mean millimetres? the field is in metres";
-
-/// [`METRES_HINT`] for a value over 10 given to a field in metres (a name ending in `_m`), else
-/// nothing: for the range errors of length fields (`track_width_m = 300`).
-pub fn metres_hint(field: &str, value: f64) -> &'static str {
-    if field.ends_with("_m") && value > 10.0 {
-        METRES_HINT
-    } else {
-        ""
-    }
-}
+pub use crate::model::error::{metres_hint, METRES_HINT};
 
 /// The first control character in `s` (C0 such as NUL, BEL, ESC, and DEL and C1), if any.
 pub fn control_char(s: &str) -> Option<char> {

@@ -14,10 +14,12 @@
 //! - [`tol`]: the feasibility tolerance and its per-limit scaling, shared by solver and reports.
 //! - [`fd`]: finite differences (stencils, step rules, noise floor) for the SQP, calibration and sensitivity.
 //! - [`io`]: reading text, parsing JSON with line and column, writing files atomically.
-//! - [`progress`]: the trait through which long runs report progress.
+//! - [`geotiff`]: single-band GeoTIFF rasters read and written in pure Rust (grid, CRS, nodata).
+//! - [`progress`]: the trait through which long runs report progress and are asked to stop.
 //! - [`table`]: Markdown tables and number formatting for the text reports.
 //! - [`stats`]: distributions and the prediction statistics of the paper's Tables 4–5.
 //! - [`problem`]: problem files, their sections' serde types ([`problem::schema`]), resolved and checked.
+//! - [`control`]: stopping a long run: the time limit and cancellation (Ctrl-C, `KeyboardInterrupt`).
 //! - [`data`]: measured data files (CSV) with row and column in every error.
 //! - [`mod@sweep`]: slip curves, the slip of peak efficiency, and the slip point of an evaluation.
 //! - [`gsa`]: global sensitivity: Sobol, Morris and Monte Carlo reliability over sampled inputs.
@@ -25,6 +27,7 @@
 //! - [`opt`]: the optimisation problem, the SQP and the solve pipeline, the footprint front, and
 //!   chance-constrained design ([`opt::reliability`]).
 //! - [`map`]: go/no-go mobility maps over terrain and P(GO) per terrain unit of a plantation.
+//! - [`raster`]: P(GO) cell by cell on a counter-based stream of draws (rasters, `trackopt.p_go`).
 //! - [`gis`]: terrain units as GIS layers: GeoJSON and WKT polygons, their CRS and area, and the
 //!   GeoJSON written back with P(GO).
 //! - [`mod@sensitivity`]: local, one-at-a-time and global sensitivity around a chosen design.

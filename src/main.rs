@@ -401,50 +401,67 @@ fn check_targets(cli: &Cli) -> Result<(), Error> {
     Ok(())
 }
 
-/// The options of `map --raster`, the flags it cannot take refused.
-#[allow(clippy::too_many_arguments)]
+/// The options of `map --raster` from the map's own, the flags it cannot take refused.
 fn map_raster_options(
-    design: Vec<PathBuf>,
-    x: Option<String>,
-    y: Option<String>,
-    units: Option<PathBuf>,
-    plots: Option<PathBuf>,
+    map: commands::map::MapOptions,
     rasters: Vec<String>,
     band: Option<u32>,
-    out: Option<PathBuf>,
-    samples: Option<usize>,
-    seed: Option<u64>,
-    confidence: Option<f64>,
 ) -> Result<commands::map_raster::RasterOptions, Error> {
     let refuse = |flag: &str| Err(Error::Argument(format!("{flag} cannot be given with --raster")));
     if rasters.is_empty() {
         return Err(Error::Argument("--out FILE.tif and --band need --raster FIELD=FILE.tif".into()));
     }
-    if x.is_some() || y.is_some() {
+    if map.x.is_some() || map.y.is_some() {
         return refuse("--x/--y");
     }
-    if units.is_some() {
+    if map.units.is_some() {
         return refuse("--units");
     }
-    if plots.is_some() {
+    if map.unit_field.is_some() || map.crs.is_some() {
+        return Err(Error::Argument("--unit-field and --crs describe a --units file, not --raster".into()));
+    }
+    if map.geojson_stdout {
+        return Err(Error::Argument(
+            "--format geojson writes a --units GeoJSON with P(GO); a --raster map is written with --out FILE.tif"
+                .into(),
+        ));
+    }
+    if map.plots.is_some() {
         return refuse("--plots");
     }
-    if design.len() > 1 {
+    if map.designs.len() > 1 {
         return Err(Error::Argument("--raster maps one design: give --design at most once".into()));
     }
-    let Some(out) = out else {
+    let Some(out) = map.out else {
         return Err(Error::Argument("--raster needs --out FILE.tif, the P(GO) GeoTIFF".into()));
     };
     Ok(commands::map_raster::RasterOptions {
-        design: design.into_iter().next(),
+        design: map.designs.into_iter().next(),
         rasters,
         band,
         out,
-        samples,
-        seed,
-        confidence,
-        format: Default::default(),
+        samples: map.samples,
+        seed: map.seed,
+        confidence: map.confidence,
+        format: map.format,
     })
+}
+
+/// `map`: over terrain axes and units, or cell by cell over `--raster` GeoTIFFs.
+fn map_command(
+    p: &Problem,
+    opts: commands::map::MapOptions,
+    (raster, band): (Vec<String>, Option<u32>),
+    quiet: QuietFlag,
+    (wide, format): (WideFlag, commands::Format),
+) -> Result<Outcome, Error> {
+    if !raster.is_empty() || band.is_some() || opts.out.as_deref().is_some_and(commands::map_raster::is_tiff) {
+        let opts = map_raster_options(opts, raster, band)?;
+        let text = commands::map_raster::run(p, &opts, quiet.progress().as_ref())?;
+        return Ok(Outcome { out: wide.shape(text, format), note: String::new(), late: None });
+    }
+    let (text, data) = commands::map::run_controlled(p, &opts, QuietFlag { quiet: true }.progress().as_ref())?;
+    Ok(Outcome::with_figures(wide.shape(text, format), commands::map::figures(&data, &opts)))
 }
 
 fn run(cli: Cli) -> Result<Outcome, Error> {
@@ -536,22 +553,6 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             band,
             quiet,
         } => {
-            if !raster.is_empty() || band.is_some() || out.as_deref().is_some_and(commands::map_raster::is_tiff) {
-                if unit_field.is_some() || crs.is_some() {
-                    return Err(Error::Argument("--unit-field and --crs describe a --units file, not --raster".into()));
-                }
-                if format.is_geojson() {
-                    return Err(Error::Argument(
-                        "--format geojson writes a --units GeoJSON with P(GO); a --raster map is written with --out FILE.tif".into(),
-                    ));
-                }
-                let p = time_limit.apply(problem.read()?)?;
-                let opts =
-                    map_raster_options(design, x, y, units, plots, raster, band, out, samples, seed, confidence)?;
-                let opts = commands::map_raster::RasterOptions { format: format.get(), ..opts };
-                let text = commands::map_raster::run(&p, &opts, quiet.progress().as_ref())?;
-                return Ok(ok(wide.shape(text, format.get())));
-            }
             let opts = commands::map::MapOptions {
                 designs: design,
                 x,
@@ -567,9 +568,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
                 crs,
                 geojson_stdout: format.is_geojson(),
             };
-            let p = time_limit.apply(problem.read()?)?;
-            let (text, data) = commands::map::run_controlled(&p, &opts, QuietFlag { quiet: true }.progress().as_ref())?;
-            Outcome::with_figures(wide.shape(text, format.get()), commands::map::figures(&data, &opts))
+            map_command(&time_limit.apply(problem.read()?)?, opts, (raster, band), quiet, (wide, format.get()))?
         }
         Command::Schema => ok(commands::schema::schema()),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),

@@ -2,8 +2,6 @@
 //! draws a bar on a terminal; the library draws nothing), and the caller's way to stop a run
 //! ([`Progress::should_stop`]; the trait is also [`crate::control::Control`]).
 
-use crate::control::StopReason;
-
 /// Receives the progress of a long run, and says whether to stop it. Every method has an empty
 /// default.
 pub trait Progress: Sync {
@@ -27,3 +25,30 @@ pub trait Progress: Sync {
 pub struct Quiet;
 
 impl Progress for Quiet {}
+
+/// Why a run stopped before its end.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum StopReason {
+    /// The run's time limit (`solver.time_limit_s`, `--time-limit`) was reached.
+    TimeLimit,
+    /// The caller asked it to stop (Ctrl-C, `KeyboardInterrupt`, a Rust caller's flag).
+    Interrupted,
+}
+
+impl StopReason {
+    pub(crate) fn code(self) -> u8 {
+        match self {
+            StopReason::TimeLimit => 1,
+            StopReason::Interrupted => 2,
+        }
+    }
+    pub(crate) fn of(code: u8) -> Option<StopReason> {
+        match code {
+            1 => Some(StopReason::TimeLimit),
+            2 => Some(StopReason::Interrupted),
+            _ => None,
+        }
+    }
+}

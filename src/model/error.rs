@@ -98,11 +98,24 @@ pub fn compact(v: f64) -> String {
     }
 }
 
+/// The hint on a value in metres that looks like millimetres.
+pub const METRES_HINT: &str = "; did you mean millimetres? the field is in metres";
+
+/// [`METRES_HINT`] for a value over 10 given to a field in metres (a name ending in `_m`), else
+/// nothing: for the range errors of length fields (`track_width_m = 300`).
+pub fn metres_hint(field: &str, value: f64) -> &'static str {
+    if field.ends_with("_m") && value > 10.0 {
+        METRES_HINT
+    } else {
+        ""
+    }
+}
+
 /// Why the model refuses an input.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ModelError {
     /// A number outside its accepted range (or not finite).
-    #[error("{section}.{field} = {} is outside the allowed range {range}{}", compact(*.value), crate::error::metres_hint(field, *value))]
+    #[error("{section}.{field} = {} is outside the allowed range {range}{}", compact(*.value), metres_hint(field, *value))]
     OutOfRange { section: &'static str, field: &'static str, value: f64, range: Range },
     /// A whole number outside its accepted range.
     #[error("{section}.{field} = {value} is outside the allowed range [{lo}, {hi}]")]

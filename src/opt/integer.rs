@@ -192,6 +192,29 @@ pub(super) struct IntegerSearch {
     pub(super) work: Work,
 }
 
+/// The open nodes of a stopped run: their branches are left not searched, but a relaxation's
+/// optimum, its teeth rounded into the node's range, is evaluated once: a design found, when the
+/// stop came before any branch was searched.
+fn leave_not_searched(
+    spec: &OptSpec,
+    open: Vec<Node>,
+    outcomes: &mut [Option<BranchOutcome>],
+    index: &dyn Fn(u32, u32) -> usize,
+    progress: &(dyn Fn() + Sync),
+) {
+    for nd in open {
+        let quick = nd.at.as_ref().and_then(|x| rounded_relaxation(spec, nd.n, &nd.teeth, x));
+        for &z in &nd.teeth {
+            let o = match &quick {
+                Some(o) if o.sprocket_teeth == Some(z) => o.clone(),
+                _ => BranchOutcome::skipped(nd.n, Some(z), BranchStatus::NotSearched, NOT_SEARCHED.into()),
+            };
+            outcomes[index(nd.n, z)] = Some(o);
+            progress();
+        }
+    }
+}
+
 /// Best-first search over the teeth of each road-wheel count, bounded by continuous-teeth
 /// relaxations. Every branch (n, z) is a point of the relaxation over any teeth range holding z
 /// (ζ = z), so the relaxation's optimum bounds the branches of its range. A range is skipped
@@ -265,21 +288,8 @@ pub(super) fn bounded_search(
         if open.is_empty() {
             break;
         }
-        // A stopped run searches no more nodes: their branches are left not searched, but a
-        // relaxation's optimum, its teeth rounded into the node's range, is evaluated once: a
-        // design found, when the stop came before any branch was searched.
         if spec.stop.stopped() {
-            for nd in open.drain(..) {
-                let quick = nd.at.as_ref().and_then(|x| rounded_relaxation(spec, nd.n, &nd.teeth, x));
-                for &z in &nd.teeth {
-                    let o = match &quick {
-                        Some(o) if o.sprocket_teeth == Some(z) => o.clone(),
-                        _ => BranchOutcome::skipped(nd.n, Some(z), BranchStatus::NotSearched, NOT_SEARCHED.into()),
-                    };
-                    outcomes[index(nd.n, z)] = Some(o);
-                    progress();
-                }
-            }
+            leave_not_searched(spec, open, outcomes, index, progress);
             break;
         }
         open.sort_by(|a, b| a.bound.total_cmp(&b.bound).then(a.n.cmp(&b.n)).then(a.teeth[0].cmp(&b.teeth[0])));

@@ -146,12 +146,16 @@ fn every_command_fits_100_columns_on_every_bundled_problem() {
     }
 }
 
+/// The lines of a first screen of a solve report.
+const SCREEN_LINES: usize = 30;
+
 #[test]
 fn the_first_screen_of_solve_carries_the_headline() {
     for name in ["sepang-max-te", "sepang-min-footprint"] {
         let o = run(&["solve", "--quiet", repo(&format!("problems/{name}.json")).to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(0));
-        let head: Vec<String> = stdout(&o).lines().take(25).map(str::to_owned).collect();
+        // A screen of 30 lines: the "Build this" paragraph (issue 35) comes before the status.
+        let head: Vec<String> = stdout(&o).lines().take(SCREEN_LINES).map(str::to_owned).collect();
         let head = head.join("\n");
         // sepang-max-te bounds branches heuristically (`heuristic optimal`); min-footprint does not.
         assert!(head.contains("**Status: optimal") || head.contains("**Status: heuristic optimal"), "{name}: {head}");
@@ -162,7 +166,7 @@ fn the_first_screen_of_solve_carries_the_headline() {
     }
     // The paper's max-TE formulation: its headline names the broken sinkage limit and the prices.
     let o = run(&["solve", "--quiet", repo("problems/sepang-max-te.json").to_str().unwrap()]);
-    let head: String = stdout(&o).lines().take(25).collect::<Vec<_>>().join("\n");
+    let head: String = stdout(&o).lines().take(SCREEN_LINES).collect::<Vec<_>>().join("\n");
     assert!(head.contains("**η 0.7944** (given design 0.7511, +4.33 points)"), "{head}");
     assert!(head.contains("`max_sinkage_m` ≤ 0.1 m: raising it by 1 mm changes η by +0.0423 points"), "{head}");
     assert!(head.contains("`max_sinkage_m` = 0.1405 m, above its max 0.1"), "{head}");

@@ -423,6 +423,26 @@ pub fn minimize<P: NlpProblem + ?Sized>(
     minimize_until(problem, x0, lower, upper, config, &|_| false)
 }
 
+/// Why the SQP iterations end before the next one, if they do: a stop request, the iteration
+/// limit, or a trust region below its smallest radius.
+fn iterations_end<P: NlpProblem + ?Sized>(
+    problem: &P,
+    iterations: usize,
+    config: &SqpConfig,
+    delta: f64,
+    min_radius: f64,
+) -> Option<SqpStatus> {
+    if problem.stop_requested() {
+        Some(SqpStatus::Stopped)
+    } else if iterations >= config.max_iterations {
+        Some(SqpStatus::MaxIterations)
+    } else if delta < min_radius {
+        Some(SqpStatus::SmallTrustRegion)
+    } else {
+        None
+    }
+}
+
 /// [`minimize`] that also stops, with [`SqpStatus::Stopped`], at the first accepted point x
 /// (model units) where `stop(x)` holds.
 pub fn minimize_until<P: NlpProblem + ?Sized>(
@@ -476,16 +496,8 @@ pub fn minimize_until<P: NlpProblem + ?Sized>(
     let status;
 
     loop {
-        if problem.stop_requested() {
-            status = SqpStatus::Stopped;
-            break;
-        }
-        if iterations >= config.max_iterations {
-            status = SqpStatus::MaxIterations;
-            break;
-        }
-        if delta < min_radius {
-            status = SqpStatus::SmallTrustRegion;
+        if let Some(end) = iterations_end(problem, iterations, config, delta, min_radius) {
+            status = end;
             break;
         }
         iterations += 1;
