@@ -60,7 +60,6 @@ pub mod uncertainty;
 
 pub mod opt;
 
-/// Per-cell P(GO) of terrain rasters (`map --raster`) and their GeoTIFF files.
 pub mod geotiff;
 pub mod map;
 pub mod raster;

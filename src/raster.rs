@@ -302,8 +302,10 @@ pub fn p_go_cells(
     p_go_cells_with(model, fields, samples, seed, indices, progress, stop, Path::Fast)
 }
 
-/// [`p_go_cells`] on either path ([`Path`]): the same values.
-pub fn p_go_cells_with(
+/// [`p_go_cells`] on either path ([`Path`]): the same values (the full path is the tests' check of
+/// the fast one, hence the one argument more).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn p_go_cells_with(
     model: &CellModel,
     fields: &CellFields,
     samples: usize,

@@ -337,8 +337,8 @@ pub fn calibrate(problem: &Problem) -> Result<Calibration> {
 /// [`calibrate`], reporting its stages to `progress`: the multi-start fit, the leave-one-out
 /// refits, and the weight trade-off when the problem asks for one.
 ///
-/// It stops when `progress` asks ([`Error::Interrupted`](crate::Error::Interrupted)) or at
-/// `solver.time_limit_s` ([`Error::TimeLimit`](crate::Error::TimeLimit)): every fit's residuals are
+/// It stops when `progress` asks ([`crate::Error::Interrupted`]) or at
+/// `solver.time_limit_s` ([`crate::Error::TimeLimit`]): every fit's residuals are
 /// refused from then on.
 pub fn calibrate_with_progress(problem: &Problem, progress: &dyn crate::progress::Progress) -> Result<Calibration> {
     let mut setup = spec::setup(problem)?;

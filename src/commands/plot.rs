@@ -34,7 +34,7 @@ pub fn plot(problem: &Problem, kind: Kind, opts: &PlotOptions) -> Result<Drawing
     plot_controlled(problem, kind, opts, &crate::progress::Quiet)
 }
 
-/// [`plot`], the `reliability` kind (a solve per target) stopped when `control` asks or at
+/// [`plot()`], the `reliability` kind (a solve per target) stopped when `control` asks or at
 /// `solver.time_limit_s` ([`crate::control`]).
 pub fn plot_controlled(
     problem: &Problem,

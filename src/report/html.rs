@@ -41,7 +41,7 @@ pub const PRINT_RECORDS_ABOVE_CHARS: usize = 100;
 /// holds about 48 characters of table text).
 pub const PHONE_RECORDS_ABOVE_CHARS: usize = 48;
 
-pub(crate) const STYLE: &str = r#"
+const STYLE: &str = r#"
 :root { --ink: #1a1a1a; --muted: #5a5a5a; --rule: #d0d0d0; --head: #f2f2f2; --bad: #b00020; }
 * { box-sizing: border-box; }
 body { margin: 0; color: var(--ink); background: #fff; font: 16px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; }
@@ -126,6 +126,21 @@ fn style() -> String {
 pub const CSP: &str =
     "default-src 'none'; style-src 'unsafe-inline'; img-src data:; base-uri 'none'; form-action 'none'";
 
+/// The `<head>` of every page trackopt writes: UTF-8, a phone-width viewport, the [`CSP`] under
+/// which nothing loads, the generator, the title, and the reports' style followed by `extra_style`.
+pub(crate) fn head(title: &str, extra_style: &str) -> Markup {
+    html! {
+        head {
+            meta charset="utf-8";
+            meta name="viewport" content="width=device-width, initial-scale=1";
+            meta http-equiv="Content-Security-Policy" content=(CSP);
+            meta name="generator" content={ "trackopt " (env!("CARGO_PKG_VERSION")) };
+            title { (title) }
+            style { (PreEscaped(style())) (PreEscaped(extra_style)) }
+        }
+    }
+}
+
 impl Doc {
     /// The document as one self-contained HTML page: every detail section is included, closed.
     pub fn html(&self, o: &HtmlOptions) -> String {
@@ -133,14 +148,7 @@ impl Doc {
         let page = html! {
             (DOCTYPE)
             html lang="en" {
-                head {
-                    meta charset="utf-8";
-                    meta name="viewport" content="width=device-width, initial-scale=1";
-                    meta http-equiv="Content-Security-Policy" content=(CSP);
-                    meta name="generator" content={ "trackopt " (version) };
-                    title { (Inline(self.title.clone()).plain()) }
-                    style { (PreEscaped(style())) }
-                }
+                (head(&Inline(self.title.clone()).plain(), ""))
                 body {
                     main {
                         h1 { (inline(&Inline(self.title.clone()))) }

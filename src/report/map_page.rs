@@ -8,7 +8,7 @@
 //! Content-Security-Policy), a narrow window gets one column and a print style sheet is included.
 
 use geo::{BoundingRect, InteriorPoint};
-use maud::{html, Markup, PreEscaped, DOCTYPE};
+use maud::{html, Markup, DOCTYPE};
 
 use std::path::Path;
 
@@ -86,14 +86,7 @@ pub fn page(d: &MapPage<'_>) -> String {
     let page = html! {
         (DOCTYPE)
         html lang="en" {
-            head {
-                meta charset="utf-8";
-                meta name="viewport" content="width=device-width, initial-scale=1";
-                meta http-equiv="Content-Security-Policy" content=(super::html::CSP);
-                meta name="generator" content={ "trackopt " (version) };
-                title { (title) }
-                style { (PreEscaped(super::html::STYLE)) (PreEscaped(MAP_STYLE)) }
-            }
+            (super::html::head(&title, MAP_STYLE))
             body {
                 main {
                     h1 { (title) }
