@@ -380,14 +380,14 @@ pub fn parse_geojson(text: &str, file: &Path, unit_field: Option<&str>) -> Resul
                     }
                     u.area_ha = Some(a);
                 }
-            } else if let Some(tf) = TerrainField::by_name(k) {
+            } else if let Some((tf, false)) = TerrainField::by_column(k) {
                 if let Some(x) = number()? {
                     if !tf.range().contains(x) {
                         return Err(err(nm, k, format!("{k} = {x} is outside the allowed range {}", tf.range())));
                     }
                     u.mean[tf.index()] = Some(x);
                 }
-            } else if let Some(tf) = k.strip_suffix("_sd").and_then(TerrainField::by_name) {
+            } else if let Some((tf, true)) = TerrainField::by_column(k) {
                 if let Some(x) = number()? {
                     if x < 0.0 {
                         return Err(err(nm, k, format!("{k} = {x} must not be negative")));

@@ -548,9 +548,9 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
             "unit" => Col::Unit,
             "area_ha" => Col::Area,
             "note" | "notes" | "comment" => Col::Text,
-            other => match (TerrainField::by_name(other), other.strip_suffix("_sd").and_then(TerrainField::by_name)) {
-                (Some(f), _) => Col::Mean(f),
-                (None, Some(f)) => Col::Sd(f),
+            other => match TerrainField::by_column(other) {
+                Some((f, false)) => Col::Mean(f),
+                Some((f, true)) => Col::Sd(f),
                 // One or two letters from a terrain field: a typo, not a column to pass through.
                 _ => match near_miss(other) {
                     Some(known) => {
@@ -664,10 +664,7 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
 /// Whether a column or property name is one letter or two away from a terrain field or its
 /// `_sd` (a typo, refused rather than passed through unread).
 pub fn near_miss(name: &str) -> Option<String> {
-    TerrainField::ALL
-        .iter()
-        .flat_map(|f| [f.to_string(), format!("{f}_sd")])
-        .find(|known| known != name && strsim::levenshtein(known, name) <= 2)
+    TerrainField::column_names().into_iter().find(|known| known != name && strsim::levenshtein(known, name) <= 2)
 }
 
 /// A unit's terrain: its mean and its six distributions.

@@ -941,16 +941,10 @@ fn p_go_columns<'py>(
         .map(|c| c.as_slice().map_err(|e| PyValueError::new_err(e.to_string())))
         .collect::<PyResult<_>>()?;
     for (name, values) in names.iter().zip(slices) {
-        let (field, is_sd) =
-            match (TerrainField::by_name(name), name.strip_suffix("_sd").and_then(TerrainField::by_name)) {
-                (Some(f), _) => (f, false),
-                (None, Some(f)) => (f, true),
-                _ => {
-                    let valid: Vec<String> =
-                        TerrainField::ALL.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]).collect();
-                    return Err(problem_error(format!("fields: unknown field `{name}`; valid: {}", valid.join(", "))));
-                }
-            };
+        let Some((field, is_sd)) = TerrainField::by_column(name) else {
+            let valid = TerrainField::column_names().join(", ");
+            return Err(problem_error(format!("fields: unknown field `{name}`; valid: {valid}")));
+        };
         let slot = if is_sd { &mut fields.sd[field.index()] } else { &mut fields.mean[field.index()] };
         if slot.is_some() {
             return Err(problem_error(format!("fields: `{name}` is given twice")));

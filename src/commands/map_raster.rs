@@ -62,18 +62,12 @@ pub fn parse_raster(text: &str) -> Result<RasterSpec> {
         return Err(Error::Argument(format!("--raster: expected FIELD=FILE.tif, got `{}`", excerpt(text))));
     };
     let name = name.trim();
-    let (field, is_sd) = match (TerrainField::by_name(name), name.strip_suffix("_sd").and_then(TerrainField::by_name)) {
-        (Some(f), _) => (f, false),
-        (None, Some(f)) => (f, true),
-        _ => {
-            let valid: Vec<String> =
-                TerrainField::ALL.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]).collect();
-            return Err(Error::Argument(format!(
-                "--raster: unknown field `{}`; valid: {}",
-                excerpt(name),
-                valid.join(", ")
-            )));
-        }
+    let Some((field, is_sd)) = TerrainField::by_column(name) else {
+        return Err(Error::Argument(format!(
+            "--raster: unknown field `{}`; valid: {}",
+            excerpt(name),
+            TerrainField::column_names().join(", ")
+        )));
     };
     if path.is_empty() {
         return Err(Error::Argument(format!("--raster {name}=: no file given")));

@@ -150,6 +150,21 @@ impl TerrainField {
     pub fn by_name(name: &str) -> Option<TerrainField> {
         TerrainField::ALL.into_iter().find(|f| f.name() == name)
     }
+
+    /// The field of a terrain column (a units file's column or property, a raster, a
+    /// `trackopt.p_go` key): `FIELD`, its mean, or `FIELD_sd`, its standard deviation (`true`).
+    pub fn by_column(name: &str) -> Option<(TerrainField, bool)> {
+        match (TerrainField::by_name(name), name.strip_suffix("_sd").and_then(TerrainField::by_name)) {
+            (Some(f), _) => Some((f, false)),
+            (None, Some(f)) => Some((f, true)),
+            _ => None,
+        }
+    }
+
+    /// Every name [`TerrainField::by_column`] accepts, each field's mean then its SD.
+    pub fn column_names() -> Vec<String> {
+        TerrainField::ALL.iter().flat_map(|f| [f.to_string(), format!("{f}_sd")]).collect()
+    }
 }
 
 impl Serialize for TerrainField {
