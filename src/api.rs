@@ -31,6 +31,7 @@ use crate::opt::given::{check_limits, given, Broken, Given, LimitCheck};
 use crate::opt::optimise as solve_spec;
 use crate::opt::round::{round, GridPoint, Rounded};
 use crate::opt::solve::{BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
+use crate::opt::spec::Quantity;
 use crate::opt::spec::{problem_limits, Objective, OptSpec, Sense};
 use crate::opt::warnings::{design_warnings, integers_at_bound, warnings, IntegerAtBound, Warning};
 use crate::problem::{DesignSpec, Problem};
@@ -159,7 +160,7 @@ fn reachable(spec: &OptSpec, optimum: &Optimum) -> Vec<Reach> {
             let sense = if c.lower.is_some_and(|l| value < l) { Sense::Maximize } else { Sense::Minimize };
             let mut alone = spec.with_chance(None);
             alone.constraints.remove(k);
-            alone.objective = Objective { metric: c.metric, sense, slip: spec.objective.slip };
+            alone.objective = Objective { quantity: Quantity::Metric(c.metric), sense, slip: spec.objective.slip };
             let best = solve_spec(&alone, &|| {}).ok().filter(|o| o.status != Status::Infeasible).map(|o| o.objective);
             let met_alone = best.is_some_and(|b| within_limits(b, c.lower, c.upper));
             Reach { name: c.metric.id, lower: c.lower, upper: c.upper, value, best, met_alone }
@@ -417,7 +418,13 @@ struct SolveOut<'a> {
 
 /// The metrics of the local sensitivity: the objective first, then each constrained metric.
 pub fn sensitivity_metrics(spec: &OptSpec) -> Vec<&'static str> {
-    std::iter::once(spec.objective.metric.name).chain(spec.constraints.iter().map(|c| c.metric.name)).collect()
+    spec.objective
+        .quantity
+        .metric()
+        .map(|m| m.name)
+        .into_iter()
+        .chain(spec.constraints.iter().map(|c| c.metric.name))
+        .collect()
 }
 
 impl Serialize for Solution {
@@ -431,7 +438,7 @@ impl Serialize for Solution {
             status_detail: &sol.status_reason,
             certificate: &sol.certificate,
             objective: ObjectiveOut {
-                name: spec.objective.metric.name,
+                name: spec.objective.quantity.name(),
                 sense: spec.objective.sense.word(),
                 value: sol.objective,
                 slip: sol.slip,
@@ -458,7 +465,7 @@ impl Serialize for Solution {
             given_design: GivenOut {
                 design: DesignSpec::from(&g.design),
                 performance: g.performance.as_ref().ok(),
-                objective: g.performance.as_ref().ok().map(|p| (spec.objective.metric.get)(p)),
+                objective: g.performance.as_ref().ok().map(|p| spec.objective.quantity.value(&g.design, p)),
                 broken_limits: &g.broken,
                 warnings: g.performance.as_ref().map_or(Vec::new(), |p| warnings(spec, p)),
                 error: g.performance.as_ref().err().cloned(),

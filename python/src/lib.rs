@@ -294,8 +294,8 @@ impl PyProblem {
         }
         out.set_item("constraints", cons)?;
         let obj = PyDict::new(py);
-        obj.set_item("metric", spec.objective.metric.name)?;
-        obj.set_item("unit", spec.objective.metric.unit)?;
+        obj.set_item("metric", spec.objective.quantity.name())?;
+        obj.set_item("unit", spec.objective.quantity.unit())?;
         obj.set_item("sense", if spec.objective.sense == Sense::Maximize { "maximize" } else { "minimize" })?;
         match spec.objective.slip {
             SlipPoint::Fixed(s) => {

@@ -105,7 +105,18 @@ pub fn tornado_of_solution(spec: &OptSpec, sol: &Optimum) -> Result<Drawing> {
         "at the optimum"
     };
     let rows = crate::sensitivity::oat_at_optimum(spec, sol);
-    tornado_from_rows(spec.objective.metric, &spec.problem.name, sol.objective, &rows, at)
+    let Some(metric) = spec.objective.quantity.metric() else {
+        return Err(Error::input(
+            &spec.problem.file,
+            "objective",
+            format!(
+                "the tornado shows the objective's sensitivity to the terrain and design; `{}` is a design variable \
+                 itself, which no terrain moves",
+                spec.objective.quantity.name()
+            ),
+        ));
+    };
+    tornado_from_rows(metric, &spec.problem.name, sol.objective, &rows, at)
 }
 
 /// Draws a tornado of metric 0 of a one-at-a-time table (η in %), `at` saying where.
@@ -187,7 +198,7 @@ pub fn solve_plots(solution: &crate::api::Solution, dir: &Path) -> Result<String
     create_dir(dir)?;
     let mut out = String::new();
     let o = &spec.objective;
-    if o.metric.id == Metric::TractiveEfficiency && o.sense == crate::opt::spec::Sense::Maximize {
+    if o.quantity.is(Metric::TractiveEfficiency) && o.sense == crate::opt::spec::Sense::Maximize {
         out.push_str(&tradeoff_of_solution(spec, sol)?.write(&dir.join("tradeoff.svg"))?.describe());
     }
     out.push_str(&tornado_of_solution(spec, sol)?.write(&dir.join("tornado.svg"))?.describe());

@@ -65,10 +65,64 @@ impl Sense {
 
 pub use crate::sweep::SlipPoint;
 
+/// What an objective optimises: a metric of the model, or a design field that is a variable
+/// (`{"maximize": "weight_kn"}`: the payload).
+#[derive(Clone, Copy, Debug)]
+pub enum Quantity {
+    Metric(&'static MetricInfo),
+    Field(&'static DesignField),
+}
+
+impl Quantity {
+    /// Its name in problem files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Metric(m) => m.name,
+            Quantity::Field(f) => f.name,
+        }
+    }
+
+    /// Its unit: the metric's, or the one a design field's name ends in.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Quantity::Metric(m) => m.unit,
+            Quantity::Field(f) => field_unit(f.name),
+        }
+    }
+
+    /// Its value at a design and the design's performance.
+    pub fn value(self, d: &Design, p: &Performance) -> f64 {
+        match self {
+            Quantity::Metric(m) => (m.get)(p),
+            Quantity::Field(f) => (f.get)(d),
+        }
+    }
+
+    /// The metric, when it is one.
+    pub fn metric(self) -> Option<&'static MetricInfo> {
+        match self {
+            Quantity::Metric(m) => Some(m),
+            Quantity::Field(_) => None,
+        }
+    }
+
+    /// Whether it is this metric.
+    pub fn is(self, id: crate::model::Metric) -> bool {
+        self.metric().is_some_and(|m| m.id == id)
+    }
+}
+
+/// The unit a design field's name ends in (`weight_kn`: kN).
+pub fn field_unit(name: &str) -> &'static str {
+    const UNITS: [(&str, &str); 6] =
+        [("_kn", "kN"), ("_m", "m"), ("_kmh", "km/h"), ("_kpa", "kPa"), ("_deg", "deg"), ("_kw", "kW")];
+    UNITS.iter().find(|(s, _)| name.ends_with(s)).map_or("-", |(_, u)| u)
+}
+
 /// The objective.
 #[derive(Clone, Copy, Debug)]
 pub struct Objective {
-    pub metric: &'static MetricInfo,
+    pub quantity: Quantity,
     pub sense: Sense,
     pub slip: SlipPoint,
 }

@@ -169,7 +169,7 @@ pub(super) fn rounded_relaxation(spec: &OptSpec, n: u32, teeth: &[u32], x: &[f64
         format!("not searched (the run stopped first): the continuous-teeth relaxation's optimum with ζ = {zeta:.3} rounded to z = {z}, evaluated once"),
     );
     o.x = xs.to_vec();
-    o.objective = Some(ev.objective(&p));
+    o.objective = Some(ev.objective(&ev.design(xs), &p));
     o.violation = violation;
     o.evaluations = counter.load(Ordering::Relaxed);
     Some(o)

@@ -205,7 +205,7 @@ pub(super) fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Star
     };
     if k == 0 {
         let p = ev.performance(&[])?;
-        s.offer(Vec::new(), ev.sign * ev.objective(&p), ev.violation(&[], &p), None);
+        s.offer(Vec::new(), ev.sign * ev.objective(&ev.design(&[]), &p), ev.violation(&[], &p), None);
         return Some(s);
     }
     // 1. Particle swarm over the unit cube; keep its final population for further starts.
@@ -263,7 +263,8 @@ pub(super) fn search(ev: &Evaluator<'_>, spec: &OptSpec, seed: u64, starts: Star
     let x_nm = ev.to_x(&simplex_u);
     if let Some(p) = ev.performance(&x_nm) {
         let v = ev.violation(&x_nm, &p);
-        s.offer(x_nm, ev.sign * ev.objective(&p), v, None);
+        let f = ev.sign * ev.objective(&ev.design(&x_nm), &p);
+        s.offer(x_nm, f, v, None);
     }
     // 4. A few SQP iterations from each of the best distinct simplex end points rank them (the
     //    simplex stalls on the kinks of the penalty; the SQP reaches its basin's constraints

@@ -81,7 +81,10 @@ impl<'a> Evaluator<'a> {
         // Scales from the centre of the box (or the base design), so that rows and the objective
         // are O(1).
         let centre: Vec<f64> = e.lower.iter().zip(&e.upper).map(|(l, u)| 0.5 * (l + u)).collect();
-        let reference = e.performance(&centre).or_else(|| e.performance_of(&spec.base).map(|(p, _)| p));
+        let reference = e
+            .performance(&centre)
+            .map(|p| (e.design(&centre), p))
+            .or_else(|| e.performance_of(&spec.base).map(|(p, _)| (spec.base, p)));
         for (k, c) in spec.constraints.iter().enumerate() {
             // A terrain-dependent limit of a reliability problem is held in probability instead.
             if spec.chance.as_ref().is_some_and(|ch| ch.covers(k)) {
@@ -96,8 +99,8 @@ impl<'a> Evaluator<'a> {
         let ratio = Metric::CgOffsetRatio.info();
         e.rows.push(Row { constraint: None, upper: true, limit: 1.0, scale: 1.0, metric: ratio });
         e.rows.push(Row { constraint: None, upper: false, limit: -1.0, scale: 1.0, metric: ratio });
-        if let Some(p) = reference {
-            e.fscale = (spec.objective.metric.get)(&p).abs().max(1e-3);
+        if let Some((d, p)) = reference {
+            e.fscale = spec.objective.quantity.value(&d, &p).abs().max(1e-3);
         }
         e
     }
@@ -133,9 +136,9 @@ impl<'a> Evaluator<'a> {
         self.spec.objective.slip.evaluate(d, &pr.terrain, pr.variant).ok()
     }
 
-    /// Objective value (in its own units) of a performance.
-    pub fn objective(&self, p: &Performance) -> f64 {
-        (self.spec.objective.metric.get)(p)
+    /// Objective value (in its own units) of a design and its performance.
+    pub fn objective(&self, d: &Design, p: &Performance) -> f64 {
+        self.spec.objective.quantity.value(d, p)
     }
 
     /// Largest scaled violation of a performance at x (0 when feasible), the chance row included.
@@ -165,7 +168,7 @@ impl<'a> Evaluator<'a> {
             Some(p) => {
                 let viol: f64 =
                     self.rows.iter().map(|r| r.value(&p).max(0.0)).sum::<f64>() + self.chance_row(&x).max(0.0);
-                self.sign * self.objective(&p) / self.fscale + PENALTY * (viol + outside)
+                self.sign * self.objective(&self.design(&x), &p) / self.fscale + PENALTY * (viol + outside)
             }
         }
     }
@@ -206,7 +209,7 @@ impl NlpProblem for Evaluator<'_> {
         if self.spec.chance.is_some() {
             g[self.rows.len()] = self.chance_row(x);
         }
-        Some(self.sign * self.objective(&p) / self.fscale)
+        Some(self.sign * self.objective(&self.design(x), &p) / self.fscale)
     }
 }
 

@@ -135,7 +135,7 @@ pub(super) fn resolve_moved(
         let r = sqp::minimize(&moved, x, &moved.lower, &moved.upper, &sqp_config(spec));
         let feasible = r.g.iter().all(|&g| g <= FEASIBILITY_TOL);
         let value = if settled(&r, spec.settings.kkt_tolerance) && feasible {
-            moved.performance(&r.x).map(|p| moved.objective(&p))
+            moved.performance(&r.x).map(|p| moved.objective(&moved.design(&r.x), &p))
         } else {
             None
         };

@@ -415,7 +415,7 @@ fn curve_stopping(
                         .map(|(_, c)| c.metric.name)
                         .collect();
                     let dependent = verifier.probability_of(&spec, &pr.design, |k| ch.covers(k)).p;
-                    GivenPoint { achieved: dependent, objective: (spec.objective.metric.get)(&p), broken }
+                    GivenPoint { achieved: dependent, objective: spec.objective.quantity.value(&pr.design, &p), broken }
                 });
         }
         let ok = !matches!(sol.status, Status::Infeasible | Status::TimeLimit) && r.meets_target;

@@ -143,7 +143,8 @@ pub fn round(spec: &OptSpec, optimum: &Optimum) -> Option<Rounded> {
                 let x = point(&|j| if j < k { ((mask >> j) & 1) as usize } else { nearest_of(j) });
                 evaluated += 1;
                 if let Some((p, true)) = evaluate(&x) {
-                    if best.as_ref().is_none_or(|(_, b)| sign * ev.objective(&p) < sign * ev.objective(b)) {
+                    let f = |x: &[f64], p: &Performance| sign * ev.objective(&ev.design(x), p);
+                    if best.as_ref().is_none_or(|(bx, b)| f(&x, &p) < f(bx, b)) {
                         best = Some((x, p));
                     }
                 }
@@ -155,7 +156,7 @@ pub fn round(spec: &OptSpec, optimum: &Optimum) -> Option<Rounded> {
             }
         }
     };
-    let objective = ev.objective(&performance);
+    let objective = ev.objective(&ev.design(&x), &performance);
     let broken = broken_limits(&spec.constraints, &performance);
     Some(Rounded {
         design: ev.design(&x),

@@ -98,7 +98,7 @@ pub fn solve_once(spec: &OptSpec, progress: &(dyn Fn() + Sync)) -> Result<Optimu
         reason,
         status_reason,
         certificate,
-        objective: ev.objective(&performance),
+        objective: ev.objective(&design, &performance),
         design,
         performance,
         slip,

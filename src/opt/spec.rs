@@ -237,6 +237,15 @@ fn constraints(file: &Path, cons: &BTreeMap<String, BoundSpec>, base: &Design) -
     let mut constraints = Vec::new();
     for (name, b) in cons {
         let path = format!("constraints.{name}");
+        if crate::problem::place_metric(name) {
+            return Err(Error::input(
+                file,
+                &path,
+                format!(
+                    "`{name}` is a metric of a place: it needs a `place` section (the units the design must go on)"
+                ),
+            ));
+        }
         let m = name.parse::<Metric>().map_err(|e| Error::input(file, &path, e.to_string()))?.info();
         if m.id == Metric::SteerabilityMargin && base.tread_m.is_none() {
             return Err(Error::input(file, &path, "needs design.tread_m (the track centre distance)"));
@@ -303,6 +312,39 @@ pub fn problem_limits(problem: &Problem) -> Result<Vec<Constraint>> {
     }
 }
 
+/// What an objective names: a metric, or a design field that is one of the variables (a
+/// design field held fixed would be a constant).
+fn objective_quantity(file: &Path, key: &str, name: &str, variables: &[Variable], base: &Design) -> Result<Quantity> {
+    if let Some(f) = Design::field(name) {
+        if !variables.iter().any(|v| v.field.name == name) {
+            return Err(Error::input(
+                file,
+                key,
+                format!(
+                    "`{name}` is a design field but not a variable: give it a range under `variables` \
+                     (an objective of a fixed design field is a constant)"
+                ),
+            ));
+        }
+        return Ok(Quantity::Field(f));
+    }
+    if crate::problem::place_metric(name) {
+        return Err(Error::input(
+            file,
+            key,
+            format!("`{name}` is a metric of a place: it needs a `place` section (the units the design must go on)"),
+        ));
+    }
+    let m = name
+        .parse::<Metric>()
+        .map_err(|e| Error::input(file, key, format!("{e}; or a design field that is a variable (`weight_kn`)")))?
+        .info();
+    if m.id == Metric::SteerabilityMargin && base.tread_m.is_none() {
+        return Err(Error::input(file, key, "needs design.tread_m (the track centre distance)"));
+    }
+    Ok(Quantity::Metric(m))
+}
+
 impl OptSpec {
     /// Builds the optimisation problem of a checked problem file. Every error names its field.
     pub fn from_problem(problem: Problem) -> Result<OptSpec> {
@@ -325,10 +367,7 @@ impl OptSpec {
             _ => return Err(Error::input(&file, "objective", "give exactly one of `maximize` and `minimize`")),
         };
         let key = if sense == Sense::Maximize { "objective.maximize" } else { "objective.minimize" };
-        let m = name.parse::<Metric>().map_err(|e| Error::input(&file, key, e.to_string()))?.info();
-        if m.id == Metric::SteerabilityMargin && base.tread_m.is_none() {
-            return Err(Error::input(&file, key, "needs design.tread_m (the track centre distance)"));
-        }
+        let m = objective_quantity(&file, key, name, &variables, &base)?;
         let slip_ok = |s: f64| s.is_finite() && s > 0.0 && s < 1.0;
         let slip = match (obj.slip, obj.peak_over_slip) {
             (Some(_), Some(_)) => {
@@ -342,7 +381,7 @@ impl OptSpec {
                         format!("[{lo}, {hi}] must be two slips in (0, 1), the first below the second"),
                     ));
                 }
-                if m.name != "tractive_efficiency" || sense != Sense::Maximize {
+                if !m.is(Metric::TractiveEfficiency) || sense != Sense::Maximize {
                     return Err(Error::input(
                         &file,
                         "objective.peak_over_slip",
@@ -407,7 +446,7 @@ impl OptSpec {
             road_wheels,
             sprocket_teeth,
             constraints,
-            objective: Objective { metric: m, sense, slip },
+            objective: Objective { quantity: m, sense, slip },
             settings,
             stop: crate::control::Stop::default(),
         };

@@ -12,10 +12,10 @@ use crate::opt::spec::OptSpec;
 
 /// Draws a price-of-reliability curve of `spec` (the problem at its own target).
 pub fn draw(spec: &OptSpec, c: &Curve) -> Result<Drawing> {
-    let m = spec.objective.metric;
-    let (scale, unit) = if m.id == Metric::TractiveEfficiency { (100.0, "%") } else { (1.0, m.unit) };
-    let name =
-        if m.id == Metric::TractiveEfficiency { "tractive efficiency η".to_string() } else { format!("`{}`", m.name) };
+    let m = spec.objective.quantity;
+    let eta = m.is(Metric::TractiveEfficiency);
+    let (scale, unit) = if eta { (100.0, "%") } else { (1.0, m.unit()) };
+    let name = if eta { "tractive efficiency η".to_string() } else { format!("`{}`", m.name()) };
     let mut p = Panel::new(
         "Optimal objective against the reliability target",
         "target: probability that every terrain-dependent limit holds, %",

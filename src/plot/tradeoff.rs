@@ -244,7 +244,8 @@ pub fn plot(problem: &Problem) -> Result<Drawing> {
 
 /// The solver's front is drawn for `{"maximize": "tractive_efficiency"}` only.
 pub fn check_front_objective(spec: &crate::opt::spec::OptSpec) -> Result<()> {
-    if spec.objective.metric.name != "tractive_efficiency" || spec.objective.sense != crate::opt::spec::Sense::Maximize
+    if !spec.objective.quantity.is(crate::model::Metric::TractiveEfficiency)
+        || spec.objective.sense != crate::opt::spec::Sense::Maximize
     {
         return Err(Error::input(
             &spec.problem.file,

@@ -376,6 +376,108 @@ pub fn reliability_settings(raw: &ProblemFile, file: &Path) -> Result<Option<Rel
     }))
 }
 
+/// The metrics of a place (`crate::place`), which `constraints` and `objective` may name only
+/// with a `place` section.
+pub const PLACE_METRICS: [(&str, &str); 3] = [
+    ("go_area_share", "the area share of the place's units whose verified P(GO) is at least `place.confidence`"),
+    ("expected_go_share", "the area-weighted mean P(GO) over the place's units"),
+    ("min_unit_p_go", "the least P(GO) of any of the place's units"),
+];
+
+/// Whether a name is one of [`PLACE_METRICS`].
+pub fn place_metric(name: &str) -> bool {
+    PLACE_METRICS.iter().any(|(n, _)| *n == name)
+}
+
+/// Default `place.confidence`.
+pub const DEFAULT_PLACE_CONFIDENCE: f64 = 0.95;
+/// Default `place.samples`.
+pub const DEFAULT_PLACE_SAMPLES: usize = 4096;
+/// Default `place.verify_samples`.
+pub const DEFAULT_PLACE_VERIFY_SAMPLES: usize = 16_384;
+/// Fewest draws per unit of `place.samples` and `place.verify_samples`.
+pub const MIN_PLACE_SAMPLES: usize = 100;
+/// Most draws per unit (as many as `map --samples` takes).
+pub const MAX_PLACE_SAMPLES: usize = 1 << 20;
+
+/// The checked `place` section, defaults filled in and the units path resolved against the
+/// problem file's folder.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PlaceSettings {
+    pub units: std::path::PathBuf,
+    pub unit_field: Option<String>,
+    pub confidence: f64,
+    pub samples: usize,
+    pub seed: u64,
+    pub verify_samples: usize,
+}
+
+impl PlaceSettings {
+    /// Seed of the verification draws.
+    pub fn verify_seed(&self) -> u64 {
+        self.seed.wrapping_add(1)
+    }
+}
+
+/// Checks a problem file's `place` section: `None` when there is none.
+pub fn place_settings(raw: &ProblemFile, file: &Path) -> Result<Option<PlaceSettings>> {
+    let Some(p) = &raw.place else { return Ok(None) };
+    if p.units.trim().is_empty() {
+        return Err(Error::input(
+            file,
+            "place.units",
+            "is empty: give the units file (GeoJSON or CSV) the design must go on",
+        ));
+    }
+    if raw.reliability.is_some() {
+        return Err(Error::input(
+            file,
+            "place",
+            "a problem has a `place` or a `reliability` section, not both: a place judges the terrain on its units",
+        ));
+    }
+    if raw.variables.as_ref().is_none_or(|v| v.is_empty()) {
+        return Err(Error::input(
+            file,
+            "place",
+            "a place section needs `variables` to choose a design from; this problem has none",
+        ));
+    }
+    let confidence = p.confidence.unwrap_or(DEFAULT_PLACE_CONFIDENCE);
+    if !(confidence.is_finite() && confidence > 0.0 && confidence < 1.0) {
+        return Err(Error::input(
+            file,
+            "place.confidence",
+            format!("place.confidence = {confidence} is outside the allowed range (0, 1)"),
+        ));
+    }
+    let samples = p.samples.unwrap_or(DEFAULT_PLACE_SAMPLES);
+    let verify_samples = p.verify_samples.unwrap_or(DEFAULT_PLACE_VERIFY_SAMPLES);
+    for (name, n) in [("place.samples", samples), ("place.verify_samples", verify_samples)] {
+        if !(MIN_PLACE_SAMPLES..=MAX_PLACE_SAMPLES).contains(&n) {
+            return Err(Error::input(
+                file,
+                name,
+                format!("{name} = {n} is outside the allowed range [{MIN_PLACE_SAMPLES}, {MAX_PLACE_SAMPLES}]"),
+            ));
+        }
+    }
+    let units = std::path::Path::new(&p.units);
+    let units = if units.is_absolute() {
+        units.to_path_buf()
+    } else {
+        file.parent().map_or_else(|| units.to_path_buf(), |d| d.join(units))
+    };
+    Ok(Some(PlaceSettings {
+        units,
+        unit_field: p.unit_field.clone(),
+        confidence,
+        samples,
+        seed: p.seed.unwrap_or(1),
+        verify_samples,
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

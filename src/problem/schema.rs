@@ -287,6 +287,41 @@ pub struct ProblemFile {
     /// least `target` of the uncertain terrain.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reliability: Option<ReliabilitySpec>,
+    /// Design for a place (`trackopt solve`): the terrain-dependent limits are judged on the
+    /// terrain units of a plantation, as `trackopt map --units` judges them, and `constraints`
+    /// and `objective` may name `go_area_share`, `expected_go_share` and `min_unit_p_go`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub place: Option<PlaceSpec>,
+}
+
+/// The `place` section of a problem file: the terrain units a design must go on
+/// (`crate::place`). Only `units` is required.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlaceSpec {
+    /// A units file as `trackopt map --units` reads it (GeoJSON or CSV), relative to the problem
+    /// file. Required.
+    pub units: String,
+    /// The property or column that names each unit (default `unit`; `--unit-field` of `map`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit_field: Option<String>,
+    /// The P(GO) a unit needs to count as GO (default 0.95), in (0, 1); a unit counts when the
+    /// lower bound of its verified P(GO)'s 95 % Wilson interval is at least this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 0.95, "exclusiveMinimum" = 0, "exclusiveMaximum" = 1))]
+    pub confidence: Option<f64>,
+    /// Terrain draws per unit that the solver judges designs on (default 4096; at least 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 4096, "minimum" = 100))]
+    pub samples: Option<usize>,
+    /// Seed of the draws (default 1). The verification draws use seed + 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 1))]
+    pub seed: Option<u64>,
+    /// Fresh draws per unit that verify the reported design (default 16384; at least 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 16384, "minimum" = 100))]
+    pub verify_samples: Option<usize>,
 }
 
 /// The `reliability` section of a problem file: a chance-constrained optimum

@@ -323,7 +323,9 @@ fn chosen_design(problem: &Problem, settings: &Settings, spec: Option<&OptSpec>)
 /// The metrics analysed (the objective first, then the limited ones and the extras) and their limits.
 fn metrics_and_limits(problem: &Problem, spec: Option<&OptSpec>) -> Result<(Vec<&'static MetricInfo>, Vec<Bounds>)> {
     let file = &problem.file;
-    let objective: &'static MetricInfo = spec.map_or(Metric::TractiveEfficiency.info(), |s| s.objective.metric);
+    // A design-field objective (the payload) moves with no terrain: the efficiency stands in.
+    let objective: &'static MetricInfo =
+        spec.and_then(|s| s.objective.quantity.metric()).unwrap_or(Metric::TractiveEfficiency.info());
     let mut metrics: Vec<&'static MetricInfo> = vec![objective];
     let mut limits: Vec<Bounds> = vec![(None, None)];
     match spec {

@@ -253,7 +253,14 @@ pub fn local_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solv
         terrain: spec.problem.terrain,
         variant: spec.problem.variant,
         slip: spec.objective.slip,
-        metrics: std::iter::once(spec.objective.metric).chain(spec.constraints.iter().map(|c| c.metric)).collect(),
+        // A design-field objective has no sensitivity to differentiate: the constraints only.
+        metrics: spec
+            .objective
+            .quantity
+            .metric()
+            .into_iter()
+            .chain(spec.constraints.iter().map(|c| c.metric))
+            .collect(),
     };
     local(&target, &parameters(&spec.variables))
 }
@@ -266,7 +273,7 @@ pub fn oat_at_optimum(spec: &crate::opt::spec::OptSpec, sol: &crate::opt::solve:
         terrain: spec.problem.terrain,
         variant: spec.problem.variant,
         slip: spec.objective.slip,
-        metrics: vec![spec.objective.metric],
+        metrics: spec.objective.quantity.metric().into_iter().collect(),
     };
     one_at_a_time(&target, &parameters(&spec.variables), &[(None, None)])
 }

@@ -7,7 +7,7 @@ use crate::report::{Doc, Item};
 use crate::table::{limits_text, sig};
 /// The reliability details of a chance-constrained solve.
 pub fn doc(d: &mut Doc, spec: &OptSpec, o: &Outcome) {
-    let obj = spec.objective.metric;
+    let obj = spec.objective.quantity;
     d.paragraph(format!(
         "Chance constraint: every terrain-dependent limit ({}) must hold jointly on at least **{:.1} %** of the peat, \
          the terrain drawn from the `sensitivity` distributions; a draw that buries the idler or sprocket counts as a \
@@ -23,7 +23,7 @@ pub fn doc(d: &mut Doc, spec: &OptSpec, o: &Outcome) {
         } else {
             o.terrain_independent.iter().map(|m| format!("`{m}`")).collect::<Vec<_>>().join(", ")
         },
-        obj.name
+        obj.name()
     ));
     let mut items = Vec::new();
     let verdict = if o.meets_target {
@@ -47,13 +47,13 @@ pub fn doc(d: &mut Doc, spec: &OptSpec, o: &Outcome) {
         (Some(det), Some(c)) => items.push(Item::new(format!(
             "Without the chance constraint (the terrain-dependent limits at the problem's terrain) the optimum is \
              `{}` = {}{}; the reliability costs {}{} of `{}`.\n",
-            obj.name,
+            obj.name(),
             sig(det, 6),
             o.deterministic_achieved
                 .map_or(String::new(), |p| format!(", which holds on {:.2} % of the peat", 100.0 * p)),
             sig(c, 4),
-            if obj.unit == "-" { String::new() } else { format!(" {}", obj.unit) },
-            obj.name
+            if obj.unit() == "-" { String::new() } else { format!(" {}", obj.unit()) },
+            obj.name()
         ))),
         _ => items.push(Item::new("Without the chance constraint the problem has no feasible design.")),
     }

@@ -4,12 +4,12 @@
 //! detail sections (`--full`, `report.md`, the HTML report).
 
 use crate::api::{sensitivity_metrics, Reach, Solution};
-use crate::model::{Bound, Metric, MetricInfo};
+use crate::model::{Bound, Metric};
 use crate::opt::build::{mm_text, Build, BuildReliability, BUILD_TARGET};
 use crate::opt::given::Given;
 use crate::opt::round::{GridPoint, Rounded};
 use crate::opt::solve::{BranchReport, BranchStatus, ConstraintReport, Optimum, Status, VariableReport};
-use crate::opt::spec::OptSpec;
+use crate::opt::spec::{OptSpec, Quantity};
 use crate::opt::warnings::{integers_at_bound, warnings, Warning};
 use crate::report::{design_tables, performance_tables, Cell, Column, Doc, Figure, Item, Table};
 use crate::sensitivity::LocalRow;
@@ -82,7 +82,8 @@ fn whose(sol: &Optimum) -> &'static str {
 }
 
 /// The metric's short symbol for the headline (its name when it has none).
-fn symbol(m: &MetricInfo) -> &'static str {
+fn symbol(q: Quantity) -> &'static str {
+    let Quantity::Metric(m) = q else { return q.name() };
     match m.id {
         Metric::TractiveEfficiency => "η",
         Metric::DrawbarPullKn => "DP",
@@ -108,13 +109,13 @@ fn natural_step(unit: &str) -> (f64, &'static str) {
 /// A change of the objective in words and its unit: efficiency in points (hundredths), other
 /// metrics in their unit.
 fn objective_change(spec: &OptSpec, delta: f64) -> String {
-    let m = spec.objective.metric;
-    if m.id == Metric::TractiveEfficiency {
+    let m = spec.objective.quantity;
+    if m.is(Metric::TractiveEfficiency) {
         format!("{} points", signed(100.0 * delta, 3))
-    } else if m.unit == "-" {
+    } else if m.unit() == "-" {
         signed(delta, 3)
     } else {
-        format!("{} {}", signed(delta, 3), m.unit)
+        format!("{} {}", signed(delta, 3), m.unit())
     }
 }
 
@@ -151,22 +152,22 @@ fn with_unit(v: f64, unit: &str) -> String {
 
 /// "**η 0.7944** (given design 0.7511, +4.33 points): maximise `tractive_efficiency` at slip 0.1".
 fn objective_line(spec: &OptSpec, sol: &Optimum, g: &Given, strong: bool) -> String {
-    let m = spec.objective.metric;
-    let here = format!("{} {}", symbol(m), with_unit(sol.objective, m.unit));
+    let m = spec.objective.quantity;
+    let here = format!("{} {}", symbol(m), with_unit(sol.objective, m.unit()));
     let here = if strong { format!("**{here}**") } else { here };
     let against = match &g.performance {
         Ok(gp) => {
-            let gv = (m.get)(gp);
-            let rel = if gv != 0.0 && m.id != Metric::TractiveEfficiency {
+            let gv = m.value(&g.design, gp);
+            let rel = if gv != 0.0 && !m.is(Metric::TractiveEfficiency) {
                 format!(", {} %", signed(100.0 * (sol.objective - gv) / gv.abs(), 3))
             } else {
                 String::new()
             };
-            format!(" (given design {}, {}{rel})", with_unit(gv, m.unit), objective_change(spec, sol.objective - gv))
+            format!(" (given design {}, {}{rel})", with_unit(gv, m.unit()), objective_change(spec, sol.objective - gv))
         }
         Err(_) => " (the given design cannot be evaluated)".into(),
     };
-    format!("{here}{against}: {} `{}` at slip {}", spec.objective.sense.word(), m.name, num(sol.slip))
+    format!("{here}{against}: {} `{}` at slip {}", spec.objective.sense.word(), m.name(), num(sol.slip))
 }
 
 /// The status in one line: the status, its reason word, and what it rests on or lacks.
@@ -389,7 +390,7 @@ fn warnings_item(whose: &str, w: &[Warning]) -> Item {
 
 /// The rounded design in one line: its objective, what rounding cost, and which grid point it is.
 fn rounded_line(spec: &OptSpec, r: &Rounded) -> String {
-    let m = spec.objective.metric;
+    let m = spec.objective.quantity;
     let steps: Vec<String> =
         spec.variables.iter().filter_map(|v| v.step.map(|s| format!("`{}` {}", v.field.name, num(s)))).collect();
     let which = match r.grid_point {
@@ -423,7 +424,7 @@ fn rounded_line(spec: &OptSpec, r: &Rounded) -> String {
         "rounded to the parts grid (steps, m: {}): {} {} ({} against the continuous optimum); {which}{verified}",
         steps.join(", "),
         symbol(m),
-        with_unit(r.objective, m.unit),
+        with_unit(r.objective, m.unit()),
         // cost = sign × (rounded − continuous) with sign = ±1, so the change is sign × cost.
         objective_change(spec, spec.objective.sense.to_minimise() * r.cost),
     )
@@ -499,7 +500,7 @@ fn binding(spec: &OptSpec, sol: &Optimum) -> Item {
         return Item::new("no limit or bound binds");
     }
     let mut children = Vec::new();
-    let sym = symbol(spec.objective.metric);
+    let sym = symbol(spec.objective.quantity);
     for c in priced {
         let m = c.name.info();
         let (step, label) = natural_step(m.unit);
@@ -621,7 +622,7 @@ fn relaxing(d: &mut Doc, spec: &OptSpec, sol: &Optimum) {
             "{} {label} of `{}` changes `{}` by {}{}",
             if upper { "Raising the upper limit by" } else { "Lowering the lower limit by" },
             c.name,
-            spec.objective.metric.name,
+            spec.objective.quantity.name(),
             sig(dir * step * c.multiplier, 4),
             c.resolve_multiplier.map_or(String::new(), |r| format!(" ({})", sig(dir * step * r, 4))),
         ))
@@ -763,13 +764,30 @@ fn solver(d: &mut Doc, sol: &Optimum, continuous: bool, wall: Option<std::time::
 /// The local sensitivity at the optimum.
 fn local(d: &mut Doc, spec: &OptSpec, sens: &[LocalRow]) {
     let names = sensitivity_metrics(spec);
+    let Some(first) = names.first() else {
+        d.paragraph(format!(
+            "None: the objective `{}` is a design variable itself, and no metric is constrained.",
+            spec.objective.quantity.name()
+        ));
+        return;
+    };
+    let what = match spec.objective.quantity {
+        crate::opt::spec::Quantity::Metric(_) => format!(
+            "Derivative of the objective `{first}`, and the elasticity (x/f)·∂f/∂x of the objective and of each \
+             constrained metric."
+        ),
+        crate::opt::spec::Quantity::Field(f) => format!(
+            "The objective `{}` is a design variable itself (its derivative is 1 along itself, 0 along the others): \
+             derivative of the first constrained metric `{first}`, and the elasticity (x/f)·∂f/∂x of each \
+             constrained metric.",
+            f.name
+        ),
+    };
     d.paragraph(format!(
         "Central differences (one-sided at a bound, marked) with a step of 1e-5 × the variable's box width (terrain: \
-         × its value), checked against a 10× step; integers held. Derivative of the objective `{}`, and the \
-         elasticity (x/f)·∂f/∂x of the objective and of each constrained metric.",
-        names[0]
+         × its value), checked against a 10× step; integers held. {what}"
     ));
-    let mut header = vec!["parameter".to_string(), "value".into(), "difference".into(), format!("∂{}/∂x", names[0])];
+    let mut header = vec!["parameter".to_string(), "value".into(), "difference".into(), format!("∂{first}/∂x")];
     header.extend(names.iter().map(|n| format!("elasticity of `{n}`")));
     let mut t = Table::plain(&header);
     let opt = |x: Option<f64>| x.map_or("–".into(), |v| sig(v, 3));
