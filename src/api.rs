@@ -127,6 +127,7 @@ pub struct Solution {
     rounded: Option<Rounded>,
     build: Option<crate::opt::build::Build>,
     wall: Duration,
+    place: Option<crate::place::PlaceOutcome>,
 }
 
 /// For an infeasible problem, one limit the least-violation design breaks: what it asks, what
@@ -232,6 +233,10 @@ impl Solution {
     pub fn build(&self) -> Option<&crate::opt::build::Build> {
         self.build.as_ref()
     }
+    /// Design for a place: the units, their verified P(GO) and what the place's metrics reach.
+    pub fn place(&self) -> Option<&crate::place::PlaceOutcome> {
+        self.place.as_ref()
+    }
     /// The wall time of the search (not in the JSON, which is deterministic).
     pub fn wall_time(&self) -> Duration {
         self.wall
@@ -240,6 +245,13 @@ impl Solution {
     /// limits that conflict at the least-violation design.
     pub fn infeasibility(&self) -> Option<Error> {
         (self.status() == Status::Infeasible).then(|| {
+            if let Some(pl) = self.place.as_ref().filter(|p| !p.meets_requirement) {
+                return Error::Infeasible(format!(
+                    "no design meets the place's requirement on its verification draws; the largest go_area_share a \
+                     verified design reaches is {}",
+                    pl.largest_share.map_or("0 (no cover set could be verified)".to_string(), |s| format!("{s:.4}"))
+                ));
+            }
             let names: Vec<&str> = self.optimum.conflicts.iter().map(|(n, _)| n.as_str()).collect();
             Error::Infeasible(if names.is_empty() {
                 "no design keeps every limit; the report shows the least-violation design".into()
@@ -298,6 +310,9 @@ pub fn heaviest_carried(problem: &Problem) -> Result<Option<f64>> {
 /// limit (`opts.time_limit_s`, `solver.time_limit_s`) it returns the best design found so far
 /// with [`Status::TimeLimit`].
 pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) -> Result<Solution> {
+    if let Some(place) = crate::place::PlaceProblem::of(&opts.apply(problem.clone()))? {
+        return solve_place(place, progress);
+    }
     let mut spec = OptSpec::from_problem(opts.apply(problem.clone()))?;
     let limit = spec.settings.time_limit_s.map(Duration::from_secs_f64);
     crate::control::watched(progress, limit, |stop| {
@@ -324,7 +339,37 @@ pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) ->
             Status::Infeasible => None,
             _ => Some(crate::opt::build::build(&spec, &optimum, rounded.as_ref())?),
         };
-        Ok(Solution { spec, optimum, given, local, reachable, rounded, build, wall })
+        Ok(Solution { spec, optimum, given, local, reachable, rounded, build, wall, place: None })
+    })
+}
+
+/// [`solve`] of a problem with a `place` section ([`crate::place`]): the place's optimum,
+/// verified on its units.
+fn solve_place(mut place: crate::place::PlaceProblem, progress: &dyn Progress) -> Result<Solution> {
+    let limit = place.spec.settings.time_limit_s.map(Duration::from_secs_f64);
+    crate::control::watched(progress, limit, |stop| {
+        place.spec.stop = stop.clone();
+        let started = Instant::now();
+        progress.begin("place: cover sets solved and verified", None);
+        let solved = place.solve()?;
+        let wall = started.elapsed();
+        if stop.reason() == Some(crate::control::StopReason::Interrupted) {
+            stop.check("the solve")?;
+        }
+        let spec = place.spec.clone();
+        let given = given(&spec);
+        let local = local_at_optimum(&spec, &solved.optimum);
+        Ok(Solution {
+            spec,
+            optimum: solved.optimum,
+            given,
+            local,
+            reachable: Vec::new(),
+            rounded: None,
+            build: None,
+            wall,
+            place: Some(solved.outcome),
+        })
     })
 }
 
@@ -414,6 +459,9 @@ struct SolveOut<'a> {
     /// its verified reliability on the terrain distribution.
     #[serde(skip_serializing_if = "Option::is_none")]
     build: Option<&'a crate::opt::build::Build>,
+    /// Design for a place: the units covered and not, as verified.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    place: Option<&'a crate::place::PlaceOutcome>,
 }
 
 /// The metrics of the local sensitivity: the objective first, then each constrained metric.
@@ -474,6 +522,7 @@ impl Serialize for Solution {
             solver: &sol.stats,
             reliability: sol.reliability.as_ref(),
             build: self.build.as_ref(),
+            place: self.place.as_ref(),
         }
         .serialize(serializer)
     }

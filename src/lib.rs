@@ -30,6 +30,8 @@
 //! - [`raster`]: P(GO) cell by cell on a counter-based stream of draws (rasters, `trackopt.p_go`).
 //! - [`gis`]: terrain units as GIS layers: GeoJSON and WKT polygons, their CRS and area, and the
 //!   GeoJSON written back with P(GO).
+//! - [`place`]: design for a place: the design (or payload) that goes on a share of a
+//!   plantation's units, solved with a chance constraint per covered unit and verified per unit.
 //! - [`mod@sensitivity`]: local, one-at-a-time and global sensitivity around a chosen design.
 //! - [`validate`]: the model against field measurements (the paper's Tables 2–5).
 //! - [`report`]: the text tables shared by the reports (Table 6 layout, performance, scores).
@@ -65,6 +67,7 @@ pub mod map;
 pub mod raster;
 
 pub mod gis;
+pub mod place;
 
 pub mod sensitivity;
 pub mod validate;

@@ -744,6 +744,28 @@ pub struct UnitResult {
     pub most_broken_share: f64,
 }
 
+/// A unit's terrain draws over the common uniforms `u`: the terrains [`unit_result`] judges, in
+/// the same order (`crate::place` judges designs on them).
+pub fn unit_draws(ut: &UnitTerrain, u: &[[f64; 6]]) -> Vec<Terrain> {
+    let prepared: [PreparedTruncatedNormal; 6] = std::array::from_fn(|k| ut.dists[k].prepare());
+    let varying: Vec<TerrainField> = TerrainField::ALL.into_iter().filter(|f| ut.dists[f.index()].sd > 0.0).collect();
+    let mut fixed = ut.mean;
+    for (f, (d, q)) in TerrainField::ALL.into_iter().zip(ut.dists.iter().zip(&prepared)) {
+        if d.sd == 0.0 {
+            *fixed.get_mut(f) = q.inverse_cdf(0.5);
+        }
+    }
+    u.iter()
+        .map(|x| {
+            let mut t = fixed;
+            for &f in &varying {
+                *t.get_mut(f) = prepared[f.index()].inverse_cdf_fast(x[f.index()]);
+            }
+            t
+        })
+        .collect()
+}
+
 /// P(GO) of one unit for a checked design, over the common uniforms `u`.
 pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTerrain, u: &[[f64; 6]]) -> UnitResult {
     let prepared: [PreparedTruncatedNormal; 6] = std::array::from_fn(|k| ut.dists[k].prepare());

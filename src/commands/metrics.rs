@@ -43,6 +43,17 @@ pub fn run(name: Option<&str>, format: Format) -> Result<String> {
                 t.row([format!("`{}`", m.name), m.unit.to_string(), m.equation.to_string(), m.description.to_string()]);
             }
             doc.table(t);
+            if name.is_none() {
+                doc.paragraph(
+                    "With a `place` section (the terrain units a design must go on), `constraints` and `objective` \
+                     may also name the metrics of a place (docs/MODEL.md §5, \"Design for a place\"):",
+                );
+                let mut p = Table::plain(&["metric", "unit", "description"]);
+                for (n, what) in crate::problem::PLACE_METRICS {
+                    p.row([format!("`{n}`"), "-".to_string(), what.to_string()]);
+                }
+                doc.table(p);
+            }
             doc.text(&TextOptions::full())
         }
     })

@@ -109,6 +109,9 @@ pub struct Chance {
     keep_rank: usize,
     /// When set, the row is this deterministic stand-in instead of the quantile.
     pub surrogate: Option<Surrogate>,
+    /// More chance constraints held with this one, the row their largest value: a place's
+    /// covered units (`crate::place`), each its own draws at the same level.
+    pub joined: Vec<Chance>,
 }
 
 /// How the chance-constrained problem is solved at one SAA level.
@@ -393,6 +396,73 @@ pub fn chance(spec: &Formulation) -> Result<Option<Chance>> {
 }
 
 impl ChanceModel {
+    /// The chance model of one terrain unit of a place (`crate::place`): the unit's draws, judged
+    /// by the GO rule of `map` on the full model — the terrain-dependent limits of `spec` (the
+    /// flags of [`terrain_dependence`]; none: `max_sinkage_m` ≤ `default_max_sinkage_m`), and
+    /// `drawbar_pull_kn` ≥ 0; a draw the model refuses, or outside its domain, is a violation.
+    pub fn of_unit(
+        spec: &Formulation,
+        dependent: &[bool],
+        draws: Vec<Terrain>,
+        settings: Settings,
+        default_max_sinkage_m: f64,
+    ) -> ChanceModel {
+        let mut rows = Vec::new();
+        let mut names = Vec::new();
+        for (k, (c, &dep)) in spec.constraints.iter().zip(dependent).enumerate() {
+            if !dep {
+                continue;
+            }
+            names.push(c.metric.name);
+            for (upper, limit) in [(false, c.lower), (true, c.upper)] {
+                if let Some(limit) = limit {
+                    rows.push(ChanceRow { row: Row::of_limit(k, c.metric, upper, limit), sinkage: Sinkage::Other });
+                }
+            }
+        }
+        let extra = |metric: crate::model::Metric, upper: bool, limit: f64| ChanceRow {
+            row: Row { constraint: None, metric: metric.info(), upper, limit, scale: crate::tol::row_scale(limit) },
+            sinkage: Sinkage::Other,
+        };
+        if rows.is_empty() {
+            rows.push(extra(crate::model::Metric::MaxSinkageM, true, default_max_sinkage_m));
+        }
+        rows.push(extra(crate::model::Metric::DrawbarPullKn, false, 0.0));
+        let independent =
+            spec.constraints.iter().zip(dependent).filter(|(_, &d)| !d).map(|(c, _)| c.metric.name).collect();
+        let total = draws.len();
+        let terrains: Vec<Terrain> = draws.into_iter().filter(|t| t.check().is_ok()).collect();
+        let mut model = ChanceModel {
+            settings,
+            rows,
+            dependent: names,
+            independent,
+            distributions: Vec::new(),
+            path: DrawModel::FullModel,
+            inputs: Vec::new(),
+            invalid: total - terrains.len(),
+            terrains,
+            dominators: Vec::new(),
+            variant: spec.problem.variant,
+            slip: spec.objective.slip,
+            needs_main: false,
+            bandwidth: 1e-3,
+        };
+        model.set_bandwidth(spec, settings.saa_level());
+        model
+    }
+
+    /// The chance constraint of this model at a level.
+    pub fn at(self: &Arc<Self>, level: f64) -> Chance {
+        Chance::new(self.clone(), level)
+    }
+
+    /// The smoothed level-quantile of the joint violation at a design (≤ 0: the design holds on
+    /// at least that share of the draws, up to the smoothing).
+    pub fn quantile(self: &Arc<Self>, d: &Design, level: f64) -> f64 {
+        self.at(level).value(d)
+    }
+
     /// Bandwidth: half the spread of the order statistics ±√(N(1 − β)) ranks around the quantile,
     /// at the problem's design (its integers and variables clamped into the box), else the centre.
     fn set_bandwidth(&mut self, spec: &Formulation, level: f64) {
@@ -588,12 +658,22 @@ impl Chance {
                     .collect::<Vec<_>>(),
             )
         });
-        Chance { model, level, kept, keep_rank, surrogate: None }
+        Chance { model, level, kept, keep_rank, surrogate: None, joined: Vec::new() }
+    }
+
+    /// Chance constraints held jointly: the row is the largest of theirs (`None` for none).
+    pub fn all_of(mut chances: Vec<Chance>) -> Option<Chance> {
+        if chances.is_empty() {
+            return None;
+        }
+        let mut first = chances.remove(0);
+        first.joined.extend(chances);
+        Some(first)
     }
 
     /// The chance row itself (no surrogate).
     pub fn exact(&self) -> Chance {
-        Chance { surrogate: None, ..self.clone() }
+        Chance { surrogate: None, joined: self.joined.iter().map(Chance::exact).collect(), ..self.clone() }
     }
 
     /// The same chance constraint whose row is the [`Surrogate`] at design `d` (the quantile of
@@ -601,6 +681,7 @@ impl Chance {
     pub fn surrogate_at(&self, d: &Design) -> Chance {
         let m = &self.model;
         let mut c = self.exact();
+        c.joined = self.joined.iter().map(|j| j.surrogate_at(d)).collect();
         let allowed = m.allowed(self.level);
         if allowed <= 0.0 || m.terrains.is_empty() {
             return c;
@@ -641,7 +722,9 @@ impl Chance {
 
     /// The same chance constraint at another level (the same draws).
     pub fn at_level(&self, level: f64) -> Chance {
-        Chance::new(self.model.clone(), level)
+        let mut c = Chance::new(self.model.clone(), level);
+        c.joined = self.joined.iter().map(|j| j.at_level(level)).collect();
+        c
     }
 
     /// Whether constraint k of the spec is held in probability (not as an ordinary limit).
@@ -657,6 +740,11 @@ impl Chance {
     /// The constraint row g ≤ 0: the smoothed level-quantile of the scaled joint violation h over
     /// the N draws.
     pub fn value(&self, d: &Design) -> f64 {
+        self.joined.iter().map(|j| j.value_one(d)).fold(self.value_one(d), f64::max)
+    }
+
+    /// The row of this chance constraint alone (not its `joined`).
+    fn value_one(&self, d: &Design) -> f64 {
         let m = &self.model;
         let allowed = m.allowed(self.level);
         if allowed <= 0.0 {

@@ -195,6 +195,12 @@ pub enum StatusReason {
     /// `infeasible`: the design keeps the deterministic limits, but the lower confidence bound of
     /// its verified probability is below the chance constraint's target.
     ChanceUnverified,
+    /// `infeasible`: the design keeps the other limits, but on the place's verification draws
+    /// it does not meet the place's requirement (`go_area_share`, `min_unit_p_go`).
+    PlaceUnverified,
+    /// `heuristic_optimal`: optimal for a place's cover set chosen by the units' difficulty
+    /// order; other cover sets of the same area were not searched.
+    PlaceCoverOrder,
 }
 
 /// The evidence behind a status: `certificate` in the JSON.

@@ -312,6 +312,26 @@ pub fn problem_limits(problem: &Problem) -> Result<Vec<Constraint>> {
     }
 }
 
+/// With a `place` section, the place's metrics are not the optimiser's ([`crate::place`] holds
+/// them): they leave `constraints`, and `{"maximize": "go_area_share"}` becomes the efficiency
+/// that breaks its ties. Without one they stay, and are refused naming `place`.
+fn strip_place_metrics(problem: &mut Problem) {
+    if problem.raw.place.is_none() {
+        return;
+    }
+    if let Some(c) = problem.raw.constraints.as_mut() {
+        c.retain(|name, _| !crate::problem::place_metric(name));
+    }
+    if let Some(o) = problem.raw.objective.as_mut() {
+        if o.maximize.as_deref().is_some_and(crate::problem::place_metric)
+            || o.minimize.as_deref().is_some_and(crate::problem::place_metric)
+        {
+            o.maximize = Some("tractive_efficiency".into());
+            o.minimize = None;
+        }
+    }
+}
+
 /// What an objective names: a metric, or a design field that is one of the variables (a
 /// design field held fixed would be a constant).
 fn objective_quantity(file: &Path, key: &str, name: &str, variables: &[Variable], base: &Design) -> Result<Quantity> {
@@ -347,7 +367,8 @@ fn objective_quantity(file: &Path, key: &str, name: &str, variables: &[Variable]
 
 impl OptSpec {
     /// Builds the optimisation problem of a checked problem file. Every error names its field.
-    pub fn from_problem(problem: Problem) -> Result<OptSpec> {
+    pub fn from_problem(mut problem: Problem) -> Result<OptSpec> {
+        strip_place_metrics(&mut problem);
         let file = problem.file.clone();
         let raw = &problem.raw;
         let vars = raw.variables.clone().unwrap_or_default();

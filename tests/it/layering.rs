@@ -126,6 +126,7 @@ const LAYERS: &[&str] = &[
     "map",
     "raster",
     "gis",
+    "place",
     "sensitivity",
     "validate",
     "report",

@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+mod place;
 mod reliability;
 pub mod report;
 

@@ -26,7 +26,14 @@ pub fn doc(solution: &Solution, wall: Option<std::time::Duration>, figures: Vec<
     if let Some(b) = solution.build() {
         d.paragraph(build_line(spec, b));
     }
+    if let Some(p) = solution.place() {
+        super::place::summary(&mut d, spec, p);
+    }
     headline(&mut d, solution);
+    if let Some(p) = solution.place() {
+        d.section("Place");
+        super::place::doc(&mut d, spec, p);
+    }
     d.section("Design (laid out like the paper's Table 6)");
     d.paragraph(
         "`given` is the problem file's own `design` (for the bundled problems, the paper's Table 6), evaluated with \
