@@ -84,7 +84,7 @@ fn main() {
         md.push_str(&format!(
             "| `{name}` | {} `{}` | {:.7} ({}, {}) | {at}/{SEEDS} | {} | {:.1e} | {:.0} ms | {:.0} ms | {} ({:.7}, `{}`) |\n",
             if spec.objective.sense == trackopt::opt::spec::Sense::Maximize { "max" } else { "min" },
-            spec.objective.metric.name,
+            spec.objective.quantity.name(),
             reference.objective,
             reference.road_wheels,
             reference.sprocket_teeth.map_or("–".into(), |z| z.to_string()),

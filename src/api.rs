@@ -348,10 +348,10 @@ pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) ->
 fn solve_place(mut place: crate::place::PlaceProblem, progress: &dyn Progress) -> Result<Solution> {
     let limit = place.spec.settings.time_limit_s.map(Duration::from_secs_f64);
     crate::control::watched(progress, limit, |stop| {
-        place.spec.stop = stop.clone();
+        place.set_stop(stop);
         let started = Instant::now();
-        progress.begin("place: cover sets solved and verified", None);
-        let solved = place.solve()?;
+        progress.begin("place: integer branches of the cover-set solves", None);
+        let solved = place.solve(&|| progress.step())?;
         let wall = started.elapsed();
         if stop.reason() == Some(crate::control::StopReason::Interrupted) {
             stop.check("the solve")?;

@@ -549,7 +549,7 @@ pub struct UnitsLayer {
     pub geojson: Option<GeoLayer>,
 }
 
-/// Whether a units path is a GeoJSON (by its extension).
+/// Whether a units file is GeoJSON (by its extension: `.geojson`, `.json`).
 pub fn is_geojson(path: &Path) -> bool {
     matches!(
         path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(),
@@ -557,8 +557,8 @@ pub fn is_geojson(path: &Path) -> bool {
     )
 }
 
-/// Reads a units file: a GeoJSON (`unit_field` names its units) or a CSV (`crs_flag`: the CRS of its `WKT`
-/// column), the areas from the geometry where `area_ha` is missing.
+/// Reads a units file: a GeoJSON layer (`unit_field` names its units), or a CSV (its `WKT` column, if
+/// any, read as polygons in the CRS `crs_flag`), the areas from the geometry where `area_ha` is missing.
 pub fn read_units_layer(path: &Path, unit_field: Option<&str>, crs_flag: Option<&str>) -> Result<UnitsLayer> {
     if is_geojson(path) {
         if crs_flag.is_some() {

@@ -94,6 +94,8 @@ pub enum Goal {
 #[derive(Clone)]
 pub struct PlaceProblem {
     pub spec: OptSpec,
+    /// The spec without its terrain-dependent limits: the problem of covering no unit.
+    free: OptSpec,
     pub settings: PlaceSettings,
     pub requirement: Requirement,
     pub goal: Goal,
@@ -293,8 +295,11 @@ impl PlaceProblem {
             .collect();
         let verify_u = map::common_uniforms(settings.verify_samples, settings.verify_seed())?;
         let weights = units.iter().map(|u| u.area_ha.unwrap_or(1.0)).collect();
+        let mut free = spec.clone();
+        free.constraints = spec.constraints.iter().zip(&dependent).filter(|(_, &d)| !d).map(|(c, _)| *c).collect();
         Ok(Some(PlaceProblem {
             spec,
+            free,
             settings,
             requirement,
             goal,
@@ -360,10 +365,10 @@ impl PlaceProblem {
     /// Only the covered units whose row is within [`ACTIVE_MARGIN`] of binding at the current
     /// design enter the solve (an active set); after each solve every covered unit's exact row
     /// is checked, and a unit that the design breaks joins the active set for the next solve.
-    fn solve_set(&self, set: &[usize], level: f64, from: &Design, work: &mut Work) -> Result<Optimum> {
+    fn solve_set(&self, set: &[usize], level: f64, from: &Design, run: &mut Run<'_>) -> Result<Optimum> {
         if set.is_empty() {
-            let sol = solve_once(&self.spec, &|| {})?;
-            work.add(&sol);
+            let sol = solve_once(&self.free, run.tick)?;
+            run.add(&sol);
             return Ok(sol);
         }
         let chances: Vec<Chance> = set.iter().map(|&j| self.models[j].at(level)).collect();
@@ -381,8 +386,8 @@ impl PlaceProblem {
         let mut sur = joint(&active).surrogate_at(from);
         let mut here = 0;
         loop {
-            let sol = solve_once(&self.spec.with_chance(Some(sur.clone())), &|| {})?;
-            work.add(&sol);
+            let sol = solve_once(&self.spec.with_chance(Some(sur.clone())), run.tick)?;
+            run.add(&sol);
             here += 1;
             if self.spec.stop.stopped() || sol.status == Status::Infeasible || here >= MAX_SURROGATE_SOLVES {
                 return Ok(sol);
@@ -406,13 +411,17 @@ impl PlaceProblem {
     }
 
     /// Solves a cover set and verifies the design, raising the level while a covered unit's
-    /// verified lower bound falls short (at most [`MAX_ROUNDS`] solves).
-    pub fn cover(&self, set: &[usize], from: &Design, work: &mut Work) -> Result<Cover> {
+    /// verified lower bound falls short (at most [`MAX_ROUNDS`] solves). `None` when no design
+    /// in the box can be evaluated under the covered units' rows.
+    fn cover(&self, set: &[usize], from: &Design, run: &mut Run<'_>) -> Result<Option<Cover>> {
         let mut level = self.first_level();
         let max_level = self.models.first().map_or(1.0, |m| m.settings.max_level());
         let mut rounds = 0;
         loop {
-            let sol = self.solve_set(set, level, from, work)?;
+            let sol = match self.solve_set(set, level, from, run) {
+                Err(Error::Infeasible(_)) => return Ok(None),
+                r => r?,
+            };
             rounds += 1;
             let feasible = sol.status != Status::Infeasible;
             let verified = self.verify("place optimum", &sol.design);
@@ -423,11 +432,31 @@ impl PlaceProblem {
                 .fold(0.0, f64::max);
             let covered = feasible && short <= 0.0;
             if covered || !feasible || rounds >= MAX_ROUNDS || level >= max_level || self.spec.stop.stopped() {
-                return Ok(Cover { set: set.to_vec(), optimum: sol, verified, covered, level, rounds });
+                return Ok(Some(Cover { set: set.to_vec(), optimum: sol, verified, covered, level, rounds }));
             }
             let se = (level * (1.0 - level) / self.settings.verify_samples as f64).sqrt();
             level = (level + short + 2.0 * se).min(max_level);
         }
+    }
+}
+
+/// A place solve's work so far, and its progress callback.
+pub struct Run<'a> {
+    work: Work,
+    tick: &'a (dyn Fn() + Sync),
+}
+
+impl Run<'_> {
+    fn add(&mut self, o: &Optimum) {
+        self.work.add(o);
+    }
+}
+
+/// Stops a place solve: the stop of both of its specs.
+impl PlaceProblem {
+    pub fn set_stop(&mut self, stop: &crate::control::Stop) {
+        self.spec.stop = stop.clone();
+        self.free.stop = stop.clone();
     }
 }
 
@@ -596,19 +625,18 @@ impl PlaceProblem {
 
     /// The largest prefix of `order` that a verified design covers, by bisection over its
     /// length (covering a prefix covers every shorter one), with that cover.
-    fn largest_cover(&self, order: &[usize], from: &Design, work: &mut Work) -> Result<Option<Cover>> {
+    fn largest_cover(&self, order: &[usize], from: &Design, run: &mut Run<'_>) -> Result<Option<Cover>> {
         let (mut lo, mut hi) = (0usize, order.len());
         let mut best: Option<Cover> = None;
         while lo <= hi {
             let mid = (lo + hi) / 2;
-            let c = self.cover(&order[..mid], from, work)?;
-            if c.covered {
-                lo = mid + 1;
-                best = Some(c);
-            } else if mid == 0 {
-                break;
-            } else {
-                hi = mid - 1;
+            match self.cover(&order[..mid], from, run)? {
+                Some(c) if c.covered => {
+                    lo = mid + 1;
+                    best = Some(c);
+                }
+                _ if mid == 0 => break,
+                _ => hi = mid - 1,
             }
             if self.spec.stop.stopped() {
                 break;
@@ -617,42 +645,78 @@ impl PlaceProblem {
         Ok(best)
     }
 
-    /// Solves the place (module documentation).
-    pub fn solve(&self) -> Result<PlaceSolve> {
-        let mut work = Work::default();
-        let det = solve_once(&self.spec, &|| {})?;
-        work.add(&det);
+    /// The deterministic optimum as a cover of no unit.
+    fn no_cover(&self, det: &Optimum) -> Cover {
+        Cover {
+            set: Vec::new(),
+            optimum: det.clone(),
+            verified: self.verify("deterministic optimum", &det.design),
+            covered: true,
+            level: self.first_level(),
+            rounds: 0,
+        }
+    }
+
+    /// Solves the place (module documentation), calling `tick` once per integer branch each
+    /// pipeline run decides.
+    pub fn solve(&self, tick: &(dyn Fn() + Sync)) -> Result<PlaceSolve> {
+        let mut run = Run { work: Work::default(), tick };
+        // The deterministic optimum (the terrain-dependent limits at the problem's terrain): the
+        // first surrogates' design, and a design to compare. `None` when no design in the box
+        // can be evaluated there.
+        let det = match solve_once(&self.spec, run.tick) {
+            Err(Error::Infeasible(_)) => None,
+            r => Some(r?),
+        };
+        if let Some(d) = &det {
+            run.add(d);
+        }
         let given = self.spec.problem.design.with_sprocket_resolved();
-        let start = if det.status == Status::Infeasible { given } else { det.design };
+        let start = det.as_ref().filter(|d| d.status != Status::Infeasible).map_or(given, |d| d.design);
         let order = self.difficulty_order(&start);
         let wanted = match (self.goal, self.requirement) {
             (Goal::MaxAreaShare, _) => order.len(),
             (_, Requirement::AreaShare(s)) => self.prefix_for(&order, s),
             (_, Requirement::MinUnit(_)) => order.len(),
         };
-        let mut cover = self.cover(&order[..wanted], &start, &mut work)?;
+        let first = self.cover(&order[..wanted], &start, &mut run)?;
         let mut largest = None;
-        if !cover.covered || !self.meets(&cover.verified) {
-            if let Some(best) = self.largest_cover(&order, &start, &mut work)? {
-                largest = Some(best.verified.go_area_share);
-                if self.goal == Goal::MaxAreaShare {
-                    cover = best;
+        let cover =
+            match first {
+                Some(c) if c.covered && (self.goal == Goal::MaxAreaShare || self.meets(&c.verified)) => c,
+                first => {
+                    // The requirement is not reached: the largest share a verified design reaches
+                    // (for `maximize go_area_share`, the answer itself).
+                    let best = self.largest_cover(&order, &start, &mut run)?;
+                    largest = best.as_ref().map(|b| b.verified.go_area_share);
+                    // Reported: the design of the largest verified share, else the requirement's
+                    // own (least-violation) attempt.
+                    match (best, first) {
+                        (Some(b), _) => b,
+                        (None, Some(c)) => c,
+                        (None, None) => match &det {
+                            Some(det) => self.no_cover(det),
+                            None => return Err(Error::Infeasible(
+                                "no design in the box can be evaluated, on the problem's terrain or under any cover \
+                                 set of the place's units"
+                                    .into(),
+                            )),
+                        },
+                    }
                 }
-            }
-        }
+            };
         let meets = cover.covered && (self.goal == Goal::MaxAreaShare || self.meets(&cover.verified));
         let mut optimum = cover.optimum.clone();
         self.set_status(&mut optimum, meets, &cover);
         let next_unit = if meets && cover.set.len() < order.len() && !self.spec.stop.stopped() {
             let j = order[cover.set.len()];
-            let c = self.cover(&order[..=cover.set.len()], &optimum.design, &mut work)?;
-            let ok = c.covered;
+            let c = self.cover(&order[..=cover.set.len()], &optimum.design, &mut run)?.filter(|c| c.covered);
             Some(NextUnit {
                 unit: self.units[j].unit.clone(),
                 area_ha: self.units[j].area_ha,
-                objective: ok.then_some(c.optimum.objective),
+                objective: c.as_ref().map(|c| c.optimum.objective),
                 // The objective given up (≥ 0 when covering the unit costs).
-                cost: ok.then(|| {
+                cost: c.as_ref().map(|c| {
                     let d = optimum.objective - c.optimum.objective;
                     if self.spec.objective.sense == Sense::Maximize {
                         d
@@ -660,21 +724,21 @@ impl PlaceProblem {
                         -d
                     }
                 }),
-                go_area_share: ok.then_some(c.verified.go_area_share),
+                go_area_share: c.as_ref().map(|c| c.verified.go_area_share),
             })
         } else {
             None
         };
-        let det_obj = (det.status != Status::Infeasible).then_some(det.objective);
+        let det_feasible = det.as_ref().filter(|d| d.status != Status::Infeasible);
         let given_obj = crate::opt::given::given(&self.spec)
             .performance
             .ok()
             .map(|p| self.spec.objective.quantity.value(&given, &p));
-        let compared = vec![
-            self.compared("place optimum", &optimum.design, Some(optimum.objective)),
-            self.compared("deterministic optimum", &det.design, det_obj),
-            self.compared("given design", &given, given_obj),
-        ];
+        let mut compared = vec![self.compared("place optimum", &optimum.design, Some(optimum.objective))];
+        if let Some(d) = det_feasible {
+            compared.push(self.compared("deterministic optimum", &d.design, Some(d.objective)));
+        }
+        compared.push(self.compared("given design", &given, given_obj));
         let in_set: Vec<bool> = (0..self.units.len()).map(|j| cover.set.contains(&j)).collect();
         let units = cover
             .verified
@@ -717,7 +781,7 @@ impl PlaceProblem {
             rounds: cover.rounds,
             next_unit,
             compared,
-            work,
+            work: run.work,
         };
         Ok(PlaceSolve { optimum, outcome })
     }

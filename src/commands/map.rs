@@ -58,10 +58,6 @@ fn out_kind(path: &Path) -> OutKind {
     }
 }
 
-/// Whether a units file is GeoJSON (by its extension: `.geojson`, `.json`).
-
-/// Reads a units file: a GeoJSON layer, or a CSV (its `WKT` column, if any, read as polygons).
-
 /// One design's results.
 #[derive(Clone, Debug)]
 pub struct Layer {
@@ -236,8 +232,6 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
         confidence,
     })
 }
-
-/// The units' terrains; for a GeoJSON, an error names the feature.
 
 /// Computes the map (every input checked first).
 pub fn compute(problem: &Problem, opts: &MapOptions) -> Result<MapData> {

@@ -17,6 +17,8 @@ use crate::problem::{reliability_settings as settings, ReliabilitySettings as Se
 use crate::sweep::SlipPoint;
 use crate::uncertainty::TerrainDist;
 
+mod unit;
+
 /// Scaled violation of a draw the full model refuses.
 const REFUSED_H: f64 = 1.0e3;
 
@@ -284,11 +286,18 @@ pub fn terrain_dependence(spec: &Formulation) -> Vec<bool> {
         Some(r) => vec![Some(r.lower), Some(mid(r.lower, r.upper)), Some(r.upper)],
         None => vec![None],
     };
-    let t0 = spec.problem.terrain;
+    // The problem's terrain, and a stiffer and stronger one (every field × 1.5, within the
+    // model's domain) where a heavy design the problem's terrain buries still evaluates.
+    let t_p = spec.problem.terrain;
+    let mut t_s = t_p;
+    for field in TerrainField::ALL {
+        *t_s.get_mut(field) *= 1.5;
+    }
+    let bases: Vec<Terrain> = std::iter::once(t_p).chain(t_s.check().is_ok().then_some(t_s)).collect();
     let (variant, slip) = (spec.problem.variant, spec.objective.slip);
     let mut dependent = vec![false; spec.constraints.len()];
     for x in &points {
-        for (i, &n) in wheels.iter().enumerate() {
+        for ((i, &n), t0) in wheels.iter().enumerate().flat_map(|w| bases.iter().map(move |t| (w, *t))) {
             let z = teeth[i.min(teeth.len() - 1)];
             let d = design_at(spec, x, n, z);
             if d.check().is_err() {
@@ -396,73 +405,6 @@ pub fn chance(spec: &Formulation) -> Result<Option<Chance>> {
 }
 
 impl ChanceModel {
-    /// The chance model of one terrain unit of a place (`crate::place`): the unit's draws, judged
-    /// by the GO rule of `map` on the full model — the terrain-dependent limits of `spec` (the
-    /// flags of [`terrain_dependence`]; none: `max_sinkage_m` ≤ `default_max_sinkage_m`), and
-    /// `drawbar_pull_kn` ≥ 0; a draw the model refuses, or outside its domain, is a violation.
-    pub fn of_unit(
-        spec: &Formulation,
-        dependent: &[bool],
-        draws: Vec<Terrain>,
-        settings: Settings,
-        default_max_sinkage_m: f64,
-    ) -> ChanceModel {
-        let mut rows = Vec::new();
-        let mut names = Vec::new();
-        for (k, (c, &dep)) in spec.constraints.iter().zip(dependent).enumerate() {
-            if !dep {
-                continue;
-            }
-            names.push(c.metric.name);
-            for (upper, limit) in [(false, c.lower), (true, c.upper)] {
-                if let Some(limit) = limit {
-                    rows.push(ChanceRow { row: Row::of_limit(k, c.metric, upper, limit), sinkage: Sinkage::Other });
-                }
-            }
-        }
-        let extra = |metric: crate::model::Metric, upper: bool, limit: f64| ChanceRow {
-            row: Row { constraint: None, metric: metric.info(), upper, limit, scale: crate::tol::row_scale(limit) },
-            sinkage: Sinkage::Other,
-        };
-        if rows.is_empty() {
-            rows.push(extra(crate::model::Metric::MaxSinkageM, true, default_max_sinkage_m));
-        }
-        rows.push(extra(crate::model::Metric::DrawbarPullKn, false, 0.0));
-        let independent =
-            spec.constraints.iter().zip(dependent).filter(|(_, &d)| !d).map(|(c, _)| c.metric.name).collect();
-        let total = draws.len();
-        let terrains: Vec<Terrain> = draws.into_iter().filter(|t| t.check().is_ok()).collect();
-        let mut model = ChanceModel {
-            settings,
-            rows,
-            dependent: names,
-            independent,
-            distributions: Vec::new(),
-            path: DrawModel::FullModel,
-            inputs: Vec::new(),
-            invalid: total - terrains.len(),
-            terrains,
-            dominators: Vec::new(),
-            variant: spec.problem.variant,
-            slip: spec.objective.slip,
-            needs_main: false,
-            bandwidth: 1e-3,
-        };
-        model.set_bandwidth(spec, settings.saa_level());
-        model
-    }
-
-    /// The chance constraint of this model at a level.
-    pub fn at(self: &Arc<Self>, level: f64) -> Chance {
-        Chance::new(self.clone(), level)
-    }
-
-    /// The smoothed level-quantile of the joint violation at a design (≤ 0: the design holds on
-    /// at least that share of the draws, up to the smoothing).
-    pub fn quantile(self: &Arc<Self>, d: &Design, level: f64) -> f64 {
-        self.at(level).value(d)
-    }
-
     /// Bandwidth: half the spread of the order statistics ±√(N(1 − β)) ranks around the quantile,
     /// at the problem's design (its integers and variables clamped into the box), else the centre.
     fn set_bandwidth(&mut self, spec: &Formulation, level: f64) {
@@ -741,6 +683,11 @@ impl Chance {
     /// the N draws.
     pub fn value(&self, d: &Design) -> f64 {
         self.joined.iter().map(|j| j.value_one(d)).fold(self.value_one(d), f64::max)
+    }
+
+    /// The row of this chance constraint, then of each of its `joined`: the rows the SQP sees.
+    pub fn values(&self, d: &Design) -> Vec<f64> {
+        std::iter::once(self).chain(&self.joined).map(|c| c.value_one(d)).collect()
     }
 
     /// The row of this chance constraint alone (not its `joined`).

@@ -196,7 +196,8 @@ impl NlpProblem for Evaluator<'_> {
         self.lower.len()
     }
     fn num_constraints(&self) -> usize {
-        self.rows.len() + usize::from(self.spec.chance.is_some())
+        // One row per chance constraint: a place's covered units are each their own row.
+        self.rows.len() + self.spec.chance.as_ref().map_or(0, |c| 1 + c.joined.len())
     }
     fn stop_requested(&self) -> bool {
         self.spec.stop.stopped()
@@ -207,7 +208,10 @@ impl NlpProblem for Evaluator<'_> {
             *gi = r.value(&p);
         }
         if self.spec.chance.is_some() {
-            g[self.rows.len()] = self.chance_row(x);
+            let d = self.design(x);
+            for (gi, v) in g[self.rows.len()..].iter_mut().zip(self.spec.chance.iter().flat_map(|c| c.values(&d))) {
+                *gi = v;
+            }
         }
         Some(self.sign * self.objective(&self.design(x), &p) / self.fscale)
     }

@@ -22,6 +22,7 @@ mod html;
 mod layering;
 mod map;
 mod paper_numbers;
+mod place;
 mod plots;
 mod properties;
 mod raster;

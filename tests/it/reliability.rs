@@ -108,7 +108,7 @@ fn check_against_brute_force(v: &Value, var: &str, lo: f64, hi: f64) {
         let pr = &spec.problem;
         // None where the model refuses the design at the problem's terrain (the solver cannot use it).
         let (perf, _) = spec.objective.slip.evaluate(&d, &pr.terrain, pr.variant).ok()?;
-        Some(sign * (spec.objective.metric.get)(&perf))
+        Some(sign * spec.objective.quantity.value(&d, &perf))
     };
     let f_s = obj_at(x_s).unwrap();
     let step = (hi - lo) / 160.0;

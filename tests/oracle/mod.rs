@@ -46,7 +46,7 @@ fn at(ev: &Evaluator<'_>, spec: &OptSpec, u: &[f64]) -> Option<(f64, f64)> {
 fn objective(ev: &Evaluator<'_>, spec: &OptSpec, u: &[f64]) -> f64 {
     let x: Vec<f64> =
         spec.variables.iter().zip(u).map(|(v, &ui)| v.lower + ui.clamp(0.0, 1.0) * (v.upper - v.lower)).collect();
-    ev.objective(&ev.performance(&x).expect("evaluated before"))
+    ev.objective(&ev.design(&x), &ev.performance(&x).expect("evaluated before"))
 }
 
 /// The best feasible point of one branch: (objective in own units, scaled minimised value).

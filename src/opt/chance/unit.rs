@@ -1,0 +1,77 @@
+//! The chance model of one terrain unit of a place ([`crate::place`]): the unit's draws judged
+//! by `map`'s GO rule on the full model.
+
+use std::sync::Arc;
+
+use super::{Chance, ChanceModel, ChanceRow, DrawModel, Settings, Sinkage};
+use crate::model::{Design, Terrain};
+use crate::opt::formulation::{Formulation, Row};
+
+impl ChanceModel {
+    /// The chance model of one terrain unit of a place (`crate::place`): the unit's draws, judged
+    /// by the GO rule of `map` on the full model — the terrain-dependent limits of `spec` (the
+    /// flags of [`terrain_dependence`]; none: `max_sinkage_m` ≤ `default_max_sinkage_m`), and
+    /// `drawbar_pull_kn` ≥ 0; a draw the model refuses, or outside its domain, is a violation.
+    pub fn of_unit(
+        spec: &Formulation,
+        dependent: &[bool],
+        draws: Vec<Terrain>,
+        settings: Settings,
+        default_max_sinkage_m: f64,
+    ) -> ChanceModel {
+        let mut rows = Vec::new();
+        let mut names = Vec::new();
+        for (k, (c, &dep)) in spec.constraints.iter().zip(dependent).enumerate() {
+            if !dep {
+                continue;
+            }
+            names.push(c.metric.name);
+            for (upper, limit) in [(false, c.lower), (true, c.upper)] {
+                if let Some(limit) = limit {
+                    rows.push(ChanceRow { row: Row::of_limit(k, c.metric, upper, limit), sinkage: Sinkage::Other });
+                }
+            }
+        }
+        let extra = |metric: crate::model::Metric, upper: bool, limit: f64| ChanceRow {
+            row: Row { constraint: None, metric: metric.info(), upper, limit, scale: crate::tol::row_scale(limit) },
+            sinkage: Sinkage::Other,
+        };
+        if rows.is_empty() {
+            rows.push(extra(crate::model::Metric::MaxSinkageM, true, default_max_sinkage_m));
+        }
+        rows.push(extra(crate::model::Metric::DrawbarPullKn, false, 0.0));
+        let independent =
+            spec.constraints.iter().zip(dependent).filter(|(_, &d)| !d).map(|(c, _)| c.metric.name).collect();
+        let total = draws.len();
+        let terrains: Vec<Terrain> = draws.into_iter().filter(|t| t.check().is_ok()).collect();
+        let mut model = ChanceModel {
+            settings,
+            rows,
+            dependent: names,
+            independent,
+            distributions: Vec::new(),
+            path: DrawModel::FullModel,
+            inputs: Vec::new(),
+            invalid: total - terrains.len(),
+            terrains,
+            dominators: Vec::new(),
+            variant: spec.problem.variant,
+            slip: spec.objective.slip,
+            needs_main: false,
+            bandwidth: 1e-3,
+        };
+        model.set_bandwidth(spec, settings.saa_level());
+        model
+    }
+
+    /// The chance constraint of this model at a level.
+    pub fn at(self: &Arc<Self>, level: f64) -> Chance {
+        Chance::new(self.clone(), level)
+    }
+
+    /// The smoothed level-quantile of the joint violation at a design (≤ 0: the design holds on
+    /// at least that share of the draws, up to the smoothing).
+    pub fn quantile(self: &Arc<Self>, d: &Design, level: f64) -> f64 {
+        self.at(level).value(d)
+    }
+}
