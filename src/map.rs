@@ -535,9 +535,7 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
     #[derive(Clone, Copy)]
     enum Col {
         Unit,
-        Area,
-        Mean(TerrainField),
-        Sd(TerrainField),
+        Value(UnitColumn),
         Text,
         /// Passed through to the output.
         Extra,
@@ -546,13 +544,11 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
     for h in &header {
         let c = match h.as_str() {
             "unit" => Col::Unit,
-            "area_ha" => Col::Area,
             "note" | "notes" | "comment" => Col::Text,
-            other => match TerrainField::by_column(other) {
-                Some((f, false)) => Col::Mean(f),
-                Some((f, true)) => Col::Sd(f),
+            other => match UnitColumn::of(other) {
+                Some(v) => Col::Value(v),
                 // One or two letters from a terrain field: a typo, not a column to pass through.
-                _ => match near_miss(other) {
+                None => match near_miss(other) {
                     Some(known) => {
                         return Err(err(
                             Some(csv.header_line()),
@@ -610,7 +606,7 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
                 Col::Unit => u.unit = cell.to_string(),
                 Col::Text => {}
                 Col::Extra => u.extra.push((header[k].clone(), cell.to_string())),
-                Col::Area => {
+                Col::Value(UnitColumn::Area) => {
                     let v = number()?.ok_or_else(|| {
                         err(
                             Some(line),
@@ -618,30 +614,11 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
                             "empty cell: give every unit an area (or leave the column out)".into(),
                         )
                     })?;
-                    if v <= 0.0 {
-                        return Err(err(Some(line), Some(name), format!("area_ha = {v} must be above 0")));
-                    }
-                    u.area_ha = Some(v);
+                    u.set(UnitColumn::Area, name, v).map_err(|m| err(Some(line), Some(name), m))?;
                 }
-                Col::Mean(f) => {
+                Col::Value(c) => {
                     if let Some(v) = number()? {
-                        let r = f.range();
-                        if !r.contains(v) {
-                            return Err(err(
-                                Some(line),
-                                Some(name),
-                                format!("{name} = {v} is outside the allowed range {r}"),
-                            ));
-                        }
-                        u.mean[f.index()] = Some(v);
-                    }
-                }
-                Col::Sd(f) => {
-                    if let Some(v) = number()? {
-                        if v < 0.0 {
-                            return Err(err(Some(line), Some(name), format!("{name} = {v} must not be negative")));
-                        }
-                        u.sd[f.index()] = Some(v);
+                        u.set(c, name, v).map_err(|m| err(Some(line), Some(name), m))?;
                     }
                 }
             }
@@ -659,6 +636,60 @@ pub fn parse_units(text: &str, file: &Path) -> Result<Vec<UnitSpec>> {
         return Err(err(None, None, "no terrain units (a header and at least one row)".into()));
     }
     Ok(units)
+}
+
+/// A column of a units file that holds a number of the unit: `area_ha`, a terrain field's mean
+/// (`FIELD`) or its standard deviation (`FIELD_sd`). The same in a units CSV, a GeoJSON's
+/// properties and a frame's columns (`trackopt.map_units`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnitColumn {
+    Area,
+    Mean(TerrainField),
+    Sd(TerrainField),
+}
+
+impl UnitColumn {
+    /// The column of a name, or `None` for any other name.
+    pub fn of(name: &str) -> Option<UnitColumn> {
+        if name == "area_ha" {
+            return Some(UnitColumn::Area);
+        }
+        match TerrainField::by_column(name) {
+            Some((f, false)) => Some(UnitColumn::Mean(f)),
+            Some((f, true)) => Some(UnitColumn::Sd(f)),
+            None => None,
+        }
+    }
+}
+
+impl UnitSpec {
+    /// Checks a finite value of column `c` (named `name`) and stores it: an area above 0, a mean
+    /// in its field's accepted range, an SD not negative. The error is the message of a units
+    /// file's cell (without its row and column).
+    pub fn set(&mut self, c: UnitColumn, name: &str, v: f64) -> std::result::Result<(), String> {
+        match c {
+            UnitColumn::Area => {
+                if v <= 0.0 {
+                    return Err(format!("area_ha = {v} must be above 0"));
+                }
+                self.area_ha = Some(v);
+            }
+            UnitColumn::Mean(f) => {
+                let r = f.range();
+                if !r.contains(v) {
+                    return Err(format!("{name} = {v} is outside the allowed range {r}"));
+                }
+                self.mean[f.index()] = Some(v);
+            }
+            UnitColumn::Sd(f) => {
+                if v < 0.0 {
+                    return Err(format!("{name} = {v} must not be negative"));
+                }
+                self.sd[f.index()] = Some(v);
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Whether a column or property name is one letter or two away from a terrain field or its
@@ -832,19 +863,36 @@ pub struct Summary {
     pub reach: [Reach; 2],
 }
 
+/// The plantation's shares of a design's units ([`Summary`]'s fields of the same names).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct UnitShares {
+    pub area_go_share: Option<f64>,
+    pub area_go_share_low: Option<f64>,
+    pub area_mean_p_go: Option<f64>,
+}
+
+/// The area-weighted shares of units with P(GO) (and its interval's lower bound) ≥ `confidence`,
+/// and the area-weighted mean P(GO); units without `area_ha` weigh 1; all `None` without units.
+pub fn unit_shares(units: &[UnitResult], confidence: f64) -> UnitShares {
+    if units.is_empty() {
+        return UnitShares { area_go_share: None, area_go_share_low: None, area_mean_p_go: None };
+    }
+    let w = |u: &UnitResult| u.area_ha.unwrap_or(1.0);
+    let total: f64 = units.iter().map(w).sum();
+    let ok: f64 = units.iter().filter(|u| u.p_go >= confidence).map(w).sum();
+    let low: f64 = units.iter().filter(|u| u.p_go_low >= confidence).map(w).sum();
+    let mean: f64 = units.iter().map(|u| w(u) * u.p_go).sum();
+    UnitShares {
+        area_go_share: Some(ok / total),
+        area_go_share_low: Some(low / total),
+        area_mean_p_go: Some(mean / total),
+    }
+}
+
 /// The summary of a map and its units.
 pub fn summary(cells: &[MapCell], units: &[UnitResult], confidence: f64, x: &Axis, y: &Axis) -> Summary {
     let go = cells.iter().filter(|c| c.go).count();
-    let (area_go_share, area_go_share_low, area_mean_p_go) = if units.is_empty() {
-        (None, None, None)
-    } else {
-        let w = |u: &UnitResult| u.area_ha.unwrap_or(1.0);
-        let total: f64 = units.iter().map(w).sum();
-        let ok: f64 = units.iter().filter(|u| u.p_go >= confidence).map(w).sum();
-        let low: f64 = units.iter().filter(|u| u.p_go_low >= confidence).map(w).sum();
-        let mean: f64 = units.iter().map(|u| w(u) * u.p_go).sum();
-        (Some(ok / total), Some(low / total), Some(mean / total))
-    };
+    let UnitShares { area_go_share, area_go_share_low, area_mean_p_go } = unit_shares(units, confidence);
     Summary {
         go_share: if cells.is_empty() { 0.0 } else { go as f64 / cells.len() as f64 },
         area_go_share,

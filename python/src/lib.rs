@@ -973,6 +973,211 @@ fn p_go_columns<'py>(
     Ok((PyArray1::from_vec(py, p_go), low))
 }
 
+/// The name a frame goes by in the messages of `map_units`.
+const FRAME_NAME: &str = "units";
+
+/// Model evaluations per stop check of `map_units` (units × samples): about a tenth of a second
+/// on two cores, so that Ctrl-C stops it promptly.
+const UNITS_CHUNK_EVALUATIONS: usize = 1 << 18;
+
+/// An error of `map_units`' frame as a Python exception: a row's error names its position and
+/// its index label (`units: row 3 (index 'A1'), column cohesion_kpa: …`), `ProblemError.field`
+/// its column; any other error as [`to_py`].
+fn frame_error(e: &Error, index: &Bound<'_, PyAny>) -> PyErr {
+    let Error::Data { row, column, message, .. } = e else { return to_py(e) };
+    let label = |r: usize| {
+        index
+            .get_item(r)
+            .and_then(|l| l.repr())
+            .map(|s| excerpt(&s.to_string_lossy()))
+            .unwrap_or_else(|_| "?".to_string())
+    };
+    let place = match (row, column) {
+        (Some(r), Some(c)) => format!("row {r} (index {}), column {c}", label(*r)),
+        (Some(r), None) => format!("row {r} (index {})", label(*r)),
+        (None, Some(c)) => format!("column {c}"),
+        (None, None) => "-".to_string(),
+    };
+    let err = Error::Argument(format!("{FRAME_NAME}: {place}: {message}"));
+    match column {
+        Some(c) => to_py_at(&err, c),
+        None => to_py(&err),
+    }
+}
+
+/// One cell of an object column of a frame.
+fn frame_cell(obj: &Bound<'_, PyAny>) -> PyResult<trackopt::gis::Cell> {
+    use trackopt::gis::Cell;
+    if obj.is_none() {
+        return Ok(Cell::Missing);
+    }
+    let type_name = obj.get_type().name()?.to_string();
+    if obj.is_instance_of::<pyo3::types::PyBool>() || type_name == "bool" || type_name == "bool_" {
+        return Ok(Cell::Other("a boolean".into()));
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Ok(Cell::Text(obj.extract()?));
+    }
+    if obj.is_instance_of::<pyo3::types::PyInt>() || (obj.hasattr("__index__")? && obj.hasattr("dtype")?) {
+        let i = obj.call_method0("__index__")?;
+        return Ok(match i.extract::<i64>() {
+            Ok(n) => Cell::Integer(n),
+            Err(_) => Cell::Text(i.str()?.to_string()),
+        });
+    }
+    if type_name == "NAType" || type_name == "NaTType" {
+        return Ok(Cell::Missing);
+    }
+    if obj.is_instance_of::<pyo3::types::PyFloat>() || obj.hasattr("dtype")? {
+        if let Ok(x) = obj.extract::<f64>() {
+            return Ok(if x.is_nan() { Cell::Missing } else { Cell::Number(x) });
+        }
+    }
+    Ok(Cell::Other(format!("a {type_name}")))
+}
+
+/// The results of `map_units`, column by column (the package's `trackopt.map_units` adds them to
+/// the frame) and the plantation's summary.
+type UnitsColumns<'py> = Bound<'py, PyDict>;
+
+/// The native `map_units` (the package's `trackopt.map_units` takes the frame apart): the frame's
+/// column `names` in order (a GeoDataFrame's geometry column left out), each column's values
+/// (`columns`: a float64 array, or an object array), its `index` (for messages), and for a
+/// GeoDataFrame (`geo`) each row's geometry as WKB bytes (None: missing) in CRS `crs` (an
+/// authority string such as `EPSG:32647`, None: the frame has none); for a plain frame, `crs` is
+/// the CRS of its `WKT` column (as `--crs`). The checks and the numbers are `trackopt map
+/// --units`'s ([`trackopt::gis::frame_units`], [`trackopt::map::units`]). The GIL is released
+/// while the units are computed; Ctrl-C stops it (KeyboardInterrupt).
+#[pyfunction]
+#[pyo3(signature = (problem, design, names, columns, index, rows, unit_field, geo, geometry, geometry_column, crs, samples, seed, confidence))]
+#[allow(clippy::too_many_arguments)]
+fn map_units_columns<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    design: Option<&Bound<'py, PyAny>>,
+    names: Vec<String>,
+    columns: Vec<Bound<'py, PyAny>>,
+    index: Bound<'py, PyAny>,
+    rows: usize,
+    unit_field: Option<String>,
+    geo: bool,
+    geometry: Option<Vec<Option<Bound<'py, pyo3::types::PyBytes>>>>,
+    geometry_column: Option<String>,
+    crs: Option<String>,
+    samples: &Bound<'py, PyAny>,
+    seed: &Bound<'py, PyAny>,
+    confidence: f64,
+) -> PyResult<UnitsColumns<'py>> {
+    use trackopt::gis::{self, Cells, Crs, Frame, FrameColumn, FrameShapes};
+    use trackopt::map;
+    let file = Path::new(FRAME_NAME);
+    let samples = whole_arg("samples", Some(samples), map::MAX_SAMPLES as u64)?.unwrap_or(0) as usize;
+    if samples == 0 {
+        return Err(problem_error_at(
+            "samples",
+            format!("samples = 0 is outside the allowed range [1, {}]", map::MAX_SAMPLES),
+        ));
+    }
+    let seed = whole_arg("seed", Some(seed), u64::MAX)?.unwrap_or(map::DEFAULT_SEED);
+    if map::check_confidence(confidence).is_err() {
+        return Err(problem_error_at(
+            "confidence",
+            format!("confidence = {confidence} is outside the allowed range (0, 1]"),
+        ));
+    }
+    let (p, slip) = with_design(problem, design, None)?;
+    let slip = slip.unwrap_or(p.operating.slip);
+    let d = p.design.with_sprocket_resolved();
+    d.check().map_err(|e| to_py(&Error::model(&p.file, e)))?;
+    if names.len() != columns.len() {
+        return Err(PyValueError::new_err("names and columns differ in length"));
+    }
+    let kinds = gis::frame_columns(&names, unit_field.as_deref(), geo, file).map_err(|e| frame_error(&e, &index))?;
+    // The cells of the columns read: float64 arrays as they are, object arrays cell by cell.
+    let arrays: Vec<Option<PyReadonlyArray1<'py, f64>>> = columns
+        .iter()
+        .zip(&kinds)
+        .map(|(c, k)| if *k == FrameColumn::Other { None } else { c.extract::<PyReadonlyArray1<'py, f64>>().ok() })
+        .collect();
+    let mut cells: Vec<Option<Cells>> = Vec::with_capacity(names.len());
+    for ((c, k), a) in columns.iter().zip(&kinds).zip(&arrays) {
+        cells.push(match (k, a) {
+            (FrameColumn::Other, _) => None,
+            (_, Some(a)) => Some(Cells::Numbers(a.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?)),
+            (_, None) => Some(Cells::Objects(c.try_iter()?.map(|o| frame_cell(&o?)).collect::<PyResult<_>>()?)),
+        });
+    }
+    let layer_crs = crs.as_deref().map(Crs::of_name);
+    let shapes = if geo {
+        let g = geometry.as_ref().ok_or_else(|| PyValueError::new_err("a GeoDataFrame needs its geometry"))?;
+        FrameShapes::Geo {
+            wkb: g.iter().map(|b| b.as_ref().map(|b| b.as_bytes())).collect(),
+            column: geometry_column.unwrap_or_else(|| "geometry".into()),
+            crs: layer_crs,
+        }
+    } else {
+        if let Some(c) = &crs {
+            Crs::of_flag(c).map_err(|_| {
+                problem_error_at(
+                    "crs",
+                    format!(
+                        "crs `{}`: give an EPSG code, e.g. EPSG:32647 (UTM 47N) or EPSG:4326 (lon/lat)",
+                        excerpt(c)
+                    ),
+                )
+            })?;
+        }
+        FrameShapes::Table { crs: layer_crs }
+    };
+    let frame = Frame { names, cells, rows, unit_field, shapes };
+    let read = gis::frame_units(&frame, file).map_err(|e| frame_error(&e, &index))?;
+    trackopt::commands::map::check_units(&read.specs, file).map_err(|e| frame_error(&e, &index))?;
+    let dists = trackopt::uncertainty::distributions(&p).map_err(|e| to_py(&e))?;
+    let uts = map::unit_terrains(&read.specs, &p.terrain, &dists, file).map_err(|e| frame_error(&e, &index))?;
+    let rule = map::GoRule::of(&p).map_err(|e| to_py(&e))?;
+    let u = map::common_uniforms(samples, seed).map_err(|e| to_py(&e))?;
+    let md = map::MapDesign { label: "design".into(), slip, design: d };
+    let variant = p.variant;
+    let per_chunk = (UNITS_CHUNK_EVALUATIONS / samples).max(1);
+    let run = run_controlled(py, false, |c| {
+        trackopt::control::watched(c, None, |stop| -> trackopt::error::Result<Vec<map::UnitResult>> {
+            let mut out = Vec::with_capacity(uts.len());
+            for chunk in uts.chunks(per_chunk) {
+                stop.check("the map's terrain units")?;
+                out.extend(map::units(&rule, &md, variant, chunk, &u));
+            }
+            Ok(out)
+        })
+    })?;
+    let results = run.map_err(|e| to_py(&e))?;
+    let out = PyDict::new(py);
+    let col = |f: fn(&map::UnitResult) -> f64| PyArray1::from_vec(py, results.iter().map(f).collect());
+    out.set_item(
+        "area_ha",
+        PyArray1::from_vec(py, read.specs.iter().map(|s| s.area_ha.unwrap_or(f64::NAN)).collect()),
+    )?;
+    out.set_item("area_source", read.area_sources.iter().map(|s| s.label()).collect::<Vec<_>>())?;
+    out.set_item("p_go", col(|r| r.p_go))?;
+    out.set_item("p_go_low", col(|r| r.p_go_low))?;
+    out.set_item("p_go_high", col(|r| r.p_go_high))?;
+    out.set_item("go_at_mean", PyArray1::from_vec(py, results.iter().map(|r| r.go_at_mean).collect()))?;
+    out.set_item("most_broken", results.iter().map(|r| r.most_broken).collect::<Vec<_>>())?;
+    out.set_item("most_broken_share", col(|r| r.most_broken_share))?;
+    let shares = map::unit_shares(&results, confidence);
+    let summary = PyDict::new(py);
+    summary.set_item("samples", samples)?;
+    summary.set_item("seed", seed)?;
+    summary.set_item("confidence", confidence)?;
+    summary.set_item("p_go_level", map::P_GO_LEVEL)?;
+    summary.set_item("go_rule", rule.describe().replace('`', ""))?;
+    summary.set_item("slip", slip)?;
+    summary.set_item("area_go_share", shares.area_go_share)?;
+    summary.set_item("area_go_share_low", shares.area_go_share_low)?;
+    summary.set_item("area_mean_p_go", shares.area_mean_p_go)?;
+    out.set_item("summary", summary)?;
+    Ok(out)
+}
+
 /// The design fields `evaluate_many` takes: a list of dicts with `name`, `integer`, and for the
 /// continuous fields of the model's domain `min` and `max`.
 #[pyfunction]
@@ -1012,5 +1217,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(metrics, m)?)?;
     m.add_function(wrap_pyfunction!(design_fields, m)?)?;
     m.add_function(wrap_pyfunction!(p_go_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(map_units_columns, m)?)?;
     Ok(())
 }

@@ -10,7 +10,7 @@ Every function returns what the matching command of the ``trackopt`` binary prin
     trackopt.solve(p)["objective"]["value"]
 
 ``evaluate_many`` evaluates many designs at once into NumPy arrays (in parallel, with the GIL
-released). A problem, design or argument trackopt refuses raises :class:`ProblemError` (a
+released); ``p_go`` and ``map_units`` are ``trackopt map`` on NumPy arrays and on (Geo)DataFrames. A problem, design or argument trackopt refuses raises :class:`ProblemError` (a
 ``ValueError``) with the command line's message. The adapters :mod:`trackopt.pymoo` and
 :mod:`trackopt.openmdao` import their framework only when used.
 """
@@ -35,6 +35,7 @@ __all__ = [
     "design_fields",
     "evaluate",
     "evaluate_many",
+    "map_units",
     "metrics",
     "p_go",
     "presets",
@@ -247,6 +248,148 @@ def p_go(
     if confidence is None:
         return out.reshape(shape)
     return out.reshape(shape), low.reshape(shape)
+
+
+#: The columns :func:`map_units` adds (or replaces), in order.
+MAP_UNITS_COLUMNS = (
+    "area_ha",
+    "area_source",
+    "p_go",
+    "p_go_low",
+    "p_go_high",
+    "go_at_mean",
+    "most_broken",
+    "most_broken_share",
+)
+
+
+def _geo_frame(units: Any) -> bool:
+    """Whether ``units`` is a GeoDataFrame, without importing geopandas (a GeoDataFrame's
+    module is imported already)."""
+    import sys
+
+    gpd = sys.modules.get("geopandas")
+    return gpd is not None and isinstance(units, gpd.GeoDataFrame)
+
+
+def _crs_name(crs: Any) -> Optional[str]:
+    """A GeoDataFrame's CRS as an authority string (``EPSG:32647``, ``OGC:CRS84``), else its
+    name; None without one."""
+    if crs is None:
+        return None
+    try:
+        auth = crs.to_authority()
+    except Exception:  # noqa: BLE001  (a CRS pyproj cannot match to an authority)
+        auth = None
+    if auth is not None:
+        return f"{auth[0]}:{auth[1]}"
+    return str(getattr(crs, "name", crs))
+
+
+def map_units(
+    problem: ProblemLike,
+    design: DesignArg,
+    units: Any,
+    *,
+    samples: int = 4096,
+    seed: int = 1,
+    confidence: float = 0.95,
+    unit_field: Optional[str] = None,
+    crs: Optional[str] = None,
+) -> Any:
+    """P(GO) of a design on each terrain unit of a pandas DataFrame or a geopandas GeoDataFrame:
+    ``trackopt map --units`` on a frame.
+
+    Args:
+        problem: a :class:`Problem`, or a path or dict to read one from (its GO rule, terrain and
+            terrain distributions).
+        design: None (the problem's design), a path or a dict, as for :func:`evaluate`.
+        units: the units, one a row, in the columns of a units CSV (a DataFrame) or the
+            properties of a units GeoJSON (a GeoDataFrame): ``unit`` (the name, text or a
+            number), ``area_ha``, any terrain field ``FIELD`` and its ``FIELD_sd``. NaN or None in
+            a terrain column takes the problem's value (its distribution's SD), as an empty cell
+            does. A GeoDataFrame's Polygon and MultiPolygon geometry is checked as a GeoJSON's and
+            gives ``area_ha`` where it is missing: geodesic on WGS84 for lon/lat, planar for a CRS
+            in metres, as the command computes it. A plain DataFrame's ``WKT`` column is read as a
+            units CSV's. Every other column is kept as it is.
+        samples: draws per unit.
+        seed: the seed of the draws (every unit gets the same common uniforms of
+            ``(samples, seed)``: a unit's result does not depend on the other rows).
+        confidence: the P(GO) a unit needs to count as reliably GO, for the summary in
+            ``result.attrs["trackopt"]`` (the command's ``--confidence``).
+        unit_field: the column that names the units, in place of ``unit`` (``--unit-field``).
+        crs: a plain DataFrame's CRS of its ``WKT`` column (``--crs EPSG:NNNN``); a GeoDataFrame
+            has its own.
+
+    Returns:
+        A new frame of the same kind, index, rows, geometry and CRS, with the columns
+        :data:`MAP_UNITS_COLUMNS` added (or replaced): ``area_ha`` (NaN without one) and
+        ``area_source`` (``area_ha``, ``geodesic WGS84``, ``planar EPSG:…``, ``none``), ``p_go``,
+        ``p_go_low`` and ``p_go_high`` (the 95 % Wilson interval), ``go_at_mean`` (bool),
+        ``most_broken`` (the rule broken on most draws, None if none) and
+        ``most_broken_share``. The numbers are bit for bit what ``trackopt map --units FILE
+        --samples N --seed S`` writes for the same file. ``attrs["trackopt"]`` holds the
+        summary: ``area_go_share``, ``area_go_share_low``, ``area_mean_p_go`` (area-weighted,
+        units without an area weigh 1), ``confidence``, ``samples``, ``seed``, ``go_rule``.
+
+    geopandas is never imported by this function. The units are computed in parallel with the
+    GIL released; Ctrl-C stops the run.
+
+    Raises:
+        ProblemError: what ``trackopt map --units`` refuses, naming the row (its position, from
+            0, and its index label) and the column: no ``unit`` column, a unit without a name or
+            given twice, a non-numeric or infinite value, a value outside its field's range, a
+            column one or two letters from a terrain field, a geometry that is not a valid
+            Polygon or MultiPolygon, no area where the CRS's unit is unknown; ``samples``
+            outside [1, 2^20], ``confidence`` outside (0, 1].
+    """
+    import pandas as pd
+
+    if not isinstance(units, pd.DataFrame):
+        raise TypeError(f"units= takes a pandas DataFrame or a geopandas GeoDataFrame, not {type(units).__name__}")
+    p = _problem(problem)
+    geo = _geo_frame(units)
+    geometry = None
+    geometry_column = None
+    layer_crs = crs
+    frame = units
+    if geo:
+        if crs is not None:
+            raise _refuse("crs= is for a plain DataFrame's WKT column; a GeoDataFrame has its own CRS", "crs")
+        try:
+            geoseries = units.geometry
+        except AttributeError as e:
+            raise _refuse(f"units: the GeoDataFrame has no active geometry column ({e})", "geometry") from None
+        geometry_column = str(geoseries.name)
+        geometry = [None if g is None else bytes(g) for g in geoseries.to_wkb()]
+        layer_crs = _crs_name(units.crs)
+        frame = units.drop(columns=[geoseries.name])
+    names = [str(c) for c in frame.columns]
+    columns = []
+    for k in range(frame.shape[1]):
+        s = frame.iloc[:, k]
+        if pd.api.types.is_numeric_dtype(s.dtype) and not pd.api.types.is_bool_dtype(s.dtype):
+            columns.append(np.ascontiguousarray(s.to_numpy(dtype=np.float64, na_value=np.nan)))
+        else:
+            columns.append(s.to_numpy(dtype=object))
+    field = None if unit_field is None else str(unit_field)
+    if field is not None and field in names:
+        # The names as text, whatever the column's dtype.
+        columns[names.index(field)] = frame.iloc[:, names.index(field)].to_numpy(dtype=object)
+    elif "unit" in names and field is None:
+        columns[names.index("unit")] = frame.iloc[:, names.index("unit")].to_numpy(dtype=object)
+    r = _native.map_units_columns(
+        p, design, names, columns, units.index, len(units), field, geo, geometry, geometry_column,
+        layer_crs, samples, seed, float(confidence),
+    )
+    summary = r.pop("summary")
+    out = units.copy()
+    for name in MAP_UNITS_COLUMNS:
+        values = r[name]
+        dtype = object if name in ("area_source", "most_broken") else None
+        out[name] = pd.Series(values, index=units.index, dtype=dtype)
+    out.attrs["trackopt"] = summary
+    return out
 
 
 def sensitivity(

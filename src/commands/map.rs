@@ -106,59 +106,11 @@ pub fn read_units_layer(path: &Path, unit_field: Option<&str>, crs_flag: Option<
     }
     let crs = crs_flag.map(Crs::of_flag).transpose()?;
     let mut specs = map::read_units(path)?;
-    let data_err = |row: usize, message: String| Error::Data {
-        file: path.to_path_buf(),
-        row: Some(row),
-        column: Some("WKT".into()),
-        message,
-    };
     let has_wkt = specs.first().is_some_and(|u| u.extra.iter().any(|(c, _)| c.eq_ignore_ascii_case("wkt")));
     if crs.is_some() && !has_wkt {
         return Err(Error::Argument(format!("--crs names the CRS of a `WKT` column; {} has none", path.display())));
     }
-    let mut shapes = Vec::with_capacity(specs.len());
-    let mut sources = Vec::with_capacity(specs.len());
-    for u in &mut specs {
-        let cell = u.extra.iter().find(|(c, _)| c.eq_ignore_ascii_case("wkt")).map(|(_, v)| v.trim());
-        let shape = match cell {
-            Some(text) if !text.is_empty() => {
-                let parts = gis::wkt_polygons(text).map_err(|m| data_err(u.line, m))?;
-                Some(gis::check_polygons(&parts, crs.as_ref()).map_err(|m| data_err(u.line, m))?)
-            }
-            _ => None,
-        };
-        let source = match (u.area_ha, &shape, &crs) {
-            (Some(_), _, _) => AreaSource::Given,
-            (None, Some(sh), Some(c)) => match gis::area_ha(sh, c) {
-                Some((a, src)) => {
-                    u.area_ha = Some(a);
-                    src
-                }
-                None => {
-                    return Err(data_err(
-                        u.line,
-                        format!(
-                            "--crs {} is of a unit trackopt cannot tell: give an `area_ha` column, or a CRS in metres or lon/lat",
-                            c.label()
-                        ),
-                    ))
-                }
-            },
-            _ => AreaSource::None,
-        };
-        shapes.push(shape);
-        sources.push(source);
-    }
-    // Areas from the geometry are all or nothing: a row without its polygon would weigh 1 ha.
-    if sources.iter().any(|s| matches!(s, AreaSource::GeodesicWgs84 | AreaSource::Planar { .. })) {
-        if let Some(k) = sources.iter().position(|s| *s == AreaSource::None) {
-            return Err(data_err(
-                specs[k].line,
-                "empty cell: the other rows' areas come from their WKT polygons, so every row needs one (or give an area_ha column)"
-                    .into(),
-            ));
-        }
-    }
+    let (shapes, sources) = gis::wkt_shapes(&mut specs, crs.as_ref(), "--crs", path)?;
     Ok(UnitsLayer { path: path.to_path_buf(), specs, shapes, area_sources: sources, crs, geojson: None })
 }
 
