@@ -1,4 +1,5 @@
-"""P(GO) maps on Dask: a lazy xarray Dataset in, a lazy xarray DataArray out (issue 31).
+"""P(GO) maps on Dask: a lazy xarray Dataset in, a lazy xarray DataArray out; a dask DataFrame
+of terrain units in, the same frame with P(GO) out (issue 31).
 
 Importing this module imports Dask and xarray; ``import trackopt`` alone does not. rioxarray is
 used only when it is installed and the dataset carries a CRS.
@@ -14,6 +15,11 @@ the same values.
 The problem and the design travel to the workers once: their JSON text is one key of the task
 graph (a ``dask.delayed`` of it), a dependency of every block, and each worker process parses it
 into a :class:`trackopt.Problem` once (a small cache keyed by the text's hash).
+
+:func:`map_units` maps :func:`trackopt.map_units` over the partitions of a dask DataFrame (or a
+dask-geopandas GeoDataFrame, when dask_geopandas is installed). Every unit's draws are the
+common uniforms of ``(samples, seed)``, so a unit's result does not depend on the partition it
+is in: the result is :func:`trackopt.map_units` on the computed frame.
 
 Progress: the Dask dashboard (``client.dashboard_link``) shows the blocks as they finish.
 """
@@ -33,7 +39,7 @@ import xarray as xr
 
 import trackopt
 
-__all__ = ["p_go"]
+__all__ = ["map_units", "p_go"]
 
 _CACHE: Dict[str, Tuple[Any, Any]] = {}
 _CACHE_LOCK = threading.Lock()
@@ -178,3 +184,47 @@ def _crs(dataset: "xr.Dataset", first: "xr.DataArray") -> Any:
         if crs is not None:
             return crs
     return None
+
+
+def _units_partition(part: Any, text: str, samples: int, seed: int, confidence: float,
+                     unit_field: Optional[str], crs: Optional[str]) -> Any:
+    """:func:`trackopt.map_units` of one partition (its summary dropped: it is of the partition)."""
+    problem, design = _built(text)
+    out = trackopt.map_units(problem, design, part, samples=samples, seed=seed, confidence=confidence,
+                             unit_field=unit_field, crs=crs)
+    out.attrs.clear()
+    return out
+
+
+def map_units(problem: Any, design: Any, frame: Any, *, samples: int = 4096, seed: int = 1,
+              confidence: float = 0.95, unit_field: Optional[str] = None, crs: Optional[str] = None) -> Any:
+    """P(GO) of a design on each terrain unit of a dask DataFrame, lazily, partition by partition.
+
+    Args:
+        problem: a :class:`trackopt.Problem`, or a path or dict to read one from.
+        design: None (the problem's design), a path to a design or result file, or a dict.
+        frame: a ``dask.dataframe.DataFrame`` of units in the columns :func:`trackopt.map_units`
+            reads, or a ``dask_geopandas.GeoDataFrame`` (when dask_geopandas is installed).
+        samples, seed, confidence, unit_field, crs: as for :func:`trackopt.map_units`.
+
+    Returns:
+        A lazy frame of the same kind with :data:`trackopt.MAP_UNITS_COLUMNS` added (without
+        ``attrs["trackopt"]``: a summary needs every unit; compute it from the result). Computed,
+        it equals :func:`trackopt.map_units` on the computed frame, whatever the partitions.
+
+    Raises:
+        ProblemError: on the client, before any task runs, for a problem, design, argument or
+            column that :func:`trackopt.map_units` refuses (checked on the frame's empty meta).
+            A bad row raises when its partition is computed, naming its index label; a unit
+            name is checked once per partition, not across partitions.
+    """
+    text = payload(problem, design)
+    built = json.loads(text)
+    kwargs = dict(samples=samples, seed=seed, confidence=float(confidence), unit_field=unit_field, crs=crs)
+    # The meta: map_units of the empty meta frame, which checks everything but the rows here.
+    meta = trackopt.map_units(trackopt._problem(problem), built["design"], frame._meta, **kwargs)
+    meta.attrs.clear()
+    shipped = dask.delayed(text, pure=True, name=f"trackopt-payload-{hashlib.sha256(text.encode()).hexdigest()[:16]}")
+    token = dask.base.tokenize(text, kwargs)
+    return frame.map_partitions(_units_partition, shipped, kwargs["samples"], kwargs["seed"], kwargs["confidence"],
+                                unit_field, crs, meta=meta, token=f"trackopt-map-units-{token}")

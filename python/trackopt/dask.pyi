@@ -1,6 +1,6 @@
 """Type stubs of trackopt.dask (docstrings: `help(trackopt.dask.p_go)`)."""
 
-from typing import List
+from typing import Any, List, Optional
 
 import xarray as xr
 
@@ -20,3 +20,14 @@ def p_go(
     samples: int = 4096,
     seed: int = 1,
 ) -> xr.DataArray: ...
+def map_units(
+    problem: ProblemLike,
+    design: DesignArg,
+    frame: Any,
+    *,
+    samples: int = 4096,
+    seed: int = 1,
+    confidence: float = 0.95,
+    unit_field: Optional[str] = None,
+    crs: Optional[str] = None,
+) -> Any: ...
