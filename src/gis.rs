@@ -960,4 +960,114 @@ mod tests {
         assert!(wkt_polygons("POLYGON ((0 0, 1").is_err());
         assert_eq!(wkt_polygons("MultiPolygon (((0 0, 1 0, 1 1, 0 0)),((5 5, 6 5, 6 6, 5 5)))").unwrap().len(), 2);
     }
+
+    /// WKB of a polygon of one ring, little-endian (as shapely writes it).
+    fn wkb_polygon(ring: &[[f64; 2]]) -> Vec<u8> {
+        let mut b = vec![1u8];
+        b.extend(3u32.to_le_bytes());
+        b.extend(1u32.to_le_bytes());
+        b.extend((ring.len() as u32).to_le_bytes());
+        for c in ring {
+            b.extend(c[0].to_le_bytes());
+            b.extend(c[1].to_le_bytes());
+        }
+        b
+    }
+
+    #[test]
+    fn wkb_as_shapely_writes_it() {
+        let ring = [[0.0, 0.0], [100.0, 0.0], [100.0, 100.0], [0.0, 100.0], [0.0, 0.0]];
+        let p = wkb_polygons(&wkb_polygon(&ring)).unwrap();
+        assert_eq!(p, vec![vec![ring.to_vec()]]);
+        // A big-endian point: refused by its type.
+        let mut point = vec![0u8];
+        point.extend(1u32.to_be_bytes());
+        point.extend(1.0f64.to_be_bytes());
+        point.extend(2.0f64.to_be_bytes());
+        assert_eq!(wkb_polygons(&point).unwrap_err(), "a Point: a terrain unit is a Polygon or MultiPolygon");
+        assert!(wkb_polygons(&wkb_polygon(&ring)[..20]).unwrap_err().starts_with("not WKB"));
+    }
+
+    #[test]
+    fn frames_read_as_units_files() {
+        let f = Path::new("units");
+        let names: Vec<String> =
+            ["unit", "area_ha", "cohesion_kpa", "cohesion_kpa_sd", "planted"].map(String::from).into();
+        let area = [2.0, 3.0];
+        let cohesion = [1.5, f64::NAN];
+        let frame = |unit: Vec<Cell>, sd: Vec<Cell>| Frame {
+            names: names.clone(),
+            cells: vec![
+                Some(Cells::Objects(unit)),
+                Some(Cells::Numbers(&area)),
+                Some(Cells::Numbers(&cohesion)),
+                Some(Cells::Objects(sd)),
+                None,
+            ],
+            rows: 2,
+            unit_field: None,
+            shapes: FrameShapes::Table { crs: None },
+        };
+        let ok = frame_units(
+            &frame(vec![Cell::Text("A".into()), Cell::Integer(7)], vec![Cell::Missing, Cell::Text("0.5".into())]),
+            f,
+        )
+        .unwrap();
+        let c = crate::model::TerrainField::CohesionKpa.index();
+        assert_eq!((ok.specs[0].unit.as_str(), ok.specs[1].unit.as_str()), ("A", "7"));
+        assert_eq!((ok.specs[0].mean[c], ok.specs[1].mean[c], ok.specs[1].sd[c]), (Some(1.5), None, Some(0.5)));
+        assert_eq!((ok.specs[1].area_ha, ok.specs[1].line), (Some(3.0), 1));
+        assert_eq!(ok.area_sources, vec![AreaSource::Given, AreaSource::Given]);
+        for (unit, sd, needle) in [
+            (
+                vec![Cell::Text("A".into()), Cell::Text("A".into())],
+                vec![Cell::Missing; 2],
+                "units:row 1, column unit: unit `A` is also on row 0",
+            ),
+            (
+                vec![Cell::Text("A".into()), Cell::Missing],
+                vec![Cell::Missing; 2],
+                "units:row 1, column unit: empty cell",
+            ),
+            (
+                vec![Cell::Text("A".into()), Cell::Text("B".into())],
+                vec![Cell::Missing, Cell::Number(-1.0)],
+                "row 1, column cohesion_kpa_sd: cohesion_kpa_sd = -1 must not be negative",
+            ),
+            (
+                vec![Cell::Text("A".into()), Cell::Text("B".into())],
+                vec![Cell::Missing, Cell::Other("a boolean".into())],
+                "must be a number, not a boolean",
+            ),
+        ] {
+            let e = frame_units(&frame(unit, sd), f).unwrap_err();
+            assert!(e.to_string().contains(needle), "{e}");
+            assert_eq!(e.exit_code(), 2);
+        }
+        let typo: Vec<String> = ["unit", "cohesoin_kpa"].map(String::from).into();
+        assert!(frame_columns(&typo, None, false, f).unwrap_err().to_string().contains("did you mean `cohesion_kpa`"));
+        assert!(frame_columns(&typo[1..], None, false, f).unwrap_err().to_string().contains("missing column `unit`"));
+    }
+
+    #[test]
+    fn a_geo_frame_gets_its_areas_from_its_polygons() {
+        let f = Path::new("units");
+        let square = wkb_polygon(&[[0.0, 0.0], [200.0, 0.0], [200.0, 100.0], [0.0, 100.0], [0.0, 0.0]]);
+        let names = vec!["unit".to_string()];
+        fn frame<'a>(names: &[String], crs: Option<Crs>, wkb: Vec<Option<&'a [u8]>>) -> Frame<'a> {
+            Frame {
+                names: names.to_vec(),
+                cells: vec![Some(Cells::Objects(vec![Cell::Text("A".into())]))],
+                rows: 1,
+                unit_field: None,
+                shapes: FrameShapes::Geo { wkb, column: "geometry".into(), crs },
+            }
+        }
+        let r = frame_units(&frame(&names, Some(Crs::Metres { epsg: 32647 }), vec![Some(&square)]), f).unwrap();
+        assert_eq!((r.specs[0].area_ha, &r.area_sources[0]), (Some(2.0), &AreaSource::Planar { epsg: 32647 }));
+        let e = frame_units(&frame(&names, None, vec![Some(&square)]), f).unwrap_err().to_string();
+        assert!(e.contains("column area_ha: no area_ha, and the frame has no CRS"), "{e}");
+        let e = frame_units(&frame(&names, Some(Crs::Metres { epsg: 32647 }), vec![None]), f).unwrap_err().to_string();
+        assert!(e.contains("row 0, column geometry: no geometry"), "{e}");
+    }
 }

@@ -1,7 +1,7 @@
 """Type stubs of the package trackopt (docstrings: `help(trackopt.evaluate)` and friends)."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -39,6 +39,20 @@ def p_go(
     seed: int = 1,
     index: Optional[npt.ArrayLike] = None,
     confidence: Optional[float] = None,
+) -> Any: ...
+#: The columns map_units adds (or replaces), in order.
+MAP_UNITS_COLUMNS: Tuple[str, ...]
+
+def map_units(
+    problem: ProblemLike,
+    design: DesignArg,
+    units: Any,
+    *,
+    samples: int = 4096,
+    seed: int = 1,
+    confidence: float = 0.95,
+    unit_field: Optional[str] = None,
+    crs: Optional[str] = None,
 ) -> Any: ...
 def sensitivity(
     problem: ProblemLike,

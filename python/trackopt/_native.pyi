@@ -46,6 +46,22 @@ def p_go_columns(
     seed: int,
     confidence: Optional[float] = None,
 ) -> Tuple[npt.NDArray[np.float64], Optional[npt.NDArray[np.float64]]]: ...
+def map_units_columns(
+    problem: Problem,
+    design: DesignArg,
+    names: Sequence[str],
+    columns: Sequence[np.ndarray],
+    index: Any,
+    rows: int,
+    unit_field: Optional[str],
+    geo: bool,
+    geometry: Optional[Sequence[Optional[bytes]]],
+    geometry_column: Optional[str],
+    crs: Optional[str],
+    samples: int,
+    seed: int,
+    confidence: float,
+) -> Dict[str, Any]: ...
 def solve(
     problem: Problem, seed: Optional[int] = None, progress: bool = False, time_limit_s: Optional[float] = None
 ) -> Dict[str, Any]: ...
