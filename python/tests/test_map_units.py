@@ -349,7 +349,7 @@ def client():
 
 @pytest.mark.parametrize("partitions", [1, 3])
 def test_dask_partitions_change_nothing(client, partitions: int) -> None:
-    import dask.dataframe as dd
+    import dask.dataframe as dd  # the client fixture skips without it
 
     import trackopt.dask
 
@@ -368,7 +368,7 @@ def test_dask_partitions_change_nothing(client, partitions: int) -> None:
 
 
 def test_dask_refuses_a_bad_frame_on_the_client() -> None:
-    import dask.dataframe as dd
+    dd = pytest.importorskip("dask.dataframe")  # needs pyarrow (scripts/test installs it)
 
     import trackopt.dask
 

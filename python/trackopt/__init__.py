@@ -35,6 +35,7 @@ __all__ = [
     "design_fields",
     "evaluate",
     "evaluate_many",
+    "MAP_UNITS_COLUMNS",
     "map_units",
     "metrics",
     "p_go",
