@@ -1135,12 +1135,12 @@ fn map_units_columns<'py>(
     let dists = trackopt::uncertainty::distributions(&p).map_err(|e| to_py(&e))?;
     let uts = map::unit_terrains(&read.specs, &p.terrain, &dists, file).map_err(|e| frame_error(&e, &index))?;
     let rule = map::GoRule::of(&p).map_err(|e| to_py(&e))?;
-    let u = map::common_uniforms(samples, seed).map_err(|e| to_py(&e))?;
     let md = map::MapDesign { label: "design".into(), slip, design: d };
     let variant = p.variant;
     let per_chunk = (UNITS_CHUNK_EVALUATIONS / samples).max(1);
     let run = run_controlled(py, false, |c| {
         trackopt::control::watched(c, None, |stop| -> trackopt::error::Result<Vec<map::UnitResult>> {
+            let u = map::common_uniforms(samples, seed)?;
             let mut out = Vec::with_capacity(uts.len());
             for chunk in uts.chunks(per_chunk) {
                 stop.check("the map's terrain units")?;
