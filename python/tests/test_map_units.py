@@ -357,7 +357,13 @@ def test_dask_partitions_change_nothing(client, partitions: int) -> None:
     frame = dd.from_pandas(df, npartitions=partitions)
     lazy = trackopt.dask.map_units(PROBLEM, OPTIMUM, frame, samples=SAMPLES, seed=SEED)
     assert lazy.npartitions == partitions
+    # The problem and design are one key of the graph, built once per worker process.
+    names = [k[0] if isinstance(k, tuple) else k for k in dict(lazy.__dask_graph__())]
+    keys = [k for k in names if str(k).startswith("trackopt-payload")]
+    assert len(keys) == 1, keys
     got = lazy.compute()
+    builds = client.run(lambda: __import__("trackopt.dask").dask.builds)
+    assert 1 <= sum(builds.values()) and all(b <= 1 for b in builds.values()), builds
     # The computed frame (Dask may store its text as pyarrow strings) through trackopt.map_units.
     want = trackopt.map_units(PROBLEM, OPTIMUM, frame.compute(), samples=SAMPLES, seed=SEED)
     want.attrs.clear()
