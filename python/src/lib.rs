@@ -1130,26 +1130,29 @@ fn map_units_columns<'py>(
         FrameShapes::Table { crs: layer_crs }
     };
     let frame = Frame { names, cells, rows, unit_field, shapes };
-    let read = gis::frame_units(&frame, file).map_err(|e| frame_error(&e, &index))?;
-    trackopt::commands::map::check_units(&read.specs, file).map_err(|e| frame_error(&e, &index))?;
     let dists = trackopt::uncertainty::distributions(&p).map_err(|e| to_py(&e))?;
-    let uts = map::unit_terrains(&read.specs, &p.terrain, &dists, file).map_err(|e| frame_error(&e, &index))?;
     let rule = map::GoRule::of(&p).map_err(|e| to_py(&e))?;
     let md = map::MapDesign { label: "design".into(), slip, design: d };
-    let variant = p.variant;
+    let (variant, terrain) = (p.variant, p.terrain);
     let per_chunk = (UNITS_CHUNK_EVALUATIONS / samples).max(1);
+    // Reading (geometry validation included) and the draws, all with the GIL released.
     let run = run_controlled(py, false, |c| {
-        trackopt::control::watched(c, None, |stop| -> trackopt::error::Result<Vec<map::UnitResult>> {
+        trackopt::control::watched(c, None, |stop| -> trackopt::error::Result<_> {
+            let read = gis::frame_units(&frame, file)?;
+            trackopt::commands::map::check_units(&read.specs, file)?;
+            let uts = map::unit_terrains(&read.specs, &terrain, &dists, file)?;
+            stop.check("the map's terrain units")?;
             let u = map::common_uniforms(samples, seed)?;
             let mut out = Vec::with_capacity(uts.len());
             for chunk in uts.chunks(per_chunk) {
                 stop.check("the map's terrain units")?;
                 out.extend(map::units(&rule, &md, variant, chunk, &u));
             }
-            Ok(out)
+            Ok((read, out))
         })
     })?;
-    let results = run.map_err(|e| to_py(&e))?;
+    // Every error of this run is of the frame (a row's, named by its index label) or a stop.
+    let (read, results) = run.map_err(|e| frame_error(&e, &index))?;
     let out = PyDict::new(py);
     let col = |f: fn(&map::UnitResult) -> f64| PyArray1::from_vec(py, results.iter().map(f).collect());
     out.set_item(
