@@ -499,7 +499,7 @@ pub struct UnitSpec {
     pub mean: [Option<f64>; 6],
     /// Its standard deviation, where the file gives it.
     pub sd: [Option<f64>; 6],
-    /// The file line of the row (a GeoJSON feature's 1-based index).
+    /// The file line of the row (a GeoJSON feature's 1-based index; a frame's row position, from 0).
     pub line: usize,
     /// The CSV's other columns (`fid`, `WKT`, anything else), as (column, cell), passed through
     /// to the CSV output.

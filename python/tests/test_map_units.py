@@ -379,6 +379,8 @@ def test_dask_refuses_a_bad_frame_on_the_client() -> None:
     import trackopt.dask
 
     df = pd.DataFrame({"name": ["A"], "cohesion_kpa": [1.0]})
+    with pytest.raises(TypeError, match="takes a dask DataFrame"):
+        trackopt.dask.map_units(PROBLEM, OPTIMUM, df, samples=64)
     with pytest.raises(trackopt.ProblemError, match="missing column `unit`"):
         trackopt.dask.map_units(PROBLEM, OPTIMUM, dd.from_pandas(df, npartitions=1), samples=64)
     # A bad row raises when its partition runs, naming its index label.

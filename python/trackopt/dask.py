@@ -218,6 +218,9 @@ def map_units(problem: Any, design: Any, frame: Any, *, samples: int = 4096, see
             A bad row raises when its partition is computed, naming its index label; a unit
             name is checked once per partition, not across partitions.
     """
+    if not hasattr(frame, "map_partitions") or not hasattr(frame, "_meta"):
+        raise TypeError(f"frame= takes a dask DataFrame (dd.from_pandas(units, npartitions=…)), not "
+                        f"{type(frame).__name__}; trackopt.map_units takes a pandas one")
     text = payload(problem, design)
     built = json.loads(text)
     kwargs = dict(samples=samples, seed=seed, confidence=float(confidence), unit_field=unit_field, crs=crs)
