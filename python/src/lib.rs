@@ -1071,13 +1071,16 @@ fn map_units_columns<'py>(
     use trackopt::gis::{self, Cells, Crs, Frame, FrameColumn, FrameShapes};
     use trackopt::map;
     let file = Path::new(FRAME_NAME);
-    let samples = whole_arg("samples", Some(samples), map::MAX_SAMPLES as u64)?.unwrap_or(0) as usize;
-    if samples == 0 {
-        return Err(problem_error_at(
-            "samples",
-            format!("samples = 0 is outside the allowed range [1, {}]", map::MAX_SAMPLES),
-        ));
-    }
+    let out_of_range = || {
+        let shown = samples.str().map(|s| excerpt(&s.to_string_lossy())).unwrap_or_default();
+        problem_error_at("samples", format!("samples = {shown} is outside the allowed range [1, {}]", map::MAX_SAMPLES))
+    };
+    let samples = match whole_arg("samples", Some(samples), u64::MAX) {
+        Ok(Some(n)) if (1..=map::MAX_SAMPLES as u64).contains(&n) => n as usize,
+        Ok(_) => return Err(out_of_range()),
+        Err(e) if e.is_instance_of::<ProblemError>(py) => return Err(out_of_range()),
+        Err(e) => return Err(e),
+    };
     let seed = whole_arg("seed", Some(seed), u64::MAX)?.unwrap_or(map::DEFAULT_SEED);
     if map::check_confidence(confidence).is_err() {
         return Err(problem_error_at(

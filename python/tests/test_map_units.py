@@ -285,7 +285,8 @@ def test_arguments_are_checked() -> None:
     df = pd.read_csv(UNITS_CSV, comment="#")
     for kw, needle in [
         ({"samples": 0}, "samples = 0 is outside the allowed range [1, 1048576]"),
-        ({"samples": 2**21}, "samples = 2097152 is outside the allowed range"),
+        ({"samples": 2**21}, "samples = 2097152 is outside the allowed range [1, 1048576]"),
+        ({"samples": -1}, "samples = -1 is outside the allowed range [1, 1048576]"),
         ({"confidence": 0.0}, "confidence = 0 is outside the allowed range (0, 1]"),
         ({"crs": "utm47"}, "crs `utm47`: give an EPSG code"),
         ({"crs": "EPSG:32647"}, "crs= names the CRS of a `WKT` column; the frame has none"),
