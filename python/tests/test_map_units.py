@@ -163,6 +163,10 @@ def test_nan_takes_the_problems_value_as_an_empty_cell_does() -> None:
     obj = pd.DataFrame({"unit": ["a", "b"], "cohesion_kpa": pd.Series(["2.0", None], dtype=object)})
     r = ours(obj)
     assert r.p_go[0] == got.p_go[0]
+    # pandas' nullable dtypes: NA is not given, as NaN is.
+    nullable = df.astype({"mat_stiffness_kn_m3": "Float64", "unit": "string"})
+    nullable.loc[1, "mat_stiffness_kn_m3"] = pd.NA
+    np.testing.assert_array_equal(ours(nullable).p_go, got.p_go)
 
 
 def test_the_index_and_a_number_as_the_unit_are_kept() -> None:
