@@ -1142,7 +1142,7 @@ fn map_units_columns<'py>(
     let run = run_controlled(py, false, |c| {
         trackopt::control::watched(c, None, |stop| -> trackopt::error::Result<_> {
             let read = gis::frame_units(&frame, file)?;
-            trackopt::commands::map::check_units(&read.specs, file)?;
+            trackopt::gis::check_units(&read.specs, file)?;
             let uts = map::unit_terrains(&read.specs, &terrain, &dists, file)?;
             stop.check("the map's terrain units")?;
             let u = map::common_uniforms(samples, seed)?;

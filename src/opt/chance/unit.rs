@@ -10,7 +10,7 @@ use crate::opt::formulation::{Formulation, Row};
 impl ChanceModel {
     /// The chance model of one terrain unit of a place (`crate::place`): the unit's draws, judged
     /// by the GO rule of `map` on the full model — the terrain-dependent limits of `spec` (the
-    /// flags of [`terrain_dependence`]; none: `max_sinkage_m` ≤ `default_max_sinkage_m`), and
+    /// flags of [`super::terrain_dependence`]; none: `max_sinkage_m` ≤ `default_max_sinkage_m`), and
     /// `drawbar_pull_kn` ≥ 0; a draw the model refuses, or outside its domain, is a violation.
     pub fn of_unit(
         spec: &Formulation,
