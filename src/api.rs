@@ -356,7 +356,10 @@ fn solve_place(mut place: crate::place::PlaceProblem, progress: &dyn Progress) -
         if stop.reason() == Some(crate::control::StopReason::Interrupted) {
             stop.check("the solve")?;
         }
-        let spec = place.spec.clone();
+        // The problem as its file gives it: problem.json and the report's embedded problem
+        // keep the place's metrics.
+        let mut spec = place.spec.clone();
+        spec.problem = place.problem.clone();
         let given = given(&spec);
         let local = local_at_optimum(&spec, &solved.optimum);
         Ok(Solution {

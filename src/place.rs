@@ -45,6 +45,7 @@
 //! [`MAX_ROUNDS`] times); a design whose verified share still falls short of the limit is never
 //! reported as meeting it: the status is `infeasible` with reason `place_unverified` (exit 3).
 
+use std::path::Path;
 use std::sync::Arc;
 
 use serde::Serialize;
@@ -93,6 +94,8 @@ pub enum Goal {
 /// the units, their draws and the GO rule.
 #[derive(Clone)]
 pub struct PlaceProblem {
+    /// The problem as its file gives it (the place's metrics in its `constraints`).
+    pub problem: Problem,
     pub spec: OptSpec,
     /// The spec without its terrain-dependent limits: the problem of covering no unit.
     free: OptSpec,
@@ -298,6 +301,7 @@ impl PlaceProblem {
         let mut free = spec.clone();
         free.constraints = spec.constraints.iter().zip(&dependent).filter(|(_, &d)| !d).map(|(c, _)| *c).collect();
         Ok(Some(PlaceProblem {
+            problem: problem.clone(),
             spec,
             free,
             settings,
@@ -317,7 +321,7 @@ impl PlaceProblem {
     /// The share of the place's area the units `set` cover.
     pub fn area_share(&self, set: &[usize]) -> f64 {
         let total: f64 = self.weights.iter().sum();
-        set.iter().map(|&j| self.weights[j]).sum::<f64>() / total
+        (set.iter().map(|&j| self.weights[j]).sum::<f64>() + 0.0) / total
     }
 
     /// P(GO) of every unit for a design, on the verification draws (as `map` computes it).
@@ -594,6 +598,20 @@ pub struct PlaceOutcome {
     pub next_unit: Option<NextUnit>,
     pub compared: Vec<Compared>,
     pub work: Work,
+    /// The units as read (for the map of the report), and each compared design's P(GO) per unit.
+    #[serde(skip)]
+    pub layer: UnitsLayer,
+    #[serde(skip)]
+    pub rule: GoRule,
+    #[serde(skip)]
+    pub maps: Vec<PlaceMap>,
+}
+
+/// One compared design on the place's map: the design and its units' results.
+#[derive(Clone, Debug)]
+pub struct PlaceMap {
+    pub design: MapDesign,
+    pub units: Vec<UnitResult>,
 }
 
 /// The result of a place solve: the reported optimum and what the place says of it.
@@ -611,16 +629,17 @@ impl PlaceProblem {
         }
     }
 
-    fn compared(&self, label: &'static str, d: &Design, objective: Option<f64>) -> Compared {
+    fn compared(&self, label: &'static str, d: &Design, objective: Option<f64>) -> (Compared, PlaceMap) {
         let v = self.verify(label, d);
-        Compared {
+        let c = Compared {
             label,
             design: crate::problem::DesignSpec::from(d),
             objective,
             go_area_share: v.go_area_share,
             expected_go_share: v.expected_go_share,
             min_unit_p_go: v.min_unit_p_go,
-        }
+        };
+        (c, PlaceMap { design: MapDesign { label: label.to_string(), slip: self.slip, design: *d }, units: v.units })
     }
 
     /// The largest prefix of `order` that a verified design covers, by bisection over its
@@ -739,6 +758,7 @@ impl PlaceProblem {
             compared.push(self.compared("deterministic optimum", &d.design, Some(d.objective)));
         }
         compared.push(self.compared("given design", &given, given_obj));
+        let (compared, maps): (Vec<Compared>, Vec<PlaceMap>) = compared.into_iter().unzip();
         let in_set: Vec<bool> = (0..self.units.len()).map(|j| cover.set.contains(&j)).collect();
         let units = cover
             .verified
@@ -761,7 +781,7 @@ impl PlaceProblem {
             .collect();
         let s = &self.settings;
         let outcome = PlaceOutcome {
-            units_file: s.units.display().to_string(),
+            units_file: tidy(&s.units).display().to_string(),
             confidence: s.confidence,
             requirement: self.requirement,
             goal: self.goal,
@@ -782,6 +802,9 @@ impl PlaceProblem {
             next_unit,
             compared,
             work: run.work,
+            layer: self.layer.clone(),
+            rule: self.rule.clone(),
+            maps,
         };
         Ok(PlaceSolve { optimum, outcome })
     }
@@ -819,5 +842,125 @@ impl PlaceProblem {
             }
             _ => o.status_reason = format!("{}; and {why}", o.status_reason),
         }
+    }
+}
+
+/// One point of the payload-coverage front: the shortest prefix of the difficulty order that
+/// covers a share of the place, solved and verified.
+#[derive(Clone, Debug, Serialize)]
+pub struct CoveragePoint {
+    /// Units covered (the first `units` of the difficulty order).
+    pub units: usize,
+    /// The area share they cover: the `go_area_share` the solve was asked for.
+    pub required_share: f64,
+    /// The verified optimum's objective (`None`: no verified design covers them).
+    pub objective: Option<f64>,
+    /// Its verified `go_area_share` (it may cover more than it was asked).
+    pub go_area_share: Option<f64>,
+    pub status: Option<Status>,
+    pub design: Option<crate::problem::DesignSpec>,
+}
+
+/// The payload-coverage front (`trackopt plot coverage`): the objective against the required
+/// `go_area_share` from 0 to 1, each point a verified solve, with the given design and the
+/// deterministic optimum on the same place.
+#[derive(Clone, Debug, Serialize)]
+pub struct CoverageFront {
+    pub name: String,
+    pub objective: &'static str,
+    pub unit: &'static str,
+    pub sense: &'static str,
+    pub confidence: f64,
+    /// The units in the difficulty order the points follow.
+    pub order: Vec<String>,
+    pub points: Vec<CoveragePoint>,
+    /// The problem's own requirement (`go_area_share` ≥ this), if it limits one.
+    pub requirement: Option<f64>,
+    /// (verified go_area_share, objective) of the given design and of the deterministic optimum.
+    pub given: Option<(f64, f64)>,
+    pub deterministic: Option<(f64, f64)>,
+    pub work: Work,
+}
+
+impl PlaceProblem {
+    /// The payload-coverage front: every prefix of the difficulty order at the deterministic
+    /// optimum, solved and verified, each from the last one's design.
+    pub fn coverage(&self, tick: &(dyn Fn() + Sync)) -> Result<CoverageFront> {
+        let mut run = Run { work: Work::default(), tick };
+        let det = match solve_once(&self.spec, run.tick) {
+            Err(Error::Infeasible(_)) => None,
+            r => Some(r?),
+        };
+        if let Some(d) = &det {
+            run.add(d);
+        }
+        let det = det.filter(|d| d.status != Status::Infeasible);
+        let given = self.spec.problem.design.with_sprocket_resolved();
+        let mut from = det.as_ref().map_or(given, |d| d.design);
+        let order = self.difficulty_order(&from);
+        let mut points = Vec::with_capacity(order.len() + 1);
+        for k in 0..=order.len() {
+            self.spec.stop.check("the coverage front")?;
+            let c = self.cover(&order[..k], &from, &mut run)?.filter(|c| c.covered);
+            if let Some(c) = &c {
+                from = c.optimum.design;
+            }
+            points.push(CoveragePoint {
+                units: k,
+                required_share: self.area_share(&order[..k]),
+                objective: c.as_ref().map(|c| c.optimum.objective),
+                go_area_share: c.as_ref().map(|c| c.verified.go_area_share),
+                status: c.as_ref().map(|c| c.optimum.status),
+                design: c.as_ref().map(|c| crate::problem::DesignSpec::from(&c.optimum.design)),
+            });
+        }
+        let given_point = crate::opt::given::given(&self.spec).performance.ok().map(|p| {
+            (self.verify("given design", &given).go_area_share, self.spec.objective.quantity.value(&given, &p))
+        });
+        Ok(CoverageFront {
+            name: self.problem.name.clone(),
+            objective: self.spec.objective.quantity.name(),
+            unit: self.spec.objective.quantity.unit(),
+            sense: self.spec.objective.sense.word(),
+            confidence: self.settings.confidence,
+            order: order.iter().map(|&j| self.units[j].unit.clone()).collect(),
+            points,
+            requirement: match self.requirement {
+                Requirement::AreaShare(s) if self.goal == Goal::Objective => Some(s),
+                _ => None,
+            },
+            given: given_point,
+            deterministic: det.map(|d| (self.verify("deterministic optimum", &d.design).go_area_share, d.objective)),
+            work: run.work,
+        })
+    }
+}
+
+/// A path with its `x/..` pairs taken out, for reports (`problems/../data/f.geojson` is
+/// `data/f.geojson`); the file is read by the path as given.
+fn tidy(path: &Path) -> std::path::PathBuf {
+    use std::path::Component;
+    let mut out: Vec<Component<'_>> = Vec::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.last(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            c => out.push(c),
+        }
+    }
+    out.iter().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tidy_takes_out_up_and_back_pairs_only() {
+        assert_eq!(tidy(Path::new("problems/../data/f.geojson")), Path::new("data/f.geojson"));
+        assert_eq!(tidy(Path::new("../data/./f.csv")), Path::new("../data/f.csv"));
+        assert_eq!(tidy(Path::new("/a/b/../c")), Path::new("/a/c"));
     }
 }

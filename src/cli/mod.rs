@@ -72,6 +72,9 @@ pub enum KindArg {
     Tradeoff,
     /// The optimal objective against the reliability target 0.5–0.99 of a chance constraint.
     Reliability,
+    /// The objective against the required go_area_share of a place's units, 0–1 (a problem with
+    /// a `place` section; `--out FILE.json` writes the front as JSON instead).
+    Coverage,
 }
 
 impl From<KindArg> for Kind {
@@ -84,6 +87,7 @@ impl From<KindArg> for Kind {
             KindArg::Tornado => Kind::Tornado,
             KindArg::Tradeoff => Kind::Tradeoff,
             KindArg::Reliability => Kind::Reliability,
+            KindArg::Coverage => Kind::Coverage,
         }
     }
 }

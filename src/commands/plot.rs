@@ -84,6 +84,8 @@ pub fn plot_controlled(
             let spec = crate::opt::reliability::at_target(problem, curve.problem_target.unwrap_or(0.95))?;
             plot::reliability::draw(&spec, &curve)
         }
+        // The payload-coverage front: a verified place solve per prefix of the difficulty order.
+        Kind::Coverage => plot::coverage::draw(&coverage_front(problem, control)?),
     }
 }
 
@@ -165,11 +167,14 @@ pub fn report_figures(solution: &crate::api::Solution) -> Result<Vec<(&'static s
         plot::slip::plot(&at, &Overlay::Designs(designs), &slips)?,
         "Tractive efficiency, drawbar pull and motion resistance against slip (Eq. 29–33).".to_string(),
     ));
-    out.push((
-        "tornado.svg",
-        tornado_of_solution(spec, sol)?,
-        "Each input moved ±10 % alone, integers held (docs/MODEL.md §5).".to_string(),
-    ));
+    // A design-field objective (the payload) moves with no terrain: no tornado of it.
+    if spec.objective.quantity.metric().is_some() {
+        out.push((
+            "tornado.svg",
+            tornado_of_solution(spec, sol)?,
+            "Each input moved ±10 % alone, integers held (docs/MODEL.md §5).".to_string(),
+        ));
+    }
     if reliability_curve_is_cheap(spec) {
         let curve = crate::opt::reliability::curve(&spec.problem)?;
         out.push((
@@ -219,6 +224,14 @@ pub fn run_controlled(
     control: &dyn crate::control::Control,
 ) -> Result<String> {
     let path = opts.out.clone().unwrap_or_else(|| PathBuf::from(format!("{}.svg", kind.name())));
+    // The coverage front as data: `--out FILE.json`.
+    let json = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if kind == Kind::Coverage && json {
+        crate::io::check_target(&path, crate::io::TargetKind::File)?;
+        let front = coverage_front(&problem, control)?;
+        crate::io::write_atomic(&path, &super::to_json(&front))?;
+        return Ok(format!("wrote {} (the coverage front: {} verified solves)\n", path.display(), front.points.len()));
+    }
     // A name that asks for neither SVG nor PNG is refused before any work.
     ImageFormat::of(&path)?;
     Ok(plot_controlled(&problem, kind, opts, control)?.write(&path)?.describe())
@@ -316,4 +329,25 @@ pub fn figures(root: &Path, out: &Path) -> Result<(String, Vec<PlotSummary>)> {
         Ok(())
     })?;
     Ok((text, summaries))
+}
+
+/// The payload-coverage front of a problem with a `place` section ([`crate::place`]), reporting
+/// each integer branch decided to `control` and stopping when it asks.
+pub fn coverage_front(problem: &Problem, control: &dyn crate::control::Control) -> Result<crate::place::CoverageFront> {
+    let Some(mut place) = crate::place::PlaceProblem::of(problem)? else {
+        return Err(Error::input(
+            &problem.file,
+            "place",
+            "missing: `plot coverage` draws the objective against the share of a place's units, and needs a `place` \
+             section (as problems/sepang-plantation-payload.json has)",
+        ));
+    };
+    let limit = place.spec.settings.time_limit_s.map(std::time::Duration::from_secs_f64);
+    crate::control::watched(control, limit, |stop| {
+        place.set_stop(stop);
+        control.begin("coverage: integer branches of the cover-set solves", None);
+        let front = place.coverage(&|| control.step());
+        stop.check("the coverage front")?;
+        front
+    })
 }

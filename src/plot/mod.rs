@@ -19,6 +19,7 @@
 //! `<text font-family="sans-serif">`, laid out from a width estimate of DejaVu Sans (the widest
 //! common sans-serif), so labels do not collide in any common font.
 
+pub mod coverage;
 pub mod design;
 pub mod figure;
 pub mod idler;
@@ -58,11 +59,21 @@ pub enum Kind {
     Tradeoff,
     /// The optimal objective against the reliability target 0.5–0.99 of a chance constraint.
     Reliability,
+    /// The optimal objective against the required go_area_share of a place, 0–1.
+    Coverage,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 7] =
-        [Kind::Slip, Kind::Design, Kind::Idler, Kind::Validation, Kind::Tornado, Kind::Tradeoff, Kind::Reliability];
+    pub const ALL: [Kind; 8] = [
+        Kind::Slip,
+        Kind::Design,
+        Kind::Idler,
+        Kind::Validation,
+        Kind::Tornado,
+        Kind::Tradeoff,
+        Kind::Reliability,
+        Kind::Coverage,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -73,6 +84,7 @@ impl Kind {
             Kind::Tornado => "tornado",
             Kind::Tradeoff => "tradeoff",
             Kind::Reliability => "reliability",
+            Kind::Coverage => "coverage",
         }
     }
 }

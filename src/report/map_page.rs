@@ -188,9 +188,31 @@ fn ground_scale(ul: &PageUnits<'_>, lat0_deg: f64) -> (Option<f64>, f64) {
 
 /// The plantation: each unit's polygons, coloured by its P(GO), north up.
 fn plantation_svg(ul: &PageUnits<'_>, units: &[UnitResult]) -> Markup {
+    match plantation_drawing(ul, units) {
+        None => html! { p { "The units file has no polygons to draw (a CSV without a WKT column)." } },
+        Some(svg) => html! {
+            figure {
+                (svg)
+                figcaption { "Hover over a unit for its P(GO), interval and the rule it breaks most often." }
+            }
+        },
+    }
+}
+
+/// The plantation as one standalone SVG (a solve's report draws it): `None` without polygons.
+pub fn plantation_file(ul: &PageUnits<'_>, units: &[UnitResult]) -> Option<String> {
+    plantation_drawing(ul, units).map(|m| {
+        let mut s = m.into_string();
+        s.push('\n');
+        s
+    })
+}
+
+/// The plantation's `<svg>`: `None` without polygons.
+fn plantation_drawing(ul: &PageUnits<'_>, units: &[UnitResult]) -> Option<Markup> {
     let rects: Vec<geo::Rect<f64>> = ul.shapes.iter().flatten().filter_map(|s| s.bounding_rect()).collect();
     if rects.is_empty() {
-        return html! { p { "The units file has no polygons to draw (a CSV without a WKT column)." } };
+        return None;
     }
     let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for r in &rects {
@@ -229,8 +251,7 @@ fn plantation_svg(ul: &PageUnits<'_>, units: &[UnitResult]) -> Markup {
         (len_px, label)
     });
     let ybar = h - foot + 14.0;
-    html! {
-        figure {
+    Some(html! {
             svg.plantation xmlns="http://www.w3.org/2000/svg" viewBox={ "0 0 " (w) " " (format!("{h:.1}")) } role="img"
                 aria-label="The plantation's terrain units coloured by P(GO)" {
                 @for (k, shape) in ul.shapes.iter().enumerate() {
@@ -267,9 +288,7 @@ fn plantation_svg(ul: &PageUnits<'_>, units: &[UnitResult]) -> Markup {
                     }
                 }
             }
-            figcaption { "Hover over a unit for its P(GO), interval and the rule it breaks most often." }
-        }
-    }
+    })
 }
 
 /// A design's position, for the headings.

@@ -131,6 +131,20 @@ pub fn doc_with_figures(sol: &Solution) -> Result<(Doc, Vec<(&'static str, crate
         figs.push(f);
         files.push((file, drawing));
     }
+    if let Some(svg) = sol.place().and_then(place::plantation) {
+        figs.insert(
+            0,
+            crate::report::Figure {
+                title: "The plantation: the place optimum's P(GO) per unit".into(),
+                caption: "Each unit coloured by its verified P(GO), in map.html's classes: red below 0.5, orange \
+                          from 0.5, yellow from 0.8, light blue from 0.9, blue from 0.95; map.html shows the \
+                          deterministic optimum and the given design beside it."
+                    .into(),
+                svg,
+                file: Some("plantation.svg".into()),
+            },
+        );
+    }
     Ok((report::doc(sol, Some(sol.wall_time()), figs), files))
 }
 
@@ -156,6 +170,12 @@ pub fn outputs(dir: &Path, sol: &Solution, json: &str) -> Result<Vec<(&'static s
         ("problem.json", problem),
     ];
     files.extend(figures.into_iter().map(|(file, d)| (file, d.svg)));
+    if let Some(p) = sol.place() {
+        files.push(("map.html", place::map_page(&sol.spec().problem.name, p)));
+        if let Some(svg) = place::plantation(p) {
+            files.push(("plantation.svg", svg));
+        }
+    }
     Ok(files)
 }
 
@@ -184,7 +204,7 @@ pub fn provenance(problem: &Problem) -> Vec<String> {
 }
 
 /// The problem as its file gives it (after the command line's overrides), with its relative paths
-/// (terrain file, data files) rewritten to resolve from `dir`: what `problem.json` and a report's
+/// (terrain file, data files, a place's units) rewritten to resolve from `dir`: what `problem.json` and a report's
 /// embedded problem hold.
 pub fn rebased(problem: &Problem, dir: &Path) -> crate::problem::ProblemFile {
     let mut raw = problem.raw.clone();
@@ -203,6 +223,9 @@ pub fn rebased(problem: &Problem, dir: &Path) -> crate::problem::ProblemFile {
     }
     if let Some(c) = &mut raw.calibrate {
         rebase(&mut c.data);
+    }
+    if let Some(p) = &mut raw.place {
+        rebase(&mut p.units);
     }
     raw
 }

@@ -2,6 +2,7 @@
 //! their verified P(GO), what covering the next unit costs, and the optimum beside the
 //! deterministic optimum and the given design on the same place.
 
+use crate::map::{MapDesign, Reach, Summary, UnitResult};
 use crate::opt::spec::OptSpec;
 use crate::place::{Goal, PlaceOutcome, Requirement};
 use crate::report::{Doc, Item, Table};
@@ -109,4 +110,56 @@ pub fn doc(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
     }
     d.paragraph("The designs on the same place (the same verification draws):");
     d.table(c);
+}
+
+fn page_units(p: &PlaceOutcome) -> crate::report::map_page::PageUnits<'_> {
+    crate::report::map_page::PageUnits {
+        path: &p.layer.path,
+        geojson: p.layer.geojson.is_some(),
+        count: p.layer.specs.len(),
+        shapes: &p.layer.shapes,
+        area_sources: &p.layer.area_sources,
+        crs: p.layer.crs.as_ref(),
+    }
+}
+
+fn summary_of(units: &[UnitResult], confidence: f64) -> Summary {
+    let s = crate::map::unit_shares(units, confidence);
+    let none = Reach { field: "", lowest_go: None, highest_go: None };
+    Summary {
+        go_share: 0.0,
+        area_go_share: s.area_go_share,
+        area_go_share_low: s.area_go_share_low,
+        confidence,
+        area_mean_p_go: s.area_mean_p_go,
+        reach: [none.clone(), none],
+    }
+}
+
+/// `map.html` of `solve --out DIR` for a place: the map page of the place optimum, the
+/// deterministic optimum and the given design, on the place's verification draws.
+pub fn map_page(name: &str, p: &PlaceOutcome) -> String {
+    use crate::report::map_page::{MapPage, PageLayer};
+    let summaries: Vec<Summary> = p.maps.iter().map(|m| summary_of(&m.units, p.confidence)).collect();
+    let designs: Vec<&MapDesign> = p.maps.iter().map(|m| &m.design).collect();
+    crate::report::map_page::page(&MapPage {
+        name,
+        rule: &p.rule,
+        samples: p.verify_samples,
+        seed: p.verify_seed,
+        confidence: p.confidence,
+        layers: p
+            .maps
+            .iter()
+            .zip(&summaries)
+            .zip(designs)
+            .map(|((m, s), design)| PageLayer { design, units: &m.units, summary: s })
+            .collect(),
+        units_layer: Some(page_units(p)),
+    })
+}
+
+/// The plantation of the place optimum as an SVG (`None` without polygons).
+pub fn plantation(p: &PlaceOutcome) -> Option<String> {
+    p.maps.first().and_then(|m| crate::report::map_page::plantation_file(&page_units(p), &m.units))
 }
