@@ -36,6 +36,14 @@ mkdir -p results/sepang-plantation
 "$bin" map problems/sepang-buildable.json --design results/sepang-buildable/result.json \
   --design problems/sepang-table6.json --units data/sepang-plantation.geojson --unit-field block \
   --out results/sepang-plantation/map.html > /dev/null 2> /dev/null
+# Design for a place: the payload and the efficiency that go on 90 % of the illustrative estate
+# (solve --out: report, result.json, map.html, plantation.svg), and the payload-coverage front.
+for p in sepang-plantation-payload sepang-plantation-buildable; do
+  "$bin" solve "problems/$p.json" --quiet --out "results/$p" > /dev/null
+done
+"$bin" plot coverage problems/sepang-plantation-payload.json --out results/sepang-plantation-payload/coverage.json > /dev/null
+"$bin" plot coverage problems/sepang-plantation-buildable.json --out results/sepang-plantation-buildable/coverage.svg > /dev/null
+"$bin" plot coverage problems/sepang-plantation-buildable.json --out results/sepang-plantation-buildable/coverage.json > /dev/null
 # A screenshot of each kind of HTML report, in headless Chromium (Debian's `chromium`), for
 # readers of the repository; tests/it/html.rs checks the pages themselves.
 chromium=${TRACKOPT_CHROMIUM:-chromium}
@@ -50,6 +58,7 @@ shot() {
 }
 shot results/sepang-buildable/report.html solve.png
 shot results/sepang-robust/report.html solve-reliability.png
+shot results/sepang-plantation-payload/report.html solve-place.png
 shot results/sepang-buildable/sensitivity.html sensitivity.png
 shot results/kubota-rc20p-calibrate/report.html calibrate.png
 shot results/reproduction.html reproduce.png

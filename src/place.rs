@@ -45,7 +45,6 @@
 //! [`MAX_ROUNDS`] times); a design whose verified share still falls short of the limit is never
 //! reported as meeting it: the status is `infeasible` with reason `place_unverified` (exit 3).
 
-use std::path::Path;
 use std::sync::Arc;
 
 use serde::Serialize;
@@ -572,6 +571,7 @@ pub struct UnitOut {
 /// What a place solve reports (`place` in the JSON).
 #[derive(Clone, Debug, Serialize)]
 pub struct PlaceOutcome {
+    /// The units file as the problem file names it (relative to the problem file).
     pub units_file: String,
     pub confidence: f64,
     pub requirement: Requirement,
@@ -781,7 +781,12 @@ impl PlaceProblem {
             .collect();
         let s = &self.settings;
         let outcome = PlaceOutcome {
-            units_file: tidy(&s.units).display().to_string(),
+            units_file: self
+                .problem
+                .raw
+                .place
+                .as_ref()
+                .map_or_else(|| s.units.display().to_string(), |p| p.units.clone()),
             confidence: s.confidence,
             requirement: self.requirement,
             goal: self.goal,
@@ -933,34 +938,5 @@ impl PlaceProblem {
             deterministic: det.map(|d| (self.verify("deterministic optimum", &d.design).go_area_share, d.objective)),
             work: run.work,
         })
-    }
-}
-
-/// A path with its `x/..` pairs taken out, for reports (`problems/../data/f.geojson` is
-/// `data/f.geojson`); the file is read by the path as given.
-fn tidy(path: &Path) -> std::path::PathBuf {
-    use std::path::Component;
-    let mut out: Vec<Component<'_>> = Vec::new();
-    for c in path.components() {
-        match c {
-            Component::CurDir => {}
-            Component::ParentDir if matches!(out.last(), Some(Component::Normal(_))) => {
-                out.pop();
-            }
-            c => out.push(c),
-        }
-    }
-    out.iter().collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn tidy_takes_out_up_and_back_pairs_only() {
-        assert_eq!(tidy(Path::new("problems/../data/f.geojson")), Path::new("data/f.geojson"));
-        assert_eq!(tidy(Path::new("../data/./f.csv")), Path::new("../data/f.csv"));
-        assert_eq!(tidy(Path::new("/a/b/../c")), Path::new("/a/c"));
     }
 }

@@ -8,12 +8,14 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 
 /// Every file `reproduce` and `figures` read, relative to the repository root, with its text.
-pub const FILES: [(&str, &str); 5] = [
+pub const FILES: [(&str, &str); 7] = [
     ("problems/sepang-table6.json", include_str!("../../problems/sepang-table6.json")),
     ("problems/sepang-max-te.json", include_str!("../../problems/sepang-max-te.json")),
     ("problems/kubota-rc20p.json", include_str!("../../problems/kubota-rc20p.json")),
     ("problems/sepang-robust.json", include_str!("../../problems/sepang-robust.json")),
     ("data/kubota_rc20p.csv", include_str!("../../data/kubota_rc20p.csv")),
+    ("problems/sepang-plantation-payload.json", include_str!("../../problems/sepang-plantation-payload.json")),
+    ("data/sepang-plantation.geojson", include_str!("../../data/sepang-plantation.geojson")),
 ];
 
 /// A repository root to read the bundled problems from; a temporary one is removed on drop.

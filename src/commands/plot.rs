@@ -269,9 +269,10 @@ const TABLE6: &str = "problems/sepang-table6.json";
 const KUBOTA: &str = "problems/kubota-rc20p.json";
 const MAX_TE: &str = "problems/sepang-max-te.json";
 const ROBUST: &str = "problems/sepang-robust.json";
+const PAYLOAD: &str = "problems/sepang-plantation-payload.json";
 
 /// The committed figure set: every kind for the bundled problems.
-pub const FIGURE_SET: [FigureSpec; 10] = [
+pub const FIGURE_SET: [FigureSpec; 11] = [
     FigureSpec {
         file: "slip.svg",
         kind: Kind::Slip,
@@ -294,6 +295,7 @@ pub const FIGURE_SET: [FigureSpec; 10] = [
     FigureSpec { file: "tradeoff.svg", kind: Kind::Tradeoff, problem: MAX_TE, cg_offsets: None, weights: None },
     FigureSpec { file: "tradeoff-grid.svg", kind: Kind::Tradeoff, problem: TABLE6, cg_offsets: None, weights: None },
     FigureSpec { file: "reliability.svg", kind: Kind::Reliability, problem: ROBUST, cg_offsets: None, weights: None },
+    FigureSpec { file: "coverage.svg", kind: Kind::Coverage, problem: PAYLOAD, cg_offsets: None, weights: None },
 ];
 
 /// `trackopt figures`: draws [`FIGURE_SET`] from the problems under `root` into `out`.

@@ -95,6 +95,10 @@ pub struct ChanceModel {
     slip: SlipPoint,
     /// A `sinkage_main_m` limit is in the chance constraint.
     needs_main: bool,
+    /// The SQP sees a surrogate's joint violation as one row per limit (the max of smooth rows
+    /// ≤ 0 as each row ≤ 0: no kink where the binding limit changes), not their max: a place's
+    /// units ([`ChanceModel::of_unit`]).
+    split: bool,
     /// Kernel bandwidth, in scaled-violation units.
     pub bandwidth: f64,
 }
@@ -397,6 +401,7 @@ pub fn chance(spec: &Formulation) -> Result<Option<Chance>> {
         variant: spec.problem.variant,
         slip: spec.objective.slip,
         needs_main,
+        split: false,
         bandwidth: 1e-3,
     };
     let level = settings.saa_level();
@@ -685,9 +690,25 @@ impl Chance {
         self.joined.iter().map(|j| j.value_one(d)).fold(self.value_one(d), f64::max)
     }
 
-    /// The row of this chance constraint, then of each of its `joined`: the rows the SQP sees.
+    /// The rows the SQP sees, of this chance constraint, then of each of its `joined`: its row,
+    /// or for a split surrogate one row per limit ([`Chance::rows_seen`] of them).
     pub fn values(&self, d: &Design) -> Vec<f64> {
-        std::iter::once(self).chain(&self.joined).map(|c| c.value_one(d)).collect()
+        let mut out = Vec::with_capacity(self.rows_seen());
+        for c in std::iter::once(self).chain(&self.joined) {
+            match (&c.surrogate, c.model.split) {
+                (Some(s), true) => out.extend(c.model.split_rows(d, s)),
+                _ => out.push(c.value_one(d)),
+            }
+        }
+        out
+    }
+
+    /// How many rows [`Chance::values`] gives.
+    pub fn rows_seen(&self) -> usize {
+        std::iter::once(self)
+            .chain(&self.joined)
+            .map(|c| if c.surrogate.is_some() && c.model.split { c.model.rows.len() } else { 1 })
+            .sum()
     }
 
     /// The row of this chance constraint alone (not its `joined`).

@@ -197,7 +197,7 @@ impl NlpProblem for Evaluator<'_> {
     }
     fn num_constraints(&self) -> usize {
         // One row per chance constraint: a place's covered units are each their own row.
-        self.rows.len() + self.spec.chance.as_ref().map_or(0, |c| 1 + c.joined.len())
+        self.rows.len() + self.spec.chance.as_ref().map_or(0, super::chance::Chance::rows_seen)
     }
     fn stop_requested(&self) -> bool {
         self.spec.stop.stopped()

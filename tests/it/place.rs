@@ -127,17 +127,22 @@ fn the_payload_for_a_place_agrees_with_brute_force() {
 fn a_place_no_design_reaches_exits_3_with_the_largest_share() {
     let dir = tempfile::tempdir().unwrap();
     let path = payload_problem(dir.path(), 0.6);
-    // The worst-condition unit cannot be GO at 90 % with a mean pressure this high: ask for all.
+    // The worst-condition unit cannot be GO at 90 % this heavy: ask for all of the place.
     let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     v["constraints"]["go_area_share"] = json!({"min": 1.0});
     v["variables"]["weight_kn"] = json!({"min": 30, "max": 40});
-    v["variables"]["track_width_m"] = json!({"min": 0.2, "max": 0.25});
     v["constraints"]["ground_pressure_kpa"] = json!({"max": 40});
     std::fs::write(&path, v.to_string()).unwrap();
     let (code, out, err) = trackopt(&["solve", path.to_str().unwrap(), "--quiet"]);
     assert_eq!(code, 3, "{out}\n{err}");
-    assert!(err.contains("largest go_area_share"), "{err}");
-    assert!(out.contains("not met"), "{out}");
+    // At 30 kN only the drained unit (20 % of the area) can be covered.
+    assert!(err.contains("the largest go_area_share a verified design reaches is 0.2000"), "{err}");
+    assert!(out.contains("not met") && out.contains("place_unverified"), "{out}");
+    let (code, v, _) = solve_json(&path);
+    assert_eq!(code, 3);
+    assert_eq!(v["status"], json!("infeasible"));
+    assert_eq!(v["place"]["largest_share"], json!(0.2));
+    assert_eq!(v["place"]["meets_requirement"], json!(false));
 }
 
 #[test]

@@ -552,6 +552,7 @@ fn committed_figures_are_current() {
             "validation" => Kind::Validation,
             "tornado" => Kind::Tornado,
             "reliability" => Kind::Reliability,
+            "coverage" => Kind::Coverage,
             _ => Kind::Tradeoff,
         })
         .collect();

@@ -18,8 +18,15 @@ fn without_wall_time(s: &str) -> String {
 #[test]
 fn committed_solve_results_are_current() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for name in ["sepang-max-te", "sepang-min-footprint", "sepang-buildable", "sepang-robust", "sepang-buildable-field"]
-    {
+    for name in [
+        "sepang-max-te",
+        "sepang-min-footprint",
+        "sepang-buildable",
+        "sepang-robust",
+        "sepang-buildable-field",
+        "sepang-plantation-payload",
+        "sepang-plantation-buildable",
+    ] {
         let p = Problem::from_path(root.join(format!("problems/{name}.json"))).unwrap();
         let sol = trackopt::solve(&p, &Default::default(), &trackopt::Quiet).unwrap();
         let dir = root.join("results").join(name);

@@ -20,10 +20,20 @@ pub fn summary(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
         (_, Requirement::MinUnit(m)) => format!("`min_unit_p_go` ≥ {}", num(m)),
     };
     let counted = p.units.iter().filter(|u| u.counted).count();
+    let covered = p.units.iter().filter(|u| u.covered).count();
+    let choice = if covered < p.units.len() {
+        format!(
+            " The solve held {covered} of the {} units (the shortest prefix of their order of difficulty at the \
+             deterministic optimum that reaches the share); other cover sets of the same area were not searched.",
+            p.units.len()
+        )
+    } else {
+        String::new()
+    };
     d.paragraph(format!(
         "**Place: {} of {} units counted, {} of the area** (`go_area_share`, verified on {} fresh draws per unit, \
          seed {}; a unit counts when the lower bound of its P(GO)'s 95 % interval is at least {}). The place asks \
-         {asks}: {}. Expected GO share {}, least unit P(GO) {}.",
+         {asks}: {}. Expected GO share {}, least unit P(GO) {}.{choice}",
         counted,
         p.units.len(),
         pct(p.go_area_share),
@@ -40,7 +50,7 @@ pub fn summary(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
 /// The place's details: units, next unit, comparison, method.
 pub fn doc(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
     d.paragraph(format!(
-        "Units: `{}`. GO is what `trackopt map --units` calls GO: {}. The limits that do not depend on the terrain \
+        "Units: `{}` (relative to the problem file). GO is what `trackopt map --units` calls GO: {}. The limits that do not depend on the terrain \
          hold at the problem's design point as usual; `{}` is the objective.",
         p.units_file,
         p.go_rule,
@@ -114,7 +124,8 @@ pub fn doc(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
 
 fn page_units(p: &PlaceOutcome) -> crate::report::map_page::PageUnits<'_> {
     crate::report::map_page::PageUnits {
-        path: &p.layer.path,
+        // As the problem file names it: the page reads the same from any folder.
+        path: std::path::Path::new(&p.units_file),
         geojson: p.layer.geojson.is_some(),
         count: p.layer.specs.len(),
         shapes: &p.layer.shapes,

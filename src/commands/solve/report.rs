@@ -198,6 +198,9 @@ pub fn status_line(sol: &Optimum) -> String {
             "**Status: optimal** (`{reason}`: KKT met, {} of {} starts agree; all {} integer branches searched ({}) or pruned by a proof ({})){chance}.",
             c.starts_agreeing, c.starts, c.branches, c.branches_solved, c.branches_pruned_by_proof
         ),
+        Status::HeuristicOptimal if sol.reason == crate::opt::solve::StatusReason::PlaceCoverOrder => {
+            format!("**Status: heuristic optimal** (`{reason}`: {}).", sol.status_reason)
+        }
         Status::HeuristicOptimal => format!(
             "**Status: heuristic optimal** (`{reason}`: KKT met, {} of {} starts agree, but {} of {} integer branches were skipped by a heuristic relaxation bound, not a proof; `solver.exhaustive: true` searches them){chance}.",
             c.starts_agreeing, c.starts, c.branches_bounded_heuristically, c.branches

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::{Chance, ChanceModel, ChanceRow, DrawModel, Settings, Sinkage};
-use crate::model::{Design, Terrain};
+use crate::model::{Design, Metric, Terrain};
 use crate::opt::formulation::{Formulation, Row};
 
 impl ChanceModel {
@@ -26,20 +26,30 @@ impl ChanceModel {
                 continue;
             }
             names.push(c.metric.name);
-            for (upper, limit) in [(false, c.lower), (true, c.upper)] {
-                if let Some(limit) = limit {
-                    rows.push(ChanceRow { row: Row::of_limit(k, c.metric, upper, limit), sinkage: Sinkage::Other });
+            // `max_sinkage_m` is the largest of three sinkages: its limit is held as one row per
+            // sinkage (the same draws break it), so that a split surrogate has no kink where the
+            // largest changes (the CG offset that balances the ends).
+            let metrics: Vec<&'static crate::model::MetricInfo> = if c.metric.id == Metric::MaxSinkageM {
+                vec![Metric::SinkageFrontM.info(), Metric::SinkageMainM.info(), Metric::SinkageRearM.info()]
+            } else {
+                vec![c.metric]
+            };
+            for m in metrics {
+                for (upper, limit) in [(false, c.lower), (true, c.upper)] {
+                    if let Some(limit) = limit {
+                        rows.push(ChanceRow { row: Row::of_limit(k, m, upper, limit), sinkage: Sinkage::Other });
+                    }
                 }
             }
         }
-        let extra = |metric: crate::model::Metric, upper: bool, limit: f64| ChanceRow {
+        let extra = |metric: Metric, upper: bool, limit: f64| ChanceRow {
             row: Row { constraint: None, metric: metric.info(), upper, limit, scale: crate::tol::row_scale(limit) },
             sinkage: Sinkage::Other,
         };
         if rows.is_empty() {
-            rows.push(extra(crate::model::Metric::MaxSinkageM, true, default_max_sinkage_m));
+            rows.push(extra(Metric::MaxSinkageM, true, default_max_sinkage_m));
         }
-        rows.push(extra(crate::model::Metric::DrawbarPullKn, false, 0.0));
+        rows.push(extra(Metric::DrawbarPullKn, false, 0.0));
         let independent =
             spec.constraints.iter().zip(dependent).filter(|(_, &d)| !d).map(|(c, _)| c.metric.name).collect();
         let total = draws.len();
@@ -58,6 +68,7 @@ impl ChanceModel {
             variant: spec.problem.variant,
             slip: spec.objective.slip,
             needs_main: false,
+            split: true,
             bandwidth: 1e-3,
         };
         model.set_bandwidth(spec, settings.saa_level());
@@ -73,5 +84,26 @@ impl ChanceModel {
     /// at least that share of the draws, up to the smoothing).
     pub fn quantile(self: &Arc<Self>, d: &Design, level: f64) -> f64 {
         self.at(level).value(d)
+    }
+
+    /// A surrogate's rows one by one: each limit's scaled violation on the surrogate's terrain
+    /// plus its shift (their max is [`Chance::value`]'s surrogate row); every row refused where
+    /// the model refuses the design there.
+    pub(super) fn split_rows(&self, d: &Design, s: &super::Surrogate) -> Vec<f64> {
+        match self.slip.evaluate(d, &s.terrain, self.variant) {
+            Err(_) => vec![super::REFUSED_H + s.shift; self.rows.len()],
+            Ok((p, _)) => self
+                .rows
+                .iter()
+                .map(|r| {
+                    let v = r.row.value(&p);
+                    if v.is_nan() {
+                        super::REFUSED_H + s.shift
+                    } else {
+                        v.min(super::REFUSED_H) + s.shift
+                    }
+                })
+                .collect(),
+        }
     }
 }
