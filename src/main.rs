@@ -90,16 +90,17 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
     },
-    /// Draw a figure: slip, design, idler, validation, tornado, tradeoff, reliability (SVG, or
-    /// PNG with a `.png` --out name).
+    /// Draw a figure: slip, design, idler, validation, tornado, tradeoff, reliability, coverage
+    /// (SVG, or PNG with a `.png` --out name; `coverage` writes its front as JSON to a `.json`).
     Plot {
         /// The figure to draw.
         #[arg(value_enum)]
         kind: KindArg,
         #[command(flatten)]
         problem: ProblemArg,
-        /// Output file: `.svg` (or no extension) for SVG, `.png` for PNG; any other extension is
-        /// refused (default: KIND.svg in the current folder).
+        /// Output file: `.svg` (or no extension) for SVG, `.png` for PNG, and for `coverage`
+        /// `.json` for the front as data; any other extension is refused (default: KIND.svg in
+        /// the current folder).
         #[arg(long)]
         out: Option<PathBuf>,
         /// `slip`: overlay these CG offsets, m, comma-separated.
@@ -112,8 +113,8 @@ enum Command {
         design: DesignFlag,
         #[command(flatten)]
         model: ModelFlag,
-        /// `reliability`: the wall-time limit in seconds (the figure is not drawn when it is
-        /// reached: exit 124).
+        /// `reliability`, `coverage`: the wall-time limit in seconds (the figure is not drawn
+        /// when it is reached: exit 124).
         #[command(flatten)]
         time_limit: TimeLimitFlag,
     },

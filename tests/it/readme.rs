@@ -251,3 +251,30 @@ fn where_can_it_go_starts_from_a_geojson_and_prints_what_it_shows() {
     assert!(written["features"][0]["properties"]["p_go"].is_f64());
     assert!(written["description"].as_str().unwrap().starts_with("ILLUSTRATIVE"));
 }
+
+#[test]
+fn design_for_a_place_shows_what_the_solve_prints() {
+    let readme = read("README.md");
+    let command = block_after(&readme, "### Design for a place", "sh");
+    assert_eq!(command, "trackopt solve problems/sepang-plantation-payload.json");
+    let shown = block_after(&readme, "It opens with:", "text");
+    let o = Command::new(env!("CARGO_BIN_EXE_trackopt"))
+        .current_dir(repo("."))
+        .args(["solve", "problems/sepang-plantation-payload.json", "--quiet"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8(o.stdout).unwrap();
+    assert!(printed.contains(shown), "the README's block is not what the command prints:\n{printed}");
+    // The numbers the paragraph after it quotes.
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("results/sepang-plantation-payload/result.json")).unwrap())
+            .unwrap();
+    let det =
+        v["place"]["compared"].as_array().unwrap().iter().find(|c| c["label"] == "deterministic optimum").unwrap();
+    let after = &readme[readme.find("It opens with:").unwrap()..];
+    assert!(after.contains(&format!("{:.2} kN", v["objective"]["value"].as_f64().unwrap())), "payload");
+    assert!(after.contains(&format!("{:.2} kN", det["objective"].as_f64().unwrap())), "deterministic payload");
+    assert!(after.contains(&format!("{:.1} %", 100.0 * det["go_area_share"].as_f64().unwrap())), "its share");
+    assert_eq!(v["status_reason"], "place_cover_order");
+}
