@@ -58,6 +58,9 @@ use crate::opt::solve::{solve_once, Optimum, Status, StatusReason};
 use crate::opt::spec::{OptSpec, Sense, SlipPoint};
 use crate::problem::{place_metric, PlaceSettings, Problem, ReliabilitySettings};
 
+mod coverage;
+pub use coverage::{CoverageFront, CoveragePoint};
+
 /// Re-solves of a cover set after a verification that falls short.
 pub const MAX_ROUNDS: usize = 3;
 
@@ -847,96 +850,5 @@ impl PlaceProblem {
             }
             _ => o.status_reason = format!("{}; and {why}", o.status_reason),
         }
-    }
-}
-
-/// One point of the payload-coverage front: the shortest prefix of the difficulty order that
-/// covers a share of the place, solved and verified.
-#[derive(Clone, Debug, Serialize)]
-pub struct CoveragePoint {
-    /// Units covered (the first `units` of the difficulty order).
-    pub units: usize,
-    /// The area share they cover: the `go_area_share` the solve was asked for.
-    pub required_share: f64,
-    /// The verified optimum's objective (`None`: no verified design covers them).
-    pub objective: Option<f64>,
-    /// Its verified `go_area_share` (it may cover more than it was asked).
-    pub go_area_share: Option<f64>,
-    pub status: Option<Status>,
-    pub design: Option<crate::problem::DesignSpec>,
-}
-
-/// The payload-coverage front (`trackopt plot coverage`): the objective against the required
-/// `go_area_share` from 0 to 1, each point a verified solve, with the given design and the
-/// deterministic optimum on the same place.
-#[derive(Clone, Debug, Serialize)]
-pub struct CoverageFront {
-    pub name: String,
-    pub objective: &'static str,
-    pub unit: &'static str,
-    pub sense: &'static str,
-    pub confidence: f64,
-    /// The units in the difficulty order the points follow.
-    pub order: Vec<String>,
-    pub points: Vec<CoveragePoint>,
-    /// The problem's own requirement (`go_area_share` ≥ this), if it limits one.
-    pub requirement: Option<f64>,
-    /// (verified go_area_share, objective) of the given design and of the deterministic optimum.
-    pub given: Option<(f64, f64)>,
-    pub deterministic: Option<(f64, f64)>,
-    pub work: Work,
-}
-
-impl PlaceProblem {
-    /// The payload-coverage front: every prefix of the difficulty order at the deterministic
-    /// optimum, solved and verified, each from the last one's design.
-    pub fn coverage(&self, tick: &(dyn Fn() + Sync)) -> Result<CoverageFront> {
-        let mut run = Run { work: Work::default(), tick };
-        let det = match solve_once(&self.spec, run.tick) {
-            Err(Error::Infeasible(_)) => None,
-            r => Some(r?),
-        };
-        if let Some(d) = &det {
-            run.add(d);
-        }
-        let det = det.filter(|d| d.status != Status::Infeasible);
-        let given = self.spec.problem.design.with_sprocket_resolved();
-        let mut from = det.as_ref().map_or(given, |d| d.design);
-        let order = self.difficulty_order(&from);
-        let mut points = Vec::with_capacity(order.len() + 1);
-        for k in 0..=order.len() {
-            self.spec.stop.check("the coverage front")?;
-            let c = self.cover(&order[..k], &from, &mut run)?.filter(|c| c.covered);
-            if let Some(c) = &c {
-                from = c.optimum.design;
-            }
-            points.push(CoveragePoint {
-                units: k,
-                required_share: self.area_share(&order[..k]),
-                objective: c.as_ref().map(|c| c.optimum.objective),
-                go_area_share: c.as_ref().map(|c| c.verified.go_area_share),
-                status: c.as_ref().map(|c| c.optimum.status),
-                design: c.as_ref().map(|c| crate::problem::DesignSpec::from(&c.optimum.design)),
-            });
-        }
-        let given_point = crate::opt::given::given(&self.spec).performance.ok().map(|p| {
-            (self.verify("given design", &given).go_area_share, self.spec.objective.quantity.value(&given, &p))
-        });
-        Ok(CoverageFront {
-            name: self.problem.name.clone(),
-            objective: self.spec.objective.quantity.name(),
-            unit: self.spec.objective.quantity.unit(),
-            sense: self.spec.objective.sense.word(),
-            confidence: self.settings.confidence,
-            order: order.iter().map(|&j| self.units[j].unit.clone()).collect(),
-            points,
-            requirement: match self.requirement {
-                Requirement::AreaShare(s) if self.goal == Goal::Objective => Some(s),
-                _ => None,
-            },
-            given: given_point,
-            deterministic: det.map(|d| (self.verify("deterministic optimum", &d.design).go_area_share, d.objective)),
-            work: run.work,
-        })
     }
 }

@@ -139,7 +139,7 @@ fn help_texts_are_true() {
         .filter_map(|l| l.trim_start().strip_prefix("- "))
         .filter_map(|l| l.split(':').next())
         .collect();
-    assert!(kinds.len() == 7 && kinds.contains(&"reliability"), "{kinds:?}");
+    assert!(kinds.len() == 8 && kinds.contains(&"reliability") && kinds.contains(&"coverage"), "{kinds:?}");
     for kind in kinds {
         assert!(plot.contains(kind), "`trackopt --help` leaves the plot kind `{kind}` out: {plot}");
     }

@@ -107,3 +107,26 @@ impl ChanceModel {
         }
     }
 }
+
+impl Chance {
+    /// The rows the SQP sees, of this chance constraint, then of each of its `joined`: its row,
+    /// or for a split surrogate one row per limit ([`Chance::rows_seen`] of them).
+    pub fn values(&self, d: &Design) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.rows_seen());
+        for c in std::iter::once(self).chain(&self.joined) {
+            match (&c.surrogate, c.model.split) {
+                (Some(s), true) => out.extend(c.model.split_rows(d, s)),
+                _ => out.push(c.value_one(d)),
+            }
+        }
+        out
+    }
+
+    /// How many rows [`Chance::values`] gives.
+    pub fn rows_seen(&self) -> usize {
+        std::iter::once(self)
+            .chain(&self.joined)
+            .map(|c| if c.surrogate.is_some() && c.model.split { c.model.rows.len() } else { 1 })
+            .sum()
+    }
+}
