@@ -67,6 +67,18 @@ pub fn plot_controlled(
         Kind::Validation => plot::validation::plot(problem),
         // An optimisation problem is drawn at its optimum (solved here, then plotted), from the
         // sensitivity analysis's table and the solver's front; a plain problem at its own design.
+        // A place's optimum is the place solve's; its front is `coverage`.
+        Kind::Tornado | Kind::Tradeoff if problem.raw.place.is_some() => {
+            if kind == Kind::Tradeoff {
+                return Err(Error::input(
+                    &problem.file,
+                    "place",
+                    "the trade-off front is drawn on one terrain; a place's front is `trackopt plot coverage`",
+                ));
+            }
+            let sol = crate::api::solve(problem, &Default::default(), control)?;
+            tornado_of_solution(sol.spec(), sol.optimum())
+        }
         Kind::Tornado | Kind::Tradeoff if problem.raw.objective.is_some() => {
             let spec = OptSpec::from_problem(problem.clone())?;
             let sol = crate::opt::optimise(&spec, &|| {})?;
@@ -106,7 +118,6 @@ pub fn tornado_of_solution(spec: &OptSpec, sol: &Optimum) -> Result<Drawing> {
     } else {
         "at the optimum"
     };
-    let rows = crate::sensitivity::oat_at_optimum(spec, sol);
     let Some(metric) = spec.objective.quantity.metric() else {
         return Err(Error::input(
             &spec.problem.file,
@@ -118,6 +129,7 @@ pub fn tornado_of_solution(spec: &OptSpec, sol: &Optimum) -> Result<Drawing> {
             ),
         ));
     };
+    let rows = crate::sensitivity::oat_at_optimum(spec, sol);
     tornado_from_rows(metric, &spec.problem.name, sol.objective, &rows, at)
 }
 
@@ -203,10 +215,17 @@ pub fn solve_plots(solution: &crate::api::Solution, dir: &Path) -> Result<String
     create_dir(dir)?;
     let mut out = String::new();
     let o = &spec.objective;
-    if o.quantity.is(Metric::TractiveEfficiency) && o.sense == crate::opt::spec::Sense::Maximize {
+    // The trade-off front is of one terrain (a place's front is `plot coverage`); a design-field
+    // objective has no tornado.
+    if o.quantity.is(Metric::TractiveEfficiency)
+        && o.sense == crate::opt::spec::Sense::Maximize
+        && solution.place().is_none()
+    {
         out.push_str(&tradeoff_of_solution(spec, sol)?.write(&dir.join("tradeoff.svg"))?.describe());
     }
-    out.push_str(&tornado_of_solution(spec, sol)?.write(&dir.join("tornado.svg"))?.describe());
+    if o.quantity.metric().is_some() {
+        out.push_str(&tornado_of_solution(spec, sol)?.write(&dir.join("tornado.svg"))?.describe());
+    }
     Ok(out)
 }
 

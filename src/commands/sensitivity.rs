@@ -209,11 +209,17 @@ pub fn doc(s: &Sensitivity, figures: Vec<Figure>) -> Doc {
     let obj = s.metrics[0];
     let mut doc = Doc::new(format!("trackopt sensitivity: {}", s.name));
     doc.paragraph(format!(
-        "Design: {} (road wheels {}, sprocket teeth {}). Slip {}. Objective `{obj}`.",
+        "Design: {} (road wheels {}, sprocket teeth {}). Slip {}. {}",
         s.design_source,
         s.design.road_wheels,
         s.design.sprocket_teeth.map_or("–".into(), |z| z.to_string()),
-        s.slip
+        s.slip,
+        match s.objective_field {
+            None => format!("Objective `{obj}`."),
+            Some(f) => format!(
+                "Objective `{f}`, a design variable no terrain moves: the tables analyse `{obj}` in its place."
+            ),
+        }
     ));
     // Reliability first: the plain answer.
     doc.section("Reliability on uncertain peat");

@@ -304,8 +304,12 @@ fn check_plausible(file: &Path, path: &str, m: &crate::model::MetricInfo, v: f64
 
 /// The limits of a problem file's `constraints` (none without that section), checked as `solve`
 /// checks them, for the commands that judge one design against them (`eval`, `sweep`) whether or
-/// not the problem has an objective. Every error names its field.
+/// not the problem has an objective; with a `place`, its metrics left out. Every error names its
+/// field.
 pub fn problem_limits(problem: &Problem) -> Result<Vec<Constraint>> {
+    // A place's metrics are judged on its units (`solve`, `map`), not on one design's terrain.
+    let mut problem = problem.clone();
+    strip_place_metrics(&mut problem);
     match &problem.raw.constraints {
         None => Ok(Vec::new()),
         Some(cons) => constraints(&problem.file, cons, &problem.design),

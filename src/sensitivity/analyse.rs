@@ -128,8 +128,13 @@ pub struct ReliabilityRow {
 #[derive(Clone, Debug, Serialize)]
 pub struct Sensitivity {
     pub name: String,
-    /// Where the chosen design comes from: `optimum`, `file`, or the `--design` path.
+    /// Where the chosen design comes from: `optimum`, `place optimum`, `file`, or the
+    /// `--design` path.
     pub design_source: String,
+    /// The problem's objective when it is a design field (the payload `weight_kn`), which no
+    /// terrain moves: `metrics[0]` is then `tractive_efficiency`, analysed in its place.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub objective_field: Option<&'static str>,
     pub design: Design,
     pub slip: String,
     pub metrics: Vec<&'static str>,
@@ -232,6 +237,10 @@ fn run(
     Ok(Sensitivity {
         name: problem.name.clone(),
         design_source: chosen.source,
+        objective_field: spec.as_ref().and_then(|s| match s.objective.quantity {
+            crate::opt::spec::Quantity::Field(f) => Some(f.name),
+            crate::opt::spec::Quantity::Metric(_) => None,
+        }),
         design,
         slip: match slip {
             SlipPoint::Fixed(s) => format!("{s}"),
@@ -309,6 +318,15 @@ fn chosen_design(problem: &Problem, settings: &Settings, spec: Option<&OptSpec>)
     let mut solve_evals = 0;
     let (design, source) = match (&settings.design, spec) {
         (Some(c), _) => (c.design, c.source.clone()),
+        // A place's optimum is the place solve's (judged on its units), not the problem's
+        // deterministic one.
+        (None, Some(s)) if problem.raw.place.is_some() => {
+            let mut place = crate::place::PlaceProblem::of(problem)?.expect("a place section");
+            place.set_stop(&s.stop);
+            let solved = place.solve(&|| {})?;
+            solve_evals = solved.outcome.work.evaluations;
+            (solved.optimum.design, "place optimum".to_string())
+        }
         (None, Some(s)) => {
             let sol = optimise(s, &|| {})?;
             solve_evals = sol.stats.evaluations;
@@ -338,6 +356,9 @@ fn metrics_and_limits(problem: &Problem, spec: Option<&OptSpec>) -> Result<(Vec<
         // Without an objective the given design is analysed against whatever limits the file has.
         None => {
             for (name, b) in problem.raw.constraints.iter().flatten() {
+                if problem.raw.place.is_some() && crate::problem::place_metric(name) {
+                    continue;
+                }
                 let path = format!("constraints.{name}");
                 let m = name.parse::<Metric>().map_err(|e| Error::input(file, &path, e.to_string()))?.info();
                 metrics.push(m);
