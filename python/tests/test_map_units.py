@@ -395,8 +395,8 @@ def test_dask_refuses_a_bad_frame_on_the_client() -> None:
         lazy.compute(scheduler="sync")
 
 
-def test_dask_geopandas_when_installed(client) -> None:
-    dgpd = pytest.importorskip("dask_geopandas")
+def test_dask_geopandas(client) -> None:
+    import dask_geopandas as dgpd  # scripts/test installs it
     gpd = pytest.importorskip("geopandas")
     import trackopt.dask
 
