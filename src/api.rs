@@ -247,8 +247,9 @@ impl Solution {
         (self.status() == Status::Infeasible).then(|| {
             if let Some(pl) = self.place.as_ref().filter(|p| !p.meets_requirement) {
                 return Error::Infeasible(format!(
-                    "no design meets the place's requirement on its verification draws; the largest go_area_share a \
-                     verified design reaches is {}",
+                    "no design meets the place's requirement on its verification draws; the largest {} a verified \
+                     design reaches is {}",
+                    pl.limited,
                     pl.largest_share.map_or("0 (no cover set could be verified)".to_string(), |s| format!("{s:.4}"))
                 ));
             }

@@ -14,7 +14,9 @@
 //! The metrics of a place (`constraints` and `objective` may name them):
 //! - `go_area_share`: the area share of the units whose verified P(GO) has a lower bound (95 %
 //!   Wilson interval, as `map` reports it) of at least `place.confidence`;
-//! - `expected_go_share`: the area-weighted mean P(GO) (reported);
+//! - `expected_go_share`: the area-weighted mean P(GO) (a limit on it is held by covering the
+//!   shortest prefix of units whose verified design reaches it: a restriction, so at best
+//!   `heuristic_optimal`);
 //! - `min_unit_p_go`: the least P(GO) of any unit.
 //!
 //! # Method
@@ -51,7 +53,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::gis::UnitsLayer;
-use crate::map::{self, GoRule, MapDesign, UnitResult, UnitTerrain};
+use crate::map::{self, GoRule, MapDesign, UnitTerrain};
 use crate::model::Design;
 use crate::opt::chance::{Chance, ChanceModel};
 use crate::opt::solve::{solve_once, Optimum, Status, StatusReason};
@@ -59,7 +61,9 @@ use crate::opt::spec::{OptSpec, Sense, SlipPoint};
 use crate::problem::{place_metric, PlaceSettings, Problem, ReliabilitySettings};
 
 mod coverage;
+mod outcome;
 pub use coverage::{CoverageFront, CoveragePoint};
+pub use outcome::*;
 
 /// Re-solves of a cover set after a verification that falls short.
 pub const MAX_ROUNDS: usize = 3;
@@ -79,6 +83,10 @@ pub enum Requirement {
     AreaShare(f64),
     /// `min_unit_p_go` ≥ this: every unit covered at this P(GO).
     MinUnit(f64),
+    /// `expected_go_share` ≥ this: held by covering units at `confidence`, the shortest prefix
+    /// of the difficulty order whose verified design reaches it (a restriction: a design may
+    /// reach the mean without covering any unit at `confidence`).
+    Expected(f64),
 }
 
 /// What the solve optimises.
@@ -151,37 +159,44 @@ fn split(problem: &Problem, settings: &PlaceSettings) -> Result<(Problem, Requir
                 ));
             }
             let lo = lo.ok_or_else(|| Error::input(file, &path, "give `min`"))?;
-            let r =
-                match name.as_str() {
-                    "go_area_share" => {
-                        if !(0.0..=1.0).contains(&lo) {
-                            return Err(Error::input(
-                                file,
-                                format!("{path}.min"),
-                                format!("{path}.min = {lo} is outside the allowed range [0, 1]"),
-                            ));
-                        }
-                        Requirement::AreaShare(lo)
+            let r = match name.as_str() {
+                "go_area_share" => {
+                    if !(0.0..=1.0).contains(&lo) {
+                        return Err(Error::input(
+                            file,
+                            format!("{path}.min"),
+                            format!("{path}.min = {lo} is outside the allowed range [0, 1]"),
+                        ));
                     }
-                    "min_unit_p_go" => {
-                        if !(lo > 0.0 && lo < 1.0) {
-                            return Err(Error::input(
-                                file,
-                                format!("{path}.min"),
-                                format!("{path}.min = {lo} is outside the allowed range (0, 1)"),
-                            ));
-                        }
-                        Requirement::MinUnit(lo)
+                    Requirement::AreaShare(lo)
+                }
+                "min_unit_p_go" => {
+                    if !(lo > 0.0 && lo < 1.0) {
+                        return Err(Error::input(
+                            file,
+                            format!("{path}.min"),
+                            format!("{path}.min = {lo} is outside the allowed range (0, 1)"),
+                        ));
                     }
-                    _ => return Err(Error::input(
-                        file,
-                        &path,
-                        "`expected_go_share` is reported for every design but is not a limit the solver holds; limit \
-                         `go_area_share` or `min_unit_p_go` instead",
-                    )),
-                };
+                    Requirement::MinUnit(lo)
+                }
+                _ => {
+                    if !(0.0..=1.0).contains(&lo) {
+                        return Err(Error::input(
+                            file,
+                            format!("{path}.min"),
+                            format!("{path}.min = {lo} is outside the allowed range [0, 1]"),
+                        ));
+                    }
+                    Requirement::Expected(lo)
+                }
+            };
             if requirement.replace(r).is_some() {
-                return Err(Error::input(file, &path, "limit one of `go_area_share` and `min_unit_p_go`, not both"));
+                return Err(Error::input(
+                    file,
+                    &path,
+                    "limit one of `go_area_share`, `min_unit_p_go` and `expected_go_share`, not both",
+                ));
             }
         }
     }
@@ -276,7 +291,7 @@ impl PlaceProblem {
         let rule = GoRule::of(&spec.problem)?;
         let target = match requirement {
             Requirement::MinUnit(p) => p,
-            Requirement::AreaShare(_) => settings.confidence,
+            Requirement::AreaShare(_) | Requirement::Expected(_) => settings.confidence,
         };
         let rel = ReliabilitySettings {
             target,
@@ -466,169 +481,12 @@ impl PlaceProblem {
     }
 }
 
-/// The model evaluations and QP solves of a place solve.
-#[derive(Clone, Copy, Debug, Default, Serialize)]
-pub struct Work {
-    pub pipeline_runs: usize,
-    pub evaluations: usize,
-    pub qp_solves: usize,
-}
-
-impl Work {
-    fn add(&mut self, o: &Optimum) {
-        self.pipeline_runs += 1;
-        self.evaluations += o.stats.evaluations;
-        self.qp_solves += o.stats.qp_solves;
-    }
-}
-
-/// One design judged on the place's verification draws.
-#[derive(Clone, Debug, Serialize)]
-pub struct Verified {
-    /// Per unit, in file order (empty when the design cannot be built).
-    pub units: Vec<UnitResult>,
-    /// Whether each unit counts: its P(GO)'s lower bound is at least the target.
-    pub counted: Vec<bool>,
-    /// Area share of the counted units.
-    pub go_area_share: f64,
-    /// Area-weighted mean P(GO).
-    pub expected_go_share: f64,
-    /// The least P(GO) of a unit.
-    pub min_unit_p_go: f64,
-}
-
-impl Verified {
-    fn of(units: Vec<UnitResult>, weights: &[f64], confidence: f64, target: f64) -> Verified {
-        if units.is_empty() {
-            return Verified {
-                units,
-                counted: vec![false; weights.len()],
-                go_area_share: 0.0,
-                expected_go_share: 0.0,
-                min_unit_p_go: 0.0,
-            };
-        }
-        let total: f64 = weights.iter().sum();
-        let counted: Vec<bool> = units.iter().map(|u| u.p_go_low >= confidence.max(target)).collect();
-        // `+ 0.0`: an empty sum is −0.0.
-        let go = units.iter().zip(weights).zip(&counted).filter(|(_, &c)| c).map(|((_, w), _)| w).sum::<f64>() + 0.0;
-        let mean = units.iter().zip(weights).map(|(u, w)| u.p_go * w).sum::<f64>() + 0.0;
-        let min = units.iter().map(|u| u.p_go).fold(1.0, f64::min);
-        Verified { units, counted, go_area_share: go / total, expected_go_share: mean / total, min_unit_p_go: min }
-    }
-}
-
-/// A cover set solved and verified.
-#[derive(Clone, Debug)]
-pub struct Cover {
-    /// The covered units (indices in file order).
-    pub set: Vec<usize>,
-    pub optimum: Optimum,
-    pub verified: Verified,
-    /// Every covered unit's verified lower bound meets the target.
-    pub covered: bool,
-    /// The SAA level of the last solve.
-    pub level: f64,
-    pub rounds: usize,
-}
-
-/// What covering one more unit would cost: the next unit in the difficulty order, re-solved.
-#[derive(Clone, Debug, Serialize)]
-pub struct NextUnit {
-    pub unit: String,
-    pub area_ha: Option<f64>,
-    /// The re-solved objective (`None`: the larger cover set has no verified design).
-    pub objective: Option<f64>,
-    /// Its change from the reported optimum, in the objective's unit.
-    pub cost: Option<f64>,
-    pub go_area_share: Option<f64>,
-}
-
-/// A design beside the optimum on the same place.
-#[derive(Clone, Debug, Serialize)]
-pub struct Compared {
-    pub label: &'static str,
-    pub design: crate::problem::DesignSpec,
-    pub objective: Option<f64>,
-    pub go_area_share: f64,
-    pub expected_go_share: f64,
-    pub min_unit_p_go: f64,
-}
-
-/// One unit of the report.
-#[derive(Clone, Debug, Serialize)]
-pub struct UnitOut {
-    pub unit: String,
-    pub area_ha: Option<f64>,
-    pub p_go: f64,
-    pub p_go_low: f64,
-    pub p_go_high: f64,
-    pub counted: bool,
-    /// In the cover set the solver held.
-    pub covered: bool,
-    pub go_at_mean: bool,
-    pub most_broken: Option<&'static str>,
-    pub most_broken_share: f64,
-}
-
-/// What a place solve reports (`place` in the JSON).
-#[derive(Clone, Debug, Serialize)]
-pub struct PlaceOutcome {
-    /// The units file as the problem file names it (relative to the problem file).
-    pub units_file: String,
-    pub confidence: f64,
-    pub requirement: Requirement,
-    pub goal: Goal,
-    pub samples: usize,
-    pub seed: u64,
-    pub verify_samples: usize,
-    pub verify_seed: u64,
-    /// The GO rule, in words.
-    pub go_rule: String,
-    pub units: Vec<UnitOut>,
-    /// As verified at the reported design.
-    pub go_area_share: f64,
-    pub expected_go_share: f64,
-    pub min_unit_p_go: f64,
-    /// The requirement holds on the verification draws.
-    pub meets_requirement: bool,
-    /// The share the solver set out to cover (the cover set's area).
-    pub cover_share: f64,
-    /// For an unreachable requirement: the largest verified share any cover set reached.
-    pub largest_share: Option<f64>,
-    pub saa_level: f64,
-    pub rounds: usize,
-    pub next_unit: Option<NextUnit>,
-    pub compared: Vec<Compared>,
-    pub work: Work,
-    /// The units as read (for the map of the report), and each compared design's P(GO) per unit.
-    #[serde(skip)]
-    pub layer: UnitsLayer,
-    #[serde(skip)]
-    pub rule: GoRule,
-    #[serde(skip)]
-    pub maps: Vec<PlaceMap>,
-}
-
-/// One compared design on the place's map: the design and its units' results.
-#[derive(Clone, Debug)]
-pub struct PlaceMap {
-    pub design: MapDesign,
-    pub units: Vec<UnitResult>,
-}
-
-/// The result of a place solve: the reported optimum and what the place says of it.
-#[derive(Clone, Debug)]
-pub struct PlaceSolve {
-    pub optimum: Optimum,
-    pub outcome: PlaceOutcome,
-}
-
 impl PlaceProblem {
     fn meets(&self, v: &Verified) -> bool {
         match self.requirement {
             Requirement::AreaShare(s) => v.go_area_share >= s - 1e-12,
             Requirement::MinUnit(p) => v.units.iter().all(|u| u.p_go_low >= p) && !v.units.is_empty(),
+            Requirement::Expected(e) => v.expected_go_share >= e - 1e-12 && !v.units.is_empty(),
         }
     }
 
@@ -667,6 +525,48 @@ impl PlaceProblem {
         Ok(best)
     }
 
+    /// The shortest prefix of `order` whose verified design meets the requirement, by bisection
+    /// over its length (a longer prefix covers more units at `confidence`, and the verified
+    /// shares rise with it), with that cover; `None` when not even the whole order meets it.
+    fn shortest_meeting(&self, order: &[usize], from: &Design, run: &mut Run<'_>) -> Result<Option<Cover>> {
+        let ok = |c: &Option<Cover>| c.as_ref().is_some_and(|c| c.covered && self.meets(&c.verified));
+        let whole = self.cover(order, from, run)?;
+        if !ok(&whole) {
+            return Ok(whole);
+        }
+        let (mut lo, mut hi) = (0usize, order.len());
+        let mut best = whole;
+        while lo < hi && !self.spec.stop.stopped() {
+            let mid = (lo + hi) / 2;
+            let c = self.cover(&order[..mid], from, run)?;
+            if ok(&c) {
+                hi = mid;
+                best = c;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        Ok(best)
+    }
+
+    /// The name of the metric the requirement limits.
+    fn requirement_metric(&self) -> &'static str {
+        match self.requirement {
+            Requirement::AreaShare(_) => "go_area_share",
+            Requirement::MinUnit(_) => "min_unit_p_go",
+            Requirement::Expected(_) => "expected_go_share",
+        }
+    }
+
+    /// What a verified design reaches of the requirement's metric.
+    fn share_of(&self, v: &Verified) -> f64 {
+        match self.requirement {
+            Requirement::AreaShare(_) => v.go_area_share,
+            Requirement::MinUnit(_) => v.min_unit_p_go,
+            Requirement::Expected(_) => v.expected_go_share,
+        }
+    }
+
     /// The deterministic optimum as a cover of no unit.
     fn no_cover(&self, det: &Optimum) -> Cover {
         Cover {
@@ -696,12 +596,11 @@ impl PlaceProblem {
         let given = self.spec.problem.design.with_sprocket_resolved();
         let start = det.as_ref().filter(|d| d.status != Status::Infeasible).map_or(given, |d| d.design);
         let order = self.difficulty_order(&start);
-        let wanted = match (self.goal, self.requirement) {
-            (Goal::MaxAreaShare, _) => order.len(),
-            (_, Requirement::AreaShare(s)) => self.prefix_for(&order, s),
-            (_, Requirement::MinUnit(_)) => order.len(),
+        let first = match (self.goal, self.requirement) {
+            (Goal::MaxAreaShare, _) | (_, Requirement::MinUnit(_)) => self.cover(&order, &start, &mut run)?,
+            (_, Requirement::AreaShare(s)) => self.cover(&order[..self.prefix_for(&order, s)], &start, &mut run)?,
+            (_, Requirement::Expected(_)) => self.shortest_meeting(&order, &start, &mut run)?,
         };
-        let first = self.cover(&order[..wanted], &start, &mut run)?;
         let mut largest = None;
         let cover =
             match first {
@@ -710,7 +609,7 @@ impl PlaceProblem {
                     // The requirement is not reached: the largest share a verified design reaches
                     // (for `maximize go_area_share`, the answer itself).
                     let best = self.largest_cover(&order, &start, &mut run)?;
-                    largest = best.as_ref().map(|b| b.verified.go_area_share);
+                    largest = best.as_ref().map(|b| self.share_of(&b.verified));
                     // Reported: the design of the largest verified share, else the requirement's
                     // own (least-violation) attempt.
                     match (best, first) {
@@ -805,6 +704,7 @@ impl PlaceProblem {
             meets_requirement: meets,
             cover_share: self.area_share(&cover.set),
             largest_share: largest,
+            limited: self.requirement_metric(),
             saa_level: cover.level,
             rounds: cover.rounds,
             next_unit,
@@ -828,16 +728,25 @@ impl PlaceProblem {
             o.status = Status::Infeasible;
             o.reason = StatusReason::PlaceUnverified;
             o.status_reason = format!(
-                "the design keeps the other limits, but on the place's verification draws its go_area_share is {:.4} \
-                 (units counted when the lower bound of P(GO) is at least {}), which does not meet the requirement",
-                cover.verified.go_area_share, self.target
+                "the design keeps the other limits, but on the place's verification draws its {} is {:.4} (units \
+                 counted when the lower bound of P(GO) is at least {}), which does not meet the requirement",
+                self.requirement_metric(),
+                self.share_of(&cover.verified),
+                self.target
             );
             return;
         }
-        let all = cover.set.len() == self.units.len();
+        // Covering every unit is no choice, unless the requirement is the mean P(GO), which the
+        // cover-set formulation only restricts.
+        let all = cover.set.len() == self.units.len() && !matches!(self.requirement, Requirement::Expected(_));
+        let restricted = if matches!(self.requirement, Requirement::Expected(_)) {
+            "expected_go_share is held by covering units at P(GO) ≥ confidence, a restriction of it; "
+        } else {
+            ""
+        };
         let why = format!(
-            "the cover set of {} of {} units was chosen by their difficulty at the deterministic optimum; other cover \
-             sets of the same area were not searched",
+            "{restricted}the cover set of {} of {} units was chosen by their difficulty at the deterministic optimum; \
+             other cover sets of the same area were not searched",
             cover.set.len(),
             self.units.len()
         );

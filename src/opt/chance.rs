@@ -785,9 +785,10 @@ impl Chance {
                 };
                 fields
                     .iter()
-                    .map(|&f| {
-                        let (dist, v) = (&m.distributions[f.index()], t.get(f));
-                        QuantileParam { parameter: f.name(), value: v, percentile: 100.0 * trunc_cdf(dist, v) }
+                    // A place's unit models keep no distributions list (their draws are the unit's).
+                    .filter_map(|&f| {
+                        let (dist, v) = (m.distributions.get(f.index())?, t.get(f));
+                        Some(QuantileParam { parameter: f.name(), value: v, percentile: 100.0 * trunc_cdf(dist, v) })
                     })
                     .collect()
             })

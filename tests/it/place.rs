@@ -199,6 +199,11 @@ fn bad_place_input_exits_2_naming_the_field() {
         ("share -0.1", Box::new(|v| v["constraints"]["go_area_share"] = json!({"min": -0.1})), "go_area_share.min"),
         ("share max", Box::new(|v| v["constraints"]["go_area_share"] = json!({"max": 0.5})), "go_area_share.max"),
         (
+            "expected share 1.5",
+            Box::new(|v| v["constraints"]["expected_go_share"] = json!({"min": 1.5})),
+            "expected_go_share.min",
+        ),
+        (
             "no place",
             Box::new(|v| {
                 v.as_object_mut().unwrap().remove("place");
@@ -234,4 +239,35 @@ fn bad_place_input_exits_2_naming_the_field() {
     let (code, _, err) = trackopt(&["solve", path.to_str().unwrap(), "--quiet"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("units.csv"), "{err}");
+}
+
+#[test]
+fn an_expected_go_share_limit_is_met_on_the_verification_draws() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = payload_problem(dir.path(), 0.6);
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let c = v["constraints"].as_object_mut().unwrap();
+    c.remove("go_area_share");
+    c.insert("expected_go_share".into(), json!({"min": 0.8}));
+    std::fs::write(&path, v.to_string()).unwrap();
+    let (code, v, err) = solve_json(&path);
+    assert_eq!(code, 0, "{err}");
+    let place = &v["place"];
+    assert_eq!(place["meets_requirement"], json!(true), "{place}");
+    // The area-weighted mean of the reported units' P(GO) is the verified share, and meets 0.8.
+    let units = place["units"].as_array().unwrap();
+    let mean: f64 =
+        units.iter().map(|u| u["area_ha"].as_f64().unwrap() * u["p_go"].as_f64().unwrap()).sum::<f64>() / 100.0;
+    assert!((mean - place["expected_go_share"].as_f64().unwrap()).abs() < 1e-12);
+    assert!(mean >= 0.8, "{mean}");
+    // Holding it by covering units is a restriction: never more than heuristic.
+    assert_eq!(v["status"], json!("heuristic_optimal"));
+    assert_eq!(v["status_reason"], json!("place_cover_order"));
+    // Beyond what any design reaches: exit 3 naming the metric.
+    let mut w: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    w["constraints"]["expected_go_share"] = json!({"min": 0.999});
+    std::fs::write(&path, w.to_string()).unwrap();
+    let (code, _, err) = trackopt(&["solve", path.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("the largest expected_go_share a verified design reaches"), "{err}");
 }

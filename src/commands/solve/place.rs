@@ -18,6 +18,7 @@ pub fn summary(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
         (Goal::MaxAreaShare, _) => "the largest `go_area_share`".to_string(),
         (_, Requirement::AreaShare(s)) => format!("`go_area_share` ≥ {}", num(s)),
         (_, Requirement::MinUnit(m)) => format!("`min_unit_p_go` ≥ {}", num(m)),
+        (_, Requirement::Expected(e)) => format!("`expected_go_share` ≥ {}", num(e)),
     };
     let counted = p.units.iter().filter(|u| u.counted).count();
     let covered = p.units.iter().filter(|u| u.covered).count();
@@ -94,7 +95,7 @@ pub fn doc(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
         }));
     }
     if let Some(s) = p.largest_share {
-        items.push(Item::new(format!("The largest `go_area_share` a verified design reached: {}.", pct(s))));
+        items.push(Item::new(format!("The largest `{}` a verified design reached: {}.", p.limited, pct(s))));
     }
     items.push(Item::new(format!(
         "Solved with one chance constraint per covered unit ({} draws per unit, seed {}, SAA level {:.4}, {} \
