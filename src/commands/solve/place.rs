@@ -13,7 +13,7 @@ fn pct(x: f64) -> String {
 }
 
 /// The place's summary, first in the report.
-pub fn summary(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
+pub fn summary(d: &mut Doc, p: &PlaceOutcome) {
     let asks = match (p.goal, p.requirement) {
         (Goal::MaxAreaShare, _) => "the largest `go_area_share`".to_string(),
         (_, Requirement::AreaShare(s)) => format!("`go_area_share` ≥ {}", num(s)),
@@ -45,7 +45,6 @@ pub fn summary(d: &mut Doc, spec: &OptSpec, p: &PlaceOutcome) {
         pct(p.expected_go_share),
         sig(p.min_unit_p_go, 4),
     ));
-    let _ = spec;
 }
 
 /// The place's details: units, next unit, comparison, method.

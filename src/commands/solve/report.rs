@@ -27,7 +27,7 @@ pub fn doc(solution: &Solution, wall: Option<std::time::Duration>, figures: Vec<
         d.paragraph(build_line(spec, b));
     }
     if let Some(p) = solution.place() {
-        super::place::summary(&mut d, spec, p);
+        super::place::summary(&mut d, p);
     }
     headline(&mut d, solution);
     if let Some(p) = solution.place() {
