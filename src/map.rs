@@ -301,19 +301,31 @@ impl GoRule {
         if problem.raw.objective.is_some() && has_limits {
             let spec = OptSpec::from_problem(problem.clone())?;
             let dep = crate::opt::reliability::terrain_dependence(&spec);
-            let limits: Vec<Limit> = spec
-                .constraints
-                .iter()
-                .zip(dep)
-                .filter(|(_, d)| *d)
-                .map(|(c, _)| Limit { metric: c.metric, lower: c.lower, upper: c.upper })
-                .collect();
-            if !limits.is_empty() {
-                return Ok(GoRule::new(limits, false));
-            }
+            return Ok(GoRule::of_spec(&spec, &dep));
+        }
+        Ok(GoRule::of_spec_limits(Vec::new()))
+    }
+
+    /// The rule of an optimisation problem whose terrain-dependent limits are flagged by
+    /// `dependent` ([`crate::opt::reliability::terrain_dependence`], one flag per constraint).
+    pub fn of_spec(spec: &OptSpec, dependent: &[bool]) -> GoRule {
+        let limits = spec
+            .constraints
+            .iter()
+            .zip(dependent)
+            .filter(|(_, d)| **d)
+            .map(|(c, _)| Limit { metric: c.metric, lower: c.lower, upper: c.upper })
+            .collect();
+        GoRule::of_spec_limits(limits)
+    }
+
+    /// The rule of these terrain-dependent limits; none: `max_sinkage_m` ≤ 0.1 m.
+    fn of_spec_limits(limits: Vec<Limit>) -> GoRule {
+        if !limits.is_empty() {
+            return GoRule::new(limits, false);
         }
         let m = metric("max_sinkage_m").expect("a metric");
-        Ok(GoRule::new(vec![Limit { metric: m, lower: None, upper: Some(DEFAULT_MAX_SINKAGE_M) }], true))
+        GoRule::new(vec![Limit { metric: m, lower: None, upper: Some(DEFAULT_MAX_SINKAGE_M) }], true)
     }
 
     /// The names of the rules in a verdict's bits.

@@ -137,18 +137,15 @@ impl std::fmt::Debug for PlaceProblem {
     }
 }
 
-/// Takes the place's metrics out of a problem: the problem the optimiser sees, the requirement
-/// and the goal.
-fn split(problem: &Problem, settings: &PlaceSettings) -> Result<(Problem, Requirement, Goal)> {
+/// What a problem's place metrics ask: the requirement and the goal, checked. (The optimiser's
+/// problem leaves them out: `OptSpec::from_problem` strips them.)
+fn requirement_and_goal(problem: &Problem, settings: &PlaceSettings) -> Result<(Requirement, Goal)> {
     let file = &problem.file;
-    let mut p = problem.clone();
     let mut requirement = None;
-    if let Some(cons) = p.raw.constraints.as_mut() {
-        let names: Vec<String> = cons.keys().filter(|k| place_metric(k)).cloned().collect();
-        for name in names {
-            let b = cons.remove(&name).expect("a key");
+    if let Some(cons) = problem.raw.constraints.as_ref() {
+        for (name, b) in cons.iter().filter(|(k, _)| place_metric(k)) {
             let path = format!("constraints.{name}");
-            let (lo, hi) = crate::opt::spec::check_bound(file, &path, &b, false)?;
+            let (lo, hi) = crate::opt::spec::check_bound(file, &path, b, false)?;
             if hi.is_some() {
                 return Err(Error::input(
                     file,
@@ -201,7 +198,7 @@ fn split(problem: &Problem, settings: &PlaceSettings) -> Result<(Problem, Requir
         }
     }
     let mut goal = Goal::Objective;
-    if let Some(obj) = p.raw.objective.as_mut() {
+    if let Some(obj) = problem.raw.objective.as_ref() {
         let named = obj.maximize.as_deref().or(obj.minimize.as_deref()).unwrap_or_default().to_string();
         if place_metric(&named) {
             let key = if obj.maximize.is_some() { "objective.maximize" } else { "objective.minimize" };
@@ -216,7 +213,6 @@ fn split(problem: &Problem, settings: &PlaceSettings) -> Result<(Problem, Requir
                 return Err(Error::input(file, key, "maximise `go_area_share` or limit it, not both"));
             }
             goal = Goal::MaxAreaShare;
-            obj.maximize = Some("tractive_efficiency".into());
         }
     }
     let requirement = match (requirement, goal) {
@@ -234,7 +230,7 @@ fn split(problem: &Problem, settings: &PlaceSettings) -> Result<(Problem, Requir
             ))
         }
     };
-    Ok((p, requirement, goal))
+    Ok((requirement, goal))
 }
 
 impl PlaceProblem {
@@ -243,9 +239,9 @@ impl PlaceProblem {
     pub fn of(problem: &Problem) -> Result<Option<PlaceProblem>> {
         let file = &problem.file;
         let Some(settings) = crate::problem::place_settings(&problem.raw, file)? else { return Ok(None) };
-        let (inner, requirement, goal) = split(problem, &settings)?;
-        if inner.raw.variables.iter().flatten().any(|(_, b)| b.step.is_some())
-            || inner.raw.solver.as_ref().is_some_and(|s| s.round.is_some())
+        let (requirement, goal) = requirement_and_goal(problem, &settings)?;
+        if problem.raw.variables.iter().flatten().any(|(_, b)| b.step.is_some())
+            || problem.raw.solver.as_ref().is_some_and(|s| s.round.is_some())
         {
             return Err(Error::input(
                 file,
@@ -254,7 +250,9 @@ impl PlaceProblem {
                  `solver.round`) is not verified on the units yet: remove the steps",
             ));
         }
-        let spec = OptSpec::from_problem(inner)?.with_chance(None);
+        // Its place metrics left out (`{"maximize": "go_area_share"}` becomes the efficiency that
+        // breaks ties).
+        let spec = OptSpec::from_problem(problem.clone())?.with_chance(None);
         let slip = match spec.objective.slip {
             SlipPoint::Fixed(s) => s,
             _ => {
@@ -288,7 +286,7 @@ impl PlaceProblem {
         let dists = crate::uncertainty::distributions(problem)?;
         let units = crate::gis::layer_terrains(&layer, problem, &dists)?;
         let dependent = crate::opt::reliability::terrain_dependence(&spec);
-        let rule = GoRule::of(&spec.problem)?;
+        let rule = GoRule::of_spec(&spec, &dependent);
         let target = match requirement {
             Requirement::MinUnit(p) => p,
             Requirement::AreaShare(_) | Requirement::Expected(_) => settings.confidence,
@@ -567,6 +565,30 @@ impl PlaceProblem {
         }
     }
 
+    /// The problem's deterministic optimum (the terrain-dependent limits at the problem's
+    /// terrain): the first surrogates' design, and a design to compare. `None` when no design in
+    /// the box can be evaluated there.
+    fn deterministic(&self, run: &mut Run<'_>) -> Result<Option<Optimum>> {
+        let det = match solve_once(&self.spec, run.tick) {
+            Err(Error::Infeasible(_)) => None,
+            r => Some(r?),
+        };
+        if let Some(d) = &det {
+            run.add(d);
+        }
+        Ok(det)
+    }
+
+    /// The problem file's own design, and its objective where the model evaluates it.
+    fn given(&self) -> (Design, Option<f64>) {
+        let given = self.spec.problem.design.with_sprocket_resolved();
+        let objective = crate::opt::given::given(&self.spec)
+            .performance
+            .ok()
+            .map(|p| self.spec.objective.quantity.value(&given, &p));
+        (given, objective)
+    }
+
     /// The deterministic optimum as a cover of no unit.
     fn no_cover(&self, det: &Optimum) -> Cover {
         Cover {
@@ -583,17 +605,8 @@ impl PlaceProblem {
     /// pipeline run decides.
     pub fn solve(&self, tick: &(dyn Fn() + Sync)) -> Result<PlaceSolve> {
         let mut run = Run { work: Work::default(), tick };
-        // The deterministic optimum (the terrain-dependent limits at the problem's terrain): the
-        // first surrogates' design, and a design to compare. `None` when no design in the box
-        // can be evaluated there.
-        let det = match solve_once(&self.spec, run.tick) {
-            Err(Error::Infeasible(_)) => None,
-            r => Some(r?),
-        };
-        if let Some(d) = &det {
-            run.add(d);
-        }
-        let given = self.spec.problem.design.with_sprocket_resolved();
+        let det = self.deterministic(&mut run)?;
+        let (given, given_obj) = self.given();
         let start = det.as_ref().filter(|d| d.status != Status::Infeasible).map_or(given, |d| d.design);
         let order = self.difficulty_order(&start);
         let first = match (self.goal, self.requirement) {
@@ -651,10 +664,6 @@ impl PlaceProblem {
             None
         };
         let det_feasible = det.as_ref().filter(|d| d.status != Status::Infeasible);
-        let given_obj = crate::opt::given::given(&self.spec)
-            .performance
-            .ok()
-            .map(|p| self.spec.objective.quantity.value(&given, &p));
         let mut compared = vec![self.compared("place optimum", &optimum.design, Some(optimum.objective))];
         if let Some(d) = det_feasible {
             compared.push(self.compared("deterministic optimum", &d.design, Some(d.objective)));

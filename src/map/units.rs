@@ -301,36 +301,43 @@ pub struct UnitResult {
 /// A unit's terrain draws over the common uniforms `u`: the terrains [`unit_result`] judges, in
 /// the same order (`crate::place` judges designs on them).
 pub fn unit_draws(ut: &UnitTerrain, u: &[[f64; 6]]) -> Vec<Terrain> {
-    let prepared: [PreparedTruncatedNormal; 6] = std::array::from_fn(|k| ut.dists[k].prepare());
-    let varying: Vec<TerrainField> = TerrainField::ALL.into_iter().filter(|f| ut.dists[f.index()].sd > 0.0).collect();
-    let mut fixed = ut.mean;
-    for (f, (d, q)) in TerrainField::ALL.into_iter().zip(ut.dists.iter().zip(&prepared)) {
-        if d.sd == 0.0 {
-            *fixed.get_mut(f) = q.inverse_cdf(0.5);
-        }
-    }
-    u.iter()
-        .map(|x| {
-            let mut t = fixed;
-            for &f in &varying {
-                *t.get_mut(f) = prepared[f.index()].inverse_cdf_fast(x[f.index()]);
+    let s = UnitSampler::new(ut);
+    u.iter().map(|x| s.draw(x)).collect()
+}
+
+/// A unit's terrain from one row of the common uniforms: its truncated normals prepared once.
+struct UnitSampler {
+    prepared: [PreparedTruncatedNormal; 6],
+    /// The fields with a spread (the others stay at their mean: no quantile to compute).
+    varying: Vec<TerrainField>,
+    fixed: Terrain,
+}
+
+impl UnitSampler {
+    fn new(ut: &UnitTerrain) -> UnitSampler {
+        let prepared: [PreparedTruncatedNormal; 6] = std::array::from_fn(|k| ut.dists[k].prepare());
+        let varying = TerrainField::ALL.into_iter().filter(|f| ut.dists[f.index()].sd > 0.0).collect();
+        let mut fixed = ut.mean;
+        for (f, (d, q)) in TerrainField::ALL.into_iter().zip(ut.dists.iter().zip(&prepared)) {
+            if d.sd == 0.0 {
+                *fixed.get_mut(f) = q.inverse_cdf(0.5);
             }
-            t
-        })
-        .collect()
+        }
+        UnitSampler { prepared, varying, fixed }
+    }
+
+    fn draw(&self, x: &[f64; 6]) -> Terrain {
+        let mut t = self.fixed;
+        for &f in &self.varying {
+            *t.get_mut(f) = self.prepared[f.index()].inverse_cdf_fast(x[f.index()]);
+        }
+        t
+    }
 }
 
 /// P(GO) of one unit for a checked design, over the common uniforms `u`.
 pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTerrain, u: &[[f64; 6]]) -> UnitResult {
-    let prepared: [PreparedTruncatedNormal; 6] = std::array::from_fn(|k| ut.dists[k].prepare());
-    // Fields without spread stay at their mean: no quantile to compute.
-    let varying: Vec<TerrainField> = TerrainField::ALL.into_iter().filter(|f| ut.dists[f.index()].sd > 0.0).collect();
-    let mut fixed = ut.mean;
-    for (f, (d, q)) in TerrainField::ALL.into_iter().zip(ut.dists.iter().zip(&prepared)) {
-        if d.sd == 0.0 {
-            *fixed.get_mut(f) = q.inverse_cdf(0.5);
-        }
-    }
+    let sampler = UnitSampler::new(ut);
     let nbits = rule.names.len();
     let (go, counts) = u
         .par_chunks(256)
@@ -338,10 +345,7 @@ pub fn unit_result(rule: &GoRule, md: &MapDesign, variant: Variant, ut: &UnitTer
             let mut go = 0usize;
             let mut counts = vec![0usize; nbits];
             for x in chunk {
-                let mut t = fixed;
-                for &f in &varying {
-                    *t.get_mut(f) = prepared[f.index()].inverse_cdf_fast(x[f.index()]);
-                }
+                let t = sampler.draw(x);
                 let (bits, _) = rule.verdict(&md.design, &t, md.slip, variant);
                 if bits == 0 {
                     go += 1;

@@ -4,8 +4,8 @@
 use serde::Serialize;
 
 use super::{Goal, PlaceProblem, Requirement, Run, Work};
-use crate::error::{Error, Result};
-use crate::opt::solve::{solve_once, Status};
+use crate::error::Result;
+use crate::opt::solve::Status;
 
 /// One point of the payload-coverage front: the shortest prefix of the difficulty order that
 /// covers a share of the place, solved and verified.
@@ -49,15 +49,8 @@ impl PlaceProblem {
     /// optimum, solved and verified, each from the last one's design.
     pub fn coverage(&self, tick: &(dyn Fn() + Sync)) -> Result<CoverageFront> {
         let mut run = Run { work: Work::default(), tick };
-        let det = match solve_once(&self.spec, run.tick) {
-            Err(Error::Infeasible(_)) => None,
-            r => Some(r?),
-        };
-        if let Some(d) = &det {
-            run.add(d);
-        }
-        let det = det.filter(|d| d.status != Status::Infeasible);
-        let given = self.spec.problem.design.with_sprocket_resolved();
+        let det = self.deterministic(&mut run)?.filter(|d| d.status != Status::Infeasible);
+        let (given, given_obj) = self.given();
         let mut from = det.as_ref().map_or(given, |d| d.design);
         let order = self.difficulty_order(&from);
         let mut points = Vec::with_capacity(order.len() + 1);
@@ -76,9 +69,7 @@ impl PlaceProblem {
                 design: c.as_ref().map(|c| crate::problem::DesignSpec::from(&c.optimum.design)),
             });
         }
-        let given_point = crate::opt::given::given(&self.spec).performance.ok().map(|p| {
-            (self.verify("given design", &given).go_area_share, self.spec.objective.quantity.value(&given, &p))
-        });
+        let given_point = given_obj.map(|f| (self.verify("given design", &given).go_area_share, f));
         Ok(CoverageFront {
             name: self.problem.name.clone(),
             objective: self.spec.objective.quantity.name(),
