@@ -27,20 +27,27 @@ use serde::{Serialize, Serializer};
 use crate::calibrate::{calibrate_with_progress, Calibration};
 use crate::error::{Error, Result};
 use crate::model::{evaluate as evaluate_model, Design, Metric, Performance, Terrain};
-use crate::opt::given::{check_limits, given, Broken, Given, LimitCheck};
+use crate::opt::given::{check_limits, given, Broken, Given};
 use crate::opt::optimise as solve_spec;
 use crate::opt::round::{round, GridPoint, Rounded};
 use crate::opt::solve::{BranchReport, ConstraintReport, Optimum, SolverStats, VariableReport};
 use crate::opt::spec::Quantity;
 use crate::opt::spec::{problem_limits, Objective, OptSpec, Sense};
-use crate::opt::warnings::{design_warnings, integers_at_bound, warnings, IntegerAtBound, Warning};
+use crate::opt::warnings::{design_warnings, integers_at_bound, warnings, IntegerAtBound};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
 use crate::sensitivity::{analyse_with_progress, local_at_optimum, DesignChoice, LocalRow, Sensitivity, Settings};
 use crate::sweep::{peak_efficiency, peak_index, slip_grid, sweep as sweep_model};
 use crate::tol::within_limits;
 
-pub use crate::opt::solve::Status;
+/// The result types that the front door's results hold.
+pub use crate::opt::given::LimitCheck;
+pub use crate::opt::solve::{Status, StatusReason};
+pub use crate::opt::warnings::Warning;
+
+mod solver;
+
+pub use solver::Solver;
 
 /// Options of [`evaluate`]: what overrides the problem (the design itself is replaced on the
 /// problem, with [`Problem::with_design_of`]).
@@ -66,10 +73,11 @@ pub struct Evaluation {
 }
 
 /// The problem with a slip override applied and checked (`--slip`).
+#[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
 pub fn with_slip(mut problem: Problem, slip: Option<f64>) -> Result<Problem> {
     if let Some(s) = slip {
         problem.operating.slip = s;
-        problem.operating.check().map_err(|e| Error::Argument(format!("--slip: {e}")))?;
+        problem.operating.check().map_err(|e| Error::parameter("slip", s, e.to_string()))?;
     }
     Ok(problem)
 }
@@ -104,6 +112,7 @@ pub struct SolveOptions {
 impl SolveOptions {
     /// The problem with these overrides written into its `solver` section, so that what is
     /// written back out (`problem.json`) carries them.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn apply(&self, mut problem: Problem) -> Problem {
         if let Some(seed) = self.seed {
             problem.raw.solver.get_or_insert_with(Default::default).seed = Some(seed);
@@ -177,7 +186,7 @@ impl Solution {
         self.optimum.status
     }
     /// Why the status is what it is, as a stable word.
-    pub fn reason(&self) -> crate::opt::solve::StatusReason {
+    pub fn reason(&self) -> StatusReason {
         self.optimum.reason
     }
     /// Why the status is what it is, in a sentence.
@@ -185,6 +194,7 @@ impl Solution {
         &self.optimum.status_reason
     }
     /// The evidence behind the status: KKT, agreeing starts, how each branch was decided.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn certificate(&self) -> &crate::opt::solve::Certificate {
         &self.optimum.certificate
     }
@@ -202,18 +212,22 @@ impl Solution {
     }
     /// The whole outcome of the search: constraints with their multipliers, variables, branches,
     /// solver statistics, and the chance constraint's verification.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn optimum(&self) -> &Optimum {
         &self.optimum
     }
     /// The optimisation problem as checked (variables, limits, objective, settings).
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn spec(&self) -> &OptSpec {
         &self.spec
     }
     /// The problem file's own design, evaluated against the same limits.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn given(&self) -> &Given {
         &self.given
     }
     /// The local sensitivity of the objective and each constrained metric at the optimum.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn local_sensitivity(&self) -> &[LocalRow] {
         &self.local
     }
@@ -224,16 +238,19 @@ impl Solution {
     }
     /// The optimum rounded to the parts grid of the variables' `step` (or `solver.round`), when
     /// any variable has one.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn rounded(&self) -> Option<&Rounded> {
         self.rounded.as_ref()
     }
     /// What to build: the design (rounded when the problem sets a parts grid) in orderable units,
     /// with its verified reliability on the problem's terrain distribution; `None` when the
     /// problem is infeasible.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn build(&self) -> Option<&crate::opt::build::Build> {
         self.build.as_ref()
     }
     /// Design for a place: the units, their verified P(GO) and what the place's metrics reach.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn place(&self) -> Option<&crate::place::PlaceOutcome> {
         self.place.as_ref()
     }
@@ -267,6 +284,7 @@ impl Solution {
 }
 
 /// The relative precision of [`heaviest_carried`]'s bisection over the weight: 0.5 %.
+#[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
 pub const CARRY_TOLERANCE: f64 = 0.005;
 
 /// The heaviest weight a design carries: for a problem in which no design in the variables' box
@@ -276,6 +294,7 @@ pub const CARRY_TOLERANCE: f64 = 0.005;
 /// found by bisection to [`CARRY_TOLERANCE`] over solves of the problem at a fixed weight.
 /// `None` when the weight is itself a variable, or when not even the lightest weight has such a
 /// design (the limits then conflict at any weight).
+#[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
 pub fn heaviest_carried(problem: &Problem) -> Result<Option<f64>> {
     let spec = OptSpec::from_problem(problem.clone())?.with_chance(None);
     if spec.variables.iter().any(|v| v.field.name == "weight_kn") {
@@ -469,6 +488,7 @@ struct SolveOut<'a> {
 }
 
 /// The metrics of the local sensitivity: the objective first, then each constrained metric.
+#[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
 pub fn sensitivity_metrics(spec: &OptSpec) -> Vec<&'static str> {
     spec.objective
         .quantity
@@ -546,6 +566,7 @@ pub struct SensitivityOptions {
 
 impl SensitivityOptions {
     /// The analysis settings: the problem's `sensitivity` section over the defaults, then these.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn settings(&self, problem: &Problem) -> Settings {
         let mut s = Settings::from_problem(problem);
         s.samples = self.samples.unwrap_or(s.samples);
@@ -616,7 +637,7 @@ pub struct Sweep {
 
 /// Evaluates the problem's design over a slip grid and finds the slip of peak efficiency.
 pub fn sweep(problem: &Problem, opts: &SweepOptions) -> Result<Sweep> {
-    let slips = slip_grid(opts.from, opts.to, opts.step).map_err(Error::Argument)?;
+    let slips = slip_grid(opts.from, opts.to, opts.step)?;
     let model_err = |e| Error::model(&problem.file, e);
     let rows = sweep_model(&problem.design, &problem.terrain, problem.variant, &slips).map_err(model_err)?;
     let k = peak_index(&rows).expect("a grid has at least one point");

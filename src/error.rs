@@ -42,6 +42,14 @@ pub enum Error {
     /// A bad command-line value.
     #[error("{0}")]
     Argument(String),
+    /// A bad value of a call's parameter: the parameter as the call that was given it names it, its
+    /// value and what is allowed. The library names its own parameters (an options struct's field,
+    /// a function's argument); each face renames them to its terms with [`Error::renamed`] (the
+    /// command line to its flags, Python to its keywords). Another parameter named in `allowed`
+    /// is written in backticks, and renamed with it. Shown as `name = value: allowed`, or as a
+    /// command line writes it, `--flag value: allowed`, when the name is a flag.
+    #[error("{parameter}{} {value}: {allowed}", if parameter.starts_with("--") { "" } else { " =" })]
+    Parameter { parameter: String, value: String, allowed: String },
     /// The problem has no feasible design.
     #[error("infeasible: {0}")]
     Infeasible(String),
@@ -72,11 +80,13 @@ impl Error {
     }
 
     /// Wraps a model error found while checking a problem file.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn model(file: impl Into<PathBuf>, e: ModelError) -> Error {
         Error::Input { file: file.into(), field: e.field().unwrap_or_default(), message: e.to_string() }
     }
 
     /// A refused value in a problem file.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn input(file: impl Into<PathBuf>, field: impl Into<String>, message: impl Into<String>) -> Error {
         let field = field.into();
         // A user's key inside the path is echoed at most as an excerpt.
@@ -85,6 +95,46 @@ impl Error {
 }
 
 impl Error {
+    /// A bad `value` of the parameter `parameter`, with what is `allowed` (see
+    /// [`Error::Parameter`]).
+    pub fn parameter(parameter: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Error {
+        Error::Parameter { parameter: parameter.into(), value: value.to_string(), allowed: allowed.into() }
+    }
+
+    /// The error with its parameters named in the caller's terms: `rename` maps a parameter's
+    /// name to the caller's (`None`: keep it). It renames the parameter of an
+    /// [`Error::Parameter`] and each other parameter its text names in backticks; every other
+    /// error is returned as it is.
+    ///
+    /// ```
+    /// let e = trackopt::Error::parameter("to", 0.3, "must not be below `from` = 0.5");
+    /// let flag = |p: &str| Some(format!("--{}", p.replace('_', "-")));
+    /// assert_eq!(e.to_string(), "to = 0.3: must not be below `from` = 0.5");
+    /// assert_eq!(e.renamed(&flag).to_string(), "--to 0.3: must not be below `--from` = 0.5");
+    /// ```
+    pub fn renamed(self, rename: &dyn Fn(&str) -> Option<String>) -> Error {
+        match self {
+            Error::Parameter { parameter, value, allowed } => {
+                let mut out = String::with_capacity(allowed.len());
+                let mut parts = allowed.split('`');
+                out.push_str(parts.next().unwrap_or_default());
+                for (k, part) in parts.enumerate() {
+                    // Odd pieces sit between backticks.
+                    let inside = k % 2 == 0;
+                    let is_name = inside && !part.is_empty() && part.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+                    out.push('`');
+                    match rename(part).filter(|_| is_name) {
+                        Some(n) => out.push_str(&n),
+                        None => out.push_str(part),
+                    }
+                }
+                let parameter = rename(&parameter).unwrap_or(parameter);
+                Error::Parameter { parameter, value, allowed: out }
+            }
+            e => e,
+        }
+    }
+
     /// The message as the binary prints it: [`tidy`] over the error's text, so that no number
     /// prints as hundreds of digits and no echoed name runs on.
     pub fn message(&self) -> String {

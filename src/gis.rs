@@ -105,13 +105,14 @@ impl Crs {
         }
     }
 
-    /// `--crs EPSG:NNNN` (or any name [`Crs::of_name`] reads).
+    /// The parameter `crs`: `EPSG:NNNN` (or any name [`Crs::of_name`] reads).
     pub fn of_flag(text: &str) -> Result<Crs> {
         match Crs::of_name(text.trim()) {
-            Crs::Unknown { .. } if !text.to_ascii_uppercase().contains("EPSG") => Err(Error::Argument(format!(
-                "--crs `{}`: give an EPSG code, e.g. EPSG:32647 (UTM 47N) or EPSG:4326 (lon/lat)",
-                excerpt(text)
-            ))),
+            Crs::Unknown { .. } if !text.to_ascii_uppercase().contains("EPSG") => Err(Error::parameter(
+                "crs",
+                format!("`{}`", excerpt(text)),
+                "give an EPSG code, e.g. EPSG:32647 (UTM 47N) or EPSG:4326 (lon/lat)",
+            )),
             c => Ok(c),
         }
     }

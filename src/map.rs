@@ -559,12 +559,12 @@ pub fn summary(cells: &[MapCell], units: &[UnitResult], confidence: f64, x: &Axi
     }
 }
 
-/// Checks `--confidence`: a probability in (0, 1].
+/// Checks the parameter `confidence`: a probability in (0, 1].
 pub fn check_confidence(c: f64) -> Result<f64> {
     if c.is_finite() && c > 0.0 && c <= 1.0 {
         Ok(c)
     } else {
-        Err(Error::Argument(format!("--confidence {c} is outside the allowed range (0, 1]")))
+        Err(Error::parameter("confidence", c, "is outside the allowed range (0, 1]"))
     }
 }
 

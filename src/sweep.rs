@@ -1,5 +1,6 @@
 //! Slip curves: the model evaluated over a grid of slips, and the slip of peak efficiency.
 
+use crate::error::Error;
 use crate::model::{evaluate_unchecked, Design, ModelError, Operating, Performance, Terrain, Variant};
 
 /// Largest grid a sweep accepts.
@@ -11,21 +12,30 @@ pub const MAX_POINTS: usize = 100_000;
 /// let g = trackopt::sweep::slip_grid(0.05, 0.20, 0.05).unwrap();
 /// assert_eq!(g, vec![0.05, 0.10, 0.15, 0.20]);
 /// ```
-pub fn slip_grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, String> {
+///
+/// A refusal names the parameter as [`crate::SweepOptions`] does (`from`, `to`, `step`): an
+/// [`Error::Parameter`] that each face renames to its terms.
+pub fn slip_grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, Error> {
     let ok = |s: f64| s.is_finite() && s > 0.0 && s < 1.0;
-    if !ok(from) || !ok(to) {
-        return Err(format!("--from {from} and --to {to} must be slips in (0, 1)"));
+    for (name, v) in [("from", from), ("to", to)] {
+        if !ok(v) {
+            return Err(Error::parameter(name, v, "a slip must be in (0, 1)"));
+        }
     }
     if to < from {
-        return Err(format!("--to {to} must not be below --from {from}"));
+        return Err(Error::parameter("to", to, format!("must not be below `from` = {from}")));
     }
     if !(step.is_finite() && step > 0.0) {
-        return Err(format!("--step {step} must be positive"));
+        return Err(Error::parameter("step", step, "must be positive"));
     }
     // The quotient is checked as a float, before any cast, so a tiny step cannot overflow.
     let q = (to - from) / step + 1e-9;
     if q.is_nan() || q >= MAX_POINTS as f64 {
-        return Err(format!("--step {step} gives more than {MAX_POINTS} points"));
+        return Err(Error::parameter(
+            "step",
+            step,
+            format!("gives more than {MAX_POINTS} points from `from` = {from} to `to` = {to}"),
+        ));
     }
     let n = q.floor() as usize + 1;
     // Round to 12 decimals so 0.1 + 2·0.05 prints as 0.2, unless rounding would leave (0, 1).

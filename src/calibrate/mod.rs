@@ -275,6 +275,7 @@ pub struct Calibration {
 impl Calibration {
     /// The problem's own model variant: the fitted one with each fitted model parameter back at
     /// its start.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn start_variant(&self) -> Variant {
         let mut v = self.variant;
         for p in self.parameters.iter().filter(|p| p.kind == "model") {

@@ -1,19 +1,25 @@
-//! The command line's argument types, shared flag groups and the progress bar: the only place
-//! that uses clap and indicatif. Each type converts into the library's own.
+//! The `trackopt` command line: its argument types, shared flag groups, the progress bar and
+//! the dispatch to [`crate::commands`] ([`app`]). The only place that uses clap and indicatif,
+//! behind the default feature `cli`; private to the crate but for [`main`], which the binary
+//! (`src/main.rs`) calls. Each argument type converts into the library's own.
+
+mod app;
+
+pub use app::main;
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
+use crate::commands::Format;
+use crate::model::Reading;
+use crate::plot::Kind;
+use crate::problem::{read_design_file, DesignFile, Problem};
 use std::sync::atomic::{AtomicBool, Ordering};
-use trackopt::commands::Format;
-use trackopt::model::Reading;
-use trackopt::plot::Kind;
-use trackopt::problem::{read_design_file, DesignFile, Problem};
 
-use trackopt::control::StopReason;
-use trackopt::progress::{Progress, Quiet};
-use trackopt::Error;
+use crate::control::StopReason;
+use crate::progress::{Progress, Quiet};
+use crate::Error;
 
 /// Output format of a command that writes a report: text or JSON.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -308,7 +314,7 @@ impl TimeLimitFlag {
     /// The problem with the limit written into its `solver` section.
     pub fn apply(self, mut problem: Problem) -> Result<Problem, Error> {
         if let Some(t) = self.time_limit {
-            trackopt::control::time_limit(t, "--time-limit").map_err(Error::Argument)?;
+            crate::control::time_limit(t, "--time-limit").map_err(Error::Argument)?;
             problem.raw.solver.get_or_insert_with(Default::default).time_limit_s = Some(t);
         }
         Ok(problem)
@@ -355,7 +361,7 @@ impl Progress for Bar {
 }
 
 /// `--wide`: the text report at its natural width, every table column kept and lines unwrapped.
-/// By default text output fits 100 columns (`trackopt::table::TEXT_COLUMNS`): a table too wide
+/// By default text output fits 100 columns (`crate::table::TEXT_COLUMNS`): a table too wide
 /// leaves out the columns `--full` and the HTML keep, or is written one record per row; it is
 /// never split into parts. `--out` files and JSON are always in full.
 #[derive(Clone, Copy, Debug, clap::Args)]
@@ -379,20 +385,20 @@ pub struct FullFlag {
 
 impl FullFlag {
     /// The text options of a report with a short form: every section and column with `--full`.
-    pub fn text(self) -> trackopt::report::TextOptions {
+    pub fn text(self) -> crate::report::TextOptions {
         if self.full {
-            trackopt::report::TextOptions::full()
+            crate::report::TextOptions::full()
         } else {
-            trackopt::report::TextOptions::default()
+            crate::report::TextOptions::default()
         }
     }
 }
 
 impl WideFlag {
     /// How a report document is written: `base`, at natural width with `--wide`.
-    pub fn text(self, base: trackopt::report::TextOptions) -> trackopt::report::TextOptions {
+    pub fn text(self, base: crate::report::TextOptions) -> crate::report::TextOptions {
         if self.wide {
-            trackopt::report::TextOptions { width: None, ..base }
+            crate::report::TextOptions { width: None, ..base }
         } else {
             base
         }
@@ -404,7 +410,7 @@ impl WideFlag {
         if self.wide || format != Format::Text {
             out
         } else {
-            trackopt::table::fit_width(&out, trackopt::table::TEXT_COLUMNS)
+            crate::table::fit_width(&out, crate::table::TEXT_COLUMNS)
         }
     }
 }

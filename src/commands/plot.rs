@@ -59,7 +59,7 @@ pub fn plot_controlled(
                 (None, None) => Overlay::Problem,
             };
             let (a, b, s) = SLIP_GRID;
-            let slips = slip_grid(a, b, s).map_err(Error::Argument)?;
+            let slips = slip_grid(a, b, s)?;
             plot::slip::plot(problem, &overlay, &slips)
         }
         Kind::Design => plot::design::plot(problem, opts.weights.as_deref().unwrap_or(&[])),
@@ -169,7 +169,7 @@ pub fn report_figures(solution: &crate::api::Solution) -> Result<Vec<(&'static s
             .to_string(),
     ));
     let (a, b, step) = SLIP_GRID;
-    let slips = slip_grid(a, b, step).map_err(Error::Argument)?;
+    let slips = slip_grid(a, b, step)?;
     let mut designs = vec![(format!("{} (optimum)", spec.problem.name), sol.design)];
     if spec.problem.design.check().is_ok() {
         designs.push(("given design".to_string(), spec.problem.design));
@@ -262,7 +262,7 @@ fn create_dir(dir: &Path) -> Result<()> {
 
 /// `sweep --plots DIR`: the slip figure over the sweep's grid, as `DIR/slip.svg`.
 pub fn sweep_plots(problem: Problem, opts: &SweepOptions, dir: &Path) -> Result<String> {
-    let slips = slip_grid(opts.grid.from, opts.grid.to, opts.grid.step).map_err(Error::Argument)?;
+    let slips = slip_grid(opts.grid.from, opts.grid.to, opts.grid.step)?;
     create_dir(dir)?;
     Ok(plot::slip::plot(&problem, &Overlay::Problem, &slips)?.write(&dir.join("slip.svg"))?.describe())
 }

@@ -37,10 +37,11 @@ pub fn is_geojson(path: &Path) -> bool {
 pub fn read_units_layer(path: &Path, unit_field: Option<&str>, crs_flag: Option<&str>) -> Result<UnitsLayer> {
     if is_geojson(path) {
         if crs_flag.is_some() {
-            return Err(Error::Argument(format!(
-                "--crs is for a units CSV; {} names its own CRS (a `crs` member, or none: lon/lat)",
-                path.display()
-            )));
+            return Err(Error::parameter(
+                "crs",
+                crs_flag.unwrap_or_default(),
+                format!("is for a units CSV; {} names its own CRS (a `crs` member, or none: lon/lat)", path.display()),
+            ));
         }
         let g = read_geojson(path, unit_field)?;
         return Ok(UnitsLayer {
@@ -53,15 +54,21 @@ pub fn read_units_layer(path: &Path, unit_field: Option<&str>, crs_flag: Option<
         });
     }
     if unit_field.is_some() {
-        return Err(Error::Argument(
-            "--unit-field is for a GeoJSON; a units CSV names units in its `unit` column".into(),
+        return Err(Error::parameter(
+            "unit_field",
+            unit_field.unwrap_or_default(),
+            "is for a GeoJSON; a units CSV names units in its `unit` column",
         ));
     }
     let crs = crs_flag.map(Crs::of_flag).transpose()?;
     let mut specs = map::read_units(path)?;
     let has_wkt = specs.first().is_some_and(|u| u.extra.iter().any(|(c, _)| c.eq_ignore_ascii_case("wkt")));
     if crs.is_some() && !has_wkt {
-        return Err(Error::Argument(format!("--crs names the CRS of a `WKT` column; {} has none", path.display())));
+        return Err(Error::parameter(
+            "crs",
+            crs_flag.unwrap_or_default(),
+            format!("names the CRS of a `WKT` column; {} has none", path.display()),
+        ));
     }
     let (shapes, sources) = wkt_shapes(&mut specs, crs.as_ref(), "--crs", path)?;
     Ok(UnitsLayer { path: path.to_path_buf(), specs, shapes, area_sources: sources, crs, geojson: None })

@@ -271,7 +271,7 @@ pub fn unit_terrains(
 /// uniform inputs, so the same seed gives the same numbers on any thread count).
 pub fn common_uniforms(samples: usize, seed: u64) -> Result<Vec<[f64; 6]>> {
     if !(1..=MAX_SAMPLES).contains(&samples) {
-        return Err(Error::Argument(format!("--samples {samples} is outside the allowed range [1, {MAX_SAMPLES}]")));
+        return Err(Error::parameter("samples", samples, format!("is outside the allowed range [1, {MAX_SAMPLES}]")));
     }
     let inputs: Vec<crate::gsa::Input> =
         TerrainField::ALL.iter().map(|f| crate::gsa::Input::uniform(f.name(), 0.0, 1.0)).collect();

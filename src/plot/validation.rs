@@ -21,7 +21,7 @@ pub fn plot_validation(problem: &Problem, v: &Validation) -> Result<Drawing> {
     let (lo, hi) = v.rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r.slip), b.max(r.slip)));
     // trackopt's curve on a 0.01 grid over the measured slips (or the measured slips alone when
     // they span less than two grid steps).
-    let grid = slip_grid(lo, hi, 0.01).map_err(Error::Argument)?;
+    let grid = slip_grid(lo, hi, 0.01)?;
     let slips = if grid.len() >= 3 { grid } else { v.rows.iter().map(|r| r.slip).collect() };
     let curve = sweep(&problem.design, &problem.terrain, problem.variant, &slips)
         .map_err(|e| Error::model(&problem.file, e))?;

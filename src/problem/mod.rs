@@ -80,6 +80,7 @@ impl Problem {
     }
 
     /// Reads and checks a problem file.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn from_file(path: &Path) -> Result<Problem> {
         let text = read_text(path)?;
         Problem::from_json(&text, path)
@@ -88,6 +89,7 @@ impl Problem {
     /// Reads a problem named on the command line: a file, or `-` for standard input. A problem
     /// read from standard input is named `<stdin>` in messages, and the relative paths inside it
     /// (`terrain.file`, `validation.data`, `calibrate.data`) resolve against the current folder.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn from_arg(path: &Path) -> Result<Problem> {
         if path != Path::new("-") {
             return Problem::from_file(path);
@@ -103,6 +105,7 @@ impl Problem {
     /// HTML report of trackopt (text starting with `<`) gives the problem it embeds
     /// (`<script type="application/json" id="trackopt-problem">`); errors then count lines and
     /// columns in the HTML file.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn from_json(text: &str, file: &Path) -> Result<Problem> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let json = match text.trim_start().starts_with('<') {
@@ -118,6 +121,7 @@ impl Problem {
     }
 
     /// Checks a shape-valid problem file.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn from_raw(raw: ProblemFile, file: &Path) -> Result<Problem> {
         let (terrain, preset) = resolve_terrain(&raw.terrain, file)?;
         terrain.check().map_err(|e| Error::model(file, e))?;
@@ -142,6 +146,7 @@ impl Problem {
     }
 
     /// A path given in the problem file, resolved against the file's folder.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn relative_path(&self, p: &str) -> PathBuf {
         relative_to(&self.file, p)
     }

@@ -273,10 +273,14 @@ fn check_sizes(settings: &Settings, file: &Path) -> Result<()> {
     let Settings { samples, morris_trajectories: trajectories, reliability_samples: rel_samples, bootstrap, .. } =
         *settings;
     if !samples.is_power_of_two() || !(16..=MAX_SAMPLES).contains(&samples) {
-        return Err(Error::Argument(format!(
-            "--samples {samples}: must be a power of two in [16, {MAX_SAMPLES}] (the limit bounds the run: \
-             N·(k + 2) model runs and N × bootstrap resamples)"
-        )));
+        return Err(Error::parameter(
+            "samples",
+            samples,
+            format!(
+                "must be a power of two in [16, {MAX_SAMPLES}] (the limit bounds the run: N·(k + 2) model runs \
+                 and N × bootstrap resamples)"
+            ),
+        ));
     }
     if samples.saturating_mul(bootstrap) > MAX_BOOTSTRAP_WORK {
         return Err(Error::input(

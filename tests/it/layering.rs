@@ -160,7 +160,7 @@ fn each_module_uses_only_the_layers_listed_before_it() {
     // A module whose name a front-door function shares is linked as `mod@name`.
     let documented: Vec<&str> = doc
         .lines()
-        .filter_map(|l| l.strip_prefix("//! - [`"))
+        .filter_map(|l| l.strip_prefix("//! - [`").or_else(|| l.strip_prefix("//! - `")))
         .filter_map(|l| l.split('`').next())
         .map(|name| name.strip_prefix("mod@").unwrap_or(name))
         .collect();

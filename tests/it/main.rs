@@ -36,5 +36,6 @@ mod sensitivity;
 mod solve;
 mod sqp;
 mod status;
+mod surface;
 mod surrogate;
 mod widths;
