@@ -107,6 +107,11 @@ internal_modules!(
     commands,
 );
 
+/// The README's Rust example, run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
+
 /// The command line (`src/cli`): clap and indicatif, behind the default feature `cli`.
 #[cfg(feature = "cli")]
 mod cli;

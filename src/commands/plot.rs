@@ -89,7 +89,12 @@ pub fn plot_controlled(
             }
         }
         Kind::Tornado => plot::tornado::plot(problem),
-        Kind::Tradeoff => plot::tradeoff::plot(problem),
+        Kind::Tradeoff => {
+            let front = crate::opt::front::grid_front(problem)?;
+            let perf = crate::model::evaluate(&problem.design, &problem.terrain, &problem.operating, problem.variant)
+                .map_err(|e| Error::model(&problem.file, e))?;
+            plot::tradeoff::plot(problem, &front, &perf)
+        }
         // The price of reliability: chance-constrained solves at each target, then drawn.
         Kind::Reliability => {
             let curve = crate::opt::reliability::curve_with_progress(problem, control)?;

@@ -1,12 +1,15 @@
 //! The trade-off between an objective and the track's size: the optimum under a sweep of
-//! footprint limits (2BL ≤ F), each a full `solve`.
+//! footprint limits (2BL ≤ F), each a full `solve` ([`footprint_front`]); and, for a problem
+//! without an objective, the best η at each footprint by a plain grid search ([`grid_front`]).
 
 use serde::Serialize;
 
 use super::optimise as solve;
 use super::solve::Status;
 use super::spec::{Constraint, OptSpec};
-use crate::model::Metric;
+use crate::error::{Error, Result};
+use crate::model::{evaluate_unchecked, Design, Metric, ModelError, Performance};
+use crate::problem::Problem;
 
 /// One point of the front.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -70,6 +73,97 @@ pub fn footprint_limits(spec: &OptSpec, max_pressure_kpa: f64) -> Vec<f64> {
     }
     let n = 16;
     (0..=n).map(|k| ((lo + (hi - lo) * k as f64 / n as f64) * 1e9).round() / 1e9).collect()
+}
+
+/// Limits of the grid search (docs/MODEL.md §6).
+pub const MAX_SINKAGE_M: f64 = 0.10;
+pub const MAX_GROUND_PRESSURE_KPA: f64 = 17.0;
+/// The grid: B and L over the paper's ranges, e over ±0.30 m.
+pub const WIDTHS: (f64, f64, usize) = (0.20, 0.40, 21);
+pub const LENGTHS: (f64, f64, usize) = (1.30, 2.20, 37);
+pub const OFFSETS: (f64, f64, usize) = (-0.30, 0.30, 61);
+/// Footprint limits of the front, m², every 0.02.
+pub const FOOTPRINT_STEP_M2: f64 = 0.02;
+
+/// The grid-search front (the `tradeoff` figure of a problem without an objective).
+#[derive(Clone, Debug, Serialize)]
+pub struct GridFront {
+    /// (footprint limit 2BL, m²; best η, fraction) for each limit that some design meets.
+    pub points: Vec<(f64, f64)>,
+    /// The best design at each point.
+    pub designs: Vec<Design>,
+    pub evaluated: usize,
+    pub feasible: usize,
+    /// Designs the model refuses because the track lifts off (|6e/L| > 1).
+    pub lift_off: usize,
+    /// Designs the model refuses otherwise (a buried idler or sprocket).
+    pub refused: usize,
+}
+
+/// Whether a performance keeps the grid search's limits.
+pub fn keeps_limits(p: &Performance) -> bool {
+    p.max_sinkage_m <= MAX_SINKAGE_M + 1e-12 && p.ground_pressure_kpa <= MAX_GROUND_PRESSURE_KPA + 1e-12
+}
+
+/// The best η at the problem's slip for each footprint limit 2BL ≤ F, by grid search over B × L × e.
+pub fn grid_front(problem: &Problem) -> Result<GridFront> {
+    problem.terrain.check().map_err(|e| Error::model(&problem.file, e))?;
+    let slip = problem.operating.slip;
+    let mut candidates: Vec<(f64, f64, Design)> = Vec::new();
+    let (mut evaluated, mut lift_off, mut refused) = (0, 0, 0);
+    for b in linspace(WIDTHS) {
+        for l in linspace(LENGTHS) {
+            for e in linspace(OFFSETS) {
+                evaluated += 1;
+                let d = Design { track_width_m: b, contact_length_m: l, cg_offset_m: e, ..problem.design };
+                match d.check() {
+                    Ok(()) => {}
+                    Err(ModelError::LiftOff { .. }) => {
+                        lift_off += 1;
+                        continue;
+                    }
+                    Err(_) => {
+                        refused += 1;
+                        continue;
+                    }
+                }
+                match evaluate_unchecked(&d, &problem.terrain, slip, problem.variant) {
+                    Ok(p) if keeps_limits(&p) => candidates.push((p.footprint_m2, p.tractive_efficiency, d)),
+                    Ok(_) => {}
+                    Err(_) => refused += 1,
+                }
+            }
+        }
+    }
+    let feasible = candidates.len();
+    let lo = 2.0 * WIDTHS.0 * LENGTHS.0;
+    let hi = 2.0 * WIDTHS.1 * LENGTHS.1;
+    let n = ((hi - lo) / FOOTPRINT_STEP_M2 + 1e-9).floor() as usize;
+    let (mut points, mut designs) = (Vec::new(), Vec::new());
+    for k in 0..=n {
+        let f = ((lo + k as f64 * FOOTPRINT_STEP_M2) * 1e9).round() / 1e9;
+        let best =
+            candidates.iter().filter(|c| c.0 <= f + 1e-9).fold(
+                None,
+                |best: Option<&(f64, f64, Design)>, c| match best {
+                    Some(b) if b.1 >= c.1 => Some(b),
+                    _ => Some(c),
+                },
+            );
+        if let Some(b) = best {
+            points.push((f, b.1));
+            designs.push(b.2);
+        }
+    }
+    Ok(GridFront { points, designs, evaluated, feasible, lift_off, refused })
+}
+
+/// `n` values from `lo` to `hi`, rounded to 12 decimals (as the figures' axes are).
+fn linspace((lo, hi, n): (f64, f64, usize)) -> Vec<f64> {
+    if n < 2 {
+        return vec![lo];
+    }
+    (0..n).map(|k| ((lo + (hi - lo) * k as f64 / (n - 1) as f64) * 1e12).round() / 1e12).collect()
 }
 
 #[cfg(test)]

@@ -1,15 +1,17 @@
 //! `tradeoff`: the best tractive efficiency at each footprint 2BL (a proxy for track mass and
 //! cost), with designs marked on it.
 //!
-//! [`tradeoff`] draws any front as plain data; the optimiser can feed it its own. [`grid_front`]
-//! is the stand-in the `tradeoff` kind draws today: a plain grid search over B × L × e with the
-//! other fields at the problem's values, keeping designs with max sinkage ≤ 100 mm and mean
-//! pressure ≤ 17 kPa. The figure says so.
+//! [`tradeoff`] draws any front as plain data; the optimiser feeds it its own. For a problem
+//! without an objective the `tradeoff` kind draws [`crate::opt::front::grid_front`]: a plain grid
+//! search over B × L × e with the other fields at the problem's values, keeping designs with max
+//! sinkage ≤ 100 mm and mean pressure ≤ 17 kPa, computed before this module draws it. The figure
+//! says so.
 
 use super::figure::{Cell, Figure, Marker, Panel, Series, SERIES_COLOURS};
-use super::{linspace, Drawing, Kind};
+use super::{Drawing, Kind};
 use crate::error::{Error, Result};
-use crate::model::{evaluate, evaluate_unchecked, Design, ModelError, Operating, Performance};
+use crate::model::{Design, Performance};
+pub use crate::opt::front::{GridFront, FOOTPRINT_STEP_M2, LENGTHS, MAX_GROUND_PRESSURE_KPA, MAX_SINKAGE_M, OFFSETS, WIDTHS};
 use crate::problem::Problem;
 use crate::table::{fix, num};
 
@@ -23,89 +25,6 @@ pub struct TradeoffMarker {
     pub eta: f64,
     /// Whether it keeps the limits; an infeasible design is drawn as an open marker.
     pub feasible: bool,
-}
-
-/// Limits of the grid search (docs/MODEL.md §6).
-pub const MAX_SINKAGE_M: f64 = 0.10;
-pub const MAX_GROUND_PRESSURE_KPA: f64 = 17.0;
-/// The grid: B and L over the paper's ranges, e over ±0.30 m.
-pub const WIDTHS: (f64, f64, usize) = (0.20, 0.40, 21);
-pub const LENGTHS: (f64, f64, usize) = (1.30, 2.20, 37);
-pub const OFFSETS: (f64, f64, usize) = (-0.30, 0.30, 61);
-/// Footprint limits of the front, m², every 0.02.
-pub const FOOTPRINT_STEP_M2: f64 = 0.02;
-
-/// The grid-search front.
-#[derive(Clone, Debug)]
-pub struct GridFront {
-    /// (footprint limit 2BL, m²; best η, fraction) for each limit that some design meets.
-    pub points: Vec<(f64, f64)>,
-    /// The best design at each point.
-    pub designs: Vec<Design>,
-    pub evaluated: usize,
-    pub feasible: usize,
-    /// Designs the model refuses because the track lifts off (|6e/L| > 1).
-    pub lift_off: usize,
-    /// Designs the model refuses otherwise (a buried idler or sprocket).
-    pub refused: usize,
-}
-
-/// Whether a performance keeps the grid search's limits.
-pub fn keeps_limits(p: &Performance) -> bool {
-    p.max_sinkage_m <= MAX_SINKAGE_M + 1e-12 && p.ground_pressure_kpa <= MAX_GROUND_PRESSURE_KPA + 1e-12
-}
-
-/// The best η at the problem's slip for each footprint limit 2BL ≤ F, by grid search over B × L × e.
-pub fn grid_front(problem: &Problem) -> Result<GridFront> {
-    problem.terrain.check().map_err(|e| Error::model(&problem.file, e))?;
-    let slip = problem.operating.slip;
-    let mut candidates: Vec<(f64, f64, Design)> = Vec::new();
-    let (mut evaluated, mut lift_off, mut refused) = (0, 0, 0);
-    for b in linspace(WIDTHS.0, WIDTHS.1, WIDTHS.2) {
-        for l in linspace(LENGTHS.0, LENGTHS.1, LENGTHS.2) {
-            for e in linspace(OFFSETS.0, OFFSETS.1, OFFSETS.2) {
-                evaluated += 1;
-                let d = Design { track_width_m: b, contact_length_m: l, cg_offset_m: e, ..problem.design };
-                match d.check() {
-                    Ok(()) => {}
-                    Err(ModelError::LiftOff { .. }) => {
-                        lift_off += 1;
-                        continue;
-                    }
-                    Err(_) => {
-                        refused += 1;
-                        continue;
-                    }
-                }
-                match evaluate_unchecked(&d, &problem.terrain, slip, problem.variant) {
-                    Ok(p) if keeps_limits(&p) => candidates.push((p.footprint_m2, p.tractive_efficiency, d)),
-                    Ok(_) => {}
-                    Err(_) => refused += 1,
-                }
-            }
-        }
-    }
-    let feasible = candidates.len();
-    let lo = 2.0 * WIDTHS.0 * LENGTHS.0;
-    let hi = 2.0 * WIDTHS.1 * LENGTHS.1;
-    let n = ((hi - lo) / FOOTPRINT_STEP_M2 + 1e-9).floor() as usize;
-    let (mut points, mut designs) = (Vec::new(), Vec::new());
-    for k in 0..=n {
-        let f = ((lo + k as f64 * FOOTPRINT_STEP_M2) * 1e9).round() / 1e9;
-        let best =
-            candidates.iter().filter(|c| c.0 <= f + 1e-9).fold(
-                None,
-                |best: Option<&(f64, f64, Design)>, c| match best {
-                    Some(b) if b.1 >= c.1 => Some(b),
-                    _ => Some(c),
-                },
-            );
-        if let Some(b) = best {
-            points.push((f, b.1));
-            designs.push(b.2);
-        }
-    }
-    Ok(GridFront { points, designs, evaluated, feasible, lift_off, refused })
 }
 
 /// Draws a trade-off figure: the front (footprint m², η fraction; plotted in %) as a line with a
@@ -156,12 +75,10 @@ pub fn tradeoff(
     super::figure::draw(&fig)
 }
 
-/// The `tradeoff` kind: [`grid_front`] with the problem's design marked.
-pub fn plot(problem: &Problem) -> Result<Drawing> {
-    let front = grid_front(problem)?;
-    let op = Operating { slip: problem.operating.slip };
-    let perf = evaluate(&problem.design, &problem.terrain, &op, problem.variant)
-        .map_err(|e| Error::model(&problem.file, e))?;
+/// The `tradeoff` kind of a problem without an objective: its grid-search `front`
+/// ([`crate::opt::front::grid_front`]) with the problem's design marked, `perf` being that
+/// design's performance at the problem's slip.
+pub fn plot(problem: &Problem, front: &GridFront, perf: &Performance) -> Result<Drawing> {
     let d = problem.design;
     let which =
         if d == Design::table6() { format!("{} (the paper's Table 6)", problem.name) } else { problem.name.clone() };

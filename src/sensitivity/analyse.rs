@@ -609,7 +609,7 @@ mod tests {
     fn bad_sizes_are_refused_before_any_work() {
         let p = problem("{}");
         let e = analyse(&p, &Settings { samples: 100, ..Settings::default() }).unwrap_err();
-        assert!(e.to_string().contains("--samples 100: must be a power of two"), "{e}");
+        assert!(e.to_string().contains("samples = 100: must be a power of two"), "{e}");
         assert_eq!(e.exit_code(), 2);
         let e = analyse(&p, &Settings { bootstrap: 1, ..Settings::default() }).unwrap_err();
         assert!(e.to_string().contains("sensitivity.bootstrap = 1 is outside the allowed range [10, 100000]"), "{e}");

@@ -197,7 +197,7 @@ fn missing_file_is_bad_input() {
 fn bad_sweep_grid_is_bad_input() {
     let (o, _d) = run_with(&table6(), &["sweep", "--step", "0"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--step 0 must be positive"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--step 0: must be positive"), "{}", stderr(&o));
     let (o, _d) = run_with(&table6(), &["sweep", "--to", "1.2"]);
     assert_eq!(o.status.code(), Some(2));
 }

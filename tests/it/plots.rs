@@ -502,7 +502,7 @@ fn tradeoff_of_plain_data_and_the_grid() {
     let t6 = s.panels[0].series.iter().find(|x| x.name.contains("Table 6")).unwrap();
     assert!(t6.name.contains("INFEASIBLE") && t6.name.contains("at the rear"), "{}", t6.name);
     assert_eq!(t6.marker, Some(Marker::OpenDiamond));
-    let front = trackopt::plot::tradeoff::grid_front(&table6()).unwrap();
+    let front = trackopt::opt::front::grid_front(&table6()).unwrap();
     assert!(front.points.windows(2).all(|w| w[1].1 >= w[0].1), "the front never falls");
     assert!(front.points[0].0 >= 19.62 / 17.0 - 0.02, "σ ≤ 17 kPa needs 2BL ≥ W/17");
     for (pt, d) in front.points.iter().zip(&front.designs) {
