@@ -42,6 +42,18 @@ use crate::tol::within_limits;
 
 pub use crate::opt::solve::Status;
 
+mod bundled;
+pub use bundled::{bundled_problems, write_bundled, BundledProblem};
+mod columns;
+mod formulation;
+mod grid;
+pub use columns::{
+    column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
+    ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
+};
+pub use formulation::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
+pub use grid::{check_slip_grid, SlipGridError, SlipGridNames};
+
 /// Options of [`evaluate`]: what overrides the problem (the design itself is replaced on the
 /// problem, with [`Problem::with_design_of`]).
 #[derive(Clone, Debug, Default)]

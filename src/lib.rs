@@ -82,10 +82,17 @@ pub mod api;
 
 pub mod commands;
 
+pub use api::{bundled_problems, write_bundled, BundledProblem};
 pub use api::{
     calibrate, evaluate, sensitivity, solve, sweep, CalibrateOptions, EvalOptions, Evaluation, SensitivityOptions,
     Solution, SolveOptions, Status, Sweep, SweepOptions,
 };
+pub use api::{check_slip_grid, SlipGridError, SlipGridNames};
+pub use api::{
+    column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
+    ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
+};
+pub use api::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
 pub use calibrate::Calibration;
 pub use error::{Error, Result};
 pub use problem::Problem;

@@ -18,20 +18,16 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
-use rayon::prelude::*;
 
 use serde::Serialize;
 use trackopt::commands::{self, Format};
 use trackopt::control::StopReason;
 use trackopt::error::{excerpt, tidy};
-use trackopt::model::design::{
-    DesignField, DESIGN_FIELDS, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE, SUPPORT_ROLLERS_RANGE,
-};
-use trackopt::model::{evaluate, Design, Operating, Terrain, Variant, METRICS};
-use trackopt::opt::spec::{OptSpec, Sense, SlipPoint};
+use trackopt::model::{Operating, METRICS};
 use trackopt::problem::{design_from_value, read_design_file, DesignFile, Problem};
 use trackopt::progress::Progress;
 use trackopt::Error;
+use trackopt::{evaluate_columns, ColumnOptions, Goal, SlipColumn};
 use trackopt::{CalibrateOptions, DesignChoice, EvalOptions, SensitivityOptions, SolveOptions, SweepOptions};
 
 create_exception!(
@@ -245,70 +241,45 @@ impl PyProblem {
     /// chance constraint is set). Raises ProblemError when the problem is not an optimisation
     /// problem (as `trackopt solve` would).
     fn optimisation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let spec = OptSpec::from_problem(self.inner.clone()).map_err(|e| to_py(&e))?;
+        let o = trackopt::optimisation(&self.inner).map_err(|e| to_py(&e))?;
         let out = PyDict::new(py);
         let vars = PyList::empty(py);
-        let fixed = PyDict::new(py);
-        let raw_vars = self.inner.raw.variables.clone().unwrap_or_default();
-        for v in &spec.variables {
+        for v in &o.variables {
             let d = PyDict::new(py);
-            d.set_item("name", v.field.name)?;
-            d.set_item("min", v.lower)?;
-            d.set_item("max", v.upper)?;
-            d.set_item("integer", false)?;
+            d.set_item("name", v.name)?;
+            d.set_item("min", v.min)?;
+            d.set_item("max", v.max)?;
+            d.set_item("integer", v.integer)?;
             vars.append(d)?;
         }
-        for name in raw_vars.keys() {
-            if let Some(f) = Design::field(name) {
-                if !spec.variables.iter().any(|v| v.field.name == f.name) {
-                    fixed.set_item(f.name, (f.get)(&spec.base))?;
-                }
-            }
-        }
-        let mut ints = vec![("road_wheels", spec.road_wheels)];
-        if let Some(t) = spec.sprocket_teeth {
-            ints.push(("sprocket_teeth", t));
-        }
-        for (name, r) in ints {
-            if r.lower < r.upper {
-                let d = PyDict::new(py);
-                d.set_item("name", name)?;
-                d.set_item("min", r.lower)?;
-                d.set_item("max", r.upper)?;
-                d.set_item("integer", true)?;
-                vars.append(d)?;
-            } else {
-                fixed.set_item(name, r.lower)?;
-            }
-        }
         out.set_item("variables", vars)?;
+        let fixed = PyDict::new(py);
+        for (name, value) in &o.fixed {
+            if matches!(*name, "road_wheels" | "sprocket_teeth") {
+                fixed.set_item(*name, *value as u32)?;
+            } else {
+                fixed.set_item(*name, *value)?;
+            }
+        }
         out.set_item("fixed", fixed)?;
         let cons = PyList::empty(py);
-        for c in &spec.constraints {
+        for c in &o.constraints {
             let d = PyDict::new(py);
-            d.set_item("metric", c.metric.name)?;
-            d.set_item("min", c.lower)?;
-            d.set_item("max", c.upper)?;
-            d.set_item("unit", c.metric.unit)?;
+            d.set_item("metric", c.metric)?;
+            d.set_item("min", c.min)?;
+            d.set_item("max", c.max)?;
+            d.set_item("unit", c.unit)?;
             cons.append(d)?;
         }
         out.set_item("constraints", cons)?;
         let obj = PyDict::new(py);
-        obj.set_item("metric", spec.objective.quantity.name())?;
-        obj.set_item("unit", spec.objective.quantity.unit())?;
-        obj.set_item("sense", if spec.objective.sense == Sense::Maximize { "maximize" } else { "minimize" })?;
-        match spec.objective.slip {
-            SlipPoint::Fixed(s) => {
-                obj.set_item("slip", s)?;
-                obj.set_item("peak_over_slip", py.None())?;
-            }
-            SlipPoint::PeakOver(lo, hi) => {
-                obj.set_item("slip", py.None())?;
-                obj.set_item("peak_over_slip", (lo, hi))?;
-            }
-        }
+        obj.set_item("metric", o.objective.metric)?;
+        obj.set_item("unit", o.objective.unit)?;
+        obj.set_item("sense", if o.objective.sense == Goal::Maximize { "maximize" } else { "minimize" })?;
+        obj.set_item("slip", o.objective.slip)?;
+        obj.set_item("peak_over_slip", o.objective.peak_over_slip)?;
         out.set_item("objective", obj)?;
-        out.set_item("reliability", spec.chance.is_some())?;
+        out.set_item("reliability", o.reliability)?;
         Ok(out.into_any())
     }
 
@@ -488,6 +459,10 @@ fn evaluate_one<'py>(
     slip: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (p, slip) = with_design(problem, design, slip)?;
+    // Refused in Python's terms (`slip`), not the command line's flag.
+    if let Some(s) = slip {
+        Operating { slip: s }.check().map_err(|e| problem_error_at("slip", format!("slip: {e}")))?;
+    }
     let e = trackopt::evaluate(&p, &EvalOptions { slip }).map_err(|e| to_py(&e))?;
     to_python(py, &e)
 }
@@ -567,7 +542,7 @@ fn sensitivity<'py>(
 }
 
 /// Slip curves: the dict `trackopt sweep --format json` prints (`name`, `model`, `peak`, `rows`),
-/// from slip `start` to `stop` by `step` (the command's `--from`, `--to`, `--step`). `design` as
+/// from slip `start` to `stop` by `step`. `design` as
 /// for `evaluate`.
 #[pyfunction]
 #[pyo3(signature = (problem, design=None, start=0.01, stop=0.50, step=0.01))]
@@ -579,6 +554,11 @@ fn sweep<'py>(
     stop: f64,
     step: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
+    // The grid's refusals name Python's parameters (`start`, `stop`, `step`), never a flag.
+    if let Err(e) = trackopt::check_slip_grid(start, stop, step) {
+        let names = trackopt::SlipGridNames { from: "start", to: "stop", step: "step" };
+        return Err(problem_error_at(e.parameter(&names), e.message(&names)));
+    }
     let (p, _) = with_design(problem, design, None)?;
     let s = trackopt::sweep(&p, &SweepOptions { from: start, to: stop, step }).map_err(|e| to_py(&e))?;
     to_python(py, &s)
@@ -632,114 +612,84 @@ fn metrics(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     Ok(out)
 }
 
-/// One design field `evaluate_many` takes as a column.
-#[derive(Clone, Copy)]
-enum Column {
-    /// A continuous field of [`DESIGN_FIELDS`]; the sprocket diameter also drops the teeth.
-    Float(&'static DesignField),
-    /// A whole-number field, with its accepted range (for the message of a non-integral value).
-    Int(&'static str, (u32, u32), fn(&mut Design, u32)),
-    /// `support_roller_diameter_m` (checked only when there are rollers).
-    SupportRollerDiameter,
-    /// `tread_m`; NaN means "not given".
-    Tread,
-}
-
-/// The fields `evaluate_many` accepts, as (name, integer).
-fn column_names() -> Vec<(&'static str, bool)> {
-    let mut v: Vec<(&'static str, bool)> = DESIGN_FIELDS.iter().map(|f| (f.name, false)).collect();
-    v.extend([
-        ("road_wheels", true),
-        ("sprocket_teeth", true),
-        ("support_rollers", true),
-        ("support_roller_diameter_m", false),
-        ("tread_m", false),
-    ]);
-    v
-}
-
-fn column(name: &str) -> Option<Column> {
-    if let Some(f) = Design::field(name) {
-        return Some(Column::Float(f));
+/// The native `evaluate_many` (the package's `trackopt.evaluate_many` broadcasts and flattens
+/// the arrays): `names` and `columns` are the design fields and their float64 arrays, all of one
+/// length; `base` the design the other fields come from (None: the problem's; else as
+/// `evaluate`'s `design`, whose result's slip is used when `slip` and `slips` are None); `metrics`
+/// the metrics to compute (None: all); `slips` a float64 array of one slip per design, or None for
+/// `slip`. Returns one array per metric asked for, `ok`, `reason` (an object array of str),
+/// `feasible`, and with `margins` a `margin_METRIC` array per limit of the problem's
+/// `constraints` ([`trackopt::evaluate_columns`]). The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (problem, names, columns, base=None, metrics=None, slip=None, slips=None, margins=true))]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_many_columns<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+    base: Option<&Bound<'py, PyAny>>,
+    metrics: Option<Vec<String>>,
+    slip: Option<f64>,
+    slips: Option<PyReadonlyArray1<'py, f64>>,
+    margins: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    if names.len() != columns.len() {
+        return Err(PyValueError::new_err("names and columns differ in length"));
     }
-    Some(match name {
-        "road_wheels" => Column::Int("road_wheels", ROAD_WHEELS_RANGE, |d, v| d.road_wheels = v),
-        "sprocket_teeth" => Column::Int("sprocket_teeth", SPROCKET_TEETH_RANGE, |d, v| d.sprocket_teeth = Some(v)),
-        "support_rollers" => Column::Int("support_rollers", SUPPORT_ROLLERS_RANGE, |d, v| d.support_rollers = v),
-        "support_roller_diameter_m" => Column::SupportRollerDiameter,
-        "tread_m" => Column::Tread,
-        _ => return None,
-    })
-}
-
-/// Applies one column's value to a design; a whole-number field given a value that is not one is
-/// refused with a message in the model's words. (Messages are [`tidy`]: as the command line prints them.)
-fn apply_column(d: &mut Design, c: Column, v: f64) -> Result<(), String> {
-    match c {
-        Column::Float(f) => {
-            (f.set)(d, v);
-            if f.name == "sprocket_pitch_diameter_m" {
-                d.sprocket_teeth = None;
-            }
-        }
-        Column::Int(name, (lo, hi), set) => {
-            if !(v.is_finite() && v.fract() == 0.0 && v >= 0.0 && v <= f64::from(u32::MAX)) {
-                return Err(tidy(&format!(
-                    "design.{name} = {v} is not a whole number in the allowed range [{lo}, {hi}]"
-                )));
-            }
-            set(d, v as u32);
-        }
-        Column::SupportRollerDiameter => d.support_roller_diameter_m = v,
-        Column::Tread => d.tread_m = if v.is_nan() { None } else { Some(v) },
+    let (p, base_slip) = with_design(problem, base, None)?;
+    let slices: Vec<(&str, &[f64])> = names
+        .iter()
+        .zip(&columns)
+        .map(|(n, c)| Ok((n.as_str(), c.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?)))
+        .collect::<PyResult<_>>()?;
+    let slips_slice = match &slips {
+        Some(s) => Some(s.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?),
+        None => None,
+    };
+    let slip = match (slips_slice, slip.or(base_slip)) {
+        (Some(s), _) => SlipColumn::PerRow(s),
+        (None, Some(s)) => SlipColumn::One(s),
+        (None, None) => SlipColumn::Problem,
+    };
+    let opts = ColumnOptions { metrics, slip, margins };
+    let r = py.detach(|| evaluate_columns(&p, &p.design, &slices, &opts)).map_err(|e| many_error(&e))?;
+    let dict = PyDict::new(py);
+    for (name, col) in r.metrics {
+        dict.set_item(name, PyArray1::from_vec(py, col))?;
     }
-    Ok(())
-}
-
-/// [`tidy`] of a message, skipping the rewrite when it would change nothing: no backquoted span
-/// and no run of digits and dots longer than 16 characters (the only things `tidy` rewrites). The
-/// same text as `tidy`, without its character-by-character copy for most model messages.
-fn tidied(message: String) -> String {
-    let bytes = message.as_bytes();
-    let mut run = 0usize;
-    let mut needs = false;
-    for &b in bytes {
-        if b == b'`' {
-            needs = true;
-            break;
-        }
-        if b.is_ascii_digit() || (run > 0 && b == b'.') {
-            run += 1;
-            if run > 16 {
-                needs = true;
-                break;
-            }
-        } else {
-            run = 0;
+    dict.set_item("ok", PyArray1::from_vec(py, r.ok))?;
+    // One Python str per distinct message (designs refused for the same reason share it).
+    let mut texts: Vec<Py<PyAny>> = vec![PyString::intern(py, "").into_any().unbind()];
+    texts.extend(r.messages.iter().map(|m| PyString::new(py, m).into_any().unbind()));
+    let mut objects: Vec<Py<PyAny>> = Vec::new();
+    objects.try_reserve_exact(r.rows).map_err(|_| no_memory(r.rows))?;
+    objects.extend(r.reason.iter().map(|&k| texts[k as usize].clone_ref(py)));
+    dict.set_item("reason", PyArray1::from_vec(py, objects))?;
+    dict.set_item("feasible", PyArray1::from_vec(py, r.feasible))?;
+    if margins {
+        for l in r.limits {
+            dict.set_item(format!("margin_{}", l.metric), PyArray1::from_vec(py, l.margin))?;
         }
     }
-    if needs {
-        tidy(&message)
+    Ok(dict)
+}
+
+/// An error of `evaluate_many` as a Python exception: [`to_py`], with `ProblemError.field` the
+/// argument it names (`designs.FIELD`, `metrics`, `slip`).
+fn many_error(e: &Error) -> PyErr {
+    let message = e.message();
+    let field = if let Error::Input { field, .. } = e {
+        field.clone()
     } else {
-        message
-    }
-}
-
-/// Rows per parallel task of `evaluate_many`.
-const BLOCK: usize = 1024;
-
-/// The most designs one `evaluate_many` call takes: 2,000,000 rows. Its results take some 460
-/// bytes a row (10 million rows were measured at 4.6 GB), so the cap keeps one call under about
-/// 1 GB; more designs are evaluated in chunks of at most this many.
-const MAX_MANY_ROWS: usize = 2_000_000;
-
-/// `n` copies of `v` in a vector allocated fallibly: an allocation that fails is an error
-/// (raised as `MemoryError`), never an abort of the interpreter.
-fn filled<T: Clone>(n: usize, v: T) -> Result<Vec<T>, std::collections::TryReserveError> {
-    let mut out = Vec::new();
-    out.try_reserve_exact(n)?;
-    out.resize(n, v);
-    Ok(out)
+        let head = message.split([':', ' ']).next().unwrap_or_default();
+        match head {
+            "metrics" | "slip" | "designs" => head.to_string(),
+            h if h.starts_with("designs.") => h.to_string(),
+            _ => return to_py(e),
+        }
+    };
+    to_py_at(&Error::Argument(message), &field)
 }
 
 /// The `MemoryError` of results that cannot be allocated.
@@ -747,153 +697,6 @@ fn no_memory(n: usize) -> PyErr {
     PyMemoryError::new_err(format!(
         "evaluate_many: cannot allocate the results of {n} designs; evaluate them in smaller chunks"
     ))
-}
-
-/// The columns of `evaluate_many`: one per metric, the ok flags and the reasons.
-type Many = (Vec<Vec<f64>>, Vec<bool>, Vec<Option<String>>);
-
-/// Evaluates `n` designs, each the base design with row `i` of every column applied, at
-/// `slips[i]` (or `slip`). Parallel over blocks of rows; each block writes its own slices.
-fn evaluate_rows(
-    base: &Design,
-    terrain: &Terrain,
-    variant: Variant,
-    columns: &[(Column, &[f64])],
-    slip: f64,
-    slips: Option<&[f64]>,
-    n: usize,
-) -> Result<Many, std::collections::TryReserveError> {
-    let mut out: Vec<Vec<f64>> = METRICS.iter().map(|_| filled(n, 0.0)).collect::<Result<_, _>>()?;
-    let mut ok = filled(n, false)?;
-    let mut reasons: Vec<Option<String>> = filled(n, None)?;
-    let blocks = n.div_ceil(BLOCK);
-    let mut by_block: Vec<Vec<&mut [f64]>> = (0..blocks).map(|_| Vec::with_capacity(METRICS.len())).collect();
-    for col in &mut out {
-        for (b, chunk) in col.chunks_mut(BLOCK).enumerate() {
-            by_block[b].push(chunk);
-        }
-    }
-    by_block.into_par_iter().zip(ok.par_chunks_mut(BLOCK)).zip(reasons.par_chunks_mut(BLOCK)).enumerate().for_each(
-        |(b, ((mut cols, ok), reasons))| {
-            for j in 0..ok.len() {
-                let i = b * BLOCK + j;
-                let mut d = *base;
-                let applied = columns.iter().try_for_each(|&(c, values)| apply_column(&mut d, c, values[i]));
-                let slip = slips.map_or(slip, |s| s[i]);
-                let result = applied.and_then(|()| {
-                    evaluate(&d, terrain, &Operating { slip }, variant).map_err(|e| tidied(e.to_string()))
-                });
-                match result {
-                    Ok(p) => {
-                        for (col, m) in cols.iter_mut().zip(METRICS) {
-                            col[j] = (m.get)(&p);
-                        }
-                        ok[j] = true;
-                    }
-                    Err(reason) => {
-                        for col in &mut cols {
-                            col[j] = f64::NAN;
-                        }
-                        reasons[j] = Some(reason);
-                    }
-                }
-            }
-        },
-    );
-    Ok((out, ok, reasons))
-}
-
-/// The native `evaluate_many` (the package's `trackopt.evaluate_many` converts the mapping):
-/// `names` and `columns` are the design fields and their float64 arrays, all of length `n`;
-/// `slips` a float64 array of length `n`, or None for `slip` (None: the problem's slip).
-#[pyfunction]
-#[pyo3(signature = (problem, names, columns, n, slip=None, slips=None))]
-fn evaluate_many_columns<'py>(
-    py: Python<'py>,
-    problem: &PyProblem,
-    names: Vec<String>,
-    columns: Vec<PyReadonlyArray1<'py, f64>>,
-    n: usize,
-    slip: Option<f64>,
-    slips: Option<PyReadonlyArray1<'py, f64>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let p = &problem.inner;
-    if n > MAX_MANY_ROWS {
-        return Err(problem_error_at(
-            "designs",
-            format!(
-                "designs: {n} designs is more than the {MAX_MANY_ROWS} one evaluate_many call takes; \
-             evaluate them in chunks of at most {MAX_MANY_ROWS}"
-            ),
-        ));
-    }
-    if names.len() != columns.len() {
-        return Err(PyValueError::new_err("names and columns differ in length"));
-    }
-    let mut cols: Vec<(Column, &[f64])> = Vec::with_capacity(names.len());
-    for (name, array) in names.iter().zip(&columns) {
-        let Some(c) = column(name) else {
-            let valid: Vec<&str> = column_names().iter().map(|(n, _)| *n).collect();
-            return Err(problem_error_at(
-                &format!("designs.{name}"),
-                format!("designs: unknown design field `{name}`; valid fields: {}", valid.join(", ")),
-            ));
-        };
-        let values = array.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
-        if values.len() != n {
-            return Err(problem_error_at(
-                &format!("designs.{name}"),
-                format!(
-                    "designs.{name} has {} values, the other fields {n}: every field needs one value per design",
-                    values.len()
-                ),
-            ));
-        }
-        cols.push((c, values));
-    }
-    let given = |n: &str| names.iter().any(|x| x == n);
-    if given("sprocket_teeth") && given("sprocket_pitch_diameter_m") {
-        return Err(problem_error(
-            "designs: give `sprocket_teeth` or `sprocket_pitch_diameter_m`, not both".to_string(),
-        ));
-    }
-    let slip = slip.unwrap_or(p.operating.slip);
-    if slips.is_none() {
-        Operating { slip }.check().map_err(|e| problem_error_at("slip", format!("slip: {e}")))?;
-    }
-    let slips_slice = match &slips {
-        Some(s) => {
-            let s = s.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
-            if s.len() != n {
-                return Err(problem_error_at(
-                    "slip",
-                    format!("slip has {} values and the designs {n}: give one slip, or one per design", s.len()),
-                ));
-            }
-            Some(s)
-        }
-        None => None,
-    };
-    let (base, terrain, variant) = (p.design, p.terrain, p.variant);
-    let (out, ok, reasons) =
-        py.detach(|| evaluate_rows(&base, &terrain, variant, &cols, slip, slips_slice, n)).map_err(|_| no_memory(n))?;
-    let dict = PyDict::new(py);
-    for (m, col) in METRICS.iter().zip(out) {
-        dict.set_item(m.name, PyArray1::from_vec(py, col))?;
-    }
-    dict.set_item("ok", PyArray1::from_vec(py, ok))?;
-    // One Python str per distinct message (designs refused for the same reason share it).
-    let empty = PyString::intern(py, "").into_any().unbind();
-    let mut seen: std::collections::HashMap<String, Py<PyAny>> = std::collections::HashMap::new();
-    let mut objects: Vec<Py<PyAny>> = Vec::new();
-    objects.try_reserve_exact(n).map_err(|_| no_memory(n))?;
-    objects.extend(reasons.into_iter().map(|r| match r {
-        None => empty.clone_ref(py),
-        Some(s) => seen.entry(s).or_insert_with_key(|s| PyString::new(py, s).into_any().unbind()).clone_ref(py),
-    }));
-    let reasons = objects;
-    dict.set_item("reason", PyArray1::from_vec(py, reasons))?;
-    Ok(dict)
 }
 
 /// P(GO) of the cells and, with a confidence, its lower bound.
@@ -1185,24 +988,61 @@ fn map_units_columns<'py>(
 }
 
 /// The design fields `evaluate_many` takes: a list of dicts with `name`, `integer`, and for the
-/// continuous fields of the model's domain `min` and `max`.
+/// fields of the model's domain `min` and `max` (else None).
 #[pyfunction]
 fn design_fields(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     let out = PyList::empty(py);
-    for (name, integer) in column_names() {
+    for f in trackopt::column_fields() {
         let d = PyDict::new(py);
-        d.set_item("name", name)?;
-        d.set_item("integer", integer)?;
-        let range = match column(name) {
-            Some(Column::Float(f)) => Some((f.range.lo, f.range.hi)),
-            Some(Column::Int(_, (lo, hi), _)) => Some((f64::from(lo), f64::from(hi))),
-            _ => None,
-        };
-        d.set_item("min", range.map(|r| r.0))?;
-        d.set_item("max", range.map(|r| r.1))?;
+        d.set_item("name", f.name)?;
+        d.set_item("integer", f.integer)?;
+        d.set_item("min", f.range.map(|r| r.0))?;
+        d.set_item("max", f.range.map(|r| r.1))?;
         out.append(d)?;
     }
     Ok(out)
+}
+
+/// The feasibility tolerance and the row scale of a limit, as trackopt judges every limit: a
+/// value `v` keeps `max` when `v <= max + tol * row_scale(max)` (and `min` likewise).
+#[pyfunction]
+fn feasibility_tolerance() -> f64 {
+    trackopt::FEASIBILITY_TOL
+}
+
+/// The message for a name that is not a design field: "did you mean" when one is near, then
+/// every valid field ([`trackopt::unknown_field_message`]).
+#[pyfunction]
+fn unknown_field_message(name: &str) -> String {
+    tidy(&trackopt::unknown_field_message(name))
+}
+
+/// The scale of a limit's constraint row: |limit|, or 0.01 for a zero limit.
+#[pyfunction]
+fn row_scale(limit: f64) -> f64 {
+    trackopt::row_scale(limit)
+}
+
+/// The bundled problems: a list of dicts with `name` and `file` (relative to the folder
+/// `init` writes) ([`trackopt::bundled_problems`]).
+#[pyfunction]
+fn bundled_problems(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for b in trackopt::bundled_problems() {
+        let d = PyDict::new(py);
+        d.set_item("name", b.name)?;
+        d.set_item("file", b.file)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// Writes the bundled problems and their data into `folder` (`problems/`, `data/`) and returns
+/// the paths written ([`trackopt::write_bundled`]).
+#[pyfunction]
+#[pyo3(signature = (folder, overwrite=false))]
+fn write_bundled(folder: PathBuf, overwrite: bool) -> PyResult<Vec<PathBuf>> {
+    trackopt::write_bundled(&folder, overwrite).map_err(|e| to_py(&e))
 }
 
 /// trackopt's native module; `import trackopt` is the package to use.
@@ -1222,6 +1062,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(metrics, m)?)?;
     m.add_function(wrap_pyfunction!(design_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(feasibility_tolerance, m)?)?;
+    m.add_function(wrap_pyfunction!(row_scale, m)?)?;
+    m.add_function(wrap_pyfunction!(bundled_problems, m)?)?;
+    m.add_function(wrap_pyfunction!(write_bundled, m)?)?;
+    m.add_function(wrap_pyfunction!(unknown_field_message, m)?)?;
     m.add_function(wrap_pyfunction!(p_go_columns, m)?)?;
     m.add_function(wrap_pyfunction!(map_units_columns, m)?)?;
     Ok(())

@@ -59,7 +59,7 @@ def test_pymoo_g_rows_are_the_limits():
 
 def openmdao_model(inputs=None, outputs=None):
     prob = om.Problem(reports=False)
-    comp = TrackComponent(BUILDABLE, inputs=inputs, outputs=outputs)
+    comp = TrackComponent(problem=BUILDABLE, inputs=inputs, outputs=outputs)
     prob.model.add_subsystem("track", comp, promotes=["*"])
     prob.setup()
     return prob

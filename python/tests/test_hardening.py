@@ -28,7 +28,7 @@ def test_evaluate_many_caps_the_rows():
     assert isinstance(e.value, ValueError)
     assert e.value.field == "designs"
     assert str(e.value) == (
-        "designs: 2000001 designs is more than the 2000000 one evaluate_many call takes; "
+        "designs: 2000001 designs is more than the 2000000 one call takes; "
         "evaluate them in chunks of at most 2000000"
     )
     # At the cap's edge a small call still works as before.
@@ -109,11 +109,14 @@ def test_unknown_design_fields_carry_their_field():
     assert "wieght_kn" in str(e.value)
 
 
-# (9) A 2-D slip array is refused, not flattened.
-def test_a_2d_slip_array_is_refused():
+# (9) A 2-D slip array broadcasts against the designs as NumPy does (issue 34), never flattened;
+# shapes that do not broadcast are refused naming slip.
+def test_a_2d_slip_array_broadcasts():
+    r = trackopt.evaluate_many(TABLE6, {"weight_kn": [19.62, 20.0]}, slip=np.array([[0.1], [0.2]]))
+    assert r["ok"].shape == (2, 2) and r["slip"].tolist() == [[0.1, 0.1], [0.2, 0.2]]
     with pytest.raises(ValueError) as e:
-        trackopt.evaluate_many(TABLE6, {"weight_kn": [19.62, 20.0]}, slip=np.array([[0.1], [0.2]]))
+        trackopt.evaluate_many(TABLE6, {"weight_kn": [19.62, 20.0]}, slip=np.array([0.1, 0.2, 0.3]))
     assert e.value.field == "slip"
-    assert "2 dimensions (shape (2, 1))" in str(e.value)
+    assert "do not broadcast" in str(e.value)
     ok = trackopt.evaluate_many(TABLE6, {"weight_kn": [19.62, 20.0]}, slip=np.array([0.1, 0.2]))
     assert ok["ok"].tolist() == [True, True]

@@ -41,7 +41,8 @@ def test_a_thousand_random_designs_bit_for_bit():
     r = trackopt.evaluate_many(p, cols, slip=slips)
     base = trackopt.evaluate(p)["design"]
     names = [m["name"] for m in trackopt.metrics()]
-    assert set(r) == set(names) | {"ok", "reason"}
+    limits = [c["metric"] for c in p.optimisation()["constraints"]]
+    assert set(r) == set(names) | {"ok", "reason", "feasible"} | {f"margin_{m}" for m in limits}
     assert r["ok"].dtype == bool and all(r[m].dtype == np.float64 and r[m].shape == (n,) for m in names)
     refused = 0
     for i in range(n):
@@ -75,8 +76,9 @@ def test_fields_not_given_come_from_the_problem_and_one_slip_for_all():
     r = trackopt.evaluate_many(p, {"track_width_m": [0.3, 0.3]}, slip=0.2)
     assert r["ok"].all()
     assert all(r[m][1] == v for m, v in one.items())
+    # No field: the one design of the base, a 0-d result (NumPy's broadcast of nothing).
     r = trackopt.evaluate_many(p, {})
-    assert r["tractive_efficiency"].tolist() == [trackopt.evaluate(p)["performance"]["tractive_efficiency"]]
+    assert r.shape == () and r["tractive_efficiency"].tolist() == trackopt.evaluate(p)["performance"]["tractive_efficiency"]
 
 
 def test_a_mapping_like_a_dataframe_works():
@@ -117,12 +119,11 @@ def test_a_refused_design_is_not_an_exception():
 @pytest.mark.parametrize(
     "designs, slip, needle",
     [
-        ({"track_widht_m": [0.3]}, None, "unknown design field `track_widht_m`; valid fields: weight_kn"),
-        ({"track_width_m": [0.3, 0.4], "road_wheels": [5]}, None, "every field needs one value per design"),
+        ({"track_widht_m": [0.3]}, None, "unknown design field `track_widht_m`; did you mean `track_width_m`? valid fields: weight_kn"),
+        ({"track_width_m": [0.3, 0.4, 0.5], "road_wheels": [5, 6]}, None, "do not broadcast"),
         ({"sprocket_teeth": [12], "sprocket_pitch_diameter_m": [0.4]}, None, "not both"),
         ({"track_width_m": [0.3]}, 1.5, "slip: operating.slip = 1.5 is outside the allowed range (0, 1)"),
-        ({"track_width_m": [0.3, 0.4]}, [0.1, 0.2, 0.3], "slip has 3 values and the designs 2"),
-        ({"track_width_m": [[0.3]]}, None, "expected a 1-D array"),
+        ({"track_width_m": [0.3, 0.4]}, [0.1, 0.2, 0.3], "slip: the shapes of the designs and the slip do not broadcast"),
     ],
 )
 def test_bad_arguments_raise_problem_error(designs, slip, needle):

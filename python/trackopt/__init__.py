@@ -18,7 +18,8 @@ released); ``p_go`` and ``map_units`` are ``trackopt map`` on NumPy arrays and o
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping, Optional, Union
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -35,6 +36,9 @@ __all__ = [
     "design_fields",
     "evaluate",
     "evaluate_many",
+    "init",
+    "problems",
+    "ManyResult",
     "MAP_UNITS_COLUMNS",
     "map_units",
     "metrics",
@@ -109,75 +113,182 @@ def solve(
     return _native.solve(_problem(problem), seed, progress, time_limit_s)
 
 
+class ManyResult(dict):  # type: ignore[type-arg]
+    """The result of :func:`evaluate_many`: a dict of NumPy arrays, all of one shape (:attr:`shape`).
+
+    Keys: every metric asked for (all of :func:`metrics` by default), by name, float64; ``ok``
+    (bool: False where the model refuses the design); ``reason`` (object array of str: the model's
+    message for a refused design, ``""`` for an accepted one); ``feasible`` (bool: accepted and
+    keeping every limit of the problem's ``constraints`` within trackopt's feasibility tolerance, as
+    ``trackopt solve`` judges it); and, for each limited metric ``M``, ``margin_M`` (float64: the
+    distance to the nearer limit in the metric's unit, negative when broken, NaN when refused).
+    A 1-D result goes straight into ``pandas.DataFrame(result)``.
+    """
+
+    @property
+    def shape(self) -> Tuple[int, ...]:
+        """The broadcast shape of the designs (and slips)."""
+        return tuple(self["ok"].shape)
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self["ok"]
+
+    @property
+    def feasible(self) -> np.ndarray:
+        return self["feasible"]
+
+    @property
+    def reason(self) -> np.ndarray:
+        return self["reason"]
+
+    @property
+    def margins(self) -> Dict[str, np.ndarray]:
+        """The margin of each limit, by metric name."""
+        return {k[len("margin_"):]: v for k, v in self.items() if k.startswith("margin_")}
+
+
+def _field_names() -> List[str]:
+    return [f["name"] for f in design_fields()]
+
+
+def _unknown_name(name: str, where: str) -> ProblemError:
+    """The refusal of a name that is not a design field, with the library's "did you mean"."""
+    return _refuse(f"{where.split('.')[0]}: {_native.unknown_field_message(name)}", where)
+
+
+def _base_arg(base: Any) -> Any:
+    """``base=`` as the native side takes it: None, a path or a dict (a :class:`Problem` as its dict)."""
+    if isinstance(base, Problem):
+        return base.to_dict()
+    return base
+
+
 def evaluate_many(
     problem: ProblemLike,
-    designs: Mapping[str, Any],
+    designs: Any = None,
+    names: Optional[Sequence[str]] = None,
+    metrics: Union[None, str, Sequence[str]] = None,
     slip: Any = None,
-) -> dict:
-    """Many designs at once: one NumPy array per metric, plus ``ok`` and ``reason``.
+    base: Any = None,
+    *,
+    margins: bool = True,
+) -> ManyResult:
+    """Many designs at once, in NumPy's terms: one array per metric asked for, plus ``ok``,
+    ``reason``, ``feasible`` and the margin of each limit (:class:`ManyResult`).
 
     Args:
         problem: a :class:`Problem`, or a path or dict to read one from.
-        designs: a mapping from design field names (see :func:`design_fields`) to equal-length
-            1-D arrays (anything ``numpy.asarray`` takes; a pandas DataFrame works too). Row ``i`` is
-            the problem's design with each field's ``i``-th value in its place; fields not given
-            come from the problem's design. ``sprocket_pitch_diameter_m`` replaces a sprocket given
-            by its teeth; ``sprocket_teeth`` gives it by its teeth (D = T_p / sin(pi/z)); the two
-            cannot both be given. ``road_wheels``, ``sprocket_teeth`` and ``support_rollers`` take
-            whole numbers; ``tread_m`` may be NaN for "not given".
-        slip: None (the problem's ``operating.slip``), one slip for every design, or a 1-D array
-            of one slip per design (a 2-D array is refused, never flattened).
+        designs: the designs, in one of two forms.
+
+            - A mapping from design field names (:func:`design_fields`) to arrays (anything
+              ``numpy.asarray`` takes; a pandas DataFrame works too). The arrays, and ``slip``,
+              broadcast together as NumPy broadcasts them: a ``numpy.meshgrid`` pair gives a 2-D
+              result, a scalar holds for every design.
+            - A float array whose last axis holds the fields named by ``names`` (an ``(n, k)``
+              array gives ``n`` designs; an ``(a, b, k)`` array an ``(a, b)`` result).
+
+            A field not given comes from ``base``. ``sprocket_pitch_diameter_m`` replaces a
+            sprocket given by its teeth; ``sprocket_teeth`` gives it by its teeth
+            (D = T_p / sin(pi/z)); the two cannot both be given. ``road_wheels``,
+            ``sprocket_teeth`` and ``support_rollers`` take whole numbers; ``tread_m`` may be NaN
+            for "not given".
+        names: the design field of each column of an array ``designs`` (required with an
+            array; refused with a mapping).
+        metrics: the metrics to compute (a name or a list of names; None: all of
+            :func:`metrics`). Only these are filled: 2 asked, 2 arrays.
+        slip: None (``base``'s slip when it is a solve result, else the problem's
+            ``operating.slip``), or slips that broadcast with the designs.
+        base: the design the fields not given come from: None (the problem's design), a solve
+            result (its design, and its objective's slip when ``slip`` is None), a
+            :class:`Problem`, a path or a dict, as :func:`evaluate`'s ``design``.
+        margins: also the ``margin_M`` arrays (the limits are judged for ``feasible`` either way).
 
     Returns:
-        A dict from every metric name (:func:`metrics`) to a float64 array; ``ok``, a bool array,
-        False where the model refuses the design; ``reason``, an object array of str, the model's
-        message for a refused design and ``""`` for an accepted one. A refused design has NaN in
-        every metric and raises nothing. Row ``i`` holds the same numbers, bit for bit, as
+        A :class:`ManyResult`: arrays of the broadcast shape. A refused design has NaN in every
+        metric and margin and raises nothing. Row ``i`` holds the same numbers, bit for bit, as
         ``evaluate(problem, design_i, slip_i)["performance"]``.
 
     The designs are evaluated in parallel (rayon) with the GIL released.
 
     Raises:
-        ProblemError: an unknown field, arrays of different lengths or of more than one
-            dimension, both sprocket fields, a single slip outside (0, 1), or more than 2,000,000
-            designs in one call (evaluate them in chunks).
+        ProblemError (a ``ValueError``): an array without ``names``, a name that is not a design
+            field or an unknown metric (with "did you mean"), shapes that do not broadcast, both
+            sprocket fields, a single slip outside (0, 1), or more than 2,000,000 designs in one
+            call (evaluate them in chunks).
         MemoryError: the results cannot be allocated.
     """
     p = _problem(problem)
-    items = designs.items() if hasattr(designs, "items") else dict(designs).items()
-    names = []
-    columns = []
-    for name, values in items:
-        a = _c_aligned(np.asarray(values, dtype=np.float64))
-        if a.ndim != 1:
-            raise _refuse(f"designs.{name}: expected a 1-D array, got {a.ndim} dimensions", f"designs.{name}")
-        names.append(str(name))
-        columns.append(a)
-    lengths = {len(c) for c in columns}
-    if len(lengths) > 1:
-        shown = ", ".join(f"{n}: {len(c)}" for n, c in zip(names, columns))
-        raise _refuse(f"designs: every field needs one value per design; lengths {shown}", "designs")
-    slips = None
-    one_slip = None
-    if slip is not None:
-        s = np.asarray(slip, dtype=np.float64)
-        if s.ndim == 0:
-            one_slip = float(s)
-        elif s.ndim == 1:
-            slips = _c_aligned(s)
-        else:
-            raise _refuse(
-                f"slip: expected one slip or a 1-D array of one slip per design, got {s.ndim} dimensions "
-                f"(shape {s.shape})",
-                "slip",
-            )
-    if lengths:
-        n = lengths.pop()
-    elif slips is not None:
-        n = len(slips)
+    pairs: List[Tuple[str, np.ndarray]] = []
+    if designs is None:
+        designs = {}
+    if isinstance(designs, Mapping) or (hasattr(designs, "items") and hasattr(designs, "columns")):
+        if names is not None:
+            raise _refuse("names: give names= with an array of designs, not with a mapping of columns", "names")
+        for key, values in designs.items():
+            if not isinstance(key, str):
+                raise _refuse(
+                    f"designs: a mapping's keys are design field names (str), not {type(key).__name__} {key!r}; "
+                    "for an array of designs give names=",
+                    "designs",
+                )
+            pairs.append((key, np.asarray(values, dtype=np.float64)))
+        lead: Tuple[int, ...] = ()
     else:
-        n = 1
-    return _native.evaluate_many_columns(p, names, columns, n, one_slip, slips)
+        try:
+            X = np.asarray(designs, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise _refuse(f"designs: expected a mapping of columns or a float array ({e})", "designs") from None
+        if names is None:
+            raise _refuse(
+                f"designs: an array of shape {X.shape} needs names=, the design field of each of its "
+                f"{X.shape[-1] if X.ndim else 0} columns (e.g. names=['track_width_m', 'contact_length_m'])",
+                "names",
+            )
+        names = [names] if isinstance(names, str) else list(names)
+        if X.ndim == 0 or X.shape[-1] != len(names):
+            raise _refuse(
+                f"names: {len(names)} names for an array of shape {X.shape}: its last axis holds the fields, "
+                "one name each",
+                "names",
+            )
+        lead = X.shape[:-1]
+        pairs = [(str(n), X[..., k]) for k, n in enumerate(names)]
+    known = set(_field_names())
+    seen = set()
+    for n, _ in pairs:
+        if n not in known:
+            raise _unknown_name(n, "names" if lead or names is not None else f"designs.{n}")
+        if n in seen:
+            raise _refuse(f"designs: `{n}` is given twice", "designs")
+        seen.add(n)
+    if isinstance(metrics, str):
+        metrics = [metrics]
+    elif metrics is not None:
+        metrics = [str(m) for m in metrics]
+    s = None if slip is None else np.asarray(slip, dtype=np.float64)
+    shapes = [a.shape for _, a in pairs] + ([s.shape] if s is not None else [])
+    try:
+        shape = np.broadcast_shapes(lead, *shapes) if shapes else lead
+    except ValueError:
+        shown = ", ".join([f"{n}: {a.shape}" for n, a in pairs] + ([f"slip: {s.shape}"] if s is not None else []))
+        field = "slip" if s is not None and np.broadcast_shapes(*[a.shape for _, a in pairs] or [()]) else "designs"
+        raise _refuse(f"{field}: the shapes of the designs and the slip do not broadcast ({shown})", field) from None
+    columns = [_c_aligned(np.broadcast_to(a, shape).ravel()) for _, a in pairs]
+    one_slip: Optional[float] = None
+    slips = None
+    if s is not None:
+        if s.ndim == 0 and (columns or shape == ()):
+            one_slip = float(s)
+        else:
+            slips = _c_aligned(np.broadcast_to(s, shape).ravel())
+    if not columns and slips is None:
+        # No field and one slip: one design, the base.
+        shape = ()
+    r = _native.evaluate_many_columns(
+        p, [n for n, _ in pairs], columns, _base_arg(base), metrics, one_slip, slips, margins
+    )
+    return ManyResult({k: v.reshape(shape) for k, v in r.items()})
 
 
 def p_go(
@@ -415,6 +526,28 @@ def calibrate(problem: ProblemLike, progress: bool = False) -> dict:
 
 def validate(problem: ProblemLike) -> dict:
     return _native.validate(_problem(problem))
+
+
+def problems() -> List[str]:
+    """The names of the problem files bundled with trackopt (``sepang-buildable``, ...), for
+    :func:`init`. They are built into the package: no checkout is needed."""
+    return [b["name"] for b in _native.bundled_problems()]
+
+
+def init(folder: Union[str, "os.PathLike[str]"] = ".", overwrite: bool = False) -> Dict[str, Path]:
+    """Writes the bundled problem files and the data they read into ``folder`` (``problems/`` and
+    ``data/``, as in a trackopt checkout, so that their relative paths resolve), and returns the
+    path of each problem file by name::
+
+        paths = trackopt.init("study")
+        p = trackopt.Problem(paths["sepang-buildable"])
+
+    A file that exists with other content is refused (:class:`ProblemError`, naming it) unless
+    ``overwrite``; nothing is written then.
+    """
+    _native.write_bundled(os.fspath(folder), overwrite)
+    root = Path(folder)
+    return {b["name"]: root / b["file"] for b in _native.bundled_problems()}
 
 
 # One docstring for each, the native function's (`problem` may also be a path or a dict here).

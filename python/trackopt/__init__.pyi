@@ -1,6 +1,7 @@
 """Type stubs of the package trackopt (docstrings: `help(trackopt.evaluate)` and friends)."""
 
 import os
+from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -25,11 +26,33 @@ def evaluate(problem: ProblemLike, design: DesignArg = None, slip: Optional[floa
 def solve(
     problem: ProblemLike, seed: Optional[int] = None, progress: bool = False, time_limit_s: Optional[float] = None
 ) -> Dict[str, Any]: ...
+class ManyResult(Dict[str, npt.NDArray[Any]]):
+    """The result of evaluate_many: arrays of one shape, by metric name, plus ok, reason,
+    feasible and margin_METRIC."""
+
+    @property
+    def shape(self) -> Tuple[int, ...]: ...
+    @property
+    def ok(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def feasible(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def reason(self) -> npt.NDArray[np.object_]: ...
+    @property
+    def margins(self) -> Dict[str, npt.NDArray[np.float64]]: ...
+
 def evaluate_many(
     problem: ProblemLike,
-    designs: Mapping[str, Union[Sequence[float], npt.ArrayLike]],
-    slip: Union[None, float, npt.ArrayLike] = None,
-) -> Dict[str, np.ndarray]: ...
+    designs: Union[None, Mapping[str, npt.ArrayLike], npt.ArrayLike] = None,
+    names: Optional[Sequence[str]] = None,
+    metrics: Union[None, str, Sequence[str]] = None,
+    slip: Optional[npt.ArrayLike] = None,
+    base: Union[DesignArg, Problem] = None,
+    *,
+    margins: bool = True,
+) -> ManyResult: ...
+def problems() -> List[str]: ...
+def init(folder: Union[str, "os.PathLike[str]"] = ".", overwrite: bool = False) -> Dict[str, Path]: ...
 def p_go(
     problem: ProblemLike,
     design: DesignArg,

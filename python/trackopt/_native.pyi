@@ -1,7 +1,7 @@
 """Type stubs of trackopt's native module (use the package `trackopt`)."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +14,46 @@ class ProblemError(ValueError):
     field: Optional[str]
     exit_code: int
 
+class Variable(TypedDict):
+    name: str
+    min: float
+    max: float
+    integer: bool
+
+class Constraint(TypedDict):
+    metric: str
+    min: Optional[float]
+    max: Optional[float]
+    unit: str
+
+class Objective(TypedDict):
+    metric: str
+    unit: str
+    sense: Literal["maximize", "minimize"]
+    slip: Optional[float]
+    peak_over_slip: Optional[Tuple[float, float]]
+
+class Optimisation(TypedDict):
+    """Problem.optimisation(): the optimisation problem as the adapters read it."""
+
+    variables: List[Variable]
+    fixed: Dict[str, float]
+    constraints: List[Constraint]
+    objective: Objective
+    reliability: bool
+
+class DesignField(TypedDict):
+    name: str
+    integer: bool
+    min: Optional[float]
+    max: Optional[float]
+
+class MetricInfo(TypedDict):
+    name: str
+    unit: str
+    equation: str
+    description: str
+
 class Problem:
     """A checked problem: a problem file (a path) or the same JSON as a dict."""
 
@@ -23,7 +63,7 @@ class Problem:
     @property
     def path(self) -> Optional[str]: ...
     def to_dict(self) -> Dict[str, Any]: ...
-    def optimisation(self) -> Dict[str, Any]: ...
+    def optimisation(self) -> Optimisation: ...
 
 DesignArg = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
 
@@ -32,10 +72,12 @@ def evaluate_many_columns(
     problem: Problem,
     names: Sequence[str],
     columns: Sequence[npt.NDArray[np.float64]],
-    n: int,
+    base: Any = None,
+    metrics: Optional[Sequence[str]] = None,
     slip: Optional[float] = None,
     slips: Optional[npt.NDArray[np.float64]] = None,
-) -> Dict[str, np.ndarray]: ...
+    margins: bool = True,
+) -> Dict[str, npt.NDArray[Any]]: ...
 def p_go_columns(
     problem: Problem,
     design: DesignArg,
@@ -79,5 +121,10 @@ def calibrate(problem: Problem, progress: bool = False) -> Dict[str, Any]: ...
 def validate(problem: Problem) -> Dict[str, Any]: ...
 def presets() -> List[Dict[str, Any]]: ...
 def schema() -> Dict[str, Any]: ...
-def metrics() -> List[Dict[str, str]]: ...
-def design_fields() -> List[Dict[str, Any]]: ...
+def metrics() -> List[MetricInfo]: ...
+def design_fields() -> List[DesignField]: ...
+def feasibility_tolerance() -> float: ...
+def row_scale(limit: float) -> float: ...
+def unknown_field_message(name: str) -> str: ...
+def bundled_problems() -> List[Dict[str, str]]: ...
+def write_bundled(folder: str, overwrite: bool = False) -> List[str]: ...
