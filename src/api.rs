@@ -44,8 +44,15 @@ pub use crate::opt::solve::Status;
 
 mod bundled;
 pub use bundled::{bundled_problems, write_bundled, BundledProblem};
+mod cells;
+pub use cells::{p_go_of_cells, CellOptions, CellPGo};
 mod columns;
 mod formulation;
+mod frame;
+pub use frame::{
+    check_confidence, frame_columns, map_frame, Cell, Cells, Crs, Frame, FrameColumn, FrameMap, FrameOptions,
+    FrameShapes, UnitResult, DEFAULT_SEED, MAX_SAMPLES, P_GO_LEVEL,
+};
 mod grid;
 pub use columns::{
     column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,

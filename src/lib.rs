@@ -87,12 +87,17 @@ pub use api::{
     calibrate, evaluate, sensitivity, solve, sweep, CalibrateOptions, EvalOptions, Evaluation, SensitivityOptions,
     Solution, SolveOptions, Status, Sweep, SweepOptions,
 };
+pub use api::{
+    check_confidence, frame_columns, map_frame, Cell, Cells, Crs, Frame, FrameColumn, FrameMap, FrameOptions,
+    FrameShapes, UnitResult, DEFAULT_SEED, MAX_SAMPLES, P_GO_LEVEL,
+};
 pub use api::{check_slip_grid, SlipGridError, SlipGridNames};
 pub use api::{
     column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
     ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
 };
 pub use api::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
+pub use api::{p_go_of_cells, CellOptions, CellPGo};
 pub use calibrate::Calibration;
 pub use error::{Error, Result};
 pub use problem::Problem;

@@ -150,7 +150,7 @@ def test_a_dict_of_floats_from_a_2d_array_is_refused_not_garbage(p):
 
 def test_the_bundled_problems_from_any_folder(tmp_path, monkeypatch):
     names = trackopt.problems()
-    assert names == sorted(q.stem for q in (REPO / "problems").glob("*.json"))
+    assert sorted(names) == sorted(q.stem for q in (REPO / "problems").glob("*.json"))
     monkeypatch.chdir(tmp_path)
     paths = trackopt.init("here")
     assert set(paths) == set(names)

@@ -60,6 +60,7 @@ def test_problem_declares_the_problem_files_optimisation():
     p = trackopt.Problem(BUILDABLE)
     spec = p.optimisation()
     prob = problem(p)
+    prob.final_setup()
     dvs = prob.model.get_design_vars()
     continuous = [v for v in spec["variables"] if not v["integer"]]
     assert sorted(dvs) == sorted(v["name"] for v in continuous)
@@ -67,10 +68,11 @@ def test_problem_declares_the_problem_files_optimisation():
         assert dvs[v["name"]]["lower"] == v["min"] and dvs[v["name"]]["upper"] == v["max"]
     cons = prob.model.get_constraints()
     assert sorted(cons) == sorted(c["metric"] for c in spec["constraints"])
-    big = 1e30
     for c in spec["constraints"]:
-        assert cons[c["metric"]]["lower"] == (c["min"] if c["min"] is not None else -big)
-        assert cons[c["metric"]]["upper"] == (c["max"] if c["max"] is not None else big)
+        # OpenMDAO marks a side without a bound as None or ∓1e30.
+        lower, upper = cons[c["metric"]]["lower"], cons[c["metric"]]["upper"]
+        assert lower == c["min"] if c["min"] is not None else lower in (None, -1e30)
+        assert upper == c["max"] if c["max"] is not None else upper in (None, 1e30)
     objs = prob.model.get_objectives()
     assert list(objs) == ["tractive_efficiency"] and objs["tractive_efficiency"]["scaler"] == -1.0
 
