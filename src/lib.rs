@@ -96,6 +96,10 @@ pub use api::{
     column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
     ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
 };
+pub use api::{
+    design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validation, DesignFile,
+    StopReason, Validation, VALUE_NAME,
+};
 pub use api::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
 pub use api::{p_go_of_cells, CellOptions, CellPGo};
 pub use calibrate::Calibration;

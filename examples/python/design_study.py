@@ -36,19 +36,12 @@ def main() -> None:
     widths = np.linspace(*bounds["track_width_m"], 81)
     lengths = np.linspace(*bounds["contact_length_m"], 91)
     B, L = np.meshgrid(widths, lengths)
-    designs = {k: np.full(B.size, float(d[k])) for k in bounds if k not in ("track_width_m", "contact_length_m")}
-    designs.update(track_width_m=B.ravel(), contact_length_m=L.ravel())
-    r = trackopt.evaluate_many(p, designs, slip=s["objective"]["slip"])
-    eta = r["tractive_efficiency"].reshape(B.shape)
-    # A limit holds as the solver judges it: within 1e-7 of its scale (|limit|, or 0.01 for 0).
-    keeps = r["ok"].copy()
-    for c in spec["constraints"]:
-        v = r[c["metric"]]
-        if c["min"] is not None:
-            keeps &= v >= c["min"] - 1e-7 * (abs(c["min"]) or 1e-2)
-        if c["max"] is not None:
-            keeps &= v <= c["max"] + 1e-7 * (abs(c["max"]) or 1e-2)
-    keeps = keeps.reshape(B.shape)
+    # The meshgrid as it is (evaluate_many broadcasts), every other field from the optimum and
+    # at its slip (base=s), only the metrics drawn; `feasible` is the solver's own test of the limits.
+    r = trackopt.evaluate_many(p, {"track_width_m": B, "contact_length_m": L},
+                               metrics=["tractive_efficiency", "max_sinkage_m"], base=s)
+    eta = r["tractive_efficiency"]
+    keeps = r.feasible
     print(f"map: {B.size} designs (B x L, the rest at the optimum), {int((~r['ok']).sum())} refused by the model, "
           f"{int(keeps.sum())} keep every limit")
     if keeps.any():
@@ -68,7 +61,7 @@ def main() -> None:
     fig.colorbar(cs, ax=ax, label="tractive efficiency η")
     if keeps.any() and not keeps.all():
         ax.contour(B, L, keeps.astype(float), levels=[0.5], colors="white", linewidths=1.5)
-    sinkage = r["max_sinkage_m"].reshape(B.shape)
+    sinkage = r["max_sinkage_m"]
     limit = next((c["max"] for c in spec["constraints"] if c["metric"] == "max_sinkage_m"), None)
     if limit is not None:
         cl = ax.contour(B, L, sinkage, levels=[limit], colors="red", linestyles="dashed")

@@ -1,13 +1,13 @@
 //! The native half of the Python package `trackopt` (`trackopt._native`): a thin layer over the
-//! library's front door (`trackopt::{evaluate, solve, sensitivity, sweep, calibrate}`,
-//! `trackopt::validate::validation`). Each result is serialised with serde (its JSON is what the
-//! matching command prints with `--format json`) and parsed by Python's `json` module, so the keys
-//! and the numbers are the command line's; errors the command line exits 2 for raise
-//! `trackopt.ProblemError` (a `ValueError`) with the command line's message. Only `presets` and
-//! `schema` print through `trackopt::commands`, which the front door has no function for.
+//! library's front door, and nothing below it (the root's re-exports, `trackopt::api` and
+//! //! `trackopt::model`: `tests/it/python_facade.rs` checks this). Each result is serialised with
+//! serde (its JSON is what the matching command prints with `--format json`) and parsed by
+//! Python's `json` module, so the keys and the numbers are the command line's; errors the command
+//! line exits 2 for raise `trackopt.ProblemError` (a `ValueError`) with the command line's message,
+//! except that an argument is named as Python names it (`slip`, `start`, `stop`, `step`).
 //!
-//! `evaluate_many` is the one function with its own loop: many designs through
-//! `trackopt::model::evaluate`, in parallel (rayon) with the GIL released, into NumPy arrays.
+//! Arrays cross as NumPy arrays, never JSON text: `evaluate_many` ([`trackopt::evaluate_columns`],
+//! in parallel with the GIL released), `p_go` and `map_units`.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -20,14 +20,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
 use serde::Serialize;
-use trackopt::commands::{self, Format};
-use trackopt::control::StopReason;
-use trackopt::error::{excerpt, tidy};
 use trackopt::model::{Operating, METRICS};
-use trackopt::problem::{design_from_value, read_design_file, DesignFile, Problem};
-use trackopt::progress::Progress;
 use trackopt::Error;
+use trackopt::{design_from_json, read_design, DesignFile, Problem, Progress};
 use trackopt::{evaluate_columns, ColumnOptions, Goal, SlipColumn};
+use trackopt::{excerpt, tidy, StopReason};
 use trackopt::{CalibrateOptions, DesignChoice, EvalOptions, SensitivityOptions, SolveOptions, SweepOptions};
 
 create_exception!(
@@ -64,10 +61,6 @@ fn to_py(e: &Error) -> PyErr {
     err
 }
 
-fn problem_error(message: String) -> PyErr {
-    to_py(&Error::Argument(message))
-}
-
 /// [`to_py`] of an error about `field` (an argument or a dotted field path), whose
 /// `ProblemError.field` is `field`.
 fn to_py_at(e: &Error, field: &str) -> PyErr {
@@ -100,7 +93,7 @@ fn to_python<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'p
 /// A Python mapping as a JSON value (through `json.dumps`); `name` names it in a message.
 fn to_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<serde_json::Value> {
     let text = dumps(obj, name)?;
-    trackopt::io::parse_json(&text, Path::new(name)).map_err(|e: Error| to_py(&e))
+    trackopt::parse_json_text(&text, Path::new(name)).map_err(|e: Error| to_py(&e))
 }
 
 /// A Python mapping as JSON text (`json.dumps`, indented so that a message's line and column
@@ -203,7 +196,7 @@ impl PyProblem {
     #[pyo3(signature = (path_or_dict))]
     fn new(path_or_dict: &Bound<'_, PyAny>) -> PyResult<Self> {
         if is_mapping(path_or_dict)? {
-            let value = to_value(path_or_dict, trackopt::problem::VALUE_NAME)?;
+            let value = to_value(path_or_dict, trackopt::VALUE_NAME)?;
             let inner = Problem::from_value(&value).map_err(|e| to_py(&e))?;
             return Ok(PyProblem { inner, path: None });
         }
@@ -418,8 +411,8 @@ fn design_arg(design: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignFile>>
     if is_mapping(d)? {
         let text = dumps(d, DESIGN_DICT_NAME)?;
         let name = Path::new(DESIGN_DICT_NAME);
-        let value: serde_json::Value = trackopt::io::parse_json(&text, name).map_err(|e: Error| to_py(&e))?;
-        return design_from_value(&value, name).map(Some).map_err(|e| to_py(&e));
+        let value: serde_json::Value = trackopt::parse_json_text(&text, name).map_err(|e: Error| to_py(&e))?;
+        return design_from_json(&value, name).map(Some).map_err(|e| to_py(&e));
     }
     let Ok(path) = d.extract::<PathBuf>() else {
         return Err(PyTypeError::new_err(format!(
@@ -427,7 +420,7 @@ fn design_arg(design: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignFile>>
             d.get_type().name()?
         )));
     };
-    read_design_file(&path).map(Some).map_err(|e| to_py(&e))
+    read_design(&path).map(Some).map_err(|e| to_py(&e))
 }
 
 /// The problem with a design argument in place of its own design, and the slip to use: `slip`,
@@ -577,20 +570,35 @@ fn calibrate<'py>(py: Python<'py>, problem: &PyProblem, progress: bool) -> PyRes
 /// The model against the problem's field data: the dict `trackopt validate --format json` prints.
 #[pyfunction]
 fn validate<'py>(py: Python<'py>, problem: &PyProblem) -> PyResult<Bound<'py, PyAny>> {
-    let v = trackopt::validate::validation(&problem.inner).map_err(|e| to_py(&e))?;
+    let v = trackopt::validation(&problem.inner).map_err(|e| to_py(&e))?;
     to_python(py, &v)
 }
 
-/// The terrain presets (the paper's Table 1): the list `trackopt presets --format json` prints.
+/// The terrain presets (the paper's Table 1): the list `trackopt presets --format json` prints
+/// (`name`, `description`, `terrain`, `sd` by field).
 #[pyfunction]
-fn presets(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    loads(py, &commands::presets::run(Format::Json).map_err(|e| to_py(&e))?)
+fn presets(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    use trackopt::model::TerrainField;
+    let out = PyList::empty(py);
+    for p in trackopt::model::presets() {
+        let d = PyDict::new(py);
+        d.set_item("name", p.name)?;
+        d.set_item("description", p.description)?;
+        d.set_item("terrain", to_python(py, &p.terrain)?)?;
+        let sd = PyDict::new(py);
+        for f in TerrainField::ALL {
+            sd.set_item(f.name(), p.sd[f.index()])?;
+        }
+        d.set_item("sd", sd)?;
+        out.append(d)?;
+    }
+    Ok(out)
 }
 
 /// The JSON Schema of problem files, as `trackopt schema` prints it.
 #[pyfunction]
 fn schema(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    loads(py, &commands::schema::schema())
+    to_python(py, &trackopt::problem_file_schema())
 }
 
 /// The metrics, in the order of the model's output: a list of dicts with `name`, `unit`,
@@ -704,7 +712,7 @@ type PGoArrays<'py> = (Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64
 
 /// The native `p_go` (the package's `trackopt.p_go` flattens the arrays): P(GO) of each cell, its
 /// inputs at the same position of `columns` (terrain field names and `FIELD_sd`, float64 arrays of
-/// length `n`), its draws from `(seed, index[i])` alone (`trackopt::raster::p_go_cells`, the values
+/// length `n`), its draws from `(seed, index[i])` alone ([`trackopt::p_go_of_cells`], the values
 /// `trackopt map --raster` writes). With `confidence`, also the lower bound of the Wilson interval
 /// at that level. The GIL is released while it runs; Ctrl-C stops it (KeyboardInterrupt).
 #[pyfunction]
@@ -721,67 +729,24 @@ fn p_go_columns<'py>(
     seed: u64,
     confidence: Option<f64>,
 ) -> PyResult<PGoArrays<'py>> {
-    use trackopt::model::TerrainField;
-    use trackopt::raster::{p_go_cells, CellFields, CellModel};
     let (p, slip) = with_design(problem, design, None)?;
-    let slip = slip.unwrap_or(p.operating.slip);
-    let d = p.design.with_sprocket_resolved();
-    d.check().map_err(|e| to_py(&Error::model(&p.file, e)))?;
-    if let Some(c) = confidence {
-        if !(c > 0.0 && c < 1.0) {
-            return Err(problem_error(format!("confidence {c} is outside the allowed range (0, 1)")));
-        }
-    }
-    let rule = trackopt::map::GoRule::of(&p).map_err(|e| to_py(&e))?;
-    let dists = trackopt::uncertainty::distributions(&p).map_err(|e| to_py(&e))?;
-    let index = index.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let mut fields = CellFields::default();
     if names.len() != columns.len() {
         return Err(PyValueError::new_err("names and columns differ in length"));
     }
-    let slices: Vec<&[f64]> = columns
+    let index = index.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let fields: Vec<(&str, &[f64])> = names
         .iter()
-        .map(|c| c.as_slice().map_err(|e| PyValueError::new_err(e.to_string())))
+        .zip(&columns)
+        .map(|(n, c)| Ok((n.as_str(), c.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?)))
         .collect::<PyResult<_>>()?;
-    for (name, values) in names.iter().zip(slices) {
-        let Some((field, is_sd)) = TerrainField::by_column(name) else {
-            let valid = TerrainField::column_names().join(", ");
-            return Err(problem_error(format!("fields: unknown field `{name}`; valid: {valid}")));
-        };
-        let slot = if is_sd { &mut fields.sd[field.index()] } else { &mut fields.mean[field.index()] };
-        if slot.is_some() {
-            return Err(problem_error(format!("fields: `{name}` is given twice")));
-        }
-        *slot = Some(values);
-    }
-    let model = CellModel { rule: &rule, design: &d, slip, variant: p.variant, terrain: &p.terrain, dists: &dists };
-    let result = run_controlled(py, false, |c| {
-        trackopt::control::watched(c, None, |stop| p_go_cells(&model, &fields, samples, seed, index, c, stop))
-    })?;
-    let p_go = result.map_err(|e| to_py(&e))?;
-    let low = confidence.map(|c| {
-        let n = samples as u64;
-        let low: Vec<f64> = p_go
-            .iter()
-            .map(|&q| {
-                if q.is_nan() {
-                    f64::NAN
-                } else {
-                    trackopt::stats::wilson_interval((q * n as f64).round() as u64, n, c).low
-                }
-            })
-            .collect();
-        PyArray1::from_vec(py, low)
-    });
-    Ok((PyArray1::from_vec(py, p_go), low))
+    let opts = trackopt::CellOptions { samples, seed, confidence };
+    let result = run_controlled(py, false, |c| trackopt::p_go_of_cells(&p, slip, &fields, index, &opts, c))?;
+    let r = result.map_err(|e| to_py(&e))?;
+    Ok((PyArray1::from_vec(py, r.p_go), r.p_go_low.map(|low| PyArray1::from_vec(py, low))))
 }
 
 /// The name a frame goes by in the messages of `map_units`.
 const FRAME_NAME: &str = "units";
-
-/// Model evaluations per stop check of `map_units` (units × samples): about a tenth of a second
-/// on two cores, so that Ctrl-C stops it promptly.
-const UNITS_CHUNK_EVALUATIONS: usize = 1 << 18;
 
 /// An error of `map_units`' frame as a Python exception: a row's error names its position and
 /// its index label (`units: row 3 (index 'A1'), column cohesion_kpa: …`), `ProblemError.field`
@@ -809,8 +774,8 @@ fn frame_error(e: &Error, index: &Bound<'_, PyAny>) -> PyErr {
 }
 
 /// One cell of an object column of a frame.
-fn frame_cell(obj: &Bound<'_, PyAny>) -> PyResult<trackopt::gis::Cell> {
-    use trackopt::gis::Cell;
+fn frame_cell(obj: &Bound<'_, PyAny>) -> PyResult<trackopt::Cell> {
+    use trackopt::Cell;
     if obj.is_none() {
         return Ok(Cell::Missing);
     }
@@ -849,7 +814,7 @@ type UnitsColumns<'py> = Bound<'py, PyDict>;
 /// GeoDataFrame (`geo`) each row's geometry as WKB bytes (None: missing) in CRS `crs` (an
 /// authority string such as `EPSG:32647`, None: the frame has none); for a plain frame, `crs` is
 /// the CRS of its `WKT` column (as `--crs`). The checks and the numbers are `trackopt map
-/// --units`'s ([`trackopt::gis::frame_units`], [`trackopt::map::units`]). The GIL is released
+/// --units`'s ([`trackopt::map_frame`]). The GIL is released
 /// while the units are computed; Ctrl-C stops it (KeyboardInterrupt).
 #[pyfunction]
 #[pyo3(signature = (problem, design, names, columns, index, rows, unit_field, geo, geometry, geometry_column, crs, samples, seed, confidence))]
@@ -871,34 +836,36 @@ fn map_units_columns<'py>(
     seed: &Bound<'py, PyAny>,
     confidence: f64,
 ) -> PyResult<UnitsColumns<'py>> {
-    use trackopt::gis::{self, Cells, Crs, Frame, FrameColumn, FrameShapes};
-    use trackopt::map;
+    use trackopt::{Cells, Crs, Frame, FrameColumn, FrameShapes};
     let file = Path::new(FRAME_NAME);
     let out_of_range = || {
         let shown = samples.str().map(|s| excerpt(&s.to_string_lossy())).unwrap_or_default();
-        problem_error_at("samples", format!("samples = {shown} is outside the allowed range [1, {}]", map::MAX_SAMPLES))
+        problem_error_at(
+            "samples",
+            format!("samples = {shown} is outside the allowed range [1, {}]", trackopt::MAX_SAMPLES),
+        )
     };
     let samples = match whole_arg("samples", Some(samples), u64::MAX) {
-        Ok(Some(n)) if (1..=map::MAX_SAMPLES as u64).contains(&n) => n as usize,
+        Ok(Some(n)) if (1..=trackopt::MAX_SAMPLES as u64).contains(&n) => n as usize,
         Ok(_) => return Err(out_of_range()),
         Err(e) if e.is_instance_of::<ProblemError>(py) => return Err(out_of_range()),
         Err(e) => return Err(e),
     };
-    let seed = whole_arg("seed", Some(seed), u64::MAX)?.unwrap_or(map::DEFAULT_SEED);
-    if map::check_confidence(confidence).is_err() {
+    let seed = whole_arg("seed", Some(seed), u64::MAX)?.unwrap_or(trackopt::DEFAULT_SEED);
+    if trackopt::check_confidence(confidence).is_err() {
         return Err(problem_error_at(
             "confidence",
             format!("confidence = {confidence} is outside the allowed range (0, 1]"),
         ));
     }
     let (p, slip) = with_design(problem, design, None)?;
-    let slip = slip.unwrap_or(p.operating.slip);
-    let d = p.design.with_sprocket_resolved();
-    d.check().map_err(|e| to_py(&Error::model(&p.file, e)))?;
+    // The design is refused before the frame is read (as `trackopt map --units`).
+    p.design.with_sprocket_resolved().check().map_err(|e| to_py(&Error::model(&p.file, e)))?;
     if names.len() != columns.len() {
         return Err(PyValueError::new_err("names and columns differ in length"));
     }
-    let kinds = gis::frame_columns(&names, unit_field.as_deref(), geo, file).map_err(|e| frame_error(&e, &index))?;
+    let kinds =
+        trackopt::frame_columns(&names, unit_field.as_deref(), geo, file).map_err(|e| frame_error(&e, &index))?;
     // The cells of the columns read: float64 arrays as they are, object arrays cell by cell.
     let arrays: Vec<Option<PyReadonlyArray1<'py, f64>>> = columns
         .iter()
@@ -936,53 +903,31 @@ fn map_units_columns<'py>(
         FrameShapes::Table { crs: layer_crs }
     };
     let frame = Frame { names, cells, rows, unit_field, shapes };
-    let dists = trackopt::uncertainty::distributions(&p).map_err(|e| to_py(&e))?;
-    let rule = map::GoRule::of(&p).map_err(|e| to_py(&e))?;
-    let md = map::MapDesign { label: "design".into(), slip, design: d };
-    let (variant, terrain) = (p.variant, p.terrain);
-    let per_chunk = (UNITS_CHUNK_EVALUATIONS / samples).max(1);
+    let opts = trackopt::FrameOptions { samples, seed, confidence };
     // Reading (geometry validation included) and the draws, all with the GIL released.
-    let run = run_controlled(py, false, |c| {
-        trackopt::control::watched(c, None, |stop| -> trackopt::error::Result<_> {
-            let read = gis::frame_units(&frame, file)?;
-            trackopt::gis::check_units(&read.specs, file)?;
-            let uts = map::unit_terrains(&read.specs, &terrain, &dists, file)?;
-            stop.check("the map's terrain units")?;
-            let u = map::common_uniforms(samples, seed)?;
-            let mut out = Vec::with_capacity(uts.len());
-            for chunk in uts.chunks(per_chunk) {
-                stop.check("the map's terrain units")?;
-                out.extend(map::units(&rule, &md, variant, chunk, &u));
-            }
-            Ok((read, out))
-        })
-    })?;
+    let run = run_controlled(py, false, |c| trackopt::map_frame(&p, slip, &frame, file, &opts, c))?;
     // Every error of this run is of the frame (a row's, named by its index label) or a stop.
-    let (read, results) = run.map_err(|e| frame_error(&e, &index))?;
+    let m = run.map_err(|e| frame_error(&e, &index))?;
     let out = PyDict::new(py);
-    let col = |f: fn(&map::UnitResult) -> f64| PyArray1::from_vec(py, results.iter().map(f).collect());
-    out.set_item(
-        "area_ha",
-        PyArray1::from_vec(py, read.specs.iter().map(|s| s.area_ha.unwrap_or(f64::NAN)).collect()),
-    )?;
-    out.set_item("area_source", read.area_sources.iter().map(|s| s.label()).collect::<Vec<_>>())?;
+    let col = |f: fn(&trackopt::UnitResult) -> f64| PyArray1::from_vec(py, m.units.iter().map(f).collect());
+    out.set_item("area_ha", PyArray1::from_vec(py, m.area_ha.iter().map(|a| a.unwrap_or(f64::NAN)).collect()))?;
+    out.set_item("area_source", &m.area_source)?;
     out.set_item("p_go", col(|r| r.p_go))?;
     out.set_item("p_go_low", col(|r| r.p_go_low))?;
     out.set_item("p_go_high", col(|r| r.p_go_high))?;
-    out.set_item("go_at_mean", PyArray1::from_vec(py, results.iter().map(|r| r.go_at_mean).collect()))?;
-    out.set_item("most_broken", results.iter().map(|r| r.most_broken).collect::<Vec<_>>())?;
+    out.set_item("go_at_mean", PyArray1::from_vec(py, m.units.iter().map(|r| r.go_at_mean).collect()))?;
+    out.set_item("most_broken", m.units.iter().map(|r| r.most_broken).collect::<Vec<_>>())?;
     out.set_item("most_broken_share", col(|r| r.most_broken_share))?;
-    let shares = map::unit_shares(&results, confidence);
     let summary = PyDict::new(py);
     summary.set_item("samples", samples)?;
     summary.set_item("seed", seed)?;
     summary.set_item("confidence", confidence)?;
-    summary.set_item("p_go_level", map::P_GO_LEVEL)?;
-    summary.set_item("go_rule", rule.describe().replace('`', ""))?;
-    summary.set_item("slip", slip)?;
-    summary.set_item("area_go_share", shares.area_go_share)?;
-    summary.set_item("area_go_share_low", shares.area_go_share_low)?;
-    summary.set_item("area_mean_p_go", shares.area_mean_p_go)?;
+    summary.set_item("p_go_level", trackopt::P_GO_LEVEL)?;
+    summary.set_item("go_rule", &m.go_rule)?;
+    summary.set_item("slip", m.slip)?;
+    summary.set_item("area_go_share", m.area_go_share)?;
+    summary.set_item("area_go_share_low", m.area_go_share_low)?;
+    summary.set_item("area_mean_p_go", m.area_mean_p_go)?;
     out.set_item("summary", summary)?;
     Ok(out)
 }

@@ -25,6 +25,7 @@ mod paper_numbers;
 mod place;
 mod plots;
 mod properties;
+mod python_facade;
 mod raster;
 mod readme;
 mod reliability;
