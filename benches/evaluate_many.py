@@ -3,9 +3,9 @@ all 56, time and peak memory, each case in a fresh Python process (issue 34).
 
     python benches/evaluate_many.py [--designs 1000000] [--repeats 3]
 
-Each case runs in its own subprocess: it builds the same random designs (the problem's
-variables, 20 % past their bounds, so that some are refused), calls evaluate_many `--repeats`
-times, and reports the best and median wall time of the call and the process's peak resident
+Each case runs in its own subprocess: it builds the same random designs over the problem's
+variables (`--spread 0.2`: 20 % past their bounds, so that many are refused; `--spread 0`:
+within them), calls evaluate_many `--repeats` times, and reports the best and median wall time of the call and the process's peak resident
 memory (`resource.getrusage(RUSAGE_SELF).ru_maxrss`). The `inputs only` case builds the designs
 and calls nothing: the other cases' peak minus its peak is the memory of the call's results.
 Prints a Markdown table.
@@ -27,13 +27,13 @@ CASES = {
     "inputs only": None,
     "2 metrics (`metrics=[\"tractive_efficiency\", \"max_sinkage_m\"]`, `margins=False`)":
         {"metrics": ["tractive_efficiency", "max_sinkage_m"], "margins": False},
-    "2 metrics, with `feasible` and the margins of the 10 limits (default `margins=True`)":
+    "2 metrics, with `feasible` and the margins of its 7 limits (default `margins=True`)":
         {"metrics": ["tractive_efficiency", "max_sinkage_m"]},
     "all 56 metrics (`metrics=None`, `margins=False`: the call as it was)": {"metrics": None, "margins": False},
 }
 
 
-def child(case: str, designs: int, repeats: int) -> None:
+def child(case: str, designs: int, repeats: int, spread: float) -> None:
     import resource
 
     import numpy as np
@@ -48,9 +48,10 @@ def child(case: str, designs: int, repeats: int) -> None:
         lo, hi = v["min"], v["max"]
         w = hi - lo
         if v["integer"]:
-            cols[v["name"]] = rng.integers(max(int(lo) - 1, 1), int(hi) + 2, designs).astype(float)
+            past = 1 if spread > 0 else 0
+            cols[v["name"]] = rng.integers(max(int(lo) - past, 1), int(hi) + 1 + past, designs).astype(float)
         else:
-            cols[v["name"]] = rng.uniform(lo - 0.2 * w, hi + 0.2 * w, designs)
+            cols[v["name"]] = rng.uniform(lo - spread * w, hi + spread * w, designs)
     kwargs = CASES[case]
     times = []
     filled = 0
@@ -71,15 +72,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--designs", type=int, default=1_000_000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--spread", type=float, default=0.2, help="how far past the bounds, a fraction of each range")
     parser.add_argument("--case", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case:
-        child(args.case, args.designs, args.repeats)
+        child(args.case, args.designs, args.repeats, args.spread)
         return
     rows = []
     for case in CASES:
         out = subprocess.run(
-            [sys.executable, __file__, "--case", case, "--designs", str(args.designs), "--repeats", str(args.repeats)],
+            [sys.executable, __file__, "--case", case, "--designs", str(args.designs), "--repeats", str(args.repeats),
+             "--spread", str(args.spread)],
             capture_output=True, text=True, check=True,
         )
         rows.append((case, json.loads(out.stdout)))

@@ -668,8 +668,10 @@ fn evaluate_many_columns<'py>(
     }
     dict.set_item("ok", PyArray1::from_vec(py, r.ok))?;
     // One Python str per distinct message (designs refused for the same reason share it).
-    let mut texts: Vec<Py<PyAny>> = vec![PyString::intern(py, "").into_any().unbind()];
-    texts.extend(r.messages.iter().map(|m| PyString::new(py, m).into_any().unbind()));
+    // Each Rust message is freed as its Python str is made.
+    let mut texts: Vec<Py<PyAny>> = Vec::with_capacity(r.messages.len() + 1);
+    texts.push(PyString::intern(py, "").into_any().unbind());
+    texts.extend(r.messages.into_iter().map(|m| PyString::new(py, &m).into_any().unbind()));
     let mut objects: Vec<Py<PyAny>> = Vec::new();
     objects.try_reserve_exact(r.rows).map_err(|_| no_memory(r.rows))?;
     objects.extend(r.reason.iter().map(|&k| texts[k as usize].clone_ref(py)));

@@ -225,7 +225,8 @@ struct Block<'a> {
     margins: Vec<&'a mut [f64]>,
     ok: &'a mut [bool],
     feasible: &'a mut [bool],
-    reason: Vec<Option<String>>,
+    /// The refused rows of the block (their position in it) and their messages.
+    refused: Vec<(usize, String)>,
 }
 
 /// Evaluates designs given as columns: design `i` is `base` with value `i` of every column in its
@@ -322,7 +323,7 @@ pub fn evaluate_columns(
                 margins: margin_chunks.iter_mut().filter_map(Iterator::next).collect(),
                 ok,
                 feasible,
-                reason: Vec::new(),
+                refused: Vec::new(),
             });
         }
     }
@@ -358,28 +359,23 @@ pub fn evaluate_columns(
                     for col in block.metrics.iter_mut().chain(block.margins.iter_mut()) {
                         col[j] = f64::NAN;
                     }
-                    if block.reason.is_empty() {
-                        block.reason = vec![None; block.ok.len()];
-                    }
-                    block.reason[j] = Some(reason);
+                    block.refused.push((j, reason));
                 }
             }
         }
     });
-    // The refusals' messages, each distinct one once.
+    // The refusals' messages, each distinct one once (moved, never copied).
     let mut reason = filled(n, 0u32)?;
-    let mut messages: Vec<String> = Vec::new();
     let mut index: std::collections::HashMap<String, u32> = std::collections::HashMap::new();
     for (b, block) in by_block.into_iter().enumerate() {
-        for (j, r) in block.reason.into_iter().enumerate() {
-            if let Some(r) = r {
-                let k = *index.entry(r).or_insert_with_key(|r| {
-                    messages.push(r.clone());
-                    messages.len() as u32
-                });
-                reason[b * BLOCK + j] = k;
-            }
+        for (j, r) in block.refused {
+            let next = index.len() as u32 + 1;
+            reason[b * BLOCK + j] = *index.entry(r).or_insert(next);
         }
+    }
+    let mut messages = vec![String::new(); index.len()];
+    for (m, k) in index {
+        messages[k as usize - 1] = m;
     }
     let mut margin_cols = margin_cols.into_iter();
     let limits = limits
