@@ -229,20 +229,17 @@ struct Block<'a> {
     refused: Vec<(usize, String)>,
 }
 
-/// Evaluates designs given as columns: design `i` is `base` with value `i` of every column in its
-/// field, on the problem's terrain with its model variant, at the slip of `opts.slip`. Only the
-/// metrics of `opts.metrics` are kept; `feasible` judges the problem's `constraints` on every row.
-///
-/// A design the model refuses is not an error: it has `ok` false, its message in `reason`, and
-/// NaN in every metric. Errors (naming the argument: `designs.FIELD`, `metrics`, `slip`): an unknown
-/// field or metric (with "did you mean"), columns of different lengths, both sprocket fields, a
-/// single slip outside (0, 1), more than [`MAX_COLUMN_ROWS`] rows.
-pub fn evaluate_columns(
-    problem: &Problem,
-    base: &Design,
-    columns: &[(&str, &[f64])],
-    opts: &ColumnOptions<'_>,
-) -> Result<ColumnEvaluation> {
+/// The arguments of [`evaluate_columns`], checked.
+struct Checked<'a> {
+    fields: Vec<(ColumnField, &'a [f64])>,
+    rows: usize,
+    slip: f64,
+    slips: Option<&'a [f64]>,
+    wanted: Vec<&'static MetricInfo>,
+}
+
+/// Checks the columns, the slip and the metrics of [`evaluate_columns`].
+fn check_args<'a>(problem: &Problem, columns: &[(&str, &'a [f64])], opts: &ColumnOptions<'a>) -> Result<Checked<'a>> {
     let mut fields: Vec<(ColumnField, &[f64])> = Vec::with_capacity(columns.len());
     let mut rows: Option<usize> = None;
     for &(name, values) in columns {
@@ -287,10 +284,10 @@ pub fn evaluate_columns(
             (problem.operating.slip, Some(s))
         }
     };
-    let n = rows.or(slips.map(<[f64]>::len)).unwrap_or(1);
-    if n > MAX_COLUMN_ROWS {
+    let n_rows = rows.or(slips.map(<[f64]>::len)).unwrap_or(1);
+    if n_rows > MAX_COLUMN_ROWS {
         return Err(Error::Argument(format!(
-            "designs: {n} designs is more than the {MAX_COLUMN_ROWS} one call takes; evaluate them in chunks of at most {MAX_COLUMN_ROWS}"
+            "designs: {n_rows} designs is more than the {MAX_COLUMN_ROWS} one call takes; evaluate them in chunks of at most {MAX_COLUMN_ROWS}"
         )));
     }
     let wanted: Vec<&'static MetricInfo> = match &opts.metrics {
@@ -306,6 +303,24 @@ pub fn evaluate_columns(
             v
         }
     };
+    Ok(Checked { fields, rows: n_rows, slip, slips, wanted })
+}
+
+/// Evaluates designs given as columns: design `i` is `base` with value `i` of every column in its
+/// field, on the problem's terrain with its model variant, at the slip of `opts.slip`. Only the
+/// metrics of `opts.metrics` are kept; `feasible` judges the problem's `constraints` on every row.
+///
+/// A design the model refuses is not an error: it has `ok` false, its message in `reason`, and
+/// NaN in every metric. Errors (naming the argument: `designs.FIELD`, `metrics`, `slip`): an unknown
+/// field or metric (with "did you mean"), columns of different lengths, both sprocket fields, a
+/// single slip outside (0, 1), more than [`MAX_COLUMN_ROWS`] rows.
+pub fn evaluate_columns(
+    problem: &Problem,
+    base: &Design,
+    columns: &[(&str, &[f64])],
+    opts: &ColumnOptions<'_>,
+) -> Result<ColumnEvaluation> {
+    let Checked { fields, rows: n, slip, slips, wanted } = check_args(problem, columns, opts)?;
     let limits = problem_limits(problem)?;
     let mut metric_cols: Vec<Vec<f64>> = wanted.iter().map(|_| filled(n, 0.0)).collect::<Result<_>>()?;
     let mut margin_cols: Vec<Vec<f64>> =
