@@ -122,10 +122,26 @@ mod cli;
 #[doc(hidden)]
 pub use cli::main as cli_main;
 
+pub use api::{bundled_problems, write_bundled, BundledProblem};
 pub use api::{
     calibrate, evaluate, sensitivity, solve, sweep, CalibrateOptions, EvalOptions, Evaluation, SensitivityOptions,
     Solution, SolveOptions, Solver, Status, StatusReason, Sweep, SweepOptions,
 };
+pub use api::{
+    check_confidence, frame_columns, map_frame, Cell, Cells, Crs, Frame, FrameColumn, FrameMap, FrameOptions,
+    FrameShapes, UnitResult, DEFAULT_SEED, MAX_SAMPLES, P_GO_LEVEL,
+};
+pub use api::{check_slip_grid, SlipGridError, SlipGridNames};
+pub use api::{
+    column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
+    ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
+};
+pub use api::{
+    design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validation, DesignFile,
+    StopReason, Validation, VALUE_NAME,
+};
+pub use api::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
+pub use api::{p_go_of_cells, CellOptions, CellPGo};
 pub use calibrate::Calibration;
 pub use error::{Error, Result};
 pub use problem::Problem;

@@ -1,13 +1,13 @@
 //! The native half of the Python package `trackopt` (`trackopt._native`): a thin layer over the
-//! library's front door (`trackopt::{evaluate, solve, sensitivity, sweep, calibrate}`,
-//! `trackopt::validate::validation`). Each result is serialised with serde (its JSON is what the
-//! matching command prints with `--format json`) and parsed by Python's `json` module, so the keys
-//! and the numbers are the command line's; errors the command line exits 2 for raise
-//! `trackopt.ProblemError` (a `ValueError`) with the command line's message. Only `presets` and
-//! `schema` print through `trackopt::commands`, which the front door has no function for.
+//! library's front door, and nothing below it (the root's re-exports, `trackopt::api` and
+//! //! `trackopt::model`: `tests/it/python_facade.rs` checks this). Each result is serialised with
+//! serde (its JSON is what the matching command prints with `--format json`) and parsed by
+//! Python's `json` module, so the keys and the numbers are the command line's; errors the command
+//! line exits 2 for raise `trackopt.ProblemError` (a `ValueError`) with the command line's message,
+//! except that an argument is named as Python names it (`slip`, `start`, `stop`, `step`).
 //!
-//! `evaluate_many` is the one function with its own loop: many designs through
-//! `trackopt::model::evaluate`, in parallel (rayon) with the GIL released, into NumPy arrays.
+//! Arrays cross as NumPy arrays, never JSON text: `evaluate_many` ([`trackopt::evaluate_columns`],
+//! in parallel with the GIL released), `p_go` and `map_units`.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -18,20 +18,13 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
-use rayon::prelude::*;
 
 use serde::Serialize;
-use trackopt::commands::{self, Format};
-use trackopt::control::StopReason;
-use trackopt::error::{excerpt, tidy};
-use trackopt::model::design::{
-    DesignField, DESIGN_FIELDS, ROAD_WHEELS_RANGE, SPROCKET_TEETH_RANGE, SUPPORT_ROLLERS_RANGE,
-};
-use trackopt::model::{evaluate, Design, Operating, Terrain, Variant, METRICS};
-use trackopt::opt::spec::{OptSpec, Sense, SlipPoint};
-use trackopt::problem::{design_from_value, read_design_file, DesignFile, Problem};
-use trackopt::progress::Progress;
+use trackopt::model::{Operating, METRICS};
 use trackopt::Error;
+use trackopt::{design_from_json, read_design, DesignFile, Problem, Progress};
+use trackopt::{evaluate_columns, ColumnOptions, Goal, SlipColumn};
+use trackopt::{excerpt, tidy, StopReason};
 use trackopt::{CalibrateOptions, DesignChoice, EvalOptions, SensitivityOptions, SolveOptions, SweepOptions};
 
 create_exception!(
@@ -68,10 +61,6 @@ fn to_py(e: &Error) -> PyErr {
     err
 }
 
-fn problem_error(message: String) -> PyErr {
-    to_py(&Error::Argument(message))
-}
-
 /// [`to_py`] of an error about `field` (an argument or a dotted field path), whose
 /// `ProblemError.field` is `field`.
 fn to_py_at(e: &Error, field: &str) -> PyErr {
@@ -104,7 +93,7 @@ fn to_python<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'p
 /// A Python mapping as a JSON value (through `json.dumps`); `name` names it in a message.
 fn to_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<serde_json::Value> {
     let text = dumps(obj, name)?;
-    trackopt::io::parse_json(&text, Path::new(name)).map_err(|e: Error| to_py(&e))
+    trackopt::parse_json_text(&text, Path::new(name)).map_err(|e: Error| to_py(&e))
 }
 
 /// A Python mapping as JSON text (`json.dumps`, indented so that a message's line and column
@@ -207,7 +196,7 @@ impl PyProblem {
     #[pyo3(signature = (path_or_dict))]
     fn new(path_or_dict: &Bound<'_, PyAny>) -> PyResult<Self> {
         if is_mapping(path_or_dict)? {
-            let value = to_value(path_or_dict, trackopt::problem::VALUE_NAME)?;
+            let value = to_value(path_or_dict, trackopt::VALUE_NAME)?;
             let inner = Problem::from_value(&value).map_err(|e| to_py(&e))?;
             return Ok(PyProblem { inner, path: None });
         }
@@ -245,70 +234,45 @@ impl PyProblem {
     /// chance constraint is set). Raises ProblemError when the problem is not an optimisation
     /// problem (as `trackopt solve` would).
     fn optimisation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let spec = OptSpec::from_problem(self.inner.clone()).map_err(|e| to_py(&e))?;
+        let o = trackopt::optimisation(&self.inner).map_err(|e| to_py(&e))?;
         let out = PyDict::new(py);
         let vars = PyList::empty(py);
-        let fixed = PyDict::new(py);
-        let raw_vars = self.inner.raw.variables.clone().unwrap_or_default();
-        for v in &spec.variables {
+        for v in &o.variables {
             let d = PyDict::new(py);
-            d.set_item("name", v.field.name)?;
-            d.set_item("min", v.lower)?;
-            d.set_item("max", v.upper)?;
-            d.set_item("integer", false)?;
+            d.set_item("name", v.name)?;
+            d.set_item("min", v.min)?;
+            d.set_item("max", v.max)?;
+            d.set_item("integer", v.integer)?;
             vars.append(d)?;
         }
-        for name in raw_vars.keys() {
-            if let Some(f) = Design::field(name) {
-                if !spec.variables.iter().any(|v| v.field.name == f.name) {
-                    fixed.set_item(f.name, (f.get)(&spec.base))?;
-                }
-            }
-        }
-        let mut ints = vec![("road_wheels", spec.road_wheels)];
-        if let Some(t) = spec.sprocket_teeth {
-            ints.push(("sprocket_teeth", t));
-        }
-        for (name, r) in ints {
-            if r.lower < r.upper {
-                let d = PyDict::new(py);
-                d.set_item("name", name)?;
-                d.set_item("min", r.lower)?;
-                d.set_item("max", r.upper)?;
-                d.set_item("integer", true)?;
-                vars.append(d)?;
-            } else {
-                fixed.set_item(name, r.lower)?;
-            }
-        }
         out.set_item("variables", vars)?;
+        let fixed = PyDict::new(py);
+        for (name, value) in &o.fixed {
+            if matches!(*name, "road_wheels" | "sprocket_teeth") {
+                fixed.set_item(*name, *value as u32)?;
+            } else {
+                fixed.set_item(*name, *value)?;
+            }
+        }
         out.set_item("fixed", fixed)?;
         let cons = PyList::empty(py);
-        for c in &spec.constraints {
+        for c in &o.constraints {
             let d = PyDict::new(py);
-            d.set_item("metric", c.metric.name)?;
-            d.set_item("min", c.lower)?;
-            d.set_item("max", c.upper)?;
-            d.set_item("unit", c.metric.unit)?;
+            d.set_item("metric", c.metric)?;
+            d.set_item("min", c.min)?;
+            d.set_item("max", c.max)?;
+            d.set_item("unit", c.unit)?;
             cons.append(d)?;
         }
         out.set_item("constraints", cons)?;
         let obj = PyDict::new(py);
-        obj.set_item("metric", spec.objective.quantity.name())?;
-        obj.set_item("unit", spec.objective.quantity.unit())?;
-        obj.set_item("sense", if spec.objective.sense == Sense::Maximize { "maximize" } else { "minimize" })?;
-        match spec.objective.slip {
-            SlipPoint::Fixed(s) => {
-                obj.set_item("slip", s)?;
-                obj.set_item("peak_over_slip", py.None())?;
-            }
-            SlipPoint::PeakOver(lo, hi) => {
-                obj.set_item("slip", py.None())?;
-                obj.set_item("peak_over_slip", (lo, hi))?;
-            }
-        }
+        obj.set_item("metric", o.objective.metric)?;
+        obj.set_item("unit", o.objective.unit)?;
+        obj.set_item("sense", if o.objective.sense == Goal::Maximize { "maximize" } else { "minimize" })?;
+        obj.set_item("slip", o.objective.slip)?;
+        obj.set_item("peak_over_slip", o.objective.peak_over_slip)?;
         out.set_item("objective", obj)?;
-        out.set_item("reliability", spec.chance.is_some())?;
+        out.set_item("reliability", o.reliability)?;
         Ok(out.into_any())
     }
 
@@ -447,8 +411,8 @@ fn design_arg(design: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignFile>>
     if is_mapping(d)? {
         let text = dumps(d, DESIGN_DICT_NAME)?;
         let name = Path::new(DESIGN_DICT_NAME);
-        let value: serde_json::Value = trackopt::io::parse_json(&text, name).map_err(|e: Error| to_py(&e))?;
-        return design_from_value(&value, name).map(Some).map_err(|e| to_py(&e));
+        let value: serde_json::Value = trackopt::parse_json_text(&text, name).map_err(|e: Error| to_py(&e))?;
+        return design_from_json(&value, name).map(Some).map_err(|e| to_py(&e));
     }
     let Ok(path) = d.extract::<PathBuf>() else {
         return Err(PyTypeError::new_err(format!(
@@ -456,7 +420,7 @@ fn design_arg(design: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignFile>>
             d.get_type().name()?
         )));
     };
-    read_design_file(&path).map(Some).map_err(|e| to_py(&e))
+    read_design(&path).map(Some).map_err(|e| to_py(&e))
 }
 
 /// The problem with a design argument in place of its own design, and the slip to use: `slip`,
@@ -488,6 +452,10 @@ fn evaluate_one<'py>(
     slip: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (p, slip) = with_design(problem, design, slip)?;
+    // Refused in Python's terms (`slip`), not the command line's flag.
+    if let Some(s) = slip {
+        Operating { slip: s }.check().map_err(|e| problem_error_at("slip", format!("slip: {e}")))?;
+    }
     let e = trackopt::evaluate(&p, &EvalOptions { slip }).map_err(|e| to_py(&e))?;
     to_python(py, &e)
 }
@@ -567,7 +535,7 @@ fn sensitivity<'py>(
 }
 
 /// Slip curves: the dict `trackopt sweep --format json` prints (`name`, `model`, `peak`, `rows`),
-/// from slip `start` to `stop` by `step` (the command's `--from`, `--to`, `--step`). `design` as
+/// from slip `start` to `stop` by `step`. `design` as
 /// for `evaluate`.
 #[pyfunction]
 #[pyo3(signature = (problem, design=None, start=0.01, stop=0.50, step=0.01))]
@@ -579,6 +547,11 @@ fn sweep<'py>(
     stop: f64,
     step: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
+    // The grid's refusals name Python's parameters (`start`, `stop`, `step`), never a flag.
+    if let Err(e) = trackopt::check_slip_grid(start, stop, step) {
+        let names = trackopt::SlipGridNames { from: "start", to: "stop", step: "step" };
+        return Err(problem_error_at(e.parameter(&names), e.message(&names)));
+    }
     let (p, _) = with_design(problem, design, None)?;
     let s = trackopt::sweep(&p, &SweepOptions { from: start, to: stop, step }).map_err(|e| to_py(&e))?;
     to_python(py, &s)
@@ -597,20 +570,35 @@ fn calibrate<'py>(py: Python<'py>, problem: &PyProblem, progress: bool) -> PyRes
 /// The model against the problem's field data: the dict `trackopt validate --format json` prints.
 #[pyfunction]
 fn validate<'py>(py: Python<'py>, problem: &PyProblem) -> PyResult<Bound<'py, PyAny>> {
-    let v = trackopt::validate::validation(&problem.inner).map_err(|e| to_py(&e))?;
+    let v = trackopt::validation(&problem.inner).map_err(|e| to_py(&e))?;
     to_python(py, &v)
 }
 
-/// The terrain presets (the paper's Table 1): the list `trackopt presets --format json` prints.
+/// The terrain presets (the paper's Table 1): the list `trackopt presets --format json` prints
+/// (`name`, `description`, `terrain`, `sd` by field).
 #[pyfunction]
-fn presets(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    loads(py, &commands::presets::run(Format::Json).map_err(|e| to_py(&e))?)
+fn presets(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    use trackopt::model::TerrainField;
+    let out = PyList::empty(py);
+    for p in trackopt::model::presets() {
+        let d = PyDict::new(py);
+        d.set_item("name", p.name)?;
+        d.set_item("description", p.description)?;
+        d.set_item("terrain", to_python(py, &p.terrain)?)?;
+        let sd = PyDict::new(py);
+        for f in TerrainField::ALL {
+            sd.set_item(f.name(), p.sd[f.index()])?;
+        }
+        d.set_item("sd", sd)?;
+        out.append(d)?;
+    }
+    Ok(out)
 }
 
 /// The JSON Schema of problem files, as `trackopt schema` prints it.
 #[pyfunction]
 fn schema(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    loads(py, &commands::schema::schema())
+    to_python(py, &trackopt::problem_file_schema())
 }
 
 /// The metrics, in the order of the model's output: a list of dicts with `name`, `unit`,
@@ -632,114 +620,86 @@ fn metrics(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     Ok(out)
 }
 
-/// One design field `evaluate_many` takes as a column.
-#[derive(Clone, Copy)]
-enum Column {
-    /// A continuous field of [`DESIGN_FIELDS`]; the sprocket diameter also drops the teeth.
-    Float(&'static DesignField),
-    /// A whole-number field, with its accepted range (for the message of a non-integral value).
-    Int(&'static str, (u32, u32), fn(&mut Design, u32)),
-    /// `support_roller_diameter_m` (checked only when there are rollers).
-    SupportRollerDiameter,
-    /// `tread_m`; NaN means "not given".
-    Tread,
-}
-
-/// The fields `evaluate_many` accepts, as (name, integer).
-fn column_names() -> Vec<(&'static str, bool)> {
-    let mut v: Vec<(&'static str, bool)> = DESIGN_FIELDS.iter().map(|f| (f.name, false)).collect();
-    v.extend([
-        ("road_wheels", true),
-        ("sprocket_teeth", true),
-        ("support_rollers", true),
-        ("support_roller_diameter_m", false),
-        ("tread_m", false),
-    ]);
-    v
-}
-
-fn column(name: &str) -> Option<Column> {
-    if let Some(f) = Design::field(name) {
-        return Some(Column::Float(f));
+/// The native `evaluate_many` (the package's `trackopt.evaluate_many` broadcasts and flattens
+/// the arrays): `names` and `columns` are the design fields and their float64 arrays, all of one
+/// length; `base` the design the other fields come from (None: the problem's; else as
+/// `evaluate`'s `design`, whose result's slip is used when `slip` and `slips` are None); `metrics`
+/// the metrics to compute (None: all); `slips` a float64 array of one slip per design, or None for
+/// `slip`. Returns one array per metric asked for, `ok`, `reason` (an object array of str),
+/// `feasible`, and with `margins` a `margin_METRIC` array per limit of the problem's
+/// `constraints` ([`trackopt::evaluate_columns`]). The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (problem, names, columns, base=None, metrics=None, slip=None, slips=None, margins=true))]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_many_columns<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+    base: Option<&Bound<'py, PyAny>>,
+    metrics: Option<Vec<String>>,
+    slip: Option<f64>,
+    slips: Option<PyReadonlyArray1<'py, f64>>,
+    margins: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    if names.len() != columns.len() {
+        return Err(PyValueError::new_err("names and columns differ in length"));
     }
-    Some(match name {
-        "road_wheels" => Column::Int("road_wheels", ROAD_WHEELS_RANGE, |d, v| d.road_wheels = v),
-        "sprocket_teeth" => Column::Int("sprocket_teeth", SPROCKET_TEETH_RANGE, |d, v| d.sprocket_teeth = Some(v)),
-        "support_rollers" => Column::Int("support_rollers", SUPPORT_ROLLERS_RANGE, |d, v| d.support_rollers = v),
-        "support_roller_diameter_m" => Column::SupportRollerDiameter,
-        "tread_m" => Column::Tread,
-        _ => return None,
-    })
-}
-
-/// Applies one column's value to a design; a whole-number field given a value that is not one is
-/// refused with a message in the model's words. (Messages are [`tidy`]: as the command line prints them.)
-fn apply_column(d: &mut Design, c: Column, v: f64) -> Result<(), String> {
-    match c {
-        Column::Float(f) => {
-            (f.set)(d, v);
-            if f.name == "sprocket_pitch_diameter_m" {
-                d.sprocket_teeth = None;
-            }
-        }
-        Column::Int(name, (lo, hi), set) => {
-            if !(v.is_finite() && v.fract() == 0.0 && v >= 0.0 && v <= f64::from(u32::MAX)) {
-                return Err(tidy(&format!(
-                    "design.{name} = {v} is not a whole number in the allowed range [{lo}, {hi}]"
-                )));
-            }
-            set(d, v as u32);
-        }
-        Column::SupportRollerDiameter => d.support_roller_diameter_m = v,
-        Column::Tread => d.tread_m = if v.is_nan() { None } else { Some(v) },
+    let (p, base_slip) = with_design(problem, base, None)?;
+    let slices: Vec<(&str, &[f64])> = names
+        .iter()
+        .zip(&columns)
+        .map(|(n, c)| Ok((n.as_str(), c.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?)))
+        .collect::<PyResult<_>>()?;
+    let slips_slice = match &slips {
+        Some(s) => Some(s.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?),
+        None => None,
+    };
+    let slip = match (slips_slice, slip.or(base_slip)) {
+        (Some(s), _) => SlipColumn::PerRow(s),
+        (None, Some(s)) => SlipColumn::One(s),
+        (None, None) => SlipColumn::Problem,
+    };
+    let opts = ColumnOptions { metrics, slip, margins };
+    let r = py.detach(|| evaluate_columns(&p, &p.design, &slices, &opts)).map_err(|e| many_error(&e))?;
+    let dict = PyDict::new(py);
+    for (name, col) in r.metrics {
+        dict.set_item(name, PyArray1::from_vec(py, col))?;
     }
-    Ok(())
-}
-
-/// [`tidy`] of a message, skipping the rewrite when it would change nothing: no backquoted span
-/// and no run of digits and dots longer than 16 characters (the only things `tidy` rewrites). The
-/// same text as `tidy`, without its character-by-character copy for most model messages.
-fn tidied(message: String) -> String {
-    let bytes = message.as_bytes();
-    let mut run = 0usize;
-    let mut needs = false;
-    for &b in bytes {
-        if b == b'`' {
-            needs = true;
-            break;
-        }
-        if b.is_ascii_digit() || (run > 0 && b == b'.') {
-            run += 1;
-            if run > 16 {
-                needs = true;
-                break;
-            }
-        } else {
-            run = 0;
+    dict.set_item("ok", PyArray1::from_vec(py, r.ok))?;
+    // One Python str per distinct message (designs refused for the same reason share it).
+    // Each Rust message is freed as its Python str is made.
+    let mut texts: Vec<Py<PyAny>> = Vec::with_capacity(r.messages.len() + 1);
+    texts.push(PyString::intern(py, "").into_any().unbind());
+    texts.extend(r.messages.into_iter().map(|m| PyString::new(py, &m).into_any().unbind()));
+    let mut objects: Vec<Py<PyAny>> = Vec::new();
+    objects.try_reserve_exact(r.rows).map_err(|_| no_memory(r.rows))?;
+    objects.extend(r.reason.iter().map(|&k| texts[k as usize].clone_ref(py)));
+    dict.set_item("reason", PyArray1::from_vec(py, objects))?;
+    dict.set_item("feasible", PyArray1::from_vec(py, r.feasible))?;
+    if margins {
+        for l in r.limits {
+            dict.set_item(format!("margin_{}", l.metric), PyArray1::from_vec(py, l.margin))?;
         }
     }
-    if needs {
-        tidy(&message)
+    Ok(dict)
+}
+
+/// An error of `evaluate_many` as a Python exception: [`to_py`], with `ProblemError.field` the
+/// argument it names (`designs.FIELD`, `metrics`, `slip`).
+fn many_error(e: &Error) -> PyErr {
+    let message = e.message();
+    let field = if let Error::Input { field, .. } = e {
+        field.clone()
     } else {
-        message
-    }
-}
-
-/// Rows per parallel task of `evaluate_many`.
-const BLOCK: usize = 1024;
-
-/// The most designs one `evaluate_many` call takes: 2,000,000 rows. Its results take some 460
-/// bytes a row (10 million rows were measured at 4.6 GB), so the cap keeps one call under about
-/// 1 GB; more designs are evaluated in chunks of at most this many.
-const MAX_MANY_ROWS: usize = 2_000_000;
-
-/// `n` copies of `v` in a vector allocated fallibly: an allocation that fails is an error
-/// (raised as `MemoryError`), never an abort of the interpreter.
-fn filled<T: Clone>(n: usize, v: T) -> Result<Vec<T>, std::collections::TryReserveError> {
-    let mut out = Vec::new();
-    out.try_reserve_exact(n)?;
-    out.resize(n, v);
-    Ok(out)
+        let head = message.split([':', ' ']).next().unwrap_or_default();
+        match head {
+            "metrics" | "slip" | "designs" => head.to_string(),
+            h if h.starts_with("designs.") => h.to_string(),
+            _ => return to_py(e),
+        }
+    };
+    to_py_at(&Error::Argument(message), &field)
 }
 
 /// The `MemoryError` of results that cannot be allocated.
@@ -749,159 +709,12 @@ fn no_memory(n: usize) -> PyErr {
     ))
 }
 
-/// The columns of `evaluate_many`: one per metric, the ok flags and the reasons.
-type Many = (Vec<Vec<f64>>, Vec<bool>, Vec<Option<String>>);
-
-/// Evaluates `n` designs, each the base design with row `i` of every column applied, at
-/// `slips[i]` (or `slip`). Parallel over blocks of rows; each block writes its own slices.
-fn evaluate_rows(
-    base: &Design,
-    terrain: &Terrain,
-    variant: Variant,
-    columns: &[(Column, &[f64])],
-    slip: f64,
-    slips: Option<&[f64]>,
-    n: usize,
-) -> Result<Many, std::collections::TryReserveError> {
-    let mut out: Vec<Vec<f64>> = METRICS.iter().map(|_| filled(n, 0.0)).collect::<Result<_, _>>()?;
-    let mut ok = filled(n, false)?;
-    let mut reasons: Vec<Option<String>> = filled(n, None)?;
-    let blocks = n.div_ceil(BLOCK);
-    let mut by_block: Vec<Vec<&mut [f64]>> = (0..blocks).map(|_| Vec::with_capacity(METRICS.len())).collect();
-    for col in &mut out {
-        for (b, chunk) in col.chunks_mut(BLOCK).enumerate() {
-            by_block[b].push(chunk);
-        }
-    }
-    by_block.into_par_iter().zip(ok.par_chunks_mut(BLOCK)).zip(reasons.par_chunks_mut(BLOCK)).enumerate().for_each(
-        |(b, ((mut cols, ok), reasons))| {
-            for j in 0..ok.len() {
-                let i = b * BLOCK + j;
-                let mut d = *base;
-                let applied = columns.iter().try_for_each(|&(c, values)| apply_column(&mut d, c, values[i]));
-                let slip = slips.map_or(slip, |s| s[i]);
-                let result = applied.and_then(|()| {
-                    evaluate(&d, terrain, &Operating { slip }, variant).map_err(|e| tidied(e.to_string()))
-                });
-                match result {
-                    Ok(p) => {
-                        for (col, m) in cols.iter_mut().zip(METRICS) {
-                            col[j] = (m.get)(&p);
-                        }
-                        ok[j] = true;
-                    }
-                    Err(reason) => {
-                        for col in &mut cols {
-                            col[j] = f64::NAN;
-                        }
-                        reasons[j] = Some(reason);
-                    }
-                }
-            }
-        },
-    );
-    Ok((out, ok, reasons))
-}
-
-/// The native `evaluate_many` (the package's `trackopt.evaluate_many` converts the mapping):
-/// `names` and `columns` are the design fields and their float64 arrays, all of length `n`;
-/// `slips` a float64 array of length `n`, or None for `slip` (None: the problem's slip).
-#[pyfunction]
-#[pyo3(signature = (problem, names, columns, n, slip=None, slips=None))]
-fn evaluate_many_columns<'py>(
-    py: Python<'py>,
-    problem: &PyProblem,
-    names: Vec<String>,
-    columns: Vec<PyReadonlyArray1<'py, f64>>,
-    n: usize,
-    slip: Option<f64>,
-    slips: Option<PyReadonlyArray1<'py, f64>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let p = &problem.inner;
-    if n > MAX_MANY_ROWS {
-        return Err(problem_error_at(
-            "designs",
-            format!(
-                "designs: {n} designs is more than the {MAX_MANY_ROWS} one evaluate_many call takes; \
-             evaluate them in chunks of at most {MAX_MANY_ROWS}"
-            ),
-        ));
-    }
-    if names.len() != columns.len() {
-        return Err(PyValueError::new_err("names and columns differ in length"));
-    }
-    let mut cols: Vec<(Column, &[f64])> = Vec::with_capacity(names.len());
-    for (name, array) in names.iter().zip(&columns) {
-        let Some(c) = column(name) else {
-            let valid: Vec<&str> = column_names().iter().map(|(n, _)| *n).collect();
-            return Err(problem_error_at(
-                &format!("designs.{name}"),
-                format!("designs: unknown design field `{name}`; valid fields: {}", valid.join(", ")),
-            ));
-        };
-        let values = array.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
-        if values.len() != n {
-            return Err(problem_error_at(
-                &format!("designs.{name}"),
-                format!(
-                    "designs.{name} has {} values, the other fields {n}: every field needs one value per design",
-                    values.len()
-                ),
-            ));
-        }
-        cols.push((c, values));
-    }
-    let given = |n: &str| names.iter().any(|x| x == n);
-    if given("sprocket_teeth") && given("sprocket_pitch_diameter_m") {
-        return Err(problem_error(
-            "designs: give `sprocket_teeth` or `sprocket_pitch_diameter_m`, not both".to_string(),
-        ));
-    }
-    let slip = slip.unwrap_or(p.operating.slip);
-    if slips.is_none() {
-        Operating { slip }.check().map_err(|e| problem_error_at("slip", format!("slip: {e}")))?;
-    }
-    let slips_slice = match &slips {
-        Some(s) => {
-            let s = s.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
-            if s.len() != n {
-                return Err(problem_error_at(
-                    "slip",
-                    format!("slip has {} values and the designs {n}: give one slip, or one per design", s.len()),
-                ));
-            }
-            Some(s)
-        }
-        None => None,
-    };
-    let (base, terrain, variant) = (p.design, p.terrain, p.variant);
-    let (out, ok, reasons) =
-        py.detach(|| evaluate_rows(&base, &terrain, variant, &cols, slip, slips_slice, n)).map_err(|_| no_memory(n))?;
-    let dict = PyDict::new(py);
-    for (m, col) in METRICS.iter().zip(out) {
-        dict.set_item(m.name, PyArray1::from_vec(py, col))?;
-    }
-    dict.set_item("ok", PyArray1::from_vec(py, ok))?;
-    // One Python str per distinct message (designs refused for the same reason share it).
-    let empty = PyString::intern(py, "").into_any().unbind();
-    let mut seen: std::collections::HashMap<String, Py<PyAny>> = std::collections::HashMap::new();
-    let mut objects: Vec<Py<PyAny>> = Vec::new();
-    objects.try_reserve_exact(n).map_err(|_| no_memory(n))?;
-    objects.extend(reasons.into_iter().map(|r| match r {
-        None => empty.clone_ref(py),
-        Some(s) => seen.entry(s).or_insert_with_key(|s| PyString::new(py, s).into_any().unbind()).clone_ref(py),
-    }));
-    let reasons = objects;
-    dict.set_item("reason", PyArray1::from_vec(py, reasons))?;
-    Ok(dict)
-}
-
 /// P(GO) of the cells and, with a confidence, its lower bound.
 type PGoArrays<'py> = (Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>>);
 
 /// The native `p_go` (the package's `trackopt.p_go` flattens the arrays): P(GO) of each cell, its
 /// inputs at the same position of `columns` (terrain field names and `FIELD_sd`, float64 arrays of
-/// length `n`), its draws from `(seed, index[i])` alone (`trackopt::raster::p_go_cells`, the values
+/// length `n`), its draws from `(seed, index[i])` alone ([`trackopt::p_go_of_cells`], the values
 /// `trackopt map --raster` writes). With `confidence`, also the lower bound of the Wilson interval
 /// at that level. The GIL is released while it runs; Ctrl-C stops it (KeyboardInterrupt).
 #[pyfunction]
@@ -918,67 +731,24 @@ fn p_go_columns<'py>(
     seed: u64,
     confidence: Option<f64>,
 ) -> PyResult<PGoArrays<'py>> {
-    use trackopt::model::TerrainField;
-    use trackopt::raster::{p_go_cells, CellFields, CellModel};
     let (p, slip) = with_design(problem, design, None)?;
-    let slip = slip.unwrap_or(p.operating.slip);
-    let d = p.design.with_sprocket_resolved();
-    d.check().map_err(|e| to_py(&Error::model(&p.file, e)))?;
-    if let Some(c) = confidence {
-        if !(c > 0.0 && c < 1.0) {
-            return Err(problem_error(format!("confidence {c} is outside the allowed range (0, 1)")));
-        }
-    }
-    let rule = trackopt::map::GoRule::of(&p).map_err(|e| to_py(&e))?;
-    let dists = trackopt::uncertainty::distributions(&p).map_err(|e| to_py(&e))?;
-    let index = index.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let mut fields = CellFields::default();
     if names.len() != columns.len() {
         return Err(PyValueError::new_err("names and columns differ in length"));
     }
-    let slices: Vec<&[f64]> = columns
+    let index = index.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let fields: Vec<(&str, &[f64])> = names
         .iter()
-        .map(|c| c.as_slice().map_err(|e| PyValueError::new_err(e.to_string())))
+        .zip(&columns)
+        .map(|(n, c)| Ok((n.as_str(), c.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?)))
         .collect::<PyResult<_>>()?;
-    for (name, values) in names.iter().zip(slices) {
-        let Some((field, is_sd)) = TerrainField::by_column(name) else {
-            let valid = TerrainField::column_names().join(", ");
-            return Err(problem_error(format!("fields: unknown field `{name}`; valid: {valid}")));
-        };
-        let slot = if is_sd { &mut fields.sd[field.index()] } else { &mut fields.mean[field.index()] };
-        if slot.is_some() {
-            return Err(problem_error(format!("fields: `{name}` is given twice")));
-        }
-        *slot = Some(values);
-    }
-    let model = CellModel { rule: &rule, design: &d, slip, variant: p.variant, terrain: &p.terrain, dists: &dists };
-    let result = run_controlled(py, false, |c| {
-        trackopt::control::watched(c, None, |stop| p_go_cells(&model, &fields, samples, seed, index, c, stop))
-    })?;
-    let p_go = result.map_err(|e| to_py(&e))?;
-    let low = confidence.map(|c| {
-        let n = samples as u64;
-        let low: Vec<f64> = p_go
-            .iter()
-            .map(|&q| {
-                if q.is_nan() {
-                    f64::NAN
-                } else {
-                    trackopt::stats::wilson_interval((q * n as f64).round() as u64, n, c).low
-                }
-            })
-            .collect();
-        PyArray1::from_vec(py, low)
-    });
-    Ok((PyArray1::from_vec(py, p_go), low))
+    let opts = trackopt::CellOptions { samples, seed, confidence };
+    let result = run_controlled(py, false, |c| trackopt::p_go_of_cells(&p, slip, &fields, index, &opts, c))?;
+    let r = result.map_err(|e| to_py(&e))?;
+    Ok((PyArray1::from_vec(py, r.p_go), r.p_go_low.map(|low| PyArray1::from_vec(py, low))))
 }
 
 /// The name a frame goes by in the messages of `map_units`.
 const FRAME_NAME: &str = "units";
-
-/// Model evaluations per stop check of `map_units` (units × samples): about a tenth of a second
-/// on two cores, so that Ctrl-C stops it promptly.
-const UNITS_CHUNK_EVALUATIONS: usize = 1 << 18;
 
 /// An error of `map_units`' frame as a Python exception: a row's error names its position and
 /// its index label (`units: row 3 (index 'A1'), column cohesion_kpa: …`), `ProblemError.field`
@@ -1006,8 +776,8 @@ fn frame_error(e: &Error, index: &Bound<'_, PyAny>) -> PyErr {
 }
 
 /// One cell of an object column of a frame.
-fn frame_cell(obj: &Bound<'_, PyAny>) -> PyResult<trackopt::gis::Cell> {
-    use trackopt::gis::Cell;
+fn frame_cell(obj: &Bound<'_, PyAny>) -> PyResult<trackopt::Cell> {
+    use trackopt::Cell;
     if obj.is_none() {
         return Ok(Cell::Missing);
     }
@@ -1046,7 +816,7 @@ type UnitsColumns<'py> = Bound<'py, PyDict>;
 /// GeoDataFrame (`geo`) each row's geometry as WKB bytes (None: missing) in CRS `crs` (an
 /// authority string such as `EPSG:32647`, None: the frame has none); for a plain frame, `crs` is
 /// the CRS of its `WKT` column (as `--crs`). The checks and the numbers are `trackopt map
-/// --units`'s ([`trackopt::gis::frame_units`], [`trackopt::map::units`]). The GIL is released
+/// --units`'s ([`trackopt::map_frame`]). The GIL is released
 /// while the units are computed; Ctrl-C stops it (KeyboardInterrupt).
 #[pyfunction]
 #[pyo3(signature = (problem, design, names, columns, index, rows, unit_field, geo, geometry, geometry_column, crs, samples, seed, confidence))]
@@ -1068,34 +838,36 @@ fn map_units_columns<'py>(
     seed: &Bound<'py, PyAny>,
     confidence: f64,
 ) -> PyResult<UnitsColumns<'py>> {
-    use trackopt::gis::{self, Cells, Crs, Frame, FrameColumn, FrameShapes};
-    use trackopt::map;
+    use trackopt::{Cells, Crs, Frame, FrameColumn, FrameShapes};
     let file = Path::new(FRAME_NAME);
     let out_of_range = || {
         let shown = samples.str().map(|s| excerpt(&s.to_string_lossy())).unwrap_or_default();
-        problem_error_at("samples", format!("samples = {shown} is outside the allowed range [1, {}]", map::MAX_SAMPLES))
+        problem_error_at(
+            "samples",
+            format!("samples = {shown} is outside the allowed range [1, {}]", trackopt::MAX_SAMPLES),
+        )
     };
     let samples = match whole_arg("samples", Some(samples), u64::MAX) {
-        Ok(Some(n)) if (1..=map::MAX_SAMPLES as u64).contains(&n) => n as usize,
+        Ok(Some(n)) if (1..=trackopt::MAX_SAMPLES as u64).contains(&n) => n as usize,
         Ok(_) => return Err(out_of_range()),
         Err(e) if e.is_instance_of::<ProblemError>(py) => return Err(out_of_range()),
         Err(e) => return Err(e),
     };
-    let seed = whole_arg("seed", Some(seed), u64::MAX)?.unwrap_or(map::DEFAULT_SEED);
-    if map::check_confidence(confidence).is_err() {
+    let seed = whole_arg("seed", Some(seed), u64::MAX)?.unwrap_or(trackopt::DEFAULT_SEED);
+    if trackopt::check_confidence(confidence).is_err() {
         return Err(problem_error_at(
             "confidence",
             format!("confidence = {confidence} is outside the allowed range (0, 1]"),
         ));
     }
     let (p, slip) = with_design(problem, design, None)?;
-    let slip = slip.unwrap_or(p.operating.slip);
-    let d = p.design.with_sprocket_resolved();
-    d.check().map_err(|e| to_py(&Error::model(&p.file, e)))?;
+    // The design is refused before the frame is read (as `trackopt map --units`).
+    p.design.with_sprocket_resolved().check().map_err(|e| to_py(&Error::model(&p.file, e)))?;
     if names.len() != columns.len() {
         return Err(PyValueError::new_err("names and columns differ in length"));
     }
-    let kinds = gis::frame_columns(&names, unit_field.as_deref(), geo, file).map_err(|e| frame_error(&e, &index))?;
+    let kinds =
+        trackopt::frame_columns(&names, unit_field.as_deref(), geo, file).map_err(|e| frame_error(&e, &index))?;
     // The cells of the columns read: float64 arrays as they are, object arrays cell by cell.
     let arrays: Vec<Option<PyReadonlyArray1<'py, f64>>> = columns
         .iter()
@@ -1133,76 +905,91 @@ fn map_units_columns<'py>(
         FrameShapes::Table { crs: layer_crs }
     };
     let frame = Frame { names, cells, rows, unit_field, shapes };
-    let dists = trackopt::uncertainty::distributions(&p).map_err(|e| to_py(&e))?;
-    let rule = map::GoRule::of(&p).map_err(|e| to_py(&e))?;
-    let md = map::MapDesign { label: "design".into(), slip, design: d };
-    let (variant, terrain) = (p.variant, p.terrain);
-    let per_chunk = (UNITS_CHUNK_EVALUATIONS / samples).max(1);
+    let opts = trackopt::FrameOptions { samples, seed, confidence };
     // Reading (geometry validation included) and the draws, all with the GIL released.
-    let run = run_controlled(py, false, |c| {
-        trackopt::control::watched(c, None, |stop| -> trackopt::error::Result<_> {
-            let read = gis::frame_units(&frame, file)?;
-            trackopt::gis::check_units(&read.specs, file)?;
-            let uts = map::unit_terrains(&read.specs, &terrain, &dists, file)?;
-            stop.check("the map's terrain units")?;
-            let u = map::common_uniforms(samples, seed)?;
-            let mut out = Vec::with_capacity(uts.len());
-            for chunk in uts.chunks(per_chunk) {
-                stop.check("the map's terrain units")?;
-                out.extend(map::units(&rule, &md, variant, chunk, &u));
-            }
-            Ok((read, out))
-        })
-    })?;
+    let run = run_controlled(py, false, |c| trackopt::map_frame(&p, slip, &frame, file, &opts, c))?;
     // Every error of this run is of the frame (a row's, named by its index label) or a stop.
-    let (read, results) = run.map_err(|e| frame_error(&e, &index))?;
+    let m = run.map_err(|e| frame_error(&e, &index))?;
     let out = PyDict::new(py);
-    let col = |f: fn(&map::UnitResult) -> f64| PyArray1::from_vec(py, results.iter().map(f).collect());
-    out.set_item(
-        "area_ha",
-        PyArray1::from_vec(py, read.specs.iter().map(|s| s.area_ha.unwrap_or(f64::NAN)).collect()),
-    )?;
-    out.set_item("area_source", read.area_sources.iter().map(|s| s.label()).collect::<Vec<_>>())?;
+    let col = |f: fn(&trackopt::UnitResult) -> f64| PyArray1::from_vec(py, m.units.iter().map(f).collect());
+    out.set_item("area_ha", PyArray1::from_vec(py, m.area_ha.iter().map(|a| a.unwrap_or(f64::NAN)).collect()))?;
+    out.set_item("area_source", &m.area_source)?;
     out.set_item("p_go", col(|r| r.p_go))?;
     out.set_item("p_go_low", col(|r| r.p_go_low))?;
     out.set_item("p_go_high", col(|r| r.p_go_high))?;
-    out.set_item("go_at_mean", PyArray1::from_vec(py, results.iter().map(|r| r.go_at_mean).collect()))?;
-    out.set_item("most_broken", results.iter().map(|r| r.most_broken).collect::<Vec<_>>())?;
+    out.set_item("go_at_mean", PyArray1::from_vec(py, m.units.iter().map(|r| r.go_at_mean).collect()))?;
+    out.set_item("most_broken", m.units.iter().map(|r| r.most_broken).collect::<Vec<_>>())?;
     out.set_item("most_broken_share", col(|r| r.most_broken_share))?;
-    let shares = map::unit_shares(&results, confidence);
     let summary = PyDict::new(py);
     summary.set_item("samples", samples)?;
     summary.set_item("seed", seed)?;
     summary.set_item("confidence", confidence)?;
-    summary.set_item("p_go_level", map::P_GO_LEVEL)?;
-    summary.set_item("go_rule", rule.describe().replace('`', ""))?;
-    summary.set_item("slip", slip)?;
-    summary.set_item("area_go_share", shares.area_go_share)?;
-    summary.set_item("area_go_share_low", shares.area_go_share_low)?;
-    summary.set_item("area_mean_p_go", shares.area_mean_p_go)?;
+    summary.set_item("p_go_level", trackopt::P_GO_LEVEL)?;
+    summary.set_item("go_rule", &m.go_rule)?;
+    summary.set_item("slip", m.slip)?;
+    summary.set_item("area_go_share", m.area_go_share)?;
+    summary.set_item("area_go_share_low", m.area_go_share_low)?;
+    summary.set_item("area_mean_p_go", m.area_mean_p_go)?;
     out.set_item("summary", summary)?;
     Ok(out)
 }
 
 /// The design fields `evaluate_many` takes: a list of dicts with `name`, `integer`, and for the
-/// continuous fields of the model's domain `min` and `max`.
+/// fields of the model's domain `min` and `max` (else None).
 #[pyfunction]
 fn design_fields(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     let out = PyList::empty(py);
-    for (name, integer) in column_names() {
+    for f in trackopt::column_fields() {
         let d = PyDict::new(py);
-        d.set_item("name", name)?;
-        d.set_item("integer", integer)?;
-        let range = match column(name) {
-            Some(Column::Float(f)) => Some((f.range.lo, f.range.hi)),
-            Some(Column::Int(_, (lo, hi), _)) => Some((f64::from(lo), f64::from(hi))),
-            _ => None,
-        };
-        d.set_item("min", range.map(|r| r.0))?;
-        d.set_item("max", range.map(|r| r.1))?;
+        d.set_item("name", f.name)?;
+        d.set_item("integer", f.integer)?;
+        d.set_item("min", f.range.map(|r| r.0))?;
+        d.set_item("max", f.range.map(|r| r.1))?;
         out.append(d)?;
     }
     Ok(out)
+}
+
+/// The feasibility tolerance and the row scale of a limit, as trackopt judges every limit: a
+/// value `v` keeps `max` when `v <= max + tol * row_scale(max)` (and `min` likewise).
+#[pyfunction]
+fn feasibility_tolerance() -> f64 {
+    trackopt::FEASIBILITY_TOL
+}
+
+/// The message for a name that is not a design field: "did you mean" when one is near, then
+/// every valid field ([`trackopt::unknown_field_message`]).
+#[pyfunction]
+fn unknown_field_message(name: &str) -> String {
+    tidy(&trackopt::unknown_field_message(name))
+}
+
+/// The scale of a limit's constraint row: |limit|, or 0.01 for a zero limit.
+#[pyfunction]
+fn row_scale(limit: f64) -> f64 {
+    trackopt::row_scale(limit)
+}
+
+/// The bundled problems: a list of dicts with `name` and `file` (relative to the folder
+/// `init` writes) ([`trackopt::bundled_problems`]).
+#[pyfunction]
+fn bundled_problems(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for b in trackopt::bundled_problems() {
+        let d = PyDict::new(py);
+        d.set_item("name", b.name)?;
+        d.set_item("file", b.file)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// Writes the bundled problems and their data into `folder` (`problems/`, `data/`) and returns
+/// the paths written ([`trackopt::write_bundled`]).
+#[pyfunction]
+#[pyo3(signature = (folder, overwrite=false))]
+fn write_bundled(folder: PathBuf, overwrite: bool) -> PyResult<Vec<PathBuf>> {
+    trackopt::write_bundled(&folder, overwrite).map_err(|e| to_py(&e))
 }
 
 /// trackopt's native module; `import trackopt` is the package to use.
@@ -1222,6 +1009,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(metrics, m)?)?;
     m.add_function(wrap_pyfunction!(design_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(feasibility_tolerance, m)?)?;
+    m.add_function(wrap_pyfunction!(row_scale, m)?)?;
+    m.add_function(wrap_pyfunction!(bundled_problems, m)?)?;
+    m.add_function(wrap_pyfunction!(write_bundled, m)?)?;
+    m.add_function(wrap_pyfunction!(unknown_field_message, m)?)?;
     m.add_function(wrap_pyfunction!(p_go_columns, m)?)?;
     m.add_function(wrap_pyfunction!(map_units_columns, m)?)?;
     Ok(())
