@@ -53,6 +53,9 @@ pub struct EvalOptions {
 /// One design at one slip: the JSON of `trackopt eval --format json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Evaluation {
+    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     /// The model variant's name.
     pub model: &'static str,
@@ -82,6 +85,7 @@ pub fn evaluate(problem: &Problem, opts: &EvalOptions) -> Result<Evaluation> {
     let performance = evaluate_model(&problem.design, &problem.terrain, &problem.operating, problem.variant)
         .map_err(|e| Error::model(&problem.file, e))?;
     Ok(Evaluation {
+        schema_version: crate::version::SchemaVersion::CURRENT,
         limits: check_limits(&constraints, &performance),
         warnings: design_warnings(&constraints, &performance),
         name: problem.name,
@@ -427,6 +431,7 @@ struct RoundedOut<'a> {
 
 #[derive(Serialize)]
 struct SolveOut<'a> {
+    schema_version: crate::version::SchemaVersion,
     name: &'a str,
     status: Status,
     /// Why, as a stable word; `status_detail` says it in a sentence.
@@ -484,6 +489,7 @@ impl Serialize for Solution {
     fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
         let (spec, sol, g) = (&self.spec, &self.optimum, &self.given);
         SolveOut {
+            schema_version: crate::version::SchemaVersion::CURRENT,
             name: &spec.problem.name,
             status: sol.status,
             status_reason: sol.reason,
@@ -601,6 +607,9 @@ pub struct SweepLimit {
 /// Slip curves of the problem's design: the JSON of `trackopt sweep --format json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Sweep {
+    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     /// The model variant's name.
     pub model: &'static str,
@@ -649,7 +658,15 @@ pub fn sweep(problem: &Problem, opts: &SweepOptions) -> Result<Sweep> {
             }
         })
         .collect();
-    Ok(Sweep { name: problem.name.clone(), model: problem.variant.name(), peak, rows, limits, peak_row: k })
+    Ok(Sweep {
+        schema_version: crate::version::SchemaVersion::CURRENT,
+        name: problem.name.clone(),
+        model: problem.variant.name(),
+        peak,
+        rows,
+        limits,
+        peak_row: k,
+    })
 }
 
 /// Options of [`calibrate`] (everything is in the problem's `calibrate` section today).

@@ -551,11 +551,16 @@ pub fn design_suffix(k: usize, n: usize) -> String {
     }
 }
 
-/// The GeoJSON output (one feature a line): the file as read, every member, geometry and property kept, and on each
+/// The GeoJSON output (one feature a line): the file as read, every member, geometry and property kept, with
+/// `schema_version` as a foreign member of the collection, and on each
 /// feature `area_ha`, `area_source` and, per design, [`RESULT_FIELDS`] (suffixed by
 /// [`design_suffix`]). `results[d][i]` is design d's result on feature i.
 pub fn geojson_output(layer: &GeoLayer, results: &[&[UnitResult]]) -> String {
     let mut doc = layer.doc.clone();
+    // A foreign member of the FeatureCollection (RFC 7946 §6.1): GIS readers keep or ignore it.
+    if let Some(obj) = doc.as_object_mut() {
+        obj.insert("schema_version".into(), crate::version::SCHEMA_VERSION.into());
+    }
     let features = doc.get_mut("features").and_then(Value::as_array_mut).expect("a checked FeatureCollection");
     for (i, f) in features.iter_mut().enumerate() {
         let obj = f.as_object_mut().expect("a checked feature");

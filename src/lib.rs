@@ -14,6 +14,7 @@
 //! - [`tol`]: the feasibility tolerance and its per-limit scaling, shared by solver and reports.
 //! - [`fd`]: finite differences (stencils, step rules, noise floor) for the SQP, calibration and sensitivity.
 //! - [`io`]: reading text, parsing JSON with line and column, writing files atomically.
+//! - [`version`]: `schema_version`, the version of every JSON result, and how a reader checks it.
 //! - [`geotiff`]: single-band GeoTIFF rasters read and written in pure Rust (grid, CRS, nodata).
 //! - [`progress`]: the trait through which long runs report progress and are asked to stop.
 //! - [`table`]: Markdown tables and number formatting for the text reports.
@@ -50,6 +51,7 @@ pub mod io;
 pub mod progress;
 pub mod table;
 pub mod tol;
+pub mod version;
 
 pub mod stats;
 
@@ -91,3 +93,4 @@ pub use error::{Error, Result};
 pub use problem::Problem;
 pub use progress::{Progress, Quiet};
 pub use sensitivity::{DesignChoice, Sensitivity};
+pub use version::{SchemaVersion, SCHEMA_VERSION};

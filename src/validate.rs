@@ -27,6 +27,9 @@ pub type Scores = ErrorStats;
 /// The whole validation.
 #[derive(Clone, Debug, Serialize)]
 pub struct Validation {
+    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     pub model: &'static str,
     pub data: String,
@@ -84,6 +87,7 @@ pub fn validation(problem: &Problem) -> Result<Validation> {
         })
         .collect();
     Ok(Validation {
+        schema_version: crate::version::SchemaVersion::CURRENT,
         name: problem.name.clone(),
         model: problem.variant.name(),
         data: spec.data.clone(),

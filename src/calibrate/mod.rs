@@ -219,6 +219,9 @@ pub struct Method {
 /// Everything `calibrate` reports.
 #[derive(Clone, Debug, Serialize)]
 pub struct Calibration {
+    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     pub notes: String,
     pub model: &'static str,
@@ -427,6 +430,7 @@ fn calibrate_setup(
 
     let correlation = unc.correlation.as_ref().map(|c| (0..p).map(|i| (0..p).map(|k| c[(i, k)]).collect()).collect());
     let mut cal = Calibration {
+        schema_version: crate::version::SchemaVersion::CURRENT,
         name: problem.name.clone(),
         notes: problem.notes.clone(),
         model: problem.variant.name(),

@@ -392,6 +392,7 @@ struct LimitJson {
 
 #[derive(Serialize)]
 struct MapJson<'a> {
+    schema_version: crate::version::SchemaVersion,
     name: &'a str,
     model: &'static str,
     go_rule: RuleJson,
@@ -418,6 +419,7 @@ fn layer_json(l: &Layer) -> LayerJson<'_> {
 /// The JSON output.
 pub fn json(d: &MapData) -> String {
     to_json(&MapJson {
+        schema_version: crate::version::SchemaVersion::CURRENT,
         name: &d.name,
         model: d.model,
         go_rule: RuleJson {

@@ -280,6 +280,7 @@ struct InputJson {
 
 #[derive(Serialize)]
 struct RasterJson<'a> {
+    schema_version: crate::version::SchemaVersion,
     name: &'a str,
     go_rule: String,
     design: &'a str,
@@ -301,6 +302,7 @@ struct RasterJson<'a> {
 /// The JSON summary.
 pub fn json(m: &RasterMap, out: &Path) -> String {
     to_json(&RasterJson {
+        schema_version: crate::version::SchemaVersion::CURRENT,
         name: &m.name,
         go_rule: m.rule.describe().replace('`', ""),
         design: &m.design_label,

@@ -16,6 +16,12 @@ struct MetricOut {
     description: &'static str,
 }
 
+/// `trackopt metrics --format json`: `schema_version` and the list.
+#[derive(Serialize)]
+struct MetricsOut {
+    metrics: Vec<MetricOut>,
+}
+
 impl From<&MetricInfo> for MetricOut {
     fn from(m: &MetricInfo) -> MetricOut {
         MetricOut { name: m.name, unit: m.unit, equation: m.equation, description: m.description }
@@ -30,7 +36,9 @@ pub fn run(name: Option<&str>, format: Format) -> Result<String> {
         Some(n) => vec![metric(n).ok_or_else(|| Error::Argument(unknown_metric_message(n)))?],
     };
     Ok(match format {
-        Format::Json => to_json(&chosen.iter().map(|m| MetricOut::from(*m)).collect::<Vec<_>>()),
+        Format::Json => to_json(&crate::version::Versioned::new(MetricsOut {
+            metrics: chosen.iter().map(|m| MetricOut::from(*m)).collect(),
+        })),
         Format::Csv => return Err(Error::Argument("metrics has no CSV output; use --format text or json".into())),
         Format::Text => {
             let mut doc = Doc::new("trackopt metrics");
@@ -67,7 +75,8 @@ mod tests {
     fn lists_every_metric_in_text_and_json() {
         let text = run(None, Format::Text).unwrap();
         let json: serde_json::Value = serde_json::from_str(&run(None, Format::Json).unwrap()).unwrap();
-        let rows = json.as_array().unwrap();
+        assert_eq!(json["schema_version"], crate::version::SCHEMA_VERSION);
+        let rows = json["metrics"].as_array().unwrap();
         assert_eq!(rows.len(), METRICS.len());
         for (m, r) in METRICS.iter().zip(rows) {
             assert!(text.contains(&format!("`{}`", m.name)), "{}", m.name);
@@ -77,7 +86,7 @@ mod tests {
             assert_eq!(r["description"], m.description);
         }
         let one = run(Some("drawbar_pull_kn"), Format::Json).unwrap();
-        assert_eq!(serde_json::from_str::<serde_json::Value>(&one).unwrap()[0]["unit"], "kN");
+        assert_eq!(serde_json::from_str::<serde_json::Value>(&one).unwrap()["metrics"][0]["unit"], "kN");
     }
 
     #[test]

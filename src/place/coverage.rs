@@ -28,6 +28,9 @@ pub struct CoveragePoint {
 /// deterministic optimum on the same place.
 #[derive(Clone, Debug, Serialize)]
 pub struct CoverageFront {
+    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     pub objective: &'static str,
     pub unit: &'static str,
@@ -71,6 +74,7 @@ impl PlaceProblem {
         }
         let given_point = given_obj.map(|f| (self.verify("given design", &given).go_area_share, f));
         Ok(CoverageFront {
+            schema_version: crate::version::SchemaVersion::CURRENT,
             name: self.problem.name.clone(),
             objective: self.spec.objective.quantity.name(),
             unit: self.spec.objective.quantity.unit(),

@@ -4,7 +4,8 @@
 //! FILE is a `solve` result (`result.json`), a problem file, or a bare design object: an object
 //! with a `design` key gives that design, any other object is read as the design itself. The
 //! design is checked like a problem file's own `design` block (one sprocket field, every value in
-//! the model's domain).
+//! the model's domain). A result's `schema_version` is checked first: a newer major is refused,
+//! and a result without one (written before versioning) is read as before.
 
 use std::path::{Path, PathBuf};
 
@@ -53,6 +54,8 @@ pub fn design_from_value(value: &serde_json::Value, path: &Path) -> Result<Desig
     let Some(obj) = value.as_object() else {
         return Err(Error::input(path, "design", "expected a JSON object: a result.json, a problem file or a design"));
     };
+    // A result of a newer major is refused by name; one written before versioning has none.
+    crate::version::SchemaVersion::check_value(value).map_err(|e| Error::input(path, "schema_version", e))?;
     let (spec_value, prefix) = match obj.get("design") {
         Some(d) => (d.clone(), "design"),
         None => (value.clone(), ""),
@@ -115,6 +118,17 @@ mod tests {
         std::fs::write(&result, r.to_string()).unwrap();
         let d = read_design_file(&result).unwrap();
         assert_eq!((d.design, d.slip), (Design::table6(), Some(0.15)));
+        // A versioned result of this major reads; a newer major is refused by name.
+        let mut versioned = r.clone();
+        versioned["schema_version"] = crate::version::SCHEMA_VERSION.into();
+        std::fs::write(&result, versioned.to_string()).unwrap();
+        assert_eq!(read_design_file(&result).unwrap().slip, Some(0.15));
+        versioned["schema_version"] = "2.0".into();
+        std::fs::write(&result, versioned.to_string()).unwrap();
+        let e = read_design_file(&result).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        let e = e.to_string();
+        assert!(e.contains("schema_version \"2.0\" is newer than this trackopt reads"), "{e}");
         // Both sprocket fields: refused, named by path.
         let mut both = spec.clone();
         both["sprocket_teeth"] = 12.into();

@@ -127,6 +127,9 @@ pub struct ReliabilityRow {
 /// The whole analysis.
 #[derive(Clone, Debug, Serialize)]
 pub struct Sensitivity {
+    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     /// Where the chosen design comes from: `optimum`, `place optimum`, `file`, or the
     /// `--design` path.
@@ -235,6 +238,7 @@ fn run(
     let rel_samples = settings.reliability_samples;
     let (rel, given_rel) = (&global.chosen, &global.given);
     Ok(Sensitivity {
+        schema_version: crate::version::SchemaVersion::CURRENT,
         name: problem.name.clone(),
         design_source: chosen.source,
         objective_field: spec.as_ref().and_then(|s| match s.objective.quantity {

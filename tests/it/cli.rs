@@ -224,7 +224,8 @@ fn metrics_lists_every_metric_and_suggests_a_near_name() {
     let o = run(&["metrics", "--format", "json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v.as_array().unwrap().len(), trackopt::model::METRICS.len());
+    assert_eq!(v["metrics"].as_array().unwrap().len(), trackopt::model::METRICS.len());
+    assert_eq!(v["schema_version"], trackopt::SCHEMA_VERSION);
     let text = String::from_utf8(run(&["metrics"]).stdout).unwrap();
     assert!(text.starts_with("# trackopt metrics\n"), "{text}");
     let dp = text.lines().position(|l| l.starts_with("- `drawbar_pull_kn`: unit kN")).expect("a record per metric");

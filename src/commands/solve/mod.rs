@@ -91,6 +91,7 @@ fn no_design(
     };
     let output = match format {
         Format::Json => to_json(&serde_json::json!({
+            "schema_version": crate::version::SCHEMA_VERSION,
             "name": problem.name,
             "status": "infeasible",
             "status_reason": diagnosis,
