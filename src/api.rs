@@ -22,7 +22,7 @@
 
 use std::time::{Duration, Instant};
 
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Serialize, Serializer};
 
 use crate::calibrate::{calibrate_with_progress, Calibration};
 use crate::error::{Error, Result};
@@ -51,14 +51,15 @@ pub struct EvalOptions {
 }
 
 /// One design at one slip: the JSON of `trackopt eval --format json`.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Evaluation {
     /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     /// The model variant's name.
-    pub model: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub model: crate::version::Name,
     pub design: Design,
     pub terrain: Terrain,
     pub performance: Performance,
@@ -137,7 +138,7 @@ pub struct Solution {
 /// For an infeasible problem, one limit the least-violation design breaks: what it asks, what
 /// that design reaches, and the best any design reaches while keeping the other limits (an
 /// optimisation of that metric alone).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Reach {
     pub name: Metric,
     pub lower: Option<f64>,
@@ -381,96 +382,136 @@ fn solve_place(mut place: crate::place::PlaceProblem, progress: &dyn Progress) -
     })
 }
 
-#[derive(Serialize)]
-struct ObjectiveOut {
-    name: &'static str,
-    sense: &'static str,
-    value: f64,
-    slip: f64,
+/// The objective of a [`SolveResult`]: what is optimised, which way, its value and its slip.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct SolveObjective {
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub name: crate::version::Name,
+    /// `maximize` or `minimize`.
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub sense: crate::version::Name,
+    pub value: f64,
+    pub slip: f64,
 }
 
-#[derive(Serialize)]
-struct GivenOut<'a> {
-    design: DesignSpec,
-    performance: Option<&'a Performance>,
-    objective: Option<f64>,
-    broken_limits: &'a [Broken],
+/// The problem file's own design, evaluated beside the optimum (`given_design` in the JSON).
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct GivenDesign {
+    pub design: DesignSpec,
+    /// Its performance (`None` when the model refuses it: see `error`).
+    pub performance: Option<Performance>,
+    pub objective: Option<f64>,
+    pub broken_limits: Vec<Broken>,
     /// Design warnings of the given design (see `warnings`).
-    warnings: Vec<Warning>,
-    error: Option<String>,
+    pub warnings: Vec<Warning>,
+    pub error: Option<String>,
 }
 
-#[derive(Serialize)]
-struct SensitivityOut<'a> {
+/// The local sensitivity at the optimum (`sensitivity` in the JSON).
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct LocalSensitivity {
     /// The metrics differentiated: the objective first, then each constrained metric.
-    metrics: Vec<&'static str>,
-    local: &'a [LocalRow],
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub metrics: Vec<crate::version::Name>,
+    pub local: Vec<LocalRow>,
 }
 
-#[derive(Serialize)]
-struct Conflict<'a> {
-    name: &'a str,
-    violation: f64,
+/// A limit the least-violation design of an infeasible problem breaks, and by how much.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Conflict {
+    pub name: String,
+    pub violation: f64,
 }
 
-#[derive(Serialize)]
-struct RoundedOut<'a> {
+/// The optimum rounded to the parts grid (`rounded` in the JSON).
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct RoundedDesign {
     /// Valid problem input, like `design`.
-    design: DesignSpec,
-    performance: &'a Performance,
-    objective: f64,
+    pub design: DesignSpec,
+    pub performance: Performance,
+    pub objective: f64,
     /// The objective given up by rounding (≥ 0 when it costs), in the objective's unit.
-    cost: f64,
-    grid_point: GridPoint,
-    broken_limits: &'a [Broken],
-    evaluated: usize,
+    pub cost: f64,
+    pub grid_point: GridPoint,
+    pub broken_limits: Vec<Broken>,
+    pub evaluated: usize,
     /// Under a chance constraint: the rounded design's verified probability.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    reliability: Option<crate::opt::round::RoundedReliability>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reliability: Option<crate::opt::round::RoundedReliability>,
 }
 
-#[derive(Serialize)]
-struct SolveOut<'a> {
-    schema_version: crate::version::SchemaVersion,
-    name: &'a str,
-    status: Status,
+/// What a solve gives, exactly as its JSON holds it (`trackopt solve --format json`,
+/// `result.json`; README, "Versioned results"): [`Solution::result`] makes it, [`Solution`]'s `Serialize`
+/// writes it, and [`SolveResult::read`] reads a stored one back. `trackopt schema result` prints
+/// its JSON Schema.
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct SolveResult {
+    /// The version of this JSON ([`crate::version`]); a result written before versioning has none.
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
+    pub name: String,
+    pub status: Status,
     /// Why, as a stable word; `status_detail` says it in a sentence.
-    status_reason: crate::opt::solve::StatusReason,
-    status_detail: &'a str,
-    certificate: &'a crate::opt::solve::Certificate,
-    objective: ObjectiveOut,
+    pub status_reason: crate::opt::solve::StatusReason,
+    pub status_detail: String,
+    pub certificate: crate::opt::solve::Certificate,
+    pub objective: SolveObjective,
     /// Valid problem input as it is (one sprocket field): `--design result.json` reads it back.
-    design: DesignSpec,
-    performance: &'a Performance,
-    constraints: &'a [ConstraintReport],
-    variables: &'a [VariableReport],
+    pub design: DesignSpec,
+    pub performance: Performance,
+    pub constraints: Vec<ConstraintReport>,
+    pub variables: Vec<VariableReport>,
     /// Integer variables (road wheels, sprocket teeth) at a bound of their range.
-    integers_at_bound: Vec<IntegerAtBound>,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    conflicts: Vec<Conflict<'a>>,
+    pub integers_at_bound: Vec<IntegerAtBound>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub conflicts: Vec<Conflict>,
     /// For an infeasible problem: the best value each broken limit can reach.
-    #[serde(skip_serializing_if = "<[Reach]>::is_empty")]
-    reachable: &'a [Reach],
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reachable: Vec<Reach>,
     /// The optimum rounded to the parts grid (variables with a `step`, or `solver.round`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rounded: Option<RoundedOut<'a>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rounded: Option<RoundedDesign>,
     /// Design warnings of the optimum: what an engineer wants to know even when the problem does
     /// not constrain it (more than one empty wheel slot, peak pressure over a mean-pressure
     /// limit, the CG within 10 % of lift-off).
-    warnings: Vec<Warning>,
-    integer_branches: &'a [BranchReport],
-    given_design: GivenOut<'a>,
-    sensitivity: SensitivityOut<'a>,
-    solver: &'a SolverStats,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    reliability: Option<&'a crate::opt::chance::Outcome>,
+    pub warnings: Vec<Warning>,
+    pub integer_branches: Vec<BranchReport>,
+    pub given_design: GivenDesign,
+    pub sensitivity: LocalSensitivity,
+    pub solver: SolverStats,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reliability: Option<crate::opt::chance::Outcome>,
     /// What to build (the rounded design when there is one) in millimetres and whole parts, and
     /// its verified reliability on the terrain distribution.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    build: Option<&'a crate::opt::build::Build>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub build: Option<crate::opt::build::Build>,
     /// Design for a place: the units covered and not, as verified.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    place: Option<&'a crate::place::PlaceOutcome>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub place: Option<crate::place::PlaceResult>,
+}
+
+impl SolveResult {
+    /// Reads a stored `result.json`. A newer major `schema_version` is refused by name (exit 2);
+    /// a result written before versioning reads as [`crate::version::SchemaVersion::UNVERSIONED`].
+    pub fn read(path: &std::path::Path) -> Result<SolveResult> {
+        read_result(path)
+    }
+}
+
+/// Reads a stored result of any kind ([`SolveResult`], [`Evaluation`], [`Sweep`],
+/// [`Sensitivity`], [`crate::Calibration`], …): its `schema_version` is checked first, so that
+/// a result of a newer major is refused by name rather than by a field it does not know; then
+/// every field, named by its path on error.
+pub fn read_result<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T> {
+    let text = crate::io::read_text(path)?;
+    parse_result(&text, path)
+}
+
+/// [`read_result`] of text already read; `file` names it in errors.
+pub fn parse_result<T: serde::de::DeserializeOwned>(text: &str, file: &std::path::Path) -> Result<T> {
+    let value: serde_json::Value = crate::io::parse_json(text, file)?;
+    crate::version::SchemaVersion::check_value(&value).map_err(|e| Error::input(file, "schema_version", e))?;
+    crate::io::parse_json(text, file)
 }
 
 /// The metrics of the local sensitivity: the objective first, then each constrained metric.
@@ -484,57 +525,63 @@ pub fn sensitivity_metrics(spec: &OptSpec) -> Vec<&'static str> {
         .collect()
 }
 
-impl Serialize for Solution {
-    /// `trackopt solve --format json` (docs/MODEL.md §9). Deterministic: no wall time.
-    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+impl Solution {
+    /// The result as its JSON holds it (`trackopt solve --format json`). Deterministic: no wall time.
+    pub fn result(&self) -> SolveResult {
         let (spec, sol, g) = (&self.spec, &self.optimum, &self.given);
-        SolveOut {
+        SolveResult {
             schema_version: crate::version::SchemaVersion::CURRENT,
-            name: &spec.problem.name,
+            name: spec.problem.name.clone(),
             status: sol.status,
             status_reason: sol.reason,
-            status_detail: &sol.status_reason,
-            certificate: &sol.certificate,
-            objective: ObjectiveOut {
+            status_detail: sol.status_reason.clone(),
+            certificate: sol.certificate.clone(),
+            objective: SolveObjective {
                 name: spec.objective.quantity.name(),
                 sense: spec.objective.sense.word(),
                 value: sol.objective,
                 slip: sol.slip,
             },
             design: DesignSpec::from(&sol.design),
-            performance: &sol.performance,
-            constraints: &sol.constraints,
-            variables: &sol.variables,
+            performance: sol.performance,
+            constraints: sol.constraints.clone(),
+            variables: sol.variables.clone(),
             integers_at_bound: integers_at_bound(spec, &sol.design),
-            conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n, violation: *v }).collect(),
-            reachable: &self.reachable,
-            rounded: self.rounded.as_ref().map(|r| RoundedOut {
+            conflicts: sol.conflicts.iter().map(|(n, v)| Conflict { name: n.clone(), violation: *v }).collect(),
+            reachable: self.reachable.clone(),
+            rounded: self.rounded.as_ref().map(|r| RoundedDesign {
                 design: DesignSpec::from(&r.design),
-                performance: &r.performance,
+                performance: r.performance,
                 objective: r.objective,
                 cost: r.cost,
                 grid_point: r.grid_point,
-                broken_limits: &r.broken,
+                broken_limits: r.broken.clone(),
                 evaluated: r.evaluated,
                 reliability: r.reliability,
             }),
             warnings: warnings(spec, &sol.performance),
-            integer_branches: &sol.branches,
-            given_design: GivenOut {
+            integer_branches: sol.branches.clone(),
+            given_design: GivenDesign {
                 design: DesignSpec::from(&g.design),
-                performance: g.performance.as_ref().ok(),
+                performance: g.performance.as_ref().ok().copied(),
                 objective: g.performance.as_ref().ok().map(|p| spec.objective.quantity.value(&g.design, p)),
-                broken_limits: &g.broken,
+                broken_limits: g.broken.clone(),
                 warnings: g.performance.as_ref().map_or(Vec::new(), |p| warnings(spec, p)),
                 error: g.performance.as_ref().err().cloned(),
             },
-            sensitivity: SensitivityOut { metrics: sensitivity_metrics(spec), local: &self.local },
-            solver: &sol.stats,
-            reliability: sol.reliability.as_ref(),
-            build: self.build.as_ref(),
-            place: self.place.as_ref(),
+            sensitivity: LocalSensitivity { metrics: sensitivity_metrics(spec), local: self.local.clone() },
+            solver: sol.stats.clone(),
+            reliability: sol.reliability.clone(),
+            build: self.build.clone(),
+            place: self.place.as_ref().map(|p| p.result.clone()),
         }
-        .serialize(serializer)
+    }
+}
+
+impl Serialize for Solution {
+    /// `trackopt solve --format json`: [`Solution::result`].
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        self.result().serialize(serializer)
     }
 }
 
@@ -582,7 +629,7 @@ impl Default for SweepOptions {
 }
 
 /// The slip of the largest efficiency on the grid and refined between its ends.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Peak {
     /// Grid slip of the largest η.
     pub grid_slip: f64,
@@ -593,7 +640,7 @@ pub struct Peak {
 }
 
 /// One limit of the problem over a sweep: the slips of the grid where it is broken.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct SweepLimit {
     pub name: Metric,
     pub lower: Option<f64>,
@@ -605,14 +652,15 @@ pub struct SweepLimit {
 }
 
 /// Slip curves of the problem's design: the JSON of `trackopt sweep --format json`.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Sweep {
     /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     /// The model variant's name.
-    pub model: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub model: crate::version::Name,
     pub peak: Peak,
     /// One evaluation per grid slip.
     pub rows: Vec<Performance>,

@@ -85,8 +85,8 @@ pub mod api;
 pub mod commands;
 
 pub use api::{
-    calibrate, evaluate, sensitivity, solve, sweep, CalibrateOptions, EvalOptions, Evaluation, SensitivityOptions,
-    Solution, SolveOptions, Status, Sweep, SweepOptions,
+    calibrate, evaluate, parse_result, read_result, sensitivity, solve, sweep, CalibrateOptions, EvalOptions,
+    Evaluation, SensitivityOptions, Solution, SolveOptions, SolveResult, Status, Sweep, SweepOptions,
 };
 pub use calibrate::Calibration;
 pub use error::{Error, Result};

@@ -290,8 +290,13 @@ enum Command {
         #[command(flatten)]
         quiet: QuietFlag,
     },
-    /// Print the JSON Schema of problem files.
-    Schema,
+    /// Print the JSON Schema of problem files, or of a command's JSON output.
+    Schema {
+        /// What to describe: `problem` (the default), `result` (solve), `eval`, `sweep`,
+        /// `sensitivity`, `calibrate`, `validate`, `map`, `map-raster`, `coverage` or `metrics`.
+        #[arg(value_name = "KIND", value_parser = clap::builder::PossibleValuesParser::new(commands::schema::KINDS.map(|(k, _)| k)))]
+        kind: Option<String>,
+    },
     /// Write a starting problem file (the bundled sepang-buildable problem: the paper's
     /// formulation plus a filled track and a peak-pressure limit, with notes on both).
     Init {
@@ -571,7 +576,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             };
             map_command(&time_limit.apply(problem.read()?)?, opts, (raster, band), quiet, (wide, format.get()))?
         }
-        Command::Schema => ok(commands::schema::schema()),
+        Command::Schema { kind } => ok(commands::schema::schema_of(kind.as_deref().unwrap_or("problem"))?),
         Command::Init { out } => ok(commands::schema::init(out.as_deref())?),
         Command::Validate { problem, model, format, wide, plots } => {
             let opts = commands::validate::ValidateOptions {

@@ -122,16 +122,19 @@ pub fn field_names() -> Vec<&'static str> {
 }
 
 /// One axis of the map: its field and its values (evenly spaced, ends included).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Axis {
-    #[serde(serialize_with = "ser_field")]
     pub field: MapField,
     pub values: Vec<f64>,
 }
 
-fn ser_field<S: serde::Serializer>(f: &MapField, s: S) -> std::result::Result<S::Ok, S::Error> {
-    s.serialize_str(f.name())
+impl Serialize for MapField {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
 }
+
+crate::version::by_name!(MapField, "map axis field", MapField::parse, field_names());
 
 /// An axis as the command line gives it: `FIELD` (the default range) or `FIELD=MIN:MAX:N`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -414,7 +417,7 @@ impl GoRule {
 // The map
 
 /// A design on the map: what it is called, the design and its slip.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct MapDesign {
     pub label: String,
     pub slip: f64,
@@ -422,7 +425,7 @@ pub struct MapDesign {
 }
 
 /// The four metrics a cell reports.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct CellMetrics {
     pub max_sinkage_m: f64,
     pub drawbar_pull_kn: f64,
@@ -442,13 +445,14 @@ impl CellMetrics {
 }
 
 /// One cell of the map.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct MapCell {
     pub x: f64,
     pub y: f64,
     pub go: bool,
     /// The rules the terrain breaks (empty when GO).
-    pub broken: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub broken: Vec<crate::version::Name>,
     /// `None` when the model refuses the design there.
     pub metrics: Option<CellMetrics>,
 }
@@ -475,9 +479,10 @@ pub fn map(rule: &GoRule, md: &MapDesign, terrain: &Terrain, variant: Variant, x
 }
 
 /// How far GO reaches along an axis: the lowest and highest value of its field with a GO cell.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Reach {
-    pub field: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub field: crate::version::Name,
     pub lowest_go: Option<f64>,
     pub highest_go: Option<f64>,
 }
@@ -495,14 +500,16 @@ pub fn reach(cells: &[MapCell], x: &Axis, y: &Axis) -> [Reach; 2] {
     [of(&|c| c.x, x.field), of(&|c| c.y, y.field)]
 }
 
+mod result;
 mod units;
+pub use result::*;
 pub use units::*;
 
 // ---------------------------------------------------------------------------
 // Summary
 
 /// The summary of one design's map and units.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Summary {
     /// Share of the map's cells that are GO.
     pub go_share: f64,
@@ -520,7 +527,7 @@ pub struct Summary {
 }
 
 /// The plantation's shares of a design's units ([`Summary`]'s fields of the same names).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct UnitShares {
     pub area_go_share: Option<f64>,
     pub area_go_share_low: Option<f64>,

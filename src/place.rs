@@ -76,7 +76,7 @@ pub const MAX_SURROGATE_SOLVES: usize = 8;
 pub const ACTIVE_MARGIN: f64 = 0.05;
 
 /// What the place asks of a design (the `constraints` on the place's metrics).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Requirement {
     /// `go_area_share` ≥ this.
@@ -90,7 +90,7 @@ pub enum Requirement {
 }
 
 /// What the solve optimises.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Goal {
     /// The problem's objective (a metric or a design field), under the place's requirement.
@@ -691,7 +691,7 @@ impl PlaceProblem {
             })
             .collect();
         let s = &self.settings;
-        let outcome = PlaceOutcome {
+        let result = PlaceResult {
             units_file: self
                 .problem
                 .raw
@@ -719,10 +719,8 @@ impl PlaceProblem {
             next_unit,
             compared,
             work: run.work,
-            layer: self.layer.clone(),
-            rule: self.rule.clone(),
-            maps,
         };
+        let outcome = PlaceOutcome { result, layer: self.layer.clone(), rule: self.rule.clone(), maps };
         Ok(PlaceSolve { optimum, outcome })
     }
 

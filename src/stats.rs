@@ -42,7 +42,7 @@ use rand::distr::Open01;
 use rand::Rng;
 
 /// Descriptive statistics of the differences `predicted − measured`.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct ErrorStats {
     /// Number of pairs.
     pub n: usize,
@@ -520,7 +520,7 @@ pub fn normal_inv_cdf_as241(p: f64) -> f64 {
 /// (p̂ + z²/2n ± z·√(p̂(1 − p̂)/n + z²/4n²)) / (1 + z²/n), z = Φ⁻¹((1 + level)/2). Unlike the normal
 /// (Wald) interval it never has zero width at p̂ = 0 or 1: 0 of 100 gives [0, 0.0370] at 95 %.
 /// `n = 0` gives the uninformative [0, 1].
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Interval {
     pub low: f64,
     pub high: f64,

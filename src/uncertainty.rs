@@ -10,7 +10,7 @@ use crate::model::{Preset, Terrain, TerrainField};
 use crate::problem::Problem;
 
 /// Distribution of one terrain parameter for the global analysis.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, serde::Deserialize, schemars::JsonSchema)]
 pub struct TerrainDist {
     pub parameter: TerrainField,
     pub mean: f64,

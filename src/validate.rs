@@ -10,7 +10,7 @@ use crate::stats::{error_stats, ErrorStats};
 use crate::sweep::sweep;
 
 /// One measured row with the predictions beside it. Efficiencies in percentage points.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct ValidationRow {
     pub slip: f64,
     pub dp_measured_kn: f64,
@@ -25,13 +25,14 @@ pub struct ValidationRow {
 pub type Scores = ErrorStats;
 
 /// The whole validation.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Validation {
     /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,
-    pub model: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub model: crate::version::Name,
     pub data: String,
     pub rows: Vec<ValidationRow>,
     pub drawbar_pull_trackopt: Scores,

@@ -1,5 +1,5 @@
 //! The version of the JSON the library and the command line write: `schema_version` in every
-//! result (docs/MODEL.md §9).
+//! result (README, "Versioned results").
 //!
 //! The scheme is `"MAJOR.MINOR"`. A minor step adds fields or values a reader may ignore; a
 //! major step removes, renames or changes the meaning of one. A reader of this crate reads every
@@ -111,19 +111,102 @@ impl schemars::JsonSchema for SchemaVersion {
     }
 }
 
-/// A serialisable value with `schema_version` in front of its own fields: for the outputs whose
-/// type is a borrowed view or a list (`metrics`, `validate`), and for the foreign member of a
-/// GeoJSON FeatureCollection.
-#[derive(Serialize)]
-pub struct Versioned<T> {
-    pub schema_version: SchemaVersion,
-    #[serde(flatten)]
-    pub body: T,
+/// `Deserialize` and `JsonSchema` for a type written as one of a fixed set of names (its
+/// `Serialize` writes the name): `by_name!(Type, "what", parse, names)`, where `parse(&str)` gives
+/// `Option<Type>` and `names` is every name, in order. An unknown name is an error that lists them.
+macro_rules! by_name {
+    ($ty:ident, $what:literal, $parse:expr, $names:expr) => {
+        impl<'de> serde::Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+                let name = <String as serde::Deserialize>::deserialize(d)?;
+                let names: Vec<&str> = $names;
+                ($parse)(name.as_str()).ok_or_else(|| {
+                    serde::de::Error::custom(format!(
+                        "unknown {} `{}`; expected one of: {}",
+                        $what,
+                        crate::version::excerpt(&name),
+                        names.join(", ")
+                    ))
+                })
+            }
+        }
+        impl schemars::JsonSchema for $ty {
+            fn schema_name() -> std::borrow::Cow<'static, str> {
+                stringify!($ty).into()
+            }
+            fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+                let names: Vec<&str> = $names;
+                schemars::json_schema!({ "type": "string", "enum": names, "description": concat!("A ", $what, ", by name.") })
+            }
+        }
+    };
+}
+pub(crate) use by_name;
+
+/// At most 40 characters of a name read from a file, for an error message.
+pub fn excerpt(text: &str) -> String {
+    match text.char_indices().nth(40) {
+        Some((i, _)) => format!("{}…", &text[..i]),
+        None => text.to_string(),
+    }
 }
 
-impl<T> Versioned<T> {
-    pub fn new(body: T) -> Versioned<T> {
-        Versioned { schema_version: SchemaVersion::CURRENT, body }
+/// A name a result holds (a metric, parameter or field name). An alias, not a new type, so that
+/// serde's derive does not take it for borrowed text: its fields are read through [`de`].
+pub type Name = &'static str;
+
+/// Deserialisers for the names a result holds as `&'static str` (metric, parameter and field
+/// names): each distinct name read is interned once for the life of the process, so reading many
+/// results costs the memory of their distinct names, not of each copy.
+pub mod de {
+    use std::collections::{BTreeMap, HashSet};
+    use std::sync::{Mutex, OnceLock};
+
+    use serde::{Deserialize, Deserializer};
+
+    /// A number a result leaves out because JSON cannot hold it (written only when finite).
+    pub fn nan() -> f64 {
+        f64::NAN
+    }
+
+    /// The one `&'static str` of this text.
+    pub fn intern(text: &str) -> &'static str {
+        static NAMES: OnceLock<Mutex<HashSet<&'static str>>> = OnceLock::new();
+        let mut names = NAMES.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(&name) = names.get(text) {
+            return name;
+        }
+        let name: &'static str = Box::leak(text.to_owned().into_boxed_str());
+        names.insert(name);
+        name
+    }
+
+    pub fn static_str<'de, D: Deserializer<'de>>(d: D) -> Result<&'static str, D::Error> {
+        Ok(intern(&String::deserialize(d)?))
+    }
+
+    pub fn opt_static_str<'de, D: Deserializer<'de>>(d: D) -> Result<Option<&'static str>, D::Error> {
+        Ok(Option::<String>::deserialize(d)?.map(|s| intern(&s)))
+    }
+
+    pub fn vec_static_str<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<&'static str>, D::Error> {
+        Ok(Vec::<String>::deserialize(d)?.iter().map(|s| intern(s)).collect())
+    }
+
+    pub fn map_static_str<'de, D: Deserializer<'de>, V: Deserialize<'de>>(
+        d: D,
+    ) -> Result<BTreeMap<&'static str, V>, D::Error> {
+        Ok(BTreeMap::<String, V>::deserialize(d)?.into_iter().map(|(k, v)| (intern(&k), v)).collect())
+    }
+
+    pub fn vec_named<'de, D: Deserializer<'de>, V: Deserialize<'de>>(d: D) -> Result<Vec<(&'static str, V)>, D::Error> {
+        Ok(Vec::<(String, V)>::deserialize(d)?.into_iter().map(|(k, v)| (intern(&k), v)).collect())
+    }
+
+    pub fn vec_named2<'de, D: Deserializer<'de>, V: Deserialize<'de>, W: Deserialize<'de>>(
+        d: D,
+    ) -> Result<Vec<(&'static str, V, W)>, D::Error> {
+        Ok(Vec::<(String, V, W)>::deserialize(d)?.into_iter().map(|(k, v, w)| (intern(&k), v, w)).collect())
     }
 }
 
@@ -162,5 +245,13 @@ mod tests {
         assert_eq!(r.schema_version, SchemaVersion::UNVERSIONED);
         let e = serde_json::from_str::<R>(r#"{"schema_version": "3.1"}"#).err().unwrap();
         assert!(e.to_string().contains("\"3.1\" is newer"), "{e}");
+    }
+
+    #[test]
+    fn names_are_interned_once() {
+        let a = de::intern(&String::from("drawbar_pull_kn"));
+        let b = de::intern(&format!("drawbar_{}", "pull_kn"));
+        assert!(std::ptr::eq(a, b));
+        assert_eq!(a, "drawbar_pull_kn");
     }
 }

@@ -63,21 +63,24 @@ pub const BOUND_TOLERANCE: f64 = 1e-6;
 pub const SAME_OPTIMUM: f64 = 1e-6;
 
 /// One fitted parameter.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct FittedParameter {
-    pub name: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub name: crate::version::Name,
     /// `terrain`, `design` or `model`.
-    pub kind: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub kind: crate::version::Name,
     pub start: f64,
     pub value: f64,
     /// From cov = s²(JᵀWJ)⁻¹; left out of the JSON (never null) when JᵀWJ is singular.
-    #[serde(skip_serializing_if = "not_finite")]
+    #[serde(default = "crate::version::de::nan", skip_serializing_if = "not_finite")]
     pub standard_error: f64,
     pub min: f64,
     pub max: f64,
     /// The bound the fit ends on, if any; in JSON its [`Bound::key`] (`min`, `max`) or `none`
     /// (never null).
-    #[serde(serialize_with = "bound_word")]
+    #[serde(serialize_with = "bound_word", deserialize_with = "bound_of_word")]
+    #[schemars(schema_with = "bound_word_schema")]
     pub on_bound: Option<Bound>,
     /// Smallest and largest value over the leave-one-out fits.
     pub loo_min: f64,
@@ -94,9 +97,25 @@ fn bound_word<S: serde::Serializer>(bound: &Option<Bound>, s: S) -> std::result:
     s.serialize_str(bound.map_or("none", Bound::key))
 }
 
+fn bound_of_word<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Option<Bound>, D::Error> {
+    match <String as serde::Deserialize>::deserialize(d)?.as_str() {
+        "none" => Ok(None),
+        "min" => Ok(Some(Bound::Lower)),
+        "max" => Ok(Some(Bound::Upper)),
+        other => Err(serde::de::Error::custom(format!(
+            "unknown on_bound `{}`; expected min, max or none",
+            crate::version::excerpt(other)
+        ))),
+    }
+}
+
+fn bound_word_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    schemars::json_schema!({ "type": "string", "enum": ["min", "max", "none"] })
+}
+
 /// The Wald–Wolfowitz runs test on the signs of the residuals ordered by slip (normal
 /// approximation): too few runs mean the residuals follow a pattern in slip, not noise.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct RunsTest {
     /// Signs of the residuals in slip order (`+` predicted above measured, `-` below, `0` exact).
     pub signs: String,
@@ -109,10 +128,12 @@ pub struct RunsTest {
 }
 
 /// How well one quantity is fitted, in report units.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct QuantityFit {
-    pub name: &'static str,
-    pub unit: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub name: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub unit: crate::version::Name,
     /// Quantity weight of the fit.
     pub weight: f64,
     /// The problem's starting terrain and design; null when the model cannot evaluate them.
@@ -127,22 +148,23 @@ pub struct QuantityFit {
 }
 
 /// One quantity at one measured row, report units.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct PointValue {
-    pub name: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub name: crate::version::Name,
     pub measured: f64,
     /// The problem's starting model; left out (never null) when it cannot be evaluated.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
     pub fitted: f64,
     pub loo: f64,
     /// The row's `reference_*` value; left out (never null) when the row has none.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reference: Option<f64>,
 }
 
 /// One measured row.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Point {
     /// Line in the data file.
     pub line: usize,
@@ -153,20 +175,20 @@ pub struct Point {
     /// R = DP·(μ_t(1 − i)/η − 1) with the fitted μ_t, kN (Eq. 33 solved for the thrust). Left out
     /// (never null) where it is not defined: a row without both DP and η, or with η = 0 (the data
     /// refuse η outside [0, 1]).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub implied_resistance_kn: Option<f64>,
     /// The fitted model's motion resistance R_tm, kN.
     pub model_resistance_kn: f64,
     /// Thrust the measurements imply, F = μ_t(1 − i)·DP/η (Eq. 33), kN; left out where
     /// `implied_resistance_kn` is.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub implied_thrust_kn: Option<f64>,
     /// The fitted model's thrust F_tt, kN.
     pub model_thrust_kn: f64,
 }
 
 /// The fitted model's resistance against what the data imply.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct ResistanceCheck {
     /// R_tm of the fitted model (Eq. 21–28), kN: the same at every slip.
     pub model_kn: f64,
@@ -179,7 +201,7 @@ pub struct ResistanceCheck {
 }
 
 /// Does the calibrated model beat the reference prediction under cross-validation?
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Verdict {
     pub reference: String,
     /// Per quantity with a reference: (name, LOO RMSE, reference RMSE, LOO better).
@@ -193,38 +215,41 @@ pub struct Verdict {
     pub evidence: Vec<String>,
     /// When it beats the reference or fits a model variant: what the data do not support, each
     /// item computed from this calibration.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub caveats: Vec<String>,
 }
 
 /// The run of the fit.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Method {
-    pub algorithm: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub algorithm: crate::version::Name,
     pub starts: usize,
     /// Starts whose fit ended within 10⁻⁶ relative of the best SSR.
     pub reached_best: usize,
     pub best_start: usize,
     /// Above [`multistart::SCREEN_ROWS`] rows: the rows of the thinned log the starts were
     /// screened on (every k-th row); the best screened end point was then refined on all rows.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub screened_rows: Option<usize>,
     pub status: LmStatus,
     pub iterations: usize,
     pub evaluations: usize,
-    pub loo: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub loo: crate::version::Name,
     pub loo_not_converged: usize,
 }
 
 /// Everything `calibrate` reports.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Calibration {
     /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,
     pub notes: String,
-    pub model: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub model: crate::version::Name,
     pub data: String,
     pub rows: usize,
     pub residuals: usize,
@@ -237,13 +262,15 @@ pub struct Calibration {
     pub correlation: Option<Vec<Vec<f64>>>,
     /// Condition number of JᵀWJ scaled to unit diagonal; left out of the JSON (never null) when
     /// infinite.
-    #[serde(skip_serializing_if = "not_finite")]
+    #[serde(default = "crate::version::de::nan", skip_serializing_if = "not_finite")]
     pub condition_number: f64,
     /// The least-determined parameter combination (eigenvector of the smallest eigenvalue of the
     /// unit-diagonal JᵀWJ), as (name, component); reported when JᵀWJ is near-singular.
-    pub weakest_direction: Vec<(&'static str, f64)>,
+    #[serde(deserialize_with = "crate::version::de::vec_named")]
+    pub weakest_direction: Vec<(crate::version::Name, f64)>,
     /// Parameters that do not change the fit at all.
-    pub no_effect: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub no_effect: Vec<crate::version::Name>,
     /// Weighted sum of squared residuals at the optimum, its degrees of freedom and s².
     pub ssr: f64,
     pub dof: usize,
@@ -264,15 +291,16 @@ pub struct Calibration {
     /// The fitted model variant (the problem's, with any fitted model parameter written in).
     pub variant: Variant,
     /// The selection-aware cross-validation (`calibrate.select`).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub selection: Option<select::Selection>,
     /// c_t against the held μ_t (when c_t is fitted and μ_t is not).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub held_correlation: Option<select::HeldCorrelation>,
     /// Per quantity: the slip of the row with the largest share of the leave-one-out squared
     /// error, and that share (only with a model variant).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub dominant_rows: Vec<(&'static str, f64, f64)>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(deserialize_with = "crate::version::de::vec_named2")]
+    pub dominant_rows: Vec<(crate::version::Name, f64, f64)>,
 }
 
 impl Calibration {

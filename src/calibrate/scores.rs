@@ -59,12 +59,15 @@ pub(super) fn rmse_by_quantity(setup: &Setup, perf: &[Performance]) -> Vec<(&'st
 
 /// One weight of a trade-off sweep: in-sample and leave-one-out RMSE of each quantity (report
 /// units).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct TradeoffRow {
     pub weight: f64,
-    pub rmse: Vec<(&'static str, f64)>,
-    pub loo_rmse: Vec<(&'static str, f64)>,
-    pub on_bounds: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_named")]
+    pub rmse: Vec<(crate::version::Name, f64)>,
+    #[serde(deserialize_with = "crate::version::de::vec_named")]
+    pub loo_rmse: Vec<(crate::version::Name, f64)>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub on_bounds: Vec<crate::version::Name>,
     /// Every quantity with a reference has a smaller in-sample RMSE than the reference.
     pub beats_reference: Option<bool>,
     /// The same with the leave-one-out RMSE.
@@ -72,9 +75,10 @@ pub struct TradeoffRow {
 }
 
 /// The trade-off sweep.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Tradeoff {
-    pub quantity: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub quantity: crate::version::Name,
     pub rows: Vec<TradeoffRow>,
 }
 

@@ -22,29 +22,34 @@ use crate::model::{Design, Performance, Variant, VARIANT_PARAMETERS};
 use crate::problem::Problem;
 
 /// One candidate variant of the selection.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Candidate {
-    pub model: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub model: crate::version::Name,
     pub variant: Variant,
     /// Fitted parameters (terrain and design as the main fit, plus the variant's own).
     pub parameters: usize,
     /// AICc of its fit to all rows.
     pub aicc: f64,
     /// Its own leave-one-out RMSE per quantity (report units).
+    #[serde(deserialize_with = "crate::version::de::vec_named")]
     pub loo_rmse: Vec<(&'static str, f64)>,
     /// Folds in which AICc chose it.
     pub chosen_in_folds: usize,
 }
 
 /// The selection-aware cross-validation.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Selection {
     pub candidates: Vec<Candidate>,
     /// The candidate AICc prefers on all rows.
-    pub chosen_on_all_rows: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub chosen_on_all_rows: crate::version::Name,
     /// The candidate chosen in each fold (data row order).
-    pub chosen_per_fold: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub chosen_per_fold: Vec<crate::version::Name>,
     /// Leave-one-out RMSE per quantity of the whole procedure (choose by AICc, then predict).
+    #[serde(deserialize_with = "crate::version::de::vec_named")]
     pub loo_rmse: Vec<(&'static str, f64)>,
     /// Every quantity with a reference has a selection-aware RMSE below the reference's.
     pub beats_reference: Option<bool>,
@@ -190,15 +195,18 @@ pub fn held_correlation(ev: &Evaluator, setup: &Setup, u_best: &[f64]) -> Option
 }
 
 /// See [`held_correlation`].
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct HeldCorrelation {
-    pub fitted: &'static str,
-    pub held: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub fitted: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub held: crate::version::Name,
     pub held_value: f64,
     /// Correlation of the two estimates had both been fitted.
     pub correlation: f64,
     /// The parameters of that correlation matrix.
-    pub over: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub over: Vec<crate::version::Name>,
 }
 
 /// The largest share of one row in the leave-one-out sum of squared errors of each quantity:

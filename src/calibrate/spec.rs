@@ -25,7 +25,7 @@ pub const MAX_STARTS: usize = 1000;
 pub const MAX_TRADEOFF: usize = 50;
 
 /// A measured quantity the model predicts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Quantity {
     DrawbarPullKn,
@@ -156,7 +156,7 @@ pub fn fittable_names() -> Vec<&'static str> {
 }
 
 /// The measurements, one entry per CSV row.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Observation {
     /// Line of the CSV file.
     pub line: usize,

@@ -3,13 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-
 use super::{to_json, Format};
 use crate::error::{Error, Result};
 pub use crate::gis::MAX_AREA_HA;
 use crate::gis::{self, check_units, layer_terrains, read_units_layer, AreaSource, UnitsLayer};
 use crate::map::{self, Axis, GoRule, MapCell, MapDesign, Summary, UnitResult};
+use crate::map::{GoLimit, GoRuleResult, MapDesignResult, MapLayerResult, MapResult};
 use crate::model::{Design, TerrainField};
 use crate::plot::png::ImageFormat;
 use crate::problem::{read_design_file, Problem};
@@ -356,90 +355,44 @@ pub fn draw(data: &MapData, path: &Path) -> Result<String> {
 // ---------------------------------------------------------------------------
 // Output
 
-#[derive(Serialize)]
-struct DesignJson<'a> {
-    label: &'a str,
-    slip: f64,
-    #[serde(flatten)]
-    design: &'a Design,
-}
-
-#[derive(Serialize)]
-struct LayerJson<'a> {
-    design: DesignJson<'a>,
-    cells: &'a [MapCell],
-    units: &'a [UnitResult],
-    summary: &'a Summary,
-}
-
-#[derive(Serialize)]
-struct RuleJson {
-    /// The limits a GO terrain keeps, as "metric ≤ value" text.
-    description: String,
-    limits: Vec<LimitJson>,
-    /// True when the problem has no terrain-dependent limit and `max_sinkage_m` ≤ 0.1 m is used.
-    default_limit: bool,
-    /// Every rule a cell can break, by name.
-    rules: Vec<&'static str>,
-}
-
-#[derive(Serialize)]
-struct LimitJson {
-    metric: &'static str,
-    min: Option<f64>,
-    max: Option<f64>,
-}
-
-#[derive(Serialize)]
-struct MapJson<'a> {
-    schema_version: crate::version::SchemaVersion,
-    name: &'a str,
-    model: &'static str,
-    go_rule: RuleJson,
-    #[serde(flatten)]
-    first: LayerJson<'a>,
-    x: &'a Axis,
-    y: &'a Axis,
-    samples: usize,
-    seed: u64,
-    /// The other designs (`--design` given more than once), each as the first.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    compared: Vec<LayerJson<'a>>,
-}
-
-fn layer_json(l: &Layer) -> LayerJson<'_> {
-    LayerJson {
-        design: DesignJson { label: &l.design.label, slip: l.design.slip, design: &l.design.design },
-        cells: &l.cells,
-        units: &l.units,
-        summary: &l.summary,
+fn layer_json(l: &Layer) -> MapLayerResult {
+    MapLayerResult {
+        design: MapDesignResult { label: l.design.label.clone(), slip: l.design.slip, design: l.design.design },
+        cells: l.cells.clone(),
+        units: l.units.clone(),
+        summary: l.summary.clone(),
     }
 }
 
-/// The JSON output.
-pub fn json(d: &MapData) -> String {
-    to_json(&MapJson {
+/// The map's result ([`MapResult`]: its JSON).
+pub fn result(d: &MapData) -> MapResult {
+    MapResult {
         schema_version: crate::version::SchemaVersion::CURRENT,
-        name: &d.name,
+        name: d.name.clone(),
         model: d.model,
-        go_rule: RuleJson {
+        go_rule: GoRuleResult {
             description: d.rule.describe().replace('`', ""),
             limits: d
                 .rule
                 .limits
                 .iter()
-                .map(|l| LimitJson { metric: l.metric.name, min: l.lower, max: l.upper })
+                .map(|l| GoLimit { metric: l.metric.name, min: l.lower, max: l.upper })
                 .collect(),
             default_limit: d.rule.default_limit,
             rules: d.rule.names.clone(),
         },
         first: layer_json(&d.layers[0]),
-        x: &d.x,
-        y: &d.y,
+        x: d.x.clone(),
+        y: d.y.clone(),
         samples: d.samples,
         seed: d.seed,
         compared: d.layers[1..].iter().map(layer_json).collect(),
-    })
+    }
+}
+
+/// The JSON output.
+pub fn json(d: &MapData) -> String {
+    to_json(&result(d))
 }
 
 /// The map page ([`crate::report::map_page`]).

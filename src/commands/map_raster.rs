@@ -98,19 +98,20 @@ pub struct RasterMap {
     pub confidence: f64,
 }
 
-#[derive(Serialize)]
-struct SummaryJson {
-    cells: usize,
-    nodata_cells: usize,
-    mean_p_go: Option<f64>,
+/// The raster's cells summarised (in [`RasterResult`]).
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct RasterSummary {
+    pub cells: usize,
+    pub nodata_cells: usize,
+    pub mean_p_go: Option<f64>,
     /// Share of the cells with data whose P(GO) ≥ confidence.
-    go_share: Option<f64>,
+    pub go_share: Option<f64>,
     /// Share whose Wilson 95 % lower bound ≥ confidence.
-    confident_go_share: Option<f64>,
+    pub confident_go_share: Option<f64>,
 }
 
 impl RasterMap {
-    fn summary(&self) -> SummaryJson {
+    fn summary(&self) -> RasterSummary {
         let data: Vec<f64> = self.p_go.iter().copied().filter(|p| !p.is_nan()).collect();
         let n = data.len();
         let share = |f: &dyn Fn(f64) -> bool| (n > 0).then(|| data.iter().filter(|p| f(**p)).count() as f64 / n as f64);
@@ -119,7 +120,7 @@ impl RasterMap {
             let go = (p * samples as f64).round() as u64;
             crate::stats::wilson_interval(go, samples, 0.95).low
         };
-        SummaryJson {
+        RasterSummary {
             cells: self.p_go.len(),
             nodata_cells: self.p_go.len() - n,
             mean_p_go: (n > 0).then(|| data.iter().sum::<f64>() / n as f64),
@@ -271,41 +272,46 @@ pub fn run(problem: &Problem, opts: &RasterOptions, progress: &dyn Progress) -> 
     })
 }
 
-#[derive(Serialize)]
-struct InputJson {
-    field: String,
-    file: String,
-    sample_type: &'static str,
+/// An input raster of `map --raster`.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct RasterInput {
+    pub field: String,
+    pub file: String,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub sample_type: crate::version::Name,
 }
 
-#[derive(Serialize)]
-struct RasterJson<'a> {
-    schema_version: crate::version::SchemaVersion,
-    name: &'a str,
-    go_rule: String,
-    design: &'a str,
-    slip: f64,
-    out: String,
-    width: u32,
-    height: u32,
-    transform: [f64; 6],
-    crs: String,
-    nodata: f32,
-    inputs: Vec<InputJson>,
-    samples: usize,
-    seed: u64,
-    confidence: f64,
+/// `trackopt map --raster … --format json`: the P(GO) raster written, its grid and a summary.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct RasterResult {
+    /// The version of this JSON ([`crate::version`]).
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
+    pub name: String,
+    pub go_rule: String,
+    pub design: String,
+    pub slip: f64,
+    pub out: String,
+    pub width: u32,
+    pub height: u32,
+    pub transform: [f64; 6],
+    pub crs: String,
+    pub nodata: f32,
+    pub inputs: Vec<RasterInput>,
+    pub samples: usize,
+    pub seed: u64,
+    pub confidence: f64,
     #[serde(flatten)]
-    summary: SummaryJson,
+    pub summary: RasterSummary,
 }
 
 /// The JSON summary.
 pub fn json(m: &RasterMap, out: &Path) -> String {
-    to_json(&RasterJson {
+    to_json(&RasterResult {
         schema_version: crate::version::SchemaVersion::CURRENT,
-        name: &m.name,
+        name: m.name.clone(),
         go_rule: m.rule.describe().replace('`', ""),
-        design: &m.design_label,
+        design: m.design_label.clone(),
         slip: m.slip,
         out: out.display().to_string(),
         width: m.grid.width,
@@ -316,7 +322,7 @@ pub fn json(m: &RasterMap, out: &Path) -> String {
         inputs: m
             .inputs
             .iter()
-            .map(|(s, t)| InputJson { field: s.name(), file: s.path.display().to_string(), sample_type: t })
+            .map(|(s, t)| RasterInput { field: s.name(), file: s.path.display().to_string(), sample_type: t })
             .collect(),
         samples: m.samples,
         seed: m.seed,

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::model::{metric, unknown_metric_message, MetricInfo, METRICS};
 use crate::report::{Doc, Table, TextOptions};
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct MetricOut {
     name: &'static str,
     unit: &'static str,
@@ -17,8 +17,9 @@ struct MetricOut {
 }
 
 /// `trackopt metrics --format json`: `schema_version` and the list.
-#[derive(Serialize)]
-struct MetricsOut {
+#[derive(Serialize, schemars::JsonSchema)]
+pub struct MetricsOut {
+    schema_version: crate::version::SchemaVersion,
     metrics: Vec<MetricOut>,
 }
 
@@ -36,9 +37,10 @@ pub fn run(name: Option<&str>, format: Format) -> Result<String> {
         Some(n) => vec![metric(n).ok_or_else(|| Error::Argument(unknown_metric_message(n)))?],
     };
     Ok(match format {
-        Format::Json => to_json(&crate::version::Versioned::new(MetricsOut {
+        Format::Json => to_json(&MetricsOut {
+            schema_version: crate::version::SchemaVersion::CURRENT,
             metrics: chosen.iter().map(|m| MetricOut::from(*m)).collect(),
-        })),
+        }),
         Format::Csv => return Err(Error::Argument("metrics has no CSV output; use --format text or json".into())),
         Format::Text => {
             let mut doc = Doc::new("trackopt metrics");

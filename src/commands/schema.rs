@@ -16,6 +16,50 @@ pub fn schema() -> String {
     super::to_json(&s)
 }
 
+/// What `trackopt schema KIND` describes: the problem file (the default), or the JSON one
+/// command writes. Each output carries `schema_version` ([`crate::version`]).
+pub const KINDS: [(&str, &str); 11] = [
+    ("problem", "a problem file (the input of every command)"),
+    ("result", "`solve --format json` and `solve --out DIR`'s result.json"),
+    ("eval", "`eval --format json`"),
+    ("sweep", "`sweep --format json`"),
+    ("sensitivity", "`sensitivity --format json` and its result.json"),
+    ("calibrate", "`calibrate --format json` and its result.json"),
+    ("validate", "`validate --format json`"),
+    ("map", "`map --format json`"),
+    ("map-raster", "`map --raster … --format json`"),
+    ("coverage", "`plot coverage --out FILE.json` (the coverage front)"),
+    ("metrics", "`metrics --format json`"),
+];
+
+/// The JSON Schema (draft 2020-12) of `kind` ([`KINDS`]); an unknown kind is an argument error
+/// that lists them.
+pub fn schema_of(kind: &str) -> Result<String> {
+    use schemars::schema_for;
+    let s = match kind {
+        "problem" => schema_for!(ProblemFile),
+        "result" => schema_for!(crate::api::SolveResult),
+        "eval" => schema_for!(crate::api::Evaluation),
+        "sweep" => schema_for!(crate::api::Sweep),
+        "sensitivity" => schema_for!(crate::sensitivity::Sensitivity),
+        "calibrate" => schema_for!(crate::calibrate::Calibration),
+        "validate" => schema_for!(crate::validate::Validation),
+        "map" => schema_for!(crate::map::MapResult),
+        "map-raster" => schema_for!(super::map_raster::RasterResult),
+        "coverage" => schema_for!(crate::place::CoverageFront),
+        "metrics" => schema_for!(super::metrics::MetricsOut),
+        other => {
+            let names: Vec<&str> = KINDS.iter().map(|(k, _)| *k).collect();
+            return Err(Error::Argument(format!(
+                "schema: unknown kind `{}`; expected one of: {}",
+                crate::error::excerpt(other),
+                names.join(", ")
+            )));
+        }
+    };
+    Ok(super::to_json(&s))
+}
+
 /// Writes the starting problem to `out` (never over an existing file), or returns it.
 pub fn init(out: Option<&Path>) -> Result<String> {
     match out {

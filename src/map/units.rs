@@ -280,20 +280,22 @@ pub fn common_uniforms(samples: usize, seed: u64) -> Result<Vec<[f64; 6]>> {
 }
 
 /// What a unit gives for one design.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct UnitResult {
     pub unit: String,
     pub area_ha: Option<f64>,
     pub go_at_mean: bool,
     /// The rules broken at the unit's mean terrain.
-    pub broken_at_mean: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub broken_at_mean: Vec<crate::version::Name>,
     pub p_go: f64,
     pub p_go_se: f64,
     /// The Wilson score interval of P(GO) at 95 % ([`crate::stats::wilson_interval`]).
     pub p_go_low: f64,
     pub p_go_high: f64,
     /// The rule broken on most draws (`None`: never broken).
-    pub most_broken: Option<&'static str>,
+    #[serde(default, deserialize_with = "crate::version::de::opt_static_str")]
+    pub most_broken: Option<crate::version::Name>,
     /// The share of draws that break `most_broken`.
     pub most_broken_share: f64,
 }

@@ -10,11 +10,14 @@ use super::error::{check_range, ModelError, Range};
 /// with [`Design::with_sprocket_resolved`], which makes it T_p / sin(π/z) (see
 /// [`sprocket_diameter_from_teeth`]), as [`Design::check`] and the model's evaluation do.
 ///
-/// Its serde form has every field. What a problem file may leave out has a serde default here (μ_l,
-/// the supporting rollers), and this is the only place these defaults live. A problem file gives
-/// the sprocket by one field of two and has a form of its own, in the problem layer.
+/// Its serde form is the problem file's design block, [`DesignSpec`]: one sprocket field (the
+/// teeth when the sprocket is given by its teeth, else the pitch diameter), the supporting rollers
+/// only when there are any. It reads through [`Design::try_from`], which resolves the sprocket,
+/// fills what a file may leave out (μ_l = 0.39, no supporting rollers; the only place these
+/// defaults live) and checks the design once ([`Design::check`]), so a design read from JSON is a
+/// checked one.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "DesignSpec", into = "DesignSpec")]
 pub struct Design {
     /// W, total weight including payload, kN.
     pub weight_kn: f64,
@@ -45,29 +48,223 @@ pub struct Design {
     /// h_cg, CG height, m.
     pub cg_height_m: f64,
     /// z, sprocket teeth, when the sprocket is given by its teeth.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sprocket_teeth: Option<u32>,
     /// T, tread (centre distance of the two tracks), m; needed only for steerability.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tread_m: Option<f64>,
     /// μ_l, lateral resistance coefficient for the turning moment (Wong); default 0.39, what the
     /// paper's 3800 N·m at L = 2 m implies.
-    #[serde(default = "default_lateral_resistance_coeff")]
     pub lateral_resistance_coeff: f64,
     /// n_s, supporting (return) rollers per side that carry the top run (Table 6: 3). They do not
     /// touch the ground model; 0 (the default) when the problem does not give them.
-    #[serde(default)]
     pub support_rollers: u32,
     /// D_s, supporting-roller diameter, m (Table 6: 0.20); only checked when `support_rollers` > 0.
-    #[serde(default)]
     pub support_roller_diameter_m: f64,
 }
 
 /// Default μ_l (docs/MODEL.md §3, steering).
 pub const DEFAULT_LATERAL_RESISTANCE_COEFF: f64 = 0.39;
 
-fn default_lateral_resistance_coeff() -> f64 {
-    DEFAULT_LATERAL_RESISTANCE_COEFF
+/// The design block of a problem file (docs/MODEL.md §1 names): the serde form of [`Design`].
+/// A file gives the sprocket by one field of two (the pitch diameter or the teeth) and may leave
+/// μ_l and the supporting rollers out. [`Design`] reads and writes itself through it, field by
+/// field ([`Design::try_from`], which checks the design once, and [`DesignSpec::from`]); a problem
+/// file holds it unchecked until the problem is resolved.
+// (Plain comment: the doc comments of the fields are the schema's descriptions.)
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    /// W, total weight including payload, kN.
+    pub weight_kn: f64,
+    /// v_t, theoretical speed, km/h.
+    pub speed_kmh: f64,
+    /// μ_t, transmission efficiency, fraction [0.1, 1].
+    pub transmission_efficiency: f64,
+    /// B, width of one track, m.
+    pub track_width_m: f64,
+    /// L, ground-contact length, m.
+    pub contact_length_m: f64,
+    /// H, grouser height, m.
+    pub grouser_height_m: f64,
+    /// D_fi, idler diameter, m.
+    pub idler_diameter_m: f64,
+    /// D_rs, sprocket pitch diameter, m. Give this or `sprocket_teeth`, not both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sprocket_pitch_diameter_m: Option<f64>,
+    /// z, sprocket teeth: D_rs = T_p / sin(π/z). Give this or `sprocket_pitch_diameter_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sprocket_teeth: Option<u32>,
+    /// T_p, track pitch, m.
+    pub track_pitch_m: f64,
+    /// n, road wheels per side.
+    pub road_wheels: u32,
+    /// D_r, road-wheel diameter, m.
+    pub road_wheel_diameter_m: f64,
+    /// G, gap between road wheels, m.
+    pub road_wheel_gap_m: f64,
+    /// e, CG offset from the contact mid-point, + toward the rear sprocket, m.
+    pub cg_offset_m: f64,
+    /// h_cg, CG height, m.
+    pub cg_height_m: f64,
+    /// T, tread (track centre distance), m: only for `steerability_margin`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tread_m: Option<f64>,
+    /// μ_l, lateral resistance coefficient (default 0.39).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lateral_resistance_coeff: Option<f64>,
+    /// n_s, supporting rollers per side, carrying the top run (Table 6: 3; default 0). Reported,
+    /// checked to fit; they do not touch the ground model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_rollers: Option<u32>,
+    /// D_s, supporting-roller diameter, m (Table 6: 0.20); needed when `support_rollers` > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_roller_diameter_m: Option<f64>,
+}
+
+/// Why a design block is refused: a rule of the block (one sprocket field, the tooth range, a
+/// number JSON cannot carry), named by the field's path, or a value outside the model's domain.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DesignError {
+    #[error("{field}: {message}")]
+    Field { field: String, message: String },
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+impl DesignSpec {
+    /// Every number of the block by name, in declaration order (for the finiteness check).
+    fn numbers(&self) -> [(&'static str, Option<f64>); 16] {
+        [
+            ("weight_kn", Some(self.weight_kn)),
+            ("speed_kmh", Some(self.speed_kmh)),
+            ("transmission_efficiency", Some(self.transmission_efficiency)),
+            ("track_width_m", Some(self.track_width_m)),
+            ("contact_length_m", Some(self.contact_length_m)),
+            ("grouser_height_m", Some(self.grouser_height_m)),
+            ("idler_diameter_m", Some(self.idler_diameter_m)),
+            ("sprocket_pitch_diameter_m", self.sprocket_pitch_diameter_m),
+            ("track_pitch_m", Some(self.track_pitch_m)),
+            ("road_wheel_diameter_m", Some(self.road_wheel_diameter_m)),
+            ("road_wheel_gap_m", Some(self.road_wheel_gap_m)),
+            ("cg_offset_m", Some(self.cg_offset_m)),
+            ("cg_height_m", Some(self.cg_height_m)),
+            ("tread_m", self.tread_m),
+            ("lateral_resistance_coeff", self.lateral_resistance_coeff),
+            ("support_roller_diameter_m", self.support_roller_diameter_m),
+        ]
+    }
+}
+
+impl TryFrom<DesignSpec> for Design {
+    type Error = DesignError;
+
+    /// The design a problem file's block gives. The sprocket comes from its one sprocket field
+    /// (from the teeth, D_rs = T_p / sin(π/z), Eq. 34). μ_l and the supporting rollers take the
+    /// model's defaults. The whole design is then checked against the model's domain
+    /// ([`Design::check`]).
+    fn try_from(spec: DesignSpec) -> Result<Design, DesignError> {
+        let field = |f: &str, message: String| DesignError::Field { field: format!("design.{f}"), message };
+        let sprocket_pitch_diameter_m = match (spec.sprocket_pitch_diameter_m, spec.sprocket_teeth) {
+            (Some(_), Some(_)) => {
+                return Err(field(
+                    "sprocket_teeth",
+                    "give `sprocket_pitch_diameter_m` or `sprocket_teeth`, not both".into(),
+                ))
+            }
+            (None, None) => {
+                return Err(field(
+                    "sprocket_pitch_diameter_m",
+                    "missing: give `sprocket_pitch_diameter_m` or `sprocket_teeth`".into(),
+                ))
+            }
+            (Some(d), None) => d,
+            (None, Some(z)) => {
+                let (lo, hi) = SPROCKET_TEETH_RANGE;
+                if !(lo..=hi).contains(&z) {
+                    return Err(field(
+                        "sprocket_teeth",
+                        format!("design.sprocket_teeth = {z} is outside the allowed range [{lo}, {hi}]"),
+                    ));
+                }
+                sprocket_diameter_from_teeth(spec.track_pitch_m, z)
+            }
+        };
+        if let Some((name, _)) = spec.numbers().into_iter().find(|(_, v)| v.is_some_and(|v| !v.is_finite())) {
+            return Err(field(name, "is not a finite number".into()));
+        }
+        let design = Design {
+            weight_kn: spec.weight_kn,
+            speed_kmh: spec.speed_kmh,
+            transmission_efficiency: spec.transmission_efficiency,
+            track_width_m: spec.track_width_m,
+            contact_length_m: spec.contact_length_m,
+            grouser_height_m: spec.grouser_height_m,
+            idler_diameter_m: spec.idler_diameter_m,
+            sprocket_pitch_diameter_m,
+            track_pitch_m: spec.track_pitch_m,
+            road_wheels: spec.road_wheels,
+            road_wheel_diameter_m: spec.road_wheel_diameter_m,
+            road_wheel_gap_m: spec.road_wheel_gap_m,
+            cg_offset_m: spec.cg_offset_m,
+            cg_height_m: spec.cg_height_m,
+            sprocket_teeth: spec.sprocket_teeth,
+            tread_m: spec.tread_m,
+            lateral_resistance_coeff: spec.lateral_resistance_coeff.unwrap_or(DEFAULT_LATERAL_RESISTANCE_COEFF),
+            support_rollers: spec.support_rollers.unwrap_or(0),
+            support_roller_diameter_m: spec.support_roller_diameter_m.unwrap_or(0.0),
+        };
+        design.check()?;
+        Ok(design)
+    }
+}
+
+impl From<&Design> for DesignSpec {
+    /// The problem-file form of a design. It has one sprocket field: the teeth when the sprocket
+    /// was given (or enumerated) by its teeth, else the pitch diameter. The supporting rollers
+    /// appear only when there are any. [`Design::try_from`] gives back a resolved, checked `d` bit
+    /// for bit: the diameter from the teeth is the same expression, T_p / sin(π/z) (Eq. 34), of
+    /// the same track pitch.
+    fn from(d: &Design) -> DesignSpec {
+        DesignSpec {
+            weight_kn: d.weight_kn,
+            speed_kmh: d.speed_kmh,
+            transmission_efficiency: d.transmission_efficiency,
+            track_width_m: d.track_width_m,
+            contact_length_m: d.contact_length_m,
+            grouser_height_m: d.grouser_height_m,
+            idler_diameter_m: d.idler_diameter_m,
+            sprocket_pitch_diameter_m: d.sprocket_teeth.is_none().then_some(d.sprocket_pitch_diameter_m),
+            sprocket_teeth: d.sprocket_teeth,
+            track_pitch_m: d.track_pitch_m,
+            road_wheels: d.road_wheels,
+            road_wheel_diameter_m: d.road_wheel_diameter_m,
+            road_wheel_gap_m: d.road_wheel_gap_m,
+            cg_offset_m: d.cg_offset_m,
+            cg_height_m: d.cg_height_m,
+            tread_m: d.tread_m,
+            lateral_resistance_coeff: Some(d.lateral_resistance_coeff),
+            support_rollers: (d.support_rollers != 0).then_some(d.support_rollers),
+            support_roller_diameter_m: (d.support_roller_diameter_m != 0.0).then_some(d.support_roller_diameter_m),
+        }
+    }
+}
+
+impl From<Design> for DesignSpec {
+    fn from(d: Design) -> DesignSpec {
+        DesignSpec::from(&d)
+    }
+}
+
+impl schemars::JsonSchema for Design {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        DesignSpec::schema_name()
+    }
+    fn schema_id() -> std::borrow::Cow<'static, str> {
+        DesignSpec::schema_id()
+    }
+    /// The problem file's design block: a design reads and writes itself as one.
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        DesignSpec::json_schema(generator)
+    }
 }
 
 /// Sprocket pitch diameter from its teeth and the track pitch: D_rs = T_p / sin(π/z).

@@ -12,7 +12,7 @@ use std::fmt;
 /// assert_eq!(Bound::Lower.key(), "min");
 /// assert_eq!(serde_json::to_string(&Bound::Lower).unwrap(), r#""lower""#);
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 #[non_exhaustive]
 pub enum Bound {

@@ -73,15 +73,15 @@ impl std::fmt::Debug for MetricInfo {
 macro_rules! performance {
     ($( $variant:ident $field:ident : $unit:literal, $eq:literal, $doc:literal; )*) => {
         /// Every quantity the model computes for one design at one slip. Names carry units.
-        #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+        #[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
         pub struct Performance {
             $( #[doc = $doc] #[doc = ""] #[doc = $eq] pub $field: f64, )*
             /// Steerability margin 2(μ − f_r)/μ_l − L/T (≥ 0 steers); only when the tread is given.
-            #[serde(skip_serializing_if = "Option::is_none")]
+            #[serde(default, skip_serializing_if = "Option::is_none")]
             pub steerability_margin: Option<f64>,
             /// Slip resistance R_s = f_s·i·W, kN, included in `resistance_kn`; only with the
             /// `slip_resistance = linear` variant (docs/MODEL.md §3, "Opt-in model variants").
-            #[serde(skip_serializing_if = "Option::is_none")]
+            #[serde(default, skip_serializing_if = "Option::is_none")]
             pub slip_resistance_kn: Option<f64>,
         }
 
@@ -203,6 +203,8 @@ impl Serialize for Metric {
         s.serialize_str(self.name())
     }
 }
+
+crate::version::by_name!(Metric, "metric", |n| metric(n).map(|m| m.id), metric_names());
 
 impl std::fmt::Display for Metric {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -37,7 +37,7 @@ macro_rules! terrain_fields {
         /// shear law defaults to Janosi–Hanamoto. A problem file's terrain block (a preset or a file
         /// with overrides) has a form of its own, in the problem layer. The numeric fields are named
         /// by [`TerrainField`] ([`Terrain::get`], [`Terrain::get_mut`]).
-        #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+        #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
         #[serde(deny_unknown_fields)]
         pub struct Terrain {
             $( #[doc = $doc] pub $field: f64, )*
@@ -172,6 +172,13 @@ impl Serialize for TerrainField {
         s.serialize_str(self.name())
     }
 }
+
+crate::version::by_name!(
+    TerrainField,
+    "terrain field",
+    TerrainField::by_name,
+    TerrainField::ALL.map(TerrainField::name).to_vec()
+);
 
 impl std::fmt::Display for TerrainField {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -23,24 +23,27 @@ pub const BUILD_TARGET: f64 = 0.95;
 pub const BUILD_SEED_OFFSET: u64 = 0x62_7569_6c64; // "build" in ASCII
 
 /// One length of the design in millimetres.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct LengthMm {
-    pub field: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub field: crate::version::Name,
     pub mm: f64,
 }
 
 /// The share of draws on which one limit holds.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct LimitShare {
-    pub metric: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub metric: crate::version::Name,
     pub lower: Option<f64>,
     pub upper: Option<f64>,
-    pub unit: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub unit: crate::version::Name,
     pub share: f64,
 }
 
 /// The verified reliability of the design to build.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct BuildReliability {
     /// The share of draws on which every limit holds at once, and its 95 % Wilson interval.
     pub share: f64,
@@ -53,7 +56,7 @@ pub struct BuildReliability {
 }
 
 /// The design to build.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Build {
     /// Whether it is the design rounded to the parts grid (else the continuous optimum).
     pub rounded: bool,
@@ -65,10 +68,11 @@ pub struct Build {
     /// `None` when the problem has no terrain distribution or no limit.
     pub reliability: Option<BuildReliability>,
     /// The same for the continuous optimum, when the design to build is the rounded one.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimum_reliability: Option<BuildReliability>,
+    /// The design itself, in memory only: `None` when the build is read back from JSON.
     #[serde(skip)]
-    pub design: Design,
+    pub design: Option<Design>,
 }
 
 /// Whether the problem has a terrain distribution: a preset terrain (the presets carry Table 1's
@@ -106,7 +110,7 @@ pub fn build(spec: &OptSpec, optimum: &Optimum, rounded: Option<&Rounded>) -> Re
         support_rollers: design.support_rollers,
         reliability,
         optimum_reliability,
-        design,
+        design: Some(design),
     })
 }
 

@@ -63,7 +63,7 @@ impl Sinkage {
 }
 
 /// How the draws are evaluated.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum DrawModel {
     /// Sinkage steps of the model only, on (m_m, k_p).
@@ -121,7 +121,7 @@ pub struct Chance {
 }
 
 /// How the chance-constrained problem is solved at one SAA level.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// Deterministic solves with the chance row replaced by its [`Surrogate`] at the last design,
@@ -818,19 +818,21 @@ fn trunc_cdf(d: &TerrainDist, v: f64) -> f64 {
 }
 
 /// A terrain parameter of the draw at the quantile.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct QuantileParam {
-    pub parameter: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub parameter: crate::version::Name,
     pub value: f64,
     /// Its percentile in the parameter's distribution.
     pub percentile: f64,
 }
 
 /// What binds the chance constraint at a design.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Binding {
     /// The terrain-dependent metric most often largest around the quantile (`None`: burial).
-    pub metric: Option<&'static str>,
+    #[serde(default, deserialize_with = "crate::version::de::opt_static_str")]
+    pub metric: Option<crate::version::Name>,
     /// The smoothed level-quantile of the scaled joint violation (≤ 0 holds).
     pub quantile: f64,
     /// The binding metric's value at that quantile, in its unit.
@@ -840,7 +842,7 @@ pub struct Binding {
 }
 
 /// The reliability part of a solve.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Outcome {
     pub target: f64,
     /// Verified probability that every limit holds jointly, and its standard error.
@@ -875,8 +877,10 @@ pub struct Outcome {
     /// Draws evaluated per chance-constraint evaluation (after the exact pruning).
     pub draws_evaluated: usize,
     pub bandwidth: f64,
-    pub terrain_dependent: Vec<&'static str>,
-    pub terrain_independent: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub terrain_dependent: Vec<crate::version::Name>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub terrain_independent: Vec<crate::version::Name>,
     pub binding: Binding,
 }
 

@@ -9,7 +9,7 @@ use super::spec::{Constraint, OptSpec};
 use crate::model::Metric;
 
 /// One point of the front.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, PartialEq, serde::Deserialize, schemars::JsonSchema)]
 pub struct FrontPoint {
     /// The footprint limit F, m².
     pub footprint_limit_m2: f64,

@@ -7,7 +7,7 @@ use super::spec::{Constraint, OptSpec};
 use crate::model::{Design, Metric, Performance};
 
 /// A limit of the problem that the given (paper's) design breaks.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Broken {
     pub name: Metric,
     pub value: f64,
@@ -56,10 +56,12 @@ pub fn broken_limits(constraints: &[Constraint], p: &Performance) -> Vec<Broken>
 /// One limit of a problem judged at one design: the metric's value, its limits, the margin (the
 /// distance to the nearer limit, negative when broken) and whether it holds within the
 /// feasibility tolerance (`crate::tol`, as `solve` judges it).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct LimitCheck {
-    pub name: &'static str,
-    pub unit: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub name: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub unit: crate::version::Name,
     pub value: f64,
     pub lower: Option<f64>,
     pub upper: Option<f64>,

@@ -294,7 +294,7 @@ fn stopped_unverified(spec: &OptSpec, mut sol: Optimum) -> Result<Optimum> {
 pub const TARGETS: [f64; 9] = [0.5, 0.7, 0.8, 0.85, 0.9, 0.925, 0.95, 0.975, 0.99];
 
 /// One point of the curve.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct CurvePoint {
     pub target: f64,
     /// Optimal objective, or `None` when no design meets the target.
@@ -304,17 +304,18 @@ pub struct CurvePoint {
 }
 
 /// The problem file's own design on the curve's axes.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct GivenPoint {
     /// Verified probability that its terrain-dependent limits hold (with no burial).
     pub achieved: f64,
     pub objective: f64,
     /// The terrain-independent limits it breaks (on every terrain).
-    pub broken: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub broken: Vec<crate::version::Name>,
 }
 
 /// The curve and the marked designs of a problem.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Curve {
     pub points: Vec<CurvePoint>,
     /// (verified probability, objective) of the deterministic optimum.

@@ -18,7 +18,7 @@ use crate::tol::FEASIBILITY_TOL;
 const MAX_NEIGHBOUR_VARIABLES: usize = 10;
 
 /// Which grid point the rounded design is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum GridPoint {
@@ -50,7 +50,7 @@ pub struct Rounded {
 }
 
 /// The chance constraint verified at the rounded design.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct RoundedReliability {
     pub achieved: f64,
     pub achieved_se: f64,

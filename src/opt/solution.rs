@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::sqp::SqpStatus;
 
 /// What became of an integer branch.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, PartialEq, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum BranchStatus {
@@ -26,7 +26,7 @@ pub enum BranchStatus {
 }
 
 /// A constraint at the optimum.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct ConstraintReport {
     pub name: Metric,
     pub value: f64,
@@ -44,9 +44,10 @@ pub struct ConstraintReport {
 }
 
 /// A continuous variable at the optimum.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct VariableReport {
-    pub name: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub name: crate::version::Name,
     pub value: f64,
     pub lower: f64,
     pub upper: f64,
@@ -57,14 +58,14 @@ pub struct VariableReport {
 }
 
 /// One integer branch in the report.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct BranchReport {
     pub road_wheels: u32,
     pub sprocket_teeth: Option<u32>,
     pub objective: Option<f64>,
     pub feasible: bool,
     pub status: BranchStatus,
-    #[serde(skip_serializing_if = "String::is_empty")]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub reason: String,
     /// SQP starts run in the branch, and how many reached its best point (feasible, within
     /// 1e-7 relative).
@@ -74,7 +75,7 @@ pub struct BranchReport {
 }
 
 /// What a phase of a solve cost: model evaluations and QP solves (clarabel).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Work {
     pub evaluations: usize,
     pub qp_solves: usize,
@@ -100,8 +101,27 @@ fn sqp_word<S: serde::Serializer>(status: &Option<SqpStatus>, s: S) -> Result<S:
     s.serialize_str(status.as_ref().map_or("not_run", SqpStatus::word))
 }
 
+fn sqp_of_word<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<SqpStatus>, D::Error> {
+    let word = <String as serde::Deserialize>::deserialize(d)?;
+    if word == "not_run" {
+        return Ok(None);
+    }
+    SqpStatus::of_word(&word).map(Some).ok_or_else(|| {
+        serde::de::Error::custom(format!(
+            "unknown sqp_status `{}`; expected not_run or one of: {}",
+            crate::version::excerpt(&word),
+            SqpStatus::WORDS.join(", ")
+        ))
+    })
+}
+
+fn sqp_word_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    let words: Vec<&str> = std::iter::once("not_run").chain(SqpStatus::WORDS).collect();
+    schemars::json_schema!({ "type": "string", "enum": words })
+}
+
 /// Solver statistics.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct SolverStats {
     pub evaluations: usize,
     pub qp_solves: usize,
@@ -109,7 +129,8 @@ pub struct SolverStats {
     pub seed: u64,
     /// How the SQP ended at the winning branch's best point: a stable word
     /// ([`SqpStatus::word`]), or `not_run` without continuous variables.
-    #[serde(serialize_with = "sqp_word")]
+    #[serde(serialize_with = "sqp_word", deserialize_with = "sqp_of_word")]
+    #[schemars(schema_with = "sqp_word_schema")]
     pub sqp_status: Option<SqpStatus>,
     /// Whether the reported point is the SQP's end point (false: the simplex point was better,
     /// and no KKT test was made there).
@@ -133,7 +154,7 @@ pub struct SolverStats {
 
 /// Overall status of a solve (`status` in the JSON report; `status_reason` says why, and
 /// `certificate` holds the evidence). Exit code 0 for every status but `infeasible` (3).
-#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Status {
@@ -172,7 +193,7 @@ impl Status {
 
 /// Why the status is what it is: `status_reason` in the JSON, a stable word (`status_detail` is
 /// the sentence).
-#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, schemars::JsonSchema, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum StatusReason {
@@ -204,7 +225,7 @@ pub enum StatusReason {
 }
 
 /// The evidence behind a status: `certificate` in the JSON.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, PartialEq, serde::Deserialize, schemars::JsonSchema)]
 pub struct Certificate {
     /// The reported design keeps every limit (the chance constraint aside: see `chance`).
     pub feasible: bool,
@@ -229,7 +250,7 @@ pub struct Certificate {
 }
 
 /// The chance constraint's part of a [`Certificate`].
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, serde::Deserialize, schemars::JsonSchema)]
 pub struct ChanceCertificate {
     pub target: f64,
     /// Confidence level of the Wilson interval (`reliability.confidence`).

@@ -19,9 +19,10 @@ pub const LIFT_OFF_RATIO_MAX: f64 = 0.9;
 pub const MMP_RATIO_MAX: f64 = 1.25;
 
 /// One warning: the metric it is about, its value and a sentence.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Warning {
-    pub name: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub name: crate::version::Name,
     pub value: f64,
     pub message: String,
 }
@@ -113,9 +114,10 @@ pub fn design_warnings(constraints: &[super::spec::Constraint], p: &Performance)
 
 /// An integer design variable (road wheels, sprocket teeth) whose chosen value is at a bound of
 /// its range: an integer has no dual, so the report lists it beside the priced bounds.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct IntegerAtBound {
-    pub name: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub name: crate::version::Name,
     pub value: u32,
     /// The end of its range it sits on.
     pub bound: Bound,

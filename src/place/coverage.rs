@@ -9,7 +9,7 @@ use crate::opt::solve::Status;
 
 /// One point of the payload-coverage front: the shortest prefix of the difficulty order that
 /// covers a share of the place, solved and verified.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct CoveragePoint {
     /// Units covered (the first `units` of the difficulty order).
     pub units: usize,
@@ -26,15 +26,18 @@ pub struct CoveragePoint {
 /// The payload-coverage front (`trackopt plot coverage`): the objective against the required
 /// `go_area_share` from 0 to 1, each point a verified solve, with the given design and the
 /// deterministic optimum on the same place.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct CoverageFront {
     /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,
-    pub objective: &'static str,
-    pub unit: &'static str,
-    pub sense: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub objective: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub unit: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub sense: crate::version::Name,
     pub confidence: f64,
     /// The units in the difficulty order the points follow.
     pub order: Vec<String>,

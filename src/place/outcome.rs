@@ -9,7 +9,7 @@ use crate::map::{GoRule, MapDesign, UnitResult};
 use crate::opt::solve::Optimum;
 
 /// The model evaluations and QP solves of a place solve.
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+#[derive(Clone, Copy, Debug, Default, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Work {
     pub pipeline_runs: usize,
     pub evaluations: usize,
@@ -25,7 +25,7 @@ impl Work {
 }
 
 /// One design judged on the place's verification draws.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Verified {
     /// Per unit, in file order (empty when the design cannot be built).
     pub units: Vec<UnitResult>,
@@ -75,7 +75,7 @@ pub struct Cover {
 }
 
 /// What covering one more unit would cost: the next unit in the difficulty order, re-solved.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct NextUnit {
     pub unit: String,
     pub area_ha: Option<f64>,
@@ -87,9 +87,10 @@ pub struct NextUnit {
 }
 
 /// A design beside the optimum on the same place.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Compared {
-    pub label: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub label: crate::version::Name,
     pub design: crate::problem::DesignSpec,
     pub objective: Option<f64>,
     pub go_area_share: f64,
@@ -98,7 +99,7 @@ pub struct Compared {
 }
 
 /// One unit of the report.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct UnitOut {
     pub unit: String,
     pub area_ha: Option<f64>,
@@ -109,13 +110,16 @@ pub struct UnitOut {
     /// In the cover set the solver held.
     pub covered: bool,
     pub go_at_mean: bool,
-    pub most_broken: Option<&'static str>,
+    #[serde(default, deserialize_with = "crate::version::de::opt_static_str")]
+    pub most_broken: Option<crate::version::Name>,
     pub most_broken_share: f64,
 }
 
-/// What a place solve reports (`place` in the JSON).
-#[derive(Clone, Debug, Serialize)]
-pub struct PlaceOutcome {
+/// What a place solve reports (`place` in the JSON), with what its report draws besides
+/// ([`PlaceOutcome`] is this and the units as read). Its fields read through [`PlaceOutcome`]'s
+/// `Deref`.
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct PlaceResult {
     /// The units file as the problem file names it (relative to the problem file).
     pub units_file: String,
     pub confidence: f64,
@@ -140,19 +144,37 @@ pub struct PlaceOutcome {
     pub largest_share: Option<f64>,
     /// The metric the requirement limits (`go_area_share`, `min_unit_p_go`, `expected_go_share`):
     /// what `largest_share` is of.
-    pub limited: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub limited: crate::version::Name,
     pub saa_level: f64,
     pub rounds: usize,
     pub next_unit: Option<NextUnit>,
     pub compared: Vec<Compared>,
     pub work: Work,
-    /// The units as read (for the map of the report), and each compared design's P(GO) per unit.
-    #[serde(skip)]
+}
+
+/// What a place solve gives: its result ([`PlaceResult`], the JSON) and, for the report's map,
+/// the units as read, the GO rule and each compared design's P(GO) per unit.
+#[derive(Clone, Debug)]
+pub struct PlaceOutcome {
+    pub result: PlaceResult,
     pub layer: UnitsLayer,
-    #[serde(skip)]
     pub rule: GoRule,
-    #[serde(skip)]
     pub maps: Vec<PlaceMap>,
+}
+
+impl std::ops::Deref for PlaceOutcome {
+    type Target = PlaceResult;
+    fn deref(&self) -> &PlaceResult {
+        &self.result
+    }
+}
+
+impl Serialize for PlaceOutcome {
+    /// The result alone (`place` in the JSON).
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.result.serialize(s)
+    }
 }
 
 /// One compared design on the place's map: the design and its units' results.

@@ -1,12 +1,10 @@
 //! From a problem file's design and terrain blocks to the model's values, and back.
 //!
-//! Each form is declared once. The file form ([`DesignSpec`], [`TerrainFields`], in
-//! [`super::schema`]) is what a user may write and what `trackopt schema` describes. The model form
-//! ([`Design`], [`Terrain`]) holds every value resolved, and its serde defaults fill what a file may
-//! leave out (μ_l = 0.39, no supporting rollers, the Janosi–Hanamoto law). No code here copies a
-//! field from one form to the other. A value crosses by serde's own field names, through a JSON
-//! object, and both model types refuse unknown fields. So a field added to one form and not to the
-//! other breaks every conversion, and every test shows it.
+//! The design block is the serde form of the model's [`Design`] ([`DesignSpec`], declared beside
+//! it in [`crate::model::design`]), converted field by field there; here its refusal is tied to
+//! its file ([`SpecError`]). The terrain block ([`TerrainFields`], in [`super::schema`]) lays its
+//! given fields over a preset's or a terrain file's [`Terrain`], field by field
+//! ([`TerrainFields::over`]). Nothing crosses through JSON text, and nothing can panic.
 //!
 //! The file form's own rules (one sprocket field, the tooth range, a terrain field that nothing
 //! gives) and the model's domain ([`Design::check`]) are checked once, in [`Design::try_from`]. A
@@ -15,13 +13,9 @@
 
 use std::path::Path;
 
-use serde::de::DeserializeOwned;
-use serde::Serialize;
-use serde_json::{Map, Value};
-
 use super::schema::{DesignSpec, TerrainFields};
 use crate::error::Error;
-use crate::model::design::{sprocket_diameter_from_teeth, Design, SPROCKET_TEETH_RANGE};
+use crate::model::design::{Design, DesignError};
 use crate::model::terrain::{Terrain, TerrainField};
 use crate::model::ModelError;
 
@@ -53,88 +47,21 @@ impl SpecError {
     }
 }
 
-/// The fields of a serde struct as a JSON object, under serde's own names.
-fn fields_of(value: &impl Serialize) -> Map<String, Value> {
-    match serde_json::to_value(value) {
-        Ok(Value::Object(fields)) => fields,
-        other => unreachable!("a struct serializes to a JSON object, not {other:?}"),
-    }
-}
-
-/// The value with these fields. Both forms use the same field names, and the model forms refuse
-/// an unknown one. So this fails only when the two declarations drift apart, and then every
-/// conversion fails.
-fn from_fields<T: DeserializeOwned>(fields: Map<String, Value>) -> T {
-    serde_json::from_value(Value::Object(fields))
-        .unwrap_or_else(|e| panic!("the problem file's form and the model's form name different fields: {e}"))
-}
-
-/// Refuses a field that does not cross as JSON: a `null` stands for a non-finite number. (Each
-/// optional field of the forms is left out when it is absent, so it never becomes a `null`.)
-fn finite(section: &str, fields: &Map<String, Value>) -> Result<(), SpecError> {
-    match fields.iter().find(|(_, v)| v.is_null()) {
-        Some((name, _)) => Err(SpecError::field(format!("{section}.{name}"), "is not a finite number")),
-        None => Ok(()),
+impl From<DesignError> for SpecError {
+    fn from(e: DesignError) -> SpecError {
+        match e {
+            DesignError::Field { field, message } => SpecError::Field { field, message },
+            DesignError::Model(e) => SpecError::Model(e),
+        }
     }
 }
 
 impl TryFrom<&DesignSpec> for Design {
     type Error = SpecError;
 
-    /// The design a problem file's block gives. The sprocket comes from its one sprocket field
-    /// (from the teeth, D_rs = T_p / sin(π/z), Eq. 34). μ_l and the supporting rollers take the
-    /// model's defaults. The whole design is then checked against the model's domain
-    /// ([`Design::check`]).
+    /// The design a problem file's block gives, checked ([`Design::try_from`] of the block).
     fn try_from(spec: &DesignSpec) -> Result<Design, SpecError> {
-        let d_rs = match (spec.sprocket_pitch_diameter_m, spec.sprocket_teeth) {
-            (Some(_), Some(_)) => {
-                return Err(SpecError::field(
-                    "design.sprocket_teeth",
-                    "give `sprocket_pitch_diameter_m` or `sprocket_teeth`, not both",
-                ))
-            }
-            (None, None) => {
-                return Err(SpecError::field(
-                    "design.sprocket_pitch_diameter_m",
-                    "missing: give `sprocket_pitch_diameter_m` or `sprocket_teeth`",
-                ))
-            }
-            (Some(d), None) => d,
-            (None, Some(z)) => {
-                let (lo, hi) = SPROCKET_TEETH_RANGE;
-                if !(lo..=hi).contains(&z) {
-                    return Err(SpecError::field(
-                        "design.sprocket_teeth",
-                        format!("design.sprocket_teeth = {z} is outside the allowed range [{lo}, {hi}]"),
-                    ));
-                }
-                sprocket_diameter_from_teeth(spec.track_pitch_m, z)
-            }
-        };
-        let fields = fields_of(&DesignSpec { sprocket_pitch_diameter_m: Some(d_rs), ..*spec });
-        finite("design", &fields)?;
-        let design: Design = from_fields(fields);
-        design.check()?;
-        Ok(design)
-    }
-}
-
-impl From<&Design> for DesignSpec {
-    /// The problem-file form of a resolved and checked design. It has one sprocket field: the
-    /// teeth when the sprocket was given (or enumerated) by its teeth, else the pitch diameter. The
-    /// supporting rollers appear only when there are any. [`Design::try_from`] gives back `d` bit
-    /// for bit: the diameter from the teeth is the same expression, T_p / sin(π/z) (Eq. 34), of
-    /// the same track pitch.
-    fn from(d: &Design) -> DesignSpec {
-        let fields = fields_of(d);
-        assert!(finite("design", &fields).is_ok(), "a checked design has finite values: {d:?}");
-        let spec: DesignSpec = from_fields(fields);
-        DesignSpec {
-            sprocket_pitch_diameter_m: spec.sprocket_pitch_diameter_m.filter(|_| spec.sprocket_teeth.is_none()),
-            support_rollers: spec.support_rollers.filter(|&n| n != 0),
-            support_roller_diameter_m: spec.support_roller_diameter_m.filter(|&d_m| d_m != 0.0),
-            ..spec
-        }
+        Design::try_from(*spec).map_err(SpecError::from)
     }
 }
 
@@ -145,18 +72,47 @@ impl TerrainFields {
     /// model's domain, because an outer override may replace an out-of-range value of a terrain
     /// file.
     pub fn over(&self, base: Option<&Terrain>) -> Result<Terrain, SpecError> {
-        let overrides = fields_of(&TerrainFields { preset: None, file: None, ..self.clone() });
-        finite("terrain", &overrides)?;
-        let mut merged = base.map(fields_of).unwrap_or_default();
-        merged.extend(overrides);
-        let names = TerrainField::ALL.map(TerrainField::name);
-        if let Some(name) = names.iter().find(|name| !merged.contains_key(**name)) {
-            return Err(SpecError::field(
-                format!("terrain.{name}"),
-                format!("missing: give a `preset`, a `file`, or all six terrain fields ({})", names.join(", ")),
-            ));
+        use TerrainField::*;
+        let given = [
+            self.bulk_density_kn_m3,
+            self.cohesion_kpa,
+            self.friction_angle_deg,
+            self.shear_modulus_m,
+            self.mat_stiffness_kn_m3,
+            self.peat_stiffness_kn_m3,
+        ];
+        let fields =
+            [BulkDensityKnM3, CohesionKpa, FrictionAngleDeg, ShearModulusM, MatStiffnessKnM3, PeatStiffnessKnM3];
+        if let Some((f, _)) = fields.iter().zip(given).find(|(_, v)| v.is_some_and(|v| !v.is_finite())) {
+            return Err(SpecError::field(format!("terrain.{f}"), "is not a finite number"));
         }
-        Ok(from_fields(merged))
+        let mut values = [0.0; 6];
+        for (f, v) in fields.into_iter().zip(given) {
+            values[f.index()] = match v.or(base.map(|b| b.get(f))) {
+                Some(v) => v,
+                None => {
+                    let names = TerrainField::ALL.map(TerrainField::name);
+                    return Err(SpecError::field(
+                        format!("terrain.{f}"),
+                        format!("missing: give a `preset`, a `file`, or all six terrain fields ({})", names.join(", ")),
+                    ));
+                }
+            };
+        }
+        let shear_law = self.shear_law.or(base.map(|b| b.shear_law)).unwrap_or_default();
+        let mut terrain = Terrain {
+            bulk_density_kn_m3: 0.0,
+            cohesion_kpa: 0.0,
+            friction_angle_deg: 0.0,
+            shear_modulus_m: 0.0,
+            mat_stiffness_kn_m3: 0.0,
+            peat_stiffness_kn_m3: 0.0,
+            shear_law,
+        };
+        for f in TerrainField::ALL {
+            *terrain.get_mut(f) = values[f.index()];
+        }
+        Ok(terrain)
     }
 }
 

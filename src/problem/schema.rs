@@ -12,61 +12,8 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::model::terrain::{preset_names, ShearLaw};
 use crate::model::Variant;
 
-// Not `crate::model::Design`, because a file gives the sprocket by one field of two (the pitch
-// diameter or the teeth) where the model keeps both, resolved. It may also leave μ_l and the
-// rollers out. `crate::problem::resolve` converts between the two without naming a field, and
-// `Design::try_from(&DesignSpec)` checks the result. (Plain comments: doc comments here are the
-// schema's descriptions.)
-/// The design block of a problem file (docs/MODEL.md §1 names).
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct DesignSpec {
-    /// W, total weight including payload, kN.
-    pub weight_kn: f64,
-    /// v_t, theoretical speed, km/h.
-    pub speed_kmh: f64,
-    /// μ_t, transmission efficiency, fraction [0.1, 1].
-    pub transmission_efficiency: f64,
-    /// B, width of one track, m.
-    pub track_width_m: f64,
-    /// L, ground-contact length, m.
-    pub contact_length_m: f64,
-    /// H, grouser height, m.
-    pub grouser_height_m: f64,
-    /// D_fi, idler diameter, m.
-    pub idler_diameter_m: f64,
-    /// D_rs, sprocket pitch diameter, m. Give this or `sprocket_teeth`, not both.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sprocket_pitch_diameter_m: Option<f64>,
-    /// z, sprocket teeth: D_rs = T_p / sin(π/z). Give this or `sprocket_pitch_diameter_m`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sprocket_teeth: Option<u32>,
-    /// T_p, track pitch, m.
-    pub track_pitch_m: f64,
-    /// n, road wheels per side.
-    pub road_wheels: u32,
-    /// D_r, road-wheel diameter, m.
-    pub road_wheel_diameter_m: f64,
-    /// G, gap between road wheels, m.
-    pub road_wheel_gap_m: f64,
-    /// e, CG offset from the contact mid-point, + toward the rear sprocket, m.
-    pub cg_offset_m: f64,
-    /// h_cg, CG height, m.
-    pub cg_height_m: f64,
-    /// T, tread (track centre distance), m: only for `steerability_margin`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tread_m: Option<f64>,
-    /// μ_l, lateral resistance coefficient (default 0.39).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lateral_resistance_coeff: Option<f64>,
-    /// n_s, supporting rollers per side, carrying the top run (Table 6: 3; default 0). Reported,
-    /// checked to fit; they do not touch the ground model.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub support_rollers: Option<u32>,
-    /// D_s, supporting-roller diameter, m (Table 6: 0.20); needed when `support_rollers` > 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub support_roller_diameter_m: Option<f64>,
-}
+// The design block is the serde form of `crate::model::Design`, declared once, beside it.
+pub use crate::model::design::DesignSpec;
 
 // Every field is optional here. `TerrainFields::over` lays the given ones over the preset's or the
 // file's `crate::model::Terrain`.

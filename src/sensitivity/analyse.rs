@@ -81,20 +81,24 @@ impl Settings {
     }
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct SobolRow {
-    pub metric: &'static str,
-    pub parameter: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub metric: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub parameter: crate::version::Name,
     pub first: f64,
     pub first_ci: (f64, f64),
     pub total: f64,
     pub total_ci: (f64, f64),
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct MorrisRow {
-    pub metric: &'static str,
-    pub parameter: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub metric: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub parameter: crate::version::Name,
     pub mu: f64,
     pub mu_star: f64,
     pub sigma: f64,
@@ -103,7 +107,7 @@ pub struct MorrisRow {
 /// One limit's reliability. `*_p_accepted`: the probability that it holds among the terrain
 /// draws the model accepts (no buried idler or sprocket), what the report shows per limit;
 /// `*_p`: that it holds and the model accepts the draw (a refused draw counts as a failure).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct ReliabilityRow {
     pub constraint: String,
     pub lower: Option<f64>,
@@ -125,7 +129,7 @@ pub struct ReliabilityRow {
 }
 
 /// The whole analysis.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Sensitivity {
     /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
     #[serde(default)]
@@ -137,10 +141,12 @@ pub struct Sensitivity {
     /// The problem's objective when it is a design field (the payload `weight_kn`), which no
     /// terrain moves: `metrics[0]` is then `tractive_efficiency`, analysed in its place.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub objective_field: Option<&'static str>,
+    #[serde(default, deserialize_with = "crate::version::de::opt_static_str")]
+    pub objective_field: Option<crate::version::Name>,
     pub design: Design,
     pub slip: String,
-    pub metrics: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub metrics: Vec<crate::version::Name>,
     pub distributions: Vec<TerrainDist>,
     pub local: Vec<LocalRow>,
     pub one_at_a_time: Vec<OatRow>,
@@ -162,7 +168,8 @@ pub struct Sensitivity {
     pub accepted_chosen: Option<f64>,
     pub accepted_given: Option<f64>,
     /// Metrics with zero variance over the terrain samples (they depend on the design only).
-    pub terrain_independent: Vec<&'static str>,
+    #[serde(deserialize_with = "crate::version::de::vec_static_str")]
+    pub terrain_independent: Vec<crate::version::Name>,
     pub model_evaluations: usize,
 }
 

@@ -87,14 +87,17 @@ impl Param {
 }
 
 /// Derivative of every metric with respect to one parameter.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct LocalRow {
-    pub parameter: &'static str,
-    pub kind: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub parameter: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub kind: crate::version::Name,
     pub value: f64,
     /// `central`, or `forward`/`backward` (one-sided, second order) at a bound of the box or of
     /// the model's domain: the honest derivative there.
-    pub difference: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub difference: crate::version::Name,
     /// Step used, in the parameter's unit.
     pub step: f64,
     /// ∂metric/∂parameter, one per metric (`None` where the model refuses the perturbed point).
@@ -180,7 +183,7 @@ pub fn local(target: &Target, params: &[Param]) -> Vec<LocalRow> {
 }
 
 /// One perturbation of the one-at-a-time table.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct OatCell {
     /// Relative change of the parameter (−0.10, −0.05, +0.05, +0.10).
     pub change: f64,
@@ -194,10 +197,12 @@ pub struct OatCell {
 }
 
 /// One parameter's row of the one-at-a-time table.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct OatRow {
-    pub parameter: &'static str,
-    pub kind: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub parameter: crate::version::Name,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub kind: crate::version::Name,
     pub value: f64,
     pub cells: Vec<OatCell>,
     /// Largest |change of the objective| over the cells (the tornado order).

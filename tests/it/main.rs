@@ -32,6 +32,7 @@ mod report_layout;
 mod reproduction;
 mod results;
 mod roundtrip;
+mod schemas;
 mod sensitivity;
 mod solve;
 mod sqp;

@@ -167,7 +167,7 @@ pub fn outputs(dir: &Path, sol: &Solution, json: &str) -> Result<Vec<(&'static s
         ("report.html", html),
         ("result.json", json.to_string()),
         // What to build: the rounded design when the problem sets a parts grid.
-        ("design.csv", design_csv(sol.build().map_or(sol.design(), |b| &b.design))),
+        ("design.csv", design_csv(sol.build().and_then(|b| b.design.as_ref()).unwrap_or(sol.design()))),
         ("problem.json", problem),
     ];
     files.extend(figures.into_iter().map(|(file, d)| (file, d.svg)));

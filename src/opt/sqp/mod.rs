@@ -260,6 +260,26 @@ impl serde::Serialize for SqpStatus {
     }
 }
 
+impl SqpStatus {
+    /// Every [`SqpStatus::word`], in order.
+    pub const WORDS: [&'static str; 6] =
+        ["converged", "max_iterations", "small_trust_region", "qp_failure", "not_evaluable", "stopped"];
+
+    /// The status of a word, as a result's JSON holds it (a `qp_failure`'s message is not in the
+    /// JSON: it reads back empty).
+    pub fn of_word(word: &str) -> Option<SqpStatus> {
+        Some(match word {
+            "converged" => SqpStatus::Converged,
+            "max_iterations" => SqpStatus::MaxIterations,
+            "small_trust_region" => SqpStatus::SmallTrustRegion,
+            "qp_failure" => SqpStatus::QpFailure(String::new()),
+            "not_evaluable" => SqpStatus::NotEvaluable,
+            "stopped" => SqpStatus::Stopped,
+            _ => return None,
+        })
+    }
+}
+
 /// Outcome of [`minimize`].
 #[derive(Clone, Debug)]
 pub struct SqpResult {
