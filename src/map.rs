@@ -134,7 +134,7 @@ impl Serialize for MapField {
     }
 }
 
-crate::version::by_name!(MapField, "map axis field", MapField::parse, field_names());
+crate::model::names::by_name!(MapField, "map axis field", MapField::parse, field_names());
 
 /// An axis as the command line gives it: `FIELD` (the default range) or `FIELD=MIN:MAX:N`.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -111,46 +111,6 @@ impl schemars::JsonSchema for SchemaVersion {
     }
 }
 
-/// `Deserialize` and `JsonSchema` for a type written as one of a fixed set of names (its
-/// `Serialize` writes the name): `by_name!(Type, "what", parse, names)`, where `parse(&str)` gives
-/// `Option<Type>` and `names` is every name, in order. An unknown name is an error that lists them.
-macro_rules! by_name {
-    ($ty:ident, $what:literal, $parse:expr, $names:expr) => {
-        impl<'de> serde::Deserialize<'de> for $ty {
-            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-                let name = <String as serde::Deserialize>::deserialize(d)?;
-                let names: Vec<&str> = $names;
-                ($parse)(name.as_str()).ok_or_else(|| {
-                    serde::de::Error::custom(format!(
-                        "unknown {} `{}`; expected one of: {}",
-                        $what,
-                        crate::version::excerpt(&name),
-                        names.join(", ")
-                    ))
-                })
-            }
-        }
-        impl schemars::JsonSchema for $ty {
-            fn schema_name() -> std::borrow::Cow<'static, str> {
-                stringify!($ty).into()
-            }
-            fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
-                let names: Vec<&str> = $names;
-                schemars::json_schema!({ "type": "string", "enum": names, "description": concat!("A ", $what, ", by name.") })
-            }
-        }
-    };
-}
-pub(crate) use by_name;
-
-/// At most 40 characters of a name read from a file, for an error message.
-pub fn excerpt(text: &str) -> String {
-    match text.char_indices().nth(40) {
-        Some((i, _)) => format!("{}…", &text[..i]),
-        None => text.to_string(),
-    }
-}
-
 /// A name a result holds (a metric, parameter or field name). An alias, not a new type, so that
 /// serde's derive does not take it for borrowed text: its fields are read through [`de`].
 pub type Name = &'static str;

@@ -410,11 +410,7 @@ class _DesignSpecOptional(TypedDict, total=False):
 
 
 class DesignSpec(_DesignSpecOptional):
-    """The design block of a problem file (docs/MODEL.md §1 names): the serde form of [`Design`].
-    A file gives the sprocket by one field of two (the pitch diameter or the teeth) and may leave
-    μ_l and the supporting rollers out. [`Design`] reads and writes itself through it, field by
-    field ([`Design::try_from`], which checks the design once, and [`DesignSpec::from`]); a problem
-    file holds it unchecked until the problem is resolved."""
+    """The design block of a problem file (docs/MODEL.md §1 names)."""
 
     cg_height_m: float
     cg_offset_m: float

@@ -104,7 +104,7 @@ fn bound_of_word<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<
         "max" => Ok(Some(Bound::Upper)),
         other => Err(serde::de::Error::custom(format!(
             "unknown on_bound `{}`; expected min, max or none",
-            crate::version::excerpt(other)
+            crate::error::excerpt(other)
         ))),
     }
 }

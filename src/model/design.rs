@@ -72,6 +72,7 @@ pub const DEFAULT_LATERAL_RESISTANCE_COEFF: f64 = 0.39;
 // (Plain comment: the doc comments of the fields are the schema's descriptions.)
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(description = "The design block of a problem file (docs/MODEL.md §1 names).")]
 pub struct DesignSpec {
     /// W, total weight including payload, kN.
     pub weight_kn: f64,

@@ -19,6 +19,7 @@ pub mod design;
 pub mod error;
 pub mod evaluation;
 pub mod geometry;
+pub(crate) mod names;
 pub mod power;
 pub mod resistance;
 pub mod sinkage;
@@ -204,7 +205,7 @@ impl Serialize for Metric {
     }
 }
 
-crate::version::by_name!(Metric, "metric", |n| metric(n).map(|m| m.id), metric_names());
+names::by_name!(Metric, "metric", |n| metric(n).map(|m| m.id), metric_names());
 
 impl std::fmt::Display for Metric {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -173,7 +173,7 @@ impl Serialize for TerrainField {
     }
 }
 
-crate::version::by_name!(
+super::names::by_name!(
     TerrainField,
     "terrain field",
     TerrainField::by_name,

@@ -109,7 +109,7 @@ fn sqp_of_word<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<SqpStatu
     SqpStatus::of_word(&word).map(Some).ok_or_else(|| {
         serde::de::Error::custom(format!(
             "unknown sqp_status `{}`; expected not_run or one of: {}",
-            crate::version::excerpt(&word),
+            crate::error::excerpt(&word),
             SqpStatus::WORDS.join(", ")
         ))
     })

@@ -86,19 +86,6 @@ impl TerrainFields {
         if let Some((f, _)) = fields.iter().zip(given).find(|(_, v)| v.is_some_and(|v| !v.is_finite())) {
             return Err(SpecError::field(format!("terrain.{f}"), "is not a finite number"));
         }
-        let mut values = [0.0; 6];
-        for (f, v) in fields.into_iter().zip(given) {
-            values[f.index()] = match v.or(base.map(|b| b.get(f))) {
-                Some(v) => v,
-                None => {
-                    let names = TerrainField::ALL.map(TerrainField::name);
-                    return Err(SpecError::field(
-                        format!("terrain.{f}"),
-                        format!("missing: give a `preset`, a `file`, or all six terrain fields ({})", names.join(", ")),
-                    ));
-                }
-            };
-        }
         let shear_law = self.shear_law.or(base.map(|b| b.shear_law)).unwrap_or_default();
         let mut terrain = Terrain {
             bulk_density_kn_m3: 0.0,
@@ -109,8 +96,16 @@ impl TerrainFields {
             peat_stiffness_kn_m3: 0.0,
             shear_law,
         };
-        for f in TerrainField::ALL {
-            *terrain.get_mut(f) = values[f.index()];
+        // Each field: the override, else the base's; one that neither gives is missing.
+        for (f, v) in fields.into_iter().zip(given) {
+            let Some(v) = v.or(base.map(|b| b.get(f))) else {
+                let names = TerrainField::ALL.map(TerrainField::name);
+                return Err(SpecError::field(
+                    format!("terrain.{f}"),
+                    format!("missing: give a `preset`, a `file`, or all six terrain fields ({})", names.join(", ")),
+                ));
+            };
+            *terrain.get_mut(f) = v;
         }
         Ok(terrain)
     }
@@ -139,6 +134,24 @@ mod tests {
         let spec = DesignSpec::from(&bare);
         assert_eq!((spec.support_rollers, spec.support_roller_diameter_m, spec.tread_m), (None, None, Some(1.5)));
         assert_eq!(Design::try_from(&spec).unwrap(), bare);
+    }
+
+    #[test]
+    fn a_design_reads_and_writes_itself_as_the_block() {
+        let mut d = Design::table6();
+        d.sprocket_teeth = Some(12);
+        let d = d.with_sprocket_resolved();
+        let json = serde_json::to_value(d).unwrap();
+        assert_eq!(json, serde_json::to_value(DesignSpec::from(&d)).unwrap());
+        assert!(json.get("sprocket_pitch_diameter_m").is_none(), "{json}");
+        assert_eq!(serde_json::from_value::<Design>(json.clone()).unwrap(), d);
+        // Read from JSON, a design is checked, with the block's own messages.
+        let mut bad = json;
+        bad["weight_kn"] = (-19.62).into();
+        let e = serde_json::from_value::<Design>(bad).unwrap_err().to_string();
+        assert_eq!(e, "design.weight_kn = -19.62 is outside the allowed range [0.01, 500]");
+        let e = serde_json::from_value::<Design>(serde_json::json!({"weight_kn": 1})).unwrap_err().to_string();
+        assert!(e.starts_with("missing field"), "{e}");
     }
 
     #[test]
@@ -188,6 +201,8 @@ mod tests {
         assert_eq!(all.over(None).unwrap(), base);
         let e = TerrainFields { cohesion_kpa: Some(1.0), ..Default::default() }.over(None).unwrap_err();
         assert!(e.to_string().starts_with("terrain.bulk_density_kn_m3: missing"), "{e}");
+        let e = TerrainFields { cohesion_kpa: Some(f64::INFINITY), ..all.clone() }.over(None).unwrap_err();
+        assert_eq!(e.to_string(), "terrain.cohesion_kpa: is not a finite number");
         let e = TerrainFields { peat_stiffness_kn_m3: None, ..all }.over(None).unwrap_err();
         assert!(e.to_string().starts_with("terrain.peat_stiffness_kn_m3: missing"), "{e}");
     }

@@ -182,9 +182,12 @@ pub struct SolverSpec {
 /// metrics included) and whose values are bounds.
 fn metric_bounds_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
     let bound = generator.subschema_for::<BoundSpec>();
+    // The model's metrics, and with a `place` section the place's (docs/MODEL.md §5).
+    let mut names = crate::model::metric_names();
+    names.extend(super::PLACE_METRICS.iter().map(|(n, _)| *n));
     schemars::json_schema!({
         "type": ["object", "null"],
-        "propertyNames": { "enum": crate::model::metric_names() },
+        "propertyNames": { "enum": names },
         "additionalProperties": bound
     })
 }

@@ -112,6 +112,7 @@ const LAYERS: &[&str] = &[
     "tol",
     "fd",
     "io",
+    "version",
     "geotiff",
     "progress",
     "table",
