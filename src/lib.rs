@@ -27,6 +27,7 @@
 //! - `tol`: the feasibility tolerance and its per-limit scaling, shared by solver and reports.
 //! - `fd`: finite differences (stencils, step rules, noise floor) for the SQP, calibration and sensitivity.
 //! - `io`: reading text, parsing JSON with line and column, writing files atomically.
+//! - `version`: `schema_version`, the version of every JSON result, and how a reader checks it.
 //! - `geotiff`: single-band GeoTIFF rasters read and written in pure Rust (grid, CRS, nodata).
 //! - `progress`: the trait through which long runs report progress and are asked to stop.
 //! - `table`: Markdown tables and number formatting for the text reports.
@@ -84,6 +85,7 @@ internal_modules!(
     error,
     fd,
     io,
+    version,
     progress,
     table,
     tol,
@@ -124,8 +126,9 @@ pub use cli::main as cli_main;
 
 pub use api::{bundled_problems, write_bundled, BundledProblem};
 pub use api::{
-    calibrate, evaluate, sensitivity, solve, sweep, CalibrateOptions, EvalOptions, Evaluation, SensitivityOptions,
-    Solution, SolveOptions, Solver, Status, StatusReason, Sweep, SweepOptions,
+    calibrate, evaluate, parse_result, read_result, sensitivity, solve, sweep, CalibrateOptions, EvalOptions,
+    Evaluation, SensitivityOptions, Solution, SolveOptions, SolveResult, Solver, Status, StatusReason, Sweep,
+    SweepOptions,
 };
 pub use api::{
     check_confidence, frame_columns, map_frame, Cell, Cells, Crs, Frame, FrameColumn, FrameMap, FrameOptions,
@@ -145,5 +148,6 @@ pub use api::{p_go_of_cells, CellOptions, CellPGo};
 pub use calibrate::Calibration;
 pub use error::{Error, Result};
 pub use problem::Problem;
-pub use progress::{Progress, Quiet, StopReason};
+pub use progress::{Progress, Quiet};
 pub use sensitivity::{DesignChoice, Sensitivity};
+pub use version::{SchemaVersion, SCHEMA_VERSION};

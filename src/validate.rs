@@ -10,7 +10,7 @@ use crate::stats::{error_stats, ErrorStats};
 use crate::sweep::sweep;
 
 /// One measured row with the predictions beside it. Efficiencies in percentage points.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct ValidationRow {
     pub slip: f64,
     pub dp_measured_kn: f64,
@@ -25,10 +25,14 @@ pub struct ValidationRow {
 pub type Scores = ErrorStats;
 
 /// The whole validation.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Validation {
+    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    #[serde(default)]
+    pub schema_version: crate::version::SchemaVersion,
     pub name: String,
-    pub model: &'static str,
+    #[serde(deserialize_with = "crate::version::de::static_str")]
+    pub model: crate::version::Name,
     pub data: String,
     pub rows: Vec<ValidationRow>,
     pub drawbar_pull_trackopt: Scores,
@@ -84,6 +88,7 @@ pub fn validation(problem: &Problem) -> Result<Validation> {
         })
         .collect();
     Ok(Validation {
+        schema_version: crate::version::SchemaVersion::CURRENT,
         name: problem.name.clone(),
         model: problem.variant.name(),
         data: spec.data.clone(),

@@ -8,12 +8,19 @@ use crate::error::{Error, Result};
 use crate::model::{metric, unknown_metric_message, MetricInfo, METRICS};
 use crate::report::{Doc, Table, TextOptions};
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct MetricOut {
     name: &'static str,
     unit: &'static str,
     equation: &'static str,
     description: &'static str,
+}
+
+/// `trackopt metrics --format json`: `schema_version` and the list.
+#[derive(Serialize, schemars::JsonSchema)]
+pub struct MetricsOut {
+    schema_version: crate::version::SchemaVersion,
+    metrics: Vec<MetricOut>,
 }
 
 impl From<&MetricInfo> for MetricOut {
@@ -30,7 +37,10 @@ pub fn run(name: Option<&str>, format: Format) -> Result<String> {
         Some(n) => vec![metric(n).ok_or_else(|| Error::Argument(unknown_metric_message(n)))?],
     };
     Ok(match format {
-        Format::Json => to_json(&chosen.iter().map(|m| MetricOut::from(*m)).collect::<Vec<_>>()),
+        Format::Json => to_json(&MetricsOut {
+            schema_version: crate::version::SchemaVersion::CURRENT,
+            metrics: chosen.iter().map(|m| MetricOut::from(*m)).collect(),
+        }),
         Format::Csv => return Err(Error::Argument("metrics has no CSV output; use --format text or json".into())),
         Format::Text => {
             let mut doc = Doc::new("trackopt metrics");
@@ -67,7 +77,8 @@ mod tests {
     fn lists_every_metric_in_text_and_json() {
         let text = run(None, Format::Text).unwrap();
         let json: serde_json::Value = serde_json::from_str(&run(None, Format::Json).unwrap()).unwrap();
-        let rows = json.as_array().unwrap();
+        assert_eq!(json["schema_version"], crate::version::SCHEMA_VERSION);
+        let rows = json["metrics"].as_array().unwrap();
         assert_eq!(rows.len(), METRICS.len());
         for (m, r) in METRICS.iter().zip(rows) {
             assert!(text.contains(&format!("`{}`", m.name)), "{}", m.name);
@@ -77,7 +88,7 @@ mod tests {
             assert_eq!(r["description"], m.description);
         }
         let one = run(Some("drawbar_pull_kn"), Format::Json).unwrap();
-        assert_eq!(serde_json::from_str::<serde_json::Value>(&one).unwrap()[0]["unit"], "kN");
+        assert_eq!(serde_json::from_str::<serde_json::Value>(&one).unwrap()["metrics"][0]["unit"], "kN");
     }
 
     #[test]

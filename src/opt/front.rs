@@ -12,7 +12,7 @@ use crate::model::{evaluate_unchecked, Design, Metric, ModelError, Performance};
 use crate::problem::Problem;
 
 /// One point of the front.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, PartialEq, serde::Deserialize, schemars::JsonSchema)]
 pub struct FrontPoint {
     /// The footprint limit F, m².
     pub footprint_limit_m2: f64,
