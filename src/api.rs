@@ -60,14 +60,12 @@ pub use frame::{
     check_confidence, frame_columns, map_frame, Cell, Cells, Crs, Frame, FrameColumn, FrameMap, FrameOptions,
     FrameShapes, UnitResult, DEFAULT_SEED, MAX_SAMPLES, P_GO_LEVEL,
 };
-mod grid;
 mod inputs;
 pub use columns::{
     column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
     ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
 };
 pub use formulation::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
-pub use grid::{check_slip_grid, SlipGridError, SlipGridNames};
 pub use inputs::{
     design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validation, DesignFile,
     StopReason, Validation, VALUE_NAME,

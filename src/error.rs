@@ -80,7 +80,6 @@ impl Error {
     }
 
     /// Wraps a model error found while checking a problem file.
-    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn model(file: impl Into<PathBuf>, e: ModelError) -> Error {
         Error::Input { file: file.into(), field: e.field().unwrap_or_default(), message: e.to_string() }
     }

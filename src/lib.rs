@@ -134,7 +134,6 @@ pub use api::{
     check_confidence, frame_columns, map_frame, Cell, Cells, Crs, Frame, FrameColumn, FrameMap, FrameOptions,
     FrameShapes, UnitResult, DEFAULT_SEED, MAX_SAMPLES, P_GO_LEVEL,
 };
-pub use api::{check_slip_grid, SlipGridError, SlipGridNames};
 pub use api::{
     column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
     ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,

@@ -41,7 +41,24 @@ const DESIGN_DICT_NAME: &str = "<design>";
 
 /// A library error as a Python exception: bad input (exit code 2) as [`ProblemError`], anything
 /// else as `RuntimeError`; the message is the one the binary prints after `error: `.
+/// The name a Python function gives a parameter of the library's API (`SweepOptions`' `from`
+/// and `to` are `sweep`'s `start` and `stop`; every other keyword is the API's own name).
+fn python_name(parameter: &str) -> Option<String> {
+    match parameter {
+        "from" => Some("start".into()),
+        "to" => Some("stop".into()),
+        _ => None,
+    }
+}
+
 fn to_py(e: &Error) -> PyErr {
+    // A refused parameter is named as the Python call names it, never as a flag.
+    if let Error::Parameter { parameter, value, allowed } = e {
+        let e = Error::Parameter { parameter: parameter.clone(), value: value.clone(), allowed: allowed.clone() }
+            .renamed(&python_name);
+        let Error::Parameter { parameter, .. } = &e else { unreachable!("renamed keeps the variant") };
+        return problem_error_at(parameter, e.message());
+    }
     let message = e.message();
     if e.exit_code() != 2 {
         return PyRuntimeError::new_err(message);
@@ -547,11 +564,7 @@ fn sweep<'py>(
     stop: f64,
     step: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    // The grid's refusals name Python's parameters (`start`, `stop`, `step`), never a flag.
-    if let Err(e) = trackopt::check_slip_grid(start, stop, step) {
-        let names = trackopt::SlipGridNames { from: "start", to: "stop", step: "step" };
-        return Err(problem_error_at(e.parameter(&names), e.message(&names)));
-    }
+    // The grid's refusals name Python's parameters (`start`, `stop`, `step`: [`to_py`]).
     let (p, _) = with_design(problem, design, None)?;
     let s = trackopt::sweep(&p, &SweepOptions { from: start, to: stop, step }).map_err(|e| to_py(&e))?;
     to_python(py, &s)

@@ -193,7 +193,7 @@ impl PanelSummary {
     }
 
     /// The point in axis units at an SVG pixel (the inverse of [`PanelSummary::to_pixel`] up to a pixel).
-    pub fn from_pixel(&self, px: f64, py: f64) -> (f64, f64) {
+    pub fn at_pixel(&self, px: f64, py: f64) -> (f64, f64) {
         let inv = |p: f64, (lo, hi): (f64, f64), (p0, p1): (i32, i32)| {
             lo + (p - f64::from(p0)) / f64::from(p1 - p0) * (hi - lo)
         };

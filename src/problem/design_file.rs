@@ -88,7 +88,6 @@ pub fn design_from_value(value: &serde_json::Value, path: &Path) -> Result<Desig
 impl Problem {
     /// The problem with the design of `--design FILE` in place of its own `design` (also in its
     /// raw form, so that what is written back out carries it).
-    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn with_design(self, d: &DesignFile) -> Problem {
         self.with_design_of(&d.design)
     }

@@ -229,7 +229,7 @@ fn drawn_value(s: &PlotSummary, panel: &str, series: &str, x: f64) -> (f64, f64,
     let pts = finite(ser);
     let k = pts.iter().position(|q| (q.0 - x).abs() < 1e-9).unwrap_or_else(|| panic!("no point at x = {x}"));
     let px = line_pixels(&read_svg(&s.path), p, ser)[k];
-    let (_, y) = p.from_pixel(px.0, px.1);
+    let (_, y) = p.at_pixel(px.0, px.1);
     // One pixel in y units.
     let tol = (p.y_range.1 - p.y_range.0) / f64::from(p.pixel_y.0 - p.pixel_y.1) * 1.01;
     (pts[k].1, y, tol)
@@ -397,7 +397,7 @@ fn validation_figure_is_the_data() {
     let px_x = (dp.x_range.1 - dp.x_range.0) / f64::from(dp.pixel_x.1 - dp.pixel_x.0) * 1.5;
     let px_y = (dp.y_range.1 - dp.y_range.0) / f64::from(dp.pixel_y.0 - dp.pixel_y.1) * 1.5;
     for (r, c) in v.rows.iter().zip(&circles) {
-        let (x, y) = dp.from_pixel(c.0, c.1);
+        let (x, y) = dp.at_pixel(c.0, c.1);
         close(x, 100.0 * r.slip, px_x);
         close(y, r.dp_measured_kn, px_y);
     }
@@ -477,7 +477,7 @@ fn tornado_kind_is_the_model() {
     assert_eq!(rects.len(), 14);
     for Shape { c, half, .. } in rects {
         let end = if c.0 < f64::from(p.to_pixel(baseline, 0.0).0) { c.0 - half.0 } else { c.0 + half.0 };
-        let (x, _) = p.from_pixel(end, c.1);
+        let (x, _) = p.at_pixel(end, c.1);
         assert!(low.points.iter().any(|q| (q.0 - x).abs() < 0.02), "bar end {x}");
     }
 }
