@@ -126,9 +126,9 @@ pub use cli::main as cli_main;
 
 pub use api::{bundled_problems, write_bundled, BundledProblem};
 pub use api::{
-    calibrate, evaluate, parse_result, read_result, sensitivity, solve, sweep, CalibrateOptions, EvalOptions,
-    Evaluation, SensitivityOptions, Solution, SolveOptions, SolveResult, Solver, Status, StatusReason, Sweep,
-    SweepOptions,
+    calibrate, evaluate, parse_result, read_result, sensitivity, solve, sweep, CalibrateOptions, CoverageFront,
+    EvalOptions, Evaluation, MapResult, SensitivityOptions, Solution, SolveOptions, SolveResult, Solver, Status,
+    StatusReason, Sweep, SweepOptions,
 };
 pub use api::{
     check_confidence, frame_columns, map_frame, Cell, Cells, Crs, Frame, FrameColumn, FrameMap, FrameOptions,

@@ -98,7 +98,7 @@ fn every_committed_result_validates_against_its_schema() {
         match kind {
             "result" => drop(read_back::<trackopt::api::SolveResult>(&value, &name)),
             "calibrate" => drop(read_back::<trackopt::Calibration>(&value, &name)),
-            "coverage" => drop(read_back::<trackopt::place::CoverageFront>(&value, &name)),
+            "coverage" => drop(read_back::<trackopt::CoverageFront>(&value, &name)),
             _ => {}
         }
         *checked.entry(kind).or_default() += 1;
@@ -151,8 +151,8 @@ fn fresh_outputs_carry_the_version_validate_and_read_back() {
             "eval" => assert_reads_back::<trackopt::Evaluation>(&v, kind),
             "sweep" => assert_reads_back::<trackopt::Sweep>(&v, kind),
             "result" => assert_reads_back::<trackopt::api::SolveResult>(&v, kind),
-            "validate" => assert_reads_back::<trackopt::validate::Validation>(&v, kind),
-            "map" => assert_reads_back::<trackopt::map::MapResult>(&v, kind),
+            "validate" => assert_reads_back::<trackopt::Validation>(&v, kind),
+            "map" => assert_reads_back::<trackopt::MapResult>(&v, kind),
             "sensitivity" => assert_reads_back::<trackopt::Sensitivity>(&v, kind),
             _ => {}
         }

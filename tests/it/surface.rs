@@ -299,6 +299,7 @@ src/api.rs: use Cells
 src/api.rs: use ColumnEvaluation
 src/api.rs: use ColumnField
 src/api.rs: use ColumnOptions
+src/api.rs: use CoverageFront
 src/api.rs: use Crs
 src/api.rs: use DEFAULT_SEED
 src/api.rs: use DesignFile
@@ -315,6 +316,7 @@ src/api.rs: use LimitCheck
 src/api.rs: use LimitColumn
 src/api.rs: use MAX_COLUMN_ROWS
 src/api.rs: use MAX_SAMPLES
+src/api.rs: use MapResult
 src/api.rs: use ObjectiveSummary
 src/api.rs: use Optimisation
 src/api.rs: use P_GO_LEVEL
@@ -468,6 +470,7 @@ src/lib.rs: use Cells
 src/lib.rs: use ColumnEvaluation
 src/lib.rs: use ColumnField
 src/lib.rs: use ColumnOptions
+src/lib.rs: use CoverageFront
 src/lib.rs: use Crs
 src/lib.rs: use DEFAULT_SEED
 src/lib.rs: use DesignChoice
@@ -487,6 +490,7 @@ src/lib.rs: use Limit
 src/lib.rs: use LimitColumn
 src/lib.rs: use MAX_COLUMN_ROWS
 src/lib.rs: use MAX_SAMPLES
+src/lib.rs: use MapResult
 src/lib.rs: use ObjectiveSummary
 src/lib.rs: use Optimisation
 src/lib.rs: use P_GO_LEVEL
@@ -539,6 +543,16 @@ src/lib.rs: use tidy
 src/lib.rs: use unknown_field_message
 src/lib.rs: use validation
 src/lib.rs: use write_bundled
+src/map/result.rs: field MapResult.compared
+src/map/result.rs: field MapResult.first
+src/map/result.rs: field MapResult.go_rule
+src/map/result.rs: field MapResult.model
+src/map/result.rs: field MapResult.name
+src/map/result.rs: field MapResult.samples
+src/map/result.rs: field MapResult.schema_version
+src/map/result.rs: field MapResult.seed
+src/map/result.rs: field MapResult.x
+src/map/result.rs: field MapResult.y
 src/map/units.rs: field UnitResult.area_ha
 src/map/units.rs: field UnitResult.broken_at_mean
 src/map/units.rs: field UnitResult.go_at_mean
@@ -738,6 +752,18 @@ src/opt/solution.rs: fn Status::word
 src/opt/warnings.rs: field Warning.message
 src/opt/warnings.rs: field Warning.name
 src/opt/warnings.rs: field Warning.value
+src/place/coverage.rs: field CoverageFront.confidence
+src/place/coverage.rs: field CoverageFront.deterministic
+src/place/coverage.rs: field CoverageFront.given
+src/place/coverage.rs: field CoverageFront.name
+src/place/coverage.rs: field CoverageFront.objective
+src/place/coverage.rs: field CoverageFront.order
+src/place/coverage.rs: field CoverageFront.points
+src/place/coverage.rs: field CoverageFront.requirement
+src/place/coverage.rs: field CoverageFront.schema_version
+src/place/coverage.rs: field CoverageFront.sense
+src/place/coverage.rs: field CoverageFront.unit
+src/place/coverage.rs: field CoverageFront.work
 src/problem/design_file.rs: field DesignFile.design
 src/problem/design_file.rs: field DesignFile.file
 src/problem/design_file.rs: field DesignFile.slip
