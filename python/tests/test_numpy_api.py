@@ -171,11 +171,11 @@ def test_the_bundled_problems_from_any_folder(tmp_path, monkeypatch):
 @pytest.mark.parametrize(
     "kwargs, field, message",
     [
-        ({"start": 0.3, "stop": 0.1}, "stop", "stop = 0.1 must not be below start = 0.3"),
-        ({"start": 0.0}, "start", "start = 0 and stop = 0.5 must be slips in (0, 1)"),
-        ({"stop": 1.5}, "stop", "start = 0.01 and stop = 1.5 must be slips in (0, 1)"),
-        ({"step": -0.01}, "step", "step = -0.01 must be positive"),
-        ({"step": 1e-9}, "step", "gives more than 100000 points"),
+        ({"start": 0.3, "stop": 0.1}, "stop", "stop = 0.1: must not be below `start` = 0.3"),
+        ({"start": 0.0}, "start", "start = 0: a slip must be in (0, 1)"),
+        ({"stop": 1.5}, "stop", "stop = 1.5: a slip must be in (0, 1)"),
+        ({"step": -0.01}, "step", "step = -0.01: must be positive"),
+        ({"step": 1e-9}, "step", "gives more than 100000 points from `start` = 0.01 to `stop` = 0.5"),
     ],
 )
 def test_sweep_errors_name_pythons_parameters(p, kwargs, field, message):
