@@ -85,7 +85,7 @@ pub struct EvalOptions {
 /// One design at one slip: the JSON of `trackopt eval --format json`.
 #[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Evaluation {
-    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    /// The version of this JSON (`"MAJOR.MINOR"`, `crate::version`).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,
@@ -211,7 +211,7 @@ fn reachable(spec: &OptSpec, optimum: &Optimum) -> Vec<Reach> {
 impl Solution {
     /// `optimal`, `heuristic_optimal`, `feasible`, `time_limit` or `infeasible` (see [`Status`]);
     /// [`Solution::reason`] says why, [`Solution::status_reason`] in a sentence, and
-    /// [`Solution::certificate`] holds the evidence.
+    /// `Solution::certificate` holds the evidence.
     pub fn status(&self) -> Status {
         self.optimum.status
     }
@@ -356,7 +356,7 @@ pub fn heaviest_carried(problem: &Problem) -> Result<Option<f64>> {
 /// `progress`. An infeasible problem is a solution with status `infeasible` (the least-violation
 /// design); when no design can be evaluated at all, the error is [`Error::Infeasible`].
 ///
-/// The run stops when `progress` asks ([`crate::control`]): [`Error::Interrupted`]; at the time
+/// The run stops when `progress` asks (`crate::control`): [`Error::Interrupted`]; at the time
 /// limit (`opts.time_limit_s`, `solver.time_limit_s`) it returns the best design found so far
 /// with [`Status::TimeLimit`].
 pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) -> Result<Solution> {
@@ -490,7 +490,7 @@ pub struct RoundedDesign {
 /// its JSON Schema.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SolveResult {
-    /// The version of this JSON ([`crate::version`]); a result written before versioning has none.
+    /// The version of this JSON (`crate::version`); a result written before versioning has none.
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,
@@ -700,7 +700,7 @@ pub struct SweepLimit {
 /// Slip curves of the problem's design: the JSON of `trackopt sweep --format json`.
 #[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Sweep {
-    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    /// The version of this JSON (`"MAJOR.MINOR"`, `crate::version`).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,

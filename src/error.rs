@@ -144,10 +144,10 @@ impl Error {
 /// The longest echoed name (a key, a cell) kept whole, in characters.
 pub const EXCERPT_CHARS: usize = 60;
 
-/// `s` itself when it has at most [`EXCERPT_CHARS`] characters, else its first
-/// [`EXCERPT_CHARS`] characters and "…": for names and cells a user wrote, echoed in messages.
+/// `s` itself when it has at most `EXCERPT_CHARS` characters, else its first
+/// `EXCERPT_CHARS` characters and "…": for names and cells a user wrote, echoed in messages.
 ///
-/// Control characters in it are written as escapes ([`printable`]): an echoed name never carries
+/// Control characters in it are written as escapes (`printable`): an echoed name never carries
 /// an ESC sequence to the terminal.
 pub fn excerpt(s: &str) -> String {
     match s.char_indices().nth(EXCERPT_CHARS) {
@@ -177,7 +177,7 @@ pub fn printable(s: &str) -> std::borrow::Cow<'_, str> {
 /// A message with every plain decimal longer than 16 characters (Rust prints `1e308` as 309
 /// digits) rewritten in the shortest exponent form that reads back to the same f64 (`1e308`,
 /// `1e-300`), every `backquoted` span shortened by [`excerpt`], and every control character but a
-/// line break and a tab written as its escape ([`printable`]).
+/// line break and a tab written as its escape (`printable`).
 pub fn tidy(msg: &str) -> String {
     let mut out = String::with_capacity(msg.len().min(4096));
     let mut rest = msg;

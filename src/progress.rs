@@ -5,8 +5,8 @@
 /// Receives the progress of a long run, and says whether to stop it. Every method has an empty
 /// default.
 pub trait Progress: Sync {
-    /// Whether the run should stop, and why. Asked every [`crate::control::POLL`] from another
-    /// thread while a run is going ([`crate::control::watched`]); `None` (the default): go on.
+    /// Whether the run should stop, and why. Asked every `crate::control::POLL` from another
+    /// thread while a run is going (`crate::control::watched`); `None` (the default): go on.
     fn should_stop(&self) -> Option<StopReason> {
         None
     }

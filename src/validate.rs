@@ -27,7 +27,7 @@ pub type Scores = ErrorStats;
 /// The whole validation.
 #[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Validation {
-    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    /// The version of this JSON (`"MAJOR.MINOR"`, `crate::version`).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,

@@ -243,7 +243,7 @@ pub struct Method {
 /// Everything `calibrate` reports.
 #[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Calibration {
-    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    /// The version of this JSON (`"MAJOR.MINOR"`, `crate::version`).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,

@@ -52,7 +52,7 @@ pub struct GoRuleResult {
 /// `compared`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct MapResult {
-    /// The version of this JSON ([`crate::version`]).
+    /// The version of this JSON (`crate::version`).
     #[serde(default)]
     pub schema_version: SchemaVersion,
     pub name: String,

@@ -290,7 +290,7 @@ pub struct UnitResult {
     pub broken_at_mean: Vec<crate::version::Name>,
     pub p_go: f64,
     pub p_go_se: f64,
-    /// The Wilson score interval of P(GO) at 95 % ([`crate::stats::wilson_interval`]).
+    /// The Wilson score interval of P(GO) at 95 % (`crate::stats::wilson_interval`).
     pub p_go_low: f64,
     pub p_go_high: f64,
     /// The rule broken on most draws (`None`: never broken).

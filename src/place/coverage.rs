@@ -28,7 +28,7 @@ pub struct CoveragePoint {
 /// deterministic optimum on the same place.
 #[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct CoverageFront {
-    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    /// The version of this JSON (`"MAJOR.MINOR"`, `crate::version`).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,

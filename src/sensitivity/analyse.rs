@@ -131,7 +131,7 @@ pub struct ReliabilityRow {
 /// The whole analysis.
 #[derive(Clone, Debug, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Sensitivity {
-    /// The version of this JSON (`"MAJOR.MINOR"`, [`crate::version`]).
+    /// The version of this JSON (`"MAJOR.MINOR"`, `crate::version`).
     #[serde(default)]
     pub schema_version: crate::version::SchemaVersion,
     pub name: String,
