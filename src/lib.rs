@@ -48,9 +48,9 @@
 //!   plantation's units, solved with a chance constraint per covered unit and verified per unit.
 //! - `sensitivity`: local, one-at-a-time and global sensitivity around a chosen design.
 //! - `validate`: the model against field measurements (the paper's Tables 2–5).
+//! - `calibrate`: fitting terrain and vehicle parameters to measurements, with cross-validation.
 //! - `report`: the text tables shared by the reports (Table 6 layout, performance, scores).
 //! - `plot`: the paper's figures drawn as SVG from model results and solved data.
-//! - `calibrate`: fitting terrain and vehicle parameters to measurements, with cross-validation.
 //! - [`api`]: the front door: [`Problem`] in, [`evaluate`], [`solve`], [`sensitivity()`],
 //!   [`sweep()`] and [`calibrate()`] out, each with an options struct and a serialisable result.
 //! - `commands`: each command of the `trackopt` binary as a function returning its output.
@@ -103,9 +103,9 @@ internal_modules!(
     place,
     sensitivity,
     validate,
+    calibrate,
     report,
     plot,
-    calibrate,
     commands,
 );
 

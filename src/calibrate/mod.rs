@@ -27,8 +27,6 @@
 pub mod fit;
 pub mod loo;
 pub mod multistart;
-pub mod plot;
-pub mod report;
 pub mod scores;
 pub mod select;
 pub mod spec;

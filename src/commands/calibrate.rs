@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use super::{to_json, Format};
-use crate::calibrate::{plot, report, Calibration};
+use crate::calibrate::Calibration;
+use crate::plot::calibration as plot;
+use crate::report::calibration as report;
 use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::progress::Progress;

@@ -19,6 +19,7 @@
 //! `<text font-family="sans-serif">`, laid out from a width estimate of DejaVu Sans (the widest
 //! common sans-serif), so labels do not collide in any common font.
 
+pub mod calibration;
 pub mod coverage;
 pub mod design;
 pub mod figure;

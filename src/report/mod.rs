@@ -3,6 +3,7 @@
 //! the design laid out like the paper's Table 6 and the performance grouped like the paper
 //! (sinkage, angles, slips, thrust, resistance, power).
 
+pub mod calibration;
 pub mod doc;
 pub mod html;
 pub mod map_page;

@@ -514,6 +514,6 @@ fn a_long_log_is_screened_and_gives_back_the_parameters() {
         let (fit, loo) = (q.fitted.rmse, q.loo.rmse);
         assert!(loo >= fit && loo < 1.01 * fit, "{}: LOO {loo} against in-sample {fit}", q.name);
     }
-    let text = trackopt::calibrate::report::render(&c);
+    let text = trackopt::report::calibration::render(&c);
     assert!(text.contains("screened on 500 of the 3000 rows"), "{text}");
 }

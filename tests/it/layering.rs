@@ -130,9 +130,9 @@ const LAYERS: &[&str] = &[
     "place",
     "sensitivity",
     "validate",
+    "calibrate",
     "report",
     "plot",
-    "calibrate",
     "api",
     "commands",
 ];

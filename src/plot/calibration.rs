@@ -7,8 +7,8 @@
 //! The axes hold the data and the fit. The starting model can be far off; its curve is clipped
 //! to the panel (a note says when), so it never stretches the axes.
 
-use super::spec::{Quantity, QUANTITIES};
-use super::{Calibration, Evaluator};
+use crate::calibrate::spec::{Quantity, QUANTITIES};
+use crate::calibrate::{Calibration, Evaluator};
 use crate::error::{Error, Result};
 use crate::model::Performance;
 use crate::plot::figure::{render, Axis, Cell, Figure, Marker, Panel, Series, LIMIT_COLOUR, SERIES_COLOURS};

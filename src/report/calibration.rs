@@ -1,6 +1,6 @@
 //! The calibration report as a [`Doc`].
 
-use super::{Calibration, QuantityFit, CONDITION_WARNING, CORRELATION_WARNING};
+use crate::calibrate::{Calibration, QuantityFit, CONDITION_WARNING, CORRELATION_WARNING};
 use crate::report::{terrain_table, Doc, Item, Table};
 use crate::table::{num, sig};
 use crate::validate::Scores;
@@ -66,7 +66,7 @@ fn intro(d: &mut Doc, c: &Calibration) {
             "The starts were screened on {k} of the {} rows (every {}-th row in file order); the best screened end \
              point was then refined on all rows (the status and iterations above are that refinement's).",
             c.rows,
-            c.rows.div_ceil(super::multistart::SCREEN_ROWS)
+            c.rows.div_ceil(crate::calibrate::multistart::SCREEN_ROWS)
         ));
     }
     if !c.unused_columns.is_empty() {
@@ -205,7 +205,7 @@ fn residuals(d: &mut Doc, c: &Calibration) {
         header.extend(["implied R, kN".to_string(), "model R, kN".to_string()]);
     }
     let mut t = Table::plain(&header);
-    let mut points: Vec<&super::Point> = c.points.iter().collect();
+    let mut points: Vec<&crate::calibrate::Point> = c.points.iter().collect();
     points.sort_by(|a, b| a.slip.total_cmp(&b.slip));
     for p in points {
         let mut row = vec![num(p.slip)];
