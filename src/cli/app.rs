@@ -610,10 +610,14 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
     })
 }
 
+/// The parameters of the library's calls that the commands set from a flag of the same name.
+const FLAG_PARAMETERS: &[&str] = &["from", "to", "step", "slip", "samples", "confidence", "crs", "unit_field"];
+
 /// The error with the library's parameter names as the flags that set them (`from` → `--from`,
-/// `unit_field` → `--unit-field`): each such parameter is a flag of the command that ran.
+/// `unit_field` → `--unit-field`); a word in backticks that is not one of them (a GeoJSON
+/// member, a column) is left as it is.
 fn in_flags(e: Error) -> Error {
-    e.renamed(&|p| Some(format!("--{}", p.replace('_', "-"))))
+    e.renamed(&|p| FLAG_PARAMETERS.contains(&p).then(|| format!("--{}", p.replace('_', "-"))))
 }
 
 /// Runs the command line of `std::env::args` and returns its exit code: the whole `trackopt`

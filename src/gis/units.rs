@@ -40,7 +40,7 @@ pub fn read_units_layer(path: &Path, unit_field: Option<&str>, crs_flag: Option<
             return Err(Error::parameter(
                 "crs",
                 crs_flag.unwrap_or_default(),
-                format!("is for a units CSV; {} names its own CRS (a `crs` member, or none: lon/lat)", path.display()),
+                format!("is for a units CSV; {} names its own CRS (a \"crs\" member, or none: lon/lat)", path.display()),
             ));
         }
         let g = read_geojson(path, unit_field)?;
