@@ -40,9 +40,9 @@ use crate::sensitivity::{analyse_with_progress, local_at_optimum, DesignChoice, 
 use crate::sweep::{peak_efficiency, peak_index, slip_grid, sweep as sweep_model};
 use crate::tol::within_limits;
 
-/// The map's and the coverage front's results, as their JSON reads back.
+// The result types that the front door's results hold, and the map's and the coverage front's
+// results as their JSON reads back.
 pub use crate::map::MapResult;
-/// The result types that the front door's results hold.
 pub use crate::opt::given::LimitCheck;
 pub use crate::opt::solve::{Status, StatusReason};
 pub use crate::opt::warnings::Warning;
