@@ -64,6 +64,7 @@ pub use frame::{
     FrameShapes, UnitResult, DEFAULT_SEED, MAX_SAMPLES, P_GO_LEVEL,
 };
 mod inputs;
+mod mapping;
 pub use columns::{
     column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
     ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
@@ -73,6 +74,7 @@ pub use inputs::{
     design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validation, DesignFile,
     StopReason, Validation, VALUE_NAME,
 };
+pub use mapping::{map, AxisSpec, MapDesign, MapField, MapOptions, DEFAULT_CONFIDENCE, DEFAULT_SAMPLES};
 
 /// Options of [`evaluate`]: what overrides the problem (the design itself is replaced on the
 /// problem, with [`Problem::with_design_of`]).

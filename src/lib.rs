@@ -46,6 +46,8 @@
 //!   GeoJSON written back with P(GO).
 //! - `place`: design for a place: the design (or payload) that goes on a share of a
 //!   plantation's units, solved with a chance constraint per covered unit and verified per unit.
+//! - `mapping`: a whole map run (`map`'s grid and units): its options checked into a plan before
+//!   any model run, the data every output of `trackopt map` draws, and its typed result.
 //! - `sensitivity`: local, one-at-a-time and global sensitivity around a chosen design.
 //! - `validate`: the model against field measurements (the paper's Tables 2–5).
 //! - `calibrate`: fitting terrain and vehicle parameters to measurements, with cross-validation.
@@ -101,6 +103,7 @@ internal_modules!(
     raster,
     gis,
     place,
+    mapping,
     sensitivity,
     validate,
     calibrate,
@@ -142,6 +145,7 @@ pub use api::{
     design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validation, DesignFile,
     StopReason, Validation, VALUE_NAME,
 };
+pub use api::{map, AxisSpec, MapDesign, MapField, MapOptions, DEFAULT_CONFIDENCE, DEFAULT_SAMPLES};
 pub use api::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
 pub use api::{p_go_of_cells, CellOptions, CellPGo};
 pub use calibrate::Calibration;

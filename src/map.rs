@@ -136,38 +136,60 @@ impl Serialize for MapField {
 
 crate::model::names::by_name!(MapField, "map axis field", MapField::parse, field_names());
 
-/// An axis as the command line gives it: `FIELD` (the default range) or `FIELD=MIN:MAX:N`.
+/// An axis of the map as a caller gives it: a field, and its range (`MIN`, `MAX`, `N` cells) or
+/// `None` for the default one (see [`axis`]). Its text form, the command line's, is `FIELD` or
+/// `FIELD=MIN:MAX:N` ([`AxisSpec::parse`], and `Display`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AxisSpec {
     pub field: MapField,
     pub range: Option<(f64, f64, usize)>,
 }
 
-/// Parses `FIELD` or `FIELD=MIN:MAX:N` of flag `flag` (`--x`, `--y`); errors name the flag.
-pub fn parse_axis(flag: &str, text: &str) -> Result<AxisSpec> {
-    let (name, range) = match text.split_once('=') {
-        None => (text.trim(), None),
-        Some((n, r)) => (n.trim(), Some(r)),
-    };
-    let field = MapField::parse(name).ok_or_else(|| {
-        Error::Argument(format!("{flag}: unknown field `{}`; valid: {}", excerpt(name), field_names().join(", ")))
-    })?;
-    let Some(r) = range else { return Ok(AxisSpec { field, range: None }) };
-    let parts: Vec<&str> = r.split(':').collect();
-    if parts.len() != 3 {
-        return Err(Error::Argument(format!("{flag}: expected FIELD=MIN:MAX:N, got `{}`", excerpt(text))));
+impl AxisSpec {
+    /// The field alone, on its default range.
+    pub fn field(field: MapField) -> AxisSpec {
+        AxisSpec { field, range: None }
     }
-    let num =
-        |s: &str, what: &str| -> Result<f64> {
-            s.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                Error::Argument(format!("{flag}: {what} `{}` of {name} is not a finite number", excerpt(s)))
-            })
+
+    /// Parses `FIELD` or `FIELD=MIN:MAX:N`, the axis given for the parameter `parameter` (`x`,
+    /// `y`); an error is an [`Error::Parameter`] naming it.
+    pub fn parse(parameter: &str, text: &str) -> Result<AxisSpec> {
+        let bad = |allowed: String| Error::parameter(parameter, format!("`{}`", excerpt(text)), allowed);
+        let (name, range) = match text.split_once('=') {
+            None => (text.trim(), None),
+            Some((n, r)) => (n.trim(), Some(r)),
         };
-    let (lo, hi) = (num(parts[0], "MIN")?, num(parts[1], "MAX")?);
-    let n: usize = parts[2].trim().parse().map_err(|_| {
-        Error::Argument(format!("{flag}: N `{}` of {name} is not a whole number of cells", excerpt(parts[2])))
-    })?;
-    Ok(AxisSpec { field, range: Some((lo, hi, n)) })
+        let field = MapField::parse(name).ok_or_else(|| {
+            bad(format!("unknown field `{}`; valid: {}", excerpt(name), field_names().join(", ")))
+        })?;
+        let Some(r) = range else { return Ok(AxisSpec { field, range: None }) };
+        let parts: Vec<&str> = r.split(':').collect();
+        if parts.len() != 3 {
+            return Err(bad("expected FIELD=MIN:MAX:N".into()));
+        }
+        let num = |s: &str, what: &str| -> Result<f64> {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(format!("{what} `{}` of {name} is not a finite number", excerpt(s))))
+        };
+        let (lo, hi) = (num(parts[0], "MIN")?, num(parts[1], "MAX")?);
+        let n: usize = parts[2]
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("N `{}` of {name} is not a whole number of cells", excerpt(parts[2]))))?;
+        Ok(AxisSpec { field, range: Some((lo, hi, n)) })
+    }
+}
+
+impl std::fmt::Display for AxisSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.range {
+            None => write!(f, "{}", self.field.name()),
+            Some((lo, hi, n)) => write!(f, "{}={lo}:{hi}:{n}", self.field.name()),
+        }
+    }
 }
 
 /// The finite ends of a range, an open end moved to the physical truncation of the field (the
@@ -183,29 +205,27 @@ fn closed_ends(field: MapField) -> (f64, f64) {
     }
 }
 
-/// The axis of a spec: its own range (checked: MIN < MAX, N ≥ 2, both ends in the field's
-/// accepted range), or by default the problem's terrain distribution mean ± 3 SD clipped to the
-/// accepted range (for `weight_kn`: 0.5 to 1.5 times the design's weight), [`DEFAULT_CELLS`] cells.
-pub fn axis(flag: &str, spec: &AxisSpec, dists: &[TerrainDist], design: &Design) -> Result<Axis> {
+/// The axis of a spec given for the parameter `parameter` (`x`, `y`): its own range (checked:
+/// MIN < MAX, N ≥ 2, both ends in the field's accepted range), or by default the problem's
+/// terrain distribution mean ± 3 SD clipped to the accepted range (for `weight_kn`: 0.5 to 1.5
+/// times the design's weight), [`DEFAULT_CELLS`] cells. An error names the parameter.
+pub fn axis(parameter: &str, spec: &AxisSpec, dists: &[TerrainDist], design: &Design) -> Result<Axis> {
     let f = spec.field;
+    let bad = |allowed: String| Error::parameter(parameter, format!("`{spec}`"), allowed);
     let (lo, hi, n) = match spec.range {
         Some((lo, hi, n)) => {
-            if lo >= hi {
-                return Err(Error::Argument(format!("{flag}: MIN = {lo} must be below MAX = {hi} ({})", f.name())));
+            if lo.is_nan() || hi.is_nan() || lo >= hi {
+                return Err(bad(format!("MIN = {lo} must be below MAX = {hi} ({})", f.name())));
             }
             if n < 2 {
-                return Err(Error::Argument(format!("{flag}: N = {n} must be at least 2 ({})", f.name())));
+                return Err(bad(format!("N = {n} must be at least 2 ({})", f.name())));
             }
             if n > MAX_CELLS {
-                return Err(Error::Argument(format!("{flag}: N = {n} is above the largest map of {MAX_CELLS} cells")));
+                return Err(bad(format!("N = {n} is above the largest map of {MAX_CELLS} cells")));
             }
             for (what, v) in [("MIN", lo), ("MAX", hi)] {
                 if !f.range().contains(v) {
-                    return Err(Error::Argument(format!(
-                        "{flag}: {what} {} = {v} is outside the allowed range {}",
-                        f.name(),
-                        f.range()
-                    )));
+                    return Err(bad(format!("{what} {} = {v} is outside the allowed range {}", f.name(), f.range())));
                 }
             }
             (lo, hi, n)
@@ -220,8 +240,8 @@ pub fn axis(flag: &str, spec: &AxisSpec, dists: &[TerrainDist], design: &Design)
                 MapField::Weight => ((0.5 * design.weight_kn).max(a), (1.5 * design.weight_kn).min(b)),
             };
             if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
-                return Err(Error::Argument(format!(
-                    "{flag}: {} has no spread in the problem's terrain distribution (SD 0); give {}=MIN:MAX:N",
+                return Err(bad(format!(
+                    "{} has no spread in the problem's terrain distribution (SD 0); give {}=MIN:MAX:N",
                     f.name(),
                     f.name()
                 )));
@@ -233,20 +253,38 @@ pub fn axis(flag: &str, spec: &AxisSpec, dists: &[TerrainDist], design: &Design)
     Ok(Axis { field: f, values })
 }
 
-/// Checks that a map of these axes has at most [`MAX_CELLS`] cells and two distinct fields.
+/// Checks that a map of these axes (the parameters `x` and `y`) has at most [`MAX_CELLS`] cells
+/// and two distinct fields.
 pub fn check_grid(x: &Axis, y: &Axis) -> Result<()> {
     if x.field == y.field {
-        return Err(Error::Argument(format!("--x and --y are both `{}`; give two different fields", x.field.name())));
+        return Err(Error::parameter(
+            "y",
+            format!("`{}`", y.field.name()),
+            "is the field of `x` too; give two different fields",
+        ));
     }
     let cells = x.values.len().saturating_mul(y.values.len());
     if cells > MAX_CELLS {
-        return Err(Error::Argument(format!(
-            "--x × --y: {} × {} = {cells} cells is above the largest map of {MAX_CELLS} cells",
-            x.values.len(),
-            y.values.len()
-        )));
+        return Err(Error::parameter(
+            "y",
+            format!("`{}` of {} cells", y.field.name(), y.values.len()),
+            format!(
+                "`x` × `y` = {} × {} = {cells} cells is above the largest map of {MAX_CELLS} cells",
+                x.values.len(),
+                y.values.len()
+            ),
+        ));
     }
     Ok(())
+}
+
+/// Checks the parameter `samples`, the draws per terrain unit: in [1, [`MAX_SAMPLES`]].
+pub fn check_samples(samples: usize) -> Result<usize> {
+    if (1..=MAX_SAMPLES).contains(&samples) {
+        Ok(samples)
+    } else {
+        Err(Error::parameter("samples", samples, format!("is outside the allowed range [1, {MAX_SAMPLES}]")))
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -587,17 +625,17 @@ mod tests {
 
     #[test]
     fn axes_parse_and_refuse() {
-        let a = parse_axis("--x", "mat_stiffness_kn_m3=0:60:4").unwrap();
+        let a = AxisSpec::parse("x", "mat_stiffness_kn_m3=0:60:4").unwrap();
         assert_eq!(
             a,
             AxisSpec { field: MapField::Terrain(TerrainField::MatStiffnessKnM3), range: Some((0.0, 60.0, 4)) }
         );
         let t = preset("sepang-undrained-design").unwrap();
         let dists = crate::uncertainty::default_distributions(&t.terrain, Some(&t));
-        let ax = axis("--x", &a, &dists, &Design::table6()).unwrap();
+        let ax = axis("x", &a, &dists, &Design::table6()).unwrap();
         assert_eq!(ax.values, vec![0.0, 20.0, 40.0, 60.0]);
         // Default: mean ± 3 SD, clipped at the accepted range's 0 (27.07 − 3 × 13.47 < 0).
-        let d = axis("--x", &parse_axis("--x", "mat_stiffness_kn_m3").unwrap(), &dists, &Design::table6()).unwrap();
+        let d = axis("x", &AxisSpec::parse("x", "mat_stiffness_kn_m3").unwrap(), &dists, &Design::table6()).unwrap();
         assert_eq!(d.values.len(), DEFAULT_CELLS);
         assert_eq!(d.values[0], 0.0);
         assert!((d.values[40] - (27.07 + 3.0 * 13.47)).abs() < 1e-12);
@@ -609,14 +647,17 @@ mod tests {
             ("cohesion_kpa=0:1", "expected FIELD=MIN:MAX:N"),
             ("cohesion_kpa=a:1:3", "MIN `a`"),
         ] {
-            let e = parse_axis("--y", text).and_then(|s| axis("--y", &s, &dists, &Design::table6())).unwrap_err();
-            assert!(e.to_string().starts_with("--y: ") && e.to_string().contains(needle), "{text}: {e}");
+            let e = AxisSpec::parse("y", text).and_then(|s| axis("y", &s, &dists, &Design::table6())).unwrap_err();
+            assert!(e.to_string().starts_with(&format!("y = `{text}`: ")) && e.to_string().contains(needle), "{text}: {e}");
+            assert!(matches!(&e, Error::Parameter { parameter, .. } if parameter == "y"), "{e:?}");
             assert_eq!(e.exit_code(), 2);
         }
         let big = Axis { field: MapField::Terrain(TerrainField::BulkDensityKnM3), values: vec![0.0; 1001] };
         let other = Axis { field: MapField::Terrain(TerrainField::CohesionKpa), values: vec![0.0; 1000] };
         assert!(check_grid(&big, &other).unwrap_err().to_string().contains("1001000 cells"));
         assert!(check_grid(&other, &other).is_err());
+        assert_eq!(check_samples(0).unwrap_err().to_string(), "samples = 0: is outside the allowed range [1, 1048576]");
+        assert_eq!(check_samples(MAX_SAMPLES).unwrap(), MAX_SAMPLES);
     }
 
     #[test]

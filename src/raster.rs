@@ -45,7 +45,7 @@ use rayon::prelude::*;
 
 use crate::control::Stop;
 use crate::error::{Error, Result};
-use crate::map::{GoRule, MAX_SAMPLES};
+use crate::map::GoRule;
 use crate::model::{sinkage, Design, SlipFree, Terrain, TerrainField, Traction, Variant};
 use crate::progress::Progress;
 use crate::stats::{PreparedTruncatedNormal, TruncatedNormal};
@@ -315,9 +315,7 @@ pub(crate) fn p_go_cells_with(
     stop: &Stop,
     path: Path,
 ) -> Result<Vec<f64>> {
-    if !(1..=MAX_SAMPLES).contains(&samples) {
-        return Err(Error::Argument(format!("samples {samples} is outside the allowed range [1, {MAX_SAMPLES}]")));
-    }
+    crate::map::check_samples(samples)?;
     if model.dists.len() != 6 {
         return Err(Error::Argument(format!("{} terrain distributions, expected 6", model.dists.len())));
     }

@@ -611,7 +611,8 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
 }
 
 /// The parameters of the library's calls that the commands set from a flag of the same name.
-const FLAG_PARAMETERS: &[&str] = &["from", "to", "step", "slip", "samples", "confidence", "crs", "unit_field"];
+const FLAG_PARAMETERS: &[&str] =
+    &["from", "to", "step", "slip", "samples", "confidence", "crs", "unit_field", "units", "x", "y"];
 
 /// The error with the library's parameter names as the flags that set them (`from` → `--from`,
 /// `unit_field` → `--unit-field`); a word in backticks that is not one of them (a GeoJSON

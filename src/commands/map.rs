@@ -6,10 +6,8 @@ use std::path::{Path, PathBuf};
 use super::{to_json, Format};
 use crate::error::{Error, Result};
 pub use crate::gis::MAX_AREA_HA;
-use crate::gis::{self, check_units, layer_terrains, read_units_layer, AreaSource, UnitsLayer};
-use crate::map::{self, Axis, GoRule, MapCell, MapDesign, Summary, UnitResult};
-use crate::map::{GoLimit, GoRuleResult, MapDesignResult, MapLayerResult, MapResult};
-use crate::model::{Design, TerrainField};
+use crate::gis::{self, AreaSource, UnitsLayer};
+use crate::map::{self, Axis, AxisSpec, MapDesign, MapResult, UnitResult};
 use crate::plot::png::ImageFormat;
 use crate::problem::{read_design_file, Problem};
 use crate::table::{num, pct, sig, Csv, Table};
@@ -57,49 +55,7 @@ fn out_kind(path: &Path) -> OutKind {
     }
 }
 
-/// One design's results.
-#[derive(Clone, Debug)]
-pub struct Layer {
-    pub design: MapDesign,
-    pub cells: Vec<MapCell>,
-    pub units: Vec<UnitResult>,
-    pub summary: Summary,
-}
-
-/// Everything `map` computed.
-#[derive(Clone, Debug)]
-pub struct MapData {
-    pub name: String,
-    pub model: &'static str,
-    pub rule: GoRule,
-    pub terrain: crate::model::Terrain,
-    /// The problem's terrain preset, or "as given".
-    pub terrain_name: String,
-    pub x: Axis,
-    pub y: Axis,
-    pub layers: Vec<Layer>,
-    pub samples: usize,
-    pub seed: u64,
-    pub confidence: f64,
-    /// The units as read (`None` without `--units`).
-    pub units_layer: Option<UnitsLayer>,
-    /// The terrain fields whose default axis is centred on the problem's terrain override
-    /// rather than the preset's distribution mean.
-    pub axes_on_override: Vec<&'static str>,
-}
-
-/// The checked inputs, before any model run.
-struct Inputs {
-    designs: Vec<MapDesign>,
-    x: Axis,
-    y: Axis,
-    units: Vec<map::UnitTerrain>,
-    units_layer: Option<UnitsLayer>,
-    axes_on_override: Vec<&'static str>,
-    samples: usize,
-    seed: u64,
-    confidence: f64,
-}
+pub use crate::mapping::{check_work, Layer, MapData, MAX_MAP_WORK};
 
 /// A design's label: its file's path, any control character in it escaped (it is printed in the
 /// figure and on the terminal).
@@ -107,97 +63,32 @@ fn label_of(path: &Path) -> String {
     crate::error::printable(&path.display().to_string()).into_owned()
 }
 
-/// The most model evaluations one `map` makes: designs × (cells + units × samples). Issue 35's
-/// campaign timed 1,000 units × 1,048,576 samples (1.05·10⁹ evaluations) at 18 minutes, about
-/// 1 µs an evaluation: the limit is a run of a few minutes.
-pub const MAX_MAP_WORK: f64 = 2e8;
-
-/// Refuses a map whose work, designs × (cells + units × samples) model evaluations, is above
-/// [`MAX_MAP_WORK`], naming each factor and the limit (as the solver's budget does).
-pub fn check_work(designs: usize, cells: usize, units: usize, samples: usize) -> Result<()> {
-    let work = designs as f64 * (cells as f64 + units as f64 * samples as f64);
-    if work <= MAX_MAP_WORK {
-        return Ok(());
-    }
-    let knob =
-        if units > 0 && (units * samples) > cells { "--samples (or fewer --units rows)" } else { "--x or --y N" };
-    Err(Error::Argument(format!(
-        "the map would take about {work:.3e} model evaluations ({designs} designs × ({cells} cells + {units} units × \
-         --samples {samples})), more than the limit of {MAX_MAP_WORK:.0e}; lower {knob}"
-    )))
-}
-
-fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
+/// The library's options of the command line's: the `--design` files read, the axes parsed.
+fn settings(problem: &Problem, opts: &MapOptions) -> Result<crate::mapping::MapOptions> {
     let mut designs = Vec::new();
     for p in &opts.designs {
         let d = read_design_file(p)?;
-        designs.push(MapDesign {
-            label: label_of(p),
-            slip: d.slip.unwrap_or(problem.operating.slip),
-            design: d.design,
-        });
+        designs.push(MapDesign { label: label_of(p), slip: d.slip.unwrap_or(problem.operating.slip), design: d.design });
     }
-    if designs.is_empty() {
-        designs.push(MapDesign {
-            label: "the problem's design".into(),
-            slip: problem.operating.slip,
-            design: problem.design.with_sprocket_resolved(),
-        });
-    }
-    let dists = crate::uncertainty::distributions(problem)?;
-    // The default axes follow the problem's terrain: a field the problem sets apart from its
-    // preset (and whose distribution mean the file does not give) is centred on that value.
-    let mut axis_dists = dists.clone();
-    let mut axes_on_override = Vec::new();
-    if let Some(preset) = &problem.preset {
-        let given_means: Vec<String> = problem
-            .raw
-            .sensitivity
-            .as_ref()
-            .and_then(|s| s.distributions.as_ref())
-            .map(|d| d.iter().filter(|(_, o)| o.mean.is_some()).map(|(n, _)| n.clone()).collect())
-            .unwrap_or_default();
-        for f in TerrainField::ALL {
-            let v = problem.terrain.get(f);
-            if v != preset.terrain.get(f) && !given_means.iter().any(|n| n == f.name()) {
-                axis_dists[f.index()].mean = v;
-                axes_on_override.push(f.name());
-            }
-        }
-    }
-    let spec =
-        |flag: &str, given: &Option<String>, default: &str| map::parse_axis(flag, given.as_deref().unwrap_or(default));
-    let xs = spec("--x", &opts.x, TerrainField::MatStiffnessKnM3.name())?;
-    let ys = spec("--y", &opts.y, TerrainField::PeatStiffnessKnM3.name())?;
-    let d0: Design = designs[0].design;
-    let x = map::axis("--x", &xs, &axis_dists, &d0)?;
-    let y = map::axis("--y", &ys, &axis_dists, &d0)?;
-    axes_on_override
-        .retain(|n| (xs.range.is_none() && xs.field.name() == *n) || (ys.range.is_none() && ys.field.name() == *n));
-    map::check_grid(&x, &y)?;
-    let samples = opts.samples.unwrap_or(map::DEFAULT_SAMPLES);
-    if !(1..=map::MAX_SAMPLES).contains(&samples) {
-        return Err(Error::Argument(format!(
-            "--samples {samples} is outside the allowed range [1, {}]",
-            map::MAX_SAMPLES
-        )));
-    }
-    let confidence = map::check_confidence(opts.confidence.unwrap_or(map::DEFAULT_CONFIDENCE))?;
-    let units_layer = match &opts.units {
-        None => None,
-        Some(path) => {
-            let layer = read_units_layer(path, opts.unit_field.as_deref(), opts.crs.as_deref())?;
-            check_units(&layer.specs, path)?;
-            Some(layer)
-        }
-    };
-    if units_layer.is_none() && (opts.unit_field.is_some() || opts.crs.is_some()) {
-        return Err(Error::Argument("--unit-field and --crs describe a --units file; give one".into()));
-    }
-    let units = match &units_layer {
-        None => Vec::new(),
-        Some(l) => layer_terrains(l, problem, &dists)?,
-    };
+    let axis = |name: &str, given: &Option<String>| given.as_deref().map(|t| AxisSpec::parse(name, t)).transpose();
+    Ok(crate::mapping::MapOptions {
+        designs,
+        x: axis("x", &opts.x)?,
+        y: axis("y", &opts.y)?,
+        units: opts.units.clone(),
+        unit_field: opts.unit_field.clone(),
+        crs: opts.crs.clone(),
+        samples: opts.samples,
+        seed: opts.seed,
+        confidence: opts.confidence,
+    })
+}
+
+/// The library's plan of the map, and the command line's own checks before any model run: the
+/// outputs that need GeoJSON units or units at all, and every target path.
+fn plan(problem: &Problem, opts: &MapOptions) -> Result<crate::mapping::Plan> {
+    let plan = crate::mapping::plan(problem, &settings(problem, opts)?)?;
+    let units_layer = &plan.units_layer;
     let wants_geojson = opts.geojson_stdout || opts.out.as_deref().is_some_and(|o| out_kind(o) == OutKind::GeoJson);
     if wants_geojson && units_layer.as_ref().is_none_or(|l| l.geojson.is_none()) {
         return Err(Error::Argument(
@@ -208,7 +99,6 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
     if opts.out.as_deref().is_some_and(|o| out_kind(o) == OutKind::Page) && units_layer.is_none() {
         return Err(Error::Argument("the map page (--out FILE.html) draws terrain units: give --units".into()));
     }
-    check_work(designs.len(), x.values.len() * y.values.len(), units.len(), samples)?;
     // Every target checked before the work: a link or a device in the way is refused now.
     if let Some(dir) = &opts.plots {
         crate::io::check_target(dir, crate::io::TargetKind::Folder)?;
@@ -219,17 +109,7 @@ fn inputs(problem: &Problem, opts: &MapOptions) -> Result<Inputs> {
         }
         crate::io::check_target(out, crate::io::TargetKind::File)?;
     }
-    Ok(Inputs {
-        designs,
-        x,
-        y,
-        units,
-        units_layer,
-        axes_on_override,
-        samples,
-        seed: opts.seed.unwrap_or(map::DEFAULT_SEED),
-        confidence,
-    })
+    Ok(plan)
 }
 
 /// Computes the map (every input checked first).
@@ -238,37 +118,7 @@ pub fn compute(problem: &Problem, opts: &MapOptions) -> Result<MapData> {
 }
 
 fn compute_stopping(problem: &Problem, opts: &MapOptions, stop: &crate::control::Stop) -> Result<MapData> {
-    let inp = inputs(problem, opts)?;
-    let rule = GoRule::of(problem)?;
-    let u = if inp.units.is_empty() { Vec::new() } else { map::common_uniforms(inp.samples, inp.seed)? };
-    let layers = inp
-        .designs
-        .into_iter()
-        .map(|md| {
-            stop.check("the map")?;
-            let cells = map::map(&rule, &md, &problem.terrain, problem.variant, &inp.x, &inp.y);
-            stop.check("the map's grid")?;
-            let units = map::units(&rule, &md, problem.variant, &inp.units, &u);
-            stop.check("the map's terrain units")?;
-            let summary = map::summary(&cells, &units, inp.confidence, &inp.x, &inp.y);
-            Ok(Layer { design: md, cells, units, summary })
-        })
-        .collect::<Result<_>>()?;
-    Ok(MapData {
-        name: problem.name.clone(),
-        model: problem.variant.name(),
-        rule,
-        terrain: problem.terrain,
-        terrain_name: problem.preset.as_ref().map_or("as given".to_string(), |p| format!("preset {}", p.name)),
-        x: inp.x,
-        y: inp.y,
-        layers,
-        samples: inp.samples,
-        seed: inp.seed,
-        confidence: inp.confidence,
-        units_layer: inp.units_layer,
-        axes_on_override: inp.axes_on_override,
-    })
+    plan(problem, opts)?.run(stop)
 }
 
 /// Runs `map`: the output in the chosen format, and the data (for the figure).
@@ -355,39 +205,9 @@ pub fn draw(data: &MapData, path: &Path) -> Result<String> {
 // ---------------------------------------------------------------------------
 // Output
 
-fn layer_json(l: &Layer) -> MapLayerResult {
-    MapLayerResult {
-        design: MapDesignResult { label: l.design.label.clone(), slip: l.design.slip, design: l.design.design },
-        cells: l.cells.clone(),
-        units: l.units.clone(),
-        summary: l.summary.clone(),
-    }
-}
-
 /// The map's result ([`MapResult`]: its JSON).
 pub fn result(d: &MapData) -> MapResult {
-    MapResult {
-        schema_version: crate::version::SchemaVersion::CURRENT,
-        name: d.name.clone(),
-        model: d.model,
-        go_rule: GoRuleResult {
-            description: d.rule.describe().replace('`', ""),
-            limits: d
-                .rule
-                .limits
-                .iter()
-                .map(|l| GoLimit { metric: l.metric.name, min: l.lower, max: l.upper })
-                .collect(),
-            default_limit: d.rule.default_limit,
-            rules: d.rule.names.clone(),
-        },
-        first: layer_json(&d.layers[0]),
-        x: d.x.clone(),
-        y: d.y.clone(),
-        samples: d.samples,
-        seed: d.seed,
-        compared: d.layers[1..].iter().map(layer_json).collect(),
-    }
+    crate::mapping::result(d)
 }
 
 /// The JSON output.

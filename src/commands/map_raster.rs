@@ -163,13 +163,7 @@ pub fn compute(problem: &Problem, opts: &RasterOptions, progress: &dyn Progress)
         }
         None => ("the problem's design".to_string(), problem.operating.slip, problem.design.with_sprocket_resolved()),
     };
-    let samples = opts.samples.unwrap_or(map::DEFAULT_SAMPLES);
-    if !(1..=map::MAX_SAMPLES).contains(&samples) {
-        return Err(Error::Argument(format!(
-            "--samples {samples} is outside the allowed range [1, {}]",
-            map::MAX_SAMPLES
-        )));
-    }
+    let samples = map::check_samples(opts.samples.unwrap_or(map::DEFAULT_SAMPLES))?;
     let confidence = map::check_confidence(opts.confidence.unwrap_or(map::DEFAULT_CONFIDENCE))?;
     let seed = opts.seed.unwrap_or(map::DEFAULT_SEED);
     let dists = crate::uncertainty::distributions(problem)?;

@@ -270,9 +270,7 @@ pub fn unit_terrains(
 /// The common uniforms: `samples` × 6 values in (0, 1), seeded ([`crate::gsa::draw`] of six
 /// uniform inputs, so the same seed gives the same numbers on any thread count).
 pub fn common_uniforms(samples: usize, seed: u64) -> Result<Vec<[f64; 6]>> {
-    if !(1..=MAX_SAMPLES).contains(&samples) {
-        return Err(Error::parameter("samples", samples, format!("is outside the allowed range [1, {MAX_SAMPLES}]")));
-    }
+    super::check_samples(samples)?;
     let inputs: Vec<crate::gsa::Input> =
         TerrainField::ALL.iter().map(|f| crate::gsa::Input::uniform(f.name(), 0.0, 1.0)).collect();
     let draws = crate::gsa::draw(&inputs, samples, seed, STREAM).map_err(|e| Error::Runtime(e.to_string()))?;

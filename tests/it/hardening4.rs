@@ -135,8 +135,9 @@ fn map_work_is_bounded_and_named() {
     assert_refused(
         &o,
         &[
-            "the map would take about 1.049e9 model evaluations (1 designs × (1681 cells + 1000 units × --samples 1048576))",
-            "more than the limit of 2e8; lower --samples",
+            "--samples 1048576: the map would take about 1.049e9 model evaluations (1 designs × (1681 cells + 1000 \
+             units × 1048576 samples))",
+            "more than the limit of 2e8; lower it (or map fewer units)",
         ],
     );
     assert!(o.stdout.is_empty());

@@ -128,6 +128,7 @@ const LAYERS: &[&str] = &[
     "raster",
     "gis",
     "place",
+    "mapping",
     "sensitivity",
     "validate",
     "calibrate",

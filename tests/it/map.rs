@@ -179,14 +179,14 @@ fn bad_input_exits_2_naming_the_flag_row_or_column() {
     let out = dir.path().join("map.svg");
     let out_s = s(&out);
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["--x", "moisture=0:1:3"], "--x: unknown field `moisture`"),
-        (vec!["--y", "cohesion_kpa=3:1:5"], "--y: MIN = 3 must be below MAX = 1"),
-        (vec!["--x", "cohesion_kpa=1:3:1"], "--x: N = 1 must be at least 2"),
+        (vec!["--x", "moisture=0:1:3"], "--x `moisture=0:1:3`: unknown field `moisture`"),
+        (vec!["--y", "cohesion_kpa=3:1:5"], "--y `cohesion_kpa=3:1:5`: MIN = 3 must be below MAX = 1"),
+        (vec!["--x", "cohesion_kpa=1:3:1"], "--x `cohesion_kpa=1:3:1`: N = 1 must be at least 2"),
         (
             vec!["--x", "mat_stiffness_kn_m3=0:60:1001", "--y", "peat_stiffness_kn_m3=60:400:1000"],
             "1001000 cells is above the largest map of 1000000 cells",
         ),
-        (vec!["--x", "mat_stiffness_kn_m3=-5:60:5"], "--x: MIN mat_stiffness_kn_m3 = -5 is outside the allowed range"),
+        (vec!["--x", "mat_stiffness_kn_m3=-5:60:5"], "--x `mat_stiffness_kn_m3=-5:60:5`: MIN mat_stiffness_kn_m3 = -5 is outside the allowed range"),
         (vec!["--units", &no_unit], "column unit: missing column `unit`"),
         (
             vec!["--units", &neg_sd],
@@ -194,7 +194,7 @@ fn bad_input_exits_2_naming_the_flag_row_or_column() {
         ),
         (vec!["--units", &zero_area], "row 2, column area_ha: area_ha = 0 must be above 0"),
         (vec!["--confidence", "1.5"], "--confidence 1.5"),
-        (vec!["--samples", "0"], "--samples 0"),
+        (vec!["--samples", "0"], "--samples 0: is outside the allowed range [1, 1048576]"),
     ];
     for (args, needle) in cases {
         let mut all = vec!["map", problem.as_str(), "--out", out_s.as_str()];
