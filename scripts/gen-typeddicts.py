@@ -33,7 +33,8 @@ KINDS = [
     ("map", "MapResult"),
     ("map-raster", "RasterResult"),
     ("coverage", "CoverageFront"),
-    ("metrics", "MetricsOut"),
+    ("metrics", "Metrics"),
+    ("reproduce", "Reproduction"),
 ]
 
 

@@ -1,8 +1,10 @@
-//! The library's front door: read a [`Problem`], then [`evaluate`], [`solve`], [`sensitivity`],
-//! [`sweep`] or [`calibrate`] it. Each takes an options struct with a `Default`, returns a
-//! result type that is [`Serialize`] (its JSON is what the command's `--format json` prints),
-//! and fails with the same typed [`Error`] the command line prints. The commands of the
-//! `trackopt` binary and the integration tests call these and nothing below them.
+//! The library's front door: read a [`Problem`], then [`evaluate`], [`solve`] (or a [`Solver`]),
+//! [`sensitivity`], [`sweep`], [`calibrate`], [`validate`] or [`map`] it; [`p_go_of_cells`] and
+//! [`map_frame`] give P(GO) of cells and units handed over as arrays; [`metrics`] lists what a
+//! problem can name and [`reproduce`] checks the paper's numbers. Each takes an options struct
+//! with a `Default` (or none), returns a result type that is [`Serialize`] and `Deserialize` (its
+//! JSON, with `schema_version`, is what the command's `--format json` prints), and fails with the
+//! same typed [`Error`] the command line prints, naming the call's own parameters.
 //!
 //! ```
 //! use trackopt::{Problem, SolveOptions, Quiet};
@@ -52,7 +54,7 @@ mod solver;
 
 pub use solver::Solver;
 
-mod bundled;
+pub(crate) mod bundled;
 pub use bundled::{bundled_problems, write_bundled, BundledProblem};
 mod cells;
 pub use cells::{p_go_of_cells, CellOptions, CellPGo};
@@ -65,16 +67,20 @@ pub use frame::{
 };
 mod inputs;
 mod mapping;
+mod metrics;
+pub use metrics::{metrics, MetricEntry, Metrics, PlaceMetricEntry};
+mod reproduce;
 pub use columns::{
     column_field, column_fields, evaluate_columns, metric_by_name, row_scale, unknown_field_message, ColumnEvaluation,
     ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
 };
 pub use formulation::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
 pub use inputs::{
-    design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validation, DesignFile,
+    design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validate, DesignFile,
     StopReason, Validation, VALUE_NAME,
 };
 pub use mapping::{map, AxisSpec, MapDesign, MapField, MapOptions, DEFAULT_CONFIDENCE, DEFAULT_SAMPLES};
+pub use reproduce::{reproduce, CheckNumbers, PaperCheck, Reproduction, ReproductionSection};
 
 /// Options of [`evaluate`]: what overrides the problem (the design itself is replaced on the
 /// problem, with [`Problem::with_design_of`]).

@@ -3,8 +3,9 @@
 //!
 //! The library's API is small: the front door ([`api`], re-exported here) and the model
 //! ([`model`]). Read a [`Problem`], then call [`solve`] (or a [`Solver`]), [`evaluate`],
-//! [`sensitivity()`], [`sweep()`] or [`calibrate()`] with its options; every result serialises to
-//! the JSON the command line prints. The pure terramechanics functions are in [`model`]. Every
+//! [`sensitivity()`], [`sweep()`], [`calibrate()`], [`validate()`] or [`map()`] with its options;
+//! every result serialises to the JSON the command line prints, and reads back. [`metrics()`]
+//! lists what a problem can name; [`reproduce()`] checks the paper's numbers. The pure terramechanics functions are in [`model`]. Every
 //! other module is private to the crate (the feature `internal` opens them to the crate's own
 //! tests and benches; it is not an API).
 //!
@@ -50,6 +51,7 @@
 //!   any model run, the data every output of `trackopt map` draws, and its typed result.
 //! - `sensitivity`: local, one-at-a-time and global sensitivity around a chosen design.
 //! - `validate`: the model against field measurements (the paper's Tables 2–5).
+//! - `reproduce`: the paper's numbers beside trackopt's, each with its difference and verdict.
 //! - `calibrate`: fitting terrain and vehicle parameters to measurements, with cross-validation.
 //! - `report`: the text tables shared by the reports (Table 6 layout, performance, scores).
 //! - `plot`: the paper's figures drawn as SVG from model results and solved data.
@@ -106,6 +108,7 @@ internal_modules!(
     mapping,
     sensitivity,
     validate,
+    reproduce,
     calibrate,
     report,
     plot,
@@ -142,12 +145,14 @@ pub use api::{
     ColumnField, ColumnOptions, LimitColumn, SlipColumn, FEASIBILITY_TOL, MAX_COLUMN_ROWS,
 };
 pub use api::{
-    design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validation, DesignFile,
+    design_from_json, excerpt, parse_json_text, problem_file_schema, read_design, tidy, validate, DesignFile,
     StopReason, Validation, VALUE_NAME,
 };
 pub use api::{map, AxisSpec, MapDesign, MapField, MapOptions, DEFAULT_CONFIDENCE, DEFAULT_SAMPLES};
+pub use api::{metrics, MetricEntry, Metrics, PlaceMetricEntry};
 pub use api::{optimisation, FreeVariable, Goal, Limit, ObjectiveSummary, Optimisation};
 pub use api::{p_go_of_cells, CellOptions, CellPGo};
+pub use api::{reproduce, CheckNumbers, PaperCheck, Reproduction, ReproductionSection};
 pub use calibrate::Calibration;
 pub use error::{Error, Result};
 pub use problem::Problem;

@@ -136,8 +136,10 @@ impl Serialize for MapField {
 
 crate::model::names::by_name!(MapField, "map axis field", MapField::parse, field_names());
 
-/// An axis of the map as a caller gives it: a field, and its range (`MIN`, `MAX`, `N` cells) or
-/// `None` for the default one (see [`axis`]). Its text form, the command line's, is `FIELD` or
+/// An axis of the map as a caller gives it: a field, and its range (`MIN`, `MAX`, `N` cells; N
+/// ≥ 2, both ends in the field's accepted range) or `None` for the default one: the problem's
+/// terrain distribution mean ± 3 SD clipped to the accepted range (for `weight_kn`, 0.5 to 1.5
+/// times the design's weight), 41 cells. Its text form, the command line's, is `FIELD` or
 /// `FIELD=MIN:MAX:N` ([`AxisSpec::parse`], and `Display`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AxisSpec {

@@ -241,7 +241,7 @@ impl PyProblem {
 
     /// The problem file as a dict (its JSON as read, without defaults filled in).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let text = serde_json::to_string(&self.inner.raw).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let text = self.inner.to_value().to_string();
         loads(py, &text)
     }
 
@@ -580,10 +580,59 @@ fn calibrate<'py>(py: Python<'py>, problem: &PyProblem, progress: bool) -> PyRes
     to_python(py, &run.map_err(|e| to_py(&e))?)
 }
 
+/// The go/no-go map ([`trackopt::map`]): the dict `trackopt map --format json` prints. `x` and
+/// `y` are `FIELD` or `FIELD=MIN:MAX:N`; `units` a GeoJSON or CSV file of terrain units; `design`
+/// the design mapped (None: the problem's; else as `evaluate`'s `design`, whose result's slip is
+/// used). The GIL is released while it runs; Ctrl-C raises `KeyboardInterrupt`.
+#[pyfunction]
+#[pyo3(signature = (problem, x=None, y=None, units=None, design=None, samples=None, seed=None, confidence=None,
+                    unit_field=None, crs=None, progress=false))]
+#[allow(clippy::too_many_arguments)]
+fn go_map<'py>(
+    py: Python<'py>,
+    problem: &PyProblem,
+    x: Option<String>,
+    y: Option<String>,
+    units: Option<PathBuf>,
+    design: Option<&Bound<'py, PyAny>>,
+    samples: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    confidence: Option<f64>,
+    unit_field: Option<String>,
+    crs: Option<String>,
+    progress: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let p = &problem.inner;
+    let axis = |name: &str, text: &Option<String>| {
+        text.as_deref().map(|t| trackopt::AxisSpec::parse(name, t)).transpose().map_err(|e| to_py(&e))
+    };
+    let designs = match design_arg(design)? {
+        None => Vec::new(),
+        Some(d) => vec![trackopt::MapDesign {
+            label: d.file.display().to_string(),
+            slip: d.slip.unwrap_or(p.operating.slip),
+            design: d.design,
+        }],
+    };
+    let opts = trackopt::MapOptions {
+        designs,
+        x: axis("x", &x)?,
+        y: axis("y", &y)?,
+        units,
+        unit_field,
+        crs,
+        samples: whole_arg("samples", samples, usize::MAX as u64)?.map(|s| s as usize),
+        seed: whole_arg("seed", seed, u64::MAX)?,
+        confidence,
+    };
+    let run = run_controlled(py, progress, |c| trackopt::map(p, &opts, c))?;
+    to_python(py, &run.map_err(|e| to_py(&e))?)
+}
+
 /// The model against the problem's field data: the dict `trackopt validate --format json` prints.
 #[pyfunction]
 fn validate<'py>(py: Python<'py>, problem: &PyProblem) -> PyResult<Bound<'py, PyAny>> {
-    let v = trackopt::validation(&problem.inner).map_err(|e| to_py(&e))?;
+    let v = trackopt::validate(&problem.inner).map_err(|e| to_py(&e))?;
     to_python(py, &v)
 }
 
@@ -1018,6 +1067,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(go_map, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(metrics, m)?)?;

@@ -36,6 +36,7 @@ __all__ = [
     "design_fields",
     "evaluate",
     "evaluate_many",
+    "go_map",
     "init",
     "problems",
     "ManyResult",
@@ -526,6 +527,47 @@ def calibrate(problem: ProblemLike, progress: bool = False) -> dict:
 
 def validate(problem: ProblemLike) -> dict:
     return _native.validate(_problem(problem))
+
+
+def go_map(
+    problem: ProblemLike,
+    x: Optional[str] = None,
+    y: Optional[str] = None,
+    *,
+    units: Union[None, str, "os.PathLike[str]"] = None,
+    design: Any = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    confidence: Optional[float] = None,
+    unit_field: Optional[str] = None,
+    crs: Optional[str] = None,
+    progress: bool = False,
+) -> dict:
+    """The go/no-go map of ``trackopt map``: the dict its ``--format json`` prints.
+
+    ``x`` and ``y`` are the grid's axes, ``"FIELD"`` (its default range) or
+    ``"FIELD=MIN:MAX:N"`` (default ``mat_stiffness_kn_m3`` against ``peat_stiffness_kn_m3``);
+    ``units`` a GeoJSON or CSV file of terrain units, each then given P(GO) on ``samples``
+    seeded draws; ``design`` the design mapped (None: the problem's; a path, a dict or a
+    ``solve`` result's file, as for :func:`evaluate`). A bad argument raises ``ProblemError``
+    naming it (``x``, ``samples``, ...)::
+
+        m = trackopt.go_map("problems/sepang-table6.json", "weight_kn=10:30:5", "cohesion_kpa=0.5:3:4")
+        go = [c for c in m["cells"] if c["go"]]
+    """
+    return _native.go_map(
+        _problem(problem),
+        x,
+        y,
+        None if units is None else os.fspath(units),
+        design,
+        samples,
+        seed,
+        confidence,
+        unit_field,
+        crs,
+        progress,
+    )
 
 
 def problems() -> List[str]:

@@ -15,7 +15,7 @@ from ._native import (
     presets as presets,
     schema as schema,
 )
-from .results import Calibration, Evaluation, Sensitivity, SolveResult, Sweep, Validation
+from .results import Calibration, Evaluation, MapResult, Sensitivity, SolveResult, Sweep, Validation
 
 __version__: str
 __all__: List[str]
@@ -90,5 +90,19 @@ def sweep(
 ) -> Sweep: ...
 def calibrate(problem: ProblemLike, progress: bool = False) -> Calibration: ...
 def validate(problem: ProblemLike) -> Validation: ...
+def go_map(
+    problem: ProblemLike,
+    x: Optional[str] = None,
+    y: Optional[str] = None,
+    *,
+    units: Union[None, str, "os.PathLike[str]"] = None,
+    design: DesignArg = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    confidence: Optional[float] = None,
+    unit_field: Optional[str] = None,
+    crs: Optional[str] = None,
+    progress: bool = False,
+) -> MapResult: ...
 def _problem(problem: ProblemLike) -> Problem: ...
 def _refuse(message: str, field: Optional[str]) -> ProblemError: ...

@@ -26,6 +26,7 @@ __all__ = [
     "CellMetrics",
     "Certificate",
     "ChanceCertificate",
+    "CheckNumbers",
     "Compared",
     "Conflict",
     "ConstraintReport",
@@ -59,15 +60,17 @@ __all__ = [
     "MapResult",
     "Method",
     "Metric",
-    "MetricOut",
-    "MetricsOut",
+    "MetricEntry",
+    "Metrics",
     "MorrisRow",
     "NextUnit",
     "OatCell",
     "OatRow",
     "Outcome",
+    "PaperCheck",
     "Peak",
     "Performance",
+    "PlaceMetricEntry",
     "PlaceResult",
     "Point",
     "PointValue",
@@ -78,6 +81,8 @@ __all__ = [
     "Reach",
     "Reading",
     "ReliabilityRow",
+    "Reproduction",
+    "ReproductionSection",
     "Requirement",
     "RequirementAreaShare",
     "RequirementExpected",
@@ -313,6 +318,18 @@ class ChanceCertificate(TypedDict):
     lower_bound: float
     meets_target: bool
     target: float
+
+
+class CheckNumbers(TypedDict):
+    """The numbers of a check that compares one number: the paper's, trackopt's, their difference
+    (trackopt − paper), the tolerance (the paper's own rounding, or the stated one) and whether
+    the difference is within it."""
+
+    difference: float
+    paper: float
+    reproduced: bool
+    tolerance: float
+    trackopt: float
 
 
 class _ComparedOptional(TypedDict, total=False):
@@ -702,8 +719,8 @@ class MapResult(_MapResultOptional):
     y: Axis
 
 
-class MetricOut(TypedDict):
-    """MetricOut"""
+class MetricEntry(TypedDict):
+    """A metric of the model (`model::METRICS`): a quantity of one evaluation."""
 
     description: str
     equation: str
@@ -711,11 +728,17 @@ class MetricOut(TypedDict):
     unit: str
 
 
-class MetricsOut(TypedDict):
-    """`trackopt metrics --format json`: `schema_version` and the list."""
+class _MetricsOptional(TypedDict, total=False):
+    """The keys of :class:`Metrics` a result may leave out."""
 
-    metrics: List[MetricOut]
+    place_metrics: List[PlaceMetricEntry]
     schema_version: SchemaVersion
+
+
+class Metrics(_MetricsOptional):
+    """Every metric a problem can name."""
+
+    metrics: List[MetricEntry]
 
 
 class MorrisRow(TypedDict):
@@ -802,6 +825,24 @@ class Outcome(_OutcomeOptional):
     verify_seed: int
 
 
+class _PaperCheckOptional(TypedDict, total=False):
+    """The keys of :class:`PaperCheck` a result may leave out."""
+
+    numbers: Optional[CheckNumbers]
+
+
+class PaperCheck(_PaperCheckOptional):
+    """One paper number or statement checked: the quantity, the paper's value and trackopt's as
+    printed (to the paper's significant figures), and the verdict (`reproduced`, or
+    `**not reproduced**:` and why). A check of one number also has its [`CheckNumbers`]; a
+    statement (a range, a claim) has its verdict in words only."""
+
+    paper: str
+    quantity: str
+    trackopt: str
+    verdict: str
+
+
 class Peak(TypedDict):
     """The slip of the largest efficiency on the grid and refined between its ends."""
 
@@ -875,6 +916,14 @@ class Performance(_PerformanceOptional):
     trim_angle_deg: float
     turning_resistance_knm: float
     wheel_spacing_to_pitch: float
+
+
+class PlaceMetricEntry(TypedDict):
+    """A metric of a place: a problem may name it only with a `place` section (docs/MODEL.md §5).
+    Each is a fraction or a probability."""
+
+    description: str
+    name: str
 
 
 class _PlaceResultOptional(TypedDict, total=False):
@@ -1051,6 +1100,28 @@ class ReliabilityRow(_ReliabilityRowOptional):
     chosen_se: float
     constraint: str
     terrain_independent: bool
+
+
+class _ReproductionOptional(TypedDict, total=False):
+    """The keys of :class:`Reproduction` a result may leave out."""
+
+    schema_version: SchemaVersion
+
+
+class Reproduction(_ReproductionOptional):
+    """Every paper number docs/MODEL.md lists, checked (`trackopt reproduce --format json`). Terrain
+    `sepang-undrained-design`, model `default`, design Table 6 (e = +0.20 m) unless a check says
+    otherwise."""
+
+    sections: List[ReproductionSection]
+
+
+class ReproductionSection(TypedDict):
+    """A section of the reproduction: its title, what it checks, and its checks."""
+
+    checks: List[PaperCheck]
+    intro: str
+    title: str
 
 
 class RequirementAreaShare(TypedDict):

@@ -91,6 +91,79 @@ pub fn write_bundled(dir: &Path, overwrite: bool) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
+/// The files `reproduce` and `figures` read, relative to a checkout's root: a folder that holds
+/// them all can stand in for the embedded copies ([`Root::resolve`]).
+const CHECKOUT_FILES: [&str; 7] = [
+    "problems/sepang-table6.json",
+    "problems/sepang-max-te.json",
+    "problems/kubota-rc20p.json",
+    "problems/sepang-robust.json",
+    "data/kubota_rc20p.csv",
+    "problems/sepang-plantation-payload.json",
+    "data/sepang-plantation.geojson",
+];
+
+/// A checkout's root to read the bundled problems from: a folder given, the current folder when
+/// it is a checkout, or the embedded copies written to a temporary folder, removed on drop.
+#[derive(Debug)]
+pub(crate) struct Root {
+    path: PathBuf,
+    temporary: bool,
+}
+
+impl Root {
+    pub(crate) fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Whether the embedded copies are used.
+    #[cfg(test)]
+    fn is_embedded(&self) -> bool {
+        self.temporary
+    }
+
+    /// `root` when given (it must hold the files `reproduce` and `figures` read; else an
+    /// [`Error::Parameter`] naming `root`), else the current folder when it holds them, else the
+    /// embedded copies.
+    pub(crate) fn resolve(root: Option<&Path>) -> Result<Root> {
+        let holds_all = |dir: &Path| CHECKOUT_FILES.iter().all(|f| dir.join(f).is_file());
+        match root {
+            Some(dir) if holds_all(dir) => Ok(Root { path: dir.to_path_buf(), temporary: false }),
+            Some(dir) => {
+                let missing: Vec<&str> = CHECKOUT_FILES.iter().copied().filter(|f| !dir.join(f).is_file()).collect();
+                Err(Error::parameter(
+                    "root",
+                    dir.display(),
+                    format!(
+                        "not a trackopt checkout (missing {}); give the folder that holds problems/ and data/, or \
+                         leave `root` out to use the copies built into trackopt",
+                        missing.join(", ")
+                    ),
+                ))
+            }
+            None if holds_all(Path::new(".")) => Ok(Root { path: PathBuf::from("."), temporary: false }),
+            None => Root::embedded(),
+        }
+    }
+
+    /// The embedded copies ([`write_bundled`]), written to a fresh temporary folder.
+    pub(crate) fn embedded() -> Result<Root> {
+        let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+        let path = std::env::temp_dir().join(format!("trackopt-bundled-{}-{nanos}", std::process::id()));
+        let root = Root { path, temporary: true };
+        write_bundled(&root.path, false)?;
+        Ok(root)
+    }
+}
+
+impl Drop for Root {
+    fn drop(&mut self) {
+        if self.temporary {
+            let _ = std::fs::remove_dir_all(&self.path);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -111,6 +184,25 @@ mod tests {
         for (f, text) in FILES {
             assert_eq!(std::fs::read_to_string(here.join(f)).unwrap(), text, "{f}");
         }
+    }
+
+    #[test]
+    fn embedded_copies_match_the_checkout_and_are_removed() {
+        let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let r = Root::embedded().unwrap();
+        assert!(r.is_embedded());
+        for f in CHECKOUT_FILES {
+            assert_eq!(std::fs::read(r.path().join(f)).unwrap(), std::fs::read(here.join(f)).unwrap(), "{f}");
+        }
+        let p = r.path().to_path_buf();
+        drop(r);
+        assert!(!p.exists());
+        let e = Root::resolve(Some(Path::new("/no/such/dir"))).unwrap_err().to_string();
+        assert!(
+            e.starts_with("root = /no/such/dir: not a trackopt checkout") && e.contains("problems/sepang-table6.json"),
+            "{e}"
+        );
+        assert!(!Root::resolve(Some(here)).unwrap().is_embedded());
     }
 
     #[test]

@@ -47,4 +47,4 @@ pub fn problem_file_schema() -> serde_json::Value {
 }
 
 /// The model against the problem's field data (`trackopt validate`): the paper's Tables 2–5.
-pub use crate::validate::{validation, Validation};
+pub use crate::validate::{validation as validate, Validation};

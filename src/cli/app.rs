@@ -306,6 +306,8 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         html: Option<PathBuf>,
         #[command(flatten)]
+        format: FormatFlag,
+        #[command(flatten)]
         wide: WideFlag,
     },
     /// Fit terrain (and unknown vehicle) parameters to field measurements, with leave-one-out
@@ -588,9 +590,10 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
             )?)
         }
         Command::Figures { root, out } => ok(commands::plot::figures_command(root.as_deref(), out.as_deref())?),
-        Command::Reproduce { root, html, wide } => {
-            let root = commands::bundled::Root::resolve(root.as_deref())?;
+        Command::Reproduce { root, html, format, wide } => {
+            let root = crate::api::bundled::Root::resolve(root.as_deref())?;
             let opts = commands::reproduce::ReproduceOptions {
+                format: format.get(),
                 text: wide.text(crate::report::TextOptions::every_section()),
                 html,
             };
@@ -612,7 +615,7 @@ fn run(cli: Cli) -> Result<Outcome, Error> {
 
 /// The parameters of the library's calls that the commands set from a flag of the same name.
 const FLAG_PARAMETERS: &[&str] =
-    &["from", "to", "step", "slip", "samples", "confidence", "crs", "unit_field", "units", "x", "y"];
+    &["from", "to", "step", "slip", "samples", "confidence", "crs", "unit_field", "units", "x", "y", "root"];
 
 /// The error with the library's parameter names as the flags that set them (`from` → `--from`,
 /// `unit_field` → `--unit-field`); a word in backticks that is not one of them (a GeoJSON

@@ -1,33 +1,11 @@
 //! `trackopt metrics`: every metric a problem can constrain or optimise, with its unit, equation
 //! and description (the table of [`crate::model::METRICS`]).
 
-use serde::Serialize;
-
 use super::{to_json, Format};
+use crate::api::{MetricEntry, Metrics};
 use crate::error::{Error, Result};
 use crate::model::{metric, unknown_metric_message, MetricInfo, METRICS};
 use crate::report::{Doc, Table, TextOptions};
-
-#[derive(Serialize, schemars::JsonSchema)]
-struct MetricOut {
-    name: &'static str,
-    unit: &'static str,
-    equation: &'static str,
-    description: &'static str,
-}
-
-/// `trackopt metrics --format json`: `schema_version` and the list.
-#[derive(Serialize, schemars::JsonSchema)]
-pub struct MetricsOut {
-    schema_version: crate::version::SchemaVersion,
-    metrics: Vec<MetricOut>,
-}
-
-impl From<&MetricInfo> for MetricOut {
-    fn from(m: &MetricInfo) -> MetricOut {
-        MetricOut { name: m.name, unit: m.unit, equation: m.equation, description: m.description }
-    }
-}
 
 /// Runs `metrics`: every metric, or only `name` (an unknown name is an argument error that
 /// suggests the nearest metric, then lists them all).
@@ -37,9 +15,14 @@ pub fn run(name: Option<&str>, format: Format) -> Result<String> {
         Some(n) => vec![metric(n).ok_or_else(|| Error::Argument(unknown_metric_message(n)))?],
     };
     Ok(match format {
-        Format::Json => to_json(&MetricsOut {
-            schema_version: crate::version::SchemaVersion::CURRENT,
-            metrics: chosen.iter().map(|m| MetricOut::from(*m)).collect(),
+        // Every metric ([`crate::api::metrics`]), or the one named (and no place metric).
+        Format::Json => to_json(&match name {
+            None => crate::api::metrics(),
+            Some(_) => Metrics {
+                metrics: chosen.iter().map(|m| MetricEntry::from(*m)).collect(),
+                place_metrics: Vec::new(),
+                ..crate::api::metrics()
+            },
         }),
         Format::Csv => return Err(Error::Argument("metrics has no CSV output; use --format text or json".into())),
         Format::Text => {
@@ -87,6 +70,9 @@ mod tests {
             assert_eq!(r["equation"], m.equation);
             assert_eq!(r["description"], m.description);
         }
+        let place = json["place_metrics"].as_array().unwrap();
+        assert_eq!(place.len(), crate::problem::PLACE_METRICS.len());
+        assert!(place.iter().all(|p| text.contains(&format!("`{}`", p["name"].as_str().unwrap()))), "{text}");
         let one = run(Some("drawbar_pull_kn"), Format::Json).unwrap();
         assert_eq!(serde_json::from_str::<serde_json::Value>(&one).unwrap()["metrics"][0]["unit"], "kN");
     }

@@ -1,7 +1,6 @@
 //! The commands, as library functions that return their output. `main.rs` only parses the
 //! command line, calls these and prints.
 
-pub mod bundled;
 pub mod calibrate;
 pub mod eval;
 pub mod map;

@@ -324,11 +324,11 @@ pub const FIGURE_SET: [FigureSpec; 11] = [
 
 /// `trackopt figures`: draws [`FIGURE_SET`] from the problems under `root` into `out`.
 /// `trackopt figures [--root DIR] [--out DIR]`: [`figures`] from the bundled files (`--root`, the
-/// current folder or the embedded copies: [`super::bundled::Root::resolve`]) into `out`, by
+/// current folder or the embedded copies: `Root::resolve`) into `out`, by
 /// default `results/figures` under `--root` (or under the current folder without it).
 pub fn figures_command(root: Option<&Path>, out: Option<&Path>) -> Result<String> {
     let out = out.map_or_else(|| root.unwrap_or(Path::new("")).join("results/figures"), Path::to_path_buf);
-    let root = super::bundled::Root::resolve(root)?;
+    let root = crate::api::bundled::Root::resolve(root)?;
     Ok(figures(root.path(), &out)?.0)
 }
 

@@ -18,7 +18,7 @@ pub fn schema() -> String {
 
 /// What `trackopt schema KIND` describes: the problem file (the default), or the JSON one
 /// command writes. Each output carries `schema_version` ([`crate::version`]).
-pub const KINDS: [(&str, &str); 11] = [
+pub const KINDS: [(&str, &str); 12] = [
     ("problem", "a problem file (the input of every command)"),
     ("result", "`solve --format json` and `solve --out DIR`'s result.json"),
     ("eval", "`eval --format json`"),
@@ -30,6 +30,7 @@ pub const KINDS: [(&str, &str); 11] = [
     ("map-raster", "`map --raster … --format json`"),
     ("coverage", "`plot coverage --out FILE.json` (the coverage front)"),
     ("metrics", "`metrics --format json`"),
+    ("reproduce", "`reproduce --format json`"),
 ];
 
 /// The JSON Schema (draft 2020-12) of `kind` ([`KINDS`]); an unknown kind is an argument error
@@ -47,7 +48,8 @@ pub fn schema_of(kind: &str) -> Result<String> {
         "map" => schema_for!(crate::map::MapResult),
         "map-raster" => schema_for!(super::map_raster::RasterResult),
         "coverage" => schema_for!(crate::place::CoverageFront),
-        "metrics" => schema_for!(super::metrics::MetricsOut),
+        "metrics" => schema_for!(crate::api::Metrics),
+        "reproduce" => schema_for!(crate::reproduce::Reproduction),
         other => {
             let names: Vec<&str> = KINDS.iter().map(|(k, _)| *k).collect();
             return Err(Error::Argument(format!(

@@ -35,8 +35,12 @@ pub struct Problem {
     pub preset: Option<Preset>,
     pub design: Design,
     pub operating: Operating,
-    /// The raw file, for the sections other commands read (solver, sensitivity, …).
+    /// The raw file, for the sections other commands read (solver, sensitivity, …). Its type is
+    /// the crate's own: a user reads it as JSON ([`Problem::to_value`]).
+    #[cfg(feature = "internal")]
     pub raw: ProblemFile,
+    #[cfg(not(feature = "internal"))]
+    pub(crate) raw: ProblemFile,
 }
 
 /// How a problem read from standard input is named; its folder is the current one.
@@ -77,6 +81,12 @@ impl Problem {
     pub fn from_value(value: &serde_json::Value) -> Result<Problem> {
         let text = serde_json::to_string_pretty(value).expect("a JSON value serialises");
         Problem::from_json(&text, Path::new(VALUE_NAME))
+    }
+
+    /// The problem file as read, as a JSON value: the sections as given, no default filled in
+    /// (the inverse of [`Problem::from_value`] for a problem read from a value).
+    pub fn to_value(&self) -> serde_json::Value {
+        serde_json::to_value(&self.raw).expect("a problem file serialises")
     }
 
     /// Reads and checks a problem file.

@@ -131,6 +131,7 @@ const LAYERS: &[&str] = &[
     "mapping",
     "sensitivity",
     "validate",
+    "reproduce",
     "calibrate",
     "report",
     "plot",

@@ -186,7 +186,10 @@ fn bad_input_exits_2_naming_the_flag_row_or_column() {
             vec!["--x", "mat_stiffness_kn_m3=0:60:1001", "--y", "peat_stiffness_kn_m3=60:400:1000"],
             "1001000 cells is above the largest map of 1000000 cells",
         ),
-        (vec!["--x", "mat_stiffness_kn_m3=-5:60:5"], "--x `mat_stiffness_kn_m3=-5:60:5`: MIN mat_stiffness_kn_m3 = -5 is outside the allowed range"),
+        (
+            vec!["--x", "mat_stiffness_kn_m3=-5:60:5"],
+            "--x `mat_stiffness_kn_m3=-5:60:5`: MIN mat_stiffness_kn_m3 = -5 is outside the allowed range",
+        ),
         (vec!["--units", &no_unit], "column unit: missing column `unit`"),
         (
             vec!["--units", &neg_sd],

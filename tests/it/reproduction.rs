@@ -7,7 +7,7 @@ fn committed_reproduction_report_is_current() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let opts = trackopt::commands::reproduce::ReproduceOptions {
         text: trackopt::report::TextOptions { width: None, ..trackopt::report::TextOptions::every_section() },
-        html: None,
+        ..Default::default()
     };
     let fresh = trackopt::commands::reproduce::run(root, &opts).unwrap();
     let committed = std::fs::read_to_string(root.join("results/reproduction.md")).unwrap();
@@ -15,6 +15,30 @@ fn committed_reproduction_report_is_current() {
         fresh == committed,
         "results/reproduction.md is stale: regenerate with `cargo run --release -- reproduce --wide > results/reproduction.md`"
     );
+}
+
+#[test]
+fn the_library_reproduction_is_the_report_and_the_json() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let here = trackopt::reproduce(Some(root)).unwrap();
+    // The copies built into trackopt give the same numbers as the checkout.
+    assert_eq!(trackopt::reproduce(None).unwrap(), here);
+    let checks: Vec<_> = here.checks().collect();
+    assert!(checks.len() > 40, "{}", checks.len());
+    let committed = std::fs::read_to_string(root.join("results/reproduction.md")).unwrap();
+    for c in &checks {
+        if let Some(n) = &c.numbers {
+            assert_eq!(n.reproduced, (n.trackopt - n.paper).abs() <= n.tolerance, "{}", c.quantity);
+            assert_eq!(n.reproduced, c.verdict == "reproduced", "{}: {}", c.quantity, c.verdict);
+        }
+        assert!(committed.contains(&c.quantity), "{} is a row of the report", c.quantity);
+    }
+    // Both verdicts occur: the model does not reproduce every paper number (results/reproduction.md).
+    assert!(checks.iter().any(|c| c.numbers.as_ref().is_some_and(|n| !n.reproduced)));
+    // A folder that is not a checkout is refused, naming the parameter and what it lacks.
+    let e = trackopt::reproduce(Some(Path::new("/nonexistent"))).unwrap_err();
+    assert!(matches!(&e, trackopt::Error::Parameter { parameter, .. } if parameter == "root"), "{e}");
+    assert!(e.to_string().contains("missing problems/sepang-table6.json"), "{e}");
 }
 
 #[test]

@@ -39,13 +39,6 @@ fn assert_valid(v: &jsonschema::Validator, instance: &Value, what: &str) {
     assert!(errors.is_empty(), "{what} does not validate against its schema:\n{}", errors.join("\n"));
 }
 
-/// A result reads back into its Rust type.
-#[track_caller]
-fn read_back<T: serde::de::DeserializeOwned>(value: &Value, what: &str) -> T {
-    let text = serde_json::to_string(value).unwrap();
-    trackopt::api::parse_result(&text, Path::new(what)).unwrap_or_else(|e| panic!("{what}: {e}"))
-}
-
 /// A result read back into its Rust type writes the same JSON.
 #[track_caller]
 fn assert_reads_back<T: serde::de::DeserializeOwned + serde::Serialize>(value: &Value, what: &str) {
@@ -91,14 +84,15 @@ fn every_committed_result_validates_against_its_schema() {
         let value: Value = serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
         assert_valid(&validator(kind, cwd.path()), &value, &f.display().to_string());
         let name = f.display().to_string();
-        // Read back, not compared: results written before versioning have no `schema_version`.
-        // A sensitivity.json of then holds its design in the model's full form of then (both
-        // sprocket fields when the teeth are given), which the design block refuses: it is only
-        // validated (the fresh one below reads back).
+        // Every committed result carries the version and reads back into its type unchanged.
+        if kind != "problem" {
+            assert_eq!(value["schema_version"], trackopt::SCHEMA_VERSION, "{name}");
+        }
         match kind {
-            "result" => drop(read_back::<trackopt::api::SolveResult>(&value, &name)),
-            "calibrate" => drop(read_back::<trackopt::Calibration>(&value, &name)),
-            "coverage" => drop(read_back::<trackopt::CoverageFront>(&value, &name)),
+            "result" => assert_reads_back::<trackopt::api::SolveResult>(&value, &name),
+            "sensitivity" => assert_reads_back::<trackopt::Sensitivity>(&value, &name),
+            "calibrate" => assert_reads_back::<trackopt::Calibration>(&value, &name),
+            "coverage" => assert_reads_back::<trackopt::CoverageFront>(&value, &name),
             _ => {}
         }
         *checked.entry(kind).or_default() += 1;
@@ -125,6 +119,7 @@ fn fresh_outputs_carry_the_version_validate_and_read_back() {
         ("validate", vec!["validate", &kubota, "--format", "json"]),
         ("sensitivity", vec!["sensitivity", &max_te, "--samples", "64", "--format", "json"]),
         ("metrics", vec!["metrics", "--format", "json"]),
+        ("reproduce", vec!["reproduce", "--format", "json"]),
         (
             "map",
             vec![
@@ -154,6 +149,7 @@ fn fresh_outputs_carry_the_version_validate_and_read_back() {
             "validate" => assert_reads_back::<trackopt::Validation>(&v, kind),
             "map" => assert_reads_back::<trackopt::MapResult>(&v, kind),
             "sensitivity" => assert_reads_back::<trackopt::Sensitivity>(&v, kind),
+            "reproduce" => assert_reads_back::<trackopt::Reproduction>(&v, kind),
             _ => {}
         }
     }
