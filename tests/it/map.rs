@@ -348,3 +348,73 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn the_library_map_is_the_commands_json_and_names_its_own_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = Problem::from_path(repo("problems/sepang-table6.json")).unwrap();
+    let units = repo("data/sepang-plantation.geojson");
+    let opts = trackopt::MapOptions {
+        x: Some(trackopt::AxisSpec::parse("x", "weight_kn=12:30:4").unwrap()),
+        y: Some(trackopt::AxisSpec::parse("y", "cohesion_kpa=0.5:3:3").unwrap()),
+        units: Some(units.clone()),
+        samples: Some(128),
+        seed: Some(5),
+        ..Default::default()
+    };
+    let m = trackopt::map(&problem, &opts, &trackopt::Quiet).unwrap();
+    let o = run(
+        &[
+            "map",
+            &s(&repo("problems/sepang-table6.json")),
+            "--x",
+            "weight_kn=12:30:4",
+            "--y",
+            "cohesion_kpa=0.5:3:3",
+            "--units",
+            &s(&units),
+            "--samples",
+            "128",
+            "--seed",
+            "5",
+            "--format",
+            "json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(serde_json::to_value(&m).unwrap(), cli);
+    assert_eq!((m.first.cells.len(), m.first.units.len()), (12, 16));
+    // Refusals name the option of the call, never a flag.
+    let t6 = Design::table6();
+    let bad_slip = trackopt::MapDesign { label: "mine".into(), slip: 1.5, design: t6 };
+    let cases: Vec<(trackopt::MapOptions, &str, &str)> = vec![
+        (trackopt::MapOptions { samples: Some(0), ..Default::default() }, "samples", "samples = 0: is outside"),
+        (
+            trackopt::MapOptions {
+                x: Some(trackopt::AxisSpec::parse("x", "cohesion_kpa=3:1:4").unwrap()),
+                ..Default::default()
+            },
+            "x",
+            "x = `cohesion_kpa=3:1:4`: MIN = 3 must be below MAX = 1",
+        ),
+        (
+            trackopt::MapOptions { designs: vec![bad_slip], ..Default::default() },
+            "designs[0].slip",
+            "designs[0].slip = 1.5",
+        ),
+        (
+            trackopt::MapOptions { crs: Some("EPSG:4326".into()), ..Default::default() },
+            "crs",
+            "crs = `EPSG:4326`: describes a `units` file",
+        ),
+        (trackopt::MapOptions { confidence: Some(0.0), ..Default::default() }, "confidence", "confidence = 0:"),
+    ];
+    for (opts, parameter, needle) in cases {
+        let e = trackopt::map(&problem, &opts, &trackopt::Quiet).unwrap_err();
+        assert!(matches!(&e, trackopt::Error::Parameter { parameter: p, .. } if p == parameter), "{e:?}");
+        assert!(e.to_string().starts_with(needle) && !e.to_string().contains("--"), "{e}");
+        assert_eq!(e.exit_code(), 2);
+    }
+}
