@@ -150,6 +150,7 @@ fn fresh_outputs_carry_the_version_validate_and_read_back() {
             "map" => assert_reads_back::<trackopt::MapResult>(&v, kind),
             "sensitivity" => assert_reads_back::<trackopt::Sensitivity>(&v, kind),
             "reproduce" => assert_reads_back::<trackopt::Reproduction>(&v, kind),
+            "metrics" => assert_reads_back::<trackopt::Metrics>(&v, kind),
             _ => {}
         }
     }
