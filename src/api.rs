@@ -36,7 +36,9 @@ use crate::opt::spec::{problem_limits, Objective, OptSpec, Sense};
 use crate::opt::warnings::{design_warnings, integers_at_bound, warnings, IntegerAtBound};
 use crate::problem::{DesignSpec, Problem};
 use crate::progress::Progress;
-use crate::sensitivity::{analyse_with_progress, local_at_optimum, DesignChoice, LocalRow, Sensitivity, Settings};
+use crate::sensitivity::{
+    analyse_with_progress, local_at_optimum, tornado_at_optimum, DesignChoice, LocalRow, Sensitivity, Settings, Tornado,
+};
 use crate::sweep::{peak_efficiency, peak_index, slip_grid, sweep as sweep_model};
 use crate::tol::within_limits;
 
@@ -155,13 +157,14 @@ impl SolveOptions {
 }
 
 /// The constrained optimum of a problem, with the problem file's own design evaluated beside it
-/// and the local sensitivity at the optimum. Its JSON is `trackopt solve --format json`.
+/// and the local sensitivity and the tornado at the optimum. Its JSON is `trackopt solve --format json`.
 #[derive(Clone, Debug)]
 pub struct Solution {
     spec: OptSpec,
     optimum: Optimum,
     given: Given,
     local: Vec<LocalRow>,
+    tornado: Option<Tornado>,
     reachable: Vec<Reach>,
     rounded: Option<Rounded>,
     build: Option<crate::opt::build::Build>,
@@ -260,6 +263,13 @@ impl Solution {
     #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
     pub fn local_sensitivity(&self) -> &[LocalRow] {
         &self.local
+    }
+    /// The tornado at the optimum: the objective with each free variable (integers held) and
+    /// each terrain field moved ±10 % alone (`sensitivity.tornado` in the JSON, `tornado.svg`);
+    /// `None` for a design-field objective, which no terrain moves.
+    #[cfg_attr(not(feature = "internal"), visibility::make(pub(crate)))]
+    pub fn tornado(&self) -> Option<&Tornado> {
+        self.tornado.as_ref()
     }
     /// For an infeasible problem: each limit the least-violation design breaks, with the best
     /// value any design reaches under the other limits.
@@ -372,6 +382,7 @@ pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) ->
         let wall = started.elapsed();
         let given = given(&spec);
         let local = local_at_optimum(&spec, &optimum);
+        let tornado = tornado_at_optimum(&spec, &optimum);
         // The limits' best values are each a solve of their own: not after the time limit.
         let reachable = if optimum.status == Status::Infeasible && !stop.stopped() {
             reachable(&spec, &optimum)
@@ -389,7 +400,7 @@ pub fn solve(problem: &Problem, opts: &SolveOptions, progress: &dyn Progress) ->
             Status::Infeasible => None,
             _ => Some(crate::opt::build::build(&spec, &optimum, rounded.as_ref())?),
         };
-        Ok(Solution { spec, optimum, given, local, reachable, rounded, build, wall, place: None })
+        Ok(Solution { spec, optimum, given, local, tornado, reachable, rounded, build, wall, place: None })
     })
 }
 
@@ -412,11 +423,13 @@ fn solve_place(mut place: crate::place::PlaceProblem, progress: &dyn Progress) -
         spec.problem = place.problem.clone();
         let given = given(&spec);
         let local = local_at_optimum(&spec, &solved.optimum);
+        let tornado = tornado_at_optimum(&spec, &solved.optimum);
         Ok(Solution {
             spec,
             optimum: solved.optimum,
             given,
             local,
+            tornado,
             reachable: Vec::new(),
             rounded: None,
             build: None,
@@ -451,13 +464,18 @@ pub struct GivenDesign {
     pub error: Option<String>,
 }
 
-/// The local sensitivity at the optimum (`sensitivity` in the JSON).
+/// The local sensitivity and the tornado at the optimum (`sensitivity` in the JSON).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct LocalSensitivity {
     /// The metrics differentiated: the objective first, then each constrained metric.
     #[serde(deserialize_with = "crate::version::de::vec_static_str")]
     pub metrics: Vec<crate::version::Name>,
     pub local: Vec<LocalRow>,
+    /// The objective with each free variable (integers held) and each terrain field moved ±10 %
+    /// alone: the numbers `tornado.svg` draws. Absent for a design-field objective (the
+    /// payload), which no terrain moves, and in results written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tornado: Option<Tornado>,
 }
 
 /// A limit the least-violation design of an infeasible problem breaks, and by how much.
@@ -614,7 +632,11 @@ impl Solution {
                 warnings: g.performance.as_ref().map_or(Vec::new(), |p| warnings(spec, p)),
                 error: g.performance.as_ref().err().cloned(),
             },
-            sensitivity: LocalSensitivity { metrics: sensitivity_metrics(spec), local: self.local.clone() },
+            sensitivity: LocalSensitivity {
+                metrics: sensitivity_metrics(spec),
+                local: self.local.clone(),
+                tornado: self.tornado.clone(),
+            },
             solver: sol.stats.clone(),
             reliability: sol.reliability.clone(),
             build: self.build.clone(),

@@ -1,7 +1,21 @@
-//! Slip curves: the model evaluated over a grid of slips, and the slip of peak efficiency.
+//! Slip curves: the model evaluated over a grid of slips, and the slip of peak efficiency; and
+//! the curves the figures draw ([`curves`]: slip, [`size`]: track width and length, [`diameters`]:
+//! idler and sprocket), computed here so that [`crate::plot`] only draws them.
+
+pub mod curves;
+pub mod diameters;
+pub mod size;
 
 use crate::error::Error;
 use crate::model::{evaluate_unchecked, Design, ModelError, Operating, Performance, Terrain, Variant};
+
+/// `n` evenly spaced values from `lo` to `hi` inclusive, rounded to 12 decimals.
+pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if n < 2 {
+        return vec![lo];
+    }
+    (0..n).map(|k| ((lo + (hi - lo) * k as f64 / (n - 1) as f64) * 1e12).round() / 1e12).collect()
+}
 
 /// Largest grid a sweep accepts.
 pub const MAX_POINTS: usize = 100_000;
@@ -142,6 +156,12 @@ impl SlipPoint {
 mod tests {
     use super::*;
     use crate::model::preset;
+
+    #[test]
+    fn linspace_ends() {
+        assert_eq!(linspace(0.2, 0.4, 3), vec![0.2, 0.3, 0.4]);
+        assert_eq!(linspace(1.0, 2.0, 1), vec![1.0]);
+    }
 
     #[test]
     fn grid_edges() {

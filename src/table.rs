@@ -285,6 +285,24 @@ fn wrap(line: &str, max: usize) -> String {
     out
 }
 
+/// Formats a number with at most `decimals` decimals and no trailing zeros ("0.2", "17", "−0.3").
+pub fn short(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    let s = if s == "-0" { "0".to_string() } else { s };
+    s.replace('-', "−")
+}
+
+/// A signed number: "+0.2", "0", "−0.3".
+pub fn signed(x: f64, decimals: usize) -> String {
+    let s = short(x, decimals);
+    if x > 0.0 && s != "0" {
+        format!("+{s}")
+    } else {
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -100,3 +100,21 @@ pub fn validation(problem: &Problem) -> Result<Validation> {
         resistance_trackopt_kn: perf[0].resistance_kn,
     })
 }
+
+/// The model's curve of a validation figure: the problem's design on a 0.01 slip grid over the
+/// measured slips (the measured slips alone when they span less than two grid steps).
+#[derive(Clone, Debug, Serialize)]
+pub struct ModelCurve {
+    /// The performance at each slip of the curve (`slip` is in each row).
+    pub rows: Vec<crate::model::Performance>,
+}
+
+/// The model's curve over the measured slips of `v`, a validation of `problem`.
+pub fn model_curve(problem: &Problem, v: &Validation) -> Result<ModelCurve> {
+    let (lo, hi) = v.rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r.slip), b.max(r.slip)));
+    let grid = crate::sweep::slip_grid(lo, hi, 0.01)?;
+    let slips = if grid.len() >= 3 { grid } else { v.rows.iter().map(|r| r.slip).collect() };
+    let rows = sweep(&problem.design, &problem.terrain, problem.variant, &slips)
+        .map_err(|e| Error::model(&problem.file, e))?;
+    Ok(ModelCurve { rows })
+}

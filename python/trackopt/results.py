@@ -104,6 +104,9 @@ __all__ = [
     "Terrain",
     "TerrainDist",
     "TerrainField",
+    "Tornado",
+    "TornadoEnd",
+    "TornadoRow",
     "Tradeoff",
     "TradeoffRow",
     "UnitOut",
@@ -603,8 +606,14 @@ class LocalRow(TypedDict):
     value: float
 
 
-class LocalSensitivity(TypedDict):
-    """The local sensitivity at the optimum (`sensitivity` in the JSON)."""
+class _LocalSensitivityOptional(TypedDict, total=False):
+    """The keys of :class:`LocalSensitivity` a result may leave out."""
+
+    tornado: Optional[Tornado]
+
+
+class LocalSensitivity(_LocalSensitivityOptional):
+    """The local sensitivity and the tornado at the optimum (`sensitivity` in the JSON)."""
 
     local: List[LocalRow]
     metrics: List[str]
@@ -1332,6 +1341,41 @@ class TerrainDist(TypedDict):
     parameter: TerrainField
     sd: float
     upper: float
+
+
+class Tornado(TypedDict):
+    """A one-at-a-time sensitivity of one metric at one design, ±10 % per input: what
+    `tornado.svg` draws."""
+
+    baseline: float
+    change: float
+    metric: Metric
+    rows: List[TornadoRow]
+
+
+class _TornadoEndOptional(TypedDict, total=False):
+    """The keys of :class:`TornadoEnd` a result may leave out."""
+
+    output: Optional[float]
+
+
+class TornadoEnd(_TornadoEndOptional):
+    """One end of a tornado bar: the input moved, and the metric there."""
+
+    change: float
+    input: float
+    outside_bounds: bool
+
+
+class TornadoRow(TypedDict):
+    """One input's bar of a tornado."""
+
+    effect: float
+    high: TornadoEnd
+    kind: str
+    low: TornadoEnd
+    parameter: str
+    value: float
 
 
 class Tradeoff(TypedDict):

@@ -355,6 +355,33 @@ impl Evaluator<'_> {
     }
 }
 
+/// The curves of a calibration's figure (`fit.svg`, [`crate::plot::calibration`]): the fitted
+/// and the starting model on a slip grid spanning the data.
+#[derive(Clone, Debug, Serialize)]
+pub struct FitCurves {
+    /// The slips of the grid: 201 from below the smallest measured slip (from half the top at
+    /// most) to 5 % above the largest.
+    pub grid: Vec<f64>,
+    /// The fitted model at each slip (`None` when the model refuses any of them).
+    pub fitted: Option<Vec<Performance>>,
+    /// The starting model (the problem's own terrain and variant) at each slip.
+    pub start: Option<Vec<Performance>>,
+}
+
+/// The fitted and the starting model of `c` on a slip grid spanning the data (from its smallest
+/// slip: below it, toward zero slip, η falls steeply negative where no data say anything).
+pub fn fit_curves(c: &Calibration) -> FitCurves {
+    let hi = c.points.iter().map(|p| p.slip).fold(0.0, f64::max);
+    let top = (hi * 1.05).clamp(0.02, 0.99);
+    let lo = c.points.iter().map(|p| p.slip).fold(top, f64::min).min(top / 2.0);
+    let n = 200;
+    let grid: Vec<f64> = (0..=n).map(|k| lo + (top - lo) * k as f64 / n as f64).collect();
+    let ev = Evaluator { design: c.design, terrain: c.terrain, variant: c.variant, parameters: &[] };
+    let fitted = ev.performance(&[], &grid);
+    let start = crate::sweep::sweep(&c.start_design, &c.start_terrain, c.start_variant(), &grid).ok();
+    FitCurves { grid, fitted, start }
+}
+
 /// The most data rows `calibrate` accepts: the multi-start fit itself is linear in the rows, but
 /// each of its model evaluations covers every row.
 pub const MAX_ROWS: usize = 20_000;

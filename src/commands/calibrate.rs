@@ -36,7 +36,7 @@ pub fn terrain_file(c: &Calibration) -> String {
 /// The contents of the files of `--out`, named as in [`OUTPUT_FILES`].
 /// `problem` is the calibrated problem, embedded in report.html (its paths rebased to `dir`).
 pub fn outputs(problem: &Problem, c: &Calibration, dir: &Path) -> Result<Vec<(&'static str, String)>> {
-    let svg = plot::svg(c)?;
+    let svg = plot::svg(c, &crate::calibrate::fit_curves(c))?;
     let json = to_json(c);
     let mut doc = report::doc(c);
     doc.section("Figures");

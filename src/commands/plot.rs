@@ -11,8 +11,12 @@ use crate::opt::given::given;
 use crate::opt::solve::Optimum;
 use crate::opt::spec::OptSpec;
 use crate::plot::png::ImageFormat;
-use crate::plot::{self, slip::Overlay, Drawing, Kind, PlotSummary};
+use crate::plot::{self, Drawing, Kind, PlotSummary};
 use crate::problem::Problem;
+use crate::sensitivity::{tornado_at_optimum, tornado_of_problem, Tornado};
+use crate::sweep::curves::{slip_curves, Overlay};
+use crate::sweep::diameters::wheel_scans;
+use crate::sweep::size::size_scan;
 use crate::sweep::slip_grid;
 
 /// Options of `plot`.
@@ -60,11 +64,11 @@ pub fn plot_controlled(
             };
             let (a, b, s) = SLIP_GRID;
             let slips = slip_grid(a, b, s)?;
-            plot::slip::plot(problem, &overlay, &slips)
+            slip_figure(problem, &overlay, &slips)
         }
-        Kind::Design => plot::design::plot(problem, opts.weights.as_deref().unwrap_or(&[])),
-        Kind::Idler => plot::idler::plot(problem),
-        Kind::Validation => plot::validation::plot(problem),
+        Kind::Design => plot::design::plot(problem, &size_scan(problem, opts.weights.as_deref().unwrap_or(&[]))?),
+        Kind::Idler => plot::idler::plot(problem, &wheel_scans(problem)),
+        Kind::Validation => validation_figure(problem, &crate::validate::validation(problem)?),
         // An optimisation problem is drawn at its optimum (solved here, then plotted), from the
         // sensitivity analysis's table and the solver's front; a plain problem at its own design.
         // A place's optimum is the place solve's; its front is `coverage`.
@@ -77,18 +81,19 @@ pub fn plot_controlled(
                 ));
             }
             let sol = crate::api::solve(problem, &Default::default(), control)?;
-            tornado_of_solution(sol.spec(), sol.optimum())
+            tornado_of(&sol)
         }
         Kind::Tornado | Kind::Tradeoff if problem.raw.objective.is_some() => {
             let spec = OptSpec::from_problem(problem.clone())?;
             let sol = crate::opt::optimise(&spec, &|| {})?;
             if kind == Kind::Tornado {
-                tornado_of_solution(&spec, &sol)
+                let t = tornado_at_optimum(&spec, &sol).ok_or_else(|| no_tornado(&spec))?;
+                draw_tornado(&spec, &sol, &t)
             } else {
                 tradeoff_of_solution(&spec, &sol)
             }
         }
-        Kind::Tornado => plot::tornado::plot(problem),
+        Kind::Tornado => plot::tornado::plot(problem, &tornado_of_problem(problem)?),
         Kind::Tradeoff => {
             let front = crate::opt::front::grid_front(problem)?;
             let perf = crate::model::evaluate(&problem.design, &problem.terrain, &problem.operating, problem.variant)
@@ -106,6 +111,16 @@ pub fn plot_controlled(
     }
 }
 
+/// The slip figure: the curves of `overlay` over `slips` ([`slip_curves`]), then drawn.
+fn slip_figure(problem: &Problem, overlay: &Overlay, slips: &[f64]) -> Result<Drawing> {
+    plot::slip::plot(problem, overlay, &slip_curves(problem, overlay, slips)?, slips)
+}
+
+/// The validation figure of `v`: the model's curve over its measured slips, then drawn.
+fn validation_figure(problem: &Problem, v: &crate::validate::Validation) -> Result<Drawing> {
+    plot::validation::plot_validation(problem, v, &crate::validate::model_curve(problem, v)?)
+}
+
 /// The trade-off figure of a solved optimisation problem: the footprint front is solved here
 /// ([`crate::opt::front`]), then drawn.
 pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Optimum) -> Result<Drawing> {
@@ -115,48 +130,35 @@ pub fn tradeoff_of_solution(spec: &OptSpec, sol: &Optimum) -> Result<Drawing> {
     plot::tradeoff::plot_front(spec, sol, &given(spec), &limits, &front)
 }
 
-/// Tornado of the objective at the optimum of a solved optimisation problem: the one-at-a-time
-/// table of [`mod@crate::sensitivity`] (free design variables and terrain, integers held) at ±10 %.
-pub fn tornado_of_solution(spec: &OptSpec, sol: &Optimum) -> Result<Drawing> {
+/// A design-field objective (the payload) has no tornado: no terrain moves it.
+fn no_tornado(spec: &OptSpec) -> Error {
+    Error::input(
+        &spec.problem.file,
+        "objective",
+        format!(
+            "the tornado shows the objective's sensitivity to the terrain and design; `{}` is a design variable \
+             itself, which no terrain moves",
+            spec.objective.quantity.name()
+        ),
+    )
+}
+
+/// Draws the tornado `t` at the optimum `sol` of `spec` (or at its least-violation design).
+fn draw_tornado(spec: &OptSpec, sol: &Optimum, t: &Tornado) -> Result<Drawing> {
     let at = if sol.status == crate::opt::solve::Status::Infeasible {
         "at the least-violation design"
     } else {
         "at the optimum"
     };
-    let Some(metric) = spec.objective.quantity.metric() else {
-        return Err(Error::input(
-            &spec.problem.file,
-            "objective",
-            format!(
-                "the tornado shows the objective's sensitivity to the terrain and design; `{}` is a design variable \
-                 itself, which no terrain moves",
-                spec.objective.quantity.name()
-            ),
-        ));
-    };
-    let rows = crate::sensitivity::oat_at_optimum(spec, sol);
-    tornado_from_rows(metric, &spec.problem.name, sol.objective, &rows, at)
+    plot::tornado::draw(t, &spec.problem.name, at)
 }
 
-/// Draws a tornado of metric 0 of a one-at-a-time table (η in %), `at` saying where.
-pub fn tornado_from_rows(
-    metric: &crate::model::MetricInfo,
-    name: &str,
-    baseline: f64,
-    rows: &[crate::sensitivity::OatRow],
-    at: &str,
-) -> Result<Drawing> {
-    let scale = if metric.id == Metric::TractiveEfficiency { 100.0 } else { 1.0 };
-    let unit = if scale == 100.0 { "%" } else { metric.unit };
-    plot::tornado::tornado(
-        &format!(
-            "One at a time ±10 %: {} {at} of {name}",
-            if metric.id == Metric::TractiveEfficiency { "η" } else { metric.name }
-        ),
-        &format!("{}, {unit}", metric.description),
-        scale * baseline,
-        &plot::tornado::bars_from_oat(rows, scale),
-    )
+/// The tornado of a solution, as its JSON holds it (`sensitivity.tornado`,
+/// [`crate::sensitivity::tornado_at_optimum`]): the objective at the optimum with each free
+/// variable (integers held) and each terrain field moved ±10 % alone.
+pub fn tornado_of(solution: &crate::api::Solution) -> Result<Drawing> {
+    let t = solution.tornado().ok_or_else(|| no_tornado(solution.spec()))?;
+    draw_tornado(solution.spec(), solution.optimum(), t)
 }
 
 /// The figures of a solve's report: (file name, drawing, caption). The track-size figure of the
@@ -168,7 +170,7 @@ pub fn report_figures(solution: &crate::api::Solution) -> Result<Vec<(&'static s
     let mut out = Vec::new();
     out.push((
         "design.svg",
-        plot::design::plot(&at, &[])?,
+        plot::design::plot(&at, &size_scan(&at, &[])?)?,
         "Ground pressure, sinkage and motion resistance against track width and contact length around the optimum \
          (Eq. 1–4, 21–28)."
             .to_string(),
@@ -181,14 +183,14 @@ pub fn report_figures(solution: &crate::api::Solution) -> Result<Vec<(&'static s
     }
     out.push((
         "slip.svg",
-        plot::slip::plot(&at, &Overlay::Designs(designs), &slips)?,
+        slip_figure(&at, &Overlay::Designs(designs), &slips)?,
         "Tractive efficiency, drawbar pull and motion resistance against slip (Eq. 29–33).".to_string(),
     ));
     // A design-field objective (the payload) moves with no terrain: no tornado of it.
     if spec.objective.quantity.metric().is_some() {
         out.push((
             "tornado.svg",
-            tornado_of_solution(spec, sol)?,
+            tornado_of(solution)?,
             "Each input moved ±10 % alone, integers held (docs/MODEL.md §5).".to_string(),
         ));
     }
@@ -229,7 +231,7 @@ pub fn solve_plots(solution: &crate::api::Solution, dir: &Path) -> Result<String
         out.push_str(&tradeoff_of_solution(spec, sol)?.write(&dir.join("tradeoff.svg"))?.describe());
     }
     if o.quantity.metric().is_some() {
-        out.push_str(&tornado_of_solution(spec, sol)?.write(&dir.join("tornado.svg"))?.describe());
+        out.push_str(&tornado_of(solution)?.write(&dir.join("tornado.svg"))?.describe());
     }
     Ok(out)
 }
@@ -269,13 +271,13 @@ fn create_dir(dir: &Path) -> Result<()> {
 pub fn sweep_plots(problem: Problem, opts: &SweepOptions, dir: &Path) -> Result<String> {
     let slips = slip_grid(opts.grid.from, opts.grid.to, opts.grid.step)?;
     create_dir(dir)?;
-    Ok(plot::slip::plot(&problem, &Overlay::Problem, &slips)?.write(&dir.join("slip.svg"))?.describe())
+    Ok(slip_figure(&problem, &Overlay::Problem, &slips)?.write(&dir.join("slip.svg"))?.describe())
 }
 
 /// `validate --plots DIR`: the validation figure, as `DIR/validation.svg`.
 pub fn validate_plots(problem: &Problem, v: &crate::validate::Validation, dir: &Path) -> Result<String> {
     create_dir(dir)?;
-    Ok(plot::validation::plot_validation(problem, v)?.write(&dir.join("validation.svg"))?.describe())
+    Ok(validation_figure(problem, v)?.write(&dir.join("validation.svg"))?.describe())
 }
 
 /// One figure of the committed set `results/figures/`.

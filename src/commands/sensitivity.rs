@@ -435,7 +435,7 @@ fn tornado(problem: &Problem, s: &Sensitivity) -> Result<crate::plot::Drawing> {
     } else {
         format!("at the {} design", s.design_source)
     };
-    super::plot::tornado_from_rows(m, &s.name, baseline, &s.one_at_a_time, &at)
+    crate::plot::tornado::draw(&crate::sensitivity::Tornado::from_oat(m.id, baseline, &s.one_at_a_time), &s.name, &at)
 }
 
 /// `sensitivity --plots DIR`: the tornado chart of the one-at-a-time table.

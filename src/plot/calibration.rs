@@ -4,16 +4,16 @@
 //! and, when the data have them, the reference predictions (the data's `reference_*` columns,
 //! for the bundled Kubota data the paper's own prediction, Tables 2–3).
 //!
-//! The axes hold the data and the fit. The starting model can be far off; its curve is clipped
+//! The curves are computed before this module sees them ([`crate::calibrate::fit_curves`]). The
+//! axes hold the data and the fit. The starting model can be far off; its curve is clipped
 //! to the panel (a note says when), so it never stretches the axes.
 
 use crate::calibrate::spec::{Quantity, QUANTITIES};
-use crate::calibrate::{Calibration, Evaluator};
+use crate::calibrate::{Calibration, FitCurves};
 use crate::error::{Error, Result};
 use crate::model::Performance;
 use crate::plot::figure::{render, Axis, Cell, Figure, Marker, Panel, Series, LIMIT_COLOUR, SERIES_COLOURS};
 use crate::plot::FigureKind;
-use crate::sweep::sweep;
 
 /// The panel's quantity name and unit, and the factor from the model's unit.
 fn label(q: Quantity) -> (&'static str, &'static str, f64) {
@@ -24,20 +24,6 @@ fn label(q: Quantity) -> (&'static str, &'static str, f64) {
     }
 }
 
-/// The fitted and the starting model on a slip grid spanning the data (from its smallest slip:
-/// below it, toward zero slip, η falls steeply negative where no data say anything).
-fn curves(c: &Calibration) -> (Vec<f64>, Option<Vec<Performance>>, Option<Vec<Performance>>) {
-    let hi = c.points.iter().map(|p| p.slip).fold(0.0, f64::max);
-    let top = (hi * 1.05).clamp(0.02, 0.99);
-    let lo = c.points.iter().map(|p| p.slip).fold(top, f64::min).min(top / 2.0);
-    let n = 200;
-    let grid: Vec<f64> = (0..=n).map(|k| lo + (top - lo) * k as f64 / n as f64).collect();
-    let ev = Evaluator { design: c.design, terrain: c.terrain, variant: c.variant, parameters: &[] };
-    let fitted = ev.performance(&[], &grid);
-    let start = sweep(&c.start_design, &c.start_terrain, c.start_variant(), &grid).ok();
-    (grid, fitted, start)
-}
-
 /// What the reference points are, for the legend.
 pub fn reference_label(c: &Calibration) -> String {
     match &c.reference {
@@ -46,9 +32,9 @@ pub fn reference_label(c: &Calibration) -> String {
     }
 }
 
-/// Renders the SVG.
-pub fn svg(c: &Calibration) -> Result<String> {
-    let (grid, fitted, start) = curves(c);
+/// Renders the SVG of `c` with its curves ([`crate::calibrate::fit_curves`]).
+pub fn svg(c: &Calibration, curves: &FitCurves) -> Result<String> {
+    let (grid, fitted, start) = (&curves.grid, &curves.fitted, &curves.start);
     let mut cells = Vec::new();
     let mut clipped = Vec::new();
     for qf in &c.quantities {
@@ -74,13 +60,13 @@ pub fn svg(c: &Calibration) -> Result<String> {
                 .map(|v| grid.iter().zip(v).map(|(s, p)| (100.0 * s, scale * q.get(p))).collect())
                 .unwrap_or_default()
         };
-        let fit_line = line(&fitted);
+        let fit_line = line(fitted);
         // The axes: the data, the leave-one-out predictions, the references and the fit.
         let ys: Vec<f64> = measured.iter().chain(&loo).chain(&reference).chain(&fit_line).map(|p| p.1).collect();
         let y = Axis::nice(&ys, 0.05);
         let x = Axis::nice(&[0.0, 100.0 * grid.last().copied().unwrap_or(0.5)], 0.0);
         // The start curve inside the panel only: NaN breaks the line where it leaves.
-        let mut start_line = line(&start);
+        let mut start_line = line(start);
         let mut left = false;
         for p in &mut start_line {
             if p.1 < y.lo || p.1 > y.hi {

@@ -16,51 +16,21 @@
 //! paper's uniform-pressure view.
 
 use super::figure::{Axis, Cell, Figure, LegendEntry, Marker, Panel, Series, LIMIT_COLOUR, SERIES_COLOURS};
-use super::{linspace, Drawing, Kind};
+use super::{Drawing, Kind};
 use crate::error::{Error, Result};
-use crate::model::{evaluate, Design, Operating, Performance};
+use crate::model::Performance;
 use crate::problem::Problem;
+use crate::sweep::size::{SizeScan, LENGTH_RANGE};
 use crate::table::{fix, num};
 
-/// The weights of the paper's Figs. 4–6, kN.
-pub const DEFAULT_WEIGHTS: [f64; 4] = [13.73, 17.65, 19.62, 21.58];
-/// Track widths plotted, m (the paper's 0.2–0.4 m).
-pub const WIDTH_RANGE: (f64, f64) = (0.20, 0.40);
-/// Contact lengths plotted, m (the paper's 1.3–2.2 m).
-pub const LENGTH_RANGE: (f64, f64) = (1.30, 2.20);
 /// Bearing capacity of undrained Sepang peat, kPa.
 pub const PRESSURE_LIMIT_KPA: f64 = 17.0;
 /// Surface-mat thickness (critical sinkage), m.
 pub const SINKAGE_LIMIT_M: f64 = 0.100;
-const POINTS: usize = 41;
 /// Sinkages the paper's text gives for a 0.30 × 2.00 m track: (W kN, sinkage mm).
 const PAPER_SINKAGE_MM: [(f64, f64); 4] = [(11.77, 61.0), (17.65, 81.8), (19.62, 90.0), (21.52, 110.0)];
 /// Motion-resistance coefficient the paper's text gives for the 19.62 kN vehicle on 0.30 × 2.00 m: (W kN, %).
 const PAPER_RESISTANCE_PCT: [(f64, f64); 1] = [(19.62, 5.4)];
-
-/// The design at weight `w`, CG at the mid-point.
-fn at(problem: &Problem, w: f64) -> Design {
-    Design { weight_kn: w, cg_offset_m: 0.0, ..problem.design }
-}
-
-/// Whether the problem is the paper's own: the Table 6 design on the paper's design terrain.
-pub fn is_paper_design(problem: &Problem) -> bool {
-    let t6 = Design::table6();
-    let paper_terrain = crate::model::terrain::preset("sepang-undrained-design").map(|p| p.terrain);
-    problem.design.with_sprocket_resolved() == Design { sprocket_teeth: problem.design.sprocket_teeth, ..t6 }
-        && Some(problem.terrain) == paper_terrain
-}
-
-/// The range of B or L drawn: the problem's variable bounds when it has them, else the paper's
-/// range, widened to hold the design's value with a 20 % margin when it lies outside.
-fn range_of(problem: &Problem, field: &str, paper: (f64, f64), value: f64) -> (f64, f64) {
-    let bounds = problem.raw.variables.as_ref().and_then(|v| v.get(field)).and_then(|b| b.min.zip(b.max));
-    match bounds {
-        Some((lo, hi)) if lo < hi => (lo, hi),
-        _ if (paper.0..=paper.1).contains(&value) => paper,
-        _ => (paper.0.min(0.8 * value), paper.1.max(1.2 * value)),
-    }
-}
 
 /// An upper limit of the problem's constraints on `metric`, if any.
 fn limit_of(problem: &Problem, metric: &str) -> Option<f64> {
@@ -87,48 +57,23 @@ const QUANTITIES: [Quantity; 3] = [
     ("Motion-resistance coeff.", "motion-resistance coeff. R_tm/W, %", |p| 100.0 * p.motion_resistance_coeff),
 ];
 
-/// The designs swept for the figure, their performance, and the limits drawn over them.
+/// The scan drawn, with the limits drawn over it.
 struct Sweep<'a> {
     problem: &'a Problem,
-    weights: Vec<f64>,
-    paper_design: bool,
-    /// The problem's track width B and contact length L, m.
-    b0: f64,
-    l0: f64,
-    width_range: (f64, f64),
-    length_range: (f64, f64),
-    widths: Vec<f64>,
-    lengths: Vec<f64>,
-    /// Performance by weight and point against B (at L = l0) and against L (at B = b0); `None`
-    /// where the model refuses the design.
-    by_width: Vec<Vec<Option<Performance>>>,
-    by_length: Vec<Vec<Option<Performance>>>,
-    /// Designs the model refuses.
-    refused: usize,
+    scan: &'a SizeScan,
     pressure_limit: Option<Limit>,
     sinkage_limit: Option<Limit>,
-    /// At the design's own CG offset (when it is not 0): performance of its own weight against B
-    /// and L, and the design itself (`None` where the model refuses it).
-    own: Option<Own>,
 }
 
-/// The design's own CG offset e, m, and its weight's curves at that offset.
-struct Own {
-    e: f64,
-    by_width: Vec<Option<Performance>>,
-    by_length: Vec<Option<Performance>>,
-    design: Option<Performance>,
-}
-
-/// Draws the design figure for `weights` (kN; empty: the problem's weight, or the paper's four
-/// for the paper's own design) to `path`.
-pub fn plot(problem: &Problem, weights: &[f64]) -> Result<Drawing> {
-    let sweep = Sweep::new(problem, weights)?;
+/// Draws the design figure of `problem` from its track-size scan
+/// ([`crate::sweep::size::size_scan`]).
+pub fn plot(problem: &Problem, scan: &SizeScan) -> Result<Drawing> {
+    let sweep = Sweep::new(problem, scan)?;
     let cells = sweep.panels();
     let legend = sweep.legend(&cells);
     let fig = Figure {
         kind: Kind::Design.into(),
-        title: match &sweep.own {
+        title: match &scan.own {
             None => {
                 format!(
                     "Track size: pressure, sinkage and motion resistance, CG at mid-point (e = 0), {}",
@@ -150,86 +95,26 @@ pub fn plot(problem: &Problem, weights: &[f64]) -> Result<Drawing> {
     super::figure::draw(&fig)
 }
 
-/// The weights drawn (kN): `weights`, else the paper's four for its design, else the problem's.
-fn chosen_weights(problem: &Problem, weights: &[f64], paper_design: bool) -> Result<Vec<f64>> {
-    let weights: Vec<f64> = match (weights.is_empty(), paper_design) {
-        (false, _) => weights.to_vec(),
-        (true, true) => DEFAULT_WEIGHTS.to_vec(),
-        (true, false) => vec![problem.design.weight_kn],
-    };
-    if weights.len() > SERIES_COLOURS.len() {
-        return Err(Error::Argument(format!(
-            "--weights: at most {} values, got {}",
-            SERIES_COLOURS.len(),
-            weights.len()
-        )));
-    }
-    for &w in &weights {
-        at(problem, w).check().map_err(|e| Error::Argument(format!("--weights {w}: {e}")))?;
-    }
-    Ok(weights)
-}
-
 impl<'a> Sweep<'a> {
-    /// Picks the weights, ranges and limits, and evaluates every design of the figure.
-    fn new(problem: &'a Problem, weights: &[f64]) -> Result<Sweep<'a>> {
-        let paper_design = is_paper_design(problem);
-        let weights = chosen_weights(problem, weights, paper_design)?;
-        let (b0, l0) = (problem.design.track_width_m, problem.design.contact_length_m);
-        let op = Operating { slip: problem.operating.slip };
-        let width_range = range_of(problem, "track_width_m", WIDTH_RANGE, b0);
-        let length_range = range_of(problem, "contact_length_m", LENGTH_RANGE, l0);
-        let widths = linspace(width_range.0, width_range.1, POINTS);
-        let lengths = linspace(length_range.0, length_range.1, 37);
-        // The limits drawn: the problem's own; for the paper's design without any, the paper's.
+    /// Picks the limits drawn over `scan`: the problem's own; for the paper's design without
+    /// any, the paper's.
+    fn new(problem: &'a Problem, scan: &'a SizeScan) -> Result<Sweep<'a>> {
+        let series = |rows: &Vec<Vec<Option<Performance>>>, n: usize| rows.iter().all(|r| r.len() == n);
+        if scan.by_width.len() != scan.weights.len()
+            || scan.by_length.len() != scan.weights.len()
+            || !series(&scan.by_width, scan.widths.len())
+            || !series(&scan.by_length, scan.lengths.len())
+        {
+            return Err(Error::Argument("design figure: the scan's curves do not match its grids".into()));
+        }
         let (pressure_limit, sinkage_limit) =
             match (limit_of(problem, "ground_pressure_kpa"), limit_of(problem, "max_sinkage_m")) {
-                (None, None) if paper_design => {
+                (None, None) if scan.paper_design => {
                     (Some((PRESSURE_LIMIT_KPA, "bearing capacity")), Some((SINKAGE_LIMIT_M, "mat thickness")))
                 }
                 (p, z) => (p.map(|v| (v, "limit")), z.map(|v| (v, "limit"))),
             };
-        let mut refused = 0usize;
-        let mut eval = |w: f64, b: f64, l: f64| -> Option<Performance> {
-            let d = Design { track_width_m: b, contact_length_m: l, ..at(problem, w) };
-            let r = evaluate(&d, &problem.terrain, &op, problem.variant).ok();
-            refused += usize::from(r.is_none());
-            r
-        };
-        let by_width: Vec<Vec<Option<Performance>>> =
-            weights.iter().map(|&w| widths.iter().map(|&b| eval(w, b, l0)).collect()).collect();
-        let by_length: Vec<Vec<Option<Performance>>> =
-            weights.iter().map(|&w| lengths.iter().map(|&l| eval(w, b0, l)).collect()).collect();
-        let e = problem.design.cg_offset_m;
-        let own = (e != 0.0).then(|| {
-            let at_e = |b: f64, l: f64| {
-                let d = Design { track_width_m: b, contact_length_m: l, ..problem.design };
-                evaluate(&d, &problem.terrain, &op, problem.variant).ok()
-            };
-            Own {
-                e,
-                by_width: widths.iter().map(|&b| at_e(b, l0)).collect(),
-                by_length: lengths.iter().map(|&l| at_e(b0, l)).collect(),
-                design: at_e(b0, l0),
-            }
-        });
-        Ok(Sweep {
-            problem,
-            weights,
-            paper_design,
-            b0,
-            l0,
-            width_range,
-            length_range,
-            widths,
-            lengths,
-            by_width,
-            by_length,
-            refused,
-            pressure_limit,
-            sinkage_limit,
-            own,
-        })
+        Ok(Sweep { problem, scan, pressure_limit, sinkage_limit })
     }
 
     /// The six panels: the three quantities against B (first row), then against L.
@@ -245,11 +130,11 @@ impl<'a> Sweep<'a> {
 
     /// The panel of quantity `q` against B (`row` 0) or L (`row` 1), with its limit and references.
     fn panel(&self, row: usize, q: usize) -> Panel {
-        let (b0, l0) = (self.b0, self.l0);
+        let (b0, l0) = (self.scan.b0, self.scan.l0);
         let (xs, rows, x_label, x_ref) = if row == 0 {
-            (&self.widths, &self.by_width, format!("track width B, m (L = {} m)", num(l0)), b0)
+            (&self.scan.widths, &self.scan.by_width, format!("track width B, m (L = {} m)", num(l0)), b0)
         } else {
-            (&self.lengths, &self.by_length, format!("contact length L, m (B = {} m)", num(b0)), l0)
+            (&self.scan.lengths, &self.scan.by_length, format!("contact length L, m (B = {} m)", num(b0)), l0)
         };
         let (name, y_label, get) = &QUANTITIES[q];
         let title = format!(
@@ -263,7 +148,7 @@ impl<'a> Sweep<'a> {
         if q < 2 {
             p.y_include.push(0.0);
         }
-        for (k, w) in self.weights.iter().enumerate() {
+        for (k, w) in self.scan.weights.iter().enumerate() {
             let pts = xs.iter().zip(&rows[k]).map(|(&x, r)| (x, r.as_ref().map_or(f64::NAN, get))).collect();
             p.series.push(
                 Series::line(format!("W = {} kN", num(*w)), SERIES_COLOURS[k], pts)
@@ -284,10 +169,10 @@ impl<'a> Sweep<'a> {
             2 => &PAPER_RESISTANCE_PCT,
             _ => &[],
         };
-        if self.paper_design && (b0 - 0.30).abs() < 1e-9 && (l0 - 2.00).abs() < 1e-9 {
+        if self.scan.paper_design && (b0 - 0.30).abs() < 1e-9 && (l0 - 2.00).abs() < 1e-9 {
             let pts: Vec<(f64, f64)> = paper
                 .iter()
-                .filter(|(pw, _)| self.weights.iter().any(|w| (w - pw).abs() < 0.005))
+                .filter(|(pw, _)| self.scan.weights.iter().any(|w| (w - pw).abs() < 0.005))
                 .map(|(_, v)| ([0.30, 2.00][row], *v))
                 .collect();
             if !pts.is_empty() {
@@ -299,8 +184,8 @@ impl<'a> Sweep<'a> {
             }
         }
         if row == 1 {
-            let (lo, hi) = self.length_range;
-            p.x = Some(if self.length_range == LENGTH_RANGE {
+            let (lo, hi) = self.scan.length_range;
+            p.x = Some(if self.scan.length_range == LENGTH_RANGE {
                 Axis::fixed(lo, hi, 0.1)
             } else {
                 Axis::fixed(lo, hi, tick_step(lo, hi))
@@ -308,7 +193,7 @@ impl<'a> Sweep<'a> {
         }
         // The design at its own CG offset (σ = W/(2BL) does not depend on e: pressure panels
         // have no such curve).
-        if let (Some(own), true) = (&self.own, q > 0) {
+        if let (Some(own), true) = (&self.scan.own, q > 0) {
             let rows = if row == 0 { &own.by_width } else { &own.by_length };
             let pts = xs.iter().zip(rows).map(|(&x, r)| (x, r.as_ref().map_or(f64::NAN, get))).collect();
             if let Some(&colour) = self.own_colour() {
@@ -329,12 +214,12 @@ impl<'a> Sweep<'a> {
     /// The colour of the curve at the design's own CG offset: the first series colour the weights
     /// leave (none when `--weights` uses all of them: then only the design's point is drawn).
     fn own_colour(&self) -> Option<&'static plotters::style::RGBColor> {
-        SERIES_COLOURS.get(self.weights.len())
+        SERIES_COLOURS.get(self.scan.weights.len())
     }
 
     /// The name of the curve at the design's own CG offset.
     fn own_label(&self) -> String {
-        let e = self.own.as_ref().map_or(0.0, |o| o.e);
+        let e = self.scan.own.as_ref().map_or(0.0, |o| o.e);
         format!("W = {} kN at the design's own CG offset e = {} m", num(self.problem.design.weight_kn), num(e))
     }
 
@@ -347,6 +232,7 @@ impl<'a> Sweep<'a> {
     fn legend(&self, cells: &[Cell]) -> Vec<LegendEntry> {
         let problem = self.problem;
         let mut legend: Vec<LegendEntry> = self
+            .scan
             .weights
             .iter()
             .enumerate()
@@ -365,7 +251,7 @@ impl<'a> Sweep<'a> {
         .flatten()
         .collect();
         if !limits.is_empty() {
-            let whose = if self.paper_design
+            let whose = if self.scan.paper_design
                 && limit_of(problem, "ground_pressure_kpa").is_none()
                 && limit_of(problem, "max_sinkage_m").is_none()
             {
@@ -386,14 +272,14 @@ impl<'a> Sweep<'a> {
                 .entry(),
             );
         }
-        if self.own.is_some() {
+        if self.scan.own.is_some() {
             if let Some(&colour) = self.own_colour() {
                 legend.push(Series::line(self.own_label(), colour, vec![]).entry());
             }
             legend.push(Series::points(self.own_point_label(), LIMIT_COLOUR, Marker::Circle, vec![]).entry());
         }
         legend.push(
-            Series::vref(format!("the problem's B = {} m and L = {} m", num(self.b0), num(self.l0)), 0.0).entry(),
+            Series::vref(format!("the problem's B = {} m and L = {} m", num(self.scan.b0), num(self.scan.l0)), 0.0).entry(),
         );
         legend
     }
@@ -409,7 +295,7 @@ impl<'a> Sweep<'a> {
             _ => "–".into(),
         };
         let list = |rows: &Vec<Vec<Option<Performance>>>| {
-            self.weights
+            self.scan.weights
                 .iter()
                 .zip(rows)
                 .map(|(w, r)| format!("{} kN {}", num(*w), change(r)))
@@ -427,18 +313,18 @@ impl<'a> Sweep<'a> {
             format!(
                 "R_tm/W from B = {} to {} m: {}. The paper's Fig. 6a has it rising 17–24 %; the model's falls \
                  (docs/MODEL.md §8).",
-                fix(self.width_range.0, 2),
-                fix(self.width_range.1, 2),
-                list(&self.by_width)
+                fix(self.scan.width_range.0, 2),
+                fix(self.scan.width_range.1, 2),
+                list(&self.scan.by_width)
             ),
             format!(
                 "R_tm/W from L = {} to {} m: {}. The paper's Fig. 6b has it falling 21–25 %.",
-                fix(self.length_range.0, 2),
-                fix(self.length_range.1, 2),
-                list(&self.by_length)
+                fix(self.scan.length_range.0, 2),
+                fix(self.scan.length_range.1, 2),
+                list(&self.scan.by_length)
             ),
         ];
-        if let Some(own) = &self.own {
+        if let Some(own) = &self.scan.own {
             let at = |f: fn(&Performance) -> f64| {
                 own.design.as_ref().map_or("refused by the model".into(), |d| fix(f(d), 1))
             };
@@ -459,10 +345,10 @@ impl<'a> Sweep<'a> {
                 at(|p| 100.0 * p.motion_resistance_coeff),
             ));
         }
-        if self.refused > 0 {
+        if self.scan.refused > 0 {
             notes.push(format!(
                 "{refused} designs the model refuses (a buried idler or sprocket) are left out.",
-                refused = self.refused
+                refused = self.scan.refused
             ));
         }
         notes

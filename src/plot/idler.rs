@@ -1,47 +1,16 @@
 //! `idler`: the paper's Figs. 7, 9 and 10. Track entry angle and sinkage against idler diameter
 //! (Fig. 9), tractive efficiency against entry angle at several slips (Fig. 10, traced by varying
 //! the idler diameter), and tractive efficiency and sprocket torque against sprocket pitch
-//! diameter (Fig. 7). Where the paper's text gives a number, it is drawn as a point.
+//! diameter (Fig. 7). Where the paper's text gives a number, it is drawn as a point. The scans are
+//! computed before this module sees them ([`crate::sweep::diameters::wheel_scans`]).
 
 use super::figure::{Cell, Figure, Marker, Panel, Series, LIMIT_COLOUR, SERIES_COLOURS};
-use super::{linspace, Drawing, Kind};
-use crate::error::Result;
-use crate::model::{evaluate, Design, ModelError, Operating, Performance};
+use super::{Drawing, Kind};
+use crate::error::{Error, Result};
+use crate::model::{Design, ModelError, Performance};
 use crate::problem::Problem;
+use crate::sweep::diameters::{DiameterScan as Scan, WheelScans, ENTRY_ANGLE_SLIPS};
 use crate::table::{fix, num};
-
-/// Idler and sprocket pitch diameters plotted, m.
-pub const DIAMETER_RANGE: (f64, f64) = (0.20, 0.80);
-/// Slips of the η-against-entry-angle panel (the paper's 5–20 %).
-pub const ENTRY_ANGLE_SLIPS: [f64; 4] = [0.05, 0.10, 0.15, 0.20];
-const POINTS: usize = 61;
-
-/// Model results over a diameter grid, with the refused diameters and why.
-struct Scan {
-    diameters: Vec<f64>,
-    rows: Vec<Option<Performance>>,
-    refused: Vec<(f64, ModelError)>,
-}
-
-fn scan(problem: &Problem, slip: f64, set: fn(&mut Design, f64)) -> Scan {
-    let diameters = linspace(DIAMETER_RANGE.0, DIAMETER_RANGE.1, POINTS);
-    let mut refused = Vec::new();
-    let rows = diameters
-        .iter()
-        .map(|&x| {
-            let mut d = problem.design;
-            set(&mut d, x);
-            match evaluate(&d, &problem.terrain, &Operating { slip }, problem.variant) {
-                Ok(p) => Some(p),
-                Err(e) => {
-                    refused.push((x, e));
-                    None
-                }
-            }
-        })
-        .collect();
-    Scan { diameters, rows, refused }
-}
 
 fn curve(s: &Scan, get: fn(&Performance) -> f64) -> Vec<(f64, f64)> {
     s.diameters.iter().zip(&s.rows).map(|(&x, r)| (x, r.as_ref().map_or(f64::NAN, get))).collect()
@@ -51,7 +20,7 @@ fn curve(s: &Scan, get: fn(&Performance) -> f64) -> Vec<(f64, f64)> {
 fn refusals(what: &str, s: &Scan) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     let mut kinds: Vec<String> = Vec::new();
-    for (_, e) in &s.refused {
+    for e in s.refused.iter().map(|r| &r.error) {
         let k = match e {
             ModelError::Buried { wheel, .. } => format!("the {wheel} is buried (sinkage ≥ its radius)"),
             other => other.to_string(),
@@ -64,11 +33,11 @@ fn refusals(what: &str, s: &Scan) -> Vec<String> {
         let xs: Vec<f64> = s
             .refused
             .iter()
-            .filter(|(_, e)| match e {
+            .filter(|r| match &r.error {
                 ModelError::Buried { wheel, .. } => k.contains(wheel),
                 other => other.to_string() == k,
             })
-            .map(|(x, _)| *x)
+            .map(|r| r.diameter_m)
             .collect();
         let (lo, hi) = (xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(0.0, f64::max));
         out.push(format!(
@@ -239,29 +208,32 @@ fn notes(problem: &Problem, working: &str, idler: &Scan, sprocket: &Scan) -> Vec
     notes
 }
 
-/// Draws the idler figure of `problem` to `path`.
-pub fn plot(problem: &Problem) -> Result<Drawing> {
+/// Draws the idler figure of `problem` from its scans ([`crate::sweep::diameters::wheel_scans`]).
+pub fn plot(problem: &Problem, scans: &WheelScans) -> Result<Drawing> {
     let slip = problem.operating.slip;
     let d = problem.design;
-    let set_idler: fn(&mut Design, f64) = |d, x| d.idler_diameter_m = x;
-    let set_sprocket: fn(&mut Design, f64) = |d, x| d.sprocket_pitch_diameter_m = x;
-    let idler = scan(problem, slip, set_idler);
-    let sprocket = scan(problem, slip, set_sprocket);
-    let at_slips: Vec<Scan> = ENTRY_ANGLE_SLIPS.iter().map(|&s| scan(problem, s, set_idler)).collect();
+    let (idler, sprocket, at_slips) = (&scans.idler, &scans.sprocket, &scans.idler_at_slips);
+    if at_slips.len() != ENTRY_ANGLE_SLIPS.len() {
+        return Err(Error::Argument(format!(
+            "idler figure: {} scans at the entry-angle slips, not {}",
+            at_slips.len(),
+            ENTRY_ANGLE_SLIPS.len()
+        )));
+    }
     let working = format!("slip {} %", fix(100.0 * slip, 1));
     let is_table6 = d == Design::table6();
-    let notes = notes(problem, &working, &idler, &sprocket);
+    let notes = notes(problem, &working, idler, sprocket);
     let fig = Figure {
         kind: Kind::Idler.into(),
         title: format!("Idler and sprocket size: entry angle, sinkage, efficiency and torque, {}", problem.name),
         cols: 3,
         cell: (470, 340),
         cells: vec![
-            Cell::Panel(Box::new(entry_angle_panel(&idler, &d, is_table6))),
-            Cell::Panel(Box::new(sinkage_panel(&idler, &d))),
-            Cell::Panel(Box::new(efficiency_entry_panel(&at_slips, is_table6))),
-            Cell::Panel(Box::new(efficiency_sprocket_panel(&sprocket, &d, &working, is_table6))),
-            Cell::Panel(Box::new(torque_panel(&sprocket, &d, &working))),
+            Cell::Panel(Box::new(entry_angle_panel(idler, &d, is_table6))),
+            Cell::Panel(Box::new(sinkage_panel(idler, &d))),
+            Cell::Panel(Box::new(efficiency_entry_panel(at_slips, is_table6))),
+            Cell::Panel(Box::new(efficiency_sprocket_panel(sprocket, &d, &working, is_table6))),
+            Cell::Panel(Box::new(torque_panel(sprocket, &d, &working))),
             Cell::Legend { heading: "Notes".into(), entries: vec![], notes },
         ],
         legend: vec![],

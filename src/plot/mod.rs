@@ -307,31 +307,7 @@ impl Drawing {
     }
 }
 
-/// `n` evenly spaced values from `lo` to `hi` inclusive, rounded to 12 decimals.
-pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    if n < 2 {
-        return vec![lo];
-    }
-    (0..n).map(|k| ((lo + (hi - lo) * k as f64 / (n - 1) as f64) * 1e12).round() / 1e12).collect()
-}
-
-/// Formats a number with at most `decimals` decimals and no trailing zeros ("0.2", "17", "−0.3").
-pub fn short(x: f64, decimals: usize) -> String {
-    let s = format!("{x:.decimals$}");
-    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
-    let s = if s == "-0" { "0".to_string() } else { s };
-    s.replace('-', "−")
-}
-
-/// A signed number: "+0.2", "0", "−0.3".
-pub fn signed(x: f64, decimals: usize) -> String {
-    let s = short(x, decimals);
-    if x > 0.0 && s != "0" {
-        format!("+{s}")
-    } else {
-        s
-    }
-}
+pub use crate::table::{short, signed};
 
 #[cfg(test)]
 mod tests {
@@ -345,11 +321,5 @@ mod tests {
         assert_eq!(short(-0.0001, 2), "0");
         assert_eq!(signed(0.2, 2), "+0.2");
         assert_eq!(signed(0.0, 2), "0");
-    }
-
-    #[test]
-    fn linspace_ends() {
-        assert_eq!(linspace(0.2, 0.4, 3), vec![0.2, 0.3, 0.4]);
-        assert_eq!(linspace(1.0, 2.0, 1), vec![1.0]);
     }
 }

@@ -1,116 +1,22 @@
 //! `slip`: the paper's Figs. 12–15. Tractive efficiency, drawbar pull and total motion
 //! resistance against slip, with the coefficients DP/W and R_tm/W, and the slip of peak η marked
 //! (golden-section search, [`crate::sweep::peak_efficiency`]). Several CG offsets (Fig. 12) or
-//! weights (Figs. 13–15: with and without payload) can be overlaid.
+//! weights (Figs. 13–15: with and without payload) can be overlaid. The curves are computed
+//! before this module sees them ([`crate::sweep::curves::slip_curves`]).
 
 use super::figure::{Cell, Figure, LegendEntry, Marker, Panel, Sample, Series, LIMIT_COLOUR, SERIES_COLOURS};
-use super::{signed, Drawing, Kind};
+use super::{Drawing, Kind};
 use crate::error::{Error, Result};
-use crate::model::{Design, Performance};
+use crate::model::Performance;
 use crate::problem::Problem;
-use crate::sweep::{peak_efficiency, sweep};
+use crate::sweep::curves::{Overlay, SlipCurve, MAX_OVERLAID};
 use crate::table::{fix, num};
 
 /// Wong's upper bound on the motion-resistance coefficient of a rigid-link track on soft ground.
 pub const WONG_MAX_RESISTANCE_COEFF: f64 = 0.09;
 
-/// What the slip figure overlays.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub enum Overlay {
-    /// The problem's design alone.
-    #[default]
-    Problem,
-    /// The problem's design at each CG offset e, m (paper Fig. 12: mid-point and behind).
-    CgOffsets(Vec<f64>),
-    /// The problem's design at each total weight W, kN (paper Figs. 13–15: with and without payload).
-    Weights(Vec<f64>),
-    /// Whole designs, each with its label (a solve's optimum against the given design).
-    Designs(Vec<(String, Design)>),
-}
-
-/// One curve of the figure: a design swept over slip.
-#[derive(Clone, Debug)]
-pub struct SlipCurve {
-    pub label: String,
-    pub design: Design,
-    pub rows: Vec<Performance>,
-    /// Slip of peak η in the swept range and the performance there.
-    pub peak: Option<(f64, Performance)>,
-}
-
-/// The designs to sweep, each with its label; a value the model refuses is an argument error
-/// naming the option and the field.
-fn designs(problem: &Problem, overlay: &Overlay) -> Result<Vec<(String, Design)>> {
-    let base = problem.design;
-    let (option, values, set): (&str, &[f64], fn(&mut Design, f64)) = match overlay {
-        Overlay::Problem => {
-            return Ok(vec![(
-                format!("{} (e = {} m, W = {} kN)", problem.name, signed(base.cg_offset_m, 3), num(base.weight_kn)),
-                base,
-            )])
-        }
-        Overlay::Designs(v) => {
-            for (label, d) in v {
-                d.check().map_err(|e| Error::Argument(format!("{label}: {e}")))?;
-            }
-            return Ok(v.clone());
-        }
-        Overlay::CgOffsets(v) => ("--cg-offsets", v, |d, x| d.cg_offset_m = x),
-        Overlay::Weights(v) => ("--weights", v, |d, x| d.weight_kn = x),
-    };
-    if values.is_empty() {
-        return Err(Error::Argument(format!("{option}: give at least one value")));
-    }
-    if values.len() > SERIES_COLOURS.len() {
-        return Err(Error::Argument(format!(
-            "{option}: at most {} values (one colour each), got {}",
-            SERIES_COLOURS.len(),
-            values.len()
-        )));
-    }
-    values
-        .iter()
-        .map(|&x| {
-            let mut d = base;
-            set(&mut d, x);
-            d.check().map_err(|e| Error::Argument(format!("{option} {x}: {e}")))?;
-            let label = match overlay {
-                Overlay::CgOffsets(_) if x == 0.0 => "e = 0 (CG at the contact mid-point)".to_string(),
-                Overlay::CgOffsets(_) => format!(
-                    "e = {} m ({})",
-                    signed(x, 3),
-                    if x > 0.0 { "CG behind the mid-point" } else { "CG ahead of the mid-point" }
-                ),
-                _ => format!("W = {} kN", num(x)),
-            };
-            let mine = (x - if matches!(overlay, Overlay::CgOffsets(_)) { base.cg_offset_m } else { base.weight_kn })
-                .abs()
-                < 1e-12;
-            Ok((if mine { format!("{label}, as the problem") } else { label }, d))
-        })
-        .collect()
-}
-
-/// Sweeps each overlaid design over `slips` and finds its peak η in the swept range.
-pub fn curves(problem: &Problem, overlay: &Overlay, slips: &[f64]) -> Result<Vec<SlipCurve>> {
-    let (lo, hi) = slips.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &s| (a.min(s), b.max(s)));
-    designs(problem, overlay)?
-        .into_iter()
-        .map(|(label, design)| {
-            let refused = |e| match overlay {
-                Overlay::Problem => Error::model(&problem.file, e),
-                _ => Error::Argument(format!("{label}: {e}")),
-            };
-            let rows = sweep(&design, &problem.terrain, problem.variant, slips).map_err(refused)?;
-            let peak = if hi > lo {
-                Some(peak_efficiency(&design, &problem.terrain, problem.variant, lo, hi).map_err(refused)?)
-            } else {
-                None
-            };
-            Ok(SlipCurve { label, design, rows, peak })
-        })
-        .collect()
-}
+// One series colour per overlaid curve.
+const _: () = assert!(MAX_OVERLAID <= SERIES_COLOURS.len());
 
 /// Panels (a)–(e): one quantity against slip each, a curve per design, the peak of η, Wong's bound
 /// on (e) and the working slip where the grid holds it.
@@ -150,13 +56,13 @@ fn panels(curves: &[SlipCurve], slips: &[f64], working: f64, in_range: bool) -> 
                         .markers(Marker::nth(k), every, (k * 2) % every)
                         .no_legend(),
                 );
-                if let (0, Some((s, perf))) = (q, &c.peak) {
+                if let (0, Some(peak)) = (q, &c.peak) {
                     p.series.push(
                         Series::points(
                             format!("peak η, {}", c.label),
                             SERIES_COLOURS[k],
                             Marker::OpenCircle,
-                            vec![(pct(*s), get(perf))],
+                            vec![(pct(peak.slip), get(&peak.performance))],
                         )
                         .size(6)
                         .no_legend(),
@@ -183,8 +89,12 @@ fn legend_entries(curves: &[SlipCurve], working: f64, in_range: bool) -> Vec<Leg
         .iter()
         .enumerate()
         .map(|(k, c)| {
-            let peak = c.peak.as_ref().map_or(String::new(), |(s, p)| {
-                format!(": peak η {} % at i = {} %", fix(100.0 * p.tractive_efficiency, 2), fix(100.0 * s, 1))
+            let peak = c.peak.as_ref().map_or(String::new(), |p| {
+                format!(
+                    ": peak η {} % at i = {} %",
+                    fix(100.0 * p.performance.tractive_efficiency, 2),
+                    fix(100.0 * p.slip, 1)
+                )
             });
             LegendEntry {
                 label: format!("{}{peak}", c.label),
@@ -239,7 +149,7 @@ fn notes(problem: &Problem, overlay: &Overlay, curves: &[SlipCurve], slips: &[f6
         curves.iter().max_by(|a, b| a.design.weight_kn.total_cmp(&b.design.weight_kn)),
     ) {
         let k = slips.iter().position(|s| (s - working).abs() < 1e-9);
-        let peak = |c: &SlipCurve| c.peak.as_ref().map_or(f64::NAN, |p| 100.0 * p.1.tractive_efficiency);
+        let peak = |c: &SlipCurve| c.peak.as_ref().map_or(f64::NAN, |p| 100.0 * p.performance.tractive_efficiency);
         let dp = |c: &SlipCurve| k.map_or(f64::NAN, |k| c.rows[k].drawbar_pull_kn);
         if light.design.weight_kn < heavy.design.weight_kn {
             notes.push(format!(
@@ -257,17 +167,25 @@ fn notes(problem: &Problem, overlay: &Overlay, curves: &[SlipCurve], slips: &[f6
     notes
 }
 
-/// Draws the slip figure of `problem` over `slips` (fractions) to `path`.
-pub fn plot(problem: &Problem, overlay: &Overlay, slips: &[f64]) -> Result<Drawing> {
+/// Draws the slip figure of `problem`: `curves` of the `overlay` over `slips` (fractions), as
+/// [`crate::sweep::curves::slip_curves`] computes them.
+pub fn plot(problem: &Problem, overlay: &Overlay, curves: &[SlipCurve], slips: &[f64]) -> Result<Drawing> {
     if slips.is_empty() {
         return Err(Error::Argument("the slip grid is empty".into()));
     }
-    let curves = curves(problem, overlay, slips)?;
+    if let Some(c) = curves.iter().find(|c| c.rows.len() != slips.len()) {
+        return Err(Error::Argument(format!(
+            "slip figure: {} has {} points on a grid of {}",
+            c.label,
+            c.rows.len(),
+            slips.len()
+        )));
+    }
     let working = problem.operating.slip;
     let in_range = slips.first().is_some_and(|a| working >= *a) && slips.last().is_some_and(|b| working <= *b);
-    let panels = panels(&curves, slips, working, in_range);
-    let entries = legend_entries(&curves, working, in_range);
-    let notes = notes(problem, overlay, &curves, slips);
+    let panels = panels(curves, slips, working, in_range);
+    let entries = legend_entries(curves, working, in_range);
+    let notes = notes(problem, overlay, curves, slips);
     let mut cells: Vec<Cell> = panels.into_iter().map(|p| Cell::Panel(Box::new(p))).collect();
     let coefficient_panels = cells.split_off(3);
     cells.push(Cell::Legend { heading: "Legend".into(), entries, notes });

@@ -1,15 +1,15 @@
 //! `tornado`: a one-at-a-time sensitivity chart (docs/MODEL.md §5).
 //!
-//! [`tornado`] draws any table of low/high results as plain data; the sensitivity command can
-//! feed it its own table. [`one_at_a_time`] computes the simple table the `tornado` kind draws
-//! today: each design field and each terrain field moved by ±10 % at the problem's design, with
-//! the tractive efficiency at the problem's slip as the result.
+//! [`tornado`] draws any table of low/high results as plain data. [`draw`] and [`plot`] draw a
+//! [`Tornado`] of the analysis layer ([`crate::sensitivity::tornado`]: the solve's, the
+//! sensitivity command's, or a problem's own at ±10 %), computed before this module sees it.
 
 use super::figure::{text_width, Annotation, Axis, Cell, Figure, Panel, Series, Side, SERIES_COLOURS};
 use super::{Drawing, Kind};
 use crate::error::{Error, Result};
-use crate::model::{evaluate, Design, Operating, TerrainField};
+use crate::model::{Metric, TerrainField};
 use crate::problem::Problem;
+use crate::sensitivity::{Tornado, TornadoEnd};
 use crate::table::{fix, sig};
 
 /// Three significant figures without trailing zeros: 0.054, 0.36, 189.
@@ -43,7 +43,7 @@ impl TornadoBar {
     }
 }
 
-/// The design fields the `tornado` kind perturbs, with their chart names and units.
+/// Chart names and units of the design fields a tornado moves.
 pub const DESIGN_PARAMETERS: [(&str, &str, &str); 8] = [
     ("track_width_m", "track width B", "m"),
     ("contact_length_m", "contact length L", "m"),
@@ -65,33 +65,6 @@ pub fn terrain_parameter(field: TerrainField) -> (&'static str, &'static str) {
         TerrainField::MatStiffnessKnM3 => ("mat stiffness m_m", "kN/m³"),
         TerrainField::PeatStiffnessKnM3 => ("peat stiffness k_p", "kN/m³"),
     }
-}
-
-/// The one-at-a-time table of the `tornado` kind at the problem's own design: η (in %) at the
-/// problem's slip with each of [`DESIGN_PARAMETERS`] and the terrain fields moved by ±10 %, from
-/// [`crate::sensitivity::one_at_a_time`]. Returns the baseline η (%) and one bar per parameter.
-pub fn one_at_a_time(problem: &Problem) -> Result<(f64, Vec<TornadoBar>)> {
-    use crate::opt::spec::SlipPoint;
-    use crate::sensitivity::{one_at_a_time, Param, Target};
-    let op = Operating { slip: problem.operating.slip };
-    let baseline = evaluate(&problem.design, &problem.terrain, &op, problem.variant)
-        .map_err(|e| Error::model(&problem.file, e))?
-        .tractive_efficiency;
-    let target = Target {
-        design: problem.design,
-        terrain: problem.terrain,
-        variant: problem.variant,
-        slip: SlipPoint::Fixed(op.slip),
-        metrics: vec![crate::model::Metric::TractiveEfficiency.info()],
-    };
-    let mut params = Vec::new();
-    for (field, _, _) in DESIGN_PARAMETERS {
-        let f = Design::field(field).ok_or_else(|| Error::Runtime(format!("unknown design field {field}")))?;
-        params.push(Param::Design { field: f, bounds: None });
-    }
-    params.extend(TerrainField::ALL.map(|field| Param::Terrain { field }));
-    let rows = one_at_a_time(&target, &params, &[(None, None)]);
-    Ok((100.0 * baseline, bars_from_oat(&rows, 100.0)))
 }
 
 /// Colours of the lowered and raised bars.
@@ -190,9 +163,9 @@ pub fn tornado(title: &str, metric_label: &str, baseline: f64, bars: &[TornadoBa
     super::figure::draw(&fig)
 }
 
-/// The `tornado` kind: [`one_at_a_time`] at ±10 % drawn by [`tornado`].
-pub fn plot(problem: &Problem) -> Result<Drawing> {
-    let (baseline, bars) = one_at_a_time(problem)?;
+/// The `tornado` kind of a problem without an objective: its tornado at its own design
+/// ([`crate::sensitivity::tornado_of_problem`]), η in %.
+pub fn plot(problem: &Problem, t: &Tornado) -> Result<Drawing> {
     tornado(
         &format!(
             "One-at-a-time sensitivity of η at slip {} %, each input ±10 %: {}",
@@ -200,15 +173,31 @@ pub fn plot(problem: &Problem) -> Result<Drawing> {
             problem.name
         ),
         "tractive efficiency η, %",
-        baseline,
-        &bars,
+        100.0 * t.baseline,
+        &bars(t, 100.0),
     )
 }
 
-/// Tornado bars from the one-at-a-time table of the sensitivity analysis
-/// ([`crate::sensitivity::one_at_a_time`]): its −10 % and +10 % cells of the objective (metric
-/// 0), scaled by `scale` (100 to plot a fraction in %).
-pub fn bars_from_oat(rows: &[crate::sensitivity::OatRow], scale: f64) -> Vec<TornadoBar> {
+/// Draws a tornado of `name`'s metric (η in %), `at` saying where ("at the optimum").
+pub fn draw(t: &Tornado, name: &str, at: &str) -> Result<Drawing> {
+    let metric = t.metric.info();
+    let scale = if metric.id == Metric::TractiveEfficiency { 100.0 } else { 1.0 };
+    let unit = if scale == 100.0 { "%" } else { metric.unit };
+    tornado(
+        &format!(
+            "One at a time ±10 %: {} {at} of {name}",
+            if metric.id == Metric::TractiveEfficiency { "η" } else { metric.name }
+        ),
+        &format!("{}, {unit}", metric.description),
+        scale * t.baseline,
+        &bars(t, scale),
+    )
+}
+
+/// The chart's bars of a [`Tornado`]: each row's chart name, its lowered and raised inputs as
+/// labels (with their unit; "refused" where the model refuses them) and the metric there,
+/// scaled by `scale` (100 to plot a fraction in %).
+pub fn bars(t: &Tornado, scale: f64) -> Vec<TornadoBar> {
     let unit = |name: &str| {
         DESIGN_PARAMETERS
             .iter()
@@ -219,28 +208,24 @@ pub fn bars_from_oat(rows: &[crate::sensitivity::OatRow], scale: f64) -> Vec<Tor
             })
             .unwrap_or_else(|| (name.to_string(), ""))
     };
-    rows.iter()
+    t.rows
+        .iter()
         .map(|r| {
             let (name, u) = unit(r.parameter);
-            let cell = |c: f64| r.cells.iter().find(|x| (x.change - c).abs() < 1e-12);
-            let label = |c: Option<&crate::sensitivity::OatCell>| match c {
-                Some(c) => {
-                    let v = format!("{} {u}", trimmed(c.value)).replace('-', "−");
-                    if c.metrics.is_some() {
-                        v
-                    } else {
-                        format!("{v}: refused")
-                    }
+            let label = |e: &TornadoEnd| {
+                let v = format!("{} {u}", trimmed(e.input)).replace('-', "−");
+                if e.output.is_some() {
+                    v
+                } else {
+                    format!("{v}: refused")
                 }
-                None => "–".into(),
             };
-            let (lo, hi) = (cell(-0.10), cell(0.10));
             TornadoBar {
                 name,
-                low_label: label(lo),
-                high_label: label(hi),
-                low: lo.and_then(|c| c.metrics.as_ref()).map(|m| scale * m[0]),
-                high: hi.and_then(|c| c.metrics.as_ref()).map(|m| scale * m[0]),
+                low_label: label(&r.low),
+                high_label: label(&r.high),
+                low: r.low.output.map(|v| scale * v),
+                high: r.high.output.map(|v| scale * v),
             }
         })
         .collect()

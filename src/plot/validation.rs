@@ -1,30 +1,19 @@
 //! `validation`: the model against field data (the paper's Kubota RC20P, Tables 2–3). Measured
 //! drawbar pull and tractive efficiency against slip, the paper's predicted values and trackopt's
-//! curve, each prediction with its RMSE against the measurements in the legend.
+//! curve, each prediction with its RMSE against the measurements in the legend. The validation
+//! and the model's curve are computed before this module sees them ([`crate::validate`]).
 
 use super::figure::{Cell, Figure, Marker, Panel, Series, LIMIT_COLOUR, SERIES_COLOURS};
 use super::{Drawing, Kind};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::problem::Problem;
-use crate::sweep::{slip_grid, sweep};
 use crate::table::{fix, num, sig};
-use crate::validate::{validation, Validation};
+use crate::validate::{ModelCurve, Validation};
 
-/// Draws the validation figure of a problem with a `validation` section to `path`.
-pub fn plot(problem: &Problem) -> Result<Drawing> {
-    let v = validation(problem)?;
-    plot_validation(problem, &v)
-}
-
-/// Draws an already computed validation.
-pub fn plot_validation(problem: &Problem, v: &Validation) -> Result<Drawing> {
-    let (lo, hi) = v.rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r.slip), b.max(r.slip)));
-    // trackopt's curve on a 0.01 grid over the measured slips (or the measured slips alone when
-    // they span less than two grid steps).
-    let grid = slip_grid(lo, hi, 0.01)?;
-    let slips = if grid.len() >= 3 { grid } else { v.rows.iter().map(|r| r.slip).collect() };
-    let curve = sweep(&problem.design, &problem.terrain, problem.variant, &slips)
-        .map_err(|e| Error::model(&problem.file, e))?;
+/// Draws the validation `v` of `problem` with the model's curve over its measured slips
+/// ([`crate::validate::model_curve`]).
+pub fn plot_validation(problem: &Problem, v: &Validation, model: &ModelCurve) -> Result<Drawing> {
+    let curve = &model.rows;
     let pct = |s: f64| 100.0 * s;
     let every = (curve.len() / 8).max(1);
 

@@ -1,8 +1,9 @@
 //! Sensitivity around a chosen design (docs/MODEL.md §5): local derivatives and elasticities,
-//! one-at-a-time perturbations (the tornado table), and the terrain distributions that the global
-//! analysis ([`crate::gsa`]) samples.
+//! one-at-a-time perturbations and the tornado drawn from them ([`tornado`]), and the terrain
+//! distributions that the global analysis ([`crate::gsa`]) samples.
 
 pub mod analyse;
+pub mod tornado;
 
 use serde::Serialize;
 
@@ -14,6 +15,7 @@ pub use crate::uncertainty::{default_distributions, distributions, inputs, Terra
 pub use analyse::{
     analyse, analyse_with_progress, DesignChoice, MorrisRow, ReliabilityRow, Sensitivity, Settings, SobolRow,
 };
+pub use tornado::{tornado_at_optimum, tornado_of_problem, Tornado, TornadoEnd, TornadoRow};
 
 /// What is evaluated: a design on a terrain at a slip point, read out as a list of metrics.
 #[derive(Clone, Debug)]

@@ -398,3 +398,203 @@ fn the_file_measure_stops_at_the_test_module() {
     assert_eq!(lines_outside_tests("a\nb\n#[cfg(test)]\nmod tests {}\n"), 2);
     assert_eq!(lines_outside_tests("a\nb\nc"), 3);
 }
+
+/// Every path named after `crate::`, with `use` groups expanded (`crate::a::{b::C, d as e}` →
+/// `a::b::C`, `a::d`); a glob (`crate::a::*`) names its module (`a`).
+fn crate_paths(code: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = code;
+    while let Some(i) = rest.find("crate::") {
+        let after = &rest[i + "crate::".len()..];
+        let used = use_tree(after, &mut Vec::new(), &mut out);
+        rest = &after[used..];
+    }
+    out
+}
+
+/// Reads one use tree (or expression path) at the start of `s` below `prefix` into `out`; returns
+/// the bytes read.
+fn use_tree(s: &str, prefix: &mut Vec<String>, out: &mut Vec<String>) -> usize {
+    let depth = prefix.len();
+    let mut i = 0;
+    let skip_ws = |i: &mut usize| {
+        while s[*i..].starts_with(char::is_whitespace) {
+            *i += s[*i..].chars().next().unwrap().len_utf8();
+        }
+    };
+    loop {
+        skip_ws(&mut i);
+        if s[i..].starts_with('{') {
+            i += 1;
+            loop {
+                let read = use_tree(&s[i..], prefix, out);
+                i += read;
+                skip_ws(&mut i);
+                if s[i..].starts_with(',') {
+                    i += 1;
+                    skip_ws(&mut i);
+                }
+                if s[i..].starts_with('}') || i >= s.len() {
+                    i = (i + 1).min(s.len());
+                    break;
+                }
+                if read == 0 {
+                    // Not a use tree after all: step on.
+                    i += s[i..].chars().next().map_or(1, char::len_utf8);
+                }
+            }
+            prefix.truncate(depth);
+            return i;
+        }
+        let name: String = s[i..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+        i += name.len();
+        if name.is_empty() || name == "self" {
+            // A glob names the module it is in.
+            i += usize::from(name.is_empty() && s[i..].starts_with('*'));
+            break;
+        }
+        prefix.push(name);
+        if s[i..].starts_with("::") {
+            i += 2;
+        } else {
+            break;
+        }
+    }
+    // `x as y`: the alias names nothing new.
+    let mut j = i;
+    skip_ws(&mut j);
+    if s[j..].starts_with("as ") {
+        j += 3;
+        skip_ws(&mut j);
+        i = j + s[j..].chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').count();
+    }
+    out.push(prefix.join("::"));
+    prefix.truncate(depth);
+    i
+}
+
+/// What the drawing layers may use freely: the model's types (not its evaluation, see
+/// [`RUNS_THE_MODEL`]), the problem, errors, formatting and writing, and each other.
+const DRAWING_MAY_USE: &[&str] = &["model", "error", "tol", "io", "version", "table", "problem", "plot", "report"];
+
+/// What the drawing layers may name from an analysis module: its result and spec types and the
+/// constants of its grids, each a path from `crate::` (a longer path below one counts: a variant,
+/// an associated item).
+const DRAWN_RESULTS: &[&str] = &[
+    "sweep::curves::Overlay",
+    "sweep::curves::SlipCurve",
+    "sweep::curves::SlipPeak",
+    "sweep::curves::MAX_OVERLAID",
+    "sweep::diameters::DiameterScan",
+    "sweep::diameters::Refusal",
+    "sweep::diameters::WheelScans",
+    "sweep::diameters::DIAMETER_RANGE",
+    "sweep::diameters::ENTRY_ANGLE_SLIPS",
+    "sweep::size::SizeScan",
+    "sweep::size::OwnOffset",
+    "sweep::size::DEFAULT_WEIGHTS",
+    "sweep::size::LENGTH_RANGE",
+    "sweep::size::WIDTH_RANGE",
+    "sensitivity::Tornado",
+    "sensitivity::TornadoEnd",
+    "sensitivity::TornadoRow",
+    "opt::front::GridFront",
+    "opt::front::FrontPoint",
+    "opt::front::FOOTPRINT_STEP_M2",
+    "opt::front::LENGTHS",
+    "opt::front::MAX_GROUND_PRESSURE_KPA",
+    "opt::front::MAX_SINKAGE_M",
+    "opt::front::OFFSETS",
+    "opt::front::WIDTHS",
+    "opt::given::Given",
+    "opt::reliability::Curve",
+    "opt::solve::Optimum",
+    "opt::solve::Status",
+    "opt::spec::OptSpec",
+    "opt::spec::Sense",
+    "validate::ModelCurve",
+    "validate::Scores",
+    "validate::Validation",
+    "calibrate::Calibration",
+    "calibrate::FitCurves",
+    "calibrate::Point",
+    "calibrate::QuantityFit",
+    "calibrate::CONDITION_WARNING",
+    "calibrate::CORRELATION_WARNING",
+    "calibrate::multistart::SCREEN_ROWS",
+    "calibrate::spec::Quantity",
+    "calibrate::spec::QUANTITIES",
+    "map::Axis",
+    "map::GoRule",
+    "map::MapCell",
+    "map::MapDesign",
+    "map::MapField",
+    "map::Summary",
+    "map::UnitResult",
+    "place::CoverageFront",
+    "gis::AreaSource",
+    "gis::Crs",
+    "stats::ErrorStats",
+];
+
+/// An identifier that runs the model: `evaluate`, `evaluate_unchecked`, `evaluate_at`, … (a
+/// function of the model or a method such as `SlipPoint::evaluate`).
+const RUNS_THE_MODEL: &str = "evaluate";
+
+/// Why a file of the drawing layers computes: each path it names that is neither of
+/// [`DRAWING_MAY_USE`] nor one of [`DRAWN_RESULTS`], and each identifier that runs the model.
+fn computes(code: &str) -> Vec<String> {
+    let mut why = Vec::new();
+    for path in crate_paths(code) {
+        let top = path.split("::").next().unwrap_or("");
+        let result = DRAWN_RESULTS.iter().any(|r| path == *r || path.starts_with(&format!("{r}::")));
+        if !DRAWING_MAY_USE.contains(&top) && !result {
+            why.push(format!("names `crate::{path}`"));
+        }
+    }
+    let idents = code.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'));
+    for id in idents.filter(|w| *w == RUNS_THE_MODEL || w.starts_with(&format!("{RUNS_THE_MODEL}_"))) {
+        why.push(format!("calls `{id}`"));
+    }
+    why
+}
+
+#[test]
+fn figures_and_reports_draw_results_and_compute_none() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    for dir in ["plot", "report"] {
+        rust_files(&src.join(dir), &mut files);
+    }
+    files.sort();
+    assert!(files.len() > 10, "{files:?}");
+    let found: Vec<String> = files
+        .iter()
+        .flat_map(|f| {
+            let rel = f.strip_prefix(&src).unwrap().display().to_string();
+            computes(&code_outside_tests(f)).into_iter().map(move |w| format!("src/{rel} {w}"))
+        })
+        .collect();
+    assert!(
+        found.is_empty(),
+        "src/plot and src/report draw results computed in the analysis layers (sweep, sensitivity, opt, \
+         validate, calibrate, …) and run no model; name the result type in DRAWN_RESULTS, or move the \
+         computation down:\n{}",
+        found.join("\n")
+    );
+}
+
+#[test]
+fn the_path_reader_expands_use_trees_and_finds_model_runs() {
+    let code = "use crate::{sweep::{curves::{Overlay, slip_curves as s}, self}, model::*};\n\
+                let p = crate::opt::spec::Sense::Maximize;\nlet x = evaluate_unchecked(d);";
+    assert_eq!(
+        crate_paths(code),
+        ["sweep::curves::Overlay", "sweep::curves::slip_curves", "sweep", "model", "opt::spec::Sense::Maximize"]
+    );
+    assert_eq!(
+        computes(code),
+        ["names `crate::sweep::curves::slip_curves`", "names `crate::sweep`", "calls `evaluate_unchecked`"]
+    );
+    assert!(computes("use crate::sensitivity::{Tornado, TornadoEnd};\nlet e = t.evaluated;").is_empty());
+}

@@ -458,7 +458,8 @@ fn tornado_kind_is_the_model() {
     let p = &s.panels[0];
     let base = p.series.iter().find(|x| x.style == SeriesStyle::Reference).unwrap();
     close(base.points[0].0, 75.11, 0.005);
-    let (baseline, bars) = trackopt::plot::tornado::one_at_a_time(&table6()).unwrap();
+    let t = trackopt::sensitivity::tornado_of_problem(&table6()).unwrap();
+    let (baseline, bars) = (100.0 * t.baseline, trackopt::plot::tornado::bars(&t, 100.0));
     assert_eq!(bars.len(), 14, "8 design fields and 6 terrain fields");
     let width = bars.iter().find(|b| b.name == "track width B").unwrap();
     close(width.low.unwrap(), eta(&Design { track_width_m: 0.27, ..Design::table6() }, 0.1), 1e-9);
