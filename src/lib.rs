@@ -35,7 +35,8 @@
 //! - `problem`: problem files, their sections' serde types (`problem::schema`), resolved and checked.
 //! - `control`: stopping a long run: the time limit and cancellation (Ctrl-C, `KeyboardInterrupt`).
 //! - `data`: measured data files (CSV) with row and column in every error.
-//! - `sweep`: slip curves, the slip of peak efficiency, and the slip point of an evaluation.
+//! - `sweep`: slip curves, the slip of peak efficiency, the slip point of an evaluation, and the
+//!   curves the figures draw (slip, track size, idler and sprocket size).
 //! - `gsa`: global sensitivity: Sobol, Morris and Monte Carlo reliability over sampled inputs.
 //! - `uncertainty`: the terrain distributions of `sensitivity` and of chance constraints.
 //! - `opt`: the optimisation problem, the SQP and the solve pipeline, the footprint front, and
@@ -46,11 +47,13 @@
 //!   GeoJSON written back with P(GO).
 //! - `place`: design for a place: the design (or payload) that goes on a share of a
 //!   plantation's units, solved with a chance constraint per covered unit and verified per unit.
-//! - `sensitivity`: local, one-at-a-time and global sensitivity around a chosen design.
+//! - `sensitivity`: local, one-at-a-time and global sensitivity around a chosen design, and the
+//!   tornado (`sensitivity.tornado` of a solve's JSON).
 //! - `validate`: the model against field measurements (the paper's Tables 2–5).
 //! - `calibrate`: fitting terrain and vehicle parameters to measurements, with cross-validation.
 //! - `report`: the text tables shared by the reports (Table 6 layout, performance, scores).
-//! - `plot`: the paper's figures drawn as SVG from model results and solved data.
+//! - `plot`: the paper's figures drawn as SVG from the results of the layers above; `plot` and
+//!   `report` compute nothing (they name only result types of the analysis layers).
 //! - [`api`]: the front door: [`Problem`] in, [`evaluate`], [`solve`], [`sensitivity()`],
 //!   [`sweep()`] and [`calibrate()`] out, each with an options struct and a serialisable result.
 //! - `commands`: each command of the `trackopt` binary as a function returning its output.

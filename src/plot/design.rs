@@ -14,6 +14,8 @@
 //! own CG offset: its weight's sinkage and R_tm/W against B and L at its own e (in the next series
 //! colour, when one is left after the weights), and the design itself as a black circle, so that the figure shows what the design does, not only the
 //! paper's uniform-pressure view.
+//!
+//! The curves are computed before this module sees them ([`crate::sweep::size::size_scan`]).
 
 use super::figure::{Axis, Cell, Figure, LegendEntry, Marker, Panel, Series, LIMIT_COLOUR, SERIES_COLOURS};
 use super::{Drawing, Kind};
@@ -58,7 +60,7 @@ const QUANTITIES: [Quantity; 3] = [
 ];
 
 /// The scan drawn, with the limits drawn over it.
-struct Sweep<'a> {
+struct SizeFigure<'a> {
     problem: &'a Problem,
     scan: &'a SizeScan,
     pressure_limit: Option<Limit>,
@@ -68,7 +70,7 @@ struct Sweep<'a> {
 /// Draws the design figure of `problem` from its track-size scan
 /// ([`crate::sweep::size::size_scan`]).
 pub fn plot(problem: &Problem, scan: &SizeScan) -> Result<Drawing> {
-    let sweep = Sweep::new(problem, scan)?;
+    let sweep = SizeFigure::new(problem, scan)?;
     let cells = sweep.panels();
     let legend = sweep.legend(&cells);
     let fig = Figure {
@@ -95,10 +97,10 @@ pub fn plot(problem: &Problem, scan: &SizeScan) -> Result<Drawing> {
     super::figure::draw(&fig)
 }
 
-impl<'a> Sweep<'a> {
+impl<'a> SizeFigure<'a> {
     /// Picks the limits drawn over `scan`: the problem's own; for the paper's design without
     /// any, the paper's.
-    fn new(problem: &'a Problem, scan: &'a SizeScan) -> Result<Sweep<'a>> {
+    fn new(problem: &'a Problem, scan: &'a SizeScan) -> Result<SizeFigure<'a>> {
         let series = |rows: &Vec<Vec<Option<Performance>>>, n: usize| rows.iter().all(|r| r.len() == n);
         if scan.by_width.len() != scan.weights.len()
             || scan.by_length.len() != scan.weights.len()
@@ -114,7 +116,7 @@ impl<'a> Sweep<'a> {
                 }
                 (p, z) => (p.map(|v| (v, "limit")), z.map(|v| (v, "limit"))),
             };
-        Ok(Sweep { problem, scan, pressure_limit, sinkage_limit })
+        Ok(SizeFigure { problem, scan, pressure_limit, sinkage_limit })
     }
 
     /// The six panels: the three quantities against B (first row), then against L.

@@ -1,4 +1,8 @@
-//! Figures: the paper's curves drawn from the model as SVG, one module per kind.
+//! Figures: the paper's curves drawn as SVG, one module per kind. A figure draws a result that
+//! the analysis layers computed (the slip, track-size and wheel-size curves of
+//! [`mod@crate::sweep`], the tornado of [`mod@crate::sensitivity`], the fronts and curves of
+//! [`crate::opt`], the validation and calibration curves); it runs no model itself
+//! (`tests/it/layering.rs` checks that `plot/` and `report/` name only result types there).
 //!
 //! | kind | module | paper |
 //! |---|---|---|

@@ -484,6 +484,42 @@ fn tornado_kind_is_the_model() {
 }
 
 #[test]
+fn the_solve_tornado_is_the_one_in_its_json() {
+    // `solve --plots` draws the tornado of result.json's `sensitivity.tornado`, bar for bar.
+    let p = problem("sepang-max-te.json");
+    let sol = trackopt::solve(&p, &Default::default(), &trackopt::Quiet).unwrap();
+    let json = serde_json::to_value(&sol).unwrap();
+    let t: trackopt::sensitivity::Tornado = serde_json::from_value(json["sensitivity"]["tornado"].clone()).unwrap();
+    assert_eq!(&t, sol.tornado().unwrap());
+    assert_eq!(t.baseline, sol.objective());
+    // The free variables and the six terrain fields, ranked by effect.
+    let free = sol.spec().variables.len();
+    assert_eq!(t.rows.len(), free + 6, "{:?}", t.rows.iter().map(|r| r.parameter).collect::<Vec<_>>());
+    assert!(t.rows.windows(2).all(|w| w[0].effect >= w[1].effect));
+    let dir = tempfile::tempdir().unwrap();
+    trackopt::commands::plot::solve_plots(&sol, dir.path()).unwrap();
+    let (drawing, ..) = trackopt::commands::plot::report_figures(&sol)
+        .unwrap()
+        .into_iter()
+        .find(|(f, ..)| *f == "tornado.svg")
+        .map(|(_, d, c)| (d, c))
+        .unwrap();
+    assert_eq!(drawing.svg, std::fs::read_to_string(dir.path().join("tornado.svg")).unwrap());
+    let panel = &drawing.summary.panels[0];
+    let base = panel.series.iter().find(|x| x.style == SeriesStyle::Reference).unwrap();
+    close(base.points[0].0, 100.0 * t.baseline, 1e-12);
+    for (series, end) in [("lowered input (upper bar)", true), ("raised input (lower bar)", false)] {
+        let drawn: Vec<f64> = panel.series(series).unwrap().points.iter().map(|q| q.0).collect();
+        let json: Vec<f64> =
+            t.rows.iter().filter_map(|r| if end { r.low.output } else { r.high.output }).map(|v| 100.0 * v).collect();
+        assert_eq!(drawn.len(), json.len(), "{series}");
+        for v in json {
+            assert!(drawn.iter().any(|d| (d - v).abs() < 1e-9), "{series}: {v} not drawn in {drawn:?}");
+        }
+    }
+}
+
+#[test]
 fn tradeoff_of_plain_data_and_the_grid() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.svg");
