@@ -520,6 +520,45 @@ fn the_solve_tornado_is_the_one_in_its_json() {
 }
 
 #[test]
+fn the_figures_data_are_json() {
+    // The curves a figure draws are computed in the analysis layers and serialise as JSON, the
+    // numbers the figure draws.
+    let p = table6();
+    let slips = trackopt::sweep::slip_grid(0.05, 0.20, 0.05).unwrap();
+    let overlay = trackopt::sweep::curves::Overlay::CgOffsets(vec![0.0, 0.3]);
+    let curves = trackopt::sweep::curves::slip_curves(&p, &overlay, &slips).unwrap();
+    let json = serde_json::to_value(&curves).unwrap();
+    assert_eq!(json[1]["label"], "e = +0.3 m (CG behind the mid-point)");
+    let drawn = json[1]["rows"][1]["tractive_efficiency"].as_f64().unwrap();
+    close(100.0 * drawn, eta(&Design { cg_offset_m: 0.3, ..p.design }, 0.10), 1e-9);
+    assert!(json[0]["peak"]["slip"].as_f64().unwrap() > 0.05);
+
+    let scan = trackopt::sweep::size::size_scan(&p, &[]).unwrap();
+    let json = serde_json::to_value(&scan).unwrap();
+    assert_eq!(json["weights"], serde_json::json!([13.73, 17.65, 19.62, 21.58]));
+    assert_eq!(json["paper_design"], true);
+    assert_eq!(json["by_width"][0].as_array().unwrap().len(), json["widths"].as_array().unwrap().len());
+
+    let wheels = trackopt::sweep::diameters::wheel_scans(&p);
+    let json = serde_json::to_value(&wheels).unwrap();
+    assert_eq!(json["idler_at_slips"].as_array().unwrap().len(), 4);
+    // A refused diameter carries the model's message (Table 6 buries the sprocket below 0.29 m).
+    let r = &wheels.sprocket.refused[0];
+    assert_eq!(wheels.sprocket.refused.len(), 9);
+    assert_eq!(json["sprocket"]["refused"][0]["diameter_m"], r.diameter_m);
+    assert_eq!(json["sprocket"]["refused"][0]["error"], r.error.to_string());
+    assert!(r.error.to_string().contains("sprocket"), "{}", r.error);
+
+    let kubota = problem("kubota-rc20p.json");
+    let v = trackopt::validate::validation(&kubota).unwrap();
+    let curve = trackopt::validate::model_curve(&kubota, &v).unwrap();
+    let first = &serde_json::to_value(&curve).unwrap()["rows"][0];
+    let lo = v.rows.iter().map(|r| r.slip).fold(f64::INFINITY, f64::min);
+    assert_eq!(first["slip"], lo);
+    assert_eq!(first["drawbar_pull_kn"], v.rows.iter().find(|r| r.slip == lo).unwrap().dp_trackopt_kn);
+}
+
+#[test]
 fn tradeoff_of_plain_data_and_the_grid() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.svg");
