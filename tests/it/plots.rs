@@ -458,7 +458,8 @@ fn tornado_kind_is_the_model() {
     let p = &s.panels[0];
     let base = p.series.iter().find(|x| x.style == SeriesStyle::Reference).unwrap();
     close(base.points[0].0, 75.11, 0.005);
-    let (baseline, bars) = trackopt::plot::tornado::one_at_a_time(&table6()).unwrap();
+    let t = trackopt::sensitivity::tornado_of_problem(&table6()).unwrap();
+    let (baseline, bars) = (100.0 * t.baseline, trackopt::plot::tornado::bars(&t, 100.0));
     assert_eq!(bars.len(), 14, "8 design fields and 6 terrain fields");
     let width = bars.iter().find(|b| b.name == "track width B").unwrap();
     close(width.low.unwrap(), eta(&Design { track_width_m: 0.27, ..Design::table6() }, 0.1), 1e-9);
@@ -480,6 +481,81 @@ fn tornado_kind_is_the_model() {
         let (x, _) = p.at_pixel(end, c.1);
         assert!(low.points.iter().any(|q| (q.0 - x).abs() < 0.02), "bar end {x}");
     }
+}
+
+#[test]
+fn the_solve_tornado_is_the_one_in_its_json() {
+    // `solve --plots` draws the tornado of result.json's `sensitivity.tornado`, bar for bar.
+    let p = problem("sepang-max-te.json");
+    let sol = trackopt::solve(&p, &Default::default(), &trackopt::Quiet).unwrap();
+    let json = serde_json::to_value(&sol).unwrap();
+    let t: trackopt::sensitivity::Tornado = serde_json::from_value(json["sensitivity"]["tornado"].clone()).unwrap();
+    assert_eq!(&t, sol.tornado().unwrap());
+    assert_eq!(t.baseline, sol.objective());
+    // The free variables and the six terrain fields, ranked by effect.
+    let free = sol.spec().variables.len();
+    assert_eq!(t.rows.len(), free + 6, "{:?}", t.rows.iter().map(|r| r.parameter).collect::<Vec<_>>());
+    assert!(t.rows.windows(2).all(|w| w[0].effect >= w[1].effect));
+    let dir = tempfile::tempdir().unwrap();
+    trackopt::commands::plot::solve_plots(&sol, dir.path()).unwrap();
+    let (drawing, ..) = trackopt::commands::plot::report_figures(&sol)
+        .unwrap()
+        .into_iter()
+        .find(|(f, ..)| *f == "tornado.svg")
+        .map(|(_, d, c)| (d, c))
+        .unwrap();
+    assert_eq!(drawing.svg, std::fs::read_to_string(dir.path().join("tornado.svg")).unwrap());
+    let panel = &drawing.summary.panels[0];
+    let base = panel.series.iter().find(|x| x.style == SeriesStyle::Reference).unwrap();
+    close(base.points[0].0, 100.0 * t.baseline, 1e-12);
+    for (series, end) in [("lowered input (upper bar)", true), ("raised input (lower bar)", false)] {
+        let drawn: Vec<f64> = panel.series(series).unwrap().points.iter().map(|q| q.0).collect();
+        let json: Vec<f64> =
+            t.rows.iter().filter_map(|r| if end { r.low.output } else { r.high.output }).map(|v| 100.0 * v).collect();
+        assert_eq!(drawn.len(), json.len(), "{series}");
+        for v in json {
+            assert!(drawn.iter().any(|d| (d - v).abs() < 1e-9), "{series}: {v} not drawn in {drawn:?}");
+        }
+    }
+}
+
+#[test]
+fn the_figures_data_are_json() {
+    // The curves a figure draws are computed in the analysis layers and serialise as JSON, the
+    // numbers the figure draws.
+    let p = table6();
+    let slips = trackopt::sweep::slip_grid(0.05, 0.20, 0.05).unwrap();
+    let overlay = trackopt::sweep::curves::Overlay::CgOffsets(vec![0.0, 0.3]);
+    let curves = trackopt::sweep::curves::slip_curves(&p, &overlay, &slips).unwrap();
+    let json = serde_json::to_value(&curves).unwrap();
+    assert_eq!(json[1]["label"], "e = +0.3 m (CG behind the mid-point)");
+    let drawn = json[1]["rows"][1]["tractive_efficiency"].as_f64().unwrap();
+    close(100.0 * drawn, eta(&Design { cg_offset_m: 0.3, ..p.design }, 0.10), 1e-9);
+    assert!(json[0]["peak"]["slip"].as_f64().unwrap() > 0.05);
+
+    let scan = trackopt::sweep::size::size_scan(&p, &[]).unwrap();
+    let json = serde_json::to_value(&scan).unwrap();
+    assert_eq!(json["weights"], serde_json::json!([13.73, 17.65, 19.62, 21.58]));
+    assert_eq!(json["paper_design"], true);
+    assert_eq!(json["by_width"][0].as_array().unwrap().len(), json["widths"].as_array().unwrap().len());
+
+    let wheels = trackopt::sweep::diameters::wheel_scans(&p);
+    let json = serde_json::to_value(&wheels).unwrap();
+    assert_eq!(json["idler_at_slips"].as_array().unwrap().len(), 4);
+    // A refused diameter carries the model's message (Table 6 buries the sprocket below 0.29 m).
+    let r = &wheels.sprocket.refused[0];
+    assert_eq!(wheels.sprocket.refused.len(), 9);
+    assert_eq!(json["sprocket"]["refused"][0]["diameter_m"], r.diameter_m);
+    assert_eq!(json["sprocket"]["refused"][0]["error"], r.error.to_string());
+    assert!(r.error.to_string().contains("sprocket"), "{}", r.error);
+
+    let kubota = problem("kubota-rc20p.json");
+    let v = trackopt::validate::validation(&kubota).unwrap();
+    let curve = trackopt::validate::model_curve(&kubota, &v).unwrap();
+    let first = &serde_json::to_value(&curve).unwrap()["rows"][0];
+    let lo = v.rows.iter().map(|r| r.slip).fold(f64::INFINITY, f64::min);
+    assert_eq!(first["slip"], lo);
+    assert_eq!(first["drawbar_pull_kn"], v.rows.iter().find(|r| r.slip == lo).unwrap().dp_trackopt_kn);
 }
 
 #[test]
