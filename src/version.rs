@@ -13,9 +13,9 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 /// Major of the results' JSON: a reader refuses a larger one.
 pub const SCHEMA_MAJOR: u32 = 1;
 /// Minor of the results' JSON: fields added without breaking a reader of the same major.
-pub const SCHEMA_MINOR: u32 = 0;
+pub const SCHEMA_MINOR: u32 = 1;
 /// `schema_version` as this crate writes it.
-pub const SCHEMA_VERSION: &str = "1.0";
+pub const SCHEMA_VERSION: &str = "1.1";
 
 /// The `schema_version` field of a result. It always serialises as [`SCHEMA_VERSION`] (a result
 /// is written by this crate); it deserialises from any version this crate reads, and refuses a

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -17,7 +18,7 @@ def test_the_grid_is_the_cli_json() -> None:
     got = trackopt.go_map(TABLE6, "weight_kn=10:30:5", "cohesion_kpa=0.5:3:4")
     want = cli_json("map", TABLE6, "--x", "weight_kn=10:30:5", "--y", "cohesion_kpa=0.5:3:4")
     assert got == want
-    assert got["schema_version"] == "1.0"
+    assert re.fullmatch(r"1\.\d+", got["schema_version"]), got["schema_version"]
     assert len(got["cells"]) == 5 * 4
     assert [a["field"] for a in (got["x"], got["y"])] == ["weight_kn", "cohesion_kpa"]
 

@@ -1678,7 +1678,7 @@ Requirement = Union[RequirementAreaShare, RequirementMinUnit, RequirementExpecte
 
 
 SchemaVersion = str
-"""The version of this JSON, "MAJOR.MINOR"; this trackopt writes "1.0" and reads every major up to 1 (and results without the field, written before versioning)."""
+"""The version of this JSON, "MAJOR.MINOR"; this trackopt writes "1.1" and reads every major up to 1 (and results without the field, written before versioning)."""
 
 
 ShearLaw = Union[Literal["janosi-hanamoto"], Literal["wong-peak"]]
