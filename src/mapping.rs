@@ -126,9 +126,9 @@ pub fn plan(problem: &Problem, opts: &MapOptions) -> Result<Plan> {
         }]
     } else {
         for (k, d) in opts.designs.iter().enumerate() {
-            crate::model::Operating { slip: d.slip }
-                .check()
-                .map_err(|e| Error::parameter(format!("designs[{k}].slip"), d.slip, e.to_string()))?;
+            if (crate::model::Operating { slip: d.slip }).check().is_err() {
+                return Err(Error::parameter(format!("designs[{k}].slip"), d.slip, "is outside the allowed range (0, 1)"));
+            }
             d.design.check().map_err(|e| Error::parameter(format!("designs[{k}].design"), &d.label, e.to_string()))?;
         }
         opts.designs.iter().map(|d| MapDesign { design: d.design.with_sprocket_resolved(), ..d.clone() }).collect()

@@ -386,6 +386,19 @@ fn the_library_map_is_the_commands_json_and_names_its_own_parameters() {
     let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(serde_json::to_value(&m).unwrap(), cli);
     assert_eq!((m.first.cells.len(), m.first.units.len()), (12, 16));
+    // On the command line a design file's own slip is named in the file.
+    let mut bad: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("results/sepang-max-te/result.json")).unwrap()).unwrap();
+    bad["objective"]["slip"] = serde_json::json!(1.5);
+    let bad_file = dir.path().join("bad-slip.json");
+    std::fs::write(&bad_file, bad.to_string()).unwrap();
+    let o = run(&["map", &s(&repo("problems/sepang-table6.json")), "--design", &s(&bad_file)], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("bad-slip.json: objective.slip: 1.5 is outside the allowed range (0, 1)"),
+        "{}",
+        stderr(&o)
+    );
     // Refusals name the option of the call, never a flag.
     let t6 = Design::table6();
     let bad_slip = trackopt::MapDesign { label: "mine".into(), slip: 1.5, design: t6 };
@@ -402,7 +415,7 @@ fn the_library_map_is_the_commands_json_and_names_its_own_parameters() {
         (
             trackopt::MapOptions { designs: vec![bad_slip], ..Default::default() },
             "designs[0].slip",
-            "designs[0].slip = 1.5",
+            "designs[0].slip = 1.5: is outside the allowed range (0, 1)",
         ),
         (
             trackopt::MapOptions { crs: Some("EPSG:4326".into()), ..Default::default() },
