@@ -68,10 +68,6 @@ fn settings(problem: &Problem, opts: &MapOptions) -> Result<crate::mapping::MapO
     let mut designs = Vec::new();
     for p in &opts.designs {
         let d = read_design_file(p)?;
-        // A result's slip is its objective's; checked here so that the error names the file.
-        if let Some(slip) = d.slip.filter(|&s| crate::model::Operating { slip: s }.check().is_err()) {
-            return Err(Error::input(p, "objective.slip", format!("{slip} is outside the allowed range (0, 1)")));
-        }
         designs.push(MapDesign { label: label_of(p), slip: d.slip.unwrap_or(problem.operating.slip), design: d.design });
     }
     let axis = |name: &str, given: &Option<String>| given.as_deref().map(|t| AxisSpec::parse(name, t)).transpose();

@@ -82,6 +82,10 @@ pub fn design_from_value(value: &serde_json::Value, path: &Path) -> Result<Desig
     } else {
         None
     };
+    // Checked here, the one reader, so that every command names the file and its field.
+    if let Some(s) = slip.filter(|&s| crate::model::Operating { slip: s }.check().is_err()) {
+        return Err(Error::input(path, "objective.slip", format!("{s} is outside the allowed range (0, 1)")));
+    }
     Ok(DesignFile { file: path.to_path_buf(), design: design.with_sprocket_resolved(), slip })
 }
 
@@ -123,6 +127,9 @@ mod tests {
         versioned["schema_version"] = crate::version::SCHEMA_VERSION.into();
         std::fs::write(&result, versioned.to_string()).unwrap();
         assert_eq!(read_design_file(&result).unwrap().slip, Some(0.15));
+        let bad = serde_json::json!({"status": "optimal", "objective": {"slip": 1.5}, "design": spec});
+        let e = design_from_value(&bad, Path::new("r.json")).unwrap_err().to_string();
+        assert_eq!(e, "r.json: objective.slip: 1.5 is outside the allowed range (0, 1)");
         versioned["schema_version"] = "2.0".into();
         std::fs::write(&result, versioned.to_string()).unwrap();
         let e = read_design_file(&result).unwrap_err();
